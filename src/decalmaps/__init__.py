@@ -1,0 +1,42 @@
+"""decalmaps: layered decals and colour maps on 3D surfaces for multivariate visualization.
+
+>>> import decalmaps as dm
+>>> surf = dm.Surface.from_file("bunny.obj")  # doctest: +SKIP
+>>> scene = dm.Scene(surf, layers=[dm.ColormapLayer("height"), dm.DecalLayer("arrow")])  # doctest: +SKIP
+>>> dm.save_png(scene.render(width=800, height=600), "bunny.png")  # doctest: +SKIP
+
+The CPU side (surface, parametrization, placement, decal maps, layers) imports no GPU code;
+``decalmaps.render`` is imported on first use, so ``import decalmaps`` is fast and works
+without a GPU.
+"""
+
+from . import glyphs, param, placement
+from .camera import Camera
+from .decalmap import DecalMap
+from .errors import DecalmapsError, NoGPUError
+from .image import save_png
+from .io import as_surface, read_mesh
+from .layers import ColormapLayer, DecalLayer
+from .placement import DecalSet, Samples
+from .scene import Lighting, Scene
+from .surface import Attribute, Surface
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "Attribute", "Camera", "ColormapLayer", "DecalLayer", "DecalMap", "DecalSet", "DecalmapsError",
+    "Lighting", "NoGPUError", "Renderer", "RenderContext", "Samples", "Scene", "Surface",
+    "as_surface", "glyphs", "param", "placement", "read_mesh", "render", "save_png",
+]
+
+
+def __getattr__(name):
+    if name in ("Renderer", "RenderContext"):
+        from . import render as _render
+
+        return getattr(_render, name)
+    if name == "render":
+        import importlib
+
+        return importlib.import_module(".render", __name__)
+    raise AttributeError(f"module 'decalmaps' has no attribute {name!r}")

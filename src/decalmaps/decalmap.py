@@ -1,0 +1,144 @@
+"""DecalMap: a 1D list or 2D grid of decal images and the rule that picks one from data.
+
+Images are kept as float32 RGBA with straight alpha in PNG orientation (row 0 at the top).
+:meth:`DecalMap.mip_levels` produces what the GPU stores: premultiplied alpha (so filtering
+never bleeds the colour of transparent texels into edges), flipped so that texture row 0 is
+v = 0, and a full mip chain by 2x2 box filtering.
+
+Picking (quantised bins): for a 1D map of k images and a value s with range [lo, hi],
+``index = clip(floor((s - lo) / (hi - lo) * k), 0, k - 1)``; a 2D map of shape (rows, cols)
+picks the row from the first attribute and the column from the second, ``index = i * cols + j``.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+
+from .errors import DecalmapsError
+from .glyphs import glyph
+
+__all__ = ["DecalMap", "quantize"]
+
+
+def _load_image(item, size: int, k: int) -> np.ndarray:
+    from PIL import Image
+
+    if isinstance(item, (str, os.PathLike)):
+        p = Path(item)
+        if not p.exists():
+            raise DecalmapsError(f"decal image {k}: file not found: {p}")
+        try:
+            img = Image.open(p).convert("RGBA")
+        except Exception as exc:
+            raise DecalmapsError(f"decal image {k}: cannot read {p}: {exc}") from exc
+        arr = np.asarray(img, dtype=np.float32) / 255.0
+    else:
+        arr = np.asarray(item)
+        if arr.ndim != 3 or arr.shape[2] not in (3, 4):
+            raise DecalmapsError(f"decal image {k} must be (h, w, 3) or (h, w, 4), got {arr.shape}")
+        arr = arr.astype(np.float32) / (255.0 if arr.dtype == np.uint8 else 1.0)
+        if not np.isfinite(arr).all():
+            raise DecalmapsError(f"decal image {k} contains NaN or inf")
+        if arr.shape[2] == 3:
+            arr = np.concatenate([arr, np.ones(arr.shape[:2] + (1,), np.float32)], axis=2)
+    if arr.shape[:2] != (size, size):
+        # resample premultiplied, so transparent texels do not darken the edges
+        pre = arr.copy()
+        pre[..., :3] *= pre[..., 3:4]
+        chans = [np.asarray(Image.fromarray(pre[..., c]).resize((size, size), Image.BICUBIC))
+                 for c in range(4)]
+        pre = np.clip(np.stack(chans, axis=-1), 0.0, 1.0)
+        a = pre[..., 3:4]
+        arr = np.concatenate([np.where(a > 1e-6, pre[..., :3] / np.maximum(a, 1e-6), 0), a], axis=-1)
+    return np.clip(arr, 0.0, 1.0).astype(np.float32)
+
+
+class DecalMap:
+    """A set of decal images, 1D (a list) or 2D (a grid), picked per decal by data.
+
+    Parameters
+    ----------
+    images : sequence
+        RGBA / RGB arrays (float in [0, 1] or uint8), PNG paths, or glyph names
+        (``"arrow"``, ``"rings"``, ...), all resampled to ``size`` x ``size``.
+    shape : (rows, cols), optional
+        Makes a 2D map of ``rows * cols`` images given row by row.
+    size : int
+        Texture size in texels (a power of two keeps the mip chain exact).
+
+    Examples
+    --------
+    >>> import decalmaps as dm
+    >>> m = dm.DecalMap([dm.glyphs.rings(color=c) for c in ("yellow", "orange", "red")])
+    >>> m.n_images
+    3
+    """
+
+    def __init__(self, images, *, shape=None, size: int = 128):
+        if isinstance(images, (str, os.PathLike, np.ndarray)) and not (
+            isinstance(images, np.ndarray) and images.ndim == 4
+        ):
+            images = [images]
+        images = list(images)
+        if not images:
+            raise DecalmapsError("a DecalMap needs at least one image")
+        if size < 4 or size > 4096:
+            raise DecalmapsError(f"size must be in [4, 4096], got {size}")
+        loaded = []
+        for k, item in enumerate(images):
+            if isinstance(item, str) and not Path(item).suffix:
+                item = glyph(item, size=size)
+            loaded.append(_load_image(item, size, k))
+        self.images = np.stack(loaded)
+        self.images.flags.writeable = False
+        if shape is None:
+            shape = (len(loaded),)
+        shape = tuple(int(s) for s in shape)
+        if int(np.prod(shape)) != len(loaded) or len(shape) not in (1, 2):
+            raise DecalmapsError(f"shape {shape} does not match {len(loaded)} images")
+        self.shape = shape
+        self.size = size
+
+    @property
+    def n_images(self) -> int:
+        return self.images.shape[0]
+
+    @property
+    def ndim(self) -> int:
+        return len(self.shape)
+
+    def mip_levels(self) -> list[np.ndarray]:
+        """Premultiplied, v-flipped float32 mip chain, level 0 first, each (n, s, s, 4)."""
+        pre = self.images[:, ::-1].copy()
+        pre[..., :3] *= pre[..., 3:4]
+        levels = [pre]
+        while levels[-1].shape[1] > 1:
+            a = levels[-1]
+            h = a.shape[1] // 2
+            a = a[:, : 2 * h, : 2 * h]
+            levels.append(0.25 * (a[:, 0::2, 0::2] + a[:, 1::2, 0::2] + a[:, 0::2, 1::2] + a[:, 1::2, 1::2]))
+        return levels
+
+    def pick(self, *values, ranges) -> np.ndarray:
+        """Image index per decal from one (1D map) or two (2D map) value arrays."""
+        if len(values) != self.ndim:
+            raise DecalmapsError(f"a {self.ndim}D decal map needs {self.ndim} attributes to pick images, got {len(values)}")
+        idx = [quantize(v, n, rng) for v, n, rng in zip(values, self.shape, ranges)]
+        return idx[0] if self.ndim == 1 else idx[0] * self.shape[1] + idx[1]
+
+    def __repr__(self) -> str:
+        return f"DecalMap(shape={self.shape}, size={self.size})"
+
+
+def quantize(values, n_bins: int, value_range) -> np.ndarray:
+    """Bin index in ``[0, n_bins)`` of each value over ``value_range = (lo, hi)``."""
+    v = np.asarray(values, dtype=np.float64)
+    if np.isnan(v).any():
+        raise DecalmapsError(f"cannot pick decal images: {int(np.isnan(v).sum())} values are NaN")
+    lo, hi = float(value_range[0]), float(value_range[1])
+    if hi <= lo:
+        return np.zeros(v.shape, dtype=np.int64)
+    return np.clip(np.floor((v - lo) / (hi - lo) * n_bins), 0, n_bins - 1).astype(np.int64)

@@ -1,0 +1,271 @@
+"""Mesh loading: a file, a meshio mesh or a PyVista PolyData becomes a :class:`Surface`.
+
+meshio reads most formats; two common ones are read here instead because meshio fails on files
+scientists really have: OBJ files whose ``vn`` count differs from the ``v`` count (meshio treats
+normals as point data and rejects them) and VTK XML PolyData (``.vtp``), which meshio does not
+read at all. Polygons with more than four corners are fan-triangulated.
+"""
+
+from __future__ import annotations
+
+import base64
+import os
+import xml.etree.ElementTree as ET
+import zlib
+from pathlib import Path
+
+import numpy as np
+
+from .errors import DecalmapsError
+from .surface import Surface
+
+__all__ = ["read_mesh", "as_surface"]
+
+
+def read_mesh(path, *, progress: bool = False) -> Surface:
+    """Read a surface mesh file.
+
+    Parameters
+    ----------
+    path : str or Path
+        ``.obj`` and ``.vtp`` are read natively, every other extension through meshio.
+    progress : bool
+        Print what is being read (useful for big meshes).
+
+    Examples
+    --------
+    >>> surf = read_mesh("bumpy.off")  # doctest: +SKIP
+    """
+    p = Path(os.fspath(path))
+    if not p.exists():
+        raise DecalmapsError(f"mesh file not found: {p}")
+    if progress:
+        print(f"decalmaps: reading {p} ({p.stat().st_size / 1e6:.1f} MB)", flush=True)
+    suffix = p.suffix.lower()
+    try:
+        if suffix == ".obj":
+            return _read_obj(p)
+        if suffix == ".vtp":
+            return _read_vtp(p)
+        import meshio
+
+        try:
+            mesh = meshio.read(p)
+        except Exception as exc:  # meshio raises many types; name the file
+            raise DecalmapsError(f"could not read mesh file {p}: {exc}") from exc
+        return from_meshio(mesh, name=str(p))
+    except DecalmapsError as exc:
+        if str(p) in str(exc):
+            raise
+        raise DecalmapsError(f"{p}: {exc}") from exc
+
+
+def _faces_from_polygons(polys: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+    """Fan-triangulate polygons; returns triangles and the polygon index of each."""
+    tris, origin = [], []
+    for size in sorted({len(q) for q in polys}):
+        idx = [i for i, q in enumerate(polys) if len(q) == size]
+        block = np.array([polys[i] for i in idx], dtype=np.int64)
+        if size < 3:
+            continue
+        for k in range(1, size - 1):
+            tris.append(block[:, [0, k, k + 1]])
+            origin.append(np.array(idx))
+    if not tris:
+        raise DecalmapsError("no polygons with three or more corners")
+    t, o = np.concatenate(tris), np.concatenate(origin)
+    order = np.argsort(o, kind="stable")
+    return t[order], o[order]
+
+
+def _read_obj(p: Path) -> Surface:
+    verts, polys = [], []
+    with open(p, "r", errors="replace") as fh:
+        for lineno, line in enumerate(fh, 1):
+            if line.startswith("v "):
+                parts = line.split()
+                try:
+                    verts.append([float(parts[1]), float(parts[2]), float(parts[3])])
+                except (IndexError, ValueError):
+                    raise DecalmapsError(f"{p}:{lineno}: bad vertex line {line.strip()!r}") from None
+            elif line.startswith("f "):
+                try:
+                    idx = [int(tok.split("/")[0]) for tok in line.split()[1:]]
+                except ValueError:
+                    raise DecalmapsError(f"{p}:{lineno}: bad face line {line.strip()!r}") from None
+                polys.append(idx)
+    if not verts or not polys:
+        raise DecalmapsError(f"{p}: no vertices or no faces")
+    n = len(verts)
+    fixed = [np.array([i - 1 if i > 0 else n + i for i in q]) for q in polys]
+    sizes = {len(q) for q in fixed}
+    if sizes in ({3}, {4}):
+        return Surface(np.array(verts), np.array(fixed))
+    tris, _ = _faces_from_polygons(fixed)
+    return Surface(np.array(verts), tris)
+
+
+_VTK_TYPES = {
+    "Int8": np.int8, "UInt8": np.uint8, "Int16": np.int16, "UInt16": np.uint16,
+    "Int32": np.int32, "UInt32": np.uint32, "Int64": np.int64, "UInt64": np.uint64,
+    "Float32": np.float32, "Float64": np.float64,
+}
+
+
+def _read_vtp(p: Path) -> Surface:
+    raw = p.read_bytes()
+    # The appended block is raw binary after '<AppendedData encoding="raw">' and '_'; the XML
+    # parser cannot take it, so cut it off first.
+    app_tag = raw.find(b"<AppendedData")
+    appended = b""
+    encoding = "raw"
+    if app_tag >= 0:
+        tag_end = raw.find(b">", app_tag)
+        head = raw[app_tag:tag_end]
+        if b'encoding="base64"' in head:
+            encoding = "base64"
+        start = raw.find(b"_", tag_end) + 1
+        end = raw.rfind(b"</AppendedData>")
+        appended = raw[start:end]
+        xml_text = raw[:app_tag] + b"</VTKFile>"
+    else:
+        xml_text = raw
+    try:
+        root = ET.fromstring(xml_text)
+    except ET.ParseError as exc:
+        raise DecalmapsError(f"{p}: not a VTK XML file ({exc})") from None
+    if root.get("type") != "PolyData":
+        raise DecalmapsError(f"{p}: VTK XML type is {root.get('type')!r}, expected 'PolyData'")
+    header_t = np.uint64 if root.get("header_type", "UInt32") == "UInt64" else np.uint32
+    compressed = root.get("compressor") is not None
+    little = root.get("byte_order", "LittleEndian") == "LittleEndian"
+
+    def decode_block(buf: bytes) -> bytes:
+        hsize = np.dtype(header_t).itemsize
+        if not compressed:
+            n = int(np.frombuffer(buf[:hsize], dtype=header_t)[0])
+            return buf[hsize:hsize + n]
+        nblocks = int(np.frombuffer(buf[:hsize], dtype=header_t)[0])
+        hdr = np.frombuffer(buf[: hsize * (3 + nblocks)], dtype=header_t)
+        sizes = hdr[3:]
+        pos = hsize * (3 + nblocks)
+        out = b""
+        for s in sizes:
+            out += zlib.decompress(buf[pos:pos + int(s)])
+            pos += int(s)
+        return out
+
+    def read_array(el) -> np.ndarray:
+        dtype = np.dtype(_VTK_TYPES[el.get("type")])
+        if not little:
+            dtype = dtype.newbyteorder(">")
+        ncomp = int(el.get("NumberOfComponents", "1"))
+        fmt = el.get("format", "ascii")
+        if fmt == "ascii":
+            data = np.array((el.text or "").split(), dtype=dtype)
+        elif fmt == "binary":
+            data = np.frombuffer(decode_block(base64.b64decode((el.text or "").strip())), dtype=dtype)
+        else:
+            off = int(el.get("offset"))
+            if encoding == "raw":
+                data = np.frombuffer(decode_block(appended[off:]), dtype=dtype)
+            else:
+                data = np.frombuffer(decode_block(base64.b64decode(appended.strip()[off:])), dtype=dtype)
+        return data.reshape(-1, ncomp) if ncomp > 1 else data
+
+    piece = root.find("PolyData/Piece")
+    if piece is None:
+        raise DecalmapsError(f"{p}: no PolyData/Piece element")
+    pts_el = piece.find("Points/DataArray")
+    polys_el = piece.find("Polys")
+    if pts_el is None or polys_el is None:
+        raise DecalmapsError(f"{p}: no Points or no Polys")
+    points = read_array(pts_el).astype(np.float64)
+    arrays = {a.get("Name"): a for a in polys_el.findall("DataArray")}
+    conn = read_array(arrays["connectivity"]).astype(np.int64)
+    offsets = read_array(arrays["offsets"]).astype(np.int64)
+    starts = np.concatenate([[0], offsets[:-1]])
+    sizes = offsets - starts
+    if np.all(sizes == 3):
+        faces = conn.reshape(-1, 3)
+    elif np.all(sizes == 4):
+        faces = conn.reshape(-1, 4)
+    else:
+        faces, _ = _faces_from_polygons([conn[s:e] for s, e in zip(starts, offsets)])
+    point_data, normals = {}, None
+    pd_el = piece.find("PointData")
+    normals_name = pd_el.get("Normals") if pd_el is not None else None
+    for a in (pd_el.findall("DataArray") if pd_el is not None else []):
+        arr = read_array(a)
+        if a.get("Name") == normals_name and arr.shape == points.shape:
+            normals = arr
+        elif arr.ndim == 1 or arr.shape[1] in (1, 3):
+            point_data[a.get("Name")] = arr
+    cell_data = {}
+    cd_el = piece.find("CellData")
+    for a in (cd_el.findall("DataArray") if cd_el is not None else []):
+        arr = read_array(a)
+        if len(arr) == len(offsets) and (arr.ndim == 1 or arr.shape[1] in (1, 3)):
+            cell_data[a.get("Name")] = arr
+    if faces.shape[0] != len(offsets):
+        cell_data = {}
+    return Surface(points, faces, normals=normals, point_data=point_data, cell_data=cell_data)
+
+
+def from_meshio(mesh, *, name: str = "mesh") -> Surface:
+    """Convert a ``meshio.Mesh`` (its triangle and quad cells) to a :class:`Surface`."""
+    blocks = [(i, c) for i, c in enumerate(mesh.cells) if c.type in ("triangle", "quad")]
+    if not blocks:
+        types = ", ".join(sorted({c.type for c in mesh.cells})) or "none"
+        raise DecalmapsError(f"{name}: no triangle or quad cells (cell types: {types})")
+    if len({c.type for _, c in blocks}) > 1:
+        # mixed triangles and quads: split quads here so one (m, 3) array results
+        faces, cell_index = [], []
+        for _, c in blocks:
+            d = np.asarray(c.data)
+            if c.type == "quad":
+                d = np.concatenate([d[:, [0, 1, 2]], d[:, [0, 2, 3]]])
+            faces.append(d)
+        faces = np.concatenate(faces)
+        cell_data = {}
+    else:
+        faces = np.concatenate([np.asarray(c.data) for _, c in blocks])
+        cell_data = {}
+        for key, per_block in mesh.cell_data.items():
+            parts = [np.asarray(per_block[i]) for i, _ in blocks]
+            arr = np.concatenate(parts)
+            if arr.ndim == 1 or (arr.ndim == 2 and arr.shape[1] in (1, 3)):
+                cell_data[key] = arr
+    point_data = {
+        k: np.asarray(v) for k, v in mesh.point_data.items()
+        if np.asarray(v).ndim == 1 or np.asarray(v).shape[1] in (1, 3)
+    }
+    normals = None
+    for key in ("Normals", "normals", "obj:vn"):
+        if key in point_data and point_data[key].shape == mesh.points[:, :3].shape:
+            normals = point_data.pop(key)
+            break
+    pts = np.asarray(mesh.points, dtype=np.float64)
+    if pts.shape[1] == 2:
+        pts = np.column_stack([pts, np.zeros(len(pts))])
+    return Surface(pts, faces, normals=normals, point_data=point_data, cell_data=cell_data)
+
+
+def as_surface(obj) -> Surface:
+    """Accept a :class:`Surface`, a path, a meshio mesh or a PyVista PolyData."""
+    if isinstance(obj, Surface):
+        return obj
+    if isinstance(obj, (str, os.PathLike)):
+        return read_mesh(obj)
+    if hasattr(obj, "cells") and hasattr(obj, "points") and hasattr(obj, "cell_data"):
+        return from_meshio(obj)
+    if hasattr(obj, "faces") and hasattr(obj, "points") and hasattr(obj, "point_data"):
+        # PyVista PolyData: faces is a flat [n, i0, ..., n, ...] array
+        if hasattr(obj, "triangulate"):
+            obj = obj.triangulate()
+        flat = np.asarray(obj.faces)
+        faces = flat.reshape(-1, 4)[:, 1:]
+        pd = {k: np.asarray(obj.point_data[k]) for k in obj.point_data.keys()}
+        cd = {k: np.asarray(obj.cell_data[k]) for k in obj.cell_data.keys()}
+        return Surface(np.asarray(obj.points), faces, point_data=pd, cell_data=cd)
+    raise DecalmapsError(f"cannot make a surface from {type(obj).__name__}")

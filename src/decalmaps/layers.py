@@ -1,0 +1,295 @@
+"""Layers: data -> what to draw. A layer describes itself; the renderer draws descriptions.
+
+* :class:`ColormapLayer` colours the surface by one attribute: continuous scalars through a
+  colour map and ``clim``, categorical data through a qualitative palette (never interpolated
+  across faces: a per-vertex category takes the nearest corner's value).
+* :class:`DecalLayer` lays decals from a :class:`DecalMap`: where (placement), how big
+  (``radius``, optionally ``scale`` by an attribute), how opaque, which image (``image_by``),
+  which way (``orient``), deformed by a vector field or not, and with which radial estimator.
+
+Keyword names follow PyVista / matplotlib (``scalars``, ``cmap``, ``clim``, ``opacity``,
+``nan_color``, ``n_colors``; ``orient``, ``scale``, ``factor`` from ``glyph()``). Every argument
+after the first is keyword-only and unknown keywords are rejected by Python itself.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import param, placement
+from .colors import colormap_lut, palette, to_rgba
+from .decalmap import DecalMap
+from .errors import DecalmapsError
+from .surface import Surface
+
+__all__ = ["ColormapLayer", "DecalLayer", "ColormapDescription", "DecalDescription"]
+
+
+def _range(values, clim, name):
+    if clim is not None:
+        lo, hi = (float(x) for x in clim)
+        if not (np.isfinite(lo) and np.isfinite(hi)):
+            raise DecalmapsError(f"clim for {name!r} must be finite, got {clim}")
+        return lo, hi
+    finite = np.asarray(values, np.float64)
+    finite = finite[np.isfinite(finite)]
+    if finite.size == 0:
+        raise DecalmapsError(f"attribute {name!r} has no finite values to take a range from")
+    return float(finite.min()), float(finite.max())
+
+
+@dataclass(frozen=True)
+class ColormapDescription:
+    values: np.ndarray      # float32, per vertex or per triangle; NaN kept
+    per_face: bool
+    categorical: bool
+    lut: np.ndarray         # (k, 4) float32
+    clim: tuple
+    n_colors: int           # 0 = continuous
+    nan_color: tuple
+    opacity: float
+
+
+class ColormapLayer:
+    """Colour the surface by an attribute.
+
+    Parameters
+    ----------
+    scalars : str
+        Attribute name (point or cell data).
+    cmap : str or list of colours
+        A matplotlib colour map (continuous data) or palette (categorical data).
+    clim : (float, float), optional
+        Value range mapped to the colour map; the data range by default.
+    opacity : float
+    nan_color : colour
+    n_colors : int, optional
+        Quantise a continuous map into this many bands.
+    categorical : bool, optional
+        Force categorical (palette) or continuous treatment; by default from the data.
+
+    Examples
+    --------
+    >>> layer = ColormapLayer("temperature", cmap="coolwarm", clim=(0, 40))
+    """
+
+    def __init__(self, scalars: str, *, cmap=None, clim=None, opacity: float = 1.0, nan_color="gray",
+                 n_colors: int | None = None, categorical: bool | None = None, visible: bool = True):
+        if not isinstance(scalars, str):
+            raise DecalmapsError(f"scalars must be an attribute name, got {type(scalars).__name__}")
+        if not 0.0 <= float(opacity) <= 1.0:
+            raise DecalmapsError(f"opacity must be in [0, 1], got {opacity}")
+        if n_colors is not None and int(n_colors) < 1:
+            raise DecalmapsError(f"n_colors must be >= 1, got {n_colors}")
+        self.scalars, self.cmap, self.clim = scalars, cmap, clim
+        self.opacity, self.nan_color, self.n_colors = float(opacity), nan_color, n_colors
+        self.categorical, self.visible = categorical, visible
+        self._cache = None
+
+    def describe(self, surface: Surface) -> ColormapDescription:
+        if self._cache is not None and self._cache[0] is surface:
+            return self._cache[1]
+        desc = self._describe(surface)
+        self._cache = (surface, desc)
+        return desc
+
+    def _describe(self, surface: Surface) -> ColormapDescription:
+        att = surface[self.scalars]
+        if att.kind == "vector":
+            raise DecalmapsError(f"ColormapLayer: attribute {self.scalars!r} is a vector; colour by a scalar")
+        categorical = att.kind == "categorical" if self.categorical is None else bool(self.categorical)
+        per_face = att.association == "cell"
+        values = surface.triangle_values(self.scalars) if per_face else att.values
+        values = np.asarray(values, dtype=np.float32)
+        if categorical:
+            if np.isnan(values).any():
+                raise DecalmapsError(f"categorical attribute {self.scalars!r} contains NaN")
+            codes = values.astype(np.int64)
+            n_cat = int(codes.max()) + 1 if codes.size else 1
+            lut = palette(self.cmap or "tab10", n_cat)
+            clim = (0.0, float(len(lut)))
+        else:
+            lut = colormap_lut(self.cmap or "viridis")
+            clim = _range(values, self.clim, self.scalars)
+        return ColormapDescription(values, per_face, categorical, lut, clim, int(self.n_colors or 0),
+                                   to_rgba(self.nan_color, name="nan_color"), self.opacity)
+
+    def __repr__(self):
+        return f"ColormapLayer({self.scalars!r}, cmap={self.cmap!r})"
+
+
+@dataclass(frozen=True)
+class DecalDescription:
+    decals: placement.DecalSet   # sorted in draw order
+    decal_map: DecalMap
+    estimator: str
+    b: float
+    deform_values: np.ndarray | None   # (n, 3) float32 per vertex or per triangle
+    deform_per_face: bool
+    max_angle: float | None
+    method: str
+
+
+def _per_decal(value, ds, surface, name, value_range, out_range):
+    """A float or an attribute name mapped linearly from value_range onto out_range."""
+    if isinstance(value, str):
+        att = surface[value]
+        v = ds.data[value]
+        if att.kind == "vector":
+            v = np.linalg.norm(v, axis=1)
+        lo, hi = _range(v, value_range, value)
+        t = np.clip((v - lo) / (hi - lo), 0, 1) if hi > lo else np.ones_like(v)
+        if np.isnan(t).any():
+            raise DecalmapsError(f"{name}: attribute {value!r} is NaN at {int(np.isnan(t).sum())} decal centres")
+        return out_range[0] + (out_range[1] - out_range[0]) * t
+    return np.full(len(ds), float(value))
+
+
+class DecalLayer:
+    """A layer of decals.
+
+    Parameters
+    ----------
+    decals : DecalMap, str or image
+        The decal map, or a glyph name / image for a one-image map.
+    centers : "uniform", (n, 3) array, Samples or DecalSet
+        Placement: ``"uniform"`` places ``n_decals`` seeded area-uniform points; an array of
+        points is snapped to the surface (``max_distance``).
+    n_decals : int
+        Number of decals for ``"uniform"``.
+    radius : float
+        Sphere radius in world units (with ``scale``: the largest radius).
+    scale : str, optional
+        Attribute (a vector's magnitude) that scales each radius linearly over ``scale_range``,
+        times ``radius``.
+    opacity : float or str
+        Constant, or an attribute mapped over ``opacity_range``.
+    tint : colour
+        Multiplies the decal image (premultiplied).
+    image_by : str or (str, str), optional
+        Attribute(s) that pick the image of a 1D (2D) decal map by quantised bins over ``clim``.
+    orient : None, "random", (x, y, z) or str
+        The image's +u direction: a deterministic default, a seeded random angle, a fixed world
+        direction projected on the tangent plane, or a vector attribute (Sec. 3.4).
+    deform : bool
+        Deform by the ``orient`` vector field (eq. 5, with ``theta = theta0 - thetaV``).
+    estimator : {"euclidean", "cosine", "isophotic"}
+    b : float
+        Isophotic exponent (the paper uses 4..6).
+    max_angle : float, optional
+        Normal guard in degrees: reject surface points whose normal turns more than this from the
+        decal normal (keeps a decal off a nearby opposite sheet).
+    seed : int
+    method : {"direct"}
+
+    Examples
+    --------
+    >>> layer = DecalLayer("arrow", n_decals=500, radius=0.05, orient="flow", deform=True)
+    """
+
+    def __init__(self, decals, *, centers="uniform", n_decals: int = 1000, radius: float = 0.05,
+                 scale: str | None = None, scale_range=None, factor=(0.3, 1.0),
+                 opacity=1.0, opacity_range=None, opacity_factor=(0.2, 1.0), tint="white",
+                 image_by=None, clim=None, orient=None, deform: bool = False,
+                 estimator: str = "euclidean", b: float = 5.0, max_angle: float | None = None,
+                 max_distance: float | None = None, seed: int = 0, method: str = "direct",
+                 visible: bool = True):
+        self.decal_map = decals if isinstance(decals, DecalMap) else DecalMap(decals)
+        param.check_estimator(estimator)
+        if method not in ("direct",):
+            raise DecalmapsError(f"method must be 'direct', got {method!r}")
+        if not (np.isfinite(radius) and radius > 0):
+            raise DecalmapsError(f"radius must be > 0, got {radius}")
+        if not isinstance(opacity, str) and not 0.0 <= float(opacity) <= 1.0:
+            raise DecalmapsError(f"opacity must be in [0, 1] or an attribute name, got {opacity}")
+        if deform and not isinstance(orient, str) or (deform and orient == "random"):
+            raise DecalmapsError("deform=True needs orient=<vector attribute name>")
+        if max_angle is not None and not 0 < max_angle <= 180:
+            raise DecalmapsError(f"max_angle must be in (0, 180] degrees, got {max_angle}")
+        self.centers, self.n_decals, self.radius = centers, n_decals, float(radius)
+        self.scale, self.scale_range, self.factor = scale, scale_range, factor
+        self.opacity, self.opacity_range, self.opacity_factor = opacity, opacity_range, opacity_factor
+        self.tint = to_rgba(tint, name="tint")
+        self.image_by, self.clim = image_by, clim
+        self.orient, self.deform = orient, bool(deform)
+        self.estimator, self.b, self.max_angle = estimator, float(b), max_angle
+        self.max_distance, self.seed, self.method, self.visible = max_distance, seed, method, visible
+        self._cache = None
+
+    # ------------------------------------------------------------------ placement
+    def _samples(self, surface):
+        c = self.centers
+        if isinstance(c, placement.DecalSet):
+            return None, c
+        if isinstance(c, placement.Samples):
+            return c, None
+        if isinstance(c, str):
+            if c != "uniform":
+                raise DecalmapsError(f"centers must be 'uniform', points, Samples or a DecalSet, got {c!r}")
+            return placement.uniform(surface, self.n_decals, seed=self.seed), None
+        samples, _ = placement.snap(surface, c, max_distance=self.max_distance)
+        return samples, None
+
+    def describe(self, surface: Surface) -> DecalDescription:
+        if self._cache is not None and self._cache[0] is surface:
+            return self._cache[1]
+        samples, ds = self._samples(surface)
+        if ds is None:
+            ds = placement.decal_set(surface, samples)
+        ds.radius = self.radius * (_per_decal(self.scale, ds, surface, "scale", self.scale_range, self.factor)
+                                   if self.scale else np.ones(len(ds)))
+        ds.opacity = _per_decal(self.opacity, ds, surface, "opacity", self.opacity_range, self.opacity_factor)
+        ds.tint = np.broadcast_to(np.asarray(self.tint), (len(ds), 4)).copy()
+        ds.tangent_u = self._orientation(surface, ds)
+        ds.decal_index = self._images(surface, ds)
+        deform_values, per_face = None, False
+        if self.deform:
+            att = surface[self.orient]
+            per_face = att.association == "cell"
+            deform_values = surface.triangle_values(self.orient) if per_face else att.values
+            if not np.isfinite(deform_values).all():
+                raise DecalmapsError(f"deform: vector field {self.orient!r} contains NaN or inf")
+        desc = DecalDescription(ds.sorted(), self.decal_map, self.estimator, self.b,
+                                None if deform_values is None else np.asarray(deform_values, np.float32),
+                                per_face, self.max_angle, self.method)
+        self._cache = (surface, desc)
+        return desc
+
+    def _orientation(self, surface, ds):
+        o = self.orient
+        base = param.default_tangent(ds.normal)
+        if o is None:
+            return base
+        if isinstance(o, str) and o == "random":
+            rng = np.random.default_rng(self.seed + 1)
+            return param.tangent_frame(ds.normal, angle=rng.uniform(0, 2 * np.pi, len(ds)))
+        if isinstance(o, str):
+            att = surface[o]
+            if att.kind != "vector":
+                raise DecalmapsError(f"orient: attribute {o!r} is {att.kind}, need a vector field")
+            return param.orient_by_field(ds.data[o], ds.normal, base)
+        d = np.asarray(o, dtype=np.float64)
+        if d.shape != (3,) or not np.isfinite(d).all() or not np.any(d):
+            raise DecalmapsError(f"orient must be None, 'random', an attribute name or a non-zero (x, y, z), got {o!r}")
+        return param.tangent_frame(ds.normal, direction=d)
+
+    def _images(self, surface, ds):
+        m = self.decal_map
+        if self.image_by is None:
+            return np.zeros(len(ds), np.int64)
+        names = (self.image_by,) if isinstance(self.image_by, str) else tuple(self.image_by)
+        values, ranges = [], []
+        clims = self.clim if (self.clim is not None and len(names) > 1) else [self.clim] * len(names)
+        for name, clim in zip(names, clims):
+            att = surface[name]  # raises a clear error for an unknown name
+            v, full = ds.data[name], att.values
+            if att.kind == "vector":
+                v, full = np.linalg.norm(v, axis=1), np.linalg.norm(full, axis=1)
+            values.append(v)
+            ranges.append(_range(full, clim, name))
+        return m.pick(*values, ranges=ranges)
+
+    def __repr__(self):
+        return f"DecalLayer({self.decal_map!r}, estimator={self.estimator!r})"

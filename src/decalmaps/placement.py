@@ -1,0 +1,235 @@
+"""Where decals go on a surface: samples as (face, barycentric) pairs, and DecalSet assembly.
+
+A placement returns :class:`Samples` (points on triangles, with the triangle and barycentric
+coordinates), so that every per-vertex attribute can be interpolated exactly at the decal
+centre and every per-face attribute read from its face. :func:`decal_set` turns samples into the
+struct-of-arrays :class:`DecalSet` that the renderer draws.
+
+This module holds the minimal strategies of the foundation: seeded area-weighted uniform
+sampling, and user points snapped to the surface.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .errors import DecalmapsError
+from .surface import Surface
+
+__all__ = ["Samples", "DecalSet", "uniform", "snap", "decal_set", "interpolate"]
+
+
+@dataclass(frozen=True)
+class Samples:
+    """Points on a surface: ``points`` (n, 3), ``faces`` (n,) triangle ids, ``bary`` (n, 3)."""
+
+    points: np.ndarray
+    faces: np.ndarray
+    bary: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.faces)
+
+
+@dataclass
+class DecalSet:
+    """Decals as struct-of-arrays (DESIGN.md); every array has one row per decal."""
+
+    center: np.ndarray       # (n, 3) world
+    normal: np.ndarray       # (n, 3) unit surface normal at the centre
+    tangent_u: np.ndarray    # (n, 3) unit tangent: the image's +u direction
+    radius: np.ndarray       # (n,) sphere radius, world units
+    decal_index: np.ndarray  # (n,) image in the decal map
+    tint: np.ndarray         # (n, 4) RGBA multiplier
+    opacity: np.ndarray      # (n,) in [0, 1]
+    order: np.ndarray        # (n,) draw order: higher is drawn later (on top)
+    face: np.ndarray         # (n,) triangle under the centre
+    data: dict = field(default_factory=dict)  # attribute name -> values at the centres
+
+    def __len__(self) -> int:
+        return len(self.radius)
+
+    def sorted(self) -> "DecalSet":
+        """The same decals in draw order (stable in the index for equal ``order``)."""
+        idx = np.argsort(self.order, kind="stable")
+        return DecalSet(**{k: (v[idx] if isinstance(v, np.ndarray) else {n: a[idx] for n, a in v.items()})
+                           for k, v in self.__dict__.items()})
+
+
+def uniform(surface: Surface, n: int, *, seed: int = 0) -> Samples:
+    """``n`` seeded points, uniform in area over the surface.
+
+    Examples
+    --------
+    >>> s = uniform(surf, 1000, seed=1)  # doctest: +SKIP
+    """
+    if not isinstance(n, (int, np.integer)) or n < 1:
+        raise DecalmapsError(f"number of decals must be a positive integer, got {n!r}")
+    rng = np.random.default_rng(seed)
+    cdf = np.cumsum(surface.face_areas)
+    faces = np.searchsorted(cdf, rng.random(n) * cdf[-1], side="right")
+    faces = np.minimum(faces, surface.n_faces - 1)
+    r1, r2 = rng.random(n), rng.random(n)
+    s1 = np.sqrt(r1)
+    bary = np.column_stack([1 - s1, s1 * (1 - r2), s1 * r2])
+    tri = surface.vertices[surface.faces[faces]]
+    points = np.einsum("nk,nkd->nd", bary, tri)
+    return Samples(points, faces, bary)
+
+
+def _closest_on_triangles(p, a, b, c):
+    """Closest point on triangles (a, b, c) to points p, all (n, 3); returns point and bary."""
+    ab, ac, ap = b - a, c - a, p - a
+    d1, d2 = np.einsum("ij,ij->i", ab, ap), np.einsum("ij,ij->i", ac, ap)
+    bp = p - b
+    d3, d4 = np.einsum("ij,ij->i", ab, bp), np.einsum("ij,ij->i", ac, bp)
+    cp = p - c
+    d5, d6 = np.einsum("ij,ij->i", ab, cp), np.einsum("ij,ij->i", ac, cp)
+    va = d3 * d6 - d5 * d4
+    vb = d5 * d2 - d1 * d6
+    vc = d1 * d4 - d3 * d2
+    n = len(p)
+    bary = np.zeros((n, 3))
+    done = np.zeros(n, bool)
+
+    def put(mask, w):
+        m = mask & ~done
+        bary[m] = w[m] if w.ndim == 2 else w
+        done[m] = True
+
+    one = np.ones(n)
+    put((d1 <= 0) & (d2 <= 0), np.column_stack([one, 0 * one, 0 * one]))
+    put((d3 >= 0) & (d4 <= d3), np.column_stack([0 * one, one, 0 * one]))
+    put((d6 >= 0) & (d5 <= d6), np.column_stack([0 * one, 0 * one, one]))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = d1 / (d1 - d3)
+        put((vc <= 0) & (d1 >= 0) & (d3 <= 0), np.column_stack([1 - t, t, 0 * one]))
+        t = d2 / (d2 - d6)
+        put((vb <= 0) & (d2 >= 0) & (d6 <= 0), np.column_stack([1 - t, 0 * one, t]))
+        t = (d4 - d3) / ((d4 - d3) + (d5 - d6))
+        put((va <= 0) & ((d4 - d3) >= 0) & ((d5 - d6) >= 0), np.column_stack([0 * one, 1 - t, t]))
+        denom = 1.0 / (va + vb + vc)
+        v, w = vb * denom, vc * denom
+        put(np.ones(n, bool), np.column_stack([1 - v - w, v, w]))
+    q = bary[:, :1] * a + bary[:, 1:2] * b + bary[:, 2:3] * c
+    return q, bary
+
+
+def snap(surface: Surface, points, *, max_distance: float | None = None, on_far: str = "raise",
+         k: int = 8) -> tuple[Samples, np.ndarray]:
+    """Snap points to the nearest surface point.
+
+    Candidate triangles are those around the ``k`` nearest vertices; the exact closest point on
+    each candidate is taken. Points farther than ``max_distance`` raise (``on_far="raise"``) or
+    are dropped (``on_far="drop"``, with a warning that counts them).
+
+    Returns
+    -------
+    samples : Samples
+    kept : ndarray of int
+        Index into ``points`` of each sample.
+    """
+    from scipy.spatial import cKDTree
+
+    pts = np.asarray(points, dtype=np.float64)
+    if pts.ndim != 2 or pts.shape[1] != 3 or len(pts) == 0:
+        raise DecalmapsError(f"points must have shape (n, 3) with n >= 1, got {pts.shape}")
+    if not np.isfinite(pts).all():
+        raise DecalmapsError("points contain NaN or inf")
+    if on_far not in ("raise", "drop"):
+        raise DecalmapsError(f"on_far must be 'raise' or 'drop', got {on_far!r}")
+    V, F = surface.vertices, surface.faces
+    # vertex -> incident triangles as CSR
+    order = np.argsort(F.ravel(), kind="stable")
+    tri_of = order // 3
+    starts = np.searchsorted(F.ravel()[order], np.arange(len(V) + 1))
+    k = min(k, len(V))
+    _, nearest = cKDTree(V).query(pts, k=k)
+    nearest = nearest.reshape(len(pts), -1)
+    best_d = np.full(len(pts), np.inf)
+    best_q = np.zeros_like(pts)
+    best_f = np.zeros(len(pts), np.int64)
+    best_b = np.zeros((len(pts), 3))
+    for j in range(nearest.shape[1]):
+        vid = nearest[:, j]
+        counts = starts[vid + 1] - starts[vid]
+        rows = np.repeat(np.arange(len(pts)), counts)
+        offs = np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts)
+        tris = tri_of[np.repeat(starts[vid], counts) + offs]
+        q, b = _closest_on_triangles(pts[rows], V[F[tris, 0]], V[F[tris, 1]], V[F[tris, 2]])
+        d = np.linalg.norm(q - pts[rows], axis=1)
+        # per point minimum over its candidate rows
+        sort = np.lexsort((d, rows))
+        first = np.concatenate([[True], rows[sort][1:] != rows[sort][:-1]])
+        sel = sort[first]
+        r = rows[sel]
+        better = d[sel] < best_d[r]
+        r, sel = r[better], sel[better]
+        best_d[r], best_q[r], best_f[r], best_b[r] = d[sel], q[sel], tris[sel], b[sel]
+    kept = np.arange(len(pts))
+    if max_distance is not None:
+        far = best_d > max_distance
+        if far.any():
+            if on_far == "raise":
+                i = int(np.argmax(far))
+                raise DecalmapsError(
+                    f"{int(far.sum())} points lie farther than max_distance={max_distance} from the "
+                    f"surface (point {i} at distance {best_d[i]:.4g})")
+            import warnings
+
+            warnings.warn(f"dropped {int(far.sum())} points farther than {max_distance} from the surface",
+                          stacklevel=2)
+            kept = kept[~far]
+            if len(kept) == 0:
+                raise DecalmapsError("no point lies within max_distance of the surface")
+    return Samples(best_q[kept], best_f[kept], best_b[kept]), kept
+
+
+def interpolate(surface: Surface, name: str, samples: Samples) -> np.ndarray:
+    """An attribute at sample points: barycentric for per-vertex data (nearest corner for
+    categorical data, which is never interpolated), the face's value for per-face data."""
+    att = surface[name]
+    if att.association == "cell":
+        return att.values[surface.face_origin[samples.faces]]
+    corner_vals = att.values[surface.faces[samples.faces]]  # (n, 3) or (n, 3, 3)
+    if att.kind == "categorical":
+        return corner_vals[np.arange(len(samples)), np.argmax(samples.bary, axis=1)]
+    if att.kind == "vector":
+        return np.einsum("nk,nkd->nd", samples.bary, corner_vals.astype(np.float64))
+    return np.einsum("nk,nk->n", samples.bary, corner_vals.astype(np.float64))
+
+
+def decal_set(surface: Surface, samples: Samples, *, radius=1.0, tangent_u=None, decal_index=0,
+              tint=(1.0, 1.0, 1.0, 1.0), opacity=1.0, order=None) -> DecalSet:
+    """Assemble a :class:`DecalSet` at samples, with normals and all attributes sampled there."""
+    from .param import default_tangent
+
+    n = len(samples)
+    if n == 0:
+        raise DecalmapsError("no decals to place: the placement returned no samples")
+    vn = surface.normals[surface.faces[samples.faces]]
+    normal = np.einsum("nk,nkd->nd", samples.bary, vn)
+    length = np.linalg.norm(normal, axis=1, keepdims=True)
+    normal = np.where(length > 1e-12, normal / np.maximum(length, 1e-300), surface.face_normals[samples.faces])
+    r = np.broadcast_to(np.asarray(radius, dtype=np.float64), (n,)).copy()
+    if not np.isfinite(r).all() or (r <= 0).any():
+        bad = r[~(np.isfinite(r) & (r > 0))][0]
+        raise DecalmapsError(f"radius must be finite and > 0, got {bad}")
+    op = np.broadcast_to(np.asarray(opacity, dtype=np.float64), (n,)).copy()
+    if not np.isfinite(op).all():
+        raise DecalmapsError("opacity contains NaN or inf")
+    data = {name: interpolate(surface, name, samples) for name in surface.attributes}
+    return DecalSet(
+        center=np.asarray(samples.points, dtype=np.float64),
+        normal=normal,
+        tangent_u=default_tangent(normal) if tangent_u is None else np.asarray(tangent_u, np.float64),
+        radius=r,
+        decal_index=np.broadcast_to(np.asarray(decal_index, np.int64), (n,)).copy(),
+        tint=np.broadcast_to(np.asarray(tint, np.float64), (n, 4)).copy(),
+        opacity=np.clip(op, 0.0, 1.0),
+        order=np.arange(n, dtype=np.float64) if order is None else np.asarray(order, np.float64),
+        face=np.asarray(samples.faces, np.int64),
+        data=data,
+    )

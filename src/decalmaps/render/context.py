@@ -1,0 +1,57 @@
+"""The GPU device a renderer draws with.
+
+There is no global device: each :class:`RenderContext` owns one adapter and device, and a
+renderer takes a context explicitly (or makes its own). Share one context between renderers to
+share GPU memory and compiled pipelines.
+"""
+
+from __future__ import annotations
+
+from ..errors import NoGPUError
+
+__all__ = ["RenderContext"]
+
+_HINT = (
+    "No GPU adapter found. On Debian/Ubuntu without a GPU install the software Vulkan driver: "
+    "`sudo apt-get install mesa-vulkan-drivers`; elsewhere install your GPU's Vulkan, Metal or "
+    "DX12 driver."
+)
+
+
+class RenderContext:
+    """A wgpu adapter and device.
+
+    Parameters
+    ----------
+    power_preference : {"high-performance", "low-power"}
+    """
+
+    def __init__(self, *, power_preference: str = "high-performance"):
+        import wgpu
+
+        try:
+            adapter = wgpu.gpu.request_adapter_sync(power_preference=power_preference)
+        except Exception as exc:  # wgpu raises RuntimeError with backend details
+            raise NoGPUError(f"{_HINT} ({exc})") from exc
+        if adapter is None:
+            raise NoGPUError(_HINT)
+        limits = adapter.limits
+        wanted = {
+            "max-storage-buffer-binding-size": limits["max-storage-buffer-binding-size"],
+            "max-buffer-size": limits["max-buffer-size"],
+            "max-texture-array-layers": limits["max-texture-array-layers"],
+            "max-texture-dimension-2d": limits["max-texture-dimension-2d"],
+        }
+        self.adapter = adapter
+        self.device = adapter.request_device_sync(required_limits=wanted)
+        self.wgpu = wgpu
+        self.pipelines: dict = {}
+
+    @property
+    def device_name(self) -> str:
+        info = self.adapter.info
+        return f"{info.get('device', '?')} ({info.get('backend_type', '?')}, {info.get('adapter_type', '?')})"
+
+    @property
+    def limits(self) -> dict:
+        return self.device.limits

@@ -1,0 +1,303 @@
+"""The offscreen renderer: G-buffer, layers in order, lighting, read-back.
+
+Per frame: (1) the G-buffer pass draws the surface into world position, normal, triangle id +
+barycentrics, and the surface colour (albedo, premultiplied); (2) each visible layer blends
+premultiplied "over" onto the albedo, a colour-map layer as a full-screen pass over the
+G-buffer, a decal layer by its method; (3) the shade pass lights the albedo and writes the
+RGBA8 output. GPU resources for the surface and for each layer's description are built once
+and reused while the scene's objects stay the same, so orbiting costs only the passes.
+
+Nothing here computes data mappings: layers describe (``layers.py``), this draws.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import DecalmapsError
+from ..layers import ColormapLayer, DecalLayer
+from . import gpu
+from .context import RenderContext
+
+__all__ = ["Renderer"]
+
+NAN_SENTINEL = np.float32(3e38)
+ESTIMATOR_CODE = {"euclidean": 0, "cosine": 1, "isophotic": 2}
+
+FMT_POSITION = "rgba32float"
+FMT_NORMAL = "rgba32float"
+FMT_FACE = "rgba32uint"
+FMT_ALBEDO = "rgba16float"
+FMT_DEPTH = "depth32float"
+FMT_OUTPUT = "rgba8unorm"
+
+
+class Renderer:
+    """Draws a :class:`~decalmaps.Scene` offscreen.
+
+    Parameters
+    ----------
+    width, height : int
+        Output size in pixels.
+    context : RenderContext, optional
+        The GPU device; a new one by default.
+
+    Examples
+    --------
+    >>> r = Renderer(width=640, height=512)  # doctest: +SKIP
+    >>> rgba = r.render(scene)  # (512, 640, 4) uint8  # doctest: +SKIP
+    """
+
+    def __init__(self, *, width: int = 1280, height: int = 1024, context: RenderContext | None = None):
+        self.ctx = context or RenderContext()
+        self.device = self.ctx.device
+        self._surface_res = None
+        self._layer_res: dict[int, tuple] = {}
+        self.resize(width, height)
+
+    # ------------------------------------------------------------------ targets
+    def resize(self, width: int, height: int) -> None:
+        for name, v in (("width", width), ("height", height)):
+            if not isinstance(v, (int, np.integer)) or v < 1:
+                raise DecalmapsError(f"{name} must be a positive integer, got {v!r}")
+        max_dim = self.ctx.limits["max-texture-dimension-2d"]
+        if width > max_dim or height > max_dim:
+            raise DecalmapsError(f"{width}x{height} exceeds the device's texture limit {max_dim}")
+        self.width, self.height = int(width), int(height)
+        usage = gpu.TEX_TARGET
+        size = (self.width, self.height, 1)
+        mk = lambda fmt, extra=0: self.device.create_texture(size=size, format=fmt, usage=usage | extra)
+        copy = self.ctx.wgpu.TextureUsage.COPY_SRC
+        self.t_position = mk(FMT_POSITION, copy)
+        self.t_normal = mk(FMT_NORMAL, copy)
+        self.t_face = mk(FMT_FACE, copy)
+        self.t_albedo = mk(FMT_ALBEDO, copy)
+        self.t_depth = mk(FMT_DEPTH)
+        self.t_output = mk(FMT_OUTPUT, copy)
+        self._views = {k: getattr(self, k).create_view() for k in
+                       ("t_position", "t_normal", "t_face", "t_albedo", "t_depth", "t_output")}
+        self._last = None
+        # bind groups hold views of the old targets
+        self._layer_res = {}
+        for attr in ("_shade_buf", "_shade_bg"):
+            self.__dict__.pop(attr, None)
+
+    # ------------------------------------------------------------------ resources
+    def _surface_resources(self, surface):
+        if self._surface_res is not None and self._surface_res[0] is surface:
+            return self._surface_res[1]
+        origin = surface.center
+        pos = np.ones((surface.n_vertices, 4), np.float32)
+        pos[:, :3] = surface.vertices - origin
+        nrm = np.zeros((surface.n_vertices, 4), np.float32)
+        nrm[:, :3] = surface.normals
+        res = {
+            "origin": origin,
+            "n_faces": surface.n_faces,
+            "positions": gpu.storage(self.device, pos),
+            "normals": gpu.storage(self.device, nrm),
+            "faces": gpu.storage(self.device, surface.faces.astype(np.uint32).ravel()),
+        }
+        self._surface_res = (surface, res)
+        self._layer_res.clear()
+        return res
+
+    def _layer_resources(self, layer, surface, sres):
+        desc = layer.describe(surface)
+        cached = self._layer_res.get(id(layer))
+        if cached is not None and cached[0] is layer and cached[1] is desc:
+            return desc, cached[2]
+        if isinstance(layer, ColormapLayer):
+            res = self._colormap_resources(desc, sres)
+        else:
+            res = self._decal_resources(desc, sres)
+        self._layer_res[id(layer)] = (layer, desc, res)
+        return desc, res
+
+    def _colormap_resources(self, desc, sres):
+        values = np.where(np.isnan(desc.values), NAN_SENTINEL, desc.values).astype(np.float32)
+        params = np.zeros(12, np.float32)
+        params[0:4] = [desc.clim[0], desc.clim[1], desc.opacity, desc.n_colors]
+        params[4:8] = desc.nan_color
+        flags = params[8:12].view(np.uint32)
+        flags[:3] = [int(desc.per_face), int(desc.categorical), len(desc.lut)]
+        if len(desc.lut) < 2 and not desc.categorical:
+            raise DecalmapsError("a continuous colour map needs at least 2 colours")
+        uniform = gpu.uniform(self.device, params)
+        values_buf = gpu.storage(self.device, values)
+        lut_buf = gpu.storage(self.device, np.asarray(desc.lut, np.float32))
+        bg = gpu.bind_group(self.device, self._pipeline("colormap")[1], [
+            uniform, self._views["t_face"], sres["faces"], values_buf, lut_buf])
+        return {"bind_group": bg, "keep": (uniform, values_buf, lut_buf)}
+
+    def _decal_resources(self, desc, sres):
+        ds = desc.decals
+        n = len(ds)
+        if n * 64 > self.ctx.limits["max-storage-buffer-binding-size"]:
+            raise DecalmapsError(f"{n} decals exceed the device's storage-buffer limit")
+        if desc.decal_map.n_images > self.ctx.limits["max-texture-array-layers"]:
+            raise DecalmapsError(f"the decal map has {desc.decal_map.n_images} images, more than the "
+                                 f"device's {self.ctx.limits['max-texture-array-layers']} array layers")
+        if np.any(ds.decal_index < 0) or np.any(ds.decal_index >= desc.decal_map.n_images):
+            raise DecalmapsError(f"decal_index out of range for a map of {desc.decal_map.n_images} images")
+        data = np.empty((n, 16), np.float32)
+        data[:, 0:3] = ds.center - sres["origin"]
+        data[:, 3] = ds.radius
+        data[:, 4:7] = ds.normal
+        data[:, 7] = ds.decal_index
+        data[:, 8:11] = ds.tangent_u
+        data[:, 11] = ds.opacity
+        data[:, 12:16] = ds.tint
+        decals_buf = gpu.storage(self.device, data)
+        if desc.deform_values is not None:
+            field = np.zeros((len(desc.deform_values), 4), np.float32)
+            field[:, :3] = desc.deform_values
+        else:
+            field = np.zeros((1, 4), np.float32)
+        field_buf = gpu.storage(self.device, field)
+        tex = gpu.texture_array(self.device, desc.decal_map.mip_levels())
+        params = np.zeros(8, np.float32)
+        flags = params[0:4].view(np.uint32)
+        flags[:] = [ESTIMATOR_CODE[desc.estimator], int(desc.deform_values is not None),
+                    int(desc.deform_per_face), int(desc.max_angle is not None)]
+        params[4:8] = [desc.b, np.cos(np.radians(desc.max_angle or 180.0)), 1.0, 0.0]
+        uniform = gpu.uniform(self.device, params)
+        bg = gpu.bind_group(self.device, self._pipeline("decal_direct")[1], [
+            self._camera_buf, uniform, decals_buf, self._views["t_position"], self._views["t_normal"],
+            self._views["t_face"], sres["faces"], field_buf, tex.create_view(dimension="2d-array"),
+            gpu.linear_sampler(self.device)])
+        return {"bind_group": bg, "n": n, "uniform": uniform, "params": params,
+                "keep": (decals_buf, field_buf, tex)}
+
+    # ------------------------------------------------------------------ pipelines
+    def _pipeline(self, name):
+        key = name
+        if key not in self.ctx.pipelines:
+            self.ctx.pipelines[key] = gpu.build_pipeline(self.device, name, {
+                "position": FMT_POSITION, "normal": FMT_NORMAL, "face": FMT_FACE,
+                "albedo": FMT_ALBEDO, "depth": FMT_DEPTH, "output": FMT_OUTPUT})
+        return self.ctx.pipelines[key]
+
+    # ------------------------------------------------------------------ frame
+    def _camera_uniform(self, scene, camera, origin):
+        from ..camera import look_at
+
+        cam = camera or scene.camera
+        eye = cam.position - origin
+        view = look_at(eye, cam.target - origin, cam.up)
+        near, far = cam.near_far(scene.surface.center, scene.surface.radius)
+        proj = cam.projection_matrix(self.width / self.height, near, far)
+        data = np.zeros(40, np.float32)
+        data[0:16] = (proj @ view).T.ravel()
+        data[16:32] = view.T.ravel()
+        data[32:35] = eye
+        data[36:40] = [self.width, self.height, near, far]
+        return data
+
+    def render(self, scene, *, camera=None, read: bool = True):
+        """Draw ``scene`` (from ``camera`` or the scene's) and return (h, w, 4) uint8 RGBA."""
+        device = self.device
+        sres = self._surface_resources(scene.surface)
+        cam_data = self._camera_uniform(scene, camera, sres["origin"])
+        if not hasattr(self, "_camera_buf"):
+            self._camera_buf = gpu.uniform(device, cam_data)
+        device.queue.write_buffer(self._camera_buf, 0, cam_data)
+
+        surf_params = np.asarray(scene.surface_color, np.float32)
+        if "surface_params" not in sres:
+            sres["surface_params"] = gpu.uniform(device, surf_params)
+            sres["gbuffer_bg"] = gpu.bind_group(device, self._pipeline("gbuffer")[1], [
+                self._camera_buf, sres["surface_params"], sres["positions"], sres["normals"], sres["faces"]])
+        device.queue.write_buffer(sres["surface_params"], 0, surf_params)
+
+        layers = []
+        for layer in scene.layers:
+            if getattr(layer, "visible", True):
+                layers.append((layer, *self._layer_resources(layer, scene.surface, sres)))
+
+        enc = device.create_command_encoder()
+        v = self._views
+        # 1. G-buffer
+        rp = enc.begin_render_pass(
+            color_attachments=[gpu.attachment(v["t_position"]), gpu.attachment(v["t_normal"]),
+                               gpu.attachment(v["t_face"]), gpu.attachment(v["t_albedo"])],
+            depth_stencil_attachment={"view": v["t_depth"], "depth_clear_value": 1.0,
+                                      "depth_load_op": "clear", "depth_store_op": "store"})
+        rp.set_pipeline(self._pipeline("gbuffer")[0])
+        rp.set_bind_group(0, sres["gbuffer_bg"])
+        rp.draw(3 * sres["n_faces"], 1)
+        rp.end()
+        # 2. layers, in order
+        for layer, desc, res in layers:
+            if isinstance(layer, ColormapLayer):
+                rp = enc.begin_render_pass(color_attachments=[gpu.attachment(v["t_albedo"], load=True)])
+                rp.set_pipeline(self._pipeline("colormap")[0])
+                rp.set_bind_group(0, res["bind_group"])
+                rp.draw(3, 1)
+                rp.end()
+            elif isinstance(layer, DecalLayer):
+                scale = float(getattr(layer, "radius_scale", 1.0))
+                if res["params"][6] != scale:
+                    res["params"][6] = scale
+                    device.queue.write_buffer(res["uniform"], 0, res["params"])
+                rp = enc.begin_render_pass(
+                    color_attachments=[gpu.attachment(v["t_albedo"], load=True)],
+                    depth_stencil_attachment={"view": v["t_depth"], "depth_read_only": True})
+                rp.set_pipeline(self._pipeline("decal_direct")[0])
+                rp.set_bind_group(0, res["bind_group"])
+                rp.draw(6, res["n"])
+                rp.end()
+        # 3. shade
+        shade = np.zeros(12, np.float32)
+        lt = scene.lighting
+        shade[0:4] = [lt.ambient, lt.diffuse, lt.specular, lt.shininess]
+        shade[4:8] = scene.background
+        shade[8:12].view(np.uint32)[0] = int(lt.enabled)
+        if not hasattr(self, "_shade_buf"):
+            self._shade_buf = gpu.uniform(device, shade)
+            self._shade_bg = gpu.bind_group(device, self._pipeline("shade")[1], [
+                self._camera_buf, self._shade_buf, v["t_albedo"], v["t_position"], v["t_normal"], v["t_face"]])
+        device.queue.write_buffer(self._shade_buf, 0, shade)
+        rp = enc.begin_render_pass(color_attachments=[gpu.attachment(v["t_output"])])
+        rp.set_pipeline(self._pipeline("shade")[0])
+        rp.set_bind_group(0, self._shade_bg)
+        rp.draw(3, 1)
+        rp.end()
+        device.queue.submit([enc.finish()])
+        self._last = {"origin": sres["origin"], "surface": scene.surface}
+        if not read:
+            return None
+        return self.read_output()
+
+    # ------------------------------------------------------------------ read-back
+    def _read(self, tex, bytes_per_texel, dtype, channels):
+        raw = gpu.read_texture(self.device, tex, self.width, self.height, bytes_per_texel)
+        return np.frombuffer(raw, dtype=dtype).reshape(self.height, self.width, channels)
+
+    def read_output(self) -> np.ndarray:
+        """The last frame as (h, w, 4) uint8 RGBA."""
+        return self._read(self.t_output, 4, np.uint8, 4).copy()
+
+    def read_albedo(self) -> np.ndarray:
+        """The composited, unlit colour of the last frame, (h, w, 4) float32 premultiplied."""
+        return self._read(self.t_albedo, 8, np.float16, 4).astype(np.float32)
+
+    def read_gbuffer(self) -> dict:
+        """The last frame's G-buffer in the surface's own coordinates.
+
+        Returns a dict with ``position`` and ``normal`` (h, w, 3) float64, ``face`` (h, w) int64
+        triangle id (-1 on the background) and ``bary`` (h, w, 3).
+        """
+        if self._last is None:
+            raise DecalmapsError("nothing rendered yet")
+        pos = self._read(self.t_position, 16, np.float32, 4)
+        nrm = self._read(self.t_normal, 16, np.float32, 4)
+        face = self._read(self.t_face, 16, np.uint32, 4)
+        b12 = face[..., 1:3].copy().view(np.float32).astype(np.float64)
+        bary = np.concatenate([1.0 - b12.sum(-1, keepdims=True), b12], axis=-1)
+        return {
+            "position": pos[..., :3].astype(np.float64) + self._last["origin"],
+            "normal": nrm[..., :3].astype(np.float64),
+            "face": face[..., 0].astype(np.int64) - 1,
+            "bary": bary,
+        }

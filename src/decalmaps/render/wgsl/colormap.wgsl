@@ -1,0 +1,78 @@
+// Colour-map layer: a full-screen pass that reads each pixel's triangle and barycentrics from
+// the G-buffer and colours it by an attribute. Scalars are interpolated before the lookup
+// (never colours); categories are never interpolated (nearest corner or the face's value).
+// #include common.wgsl
+
+struct ColormapParams {
+    range: vec4<f32>,      // lo, hi, opacity, n_colors (0 = continuous)
+    nan_color: vec4<f32>,  // straight alpha
+    flags: vec4<u32>,      // per_face, categorical, lut size, unused
+};
+
+// NaN cannot be tested reliably in WGSL (compilers may assume no NaN), so the CPU writes
+// values above this for NaN.
+const NAN_SENTINEL: f32 = 1e38;
+
+@group(0) @binding(0) var<uniform> u_cmap: ColormapParams;
+@group(0) @binding(1) var t_face: texture_2d<u32>;
+@group(0) @binding(2) var<storage, read> sb_faces: array<u32>;
+@group(0) @binding(3) var<storage, read> sb_values: array<f32>;
+@group(0) @binding(4) var<storage, read> sb_lut: array<vec4<f32>>;
+
+@vertex
+fn vs_main(@builtin(vertex_index) vi: u32) -> @builtin(position) vec4<f32> {
+    return fullscreen_position(vi);
+}
+
+fn lut_linear(t: f32) -> vec4<f32> {
+    let n = u_cmap.flags.z;
+    let x = clamp(t, 0.0, 1.0) * f32(n - 1u);
+    let i0 = min(u32(floor(x)), n - 2u);
+    let f = x - f32(i0);
+    return mix(sb_lut[i0], sb_lut[i0 + 1u], f);
+}
+
+@fragment
+fn fs_main(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
+    let texel = textureLoad(t_face, vec2<i32>(frag.xy), 0);
+    if (texel.x == 0u) {
+        discard;
+    }
+    let face = gbuffer_face(texel);
+    let bary = gbuffer_bary(texel);
+    var s: f32;
+    var is_nan = false;
+    if (u_cmap.flags.x == 1u) {
+        s = sb_values[face];
+        is_nan = s > NAN_SENTINEL;
+    } else {
+        let s0 = sb_values[sb_faces[3u * face]];
+        let s1 = sb_values[sb_faces[3u * face + 1u]];
+        let s2 = sb_values[sb_faces[3u * face + 2u]];
+        is_nan = max(s0, max(s1, s2)) > NAN_SENTINEL;
+        if (u_cmap.flags.y == 1u) {
+            // nearest corner; ties go to the lower corner, as numpy's argmax does
+            s = select(select(s2, s1, bary.y >= bary.z), s0, bary.x >= bary.y && bary.x >= bary.z);
+        } else {
+            s = bary.x * s0 + bary.y * s1 + bary.z * s2;
+        }
+    }
+    var color: vec4<f32>;
+    if (is_nan) {
+        color = u_cmap.nan_color;
+    } else if (u_cmap.flags.y == 1u) {
+        let k = u32(max(round(s), 0.0)) % u_cmap.flags.z;
+        color = sb_lut[k];
+    } else {
+        let lo = u_cmap.range.x;
+        let hi = u_cmap.range.y;
+        var t = select(0.5, (s - lo) / (hi - lo), hi > lo);
+        let bands = u_cmap.range.w;
+        if (bands > 0.0) {
+            t = (min(floor(clamp(t, 0.0, 1.0) * bands), bands - 1.0) + 0.5) / bands;
+        }
+        color = lut_linear(t);
+    }
+    let a = color.a * u_cmap.range.z;
+    return vec4<f32>(color.rgb * a, a);
+}

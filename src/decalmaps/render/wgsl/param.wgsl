@@ -1,0 +1,56 @@
+// The decal parametrization (paper Sec. 3), the WGSL twin of decalmaps/param.py.
+// All vectors are in world space; n_c, u_c, n_p are unit vectors.
+// Change one file, change the other: the tests compare them pixel by pixel.
+
+const ESTIMATOR_EUCLIDEAN: u32 = 0u;
+const ESTIMATOR_COSINE: u32 = 1u;
+const ESTIMATOR_ISOPHOTIC: u32 = 2u;
+// Below this |q_c - q_p| the cosine estimator uses its Taylor series about the midpoint;
+// the difference quotient cancels catastrophically in float32.
+const COSINE_SERIES_THRESHOLD: f32 = 1e-2;
+
+// (asin qc - asin qp) / (qc - qp), continuous through qc = qp. Written with select(), not
+// if/else, so callers stay in uniform control flow (dpdx follows).
+fn asin_quotient(qc_in: f32, qp_in: f32) -> f32 {
+    let qc = clamp(qc_in, -1.0, 1.0);
+    let qp = clamp(qp_in, -1.0, 1.0);
+    let delta = qc - qp;
+    let m = 0.5 * (qc + qp);
+    let one_m2 = max(1.0 - m * m, 1e-12);
+    let series = inverseSqrt(one_m2) + (1.0 + 2.0 * m * m) / pow(one_m2, 2.5) * delta * delta / 24.0;
+    let small = abs(delta) < COSINE_SERIES_THRESHOLD;
+    let quotient = (asin(qc) - asin(qp)) / select(delta, 1.0, small);
+    return select(quotient, series, small);
+}
+
+fn radial_coordinate(p: vec3<f32>, n_p: vec3<f32>, c: vec3<f32>, n_c: vec3<f32>,
+                     estimator: u32, b: f32) -> f32 {
+    let d = p - c;
+    let L = length(d);
+    let w = clamp(1.0 - dot(n_p, n_c), 0.0, 2.0);
+    let isophotic = L * (1.0 + select(0.0, pow(w, b), w > 0.0));
+    let safe_L = max(L, 1e-30);
+    let cosine = select(0.0, L * asin_quotient(dot(n_c, d) / safe_L, dot(n_p, d) / safe_L), L > 0.0);
+    return select(select(L, cosine, estimator == ESTIMATOR_COSINE), isophotic,
+                  estimator == ESTIMATOR_ISOPHOTIC);
+}
+
+// theta0: angle of d = p - c projected on the tangent plane, from u_c towards v_c = n_c x u_c.
+fn decal_angle(d: vec3<f32>, n_c: vec3<f32>, u_c: vec3<f32>) -> f32 {
+    return atan2(dot(d, cross(n_c, u_c)), dot(d, u_c));
+}
+
+// thetaV: signed angle in T_c from u_c to V(p) projected on T_c; 0 where the projection vanishes.
+fn deformation_angle(V: vec3<f32>, n_c: vec3<f32>, u_c: vec3<f32>) -> f32 {
+    let x = dot(V, u_c);
+    let y = dot(V, cross(n_c, u_c));
+    return select(0.0, atan2(y, x), x * x + y * y > 1e-12 * max(dot(V, V), 1e-30));
+}
+
+// uv = 0.5 + 0.5 r (cos theta, sin theta) / R with theta = theta0 - thetaV (docs/conventions.md).
+fn decal_uv(p: vec3<f32>, n_p: vec3<f32>, c: vec3<f32>, n_c: vec3<f32>, u_c: vec3<f32>, R: f32,
+            estimator: u32, b: f32, theta_v: f32) -> vec2<f32> {
+    let r = radial_coordinate(p, n_p, c, n_c, estimator, b);
+    let theta = decal_angle(p - c, n_c, u_c) - theta_v;
+    return vec2<f32>(0.5) + 0.5 * r * vec2<f32>(cos(theta), sin(theta)) / R;
+}

@@ -1,0 +1,42 @@
+// Final pass: Blinn-Phong headlight on the composited colour, background elsewhere.
+// With the light at the eye the half vector equals the light vector. Normals are turned
+// towards the eye, so open surfaces are lit on both sides.
+// #include common.wgsl
+
+struct ShadeParams {
+    light: vec4<f32>,       // ambient, diffuse, specular, shininess
+    background: vec4<f32>,  // straight alpha
+    flags: vec4<u32>,       // lighting enabled, unused...
+};
+
+@group(0) @binding(0) var<uniform> u_camera: Camera;
+@group(0) @binding(1) var<uniform> u_shade: ShadeParams;
+@group(0) @binding(2) var t_albedo: texture_2d<f32>;
+@group(0) @binding(3) var t_position: texture_2d<f32>;
+@group(0) @binding(4) var t_normal: texture_2d<f32>;
+@group(0) @binding(5) var t_face: texture_2d<u32>;
+
+@vertex
+fn vs_main(@builtin(vertex_index) vi: u32) -> @builtin(position) vec4<f32> {
+    return fullscreen_position(vi);
+}
+
+@fragment
+fn fs_main(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
+    let px = vec2<i32>(frag.xy);
+    if (textureLoad(t_face, px, 0).x == 0u) {
+        return u_shade.background;
+    }
+    let albedo = textureLoad(t_albedo, px, 0);
+    let base = albedo.rgb / max(albedo.a, 1e-6);
+    if (u_shade.flags.x == 0u) {
+        return vec4<f32>(base, 1.0);
+    }
+    var n = textureLoad(t_normal, px, 0).xyz;
+    let l = normalize(u_camera.eye.xyz - textureLoad(t_position, px, 0).xyz);
+    n = select(n, -n, dot(n, l) < 0.0);
+    let ndl = max(dot(n, l), 0.0);
+    let spec = select(0.0, pow(ndl, u_shade.light.w), ndl > 0.0);
+    let rgb = base * (u_shade.light.x + u_shade.light.y * ndl) + vec3<f32>(u_shade.light.z * spec);
+    return vec4<f32>(clamp(rgb, vec3<f32>(0.0), vec3<f32>(1.0)), 1.0);
+}

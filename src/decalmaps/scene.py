@@ -1,0 +1,93 @@
+"""Scene: one surface, an ordered list of layers, a camera, lighting and a background.
+
+Layers are drawn in list order, each on top of the ones before; the surface's own colour
+(``surface_color``) lies under the first layer. Lighting is applied once, after all layers, to
+the composited colour, so decals are lit with the surface normal exactly like the colour map
+under them.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .camera import Camera
+from .colors import to_rgba
+from .errors import DecalmapsError
+from .io import as_surface
+from .layers import ColormapLayer, DecalLayer
+
+__all__ = ["Lighting", "Scene"]
+
+
+@dataclass
+class Lighting:
+    """Blinn-Phong headlight (light at the eye): ``ambient + diffuse (n.l) + specular (n.h)^shininess``.
+
+    ``enabled=False`` shows the composited colours unshaded (their values reach the PNG as they are).
+    """
+
+    ambient: float = 0.3
+    diffuse: float = 0.7
+    specular: float = 0.25
+    shininess: float = 32.0
+    enabled: bool = True
+
+    def __post_init__(self):
+        for name in ("ambient", "diffuse", "specular", "shininess"):
+            v = getattr(self, name)
+            if not (np.isfinite(v) and v >= 0):
+                raise DecalmapsError(f"Lighting.{name} must be >= 0, got {v}")
+
+
+class Scene:
+    """A surface with layers.
+
+    Parameters
+    ----------
+    surface : Surface, path, meshio or PyVista mesh
+    layers : list of ColormapLayer / DecalLayer
+    camera : Camera, optional
+        Defaults to :meth:`Camera.fit` of the surface.
+    lighting : Lighting or bool
+    background : colour
+    surface_color : colour
+        Colour under the first layer.
+
+    Examples
+    --------
+    >>> scene = Scene(surf, layers=[ColormapLayer("t"), DecalLayer("arrow", radius=0.05)])  # doctest: +SKIP
+    >>> img = scene.render(width=640, height=512)  # doctest: +SKIP
+    """
+
+    def __init__(self, surface, *, layers=(), camera: Camera | None = None, lighting=True,
+                 background="white", surface_color="lightgray"):
+        self.surface = as_surface(surface)
+        self.layers = list(layers)
+        for i, layer in enumerate(self.layers):
+            if not isinstance(layer, (ColormapLayer, DecalLayer)):
+                raise DecalmapsError(f"layers[{i}] is a {type(layer).__name__}, not a ColormapLayer or DecalLayer")
+        self.camera = camera if camera is not None else Camera.fit(self.surface)
+        if isinstance(lighting, bool):
+            lighting = Lighting(enabled=lighting)
+        self.lighting = lighting
+        self.background = to_rgba(background, name="background")
+        self.surface_color = to_rgba(surface_color, name="surface_color")
+
+    def render(self, *, width: int = 1280, height: int = 1024, camera: Camera | None = None,
+               renderer=None) -> np.ndarray:
+        """Render offscreen; returns an (height, width, 4) uint8 RGBA array."""
+        from .render import Renderer
+
+        r = renderer or Renderer(width=width, height=height)
+        return r.render(self, camera=camera)
+
+    def save(self, path, **kwargs) -> str:
+        """Render and write a PNG; returns the path."""
+        from .image import save_png
+
+        return save_png(self.render(**kwargs), path)
+
+    def __repr__(self):
+        return f"Scene({self.surface!r}, {len(self.layers)} layers)"

@@ -1,0 +1,325 @@
+"""Surface: a triangle mesh with per-vertex (point) and per-face (cell) attributes.
+
+Design decisions:
+
+* The caller's arrays are copied on the way in; nothing a user passes is ever modified.
+* Quads are split into two triangles (0-1-2 and 0-2-3); ``face_origin`` keeps, for each
+  triangle, the index of the face the user gave, so per-face data and picking speak in the
+  user's numbering.
+* Degenerate triangles (repeated indices or zero area) are dropped with one warning that counts
+  them; their cell data go with them.
+* Normals, when not given, are area-weighted vertex normals (the sum of unnormalised face
+  normals), which is what VTK and PyVista compute too.
+* Attributes are classified once: float arrays of shape (n,) are ``scalar``, (n, 3) are
+  ``vector``, integer / bool / string arrays are ``categorical`` (strings become integer codes
+  with the labels kept in ``categories``).
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass, field
+from typing import Mapping
+
+import numpy as np
+
+from .errors import DecalmapsError
+
+__all__ = ["Attribute", "Surface"]
+
+
+@dataclass(frozen=True)
+class Attribute:
+    """One named data array on a surface.
+
+    Attributes
+    ----------
+    values : ndarray
+        float32 (n,) for scalar, float32 (n, 3) for vector, int32 (n,) for categorical.
+    association : {"point", "cell"}
+        Per vertex or per (user) face.
+    kind : {"scalar", "vector", "categorical"}
+    categories : tuple of str, optional
+        Labels of the integer codes of a categorical attribute given as strings.
+    """
+
+    values: np.ndarray
+    association: str
+    kind: str
+    categories: tuple = field(default=())
+
+
+def _classify(name: str, values, n_expected: int, association: str) -> Attribute:
+    arr = np.asarray(values)
+    if arr.ndim == 0 or arr.shape[0] != n_expected:
+        what = "vertices" if association == "point" else "faces"
+        got = "a scalar" if arr.ndim == 0 else f"length {arr.shape[0]}"
+        raise DecalmapsError(
+            f"{association}_data[{name!r}] has {got}, but the surface has {n_expected} {what}"
+        )
+    categories: tuple = ()
+    if arr.dtype.kind in "USO":
+        labels, codes = np.unique(arr.astype(str), return_inverse=True)
+        return Attribute(codes.astype(np.int32), association, "categorical", tuple(labels))
+    if arr.dtype.kind in "iub":
+        if arr.ndim != 1:
+            raise DecalmapsError(
+                f"{association}_data[{name!r}]: integer (categorical) data must be 1-D, "
+                f"got shape {arr.shape}"
+            )
+        return Attribute(arr.astype(np.int32), association, "categorical", categories)
+    if arr.dtype.kind != "f":
+        raise DecalmapsError(
+            f"{association}_data[{name!r}] has unsupported dtype {arr.dtype}"
+        )
+    if arr.ndim == 1:
+        kind = "scalar"
+    elif arr.ndim == 2 and arr.shape[1] == 3:
+        kind = "vector"
+    elif arr.ndim == 2 and arr.shape[1] == 1:
+        arr, kind = arr[:, 0], "scalar"
+    else:
+        raise DecalmapsError(
+            f"{association}_data[{name!r}] must have shape (n,) or (n, 3), got {arr.shape}"
+        )
+    if np.isinf(arr).any():
+        raise DecalmapsError(f"{association}_data[{name!r}] contains inf")
+    # NaN is legal in scalar data (drawn with nan_color); it is rejected where it would
+    # propagate into geometry (vector fields used for orientation are checked there).
+    return Attribute(np.array(arr, dtype=np.float32), association, kind, categories)
+
+
+class Surface:
+    """A triangle surface with attributes.
+
+    Parameters
+    ----------
+    vertices : array_like, shape (n, 3)
+        Vertex positions (world units).
+    faces : array_like, shape (m, 3) or (m, 4)
+        Triangle or quad vertex indices; quads are split into two triangles.
+    normals : array_like, shape (n, 3), optional
+        Per-vertex normals; area-weighted normals are computed when omitted.
+    point_data, cell_data : mapping of str to array_like, optional
+        Per-vertex and per-face attributes (names as in PyVista).
+
+    Examples
+    --------
+    >>> import numpy as np, decalmaps as dm
+    >>> s = dm.Surface(np.eye(3), [[0, 1, 2]], point_data={"t": [0.0, 0.5, 1.0]})
+    >>> s.n_faces, s["t"].kind
+    (1, 'scalar')
+    """
+
+    def __init__(
+        self,
+        vertices,
+        faces,
+        *,
+        normals=None,
+        point_data: Mapping | None = None,
+        cell_data: Mapping | None = None,
+    ):
+        v = np.array(vertices, dtype=np.float64, copy=True)
+        if v.ndim != 2 or v.shape[1] != 3:
+            raise DecalmapsError(f"vertices must have shape (n, 3), got {v.shape}")
+        if v.shape[0] == 0:
+            raise DecalmapsError("the surface is empty: vertices has no rows")
+        bad = ~np.isfinite(v).all(axis=1)
+        if bad.any():
+            raise DecalmapsError(
+                f"vertices contain NaN or inf at {int(bad.sum())} rows (first: {int(np.argmax(bad))})"
+            )
+        f = np.asarray(faces)
+        if f.size == 0:
+            raise DecalmapsError("the surface is empty: faces has no rows")
+        if f.dtype.kind not in "iu":
+            if f.dtype.kind == "f" and np.all(np.isfinite(f)) and np.all(f == np.round(f)):
+                f = f.astype(np.int64)
+            else:
+                raise DecalmapsError(f"faces must hold integer indices, got dtype {f.dtype}")
+        f = np.array(f, dtype=np.int64, copy=True)
+        if f.ndim != 2 or f.shape[1] not in (3, 4):
+            raise DecalmapsError(f"faces must have shape (m, 3) or (m, 4), got {f.shape}")
+        lo, hi = int(f.min()), int(f.max())
+        if lo < 0 or hi >= v.shape[0]:
+            bad_val = lo if lo < 0 else hi
+            raise DecalmapsError(
+                f"faces index vertex {bad_val}, out of range for {v.shape[0]} vertices"
+            )
+        n_user_faces = f.shape[0]
+        if f.shape[1] == 4:
+            tris = np.concatenate([f[:, [0, 1, 2]], f[:, [0, 2, 3]]])
+            origin = np.concatenate([np.arange(n_user_faces)] * 2)
+            order = np.argsort(origin, kind="stable")  # keep both halves of a quad adjacent
+            tris, origin = tris[order], origin[order]
+        else:
+            tris, origin = f, np.arange(n_user_faces)
+
+        fn = np.cross(v[tris[:, 1]] - v[tris[:, 0]], v[tris[:, 2]] - v[tris[:, 0]])
+        area2 = np.linalg.norm(fn, axis=1)
+        scale = max(float(np.ptp(v, axis=0).max()), 1e-300)
+        repeated = (tris[:, 0] == tris[:, 1]) | (tris[:, 1] == tris[:, 2]) | (tris[:, 0] == tris[:, 2])
+        degenerate = repeated | (area2 <= 1e-14 * scale * scale)
+        if degenerate.all():
+            raise DecalmapsError(f"the surface is empty: all {len(tris)} triangles are degenerate")
+        if degenerate.any():
+            warnings.warn(
+                f"dropped {int(degenerate.sum())} degenerate triangles (zero area or repeated vertices)",
+                stacklevel=2,
+            )
+            tris, origin, fn = tris[~degenerate], origin[~degenerate], fn[~degenerate]
+
+        self._vertices = v
+        self._faces = tris.astype(np.int64)
+        self._face_origin = origin.astype(np.int64)
+        self._n_user_faces = n_user_faces
+        self._face_normals_raw = fn
+
+        if normals is None:
+            vn = np.zeros_like(v)
+            for k in range(3):
+                np.add.at(vn, tris[:, k], fn)
+            length = np.linalg.norm(vn, axis=1, keepdims=True)
+            # isolated vertices get +z rather than NaN; no face uses them
+            vn = np.where(length > 0, vn / np.where(length > 0, length, 1), [0.0, 0.0, 1.0])
+        else:
+            vn = np.array(normals, dtype=np.float64, copy=True)
+            if vn.shape != v.shape:
+                raise DecalmapsError(f"normals must have shape {v.shape}, got {vn.shape}")
+            if not np.isfinite(vn).all():
+                raise DecalmapsError("normals contain NaN or inf")
+            length = np.linalg.norm(vn, axis=1, keepdims=True)
+            if (length == 0).any():
+                raise DecalmapsError(f"normals has {int((length == 0).sum())} zero-length rows")
+            vn = vn / length
+        self._normals = vn
+
+        self._attributes: dict[str, Attribute] = {}
+        for name, values in (point_data or {}).items():
+            self._attributes[str(name)] = _classify(str(name), values, v.shape[0], "point")
+        for name, values in (cell_data or {}).items():
+            if str(name) in self._attributes:
+                raise DecalmapsError(f"attribute {name!r} given both as point_data and cell_data")
+            self._attributes[str(name)] = _classify(str(name), values, n_user_faces, "cell")
+
+    # ------------------------------------------------------------------ accessors
+    @property
+    def vertices(self) -> np.ndarray:
+        """(n, 3) float64 vertex positions (a read-only view)."""
+        return _readonly(self._vertices)
+
+    @property
+    def faces(self) -> np.ndarray:
+        """(m, 3) int64 triangle indices after quad splitting and degenerate removal."""
+        return _readonly(self._faces)
+
+    @property
+    def face_origin(self) -> np.ndarray:
+        """(m,) index of the user's face that each triangle came from."""
+        return _readonly(self._face_origin)
+
+    @property
+    def normals(self) -> np.ndarray:
+        """(n, 3) unit vertex normals."""
+        return _readonly(self._normals)
+
+    @property
+    def n_vertices(self) -> int:
+        return self._vertices.shape[0]
+
+    @property
+    def n_faces(self) -> int:
+        """Number of triangles."""
+        return self._faces.shape[0]
+
+    @property
+    def attributes(self) -> dict[str, Attribute]:
+        return dict(self._attributes)
+
+    def __getitem__(self, name: str) -> Attribute:
+        try:
+            return self._attributes[name]
+        except KeyError:
+            known = ", ".join(sorted(self._attributes)) or "none"
+            raise DecalmapsError(f"the surface has no attribute {name!r} (known: {known})") from None
+
+    def __contains__(self, name: str) -> bool:
+        return name in self._attributes
+
+    @property
+    def face_areas(self) -> np.ndarray:
+        """(m,) triangle areas."""
+        return 0.5 * np.linalg.norm(self._face_normals_raw, axis=1)
+
+    @property
+    def face_normals(self) -> np.ndarray:
+        """(m, 3) unit triangle normals (right-hand rule on the index order)."""
+        fn = self._face_normals_raw
+        return fn / np.linalg.norm(fn, axis=1, keepdims=True)
+
+    @property
+    def area(self) -> float:
+        return float(self.face_areas.sum())
+
+    @property
+    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        return self._vertices.min(axis=0), self._vertices.max(axis=0)
+
+    @property
+    def center(self) -> np.ndarray:
+        lo, hi = self.bounds
+        return 0.5 * (lo + hi)
+
+    @property
+    def radius(self) -> float:
+        """Radius of the bounding sphere around :attr:`center`."""
+        return float(np.linalg.norm(self._vertices - self.center, axis=1).max())
+
+    def triangle_values(self, name: str) -> np.ndarray:
+        """Per-triangle values of a cell attribute (expanded through ``face_origin``)."""
+        att = self[name]
+        if att.association != "cell":
+            raise DecalmapsError(f"attribute {name!r} is per point, not per cell")
+        return att.values[self._face_origin]
+
+    def with_data(self, *, point_data: Mapping | None = None, cell_data: Mapping | None = None) -> "Surface":
+        """A new surface with the same geometry and these attributes added (or replaced)."""
+        pd = {k: a.values for k, a in self._attributes.items() if a.association == "point"}
+        cd = {k: a.values for k, a in self._attributes.items() if a.association == "cell"}
+        for k, a in self._attributes.items():
+            if a.categories:
+                (pd if a.association == "point" else cd)[k] = np.asarray(a.categories)[a.values]
+        pd.update(point_data or {})
+        cd.update(cell_data or {})
+        new = Surface.__new__(Surface)
+        new.__dict__.update(self.__dict__)
+        new._attributes = {}
+        for name, values in pd.items():
+            new._attributes[name] = _classify(name, values, self.n_vertices, "point")
+        for name, values in cd.items():
+            new._attributes[name] = _classify(name, values, self._n_user_faces, "cell")
+        return new
+
+    def __repr__(self) -> str:
+        names = ", ".join(f"{k}:{a.association}/{a.kind}" for k, a in self._attributes.items())
+        return f"Surface({self.n_vertices} vertices, {self.n_faces} triangles; {names or 'no attributes'})"
+
+    # ------------------------------------------------------------------ loaders
+    @classmethod
+    def from_file(cls, path, **kwargs) -> "Surface":
+        """Load a mesh file through meshio (OBJ, PLY, STL, OFF, VTK, VTU, VTP, ...).
+
+        Examples
+        --------
+        >>> s = dm.Surface.from_file("bunny.obj")  # doctest: +SKIP
+        """
+        from .io import read_mesh
+
+        return read_mesh(path, **kwargs)
+
+
+def _readonly(a: np.ndarray) -> np.ndarray:
+    view = a.view()
+    view.flags.writeable = False
+    return view
