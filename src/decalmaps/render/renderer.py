@@ -187,11 +187,12 @@ class Renderer:
         view = look_at(eye, cam.target - origin, cam.up)
         near, far = cam.near_far(scene.surface.center, scene.surface.radius)
         proj = cam.projection_matrix(self.width / self.height, near, far)
-        data = np.zeros(40, np.float32)
-        data[0:16] = (proj @ view).T.ravel()
+        data = np.zeros(56, np.float32)
+        data[0:16] = (proj @ view).T.ravel()  # WGSL matrices are column-major
         data[16:32] = view.T.ravel()
-        data[32:35] = eye
-        data[36:40] = [self.width, self.height, near, far]
+        data[32:48] = proj.T.ravel()
+        data[48:51] = eye
+        data[52:56] = [self.width, self.height, near, far]
         return data
 
     def render(self, scene, *, camera=None, read: bool = True):

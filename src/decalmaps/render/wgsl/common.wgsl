@@ -13,6 +13,7 @@
 struct Camera {
     view_proj: mat4x4<f32>,  // world -> clip
     view: mat4x4<f32>,       // world -> view
+    proj: mat4x4<f32>,       // view -> clip
     eye: vec4<f32>,          // camera position, world
     viewport: vec4<f32>,     // width, height (pixels), near, far (view units)
 };

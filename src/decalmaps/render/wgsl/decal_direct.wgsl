@@ -1,6 +1,6 @@
-// The `direct` decal method: one instanced draw of camera-facing quads, each bounding its
-// decal's sphere, placed on a plane just in front of the sphere (between the sphere and the
-// eye, so every sphere point lies behind it). The depth test (less-equal) against the
+// The `direct` decal method: one instanced draw of camera-facing quads, each the exact
+// screen-space bounding rectangle of its decal's sphere, laid on the view plane through the
+// sphere's nearest depth (so every sphere point lies behind it). The depth test (less-equal) against the
 // G-buffer depth culls quads where the surface is in front of the sphere before the fragment
 // shader runs; the shader applies the exact sphere mask and the parametrization, samples the
 // decal map and blends premultiplied "over". Instances are drawn in buffer order, which the
@@ -40,36 +40,32 @@ struct DecalVertex {
 @vertex
 fn vs_main(@builtin(vertex_index) vi: u32, @builtin(instance_index) ii: u32) -> DecalVertex {
     var corners = array<vec2<f32>, 6>(
-        vec2<f32>(-1.0, -1.0), vec2<f32>(1.0, -1.0), vec2<f32>(1.0, 1.0),
-        vec2<f32>(-1.0, -1.0), vec2<f32>(1.0, 1.0), vec2<f32>(-1.0, 1.0));
+        vec2<f32>(0.0, 0.0), vec2<f32>(1.0, 0.0), vec2<f32>(1.0, 1.0),
+        vec2<f32>(0.0, 0.0), vec2<f32>(1.0, 1.0), vec2<f32>(0.0, 1.0));
     let k = corners[vi];
     let decal = sb_decals[ii];
-    let c = decal.center_radius.xyz;
     let R = decal.center_radius.w * u_layer.values.z;
-    let eye = u_camera.eye.xyz;
-    let D = length(c - eye);
+    let cv = (u_camera.view * vec4<f32>(decal.center_radius.xyz, 1.0)).xyz;  // view
+    let z = -cv.z;  // depth of the centre in front of the eye
     let near = u_camera.viewport.z;
     var out: DecalVertex;
     out.id = ii;
-    // Plane distance from the eye, just short of the sphere's nearest point.
-    let t = (D - R) * 0.9999;
-    if (t < near * 1.5) {
-        // The eye is inside or at the sphere: cover the screen at the near plane; the exact
-        // mask in the fragment shader still decides.
-        out.clip = vec4<f32>(k, 0.0, 1.0);
+    let lx = cv.x * cv.x + z * z - R * R;
+    let ly = cv.y * cv.y + z * z - R * R;
+    if (z <= R * 1.0001 || lx <= 0.0 || ly <= 0.0) {
+        // The sphere reaches behind the eye plane: cover the screen at the near plane; the
+        // exact mask in the fragment shader still decides.
+        out.clip = vec4<f32>(k * 2.0 - 1.0, 0.0, 1.0);
         return out;
     }
-    let w = (c - eye) / D;
-    // camera up in world: row 1 of the view matrix (WGSL matrices are column-major)
-    let cam_up = vec3<f32>(u_camera.view[0].y, u_camera.view[1].y, u_camera.view[2].y);
-    var a = cross(w, cam_up);
-    a = select(cross(w, vec3<f32>(1.0, 0.0, 0.0)), a, length(a) > 1e-4);
-    a = normalize(a);
-    let bv = cross(a, w);
-    // half side of a square that bounds the sphere's silhouette cone at distance t
-    let s = t * R / sqrt(max(D * D - R * R, 1e-30)) * 1.001;
-    let q = eye + w * t + s * (k.x * a + k.y * bv);  // world
-    out.clip = u_camera.view_proj * vec4<f32>(q, 1.0);
+    // Exact x/z and y/z bounds of the sphere's silhouette (tangent lines from the eye in the
+    // xz and yz planes of view space), laid on the plane z = zq in front of the sphere.
+    let den = z * z - R * R;
+    let mx = (cv.x * z + vec2<f32>(-1.0, 1.0) * R * sqrt(lx)) / den;
+    let my = (cv.y * z + vec2<f32>(-1.0, 1.0) * R * sqrt(ly)) / den;
+    let zq = max((z - R) * 0.9999, near * 1.0001);
+    let corner = vec3<f32>(mix(mx.x, mx.y, k.x) * zq, mix(my.x, my.y, k.y) * zq, -zq);  // view
+    out.clip = u_camera.proj * vec4<f32>(corner, 1.0);
     return out;
 }
 
