@@ -51,7 +51,7 @@ def read_mesh(path, *, progress: bool = False) -> Surface:
 
         try:
             mesh = meshio.read(p)
-        except Exception as exc:  # meshio raises many types; name the file
+        except (Exception, SystemExit) as exc:  # meshio raises many types (even exits); name the file
             raise DecalmapsError(f"could not read mesh file {p}: {exc}") from exc
         return from_meshio(mesh, name=str(p))
     except DecalmapsError as exc:

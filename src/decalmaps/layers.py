@@ -51,6 +51,35 @@ class ColormapDescription:
     nan_color: tuple
     opacity: float
 
+    def colors_at(self, triangles: np.ndarray, face: np.ndarray, bary: np.ndarray) -> np.ndarray:
+        """Straight-alpha RGBA at surface points given by triangle ids and barycentrics: the
+        numpy twin of ``colormap.wgsl`` (the tests hold the two equal)."""
+        if self.per_face:
+            s = self.values[face].astype(np.float64)
+            nan = np.isnan(s)
+        else:
+            corners = self.values[triangles[face]].astype(np.float64)  # (n, 3)
+            nan = np.isnan(corners).any(axis=1)
+            if self.categorical:
+                s = corners[np.arange(len(face)), np.argmax(bary, axis=1)]
+            else:
+                s = np.einsum("nk,nk->n", bary, np.nan_to_num(corners))
+        if self.categorical:
+            rgba = self.lut[np.round(np.nan_to_num(s)).astype(np.int64) % len(self.lut)].astype(np.float64)
+        else:
+            lo, hi = self.clim
+            t = (s - lo) / (hi - lo) if hi > lo else np.full(s.shape, 0.5)
+            if self.n_colors:
+                k = self.n_colors
+                t = (np.minimum(np.floor(np.clip(t, 0, 1) * k), k - 1) + 0.5) / k
+            from .colors import apply_lut
+
+            rgba = apply_lut(t, self.lut)
+        rgba[nan] = self.nan_color
+        out = rgba.copy()
+        out[:, 3] *= self.opacity
+        return out
+
 
 class ColormapLayer:
     """Colour the surface by an attribute.

@@ -1,0 +1,31 @@
+# decalmaps: `make demo` renders the embedded demo, `make test` runs the tests.
+# Both create the virtual environment (.venv) and, as root on Debian/Ubuntu without a Vulkan
+# driver, install Mesa's software driver (lavapipe).
+
+PYTHON ?= python3
+VENV := .venv
+BIN := $(VENV)/bin
+DECALMAPS_DATA ?= $(abspath ../shared/data)
+export DECALMAPS_DATA
+
+.PHONY: demo test vulkan venv clean
+
+$(BIN)/.installed: pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install -q --upgrade pip
+	$(BIN)/python -m pip install -q -e '.[test]'
+	touch $@
+
+venv: $(BIN)/.installed
+
+vulkan:
+	@sh tools/ensure-vulkan.sh
+
+demo: venv vulkan
+	$(BIN)/decalmaps demo -o out/demo.png
+
+test: venv vulkan
+	$(BIN)/python -m pytest -q
+
+clean:
+	rm -rf $(VENV) out .pytest_cache

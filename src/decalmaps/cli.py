@@ -1,0 +1,150 @@
+"""Command line: ``decalmaps demo | render | info``.
+
+Option names are the Python API's (``--scalars --cmap --clim --opacity``), so what works on the
+command line reads the same in a script.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+
+import numpy as np
+
+from .errors import DecalmapsError, NoGPUError
+
+__all__ = ["main"]
+
+
+def _size_args(p, width=1280, height=1024):
+    p.add_argument("--width", type=int, default=width, help=f"image width in pixels (default {width})")
+    p.add_argument("--height", type=int, default=height, help=f"image height in pixels (default {height})")
+
+
+def _build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="decalmaps",
+        description="Layered decals and colour maps on 3D surfaces (multivariate visualization).")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+
+    p = sub.add_parser("demo", help="render the embedded demo (no download) to a PNG",
+                       description="Render the embedded demo: a bumpy sphere with a colour map, flow "
+                                   "arrows oriented and deformed by a vortex field, and ring glyphs picked "
+                                   "by a second scalar.")
+    p.add_argument("-o", "--output", default="out/demo.png", help="PNG to write (default out/demo.png)")
+    _size_args(p)
+
+    p = sub.add_parser("render", help="render a mesh file with a colour map and optional decals",
+                       description="Render MESH coloured by an attribute, with an optional decal layer.")
+    p.add_argument("mesh", help="mesh file: OBJ, PLY, STL, OFF, VTK, VTU, VTP, ...")
+    p.add_argument("--scalars", help="attribute to colour by; 'x', 'y' or 'z' colour by a coordinate "
+                                     "when the mesh has no attribute of that name")
+    p.add_argument("--cmap", default=None, help="matplotlib colour map or palette (default viridis / tab10)")
+    p.add_argument("--clim", nargs=2, type=float, metavar=("LO", "HI"), help="colour range (default: data range)")
+    p.add_argument("--opacity", type=float, default=1.0, help="colour-map layer opacity in [0, 1]")
+    p.add_argument("--n-colors", type=int, default=None, help="quantise the colour map into N bands")
+    p.add_argument("--decals", default=None, help="add a decal layer of this glyph (arrow, disc, rings, "
+                                                   "checkerboard, brush) or PNG image")
+    p.add_argument("--n-decals", type=int, default=300, help="number of uniformly placed decals (default 300)")
+    p.add_argument("--radius", type=float, default=None,
+                   help="decal sphere radius in mesh units (default 4%% of the bounding radius)")
+    p.add_argument("--decal-opacity", type=float, default=1.0, help="decal opacity in [0, 1]")
+    p.add_argument("--tint", default="white", help="decal colour multiplier (name or #rrggbb)")
+    p.add_argument("--orient", default=None,
+                   help="decal orientation: 'random', a vector attribute name, or x,y,z")
+    p.add_argument("--deform", action="store_true", help="deform decals by the --orient vector field")
+    p.add_argument("--estimator", default="euclidean", choices=["euclidean", "cosine", "isophotic"],
+                   help="radial coordinate estimator (paper Sec. 3.2)")
+    p.add_argument("--seed", type=int, default=0, help="placement seed")
+    p.add_argument("--azimuth", type=float, default=30.0, help="camera azimuth in degrees about +z")
+    p.add_argument("--elevation", type=float, default=20.0, help="camera elevation in degrees")
+    p.add_argument("--up", default="0,0,1", help="camera up vector x,y,z (default 0,0,1)")
+    p.add_argument("--no-lighting", action="store_true", help="show colours unshaded")
+    p.add_argument("--background", default="white", help="background colour")
+    p.add_argument("-o", "--output", default="out/render.png", help="PNG to write (default out/render.png)")
+    _size_args(p)
+
+    sub.add_parser("info", help="print the version and the GPU adapter that would be used")
+    return parser
+
+
+def _vec(text, name):
+    try:
+        v = [float(x) for x in text.split(",")]
+    except ValueError:
+        raise DecalmapsError(f"{name}: expected x,y,z, got {text!r}") from None
+    if len(v) != 3:
+        raise DecalmapsError(f"{name}: expected three comma-separated numbers, got {text!r}")
+    return v
+
+
+def _cmd_demo(args):
+    from .demo import demo_scene
+    from .image import save_png
+    from .render import Renderer
+
+    t0 = time.perf_counter()
+    scene = demo_scene()
+    r = Renderer(width=args.width, height=args.height)
+    img = r.render(scene)
+    path = save_png(img, args.output, metadata={"Device": r.ctx.device_name})
+    print(f"wrote {path} ({args.width}x{args.height}, {time.perf_counter() - t0:.1f} s on {r.ctx.device_name})")
+
+
+def _cmd_render(args):
+    from .camera import Camera
+    from .image import save_png
+    from .io import read_mesh
+    from .layers import ColormapLayer, DecalLayer
+    from .render import Renderer
+    from .scene import Scene
+
+    surf = read_mesh(args.mesh, progress=True)
+    layers = []
+    if args.scalars:
+        if args.scalars not in surf and args.scalars in ("x", "y", "z"):
+            axis = "xyz".index(args.scalars)
+            surf = surf.with_data(point_data={args.scalars: surf.vertices[:, axis]})
+        layers.append(ColormapLayer(args.scalars, cmap=args.cmap, clim=args.clim, opacity=args.opacity,
+                                    n_colors=args.n_colors))
+    if args.decals:
+        orient = args.orient
+        if orient and "," in orient:
+            orient = _vec(orient, "--orient")
+        layers.append(DecalLayer(args.decals, n_decals=args.n_decals,
+                                 radius=args.radius or 0.04 * surf.radius, opacity=args.decal_opacity,
+                                 tint=args.tint, orient=orient, deform=args.deform,
+                                 estimator=args.estimator, seed=args.seed))
+    aspect = args.width / args.height
+    cam = Camera.fit(surf, azimuth=args.azimuth, elevation=args.elevation, up=_vec(args.up, "--up"), aspect=aspect)
+    scene = Scene(surf, layers=layers, camera=cam, lighting=not args.no_lighting, background=args.background)
+    r = Renderer(width=args.width, height=args.height)
+    path = save_png(r.render(scene), args.output, metadata={"Source": args.mesh})
+    print(f"wrote {path}")
+
+
+def _cmd_info(args):
+    from . import __version__
+    from .render import RenderContext
+
+    print(f"decalmaps {__version__}")
+    print(f"GPU: {RenderContext().device_name}")
+
+
+def main(argv=None) -> int:
+    parser = _build_parser()
+    args = parser.parse_args(argv)
+    if args.command is None:
+        parser.print_help()
+        return 2
+    try:
+        {"demo": _cmd_demo, "render": _cmd_render, "info": _cmd_info}[args.command](args)
+    except (DecalmapsError, NoGPUError) as exc:
+        print(f"decalmaps: error: {exc}", file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,49 @@
+"""Shared fixtures: one GPU context for the session, a fresh seed per run (printed on failure),
+and the real-data folder."""
+
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+
+@pytest.fixture(scope="session")
+def ctx():
+    if os.environ.get("DECALMAPS_SKIP_GPU"):
+        pytest.skip("DECALMAPS_SKIP_GPU is set")
+    from decalmaps.render import RenderContext
+
+    return RenderContext()
+
+
+@pytest.fixture
+def seed(request):
+    """A fresh seed each run unless DECALMAPS_TEST_SEED fixes it; shown in the failure report."""
+    s = int(os.environ.get("DECALMAPS_TEST_SEED", np.random.SeedSequence().entropy % (2**32)))
+    request.node.user_properties.append(("seed", s))
+    return s
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_makereport(item, call):
+    outcome = yield
+    rep = outcome.get_result()
+    if rep.failed:
+        for k, v in item.user_properties:
+            if k == "seed":
+                rep.sections.append(("seed", f"rerun with DECALMAPS_TEST_SEED={v}"))
+
+
+@pytest.fixture(scope="session")
+def data_dir():
+    root = os.environ.get("DECALMAPS_DATA")
+    if not root or not Path(root).is_dir():
+        pytest.skip("DECALMAPS_DATA is not set to the shared data folder")
+    return Path(root)
+
+
+@pytest.fixture
+def out_dir(tmp_path_factory):
+    """Where tests write images worth looking at (kept under pytest's temp root)."""
+    return tmp_path_factory.mktemp("images")
