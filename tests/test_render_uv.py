@@ -24,7 +24,8 @@ def renderer(ctx):
 def test_decal_uv_matches_numpy_reference(renderer, seed, shape, estimator):
     rng = np.random.default_rng(seed)
     surf = SURFACES[shape]()
-    R = float(rng.uniform(0.25, 0.42))
+    # large enough on the sphere that cosine and Euclidean differ by more than the tolerance
+    R = float(rng.uniform(0.45, 0.65) if shape == "sphere" else rng.uniform(0.25, 0.42))
     layer = dm.DecalLayer(dm.DecalMap([dm.glyphs.uv_image(size=256)], size=256), centers=one_point(surf, rng),
                           radius=R, orient="random", seed=int(rng.integers(1000)), estimator=estimator)
     ds = layer.describe(surf).decals
@@ -45,6 +46,10 @@ def test_decal_uv_matches_numpy_reference(renderer, seed, shape, estimator):
     # 8-bit texels and 8-bit output (1/255 together) plus linear/mip filtering of a linear ramp
     assert err.max() <= 2.0 / 255, f"max uv error {err.max() * 255:.2f}/255 (seed {seed})"
     assert np.all(got[interior, 2] == 0) and np.all(got[interior, 3] == 255)
+    # the float16 composite, before 8-bit output: texel quantisation and filtering only
+    albedo = renderer.read_albedo()[on]
+    err16 = np.abs(albedo[interior, :2] - uv[interior])
+    assert err16.max() <= 1.0 / 255, f"max uv error in the composite {err16.max() * 255:.2f}/255 (seed {seed})"
 
     # outside the sphere, or inside it where the estimate leaves the image square: untouched
     untouched = (L > 1.01 * R) | (np.any((uv < -0.01) | (uv > 1.01), axis=1) & (L < R))

@@ -1,0 +1,45 @@
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from PIL import Image
+
+
+def run(*args):
+    return subprocess.run([sys.executable, "-m", "decalmaps.cli", *args], capture_output=True, text=True, timeout=300)
+
+
+def test_help_explains_each_option():
+    out = run("render", "--help").stdout
+    for opt in ("--scalars", "--cmap", "--clim", "--opacity", "--decals", "--radius", "--estimator", "--orient"):
+        assert opt in out
+    assert "demo" in run("--help").stdout
+
+
+def test_demo_writes_image(ctx, tmp_path):
+    p = tmp_path / "demo.png"
+    res = run("demo", "-o", str(p), "--width", "320", "--height", "256")
+    assert res.returncode == 0, res.stderr
+    img = np.asarray(Image.open(p))
+    assert img.shape == (256, 320, 4)
+    white = np.all(img[..., :3] == 255, axis=-1)
+    assert 0.2 < white.mean() < 0.7  # the surface fills the middle, background around it
+    red = (img[..., 0] > 150) & (img[..., 1] < 110) & (img[..., 2] < 110)
+    assert red.sum() > 200  # arrows are there
+
+
+def test_render_mesh_file(ctx, data_dir, tmp_path):
+    p = tmp_path / "bumpy.png"
+    res = run("render", str(data_dir / "meshes/bumpy.off"), "--scalars", "z", "--cmap", "magma",
+              "--decals", "rings", "--n-decals", "50", "-o", str(p), "--width", "200", "--height", "160")
+    assert res.returncode == 0, res.stderr
+    assert np.asarray(Image.open(p)).shape == (160, 200, 4)
+
+
+def test_errors_are_one_line(tmp_path):
+    res = run("render", str(tmp_path / "nothing.obj"), "-o", str(tmp_path / "x.png"))
+    assert res.returncode == 1
+    assert "decalmaps: error:" in res.stderr and "Traceback" not in res.stderr
+    res = run("render", str(tmp_path / "nothing.obj"), "--estimator", "geodesic")
+    assert res.returncode == 2 and "invalid choice" in res.stderr

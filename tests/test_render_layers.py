@@ -1,0 +1,164 @@
+"""Layers on the GPU: colour maps against numpy, draw order, blending, and bad input."""
+
+import numpy as np
+import pytest
+
+import decalmaps as dm
+from decalmaps import param, shapes
+from gpu_helpers import POISON_SURFACE, aim, as_u8, poisoned_scene
+
+
+@pytest.fixture(scope="module")
+def renderer(ctx):
+    return dm.Renderer(width=256, height=256, context=ctx)
+
+
+def solid(color):
+    return dm.DecalMap([np.tile(np.array(dm.colors.to_rgba(color), np.float32), (8, 8, 1))], size=8)
+
+
+def sphere_with_fields(rng):
+    s = shapes.icosphere(subdivisions=4)
+    v = s.vertices
+    t = np.sin(3 * v[:, 0]) + v[:, 2] + rng.normal(scale=0.05, size=len(v))
+    cats = rng.integers(0, 5, s.n_faces)
+    return s.with_data(point_data={"t": t, "V": np.cross([0, 0, 1.0], v)}, cell_data={"rock": cats})
+
+
+def test_continuous_colormap_matches_numpy(renderer, seed):
+    rng = np.random.default_rng(seed)
+    surf = sphere_with_fields(rng)
+    layer = dm.ColormapLayer("t", cmap="viridis", clim=(-1.5, 1.5))
+    img = renderer.render(poisoned_scene(surf, [layer], dm.Camera.fit(surf, aspect=1.0)))
+    g = renderer.read_gbuffer()
+    on = g["face"] >= 0
+    ref = layer.describe(surf).colors_at(surf.faces, g["face"][on], g["bary"][on])
+    err = np.abs(img[on][:, :3].astype(int) - as_u8(ref))
+    assert on.sum() > 20000
+    assert err.max() <= 2, f"max error {err.max()}/255 (seed {seed})"
+
+
+def test_categorical_per_face_never_interpolated(renderer, seed):
+    rng = np.random.default_rng(seed)
+    surf = sphere_with_fields(rng)
+    layer = dm.ColormapLayer("rock", cmap="Pastel1")
+    img = renderer.render(poisoned_scene(surf, [layer], dm.Camera.fit(surf, aspect=1.0)))
+    g = renderer.read_gbuffer()
+    on = g["face"] >= 0
+    pal = dm.colors.palette("Pastel1")
+    expected = as_u8(pal[surf.triangle_values("rock")[g["face"][on]]])
+    got = img[on][:, :3].astype(int)
+    assert np.abs(got - expected).max() <= 1  # exact up to the float16 albedo
+    # only palette colours appear: nothing blended across faces
+    assert len(np.unique(got // 2, axis=0)) <= 5
+
+
+def test_nan_color_and_bands(renderer):
+    surf = shapes.plane(n=33)
+    z = surf.vertices[:, 0].copy()
+    z[:40] = np.nan
+    surf = surf.with_data(point_data={"x": z})
+    layer = dm.ColormapLayer("x", cmap="viridis", n_colors=4, nan_color="red")
+    cam = dm.Camera(position=(0, 0, 4), target=(0, 0, 0), up=(0, 1, 0))
+    img = renderer.render(poisoned_scene(surf, [layer], cam))
+    g = renderer.read_gbuffer()
+    on = g["face"] >= 0
+    ref = layer.describe(surf).colors_at(surf.faces, g["face"][on], g["bary"][on])
+    assert np.abs(img[on][:, :3].astype(int) - as_u8(ref)).max() <= 1
+    colours = np.unique(img[on][:, :3], axis=0)
+    assert len(colours) == 5  # four bands and the NaN colour
+    assert [255, 0, 0] in colours.tolist()
+
+
+def test_later_decal_wins_and_order_is_view_independent(renderer, seed):
+    rng = np.random.default_rng(seed)
+    surf = shapes.icosphere(subdivisions=5)
+    n = np.array([0.2, -0.3, 1.0]) / np.linalg.norm([0.2, -0.3, 1.0])
+    a = n + np.cross(n, [1, 0, 0]) * 0.12
+    b = n - np.cross(n, [1, 0, 0]) * 0.12
+    pts = np.array([a / np.linalg.norm(a), b / np.linalg.norm(b)])
+    R = 0.25
+    red = dm.DecalLayer(solid("red"), centers=pts[:1], radius=R)
+    blue = dm.DecalLayer(solid("blue"), centers=pts[1:], radius=R)
+    # one layer, two decals, blue later in order
+    both = dm.DecalLayer(dm.DecalMap([np.tile(np.array([1, 0, 0, 1], np.float32), (8, 8, 1)),
+                                      np.tile(np.array([0, 0, 1, 1], np.float32), (8, 8, 1))], size=8),
+                         centers=pts, radius=R, image_by="k")
+    surf_k = surf.with_data(point_data={"k": (surf.vertices @ (pts[1] - pts[0]) > 0).astype(float)})
+    for turn in (0.0, 120.0, 240.0):
+        cam = aim(n, n, distance=2.5, tilt_deg=float(rng.uniform(25, 45)), turn=turn + float(rng.uniform(-20, 20)))
+        for scene in (poisoned_scene(surf, [red, blue], cam), poisoned_scene(surf_k, [both], cam)):
+            img = renderer.render(scene)
+            g = renderer.read_gbuffer()
+            on = g["face"] >= 0
+            p = g["position"][on]
+            in_a = np.linalg.norm(p - pts[0], axis=1) < 0.99 * R
+            in_b = np.linalg.norm(p - pts[1], axis=1) < 0.99 * R
+            got = img[on][:, :3]
+            assert (in_a & in_b).sum() > 200
+            assert np.all(got[in_a & in_b] == [0, 0, 255]), f"overlap not blue at turn {turn} (seed {seed})"
+            assert np.all(got[in_a & ~in_b & (np.linalg.norm(p - pts[1], axis=1) > 1.01 * R)] == [255, 0, 0])
+
+
+def test_half_transparent_decal_over_colormap(renderer, seed):
+    rng = np.random.default_rng(seed)
+    surf = sphere_with_fields(rng)
+    base = dm.ColormapLayer("t", cmap="plasma", clim=(-1.5, 1.5))
+    alpha = float(rng.uniform(0.3, 0.7))
+    c = np.array([0.0, -0.6, 0.8])
+    decal = dm.DecalLayer(solid("lime"), centers=c[None], radius=0.4, opacity=alpha)
+    cam = aim(c, c, distance=2.5, tilt_deg=10)
+    img = renderer.render(poisoned_scene(surf, [base, decal], cam))
+    g = renderer.read_gbuffer()
+    on = g["face"] >= 0
+    p = g["position"][on]
+    L = np.linalg.norm(p - c, axis=1)
+    cmap = base.describe(surf).colors_at(surf.faces, g["face"][on], g["bary"][on])[:, :3]
+    lime = np.array(dm.colors.to_rgba("lime")[:3])
+    inside, outside = L < 0.99 * 0.4, L > 1.01 * 0.4
+    assert inside.sum() > 1000 and outside.sum() > 1000
+    expected = alpha * lime + (1 - alpha) * cmap[inside]
+    got = img[on][:, :3].astype(int)
+    assert np.abs(got[inside] - as_u8(expected)).max() <= 2, f"blend off (seed {seed})"
+    assert np.abs(got[outside] - as_u8(cmap[outside])).max() <= 2
+
+
+def test_lighting_headlight_on_plane(renderer):
+    surf = shapes.plane(n=9)
+    cam = dm.Camera(position=(0, 0, 4), target=(0, 0, 0), up=(0, 1, 0))
+    lt = dm.Lighting(ambient=0.2, diffuse=0.6, specular=0.0)
+    img = renderer.render(dm.Scene(surf, camera=cam, lighting=lt, surface_color=(0.5, 0.5, 0.5)))
+    g = renderer.read_gbuffer()
+    on = g["face"] >= 0
+    l = np.array([0, 0, 4.0]) - g["position"][on]
+    ndl = l[:, 2] / np.linalg.norm(l, axis=1)
+    expected = 0.5 * (0.2 + 0.6 * ndl)
+    assert np.abs(img[on][:, 0].astype(int) - np.round(expected * 255)).max() <= 1
+
+
+@pytest.mark.parametrize("radius", [0.0, -0.1, np.nan])
+def test_bad_radius_rejected(radius):
+    with pytest.raises(dm.DecalmapsError, match="radius"):
+        dm.DecalLayer("disc", radius=radius)
+
+
+def test_bad_decal_arguments():
+    surf = shapes.plane(n=5, point_data={"h": np.zeros(25)})
+    with pytest.raises(dm.DecalmapsError, match="estimator"):
+        dm.DecalLayer("disc", estimator="geodesic")
+    with pytest.raises(dm.DecalmapsError, match="opacity"):
+        dm.DecalLayer("disc", opacity=1.5)
+    with pytest.raises(dm.DecalmapsError, match="deform"):
+        dm.DecalLayer("disc", deform=True)
+    with pytest.raises(dm.DecalmapsError, match="unknown glyph"):
+        dm.DecalLayer("lightning")
+    with pytest.raises(dm.DecalmapsError, match="need a vector field"):
+        dm.DecalLayer("disc", orient="h").describe(surf)
+    with pytest.raises(dm.DecalmapsError, match="no attribute 'nope'"):
+        dm.DecalLayer("disc", image_by="nope").describe(surf)
+    with pytest.raises(dm.DecalmapsError, match="radius must be finite and > 0"):
+        dm.placement.decal_set(surf, dm.placement.uniform(surf, 3), radius=[0.1, 0.0, 0.1])
+    with pytest.raises(TypeError):
+        dm.DecalLayer("disc", colour="red")  # unknown keywords are rejected
+    with pytest.raises(dm.DecalmapsError, match="not a colour"):
+        dm.DecalLayer("disc", tint="blurple")
