@@ -10,7 +10,7 @@ The CPU side (surface, parametrization, placement, decal maps, layers) imports n
 without a GPU.
 """
 
-from . import glyphs, param, placement
+from . import colors, glyphs, param, placement, shapes
 from .camera import Camera
 from .decalmap import DecalMap
 from .errors import DecalmapsError, NoGPUError
@@ -26,7 +26,7 @@ __version__ = "0.1.0"
 __all__ = [
     "Attribute", "Camera", "ColormapLayer", "DecalLayer", "DecalMap", "DecalSet", "DecalmapsError",
     "Lighting", "NoGPUError", "Renderer", "RenderContext", "Samples", "Scene", "Surface",
-    "as_surface", "glyphs", "param", "placement", "read_mesh", "render", "save_png",
+    "as_surface", "colors", "glyphs", "param", "placement", "read_mesh", "render", "save_png", "shapes",
 ]
 
 
