@@ -143,6 +143,7 @@ def test_bad_radius_rejected(radius):
 
 
 def test_bad_decal_arguments():
+    """Each bad argument gets an error that names it."""
     surf = shapes.plane(n=5, point_data={"h": np.zeros(25)})
     with pytest.raises(dm.DecalmapsError, match="estimator"):
         dm.DecalLayer("disc", estimator="geodesic")
@@ -160,5 +161,19 @@ def test_bad_decal_arguments():
         dm.placement.decal_set(surf, dm.placement.uniform(surf, 3), radius=[0.1, 0.0, 0.1])
     with pytest.raises(TypeError):
         dm.DecalLayer("disc", colour="red")  # unknown keywords are rejected
+    with pytest.raises(dm.DecalmapsError, match="neither a colour nor an attribute"):
+        dm.DecalLayer("disc", tint="blurple").describe(surf)
     with pytest.raises(dm.DecalmapsError, match="not a colour"):
-        dm.DecalLayer("disc", tint="blurple")
+        dm.DecalLayer("disc", tint=(2, "x", 0))
+    with pytest.raises(dm.DecalmapsError, match="opacity has 2 values for 3 decals"):
+        dm.DecalLayer("disc", n_decals=3, opacity=np.array([0.5, 0.5])).describe(surf)
+
+
+def test_per_decal_tint_radius_opacity_arrays():
+    surf = shapes.plane(n=5, point_data={"h": np.linspace(0, 1, 25)})
+    tint = np.array([[1, 0, 0], [0, 1, 0], [0, 0, 1]], float)
+    d = dm.DecalLayer("disc", n_decals=3, tint=tint, opacity=np.array([0.2, 0.5, 1.0])).describe(surf).decals
+    np.testing.assert_allclose(d.tint[:, :3], tint)
+    np.testing.assert_allclose(d.opacity, [0.2, 0.5, 1.0])
+    d = dm.DecalLayer("disc", n_decals=50, tint="h", tint_cmap="gray").describe(surf).decals
+    np.testing.assert_allclose(d.tint[:, 0], (d.data["h"] - 0) / 1.0, atol=1 / 255)

@@ -27,6 +27,12 @@ from .surface import Surface
 __all__ = ["ColormapLayer", "DecalLayer", "ColormapDescription", "DecalDescription"]
 
 
+def _is_colour(text: str) -> bool:
+    from matplotlib.colors import is_color_like
+
+    return is_color_like(text)
+
+
 def _range(values, clim, name):
     if clim is not None:
         lo, hi = (float(x) for x in clim)
@@ -162,18 +168,50 @@ class DecalDescription:
 
 
 def _per_decal(value, ds, surface, name, value_range, out_range):
-    """A float or an attribute name mapped linearly from value_range onto out_range."""
+    """A number, an (n,) array, or an attribute name mapped linearly from value_range onto out_range."""
     if isinstance(value, str):
         att = surface[value]
-        v = ds.data[value]
+        v, full = ds.data[value], att.values
         if att.kind == "vector":
-            v = np.linalg.norm(v, axis=1)
-        lo, hi = _range(v, value_range, value)
+            v, full = np.linalg.norm(v, axis=1), np.linalg.norm(full, axis=1)
+        lo, hi = _range(full, value_range, value)  # the surface's range: same value, same size
         t = np.clip((v - lo) / (hi - lo), 0, 1) if hi > lo else np.ones_like(v)
         if np.isnan(t).any():
             raise DecalmapsError(f"{name}: attribute {value!r} is NaN at {int(np.isnan(t).sum())} decal centres")
         return out_range[0] + (out_range[1] - out_range[0]) * t
-    return np.full(len(ds), float(value))
+    arr = np.asarray(value, dtype=np.float64)
+    if arr.ndim == 1 and len(arr) != len(ds):
+        raise DecalmapsError(f"{name} has {len(arr)} values for {len(ds)} decals")
+    if not np.isfinite(arr).all():
+        raise DecalmapsError(f"{name} contains NaN or inf")
+    return np.broadcast_to(arr, (len(ds),)).astype(np.float64)
+
+
+def _tints(tint, cmap, clim, ds, surface):
+    """Per-decal RGBA: a colour, an (n, 4) / (n, 3) array, or an attribute through ``cmap``."""
+    if isinstance(tint, str) and tint in surface:
+        att = surface[tint]
+        v, full = ds.data[tint], att.values
+        if att.kind == "categorical":
+            return palette(cmap or "tab10", int(att.values.max()) + 1)[v.astype(np.int64)].astype(np.float64)
+        if att.kind == "vector":
+            v, full = np.linalg.norm(v, axis=1), np.linalg.norm(full, axis=1)
+        lo, hi = _range(full, clim, tint)
+        from .colors import apply_lut
+
+        return apply_lut(np.where(hi > lo, (v - lo) / (hi - lo if hi > lo else 1.0), 0.5),
+                         colormap_lut(cmap or "viridis"))
+    if isinstance(tint, np.ndarray) and tint.ndim == 2:
+        if len(tint) != len(ds) or tint.shape[1] not in (3, 4):
+            raise DecalmapsError(f"tint array must be ({len(ds)}, 3|4), got {tint.shape}")
+        if not np.isfinite(tint).all():
+            raise DecalmapsError("tint contains NaN or inf")
+        t = np.ones((len(ds), 4))
+        t[:, : tint.shape[1]] = np.clip(tint, 0, 1)
+        return t
+    if isinstance(tint, str) and not _is_colour(tint):
+        raise DecalmapsError(f"tint: {tint!r} is neither a colour nor an attribute of the surface")
+    return np.broadcast_to(np.asarray(to_rgba(tint, name="tint")), (len(ds), 4)).copy()
 
 
 class DecalLayer:
@@ -195,8 +233,11 @@ class DecalLayer:
         times ``radius``.
     opacity : float or str
         Constant, or an attribute mapped over ``opacity_range``.
-    tint : colour
-        Multiplies the decal image (premultiplied).
+    tint : colour, (n, 3|4) array or str
+        Multiplies the decal image: one colour, one per decal, or an attribute mapped through
+        ``tint_cmap`` over ``tint_clim`` (a palette for categorical data).
+    radius, opacity : float, (n,) array
+        ``opacity`` may also name an attribute.
     image_by : str or (str, str), optional
         Attribute(s) that pick the image of a 1D (2D) decal map by quantised bins over ``clim``.
     orient : None, "random", (x, y, z) or str
@@ -221,6 +262,7 @@ class DecalLayer:
     def __init__(self, decals, *, centers="uniform", n_decals: int = 1000, radius: float = 0.05,
                  scale: str | None = None, scale_range=None, factor=(0.3, 1.0),
                  opacity=1.0, opacity_range=None, opacity_factor=(0.2, 1.0), tint="white",
+                 tint_cmap=None, tint_clim=None,
                  image_by=None, clim=None, orient=None, deform: bool = False,
                  estimator: str = "euclidean", b: float = 5.0, max_angle: float | None = None,
                  max_distance: float | None = None, seed: int = 0, method: str = "direct",
@@ -231,7 +273,7 @@ class DecalLayer:
             raise DecalmapsError(f"method must be 'direct', got {method!r}")
         if not (np.isfinite(radius) and radius > 0):
             raise DecalmapsError(f"radius must be > 0, got {radius}")
-        if not isinstance(opacity, str) and not 0.0 <= float(opacity) <= 1.0:
+        if not isinstance(opacity, str) and not np.all((np.asarray(opacity) >= 0) & (np.asarray(opacity) <= 1)):
             raise DecalmapsError(f"opacity must be in [0, 1] or an attribute name, got {opacity}")
         if deform and not isinstance(orient, str) or (deform and orient == "random"):
             raise DecalmapsError("deform=True needs orient=<vector attribute name>")
@@ -240,7 +282,9 @@ class DecalLayer:
         self.centers, self.n_decals, self.radius = centers, n_decals, float(radius)
         self.scale, self.scale_range, self.factor = scale, scale_range, factor
         self.opacity, self.opacity_range, self.opacity_factor = opacity, opacity_range, opacity_factor
-        self.tint = to_rgba(tint, name="tint")
+        if not isinstance(tint, (str, np.ndarray)):
+            to_rgba(tint, name="tint")  # a tuple must be a colour; strings may name attributes
+        self.tint, self.tint_cmap, self.tint_clim = tint, tint_cmap, tint_clim
         self.image_by, self.clim = image_by, clim
         self.orient, self.deform = orient, bool(deform)
         self.estimator, self.b, self.max_angle = estimator, float(b), max_angle
@@ -268,9 +312,11 @@ class DecalLayer:
         if ds is None:
             ds = placement.decal_set(surface, samples)
         ds.radius = self.radius * (_per_decal(self.scale, ds, surface, "scale", self.scale_range, self.factor)
-                                   if self.scale else np.ones(len(ds)))
+                                   if self.scale is not None else np.ones(len(ds)))
+        if (ds.radius <= 0).any():
+            raise DecalmapsError(f"scale gives {int((ds.radius <= 0).sum())} decals a radius <= 0")
         ds.opacity = _per_decal(self.opacity, ds, surface, "opacity", self.opacity_range, self.opacity_factor)
-        ds.tint = np.broadcast_to(np.asarray(self.tint), (len(ds), 4)).copy()
+        ds.tint = _tints(self.tint, self.tint_cmap, self.tint_clim, ds, surface)
         ds.tangent_u = self._orientation(surface, ds)
         ds.decal_index = self._images(surface, ds)
         deform_values, per_face = None, False
