@@ -165,6 +165,12 @@ class DecalDescription:
     deform_per_face: bool
     max_angle: float | None
     method: str
+    sublayer: np.ndarray | None = None  # (n,) sub-layer of each decal (method "sublayers")
+    criterion: str = "overlap"
+
+    @property
+    def n_sublayers(self) -> int:
+        return 0 if self.sublayer is None or len(self.sublayer) == 0 else int(self.sublayer.max()) + 1
 
 
 def _per_decal(value, ds, surface, name, value_range, out_range):
@@ -252,7 +258,15 @@ class DecalLayer:
         Normal guard in degrees: reject surface points whose normal turns more than this from the
         decal normal (keeps a decal off a nearby opposite sheet).
     seed : int
-    method : {"direct"}
+    method : {"direct", "sublayers"}
+        ``direct`` (ours, default): one instanced draw, no preprocessing. ``sublayers``: the
+        paper's pipeline (Algorithm 1 split, SM-buffer passes, mapping pass), kept as the
+        faithful reference; sub-layer 0 is drawn on top.
+    criterion : {"overlap", "paper"}
+        Sphere intersection test of the sub-layer split (see :mod:`decalmaps.sublayers`).
+    order : None, (n,) array or "sublayers"
+        Draw order, higher on top: the decals' index order by default; ``"sublayers"`` draws
+        in descending sub-layer order, which makes ``direct`` reproduce ``sublayers``.
 
     Examples
     --------
@@ -266,11 +280,18 @@ class DecalLayer:
                  image_by=None, clim=None, orient=None, deform: bool = False,
                  estimator: str = "euclidean", b: float = 5.0, max_angle: float | None = None,
                  max_distance: float | None = None, seed: int = 0, method: str = "direct",
-                 visible: bool = True):
+                 criterion: str = "overlap", order=None, visible: bool = True):
         self.decal_map = decals if isinstance(decals, DecalMap) else DecalMap(decals)
         param.check_estimator(estimator)
-        if method not in ("direct",):
-            raise DecalmapsError(f"method must be 'direct', got {method!r}")
+        if method not in ("direct", "sublayers"):
+            raise DecalmapsError(f"method must be 'direct' or 'sublayers', got {method!r}")
+        from .sublayers import CRITERIA
+
+        if criterion not in CRITERIA:
+            raise DecalmapsError(f"criterion must be one of {tuple(CRITERIA)}, got {criterion!r}")
+        if isinstance(order, str) and order != "sublayers":
+            raise DecalmapsError(f"order must be None, an array or 'sublayers', got {order!r}")
+        self.criterion, self.order = criterion, order
         if not (np.isfinite(radius) and radius > 0):
             raise DecalmapsError(f"radius must be > 0, got {radius}")
         if not isinstance(opacity, str) and not np.all((np.asarray(opacity) >= 0) & (np.asarray(opacity) <= 1)):
@@ -326,9 +347,22 @@ class DecalLayer:
             deform_values = surface.triangle_values(self.orient) if per_face else att.values
             if not np.isfinite(deform_values).all():
                 raise DecalmapsError(f"deform: vector field {self.orient!r} contains NaN or inf")
-        desc = DecalDescription(ds.sorted(), self.decal_map, self.estimator, self.b,
+        if self.order is not None and not isinstance(self.order, str):
+            ds.order = _per_decal(self.order, ds, surface, "order", None, (0, 1))
+        ds = ds.sorted()
+        labels = None
+        if self.method == "sublayers" or isinstance(self.order, str):
+            from .sublayers import split
+
+            labels = split(ds.center, ds.radius, criterion=self.criterion)
+            if isinstance(self.order, str):
+                # descending sub-layer: sub-layer 0 drawn last, on top, as the sub-layer pipeline shows it
+                ds.order = -labels.astype(np.float64)
+                idx = np.argsort(ds.order, kind="stable")
+                ds, labels = ds.sorted(), labels[idx]
+        desc = DecalDescription(ds, self.decal_map, self.estimator, self.b,
                                 None if deform_values is None else np.asarray(deform_values, np.float32),
-                                per_face, self.max_angle, self.method)
+                                per_face, self.max_angle, self.method, labels, self.criterion)
         self._cache = (surface, desc)
         return desc
 

@@ -51,11 +51,14 @@ class DecalSet:
     def __len__(self) -> int:
         return len(self.radius)
 
-    def sorted(self) -> "DecalSet":
-        """The same decals in draw order (stable in the index for equal ``order``)."""
-        idx = np.argsort(self.order, kind="stable")
+    def take(self, idx) -> "DecalSet":
+        """The decals at ``idx``, in that order."""
         return DecalSet(**{k: (v[idx] if isinstance(v, np.ndarray) else {n: a[idx] for n, a in v.items()})
                            for k, v in self.__dict__.items()})
+
+    def sorted(self) -> "DecalSet":
+        """The same decals in draw order (stable in the index for equal ``order``)."""
+        return self.take(np.argsort(self.order, kind="stable"))
 
 
 def uniform(surface: Surface, n: int, *, seed: int = 0) -> Samples:

@@ -15,7 +15,8 @@ from .shaders import compile_shader
 TEX_TARGET = wgpu.TextureUsage.RENDER_ATTACHMENT | wgpu.TextureUsage.TEXTURE_BINDING
 _VIS = wgpu.ShaderStage.VERTEX | wgpu.ShaderStage.FRAGMENT
 
-# binding kinds: uniform, storage, tex_f (unfilterable float), tex_u (uint), tex_arr, sampler
+# binding kinds: uniform, storage, tex_f (unfilterable float), tex_u (uint), tex_depth,
+# tex_arr (filterable float array), tex_u_arr (uint array), sampler
 PIPELINES = {
     "gbuffer": {
         "bindings": ["uniform", "uniform", "storage", "storage", "storage"],
@@ -30,6 +31,19 @@ PIPELINES = {
         "bindings": ["uniform", "uniform", "storage", "tex_f", "tex_f", "tex_u", "storage", "storage",
                      "tex_arr", "sampler"],
         "targets": ["albedo"], "blend": True, "depth": "test",
+    },
+    "sm_buffer": {
+        "bindings": ["uniform", "uniform", "storage", "storage", "tex_depth"],
+        "targets": ["sm"], "depth": "write",
+    },
+    "decal_sublayers": {
+        "bindings": ["uniform", "uniform", "storage", "tex_f", "tex_f", "tex_u", "storage", "storage",
+                     "tex_arr", "sampler", "tex_u_arr", "tex_f", "uniform"],
+        "targets": ["acc"],
+    },
+    "composite": {
+        "bindings": ["tex_f"],
+        "targets": ["albedo"], "blend": True,
     },
     "shade": {
         "bindings": ["uniform", "uniform", "tex_f", "tex_f", "tex_f", "tex_u"],
@@ -53,6 +67,10 @@ def _layout_entry(i, kind):
         e["texture"] = {"sample_type": "unfilterable-float", "view_dimension": "2d"}
     elif kind == "tex_u":
         e["texture"] = {"sample_type": "uint", "view_dimension": "2d"}
+    elif kind == "tex_depth":
+        e["texture"] = {"sample_type": "depth", "view_dimension": "2d"}
+    elif kind == "tex_u_arr":
+        e["texture"] = {"sample_type": "uint", "view_dimension": "2d-array"}
     elif kind == "tex_arr":
         e["texture"] = {"sample_type": "float", "view_dimension": "2d-array"}
     elif kind == "sampler":

@@ -48,8 +48,12 @@ class Renderer:
     >>> rgba = r.render(scene)  # (512, 640, 4) uint8  # doctest: +SKIP
     """
 
-    def __init__(self, *, width: int = 1280, height: int = 1024, context: RenderContext | None = None):
+    def __init__(self, *, width: int = 1280, height: int = 1024, context: RenderContext | None = None,
+                 sublayer_budget_mb: float = 1024.0):
         self.ctx = context or RenderContext()
+        #: GPU memory the sub-layer pipeline may use for SM-buffer layers at once; more
+        #: sub-layers than fit are processed in chunks
+        self.sublayer_budget = int(sublayer_budget_mb * 2**20)
         self.device = self.ctx.device
         self._surface_res = None
         self._layer_res: dict[int, tuple] = {}
@@ -140,6 +144,9 @@ class Renderer:
                                  f"device's {self.ctx.limits['max-texture-array-layers']} array layers")
         if np.any(ds.decal_index < 0) or np.any(ds.decal_index >= desc.decal_map.n_images):
             raise DecalmapsError(f"decal_index out of range for a map of {desc.decal_map.n_images} images")
+        if desc.method == "sublayers":
+            # grouped by sub-layer; each SM pass draws one contiguous instance range
+            ds = ds.take(np.argsort(desc.sublayer, kind="stable"))
         data = np.empty((n, 16), np.float32)
         data[:, 0:3] = ds.center - sres["origin"]
         data[:, 3] = ds.radius
@@ -162,12 +169,20 @@ class Renderer:
                     int(desc.deform_per_face), int(desc.max_angle is not None)]
         params[4:8] = [desc.b, np.cos(np.radians(desc.max_angle or 180.0)), 1.0, 0.0]
         uniform = gpu.uniform(self.device, params)
-        bg = gpu.bind_group(self.device, self._pipeline("decal_direct")[1], [
-            self._camera_buf, uniform, decals_buf, self._views["t_position"], self._views["t_normal"],
-            self._views["t_face"], sres["faces"], field_buf, tex.create_view(dimension="2d-array"),
-            gpu.linear_sampler(self.device)])
-        return {"bind_group": bg, "n": n, "uniform": uniform, "params": params,
-                "keep": (decals_buf, field_buf, tex)}
+        resources = [self._camera_buf, uniform, decals_buf, self._views["t_position"], self._views["t_normal"],
+                     self._views["t_face"], sres["faces"], field_buf, tex.create_view(dimension="2d-array"),
+                     gpu.linear_sampler(self.device)]
+        res = {"n": n, "uniform": uniform, "params": params, "decals": decals_buf, "resources": resources,
+               "keep": (field_buf, tex),
+               "bytes": data.nbytes + field.nbytes + sum(l.nbytes // 4 for l in desc.decal_map.mip_levels())}
+        if desc.method == "sublayers":
+            from .sublayer_pass import SublayerResources
+
+            res["sublayers"] = SublayerResources(self, desc, res)
+            res["bytes"] += res["sublayers"].bytes
+        else:
+            res["bind_group"] = gpu.bind_group(self.device, self._pipeline("decal_direct")[1], resources)
+        return res
 
     # ------------------------------------------------------------------ pipelines
     def _pipeline(self, name):
@@ -175,7 +190,8 @@ class Renderer:
         if key not in self.ctx.pipelines:
             self.ctx.pipelines[key] = gpu.build_pipeline(self.device, name, {
                 "position": FMT_POSITION, "normal": FMT_NORMAL, "face": FMT_FACE,
-                "albedo": FMT_ALBEDO, "depth": FMT_DEPTH, "output": FMT_OUTPUT})
+                "albedo": FMT_ALBEDO, "depth": FMT_DEPTH, "output": FMT_OUTPUT,
+                "sm": "r32uint", "acc": "rgba16float"})
         return self.ctx.pipelines[key]
 
     # ------------------------------------------------------------------ frame
@@ -241,6 +257,9 @@ class Renderer:
                 if res["params"][6] != scale:
                     res["params"][6] = scale
                     device.queue.write_buffer(res["uniform"], 0, res["params"])
+                if "sublayers" in res:
+                    res["sublayers"].encode(enc)
+                    continue
                 rp = enc.begin_render_pass(
                     color_attachments=[gpu.attachment(v["t_albedo"], load=True)],
                     depth_stencil_attachment={"view": v["t_depth"], "depth_read_only": True})
@@ -269,6 +288,11 @@ class Renderer:
         if not read:
             return None
         return self.read_output()
+
+    def layer_memory(self, layer) -> int:
+        """Bytes of GPU memory this renderer allocated for a layer (after a render)."""
+        cached = self._layer_res.get(id(layer))
+        return 0 if cached is None else int(cached[2].get("bytes", 0))
 
     # ------------------------------------------------------------------ read-back
     def _read(self, tex, bytes_per_texel, dtype, channels):

@@ -1,0 +1,14 @@
+// Copy a premultiplied colour texture onto the target; the pipeline blends it "over".
+// #include common.wgsl
+
+@group(0) @binding(0) var t_src: texture_2d<f32>;
+
+@vertex
+fn vs_main(@builtin(vertex_index) vi: u32) -> @builtin(position) vec4<f32> {
+    return fullscreen_position(vi);
+}
+
+@fragment
+fn fs_main(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
+    return textureLoad(t_src, vec2<i32>(frag.xy), 0);
+}

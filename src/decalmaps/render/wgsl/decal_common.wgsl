@@ -1,0 +1,92 @@
+// What every decal method shares: the decal record, the layer parameters, the bindings that
+// feed the parametrization, and decal_color(), which maps and samples one decal at one pixel.
+// `direct` and `sublayers` both call decal_color(), so they differ only in which decal reaches
+// which pixel, never in how a decal looks.
+// #include common.wgsl
+// #include param.wgsl
+
+// #include decal_types.wgsl
+
+@group(0) @binding(0) var<uniform> u_camera: Camera;
+@group(0) @binding(1) var<uniform> u_layer: DecalParams;
+@group(0) @binding(2) var<storage, read> sb_decals: array<Decal>;
+@group(0) @binding(3) var t_position: texture_2d<f32>;
+@group(0) @binding(4) var t_normal: texture_2d<f32>;
+@group(0) @binding(5) var t_face: texture_2d<u32>;
+@group(0) @binding(6) var<storage, read> sb_faces: array<u32>;
+@group(0) @binding(7) var<storage, read> sb_field: array<vec4<f32>>;  // deformation field, world
+@group(0) @binding(8) var t_decals: texture_2d_array<f32>;             // premultiplied, v up
+@group(0) @binding(9) var smp_decals: sampler;
+
+fn decal_radius(decal: Decal) -> f32 {
+    return decal.center_radius.w * u_layer.values.z;
+}
+
+fn field_at(face: u32, bary: vec3<f32>) -> vec3<f32> {
+    if (u_layer.flags.z == 1u) {
+        return sb_field[face].xyz;
+    }
+    return bary.x * sb_field[sb_faces[3u * face]].xyz
+         + bary.y * sb_field[sb_faces[3u * face + 1u]].xyz
+         + bary.z * sb_field[sb_faces[3u * face + 2u]].xyz;
+}
+
+// uv of `decal` at the surface point seen in pixel `px` (which must be on the surface).
+fn decal_uv_at(decal: Decal, px: vec2<i32>) -> vec2<f32> {
+    let texel = textureLoad(t_face, px, 0);
+    let p = textureLoad(t_position, px, 0).xyz;
+    let n_p = textureLoad(t_normal, px, 0).xyz;
+    let n_c = decal.normal_image.xyz;
+    let u_c = decal.tangent_opacity.xyz;
+    var theta_v = 0.0;
+    if (u_layer.flags.y == 1u) {
+        theta_v = deformation_angle(field_at(gbuffer_face(texel), gbuffer_bary(texel)), n_c, u_c);
+    }
+    return decal_uv(p, n_p, decal.center_radius.xyz, n_c, u_c, decal_radius(decal),
+                    u_layer.flags.x, u_layer.values.x, theta_v);
+}
+
+// d(uv)/d(pixel) along `step`, by a one-sided difference towards the neighbour whose surface
+// point is nearer in world space (so silhouettes and creases do not blow up the mip level);
+// explicit gradients work in non-uniform control flow, unlike dpdx.
+fn uv_gradient(decal: Decal, px: vec2<i32>, step: vec2<i32>, uv: vec2<f32>, p: vec3<f32>) -> vec2<f32> {
+    let size = vec2<i32>(textureDimensions(t_face));
+    let a = px + step;
+    let b = px - step;
+    let a_ok = all(a >= vec2<i32>(0)) && all(a < size) && textureLoad(t_face, clamp(a, vec2<i32>(0), size - 1), 0).x != 0u;
+    let b_ok = all(b >= vec2<i32>(0)) && all(b < size) && textureLoad(t_face, clamp(b, vec2<i32>(0), size - 1), 0).x != 0u;
+    let da = select(1e30, length(textureLoad(t_position, clamp(a, vec2<i32>(0), size - 1), 0).xyz - p), a_ok);
+    let db = select(1e30, length(textureLoad(t_position, clamp(b, vec2<i32>(0), size - 1), 0).xyz - p), b_ok);
+    if (!a_ok && !b_ok) {
+        return vec2<f32>(0.0);
+    }
+    if (da <= db) {
+        return decal_uv_at(decal, a) - uv;
+    }
+    return uv - decal_uv_at(decal, b);
+}
+
+// Premultiplied colour of decal `id` at pixel `px`; zero outside its mask.
+fn decal_color(id: u32, px: vec2<i32>) -> vec4<f32> {
+    let decal = sb_decals[id];
+    let texel = textureLoad(t_face, px, 0);
+    if (texel.x == 0u) {
+        return vec4<f32>(0.0);
+    }
+    let p = textureLoad(t_position, px, 0).xyz;
+    let c = decal.center_radius.xyz;
+    let R = decal_radius(decal);
+    let uv = decal_uv_at(decal, px);
+    var inside = length(p - c) <= R && all(uv >= vec2<f32>(0.0)) && all(uv <= vec2<f32>(1.0));
+    if (u_layer.flags.w == 1u) {
+        inside = inside && dot(textureLoad(t_normal, px, 0).xyz, decal.normal_image.xyz) >= u_layer.values.y;
+    }
+    if (!inside) {
+        return vec4<f32>(0.0);
+    }
+    let gx = uv_gradient(decal, px, vec2<i32>(1, 0), uv, p);
+    let gy = uv_gradient(decal, px, vec2<i32>(0, 1), uv, p);
+    let color = textureSampleGrad(t_decals, smp_decals, uv, i32(decal.normal_image.w), gx, gy);
+    let k = decal.tint.a * decal.tangent_opacity.w;
+    return vec4<f32>(color.rgb * decal.tint.rgb * k, color.a * k);
+}

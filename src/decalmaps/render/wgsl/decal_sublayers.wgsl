@@ -1,0 +1,39 @@
+// The paper's decal-mapping pass (Sec. 4.3-4.4) over a chunk of SM-buffer sub-layers: a
+// full-screen pass that walks the sub-layers front to back (sub-layer 0 on top), maps each
+// marked decal with decal_color() (the same code as `direct`), composites "under" what is
+// already accumulated, and stops once the accumulated opacity reaches 0.99. Chunks follow
+// each other front to back through a ping-pong pair of accumulation textures.
+// #include decal_common.wgsl
+
+struct Chunk {
+    count: vec4<u32>,  // sub-layers in this chunk, unused...
+};
+
+@group(0) @binding(10) var t_sm: texture_2d_array<u32>;
+@group(0) @binding(11) var t_prev: texture_2d<f32>;
+@group(0) @binding(12) var<uniform> u_chunk: Chunk;
+
+@vertex
+fn vs_main(@builtin(vertex_index) vi: u32) -> @builtin(position) vec4<f32> {
+    return fullscreen_position(vi);
+}
+
+@fragment
+fn fs_main(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
+    let px = vec2<i32>(frag.xy);
+    var acc = textureLoad(t_prev, px, 0);
+    if (textureLoad(t_face, px, 0).x == 0u) {
+        return acc;
+    }
+    for (var k = 0u; k < u_chunk.count.x; k = k + 1u) {
+        if (acc.a >= 0.99) {
+            break;
+        }
+        let id = textureLoad(t_sm, px, i32(k), 0).x;
+        if (id == 0u) {
+            continue;
+        }
+        acc = acc + (1.0 - acc.a) * decal_color(id - 1u, px);
+    }
+    return acc;
+}
