@@ -1,4 +1,4 @@
-"""Command line: ``decalmaps demo | render | info``.
+"""Command line: ``decalmaps demo | render | bench | info``.
 
 Option names are the Python API's (``--scalars --cmap --clim --opacity``), so what works on the
 command line reads the same in a script.
@@ -65,6 +65,13 @@ def _build_parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--output", default="out/render.png", help="PNG to write (default out/render.png)")
     _size_args(p)
 
+    p = sub.add_parser("bench", help="run a benchmark (writes JSON and Markdown results)",
+                       description="Benchmarks measured side by side in one run.")
+    p.add_argument("name", choices=["table1"], help="table1: the paper's Table 1 (sub-layers vs direct)")
+    p.add_argument("--quick", action="store_true", help="the smallest case at 320x256 (for CI)")
+    p.add_argument("--frames", type=int, default=5, help="frames timed per case (median reported)")
+    p.add_argument("--out", default="benchmarks/results", help="output folder (default benchmarks/results)")
+
     sub.add_parser("info", help="print the version and the GPU adapter that would be used")
     return parser
 
@@ -124,6 +131,13 @@ def _cmd_render(args):
     print(f"wrote {path}")
 
 
+def _cmd_bench(args):
+    from . import bench
+
+    if args.name == "table1":
+        bench.table1(out_dir=args.out, quick=args.quick, frames=args.frames)
+
+
 def _cmd_info(args):
     from . import __version__
     from .render import RenderContext
@@ -139,7 +153,7 @@ def main(argv=None) -> int:
         parser.print_help()
         return 2
     try:
-        {"demo": _cmd_demo, "render": _cmd_render, "info": _cmd_info}[args.command](args)
+        {"demo": _cmd_demo, "render": _cmd_render, "bench": _cmd_bench, "info": _cmd_info}[args.command](args)
     except (DecalmapsError, NoGPUError) as exc:
         print(f"decalmaps: error: {exc}", file=sys.stderr)
         return 1

@@ -18,7 +18,8 @@ import numpy as np
 from .errors import DecalmapsError
 from .surface import Surface
 
-__all__ = ["Samples", "DecalSet", "uniform", "snap", "decal_set", "interpolate"]
+__all__ = ["Samples", "DecalSet", "uniform", "snap", "decal_set", "interpolate", "poisson", "importance",
+           "face_centers", "geographic", "latlon_to_xyz", "xyz_to_latlon"]
 
 
 @dataclass(frozen=True)
@@ -236,3 +237,200 @@ def decal_set(surface: Surface, samples: Samples, *, radius=1.0, tangent_u=None,
         face=np.asarray(samples.faces, np.int64),
         data=data,
     )
+
+
+# ---------------------------------------------------------------------- more strategies
+class _Progress:
+    """Prints stage timings for work that takes longer than about a second."""
+
+    def __init__(self, label: str, enabled):
+        import time
+
+        self.label, self.enabled, self.t0, self.time = label, enabled, time.perf_counter(), time.perf_counter
+
+    def __call__(self, msg: str):
+        if self.enabled is True or (self.enabled is None and self.time() - self.t0 > 1.0):
+            print(f"decalmaps: {self.label}: {msg} ({self.time() - self.t0:.1f} s)", flush=True)
+
+
+def _samples_at(surface: Surface, base: Samples, idx) -> Samples:
+    return Samples(base.points[idx], base.faces[idx], base.bary[idx])
+
+
+def poisson(surface: Surface, *, count: int | None = None, radius: float | None = None, seed: int = 0,
+            candidates: float = 5.0, progress=None) -> Samples:
+    """Poisson-disk samples on the surface (Euclidean distance), by target count or by radius.
+
+    ``count``: sample elimination (Yuksel 2015) from ``candidates * count`` uniform points; exactly
+    ``count`` samples with a minimum distance close to the densest packing. ``radius``: dart
+    throwing over uniform candidates in random order; every pair is at least ``radius`` apart.
+
+    Examples
+    --------
+    >>> s = poisson(surf, count=2000, seed=1)  # doctest: +SKIP
+    """
+    from .poisson import dart_throw, eliminate, r_max_2d
+
+    if (count is None) == (radius is None):
+        raise DecalmapsError("poisson: give exactly one of count= or radius=")
+    prog = _Progress("poisson", progress)
+    if count is not None:
+        if not isinstance(count, (int, np.integer)) or count < 1:
+            raise DecalmapsError(f"poisson: count must be a positive integer, got {count!r}")
+        cand = uniform(surface, int(np.ceil(candidates * count)), seed=seed)
+        prog(f"{len(cand)} candidates")
+        keep = eliminate(cand.points, int(count), r_max_2d(surface.area, int(count)))
+    else:
+        if not (np.isfinite(radius) and radius > 0):
+            raise DecalmapsError(f"poisson: radius must be > 0, got {radius}")
+        n_cand = int(np.ceil(candidates * surface.area / (np.sqrt(3) / 2 * radius ** 2)))
+        if n_cand > 50_000_000:
+            raise DecalmapsError(f"poisson: radius {radius} is too small for this surface ({n_cand} candidates)")
+        cand = uniform(surface, max(n_cand, 1), seed=seed)
+        prog(f"{len(cand)} candidates")
+        keep = dart_throw(cand.points, radius)
+    prog(f"kept {len(keep)}")
+    if len(keep) == 0:
+        raise DecalmapsError("poisson: no samples")
+    return _samples_at(surface, cand, keep)
+
+
+def importance(surface: Surface, values, *, radius_range, count: int | None = None, mapping="linear",
+               conflict: str = "min", seed: int = 0, candidates: float = 6.0, progress=None) -> Samples:
+    """Importance-driven Poisson sampling: a radius field from an attribute (paper Sec. 5.2).
+
+    Parameters
+    ----------
+    values : str or (n_vertices,) array
+        The attribute (per vertex or per face) that drives the spacing.
+    radius_range : (r_lo, r_hi)
+        Spacing where the attribute is at its minimum and at its maximum (``r_lo > r_hi``
+        makes high values dense). With ``count``, both are scaled together to reach the count.
+    mapping : "linear" or callable
+        How the normalised value ``t`` in [0, 1] becomes the interpolation weight.
+    conflict : {"min", "mean"}
+        Samples i, j conflict when closer than ``min(r_i, r_j)`` or ``(r_i + r_j) / 2``.
+
+    Returns samples whose local density follows ``1 / r(x)^2``.
+    """
+    from .poisson import dart_throw
+
+    if conflict not in ("min", "mean"):
+        raise DecalmapsError(f"importance: conflict must be 'min' or 'mean', got {conflict!r}")
+    r_lo, r_hi = (float(x) for x in radius_range)
+    if not (r_lo > 0 and r_hi > 0 and np.isfinite(r_lo) and np.isfinite(r_hi)):
+        raise DecalmapsError(f"importance: radius_range must be two radii > 0, got {radius_range}")
+    name = values if isinstance(values, str) else None
+    if name is not None:
+        att = surface[name]
+        v = att.values if att.association == "point" else None
+        if att.kind == "vector":
+            raise DecalmapsError(f"importance: attribute {name!r} is a vector; use a scalar")
+    else:
+        v = np.asarray(values, dtype=np.float64)
+        if v.shape != (surface.n_vertices,):
+            raise DecalmapsError(f"importance: values must have one value per vertex ({surface.n_vertices}), got {v.shape}")
+    full = (v if v is not None else surface.triangle_values(name)).astype(np.float64)
+    if np.isnan(full).any():
+        raise DecalmapsError(f"importance: the field contains {int(np.isnan(full).sum())} NaN values")
+    lo, hi = float(full.min()), float(full.max())
+
+    def radius_at(s: Samples, scale: float):
+        if v is not None:
+            x = np.einsum("nk,nk->n", s.bary, v[surface.faces[s.faces]].astype(np.float64))
+        else:
+            x = surface.triangle_values(name)[s.faces].astype(np.float64)
+        t = (x - lo) / (hi - lo) if hi > lo else np.zeros_like(x)
+        w = t if mapping == "linear" else np.asarray(mapping(t), dtype=np.float64)
+        return scale * (r_lo + (r_hi - r_lo) * np.clip(w, 0, 1))
+
+    # candidates with density ~ 1 / r^2 (area x face-centre weight), so dense regions get enough
+    prog = _Progress("importance", progress)
+    centre = Samples(None, np.arange(surface.n_faces), np.full((surface.n_faces, 3), 1 / 3))
+    weight = surface.face_areas / radius_at(centre, 1.0) ** 2
+    expected = float(weight.sum()) / (np.sqrt(3) / 2)  # samples at scale 1, hexagonal estimate
+
+    def draw(scale):
+        n_cand = int(np.ceil(candidates * expected / scale ** 2))
+        rng = np.random.default_rng(seed)
+        cdf = np.cumsum(weight)
+        faces = np.minimum(np.searchsorted(cdf, rng.random(n_cand) * cdf[-1], side="right"), surface.n_faces - 1)
+        r1, r2 = rng.random(n_cand), rng.random(n_cand)
+        s1 = np.sqrt(r1)
+        bary = np.column_stack([1 - s1, s1 * (1 - r2), s1 * r2])
+        pts = np.einsum("nk,nkd->nd", bary, surface.vertices[surface.faces[faces]])
+        cand = Samples(pts, faces, bary)
+        keep = dart_throw(pts, radius_at(cand, scale), conflict=conflict)
+        return _samples_at(surface, cand, keep)
+
+    scale = 1.0
+    if count is not None:
+        if not isinstance(count, (int, np.integer)) or count < 1:
+            raise DecalmapsError(f"importance: count must be a positive integer, got {count!r}")
+        scale = float(np.sqrt(expected * 0.7 / count))  # first guess, then correct from the result
+        for _ in range(3):
+            got = draw(scale)
+            prog(f"scale {scale:.4g}: {len(got)} samples")
+            if abs(len(got) - count) <= 0.01 * count:
+                break
+            scale *= np.sqrt(len(got) / count)
+        result = got
+    else:
+        result = draw(scale)
+    if len(result) == 0:
+        raise DecalmapsError("importance: no samples")
+    return result
+
+
+def face_centers(surface: Surface, *, per: str = "triangle") -> Samples:
+    """One sample at the centre of each triangle (``per="triangle"``; a quad's two triangles each
+    get one, as in the paper's reservoir design) or of each user face (``per="face"``)."""
+    if per not in ("triangle", "face"):
+        raise DecalmapsError(f"face_centers: per must be 'triangle' or 'face', got {per!r}")
+    faces = np.arange(surface.n_faces)
+    bary = np.full((surface.n_faces, 3), 1.0 / 3.0)
+    if per == "face":
+        # the first triangle of each user face, at the face's vertex centroid snapped to it
+        first = np.unique(surface.face_origin, return_index=True)[1]
+        pts = np.zeros((len(first), 3))
+        cnt = np.zeros(len(first))
+        tri_pts = surface.vertices[surface.faces].mean(axis=1) * surface.face_areas[:, None]
+        np.add.at(pts, surface.face_origin, tri_pts)
+        np.add.at(cnt, surface.face_origin, surface.face_areas)
+        samples, _ = snap(surface, pts / cnt[:, None])
+        return samples
+    pts = surface.vertices[surface.faces].mean(axis=1)
+    return Samples(pts, faces, bary)
+
+
+def latlon_to_xyz(lat, lon, *, radius: float = 1.0) -> np.ndarray:
+    """Geographic degrees to a sphere: longitude 0 at +x, +90 at +y; latitude +90 at +z."""
+    lat = np.asarray(lat, dtype=np.float64)
+    lon = np.asarray(lon, dtype=np.float64)
+    if lat.shape != lon.shape:
+        raise DecalmapsError(f"lat and lon must have the same shape, got {lat.shape} and {lon.shape}")
+    if not (np.isfinite(lat).all() and np.isfinite(lon).all()):
+        raise DecalmapsError("lat/lon contain NaN or inf")
+    if np.any(np.abs(lat) > 90):
+        i = int(np.argmax(np.abs(lat) > 90))
+        raise DecalmapsError(f"latitude out of range [-90, 90]: {lat.ravel()[i]} at index {i}")
+    la, lo = np.radians(lat), np.radians(lon)
+    return radius * np.stack([np.cos(la) * np.cos(lo), np.cos(la) * np.sin(lo), np.sin(la)], axis=-1)
+
+
+def xyz_to_latlon(points) -> tuple[np.ndarray, np.ndarray]:
+    """Inverse of :func:`latlon_to_xyz` (degrees; longitude in (-180, 180])."""
+    p = np.asarray(points, dtype=np.float64)
+    r = np.linalg.norm(p, axis=-1)
+    return np.degrees(np.arcsin(np.clip(p[..., 2] / r, -1, 1))), np.degrees(np.arctan2(p[..., 1], p[..., 0]))
+
+
+def geographic(surface: Surface, lat, lon, *, radius: float | None = None, max_distance=None,
+               on_far: str = "raise") -> tuple[Samples, np.ndarray]:
+    """Samples at geographic positions on a globe surface centred at the origin.
+
+    ``radius`` defaults to the surface's mean vertex distance from the origin. Returns the
+    samples and the index of each input position kept (see :func:`snap`).
+    """
+    r = float(np.mean(np.linalg.norm(surface.vertices, axis=1))) if radius is None else float(radius)
+    return snap(surface, latlon_to_xyz(lat, lon, radius=r).reshape(-1, 3), max_distance=max_distance, on_far=on_far)

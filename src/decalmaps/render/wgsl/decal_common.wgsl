@@ -31,11 +31,8 @@ fn field_at(face: u32, bary: vec3<f32>) -> vec3<f32> {
          + bary.z * sb_field[sb_faces[3u * face + 2u]].xyz;
 }
 
-// uv of `decal` at the surface point seen in pixel `px` (which must be on the surface).
-fn decal_uv_at(decal: Decal, px: vec2<i32>) -> vec2<f32> {
-    let texel = textureLoad(t_face, px, 0);
-    let p = textureLoad(t_position, px, 0).xyz;
-    let n_p = textureLoad(t_normal, px, 0).xyz;
+// uv of `decal` at surface point p with normal n_p, G-buffer face texel `texel`.
+fn decal_uv_at(decal: Decal, p: vec3<f32>, n_p: vec3<f32>, texel: vec4<u32>) -> vec2<f32> {
     let n_c = decal.normal_image.xyz;
     let u_c = decal.tangent_opacity.xyz;
     var theta_v = 0.0;
@@ -46,46 +43,50 @@ fn decal_uv_at(decal: Decal, px: vec2<i32>) -> vec2<f32> {
                     u_layer.flags.x, u_layer.values.x, theta_v);
 }
 
-// d(uv)/d(pixel) along `step`, by a one-sided difference towards the neighbour whose surface
-// point is nearer in world space (so silhouettes and creases do not blow up the mip level);
-// explicit gradients work in non-uniform control flow, unlike dpdx.
-fn uv_gradient(decal: Decal, px: vec2<i32>, step: vec2<i32>, uv: vec2<f32>, p: vec3<f32>) -> vec2<f32> {
+// Screen-space footprint of the decal map along `step`, for mip selection: the world step to
+// the neighbour pixel whose surface point is nearer (so silhouettes and creases do not blow
+// up the mip level), through the tangent-plane Jacobian of uv, 0.5 / R (u_c, v_c). It is the
+// exact derivative of the Euclidean map on a plane and a close one elsewhere, costs two
+// texture loads instead of two more parametrizations, and, being explicit, works in
+// non-uniform control flow (the sub-layer mapping pass), unlike dpdx.
+fn uv_gradient(decal: Decal, px: vec2<i32>, step: vec2<i32>, p: vec3<f32>) -> vec2<f32> {
     let size = vec2<i32>(textureDimensions(t_face));
-    let a = px + step;
-    let b = px - step;
-    let a_ok = all(a >= vec2<i32>(0)) && all(a < size) && textureLoad(t_face, clamp(a, vec2<i32>(0), size - 1), 0).x != 0u;
-    let b_ok = all(b >= vec2<i32>(0)) && all(b < size) && textureLoad(t_face, clamp(b, vec2<i32>(0), size - 1), 0).x != 0u;
-    let da = select(1e30, length(textureLoad(t_position, clamp(a, vec2<i32>(0), size - 1), 0).xyz - p), a_ok);
-    let db = select(1e30, length(textureLoad(t_position, clamp(b, vec2<i32>(0), size - 1), 0).xyz - p), b_ok);
-    if (!a_ok && !b_ok) {
-        return vec2<f32>(0.0);
+    let a = clamp(px + step, vec2<i32>(0), size - 1);
+    let b = clamp(px - step, vec2<i32>(0), size - 1);
+    let a_ok = all(a == px + step) && textureLoad(t_face, a, 0).x != 0u;
+    let b_ok = all(b == px - step) && textureLoad(t_face, b, 0).x != 0u;
+    let da = textureLoad(t_position, a, 0).xyz - p;
+    let db = p - textureLoad(t_position, b, 0).xyz;
+    var dp = vec3<f32>(0.0);
+    if (a_ok && (!b_ok || dot(da, da) <= dot(db, db))) {
+        dp = da;
+    } else if (b_ok) {
+        dp = db;
     }
-    if (da <= db) {
-        return decal_uv_at(decal, a) - uv;
-    }
-    return uv - decal_uv_at(decal, b);
+    let u_c = decal.tangent_opacity.xyz;
+    return 0.5 / decal_radius(decal) * vec2<f32>(dot(dp, u_c), dot(dp, cross(decal.normal_image.xyz, u_c)));
 }
 
 // Premultiplied colour of decal `id` at pixel `px`; zero outside its mask.
 fn decal_color(id: u32, px: vec2<i32>) -> vec4<f32> {
     let decal = sb_decals[id];
     let texel = textureLoad(t_face, px, 0);
-    if (texel.x == 0u) {
-        return vec4<f32>(0.0);
-    }
     let p = textureLoad(t_position, px, 0).xyz;
-    let c = decal.center_radius.xyz;
     let R = decal_radius(decal);
-    let uv = decal_uv_at(decal, px);
-    var inside = length(p - c) <= R && all(uv >= vec2<f32>(0.0)) && all(uv <= vec2<f32>(1.0));
-    if (u_layer.flags.w == 1u) {
-        inside = inside && dot(textureLoad(t_normal, px, 0).xyz, decal.normal_image.xyz) >= u_layer.values.y;
-    }
-    if (!inside) {
+    // the sphere mask first: most fragments of a bounding quad fail it, and it is cheap
+    if (texel.x == 0u || length(p - decal.center_radius.xyz) > R) {
         return vec4<f32>(0.0);
     }
-    let gx = uv_gradient(decal, px, vec2<i32>(1, 0), uv, p);
-    let gy = uv_gradient(decal, px, vec2<i32>(0, 1), uv, p);
+    let n_p = textureLoad(t_normal, px, 0).xyz;
+    if (u_layer.flags.w == 1u && dot(n_p, decal.normal_image.xyz) < u_layer.values.y) {
+        return vec4<f32>(0.0);
+    }
+    let uv = decal_uv_at(decal, p, n_p, texel);
+    if (any(uv < vec2<f32>(0.0)) || any(uv > vec2<f32>(1.0))) {
+        return vec4<f32>(0.0);
+    }
+    let gx = uv_gradient(decal, px, vec2<i32>(1, 0), p);
+    let gy = uv_gradient(decal, px, vec2<i32>(0, 1), p);
     let color = textureSampleGrad(t_decals, smp_decals, uv, i32(decal.normal_image.w), gx, gy);
     let k = decal.tint.a * decal.tangent_opacity.w;
     return vec4<f32>(color.rgb * decal.tint.rgb * k, color.a * k);

@@ -47,9 +47,7 @@ fn vs_main(@builtin(vertex_index) vi: u32, @builtin(instance_index) ii: u32) -> 
 
 @fragment
 fn fs_main(in: DecalVertex) -> @location(0) vec4<f32> {
-    let color = decal_color(in.id, vec2<i32>(in.clip.xy));
-    if (color.a <= 0.0 && all(color.rgb == vec3<f32>(0.0))) {
-        discard;
-    }
-    return color;
+    // no discard: a zero premultiplied colour blends as a no-op, and a shader without discard
+    // keeps the early depth test on every implementation
+    return decal_color(in.id, vec2<i32>(in.clip.xy));
 }

@@ -1,0 +1,114 @@
+"""Benchmarks that reproduce the paper's tables, run side by side in one process.
+
+``table1``: the paper's Table 1 (Sec. 4.5) - the Stanford bunny in original units at 1280x1024,
+uniform Monte Carlo placement, sphere radius 0.003, N = 50K..200K decals - with, per N, the
+sub-layer counts for both intersection criteria, placement and split times, milliseconds per
+frame for the paper's ``sublayers`` pipeline and our ``direct`` method, their ratio, and the GPU
+memory each method allocates. A frame is the G-buffer pass, the decal layer, the shade pass and
+a synchronous read-back of the RGBA8 image (so the GPU has finished); the median of ``frames``
+frames after one warm-up frame.
+"""
+
+from __future__ import annotations
+
+import json
+import platform
+import time
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["table1", "PAPER_TABLE1"]
+
+#: The paper's Table 1 (GeForce GTX 960M, 1280x1024, R = 0.003): decals -> (sub-layers, FPS)
+PAPER_TABLE1 = {50_000: (26, 19.0), 100_000: (41, 11.0), 150_000: (58, 7.5), 200_000: (72, 5.9)}
+
+
+def _median_ms(renderer, scene, frames):
+    renderer.render(scene)  # warm-up: resources, pipelines, first submit
+    times = []
+    for _ in range(frames):
+        t0 = time.perf_counter()
+        renderer.render(scene)
+        times.append((time.perf_counter() - t0) * 1e3)
+    return float(np.median(times)), times
+
+
+def table1(*, out_dir="benchmarks/results", quick: bool = False, counts=None, width=None, height=None,
+           frames: int = 5, radius: float = 0.003, seed: int = 0, log=print) -> dict:
+    """Run the Table 1 benchmark; writes ``table1.json`` and ``table1.md`` in ``out_dir``."""
+    from . import placement
+    from .camera import Camera
+    from .data import data_path
+    from .decalmap import DecalMap
+    from .io import read_mesh
+    from .layers import DecalLayer
+    from .render import Renderer
+    from .scene import Scene
+    from .sublayers import split
+
+    counts = counts or ([50_000] if quick else sorted(PAPER_TABLE1))
+    width = width or (320 if quick else 1280)
+    height = height or (256 if quick else 1024)
+    surf = read_mesh(data_path("meshes/stanford-bunny.obj"), progress=True)
+    cam = Camera.fit(surf, azimuth=90, elevation=10, up=(0, 1, 0), aspect=width / height, margin=1.02)
+    renderer = Renderer(width=width, height=height)
+    device = renderer.ctx.device_name
+    decal_map = DecalMap(["checkerboard"], size=64)
+    split(np.zeros((2, 3)), 1.0)  # compile (or load) the numba kernel outside the timings
+    rows = []
+    for n in counts:
+        log(f"table1: N = {n}: placement ...")
+        t0 = time.perf_counter()
+        samples = placement.uniform(surf, n, seed=seed)
+        place_s = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        overlap = int(split(samples.points, radius, criterion="overlap").max()) + 1
+        split_s = time.perf_counter() - t0
+        paper = int(split(samples.points, radius, criterion="paper").max()) + 1
+        log(f"table1: N = {n}: {overlap} sub-layers (overlap), {paper} (paper) in {split_s:.2f} s; rendering ...")
+        ms, mem = {}, {}
+        for method in ("sublayers", "direct"):
+            layer = DecalLayer(decal_map, centers=samples, radius=radius, method=method, orient="random", seed=seed,
+                               order="sublayers" if method == "direct" else None)
+            scene = Scene(surf, layers=[layer], camera=cam)
+            ms[method], times = _median_ms(renderer, scene, frames)
+            mem[method] = renderer.layer_memory(layer) / 2**20
+            log(f"table1: N = {n}: {method}: {ms[method]:.1f} ms/frame (median of {frames}), {mem[method]:.1f} MiB")
+            renderer._layer_res.clear()  # free the layer's GPU resources before the next
+        rows.append({
+            "decals": n, "sublayers_overlap": overlap, "sublayers_paper": paper,
+            "placement_s": round(place_s, 4), "split_s": round(split_s, 4),
+            "ms_sublayers": round(ms["sublayers"], 2), "ms_direct": round(ms["direct"], 2),
+            "speedup": round(ms["sublayers"] / ms["direct"], 2),
+            "mem_sublayers_mb": round(mem["sublayers"], 2), "mem_direct_mb": round(mem["direct"], 2),
+        })
+    result = {"device": device, "resolution": [width, height], "cpu": platform.processor() or platform.machine(),
+              "frame": "G-buffer + decal layer + shade + synchronous RGBA8 read-back; median of "
+                       f"{frames} frames after 1 warm-up", "radius": radius, "rows": rows}
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "table1.json").write_text(json.dumps(result, indent=2) + "\n")
+    (out / "table1.md").write_text(_table1_markdown(result))
+    log(f"table1: wrote {out / 'table1.json'} and {out / 'table1.md'}")
+    return result
+
+
+def _table1_markdown(result) -> str:
+    w, h = result["resolution"]
+    lines = [
+        f"# Table 1: Stanford bunny, {w}x{h}, R = {result['radius']}, uniform placement",
+        "",
+        f"Device: {result['device']}. Frame: {result['frame']}.",
+        "",
+        "| decals | sub-layers (overlap) | sub-layers (paper criterion) | paper's sub-layers | split s | "
+        "sublayers ms | direct ms | speedup | sublayers MiB | direct MiB | paper's FPS (GTX 960M) |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in result["rows"]:
+        paper_sub, paper_fps = PAPER_TABLE1.get(r["decals"], ("-", "-"))
+        lines.append(
+            f"| {r['decals']:,} | {r['sublayers_overlap']} | {r['sublayers_paper']} | {paper_sub} | {r['split_s']:.2f} | "
+            f"{r['ms_sublayers']:.1f} | {r['ms_direct']:.1f} | {r['speedup']:.1f}x | {r['mem_sublayers_mb']:.1f} | "
+            f"{r['mem_direct_mb']:.1f} | {paper_fps} |")
+    return "\n".join(lines) + "\n"

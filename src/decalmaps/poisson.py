@@ -1,0 +1,214 @@
+"""Poisson-disk sampling on surfaces: sample elimination, dart throwing, variable radius.
+
+Three kernels, all over Euclidean distance in 3D between points on the surface:
+
+* :func:`eliminate` - Yuksel's *sample elimination* (2015): from ``k * n`` uniform candidates,
+  repeatedly remove the candidate with the largest crowding weight
+  ``w_i = sum_j (1 - d_ij / (2 r_max)) ** 8`` over neighbours closer than ``2 r_max`` until ``n``
+  remain. It hits a target count exactly, needs no radius, and gives blue-noise sets whose
+  minimum distance is close to the densest packing for that count. Used for "by count".
+* :func:`dart_throw` - candidates in random order, each kept iff no kept sample lies closer
+  than its conflict distance (a uniform grid finds the neighbours). Used for "by radius" (the
+  minimum distance is the radius by construction) and, with per-candidate radii, for
+  importance-driven sampling where the conflict distance of i and j is ``min(r_i, r_j)``
+  (default: a small-radius sample may sit close to a large-radius one, so dense regions are
+  not thinned by their sparse neighbours) or ``(r_i + r_j) / 2``.
+
+The kernels are compiled with numba because both are sequential greedy loops.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+__all__ = ["eliminate", "dart_throw", "r_max_2d"]
+
+
+def r_max_2d(area: float, n: int) -> float:
+    """Largest possible minimum distance of ``n`` points on ``area`` (hexagonal packing)."""
+    return float(np.sqrt(area / (2.0 * np.sqrt(3.0) * n)))
+
+
+@njit(cache=True)
+def _grid(points, cell):
+    n = points.shape[0]
+    ix = np.empty((n, 3), np.int64)
+    lo = np.empty(3)
+    for k in range(3):
+        lo[k] = points[:, k].min() - cell
+    for i in range(n):
+        for k in range(3):
+            ix[i, k] = np.int64((points[i, k] - lo[k]) / cell)
+    span = np.int64(ix.max() + 3)
+    keys = (ix[:, 0] * span + ix[:, 1]) * span + ix[:, 2]
+    order = np.argsort(keys, kind="mergesort")
+    skeys = keys[order]
+    ncell = 1
+    for i in range(1, n):
+        if skeys[i] != skeys[i - 1]:
+            ncell += 1
+    ukeys = np.empty(ncell, np.int64)
+    starts = np.empty(ncell + 1, np.int64)
+    c = 0
+    ukeys[0] = skeys[0]
+    starts[0] = 0
+    for i in range(1, n):
+        if skeys[i] != skeys[i - 1]:
+            c += 1
+            ukeys[c] = skeys[i]
+            starts[c] = i
+    starts[ncell] = n
+    return ix, span, order, ukeys, starts
+
+
+@njit(cache=True)
+def _heap_down(heap, pos, w, k, size):
+    while True:
+        l = 2 * k + 1
+        if l >= size:
+            return
+        c = l
+        if l + 1 < size and w[heap[l + 1]] > w[heap[l]]:
+            c = l + 1
+        if w[heap[c]] <= w[heap[k]]:
+            return
+        a, b = heap[k], heap[c]
+        heap[k], heap[c] = b, a
+        pos[b], pos[a] = k, c
+        k = c
+
+
+@njit(cache=True)
+def _heap_up(heap, pos, w, k):
+    while k > 0:
+        p = (k - 1) // 2
+        if w[heap[p]] >= w[heap[k]]:
+            return
+        a, b = heap[k], heap[p]
+        heap[k], heap[p] = b, a
+        pos[b], pos[a] = k, p
+        k = p
+
+
+@njit(cache=True)
+def _eliminate(points, n_keep, r_max):
+    n = points.shape[0]
+    d_max = 2.0 * r_max
+    ix, span, order, ukeys, starts = _grid(points, d_max)
+    ncell = ukeys.shape[0]
+    # neighbour lists (CSR) within d_max
+    counts = np.zeros(n, np.int64)
+    offs = np.zeros(n + 1, np.int64)
+    nbr = np.empty(0, np.int64)
+    dist = np.empty(0)
+    fill = np.zeros(n, np.int64)
+    for pass_ in range(2):
+        if pass_ == 1:
+            offs = np.zeros(n + 1, np.int64)
+            for i in range(n):
+                offs[i + 1] = offs[i] + counts[i]
+            nbr = np.empty(offs[n], np.int64)
+            dist = np.empty(offs[n])
+            fill = offs[:-1].copy()
+        for i in range(n):
+            for dx in range(-1, 2):
+                for dy in range(-1, 2):
+                    for dz in range(-1, 2):
+                        key = ((ix[i, 0] + dx) * span + (ix[i, 1] + dy)) * span + (ix[i, 2] + dz)
+                        p = np.searchsorted(ukeys, key)
+                        if p >= ncell or ukeys[p] != key:
+                            continue
+                        for t in range(starts[p], starts[p + 1]):
+                            j = order[t]
+                            if j == i:
+                                continue
+                            d2 = 0.0
+                            for k in range(3):
+                                e = points[j, k] - points[i, k]
+                                d2 += e * e
+                            if d2 < d_max * d_max:
+                                if pass_ == 0:
+                                    counts[i] += 1
+                                else:
+                                    nbr[fill[i]] = j
+                                    dist[fill[i]] = np.sqrt(d2)
+                                    fill[i] += 1
+    w = np.zeros(n)
+    for i in range(n):
+        for t in range(offs[i], offs[i + 1]):
+            w[i] += (1.0 - dist[t] / d_max) ** 8
+    heap = np.argsort(-w)
+    pos = np.empty(n, np.int64)
+    for k in range(n):
+        pos[heap[k]] = k
+    size = n
+    alive = np.ones(n, np.bool_)
+    while size > n_keep:
+        top = heap[0]
+        alive[top] = False
+        size -= 1
+        last = heap[size]
+        heap[0] = last
+        pos[last] = 0
+        _heap_down(heap, pos, w, 0, size)
+        for t in range(offs[top], offs[top + 1]):
+            j = nbr[t]
+            if alive[j]:
+                w[j] -= (1.0 - dist[t] / d_max) ** 8
+                _heap_down(heap, pos, w, pos[j], size)
+    return np.flatnonzero(alive)
+
+
+@njit(cache=True)
+def _dart(points, radii, use_mean):
+    n = points.shape[0]
+    cell = radii.max()
+    ix, span, order, ukeys, starts = _grid(points, cell)
+    ncell = ukeys.shape[0]
+    # reach: how many cells out a conflict can lie (radius up to cell)
+    kept = np.zeros(n, np.bool_)
+    for i in range(n):  # candidates arrive in random order already
+        ok = True
+        for dx in range(-1, 2):
+            if not ok:
+                break
+            for dy in range(-1, 2):
+                if not ok:
+                    break
+                for dz in range(-1, 2):
+                    key = ((ix[i, 0] + dx) * span + (ix[i, 1] + dy)) * span + (ix[i, 2] + dz)
+                    p = np.searchsorted(ukeys, key)
+                    if p >= ncell or ukeys[p] != key:
+                        continue
+                    for t in range(starts[p], starts[p + 1]):
+                        j = order[t]
+                        if not kept[j]:
+                            continue
+                        lim = 0.5 * (radii[i] + radii[j]) if use_mean else min(radii[i], radii[j])
+                        d2 = 0.0
+                        for k in range(3):
+                            e = points[j, k] - points[i, k]
+                            d2 += e * e
+                        if d2 < lim * lim:
+                            ok = False
+                            break
+                    if not ok:
+                        break
+        kept[i] = ok
+    return np.flatnonzero(kept)
+
+
+def eliminate(points, n_keep: int, r_max: float) -> np.ndarray:
+    """Indices of the ``n_keep`` candidates that sample elimination keeps."""
+    pts = np.ascontiguousarray(points, dtype=np.float64)
+    if n_keep >= len(pts):
+        return np.arange(len(pts))
+    return _eliminate(pts, int(n_keep), float(r_max))
+
+
+def dart_throw(points, radii, *, conflict: str = "min") -> np.ndarray:
+    """Indices of the candidates kept by dart throwing in the given (random) order."""
+    pts = np.ascontiguousarray(points, dtype=np.float64)
+    r = np.ascontiguousarray(np.broadcast_to(np.asarray(radii, np.float64), (len(pts),)))
+    return _dart(pts, r, conflict == "mean")
