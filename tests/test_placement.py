@@ -55,3 +55,107 @@ def test_decal_set_samples_attributes():
     assert set(np.unique(ds.data["cat"])) <= {0, 1}
     np.testing.assert_allclose(ds.normal, np.tile([0, 0, 1.0], (500, 1)))
     assert len(ds) == 500 and ds.sorted().order.tolist() == sorted(ds.order.tolist())
+
+
+def _min_dist(points):
+    from scipy.spatial import cKDTree
+
+    d, _ = cKDTree(points).query(points, k=2)
+    return d[:, 1].min()
+
+
+def _largest_gap(surface, points, seed=0):
+    """Largest distance from a surface point to its nearest sample (the biggest empty disc)."""
+    from scipy.spatial import cKDTree
+
+    probe = placement.uniform(surface, 20000, seed=seed + 99).points
+    return cKDTree(points).query(probe)[0].max()
+
+
+def test_poisson_by_count_is_blue_noise(seed):
+    s = shapes.icosphere(subdivisions=5)
+    p = placement.poisson(s, count=3000, seed=seed)
+    u = placement.uniform(s, 3000, seed=seed)
+    assert len(p) == 3000
+    r = dm.poisson.r_max_2d(s.area, 3000)
+    # minimum distance against the densest packing (2 r_max): sample elimination reaches > 0.55
+    assert _min_dist(p.points) / (2 * r) > 0.55
+    assert _min_dist(u.points) / (2 * r) < 0.1
+    assert _largest_gap(s, p.points) < 0.6 * _largest_gap(s, u.points)
+    q = placement.poisson(s, count=3000, seed=seed)
+    np.testing.assert_array_equal(p.points, q.points)  # deterministic by seed
+
+
+def test_poisson_by_radius_keeps_every_pair_apart(seed):
+    s = shapes.icosphere(subdivisions=4)
+    p = placement.poisson(s, radius=0.08, seed=seed)
+    assert _min_dist(p.points) >= 0.08
+    # close to maximal: no point of the surface is farther than ~2 radii from a sample
+    assert _largest_gap(s, p.points) < 0.16
+    with pytest.raises(dm.DecalmapsError, match="radius must be > 0"):
+        placement.poisson(s, radius=0.0)
+    with pytest.raises(dm.DecalmapsError, match="exactly one"):
+        placement.poisson(s)
+
+
+def test_importance_density_follows_the_field(seed):
+    s = shapes.plane(size=2.0, n=41)
+    x = s.vertices[:, 0]
+    r_lo, r_hi = 0.025, 0.05  # dense at x = -1, sparse at x = +1
+    p = placement.importance(s, x, radius_range=(r_lo, r_hi), seed=seed)
+    assert _min_dist(p.points) >= r_lo * 0.999  # min(r_i, r_j) conflict rule
+    left = np.sum(p.points[:, 0] < -0.6)
+    right = np.sum(p.points[:, 0] > 0.6)
+    # density ~ 1 / r^2: r at the strip centres (x = -0.8, 0.8)
+    r_left = r_lo + (r_hi - r_lo) * 0.1
+    r_right = r_lo + (r_hi - r_lo) * 0.9
+    expected = (r_right / r_left) ** 2
+    assert abs(left / right / expected - 1) < 0.2, (left, right, expected)
+    q = placement.importance(s.with_data(point_data={"x": x}), "x", radius_range=(r_lo, r_hi), count=800, seed=seed)
+    assert abs(len(q) - 800) <= 16
+    with pytest.raises(dm.DecalmapsError, match="NaN"):
+        placement.importance(s, np.where(x > 0, np.nan, x), radius_range=(r_lo, r_hi))
+    with pytest.raises(dm.DecalmapsError, match="radius_range"):
+        placement.importance(s, x, radius_range=(0.0, 0.1))
+
+
+def test_face_centres_per_triangle_and_per_quad():
+    v = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [2, 0, 0], [2, 1, 0]], float)
+    s = dm.Surface(v, [[0, 1, 2, 3], [1, 4, 5, 2]], cell_data={"rock": [4, 9]})
+    tri = placement.face_centers(s)
+    assert len(tri) == 4
+    ds = placement.decal_set(s, tri)
+    assert ds.data["rock"].tolist() == [4, 4, 9, 9]
+    quad = placement.face_centers(s, per="face")
+    np.testing.assert_allclose(quad.points, [[0.5, 0.5, 0], [1.5, 0.5, 0]])
+
+
+def test_geographic_round_trip(seed):
+    rng = np.random.default_rng(seed)
+    lat, lon = rng.uniform(-89.9, 89.9, 500), rng.uniform(-179.9, 179.9, 500)
+    p = placement.latlon_to_xyz(lat, lon, radius=6.0)
+    la, lo = placement.xyz_to_latlon(p)
+    np.testing.assert_allclose(la, lat, atol=1e-9)
+    np.testing.assert_allclose(lo, lon, atol=1e-9)
+    np.testing.assert_allclose(placement.latlon_to_xyz(0, 0), [1, 0, 0], atol=1e-15)
+    np.testing.assert_allclose(placement.latlon_to_xyz(0, 90), [0, 1, 0], atol=1e-15)
+    np.testing.assert_allclose(placement.latlon_to_xyz(90, 0), [0, 0, 1], atol=1e-15)
+    globe = shapes.icosphere(radius=6.0, subdivisions=5)
+    smp, kept = placement.geographic(globe, lat, lon, max_distance=0.05)
+    la2, lo2 = placement.xyz_to_latlon(smp.points)
+    assert np.abs(la2 - lat[kept]).max() < 0.05 and len(kept) == 500
+    with pytest.raises(dm.DecalmapsError, match="latitude out of range"):
+        placement.latlon_to_xyz([91.0], [0.0])
+
+
+def test_layer_placement_options():
+    s = shapes.icosphere(subdivisions=3, point_data=None)
+    s = s.with_data(point_data={"h": s.vertices[:, 2]})
+    assert len(dm.DecalLayer("disc", centers="poisson", n_decals=200).describe(s).decals) == 200
+    assert len(dm.DecalLayer("disc", centers="faces").describe(s).decals) == s.n_faces
+    d = dm.DecalLayer("disc", centers="importance", importance="h", spacing=(0.1, 0.3)).describe(s).decals
+    assert len(d) > 50
+    with pytest.raises(dm.DecalmapsError, match="needs importance"):
+        dm.DecalLayer("disc", centers="importance").describe(s)
+    with pytest.raises(dm.DecalmapsError, match="centers must be"):
+        dm.DecalLayer("disc", centers="hexagonal").describe(s)

@@ -1,4 +1,4 @@
-"""Benchmarks that reproduce the paper's tables, run side by side in one process.
+"""Benchmarks, run side by side in one process: the paper's Table 1, and placement.
 
 ``table1``: the paper's Table 1 (Sec. 4.5) - the Stanford bunny in original units at 1280x1024,
 uniform Monte Carlo placement, sphere radius 0.003, N = 50K..200K decals - with, per N, the
@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["table1", "PAPER_TABLE1"]
+__all__ = ["table1", "placement_bench", "PAPER_TABLE1"]
 
 #: The paper's Table 1 (GeForce GTX 960M, 1280x1024, R = 0.003): decals -> (sub-layers, FPS)
 PAPER_TABLE1 = {50_000: (26, 19.0), 100_000: (41, 11.0), 150_000: (58, 7.5), 200_000: (72, 5.9)}
@@ -112,3 +112,78 @@ def _table1_markdown(result) -> str:
             f"{r['ms_sublayers']:.1f} | {r['ms_direct']:.1f} | {r['speedup']:.1f}x | {r['mem_sublayers_mb']:.1f} | "
             f"{r['mem_direct_mb']:.1f} | {paper_fps} |")
     return "\n".join(lines) + "\n"
+
+
+def _cpu_name() -> str:
+    try:
+        for line in open("/proc/cpuinfo"):
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip() + f" ({__import__('os').cpu_count()} cores)"
+    except OSError:
+        pass
+    return platform.processor() or platform.machine()
+
+
+def placement_bench(*, out_dir="benchmarks/results", quick: bool = False, seed: int = 0, log=print) -> dict:
+    """Time the placement strategies on the Stanford bunny; writes ``placement.json`` / ``.md``."""
+    import tracemalloc
+
+    from scipy.spatial import cKDTree
+
+    from . import placement
+    from .data import data_path
+    from .io import read_mesh
+    from .poisson import r_max_2d
+
+    surf = read_mesh(data_path("meshes/stanford-bunny.obj"), progress=True)
+    height = surf.vertices[:, 1]
+    scale = 0.1 if quick else 1.0
+    n_u, n_p, n_i = int(1_000_000 * scale), int(200_000 * scale), int(100_000 * scale)
+    cases = [
+        ("uniform", n_u, lambda n: placement.uniform(surf, n, seed=seed)),
+        ("poisson", n_p, lambda n: placement.poisson(surf, count=n, seed=seed)),
+        ("importance", n_i, lambda n: placement.importance(surf, height, radius_range=(3.0, 1.0), count=n, seed=seed)),
+        ("face_centers", surf.n_faces, lambda n: placement.face_centers(surf)),
+    ]
+    # compile (or load) the numba kernels outside the timings
+    placement.poisson(surf, count=100, seed=seed)
+    placement.importance(surf, height, radius_range=(3.0, 1.0), count=100, seed=seed)
+
+    def peak_mb(fn, n):
+        tracemalloc.start()
+        fn(n)
+        peak = tracemalloc.get_traced_memory()[1] / 2**20
+        tracemalloc.stop()
+        return round(peak, 1)
+
+    rows = []
+    for name, n, fn in cases:
+        t0 = time.perf_counter()
+        s = fn(n)
+        sec = time.perf_counter() - t0
+        ratio = None
+        if name in ("uniform", "poisson"):
+            d, _ = cKDTree(s.points).query(s.points, k=2)
+            ratio = float(d[:, 1].min() / (2 * r_max_2d(surf.area, len(s))))
+        # memory at the count and at a tenth of it, to show it grows linearly (numpy allocations)
+        mem, mem_tenth = peak_mb(fn, n), peak_mb(fn, max(n // 10, 1))
+        rows.append({"strategy": name, "mesh": "stanford-bunny", "count": len(s), "seconds": round(sec, 3),
+                     "peak_numpy_mb": mem, "peak_numpy_mb_tenth_count": mem_tenth,
+                     "min_distance_ratio": None if ratio is None else round(ratio, 4)})
+        log(f"placement: {name}: {len(s)} decals in {sec:.2f} s (numpy peak {mem:.0f} MiB; {mem_tenth:.0f} MiB at a tenth)")
+    result = {"device_cpu": _cpu_name(),
+              "min_distance_ratio": "minimum pairwise distance / the densest packing's (2 r_max = 2 sqrt(A / (2 sqrt(3) n)))",
+              "rows": rows}
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "placement.json").write_text(json.dumps(result, indent=2) + "\n")
+    md = ["# Placement on the Stanford bunny", "", f"CPU: {result['device_cpu']}.", "",
+          "| strategy | decals | seconds | numpy peak MiB | at a tenth of the count | min distance / packing |",
+          "|---|---|---|---|---|---|"]
+    for r in rows:
+        ratio = "-" if r["min_distance_ratio"] is None else f"{r['min_distance_ratio']:.3f}"
+        md.append(f"| {r['strategy']} | {r['count']:,} | {r['seconds']:.2f} | {r['peak_numpy_mb']:.0f} | "
+                  f"{r['peak_numpy_mb_tenth_count']:.0f} | {ratio} |")
+    (out / "placement.md").write_text("\n".join(md) + "\n")
+    log(f"placement: wrote {out / 'placement.json'}")
+    return result

@@ -67,7 +67,8 @@ def _build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("bench", help="run a benchmark (writes JSON and Markdown results)",
                        description="Benchmarks measured side by side in one run.")
-    p.add_argument("name", choices=["table1"], help="table1: the paper's Table 1 (sub-layers vs direct)")
+    p.add_argument("name", choices=["table1", "placement"],
+                   help="table1: the paper's Table 1 (sub-layers vs direct); placement: sampling strategies")
     p.add_argument("--quick", action="store_true", help="the smallest case at 320x256 (for CI)")
     p.add_argument("--frames", type=int, default=5, help="frames timed per case (median reported)")
     p.add_argument("--out", default="benchmarks/results", help="output folder (default benchmarks/results)")
@@ -136,6 +137,8 @@ def _cmd_bench(args):
 
     if args.name == "table1":
         bench.table1(out_dir=args.out, quick=args.quick, frames=args.frames)
+    else:
+        bench.placement_bench(out_dir=args.out, quick=args.quick)
 
 
 def _cmd_info(args):

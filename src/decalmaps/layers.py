@@ -227,11 +227,14 @@ class DecalLayer:
     ----------
     decals : DecalMap, str or image
         The decal map, or a glyph name / image for a one-image map.
-    centers : "uniform", (n, 3) array, Samples or DecalSet
-        Placement: ``"uniform"`` places ``n_decals`` seeded area-uniform points; an array of
-        points is snapped to the surface (``max_distance``).
+    centers : "uniform", "poisson", "importance", "faces", (n, 3) array, Samples or DecalSet
+        Placement (:mod:`decalmaps.placement`): ``"uniform"`` places ``n_decals`` seeded
+        area-uniform points; ``"poisson"`` a Poisson-disk set of ``n_decals`` (or every
+        ``spacing`` apart); ``"importance"`` variable spacing from the attribute ``importance``
+        over ``spacing=(r_lo, r_hi)`` (``n_decals`` optional); ``"faces"`` one per triangle
+        centre; an array of points is snapped to the surface (``max_distance``).
     n_decals : int
-        Number of decals for ``"uniform"``.
+        Number of decals (default 1000).
     radius : float
         Sphere radius in world units (with ``scale``: the largest radius).
     scale : str, optional
@@ -273,7 +276,8 @@ class DecalLayer:
     >>> layer = DecalLayer("arrow", n_decals=500, radius=0.05, orient="flow", deform=True)
     """
 
-    def __init__(self, decals, *, centers="uniform", n_decals: int = 1000, radius: float = 0.05,
+    def __init__(self, decals, *, centers="uniform", n_decals: int | None = None, spacing=None,
+                 importance: str | None = None, radius: float = 0.05,
                  scale: str | None = None, scale_range=None, factor=(0.3, 1.0),
                  opacity=1.0, opacity_range=None, opacity_factor=(0.2, 1.0), tint="white",
                  tint_cmap=None, tint_clim=None,
@@ -300,7 +304,9 @@ class DecalLayer:
             raise DecalmapsError("deform=True needs orient=<vector attribute name>")
         if max_angle is not None and not 0 < max_angle <= 180:
             raise DecalmapsError(f"max_angle must be in (0, 180] degrees, got {max_angle}")
-        self.centers, self.n_decals, self.radius = centers, n_decals, float(radius)
+        self.n_decals_given = n_decals is not None
+        self.centers, self.n_decals, self.radius = centers, 1000 if n_decals is None else n_decals, float(radius)
+        self.spacing, self.importance = spacing, importance
         self.scale, self.scale_range, self.factor = scale, scale_range, factor
         self.opacity, self.opacity_range, self.opacity_factor = opacity, opacity_range, opacity_factor
         if not isinstance(tint, (str, np.ndarray)):
@@ -320,9 +326,21 @@ class DecalLayer:
         if isinstance(c, placement.Samples):
             return c, None
         if isinstance(c, str):
-            if c != "uniform":
-                raise DecalmapsError(f"centers must be 'uniform', points, Samples or a DecalSet, got {c!r}")
-            return placement.uniform(surface, self.n_decals, seed=self.seed), None
+            if c == "uniform":
+                return placement.uniform(surface, self.n_decals, seed=self.seed), None
+            if c == "poisson":
+                if self.spacing is not None:
+                    return placement.poisson(surface, radius=float(self.spacing), seed=self.seed), None
+                return placement.poisson(surface, count=self.n_decals, seed=self.seed), None
+            if c == "importance":
+                if self.importance is None or self.spacing is None or np.ndim(self.spacing) != 1:
+                    raise DecalmapsError("centers='importance' needs importance=<attribute> and spacing=(r_lo, r_hi)")
+                return placement.importance(surface, self.importance, radius_range=self.spacing,
+                                            count=self.n_decals if self.n_decals_given else None, seed=self.seed), None
+            if c == "faces":
+                return placement.face_centers(surface), None
+            raise DecalmapsError(f"centers must be 'uniform', 'poisson', 'importance', 'faces', points, Samples "
+                                 f"or a DecalSet, got {c!r}")
         samples, _ = placement.snap(surface, c, max_distance=self.max_distance)
         return samples, None
 

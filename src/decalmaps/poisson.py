@@ -80,65 +80,16 @@ def _heap_down(heap, pos, w, k, size):
 
 
 @njit(cache=True)
-def _heap_up(heap, pos, w, k):
-    while k > 0:
-        p = (k - 1) // 2
-        if w[heap[p]] >= w[heap[k]]:
-            return
-        a, b = heap[k], heap[p]
-        heap[k], heap[p] = b, a
-        pos[b], pos[a] = k, p
-        k = p
-
-
-@njit(cache=True)
-def _eliminate(points, n_keep, r_max):
-    n = points.shape[0]
-    d_max = 2.0 * r_max
-    ix, span, order, ukeys, starts = _grid(points, d_max)
-    ncell = ukeys.shape[0]
-    # neighbour lists (CSR) within d_max
-    counts = np.zeros(n, np.int64)
-    offs = np.zeros(n + 1, np.int64)
-    nbr = np.empty(0, np.int64)
-    dist = np.empty(0)
-    fill = np.zeros(n, np.int64)
-    for pass_ in range(2):
-        if pass_ == 1:
-            offs = np.zeros(n + 1, np.int64)
-            for i in range(n):
-                offs[i + 1] = offs[i] + counts[i]
-            nbr = np.empty(offs[n], np.int64)
-            dist = np.empty(offs[n])
-            fill = offs[:-1].copy()
-        for i in range(n):
-            for dx in range(-1, 2):
-                for dy in range(-1, 2):
-                    for dz in range(-1, 2):
-                        key = ((ix[i, 0] + dx) * span + (ix[i, 1] + dy)) * span + (ix[i, 2] + dz)
-                        p = np.searchsorted(ukeys, key)
-                        if p >= ncell or ukeys[p] != key:
-                            continue
-                        for t in range(starts[p], starts[p + 1]):
-                            j = order[t]
-                            if j == i:
-                                continue
-                            d2 = 0.0
-                            for k in range(3):
-                                e = points[j, k] - points[i, k]
-                                d2 += e * e
-                            if d2 < d_max * d_max:
-                                if pass_ == 0:
-                                    counts[i] += 1
-                                else:
-                                    nbr[fill[i]] = j
-                                    dist[fill[i]] = np.sqrt(d2)
-                                    fill[i] += 1
+def _eliminate_heap(n, offs, nbr, dist, n_keep, d_max):
     w = np.zeros(n)
     for i in range(n):
         for t in range(offs[i], offs[i + 1]):
             w[i] += (1.0 - dist[t] / d_max) ** 8
-    heap = np.argsort(-w)
+    # Lazy max-heap: each candidate's key is an upper bound of its weight (weights only
+    # decrease). A top whose key is stale is re-keyed and sifted down instead of removed; a
+    # top whose key is current is the true maximum. Decrements cost O(1) instead of O(log n).
+    key = w.copy()
+    heap = np.argsort(-key)
     pos = np.empty(n, np.int64)
     for k in range(n):
         pos[heap[k]] = k
@@ -146,18 +97,50 @@ def _eliminate(points, n_keep, r_max):
     alive = np.ones(n, np.bool_)
     while size > n_keep:
         top = heap[0]
+        if key[top] != w[top]:
+            key[top] = w[top]
+            _heap_down(heap, pos, key, 0, size)
+            continue
         alive[top] = False
         size -= 1
         last = heap[size]
         heap[0] = last
         pos[last] = 0
-        _heap_down(heap, pos, w, 0, size)
+        _heap_down(heap, pos, key, 0, size)
         for t in range(offs[top], offs[top + 1]):
             j = nbr[t]
             if alive[j]:
                 w[j] -= (1.0 - dist[t] / d_max) ** 8
-                _heap_down(heap, pos, w, pos[j], size)
     return np.flatnonzero(alive)
+
+
+@njit(cache=True)
+def _csr_from_pairs(n, pairs, points):
+    deg = np.zeros(n + 1, np.int64)
+    for k in range(pairs.shape[0]):
+        deg[pairs[k, 0] + 1] += 1
+        deg[pairs[k, 1] + 1] += 1
+    offs = np.cumsum(deg)
+    fill = offs[:-1].copy()
+    nbr = np.empty(offs[n], np.int64)
+    dist = np.empty(offs[n])
+    for k in range(pairs.shape[0]):
+        a, b = pairs[k, 0], pairs[k, 1]
+        d = np.sqrt((points[a, 0] - points[b, 0]) ** 2 + (points[a, 1] - points[b, 1]) ** 2
+                    + (points[a, 2] - points[b, 2]) ** 2)
+        nbr[fill[a]], dist[fill[a]] = b, d
+        fill[a] += 1
+        nbr[fill[b]], dist[fill[b]] = a, d
+        fill[b] += 1
+    return offs, nbr, dist
+
+
+def _neighbours(points, d_max):
+    """CSR lists of the neighbours closer than d_max (scipy's k-d tree does the search)."""
+    from scipy.spatial import cKDTree
+
+    pairs = cKDTree(points).query_pairs(d_max, output_type="ndarray")
+    return _csr_from_pairs(len(points), pairs.astype(np.int64), points)
 
 
 @njit(cache=True)
@@ -204,7 +187,9 @@ def eliminate(points, n_keep: int, r_max: float) -> np.ndarray:
     pts = np.ascontiguousarray(points, dtype=np.float64)
     if n_keep >= len(pts):
         return np.arange(len(pts))
-    return _eliminate(pts, int(n_keep), float(r_max))
+    d_max = 2.0 * float(r_max)
+    offs, nbr, dist = _neighbours(pts, d_max)
+    return _eliminate_heap(len(pts), offs, nbr, dist, int(n_keep), d_max)
 
 
 def dart_throw(points, radii, *, conflict: str = "min") -> np.ndarray:
