@@ -1,4 +1,4 @@
-"""Command line: ``decalmaps demo | render | bench | info``.
+"""Command line: ``decalmaps demo | render | bench | study | info``.
 
 Option names are the Python API's (``--scalars --cmap --clim --opacity``), so what works on the
 command line reads the same in a script.
@@ -13,6 +13,7 @@ import time
 import numpy as np
 
 from .errors import DecalmapsError, NoGPUError
+from .param import ESTIMATORS
 
 __all__ = ["main"]
 
@@ -54,8 +55,8 @@ def _build_parser() -> argparse.ArgumentParser:
     p.add_argument("--orient", default=None,
                    help="decal orientation: 'random', a vector attribute name, or x,y,z")
     p.add_argument("--deform", action="store_true", help="deform decals by the --orient vector field")
-    p.add_argument("--estimator", default="euclidean", choices=["euclidean", "cosine", "isophotic"],
-                   help="radial coordinate estimator (paper Sec. 3.2)")
+    p.add_argument("--estimator", default="euclidean", choices=list(ESTIMATORS),
+                   help="radial coordinate estimator (paper Sec. 3.2; 'parabolic' is ours)")
     p.add_argument("--seed", type=int, default=0, help="placement seed")
     p.add_argument("--azimuth", type=float, default=30.0, help="camera azimuth in degrees about +z")
     p.add_argument("--elevation", type=float, default=20.0, help="camera elevation in degrees")
@@ -72,6 +73,14 @@ def _build_parser() -> argparse.ArgumentParser:
     p.add_argument("--quick", action="store_true", help="the smallest case at 320x256 (for CI)")
     p.add_argument("--frames", type=int, default=5, help="frames timed per case (median reported)")
     p.add_argument("--out", default="benchmarks/results", help="output folder (default benchmarks/results)")
+
+    p = sub.add_parser("study", help="run a study (tables and figures)",
+                       description="Reproducible studies of the paper.")
+    p.add_argument("name", choices=["paraboloid"],
+                   help="paraboloid: radial-coordinate error on osculating paraboloids (Sec. 3.3, Figs. 3-4)")
+    p.add_argument("--out", default="out/paraboloid", help="output folder (default out/paraboloid)")
+    p.add_argument("--quick", action="store_true", help="a coarse grid, one radius (for CI)")
+    p.add_argument("--no-gpu", action="store_true", help="analytic part only")
 
     sub.add_parser("info", help="print the version and the GPU adapter that would be used")
     return parser
@@ -141,6 +150,12 @@ def _cmd_bench(args):
         bench.placement_bench(out_dir=args.out, quick=args.quick)
 
 
+def _cmd_study(args):
+    from .study import paraboloid_study
+
+    paraboloid_study(out_dir=args.out, quick=args.quick, gpu=not args.no_gpu)
+
+
 def _cmd_info(args):
     from . import __version__
     from .render import RenderContext
@@ -156,7 +171,7 @@ def main(argv=None) -> int:
         parser.print_help()
         return 2
     try:
-        {"demo": _cmd_demo, "render": _cmd_render, "bench": _cmd_bench, "info": _cmd_info}[args.command](args)
+        {"demo": _cmd_demo, "render": _cmd_render, "bench": _cmd_bench, "study": _cmd_study, "info": _cmd_info}[args.command](args)
     except (DecalmapsError, NoGPUError) as exc:
         print(f"decalmaps: error: {exc}", file=sys.stderr)
         return 1

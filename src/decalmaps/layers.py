@@ -254,7 +254,9 @@ class DecalLayer:
         direction projected on the tangent plane, or a vector attribute (Sec. 3.4).
     deform : bool
         Deform by the ``orient`` vector field (eq. 5, with ``theta = theta0 - thetaV``).
-    estimator : {"euclidean", "cosine", "isophotic"}
+    estimator : {"euclidean", "cosine", "isophotic", "parabolic"}
+        Radial coordinate (paper Sec. 3.2); ``parabolic`` is ours, exact on osculating
+        paraboloids (docs/paraboloid-study.md).
     b : float
         Isophotic exponent (the paper uses 4..6).
     max_angle : float, optional

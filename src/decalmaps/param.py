@@ -33,7 +33,7 @@ __all__ = [
     "paraboloid_exact_r",
 ]
 
-ESTIMATORS = ("euclidean", "cosine", "isophotic")
+ESTIMATORS = ("euclidean", "cosine", "isophotic", "parabolic")
 
 #: Below this |q_c - q_p| the cosine estimator uses its Taylor series about the midpoint
 #: instead of the difference quotient, which cancels catastrophically in float32.
@@ -91,10 +91,29 @@ def radial_coordinate(p, n_p, c, n_c, *, estimator: str = "euclidean", b: float 
     if estimator == "isophotic":
         w = np.clip(1.0 - _dot(n_p, n_c), 0.0, 2.0)
         return L * (1.0 + w ** b)
+    if estimator == "parabolic":
+        return parabolic_arc(d, n_c)
     safe_L = np.where(L > 0, L, 1.0)
     qc = _dot(n_c, d) / safe_L
     qp = _dot(n_p, d) / safe_L
     return np.where(L > 0, L * _asin_quotient(qc, qp), 0.0)
+
+
+def parabolic_arc(d, n_c) -> np.ndarray:
+    """Ours: the arc length from c to p of the parabola in the normal plane through c and p that
+    is tangent to T_c at c and passes through p (height ``h = n_c . d`` over tangent distance
+    ``a = |d - h n_c|``): ``0.5 (sqrt(a^2 + 4 h^2) + a asinh(s) / s)``, ``s = 2 |h| / a``.
+
+    On the osculating paraboloid of the paper's Sec. 3.3 this is eq. 4 exactly (there
+    ``sqrt(B) = 2 |h|`` and ``A = a^2``), it is the Euclidean distance on a plane, and it needs
+    only p, c and n_c - no normal at p, no curvature.
+    """
+    d = np.asarray(d, dtype=np.float64)
+    h = _dot(d, n_c)
+    a = np.linalg.norm(d - h[..., None] * np.asarray(n_c), axis=-1)
+    s = 2.0 * np.abs(h) / np.where(a > 0, a, 1.0)
+    ratio = np.where(s > 1e-4, np.arcsinh(s) / np.where(s > 1e-4, s, 1.0), 1.0 - s * s / 6.0)
+    return np.where(a > 0, 0.5 * (np.sqrt(a * a + 4.0 * h * h) + a * ratio), np.abs(h))
 
 
 def angle(p, c, n_c, u_c) -> np.ndarray:

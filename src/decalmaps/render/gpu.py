@@ -32,6 +32,11 @@ PIPELINES = {
                      "tex_arr", "sampler"],
         "targets": ["albedo"], "blend": True, "depth": "test",
     },
+    "decal_debug": {
+        "bindings": ["uniform", "uniform", "storage", "tex_f", "tex_f", "tex_u", "storage", "storage",
+                     "tex_arr", "sampler"],
+        "targets": ["debug"], "depth": "test",
+    },
     "sm_buffer": {
         "bindings": ["uniform", "uniform", "storage", "storage", "tex_depth"],
         "targets": ["sm"], "depth": "write",

@@ -22,7 +22,7 @@ from .context import RenderContext
 __all__ = ["Renderer"]
 
 NAN_SENTINEL = np.float32(3e38)
-ESTIMATOR_CODE = {"euclidean": 0, "cosine": 1, "isophotic": 2}
+ESTIMATOR_CODE = {"euclidean": 0, "cosine": 1, "isophotic": 2, "parabolic": 3}
 
 FMT_POSITION = "rgba32float"
 FMT_NORMAL = "rgba32float"
@@ -81,6 +81,7 @@ class Renderer:
         self._views = {k: getattr(self, k).create_view() for k in
                        ("t_position", "t_normal", "t_face", "t_albedo", "t_depth", "t_output")}
         self._last = None
+        self._t_debug = None
         # bind groups hold views of the old targets
         self._layer_res = {}
         for attr in ("_shade_buf", "_shade_bg"):
@@ -191,7 +192,7 @@ class Renderer:
             self.ctx.pipelines[key] = gpu.build_pipeline(self.device, name, {
                 "position": FMT_POSITION, "normal": FMT_NORMAL, "face": FMT_FACE,
                 "albedo": FMT_ALBEDO, "depth": FMT_DEPTH, "output": FMT_OUTPUT,
-                "sm": "r32uint", "acc": "rgba16float"})
+                "sm": "r32uint", "acc": "rgba16float", "debug": "rgba32float"})
         return self.ctx.pipelines[key]
 
     # ------------------------------------------------------------------ frame
@@ -288,6 +289,38 @@ class Renderer:
         if not read:
             return None
         return self.read_output()
+
+    def decal_coordinates(self, scene, layer, *, camera=None) -> dict:
+        """Per-pixel radial coordinate and uv of a decal layer, in float32, straight from the
+        parametrization (no texture, no 8-bit output): for studies and tests.
+
+        Returns ``r`` (h, w) and ``uv`` (h, w, 2), NaN where no decal's sphere covers the pixel
+        (where several do, the last in draw order), plus the G-buffer of :meth:`read_gbuffer`.
+        """
+        if layer not in scene.layers or not isinstance(layer, DecalLayer):
+            raise DecalmapsError("decal_coordinates needs a DecalLayer of the scene")
+        self.render(scene, camera=camera, read=False)
+        sres = self._surface_res[1]
+        desc, res = self._layer_resources(layer, scene.surface, sres)
+        if "bind_group" not in res:  # a sub-layer layer: build the direct bind group for it
+            res["bind_group"] = gpu.bind_group(self.device, self._pipeline("decal_direct")[1], res["resources"])
+        if getattr(self, "_t_debug", None) is None:
+            self._t_debug = self.device.create_texture(size=(self.width, self.height, 1), format="rgba32float",
+                                                       usage=gpu.TEX_TARGET | self.ctx.wgpu.TextureUsage.COPY_SRC)
+        enc = self.device.create_command_encoder()
+        rp = enc.begin_render_pass(color_attachments=[gpu.attachment(self._t_debug.create_view())],
+                                   depth_stencil_attachment={"view": self._views["t_depth"], "depth_read_only": True})
+        rp.set_pipeline(self._pipeline("decal_debug")[0])
+        rp.set_bind_group(0, res["bind_group"])
+        rp.draw(6, res["n"])
+        rp.end()
+        self.device.queue.submit([enc.finish()])
+        out = self._read(self._t_debug, 16, np.float32, 4).astype(np.float64)
+        hit = out[..., 3] > 0.5
+        g = self.read_gbuffer()
+        g["r"] = np.where(hit, out[..., 0], np.nan)
+        g["uv"] = np.where(hit[..., None], out[..., 1:3], np.nan)
+        return g
 
     def layer_memory(self, layer) -> int:
         """Bytes of GPU memory this renderer allocated for a layer (after a render)."""

@@ -91,3 +91,41 @@ fn decal_color(id: u32, px: vec2<i32>) -> vec4<f32> {
     let k = decal.tint.a * decal.tangent_opacity.w;
     return vec4<f32>(color.rgb * decal.tint.rgb * k, color.a * k);
 }
+
+struct DecalVertex {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) @interpolate(flat) id: u32,
+};
+
+// The bounding quad of decal `ii`, corner `vi` (two triangles): the exact screen rectangle of
+// its sphere on the view plane through the sphere's nearest depth.
+fn decal_quad(vi: u32, ii: u32) -> DecalVertex {
+    var corners = array<vec2<f32>, 6>(
+        vec2<f32>(0.0, 0.0), vec2<f32>(1.0, 0.0), vec2<f32>(1.0, 1.0),
+        vec2<f32>(0.0, 0.0), vec2<f32>(1.0, 1.0), vec2<f32>(0.0, 1.0));
+    let k = corners[vi];
+    let decal = sb_decals[ii];
+    let R = decal_radius(decal);
+    let cv = (u_camera.view * vec4<f32>(decal.center_radius.xyz, 1.0)).xyz;  // view
+    let z = -cv.z;  // depth of the centre in front of the eye
+    let near = u_camera.viewport.z;
+    var out: DecalVertex;
+    out.id = ii;
+    let lx = cv.x * cv.x + z * z - R * R;
+    let ly = cv.y * cv.y + z * z - R * R;
+    if (z <= R * 1.0001 || lx <= 0.0 || ly <= 0.0) {
+        // The sphere reaches behind the eye plane: cover the screen at the near plane; the
+        // exact mask in the fragment shader still decides.
+        out.clip = vec4<f32>(k * 2.0 - 1.0, 0.0, 1.0);
+        return out;
+    }
+    // Exact x/z and y/z bounds of the sphere's silhouette (tangent lines from the eye in the
+    // xz and yz planes of view space), laid on the plane z = zq in front of the sphere.
+    let den = z * z - R * R;
+    let mx = (cv.x * z + vec2<f32>(-1.0, 1.0) * R * sqrt(lx)) / den;
+    let my = (cv.y * z + vec2<f32>(-1.0, 1.0) * R * sqrt(ly)) / den;
+    let zq = max((z - R) * 0.9999, near * 1.0001);
+    let corner = vec3<f32>(mix(mx.x, mx.y, k.x) * zq, mix(my.x, my.y, k.y) * zq, -zq);  // view
+    out.clip = u_camera.proj * vec4<f32>(corner, 1.0);
+    return out;
+}

@@ -5,6 +5,7 @@
 const ESTIMATOR_EUCLIDEAN: u32 = 0u;
 const ESTIMATOR_COSINE: u32 = 1u;
 const ESTIMATOR_ISOPHOTIC: u32 = 2u;
+const ESTIMATOR_PARABOLIC: u32 = 3u;
 // Below this |q_c - q_p| the cosine estimator uses its Taylor series about the midpoint;
 // the difference quotient cancels catastrophically in float32.
 const COSINE_SERIES_THRESHOLD: f32 = 1e-2;
@@ -23,6 +24,16 @@ fn asin_quotient(qc_in: f32, qp_in: f32) -> f32 {
     return select(quotient, series, small);
 }
 
+// Ours: arc length of the parabola tangent to T_c at c through p (exact on the paper's
+// osculating paraboloid; the Euclidean distance on a plane). See param.parabolic_arc.
+fn parabolic_arc(d: vec3<f32>, n_c: vec3<f32>) -> f32 {
+    let h = dot(d, n_c);
+    let a = length(d - h * n_c);
+    let s = 2.0 * abs(h) / max(a, 1e-30);
+    let ratio = select(1.0 - s * s / 6.0, asinh(s) / max(s, 1e-30), s > 1e-4);
+    return select(abs(h), 0.5 * (sqrt(a * a + 4.0 * h * h) + a * ratio), a > 0.0);
+}
+
 fn radial_coordinate(p: vec3<f32>, n_p: vec3<f32>, c: vec3<f32>, n_c: vec3<f32>,
                      estimator: u32, b: f32) -> f32 {
     let d = p - c;
@@ -31,8 +42,9 @@ fn radial_coordinate(p: vec3<f32>, n_p: vec3<f32>, c: vec3<f32>, n_c: vec3<f32>,
     let isophotic = L * (1.0 + select(0.0, pow(w, b), w > 0.0));
     let safe_L = max(L, 1e-30);
     let cosine = select(0.0, L * asin_quotient(dot(n_c, d) / safe_L, dot(n_p, d) / safe_L), L > 0.0);
-    return select(select(L, cosine, estimator == ESTIMATOR_COSINE), isophotic,
-                  estimator == ESTIMATOR_ISOPHOTIC);
+    let parabolic = parabolic_arc(d, n_c);
+    return select(select(select(L, cosine, estimator == ESTIMATOR_COSINE), isophotic,
+                         estimator == ESTIMATOR_ISOPHOTIC), parabolic, estimator == ESTIMATOR_PARABOLIC);
 }
 
 // theta0: angle of d = p - c projected on the tangent plane, from u_c towards v_c = n_c x u_c.
