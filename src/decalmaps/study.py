@@ -151,23 +151,29 @@ def _summary(rows, radii, fig4, device):
 
     small = lambda r: max(abs(r["k1"]), abs(r["k2"])) <= 2
     high = lambda r: max(abs(r["k1"]), abs(r["k2"])) >= 32
+    gpu_grid = {(r["k1"], r["k2"]) for r in rows if r["source"] == "gpu"}
+    on_gpu_grid = lambda r: (r["k1"], r["k2"]) in gpu_grid
+    fmt = lambda v: "-" if v is None else f"{v:.2e}"
     lines = ["# Radial-coordinate error on osculating paraboloids", "",
-             "Errors relative to the sphere radius R (max over the decal and over the curvature grid; "
-             "mean over the decal, averaged over the grid). k1, k2 in [-63, 64]."
+             "Errors relative to the sphere radius R: *max* is the largest error over the decal and over the "
+             "curvature grid, *mean* the error averaged over the decal, then over the grid; k1, k2 in [-63, 64]. "
+             "*GPU* columns come from the renderer's float32 debug output on a 257x257-vertex mesh, on a coarser "
+             "curvature grid; *analytic on GPU grid* is the numpy reference on that same grid."
              + (f" GPU: {device}." if device else ""), ""]
     table = {}
     for radius in radii:
         lines += [f"## R = {radius}", "",
-                  "| estimator | analytic max | analytic mean | GPU max | GPU mean | mean, max(|k|) <= 2 | mean, max(|k|) >= 32 |",
-                  "|---|---|---|---|---|---|---|"]
+                  "| estimator | analytic max | analytic mean | analytic mean, GPU grid | GPU mean | GPU max | "
+                  "mean, max(abs k) <= 2 | mean, max(abs k) >= 32 |",
+                  "|---|---|---|---|---|---|---|---|"]
         for est in param.ESTIMATORS:
             a, gp = agg("analytic", est, radius), agg("gpu", est, radius)
-            s, h = agg("analytic", est, radius, small), agg("analytic", est, radius, high)
-            table[radius, est] = {"analytic": a, "gpu": gp, "small": s, "high": h}
-            fmt = lambda v: "-" if v is None else f"{v:.2e}"
+            ag = agg("analytic", est, radius, on_gpu_grid)
+            sm, hi = agg("analytic", est, radius, small), agg("analytic", est, radius, high)
+            table[radius, est] = {"analytic": a, "gpu": gp, "analytic_gpu_grid": ag, "small": sm, "high": hi}
             name = f"{est} (ours)" if est == "parabolic" else est
-            lines.append(f"| {name} | {fmt(a[0])} | {fmt(a[1])} | {fmt(gp and gp[0])} | {fmt(gp and gp[1])} | "
-                         f"{fmt(s and s[1])} | {fmt(h and h[1])} |")
+            lines.append(f"| {name} | {fmt(a[0])} | {fmt(a[1])} | {fmt(ag and ag[1])} | {fmt(gp and gp[1])} | "
+                         f"{fmt(gp and gp[0])} | {fmt(sm and sm[1])} | {fmt(hi and hi[1])} |")
         best_paper = min(table[radius, e]["analytic"][1] for e in param.ESTIMATORS if e != "parabolic")
         ours = table[radius, "parabolic"]["analytic"][1]
         ours_gpu = table[radius, "parabolic"]["gpu"]
@@ -208,8 +214,8 @@ def make_figures(out_dir, *, size=(640, 512)) -> list[str]:
     w, h = size
     r = Renderer(width=w, height=h)
     views = {
-        "side": Camera(position=(2.6, -2.2, 2.4), target=(0, 0, 0.6), up=(0, 0, 1), fov=35),
-        "top": Camera(position=(0, 0, 6.0), target=(0, 0, 0.6), up=(0, 1, 0), fov=14),
+        "side": Camera(position=(3.6, -3.0, 3.2), target=(0, 0, 0.4), up=(0, 0, 1), fov=35),
+        "top": Camera(position=(0, 0, 7.0), target=(0, 0, 0.0), up=(0, 1, 0), fov=17),
     }
     out = Path(out_dir)
     paths = []

@@ -1,0 +1,66 @@
+"""The paraboloid study: GPU against analytic errors, limits, and the one-command run."""
+
+import numpy as np
+import pytest
+
+from decalmaps import param, study
+
+
+@pytest.fixture(scope="module")
+def renderer(ctx):
+    import decalmaps as dm
+
+    return dm.Renderer(width=192, height=192, context=ctx)
+
+
+@pytest.mark.parametrize("estimator", param.ESTIMATORS)
+def test_gpu_errors_agree_with_analytic_at_the_same_points(renderer, estimator, seed):
+    rng = np.random.default_rng(seed)
+    k1, k2 = (float(x) for x in rng.uniform(-40, 40, 2))
+    R = float(rng.uniform(0.03, 0.08))
+    stats, p, n_mesh, r_gpu = study.gpu_errors(renderer, k1, k2, R, estimator, return_points=True)
+    assert stats["pixels"] > 5000
+    # the same tangent-plane points on the exact surface with exact normals
+    q, n_exact = study._surface_points(p[:, 0], p[:, 1], k1, k2)
+    r_exact_geom = param.radial_coordinate(q, n_exact, np.zeros(3), study.N_Z, estimator=estimator)
+    exact = param.paraboloid_exact_r(p[:, 0], p[:, 1], k1, k2)
+    gpu_err = np.abs(r_gpu - exact)
+    analytic_err = np.abs(r_exact_geom - exact)
+    # mesh discretisation: vertex spacing h = 2.2 R / 256; positions sag by ~k h^2 / 8 and the
+    # interpolated (exact vertex) normals turn by ~k h inside a triangle, entering r to second
+    # order; float32 adds ~1e-5 R (the cosine quotient near its series switch). Measured: at
+    # most 3e-4 R against this bound of 8e-4 R for k = 30, R = 0.08.
+    h = 2.2 * R / 256
+    kmax = max(abs(k1), abs(k2))
+    tol = 2 * (kmax * h) ** 2 * R + 2e-5 * R
+    assert np.abs(gpu_err - analytic_err).max() < tol, f"k=({k1:.1f},{k2:.1f}) R={R:.3f} (seed {seed})"
+
+
+@pytest.mark.parametrize("estimator", param.ESTIMATORS)
+def test_errors_vanish_with_curvature(estimator):
+    errs = [study.analytic_errors(k, -k / 2, 0.1, estimator, n_rho=30, n_theta=60)["max_abs"]
+            for k in (10.0, 1.0, 0.1, 0.01)]
+    assert all(b < a or a < 1e-15 for a, b in zip(errs, errs[1:])), errs
+    assert errs[-1] < 1e-6
+
+
+def test_fig4_setting_reproduces_paper_euclidean_and_cosine():
+    e = study.fig4_errors(n=201)
+    assert abs(e["euclidean"] - 0.06) < 0.005
+    assert 0.55 < e["cosine"] < 0.75
+    assert e["parabolic"] < 1e-12
+
+
+def test_study_command_writes_csv_table_and_figures(ctx, tmp_path):
+    from PIL import Image
+
+    from decalmaps.cli import main
+
+    assert main(["study", "paraboloid", "--quick", "--out", str(tmp_path)]) == 0
+    lines = (tmp_path / "paraboloid.csv").read_text().splitlines()
+    assert lines[0] == "k1,k2,radius,estimator,source,max_abs,mean_abs,max_rel,mean_rel"
+    sources = {l.split(",")[4] for l in lines[1:]}
+    assert sources == {"analytic", "gpu"}
+    assert "parabolic (ours)" in (tmp_path / "paraboloid.md").read_text()
+    for name in ("fig3_exact.png", "fig4_errors.png"):
+        assert Image.open(tmp_path / name).size[0] >= 1280
