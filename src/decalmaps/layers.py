@@ -269,6 +269,8 @@ class DecalLayer:
         faithful reference; sub-layer 0 is drawn on top.
     criterion : {"overlap", "paper"}
         Sphere intersection test of the sub-layer split (see :mod:`decalmaps.sublayers`).
+    zoom : ZoomLaw, optional
+        Tie the radius to the zoom (details on demand): ``radius`` holds at the fit view.
     order : None, (n,) array or "sublayers"
         Draw order, higher on top: the decals' index order by default; ``"sublayers"`` draws
         in descending sub-layer order, which makes ``direct`` reproduce ``sublayers``.
@@ -286,7 +288,7 @@ class DecalLayer:
                  image_by=None, clim=None, orient=None, deform: bool = False,
                  estimator: str = "euclidean", b: float = 5.0, max_angle: float | None = None,
                  max_distance: float | None = None, seed: int = 0, method: str = "direct",
-                 criterion: str = "overlap", order=None, visible: bool = True):
+                 criterion: str = "overlap", order=None, zoom=None, visible: bool = True):
         self.decal_map = decals if isinstance(decals, DecalMap) else DecalMap(decals)
         param.check_estimator(estimator)
         if method not in ("direct", "sublayers"):
@@ -298,6 +300,11 @@ class DecalLayer:
         if isinstance(order, str) and order != "sublayers":
             raise DecalmapsError(f"order must be None, an array or 'sublayers', got {order!r}")
         self.criterion, self.order = criterion, order
+        from .interaction import ZoomLaw
+
+        if zoom is not None and not isinstance(zoom, ZoomLaw):
+            raise DecalmapsError(f"zoom must be a ZoomLaw or None, got {type(zoom).__name__}")
+        self.zoom = zoom
         if not (np.isfinite(radius) and radius > 0):
             raise DecalmapsError(f"radius must be > 0, got {radius}")
         if not isinstance(opacity, str) and not np.all((np.asarray(opacity) >= 0) & (np.asarray(opacity) <= 1)):
@@ -385,6 +392,10 @@ class DecalLayer:
                                 per_face, self.max_angle, self.method, labels, self.criterion)
         self._cache = (surface, desc)
         return desc
+
+    def set_estimator(self, estimator: str) -> None:
+        """Change the radial estimator; takes effect on the next frame, with no re-placement."""
+        self.estimator = param.check_estimator(estimator)
 
     def _orientation(self, surface, ds):
         o = self.orient

@@ -166,3 +166,11 @@ def read_texture(device, tex, width, height, bytes_per_texel) -> bytes:
                                      {"offset": 0, "bytes_per_row": width * bytes_per_texel,
                                       "rows_per_image": height}, (width, height, 1))
     return bytes(data)
+
+
+def read_texel(device, tex, x, y, bytes_per_texel) -> bytes:
+    """One texel, for picking (a full read-back of the G-buffer would cost ~60 MB at 1280x1024)."""
+    data = device.queue.read_texture({"texture": tex, "mip_level": 0, "origin": (x, y, 0)},
+                                     {"offset": 0, "bytes_per_row": bytes_per_texel, "rows_per_image": 1},
+                                     (1, 1, 1))
+    return bytes(data)

@@ -254,10 +254,7 @@ class Renderer:
                 rp.draw(3, 1)
                 rp.end()
             elif isinstance(layer, DecalLayer):
-                scale = float(getattr(layer, "radius_scale", 1.0))
-                if res["params"][6] != scale:
-                    res["params"][6] = scale
-                    device.queue.write_buffer(res["uniform"], 0, res["params"])
+                self._update_decal_params(layer, res, camera or scene.camera, scene)
                 if "sublayers" in res:
                     res["sublayers"].encode(enc)
                     continue
@@ -326,6 +323,80 @@ class Renderer:
         """Bytes of GPU memory this renderer allocated for a layer (after a render)."""
         cached = self._layer_res.get(id(layer))
         return 0 if cached is None else int(cached[2].get("bytes", 0))
+
+    def _update_decal_params(self, layer, res, cam, scene):
+        """Per-frame layer state: estimator, isophotic b, and the zoom law's radius scale."""
+        from ..camera import Camera
+
+        scale = 1.0
+        if layer.zoom is not None:
+            fit = Camera.fit_distance(scene.surface.radius, cam.fov, self.width / self.height)
+            scale = layer.zoom.scale(cam.distance, fit)
+        layer.radius_scale = scale
+        params = res["params"].copy()
+        params[0:4].view(np.uint32)[0] = ESTIMATOR_CODE[layer.estimator]
+        params[4], params[6] = layer.b, scale
+        if not np.array_equal(params, res["params"]):
+            res["params"] = params
+            self.device.queue.write_buffer(res["uniform"], 0, params)
+
+    # ------------------------------------------------------------------ picking
+    def pick(self, scene, x: float, y: float) -> dict | None:
+        """What the last frame of ``scene`` shows at pixel (x, y): None on the background, else
+        the surface point, the user's face and its attributes there, and for each visible decal
+        layer (top first) the decal covering the point, with its data.
+        """
+        from .. import param, placement
+
+        if self._last is None or self._last["surface"] is not scene.surface:
+            raise DecalmapsError("pick() needs the scene rendered by this renderer first")
+        xi, yi = int(x), int(y)
+        if not (0 <= xi < self.width and 0 <= yi < self.height):
+            raise DecalmapsError(f"pixel ({x}, {y}) outside the {self.width}x{self.height} image")
+        face = np.frombuffer(gpu.read_texel(self.device, self.t_face, xi, yi, 16), np.uint32)
+        if face[0] == 0:
+            return None
+        pos = np.frombuffer(gpu.read_texel(self.device, self.t_position, xi, yi, 16), np.float32)
+        surf = scene.surface
+        tri = int(face[0]) - 1
+        b12 = face[1:3].view(np.float32).astype(np.float64)
+        bary = np.array([1 - b12.sum(), b12[0], b12[1]])
+        samples = placement.Samples(pos[None, :3].astype(np.float64) + self._last["origin"], np.array([tri]), bary[None])
+        point = samples.points[0]
+        values = {name: placement.interpolate(surf, name, samples)[0] for name in surf.attributes}
+        decals = []
+        for li in range(len(scene.layers) - 1, -1, -1):
+            layer = scene.layers[li]
+            if not isinstance(layer, DecalLayer) or not layer.visible:
+                continue
+            ds = layer.describe(surf).decals
+            R = ds.radius * float(getattr(layer, "radius_scale", 1.0))
+            near = np.flatnonzero(np.linalg.norm(ds.center - point, axis=1) <= R)
+            for k in near[::-1]:  # the last drawn is on top
+                uv, inside = param.decal_uv(point, surf.normals[surf.faces[tri]].T @ bary, ds.center[k], ds.normal[k],
+                                            ds.tangent_u[k], R[k], estimator=layer.estimator, b=layer.b)
+                if not inside:
+                    continue
+                img = layer.decal_map.images[ds.decal_index[k]]
+                s = img.shape[0]
+                alpha = img[min(int((1 - uv[1]) * s), s - 1), min(int(uv[0] * s), s - 1), 3]
+                if alpha * ds.opacity[k] * ds.tint[k, 3] > 0.01:
+                    decals.append({"layer": li, "decal": int(k), "image": int(ds.decal_index[k]),
+                                   "center": ds.center[k], "uv": uv, "data": {n: v[k] for n, v in ds.data.items()}})
+                    break
+        return {"pixel": (xi, yi), "point": point, "triangle": tri, "face": int(surf.face_origin[tri]),
+                "bary": bary, "values": values, "decals": decals}
+
+    def release(self) -> None:
+        """Free the GPU memory this renderer holds (targets, layer and surface resources)."""
+        for res in [c[2] for c in self._layer_res.values()]:
+            for obj in res.get("keep", ()):
+                if hasattr(obj, "destroy"):
+                    obj.destroy()
+        self._layer_res.clear()
+        self._surface_res = None
+        for name in ("t_position", "t_normal", "t_face", "t_albedo", "t_depth", "t_output"):
+            getattr(self, name).destroy()
 
     # ------------------------------------------------------------------ read-back
     def _read(self, tex, bytes_per_texel, dtype, channels):
