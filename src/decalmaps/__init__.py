@@ -15,6 +15,7 @@ from .camera import Camera
 from .decalmap import DecalMap
 from .errors import DecalmapsError, NoGPUError
 from .image import save_png
+from .interaction import OrbitController, ZoomLaw
 from .io import as_surface, read_mesh
 from .layers import ColormapLayer, DecalLayer
 from .placement import DecalSet, Samples
@@ -26,7 +27,7 @@ __version__ = "0.1.0"
 __all__ = [
     "Attribute", "Camera", "ColormapLayer", "DecalLayer", "DecalMap", "DecalSet", "DecalmapsError",
     "Lighting", "NoGPUError", "Renderer", "RenderContext", "Samples", "Scene", "Surface",
-    "as_surface", "colors", "glyphs", "param", "placement", "read_mesh", "render", "save_png", "shapes",
+    "Viewer", "ZoomLaw", "view", "as_surface", "colors", "glyphs", "param", "placement", "read_mesh", "render", "save_png", "shapes",
 ]
 
 
@@ -35,6 +36,10 @@ def __getattr__(name):
         from . import render as _render
 
         return getattr(_render, name)
+    if name in ("view", "Viewer"):
+        from . import viewer as _viewer
+
+        return getattr(_viewer, name)
     if name == "render":
         import importlib
 

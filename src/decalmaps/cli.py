@@ -1,4 +1,4 @@
-"""Command line: ``decalmaps demo | render | bench | study | info``.
+"""Command line: ``decalmaps demo | render | view | bench | study | info``.
 
 Option names are the Python API's (``--scalars --cmap --clim --opacity``), so what works on the
 command line reads the same in a script.
@@ -23,22 +23,9 @@ def _size_args(p, width=1280, height=1024):
     p.add_argument("--height", type=int, default=height, help=f"image height in pixels (default {height})")
 
 
-def _build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
-        prog="decalmaps",
-        description="Layered decals and colour maps on 3D surfaces (multivariate visualization).")
-    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
-
-    p = sub.add_parser("demo", help="render the embedded demo (no download) to a PNG",
-                       description="Render the embedded demo: a bumpy sphere with a colour map, flow "
-                                   "arrows oriented and deformed by a vortex field, and ring glyphs picked "
-                                   "by a second scalar.")
-    p.add_argument("-o", "--output", default="out/demo.png", help="PNG to write (default out/demo.png)")
-    _size_args(p)
-
-    p = sub.add_parser("render", help="render a mesh file with a colour map and optional decals",
-                       description="Render MESH coloured by an attribute, with an optional decal layer.")
-    p.add_argument("mesh", help="mesh file: OBJ, PLY, STL, OFF, VTK, VTU, VTP, ...")
+def _scene_args(p, demo=False):
+    p.add_argument("mesh", help="mesh file: OBJ, PLY, STL, OFF, VTK, VTU, VTP, ..."
+                   + (" or 'demo' for the embedded demo" if demo else ""))
     p.add_argument("--scalars", help="attribute to colour by; 'x', 'y' or 'z' colour by a coordinate "
                                      "when the mesh has no attribute of that name")
     p.add_argument("--cmap", default=None, help="matplotlib colour map or palette (default viridis / tab10)")
@@ -63,7 +50,37 @@ def _build_parser() -> argparse.ArgumentParser:
     p.add_argument("--up", default="0,0,1", help="camera up vector x,y,z (default 0,0,1)")
     p.add_argument("--no-lighting", action="store_true", help="show colours unshaded")
     p.add_argument("--background", default="white", help="background colour")
+
+
+def _build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="decalmaps",
+        description="Layered decals and colour maps on 3D surfaces (multivariate visualization).")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+
+    p = sub.add_parser("demo", help="render the embedded demo (no download) to a PNG",
+                       description="Render the embedded demo: a bumpy sphere with a colour map, flow "
+                                   "arrows oriented and deformed by a vortex field, and ring glyphs picked "
+                                   "by a second scalar.")
+    p.add_argument("-o", "--output", default="out/demo.png", help="PNG to write (default out/demo.png)")
+    _size_args(p)
+
+    p = sub.add_parser("render", help="render a mesh file with a colour map and optional decals",
+                       description="Render MESH coloured by an attribute, with an optional decal layer.")
+    _scene_args(p)
     p.add_argument("-o", "--output", default="out/render.png", help="PNG to write (default out/render.png)")
+    _size_args(p)
+
+    p = sub.add_parser("view", help="open an interactive window on a mesh file or the demo",
+                       description="Open MESH (or 'demo') in an interactive window. Mouse: left drag orbit, "
+                                   "right/middle drag pan, wheel zoom, click pick. Keys: R reset, F fit, 1-9 "
+                                   "toggle layer, E estimator, L lighting, H help, S screenshot, Q/Esc quit.")
+    _scene_args(p, demo=True)
+    p.add_argument("--screenshot", default=None, help="save the last frame drawn to this PNG")
+    p.add_argument("--exit-after", type=int, default=None, metavar="N",
+                   help="draw N frames, then exit with status 0 (scripted runs)")
+    p.add_argument("--zoom-decals", type=float, default=None, metavar="EXPONENT",
+                   help="tie decal radii to zoom: scale = (distance / fit distance) ** EXPONENT")
     _size_args(p)
 
     p = sub.add_parser("bench", help="run a benchmark (writes JSON and Markdown results)",
@@ -109,14 +126,16 @@ def _cmd_demo(args):
     print(f"wrote {path} ({args.width}x{args.height}, {time.perf_counter() - t0:.1f} s on {r.ctx.device_name})")
 
 
-def _cmd_render(args):
+def _scene_from_args(args):
     from .camera import Camera
-    from .image import save_png
     from .io import read_mesh
-    from .layers import ColormapLayer, DecalLayer
-    from .render import Renderer
+    from .layers import DecalLayer, ColormapLayer
     from .scene import Scene
 
+    if args.mesh == "demo" and not __import__("os").path.exists("demo"):
+        from .demo import demo_scene
+
+        return demo_scene()
     surf = read_mesh(args.mesh, progress=True)
     layers = []
     if args.scalars:
@@ -135,10 +154,33 @@ def _cmd_render(args):
                                  estimator=args.estimator, seed=args.seed))
     aspect = args.width / args.height
     cam = Camera.fit(surf, azimuth=args.azimuth, elevation=args.elevation, up=_vec(args.up, "--up"), aspect=aspect)
-    scene = Scene(surf, layers=layers, camera=cam, lighting=not args.no_lighting, background=args.background)
+    return Scene(surf, layers=layers, camera=cam, lighting=not args.no_lighting, background=args.background)
+
+
+def _cmd_render(args):
+    from .image import save_png
+    from .render import Renderer
+
+    scene = _scene_from_args(args)
     r = Renderer(width=args.width, height=args.height)
     path = save_png(r.render(scene), args.output, metadata={"Source": args.mesh})
     print(f"wrote {path}")
+
+
+def _cmd_view(args):
+    from .interaction import ZoomLaw
+    from .layers import DecalLayer
+    from .viewer import Viewer
+
+    scene = _scene_from_args(args)
+    if args.zoom_decals is not None:
+        for layer in scene.layers:
+            if isinstance(layer, DecalLayer):
+                layer.zoom = ZoomLaw(exponent=args.zoom_decals)
+    v = Viewer(scene, size=(args.width, args.height), screenshot=args.screenshot, exit_after=args.exit_after)
+    v.run()
+    if args.screenshot:
+        print(f"wrote {args.screenshot} after {v.frames} frames ({v.frame_ms:.0f} ms/frame)")
 
 
 def _cmd_bench(args):
@@ -171,7 +213,7 @@ def main(argv=None) -> int:
         parser.print_help()
         return 2
     try:
-        {"demo": _cmd_demo, "render": _cmd_render, "bench": _cmd_bench, "study": _cmd_study, "info": _cmd_info}[args.command](args)
+        {"demo": _cmd_demo, "render": _cmd_render, "view": _cmd_view, "bench": _cmd_bench, "study": _cmd_study, "info": _cmd_info}[args.command](args)
     except (DecalmapsError, NoGPUError) as exc:
         print(f"decalmaps: error: {exc}", file=sys.stderr)
         return 1

@@ -48,7 +48,7 @@ class OrbitController:
     The camera's azimuth and elevation are the state; elevation stays within +-89 degrees, so
     the view never flips over a pole. Drags are in pixels: a drag across the window height turns
     the camera by 180 degrees, a pan moves the target by what the drag covers at the target's
-    depth, and each wheel notch (``dy = 100``) zooms by 10%.
+    depth, and each wheel notch zooms by 10% (``dy = -100``, scrolling up, zooms in).
     """
 
     def __init__(self, camera: Camera, *, surface=None, aspect: float = 1.25):

@@ -89,5 +89,11 @@ class Scene:
 
         return save_png(self.render(**kwargs), path)
 
+    def show(self, **kwargs):
+        """Open the interactive viewer (a window, or a widget in Jupyter); see :func:`decalmaps.view`."""
+        from .viewer import view
+
+        return view(self, **kwargs)
+
     def __repr__(self):
         return f"Scene({self.surface!r}, {len(self.layers)} layers)"

@@ -50,6 +50,10 @@ PIPELINES = {
         "bindings": ["tex_f"],
         "targets": ["albedo"], "blend": True,
     },
+    "blit": {
+        "bindings": ["tex_f", "tex_f", "uniform"],
+        "targets": ["present"],
+    },
     "shade": {
         "bindings": ["uniform", "uniform", "tex_f", "tex_f", "tex_f", "tex_u"],
         "targets": ["output"],

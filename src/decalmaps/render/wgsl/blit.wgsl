@@ -1,0 +1,38 @@
+// Present the renderer's RGBA8 output in a window: copy it to the swapchain texture, with an
+// optional overlay (help text, picking report) blended over it. Our colours are sRGB-encoded
+// values; on an sRGB swapchain the hardware encodes again, so they are decoded first.
+// #include common.wgsl
+
+struct BlitParams {
+    flags: vec4<u32>,  // swapchain is sRGB (1/0), overlay shown (1/0), unused...
+};
+
+@group(0) @binding(0) var t_frame: texture_2d<f32>;
+@group(0) @binding(1) var t_overlay: texture_2d<f32>;
+@group(0) @binding(2) var<uniform> u_blit: BlitParams;
+
+@vertex
+fn vs_main(@builtin(vertex_index) vi: u32) -> @builtin(position) vec4<f32> {
+    return fullscreen_position(vi);
+}
+
+fn srgb_to_linear(c: vec3<f32>) -> vec3<f32> {
+    return select(pow((c + 0.055) / 1.055, vec3<f32>(2.4)), c / 12.92, c <= vec3<f32>(0.04045));
+}
+
+@fragment
+fn fs_main(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
+    let px = vec2<i32>(frag.xy);
+    var color = textureLoad(t_frame, px, 0);
+    if (u_blit.flags.y == 1u) {
+        let size = vec2<i32>(textureDimensions(t_overlay));
+        if (all(px < size)) {
+            let o = textureLoad(t_overlay, px, 0);
+            color = vec4<f32>(mix(color.rgb, o.rgb, o.a), 1.0);
+        }
+    }
+    if (u_blit.flags.x == 1u) {
+        color = vec4<f32>(srgb_to_linear(color.rgb), color.a);
+    }
+    return color;
+}

@@ -1,0 +1,288 @@
+"""The interactive viewer: a window (rendercanvas, glfw) or a Jupyter widget, drawn by the same
+renderer as the offscreen export.
+
+Each frame renders the scene offscreen and copies the RGBA8 result into the window's swapchain
+texture (``blit.wgsl``), so what a user sees is exactly what ``Scene.render`` writes to a PNG.
+Frames are drawn only on demand - after an input event or a resize - never in a busy loop.
+
+Controls: left drag orbit, right or middle drag pan, wheel zoom, click pick; keys R reset,
+F fit, 1-9 toggle layer, E cycle the radial estimator, L lighting, H help, S screenshot,
+Q or Esc quit. The window title shows the frame time and the number of decals drawn.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from .errors import DecalmapsError
+from .interaction import OrbitController
+from .layers import DecalLayer
+from .param import ESTIMATORS
+
+__all__ = ["Viewer", "view", "HELP"]
+
+HELP = """decalmaps viewer
+  left drag    orbit          right/middle drag  pan
+  wheel        zoom           click              pick (point, face, decal)
+  R reset view   F fit   1-9 toggle layer   E next radial estimator
+  L lighting     S screenshot   H this help   Q / Esc quit"""
+
+
+def _text_image(text: str, width: int) -> np.ndarray:
+    """White text on a translucent dark panel, (h, w, 4) uint8."""
+    from PIL import Image, ImageDraw
+
+    lines = text.splitlines() or [""]
+    h = 14 * len(lines) + 12
+    img = Image.new("RGBA", (max(width, 1), h), (20, 20, 20, 190))
+    d = ImageDraw.Draw(img)
+    for i, line in enumerate(lines):
+        d.text((8, 6 + 14 * i), line, fill=(255, 255, 255, 255))
+    return np.asarray(img)
+
+
+class Viewer:
+    """An interactive view of a scene.
+
+    Parameters
+    ----------
+    scene : Scene
+    size : (width, height)
+        Window size in logical pixels.
+    canvas : rendercanvas canvas, optional
+        Defaults to ``rendercanvas.auto.RenderCanvas`` (glfw on a desktop, the Jupyter widget in
+        a notebook).
+    screenshot, exit_after : optional
+        Scripted runs: draw ``exit_after`` frames, save the last as ``screenshot``, close.
+
+    Examples
+    --------
+    >>> Viewer(scene).run()  # doctest: +SKIP
+    """
+
+    def __init__(self, scene, *, size=(1280, 1024), title="decalmaps", canvas=None, context=None,
+                 screenshot=None, exit_after: int | None = None):
+        from .render import Renderer, RenderContext
+
+        if canvas is None:
+            from rendercanvas.auto import RenderCanvas
+
+            canvas = RenderCanvas(size=size, title=title, update_mode="ondemand", max_fps=60)
+        self.canvas = canvas
+        self.scene = scene
+        self.title = title
+        self.ctx = context or RenderContext()
+        w, h = self.canvas.get_physical_size()
+        self.renderer = Renderer(width=max(int(w), 1), height=max(int(h), 1), context=self.ctx)
+        self.controller = OrbitController(scene.camera, surface=scene.surface, aspect=w / max(h, 1))
+        self.present = self.canvas.get_wgpu_context()
+        self.format = self.present.get_preferred_format(self.ctx.adapter)
+        self.present.configure(device=self.ctx.device, format=self.format)
+        self.frames = 0
+        self.frame_ms = 0.0
+        self.screenshot, self.exit_after = screenshot, exit_after
+        self.overlay_text = ""
+        self.last_pick = None
+        self._drag = None
+        self._blit = None
+        self._screenshots = 0
+        self.canvas.add_event_handler(self._on_event, "pointer_down", "pointer_move", "pointer_up", "wheel",
+                                      "key_down", "resize", "close")
+        self.canvas.request_draw(self._draw)
+
+    # ------------------------------------------------------------------ drawing
+    def _blit_resources(self):
+        from .render import gpu
+
+        key = ("blit", self.format)
+        if key not in self.ctx.pipelines:
+            self.ctx.pipelines[key] = gpu.build_pipeline(self.ctx.device, "blit", {"present": self.format})
+        pipeline, layout = self.ctx.pipelines[key]
+        r = self.renderer
+        sig = (r.width, r.height, self.overlay_text)
+        if self._blit is None or self._blit[0] != sig:
+            overlay = _text_image(self.overlay_text, min(r.width, 560)) if self.overlay_text else np.zeros((1, 1, 4), np.uint8)
+            tex = self.ctx.device.create_texture(size=(overlay.shape[1], overlay.shape[0], 1), format="rgba8unorm",
+                                                 usage=self.ctx.wgpu.TextureUsage.TEXTURE_BINDING | self.ctx.wgpu.TextureUsage.COPY_DST)
+            self.ctx.device.queue.write_texture({"texture": tex, "mip_level": 0, "origin": (0, 0, 0)},
+                                                np.ascontiguousarray(overlay),
+                                                {"offset": 0, "bytes_per_row": overlay.shape[1] * 4,
+                                                 "rows_per_image": overlay.shape[0]}, (overlay.shape[1], overlay.shape[0], 1))
+            flags = np.array([int(self.format.endswith("srgb")), int(bool(self.overlay_text)), 0, 0], np.uint32)
+            uni = gpu.uniform(self.ctx.device, flags)
+            bg = gpu.bind_group(self.ctx.device, layout, [r.t_output.create_view(), tex.create_view(), uni])
+            self._blit = (sig, bg, (tex, uni))
+        return pipeline, self._blit[1]
+
+    def _draw(self):
+        from .render import gpu
+
+        w, h = (int(x) for x in self.canvas.get_physical_size())
+        if w < 1 or h < 1:
+            return
+        r = self.renderer
+        if (w, h) != (r.width, r.height):
+            r.resize(w, h)
+            self.controller.aspect = w / h
+        t0 = time.perf_counter()
+        r.render(self.scene, read=False)
+        pipeline, bg = self._blit_resources()
+        target = self.present.get_current_texture()
+        enc = self.ctx.device.create_command_encoder()
+        rp = enc.begin_render_pass(color_attachments=[gpu.attachment(target.create_view())])
+        rp.set_pipeline(pipeline)
+        rp.set_bind_group(0, bg)
+        rp.draw(3, 1)
+        rp.end()
+        self.ctx.device.queue.submit([enc.finish()])
+        self.frames += 1
+        self.frame_ms = (time.perf_counter() - t0) * 1e3
+        n = sum(len(l.describe(self.scene.surface).decals) for l in self.scene.layers
+                if isinstance(l, DecalLayer) and l.visible)
+        self.canvas.set_title(f"{self.title} - {self.frame_ms:.0f} ms/frame, {n} decals")
+        if self.exit_after is not None:
+            if self.frames >= self.exit_after:
+                if self.screenshot:
+                    self.save_screenshot(self.screenshot)
+                self.close()
+            else:
+                self.canvas.request_draw()
+
+    def request(self):
+        self.canvas.request_draw()
+
+    # ------------------------------------------------------------------ events
+    def _on_event(self, event):
+        kind = event["event_type"]
+        if kind == "pointer_down":
+            self._drag = (event["x"], event["y"], event.get("button", 1), event["x"], event["y"])
+        elif kind == "pointer_move" and self._drag is not None:
+            x0, y0, button, sx, sy = self._drag
+            dx, dy = event["x"] - x0, event["y"] - y0
+            _, h = self.canvas.get_logical_size()
+            if button == 1:
+                self.controller.orbit(dx, dy, h)
+            else:
+                self.controller.pan(dx, dy, h)
+            self._drag = (event["x"], event["y"], button, sx, sy)
+            self.request()
+        elif kind == "pointer_up" and self._drag is not None:
+            _, _, button, sx, sy = self._drag
+            self._drag = None
+            if button == 1 and abs(event["x"] - sx) + abs(event["y"] - sy) < 3:
+                self.pick_at(event["x"], event["y"])
+        elif kind == "wheel":
+            self.controller.zoom(event.get("dy", 0.0))
+            self.request()
+        elif kind == "key_down":
+            self.key(event.get("key", ""))
+        elif kind == "resize":
+            self.request()
+        elif kind == "close":
+            self.renderer.release()
+
+    def key(self, key: str) -> None:
+        """Act on a key as the window would (also for scripts and tests)."""
+        k = key.lower() if len(key) == 1 else key
+        layers = self.scene.layers
+        if k in ("q", "Escape"):
+            self.close()
+            return
+        if k == "r":
+            self.controller.reset()
+        elif k == "f":
+            self.controller.fit()
+        elif k.isdigit() and k != "0" and int(k) <= len(layers):
+            layer = layers[int(k) - 1]
+            layer.visible = not layer.visible
+        elif k == "e":
+            decal_layers = [l for l in layers if isinstance(l, DecalLayer)]
+            if decal_layers:
+                nxt = ESTIMATORS[(ESTIMATORS.index(decal_layers[0].estimator) + 1) % len(ESTIMATORS)]
+                for l in decal_layers:
+                    l.set_estimator(nxt)
+                self.overlay_text = f"radial estimator: {nxt}"
+        elif k == "l":
+            self.scene.lighting.enabled = not self.scene.lighting.enabled
+        elif k == "h":
+            self.overlay_text = "" if self.overlay_text == HELP else HELP
+        elif k == "s":
+            self._screenshots += 1
+            path = self.save_screenshot(f"decalmaps-screenshot-{self._screenshots}.png")
+            print(f"decalmaps: saved {path}", flush=True)
+        self.request()
+
+    def pick_at(self, x: float, y: float) -> dict | None:
+        """Pick at logical window coordinates; reports in the overlay and on stdout."""
+        ratio = self.canvas.get_pixel_ratio()
+        info = self.renderer.pick(self.scene, x * ratio, y * ratio)
+        self.last_pick = info
+        self.overlay_text = format_pick(info, self.scene)
+        print(self.overlay_text, flush=True)
+        self.request()
+        return info
+
+    def save_screenshot(self, path) -> str:
+        from .image import save_png
+
+        return save_png(self.renderer.read_output(), path)
+
+    def close(self) -> None:
+        if not self.canvas.get_closed():
+            self.canvas.close()
+
+    def run(self) -> None:
+        """Run the event loop until the window closes (returns at once in Jupyter)."""
+        from rendercanvas.auto import loop
+
+        loop.run()
+
+
+def format_pick(info, scene) -> str:
+    if info is None:
+        return "pick: background"
+    fmt = lambda v: np.array2string(np.asarray(v), precision=4, separator=", ") if np.ndim(v) else f"{float(v):.4g}"
+    lines = [f"pick: point {fmt(info['point'])}, face {info['face']} (triangle {info['triangle']})"]
+    lines += [f"  {k} = {fmt(v)}" for k, v in info["values"].items()]
+    for d in info["decals"]:
+        data = ", ".join(f"{k}={fmt(v)}" for k, v in d["data"].items())
+        lines.append(f"  layer {d['layer'] + 1}: decal {d['decal']} (image {d['image']}) {data}")
+    return "\n".join(lines)
+
+
+def _in_notebook() -> bool:
+    ip = sys.modules.get("IPython")
+    shell = ip.get_ipython() if ip is not None and hasattr(ip, "get_ipython") else None
+    return shell is not None and type(shell).__name__ == "ZMQInteractiveShell"
+
+
+def view(scene, *, size=(1280, 1024), **kwargs):
+    """Show a scene interactively: a window on a desktop, a widget in Jupyter, and a static PNG
+    where no widget can run (a notebook without jupyter_rfb, or no display).
+
+    Returns the :class:`Viewer` (in a notebook, display it or let it be the cell's last value).
+    """
+    if _in_notebook():
+        try:
+            import jupyter_rfb  # noqa: F401  (the widget backend of rendercanvas)
+        except ImportError:
+            from IPython.display import Image, display
+
+            from .image import save_png
+
+            path = save_png(scene.render(width=size[0], height=size[1]), Path("decalmaps-view.png"))
+            display(Image(filename=path))
+            return None
+        v = Viewer(scene, size=size, **kwargs)
+        return v.canvas
+    try:
+        v = Viewer(scene, size=size, **kwargs)
+    except Exception as exc:  # no display / no windowing backend
+        raise DecalmapsError(f"cannot open a window ({exc}); use Scene.render() / save() instead, "
+                             "or run under a desktop session") from exc
+    v.run()
+    return v
