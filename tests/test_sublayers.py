@@ -136,6 +136,12 @@ def test_sublayers_reproduce_direct(ctx, equivalence_surfaces, seed, mesh):
                 desc = sub.describe(surf)
                 explained = _mask_edge(g["position"][on][bad], cam.position, desc.decals.center,
                                        desc.sublayer, R)
+                # or a small difference (<= 4/255) where several decals stack: front-to-back "under"
+                # against back-to-front "over" compositing rounds differently in float16, and the
+                # sub-layer walk stops at opacity 0.99
+                stacked = np.array([np.sum(np.linalg.norm(desc.decals.center - q, axis=1) <= R) >= 2
+                                    for q in g["position"][on][bad]])
+                explained |= (diff[bad] <= 4) & stacked
                 assert np.mean(explained) >= 0.95, \
                     f"{np.mean(explained):.2f} of {len(bad)} differing pixels on mask edges (seed {seed})"
     print(f"{mesh}: worst agreement {worst:.4f}")

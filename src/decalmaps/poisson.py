@@ -22,44 +22,14 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from .spatial_hash import grid as _grid
+
 __all__ = ["eliminate", "dart_throw", "r_max_2d"]
 
 
 def r_max_2d(area: float, n: int) -> float:
     """Largest possible minimum distance of ``n`` points on ``area`` (hexagonal packing)."""
     return float(np.sqrt(area / (2.0 * np.sqrt(3.0) * n)))
-
-
-@njit(cache=True)
-def _grid(points, cell):
-    n = points.shape[0]
-    ix = np.empty((n, 3), np.int64)
-    lo = np.empty(3)
-    for k in range(3):
-        lo[k] = points[:, k].min() - cell
-    for i in range(n):
-        for k in range(3):
-            ix[i, k] = np.int64((points[i, k] - lo[k]) / cell)
-    span = np.int64(ix.max() + 3)
-    keys = (ix[:, 0] * span + ix[:, 1]) * span + ix[:, 2]
-    order = np.argsort(keys, kind="mergesort")
-    skeys = keys[order]
-    ncell = 1
-    for i in range(1, n):
-        if skeys[i] != skeys[i - 1]:
-            ncell += 1
-    ukeys = np.empty(ncell, np.int64)
-    starts = np.empty(ncell + 1, np.int64)
-    c = 0
-    ukeys[0] = skeys[0]
-    starts[0] = 0
-    for i in range(1, n):
-        if skeys[i] != skeys[i - 1]:
-            c += 1
-            ukeys[c] = skeys[i]
-            starts[c] = i
-    starts[ncell] = n
-    return ix, span, order, ukeys, starts
 
 
 @njit(cache=True)

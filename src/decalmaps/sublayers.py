@@ -21,6 +21,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from .spatial_hash import grid
+
 from .errors import DecalmapsError
 
 __all__ = ["split", "split_reference", "CRITERIA"]
@@ -29,36 +31,10 @@ CRITERIA = {"overlap": 1.0, "paper": 0.5}
 
 
 @njit(cache=True)
-def _first_fit(points, radii, factor, cell, reach):
+def _first_fit(points, radii, factor, cell):
     n = points.shape[0]
-    ix = np.empty((n, 3), np.int64)
-    lo = np.empty(3)
-    for k in range(3):
-        lo[k] = points[:, k].min()
-    for i in range(n):
-        for k in range(3):
-            ix[i, k] = np.int64((points[i, k] - lo[k]) / cell)
-    span = np.int64(ix.max() + 2 * reach + 1)
-    keys = (ix[:, 0] * span + ix[:, 1]) * span + ix[:, 2]
-    order = np.argsort(keys, kind="mergesort")  # stable: index order inside each cell
-    skeys = keys[order]
-    # CSR over the distinct cells
-    ncell = 1
-    for i in range(1, n):
-        if skeys[i] != skeys[i - 1]:
-            ncell += 1
-    ukeys = np.empty(ncell, np.int64)
-    starts = np.empty(ncell + 1, np.int64)
-    c = 0
-    ukeys[0] = skeys[0]
-    starts[0] = 0
-    for i in range(1, n):
-        if skeys[i] != skeys[i - 1]:
-            c += 1
-            ukeys[c] = skeys[i]
-            starts[c] = i
-    starts[ncell] = n
-
+    ix, span, order, ukeys, starts = grid(points, cell)
+    ncell = ukeys.shape[0]
     # coordinates in cell order, so the inner loop reads memory sequentially
     sp = np.empty((n, 4))
     for t in range(n):
@@ -71,9 +47,9 @@ def _first_fit(points, radii, factor, cell, reach):
     stamp = np.full(n + 1, -1, np.int64)  # stamp[k] == i: sub-layer k used by a neighbour of i
     for i in range(n):
         xi, yi, zi, ri = points[i, 0], points[i, 1], points[i, 2], radii[i]
-        for dx in range(-reach, reach + 1):
-            for dy in range(-reach, reach + 1):
-                for dz in range(-reach, reach + 1):
+        for dx in range(-1, 2):
+            for dy in range(-1, 2):
+                for dz in range(-1, 2):
                     key = ((ix[i, 0] + dx) * span + (ix[i, 1] + dy)) * span + (ix[i, 2] + dz)
                     pos = np.searchsorted(ukeys, key)
                     if pos >= ncell or ukeys[pos] != key:
@@ -130,9 +106,8 @@ def split(points, radius, *, criterion: str = "overlap") -> np.ndarray:
     factor = CRITERIA[criterion]
     # cells of the largest intersection distance, searched one cell out (finer cells with a
     # wider reach were measured slower: more cell look-ups outweigh fewer candidates)
-    reach = 1
-    cell = max(2.0 * factor * float(r.max()) / reach, 1e-300)
-    return _first_fit(pts + reach * cell, r, factor, cell, reach)
+    cell = max(2.0 * factor * float(r.max()), 1e-300)
+    return _first_fit(pts, r, factor, cell)
 
 
 def split_reference(points, radius, *, criterion: str = "overlap") -> np.ndarray:

@@ -1,7 +1,7 @@
 // Present the renderer's RGBA8 output in a window: copy it to the swapchain texture, with an
 // optional overlay (help text, picking report) blended over it. Our colours are sRGB-encoded
 // values; on an sRGB swapchain the hardware encodes again, so they are decoded first.
-// #include common.wgsl
+// #include fullscreen.wgsl
 
 struct BlitParams {
     flags: vec4<u32>,  // swapchain is sRGB (1/0), overlay shown (1/0), unused...
@@ -10,11 +10,6 @@ struct BlitParams {
 @group(0) @binding(0) var t_frame: texture_2d<f32>;
 @group(0) @binding(1) var t_overlay: texture_2d<f32>;
 @group(0) @binding(2) var<uniform> u_blit: BlitParams;
-
-@vertex
-fn vs_main(@builtin(vertex_index) vi: u32) -> @builtin(position) vec4<f32> {
-    return fullscreen_position(vi);
-}
 
 fn srgb_to_linear(c: vec3<f32>) -> vec3<f32> {
     return select(pow((c + 0.055) / 1.055, vec3<f32>(2.4)), c / 12.92, c <= vec3<f32>(0.04045));

@@ -1,7 +1,7 @@
 // Colour-map layer: a full-screen pass that reads each pixel's triangle and barycentrics from
 // the G-buffer and colours it by an attribute. Scalars are interpolated before the lookup
 // (never colours); categories are never interpolated (nearest corner or the face's value).
-// #include common.wgsl
+// #include fullscreen.wgsl
 
 struct ColormapParams {
     range: vec4<f32>,      // lo, hi, opacity, n_colors (0 = continuous)
@@ -18,11 +18,6 @@ const NAN_SENTINEL: f32 = 1e38;
 @group(0) @binding(2) var<storage, read> sb_faces: array<u32>;
 @group(0) @binding(3) var<storage, read> sb_values: array<f32>;
 @group(0) @binding(4) var<storage, read> sb_lut: array<vec4<f32>>;
-
-@vertex
-fn vs_main(@builtin(vertex_index) vi: u32) -> @builtin(position) vec4<f32> {
-    return fullscreen_position(vi);
-}
 
 fn lut_linear(t: f32) -> vec4<f32> {
     let n = u_cmap.flags.z;

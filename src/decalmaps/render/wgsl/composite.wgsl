@@ -1,12 +1,7 @@
 // Copy a premultiplied colour texture onto the target; the pipeline blends it "over".
-// #include common.wgsl
+// #include fullscreen.wgsl
 
 @group(0) @binding(0) var t_src: texture_2d<f32>;
-
-@vertex
-fn vs_main(@builtin(vertex_index) vi: u32) -> @builtin(position) vec4<f32> {
-    return fullscreen_position(vi);
-}
 
 @fragment
 fn fs_main(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {

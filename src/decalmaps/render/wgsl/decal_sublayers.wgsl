@@ -4,6 +4,7 @@
 // already accumulated, and stops once the accumulated opacity reaches 0.99. Chunks follow
 // each other front to back through a ping-pong pair of accumulation textures.
 // #include decal_common.wgsl
+// #include fullscreen.wgsl
 
 struct Chunk {
     count: vec4<u32>,  // sub-layers in this chunk, unused...
@@ -12,11 +13,6 @@ struct Chunk {
 @group(0) @binding(10) var t_sm: texture_2d_array<u32>;
 @group(0) @binding(11) var t_prev: texture_2d<f32>;
 @group(0) @binding(12) var<uniform> u_chunk: Chunk;
-
-@vertex
-fn vs_main(@builtin(vertex_index) vi: u32) -> @builtin(position) vec4<f32> {
-    return fullscreen_position(vi);
-}
 
 @fragment
 fn fs_main(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {

@@ -1,7 +1,7 @@
 // Final pass: Blinn-Phong headlight on the composited colour, background elsewhere.
 // With the light at the eye the half vector equals the light vector. Normals are turned
 // towards the eye, so open surfaces are lit on both sides.
-// #include common.wgsl
+// #include fullscreen.wgsl
 
 struct ShadeParams {
     light: vec4<f32>,       // ambient, diffuse, specular, shininess
@@ -15,11 +15,6 @@ struct ShadeParams {
 @group(0) @binding(3) var t_position: texture_2d<f32>;
 @group(0) @binding(4) var t_normal: texture_2d<f32>;
 @group(0) @binding(5) var t_face: texture_2d<u32>;
-
-@vertex
-fn vs_main(@builtin(vertex_index) vi: u32) -> @builtin(position) vec4<f32> {
-    return fullscreen_position(vi);
-}
 
 @fragment
 fn fs_main(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
