@@ -43,3 +43,19 @@ def test_errors_are_one_line(tmp_path):
     assert "decalmaps: error:" in res.stderr and "Traceback" not in res.stderr
     res = run("render", str(tmp_path / "nothing.obj"), "--estimator", "geodesic")
     assert res.returncode == 2 and "invalid choice" in res.stderr
+
+
+def test_bench_table1_quick(ctx, data_dir, tmp_path):
+    import json
+
+    res = run("bench", "table1", "--quick", "--frames", "1", "--out", str(tmp_path))
+    assert res.returncode == 0, res.stderr[-2000:]
+    result = json.loads((tmp_path / "table1.json").read_text())
+    assert result["resolution"] == [320, 256] and "llvmpipe" in result["device"] or result["device"]
+    (row,) = result["rows"]
+    for key in ("decals", "sublayers_overlap", "sublayers_paper", "split_s", "ms_sublayers", "ms_direct",
+                "speedup", "mem_sublayers_mb", "mem_direct_mb"):
+        assert key in row
+    assert row["decals"] == 50_000 and 60 < row["sublayers_overlap"] < 100 and 20 < row["sublayers_paper"] < 35
+    assert row["mem_sublayers_mb"] > row["mem_direct_mb"] > 0
+    assert "| 50,000 |" in (tmp_path / "table1.md").read_text()

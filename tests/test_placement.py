@@ -157,6 +157,12 @@ def test_layer_placement_options():
     assert len(dm.DecalLayer("disc", centers="faces").describe(s).decals) == s.n_faces
     d = dm.DecalLayer("disc", centers="importance", importance="h", spacing=(0.1, 0.3)).describe(s).decals
     assert len(d) > 50
+    globe = shapes.icosphere(radius=2.0, subdivisions=4)
+    d = dm.DecalLayer("disc", centers={"lat": [0.0, 45.0], "lon": [90.0, -30.0]}).describe(globe).decals
+    np.testing.assert_allclose(dm.placement.xyz_to_latlon(d.center)[0], [0, 45], atol=0.1)
+    a = dm.placement.importance(s, "h", radius_range=(0.1, 0.3), seed=4)
+    b = dm.placement.importance(s, "h", radius_range=(0.1, 0.3), seed=4)
+    np.testing.assert_array_equal(a.points, b.points)  # deterministic by seed
     with pytest.raises(dm.DecalmapsError, match="needs importance"):
         dm.DecalLayer("disc", centers="importance").describe(s)
     with pytest.raises(dm.DecalmapsError, match="centers must be"):

@@ -139,9 +139,12 @@ def placement_bench(*, out_dir="benchmarks/results", quick: bool = False, seed: 
     height = surf.vertices[:, 1]
     scale = 0.1 if quick else 1.0
     n_u, n_p, n_i = int(1_000_000 * scale), int(200_000 * scale), int(100_000 * scale)
+    # a radius that gives about n_p samples by dart throwing (measured: ~0.45 r_max packing)
+    r_dart = 1.25 * r_max_2d(surf.area, n_p)
     cases = [
         ("uniform", n_u, lambda n: placement.uniform(surf, n, seed=seed)),
         ("poisson", n_p, lambda n: placement.poisson(surf, count=n, seed=seed)),
+        ("poisson_radius", n_p, lambda n: placement.poisson(surf, radius=r_dart * np.sqrt(n_p / n), seed=seed)),
         ("importance", n_i, lambda n: placement.importance(surf, height, radius_range=(3.0, 1.0), count=n, seed=seed)),
         ("face_centers", surf.n_faces, lambda n: placement.face_centers(surf)),
     ]
@@ -161,29 +164,39 @@ def placement_bench(*, out_dir="benchmarks/results", quick: bool = False, seed: 
         t0 = time.perf_counter()
         s = fn(n)
         sec = time.perf_counter() - t0
-        ratio = None
-        if name in ("uniform", "poisson"):
-            d, _ = cKDTree(s.points).query(s.points, k=2)
-            ratio = float(d[:, 1].min() / (2 * r_max_2d(surf.area, len(s))))
+        ratio = gap = None
+        if name in ("uniform", "poisson", "poisson_radius"):
+            tree = cKDTree(s.points)
+            d, _ = tree.query(s.points, k=2)
+            # by radius: min distance over that radius (>= 1 by construction); else over the
+            # densest packing's minimum distance for this count
+            ref = r_dart if name == "poisson_radius" else 2 * r_max_2d(surf.area, len(s))
+            ratio = float(d[:, 1].min() / ref)
+            probe = placement.uniform(surf, 200_000, seed=seed + 1).points
+            gap = float(tree.query(probe)[0].max() / (2 * r_max_2d(surf.area, len(s))))
         # memory at the count and at a tenth of it, to show it grows linearly (numpy allocations)
         mem, mem_tenth = peak_mb(fn, n), peak_mb(fn, max(n // 10, 1))
         rows.append({"strategy": name, "mesh": "stanford-bunny", "count": len(s), "seconds": round(sec, 3),
                      "peak_numpy_mb": mem, "peak_numpy_mb_tenth_count": mem_tenth,
-                     "min_distance_ratio": None if ratio is None else round(ratio, 4)})
+                     "min_distance_ratio": None if ratio is None else round(ratio, 4),
+                     "largest_gap_ratio": None if gap is None else round(gap, 4)})
         log(f"placement: {name}: {len(s)} decals in {sec:.2f} s (numpy peak {mem:.0f} MiB; {mem_tenth:.0f} MiB at a tenth)")
     result = {"device_cpu": _cpu_name(),
-              "min_distance_ratio": "minimum pairwise distance / the densest packing's (2 r_max = 2 sqrt(A / (2 sqrt(3) n)))",
+              "min_distance_ratio": "minimum pairwise distance / the densest packing's (2 r_max = 2 sqrt(A / (2 sqrt(3) n))); "
+                                    "for poisson_radius, / the radius (>= 1 by construction)",
+              "largest_gap_ratio": "largest distance from a surface point to its nearest sample / 2 r_max",
               "rows": rows}
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     (out / "placement.json").write_text(json.dumps(result, indent=2) + "\n")
     md = ["# Placement on the Stanford bunny", "", f"CPU: {result['device_cpu']}.", "",
-          "| strategy | decals | seconds | numpy peak MiB | at a tenth of the count | min distance / packing |",
-          "|---|---|---|---|---|---|"]
+          "| strategy | decals | seconds | numpy peak MiB | at a tenth of the count | min distance ratio | largest gap / 2 r_max |",
+          "|---|---|---|---|---|---|---|"]
     for r in rows:
         ratio = "-" if r["min_distance_ratio"] is None else f"{r['min_distance_ratio']:.3f}"
+        gap = "-" if r["largest_gap_ratio"] is None else f"{r['largest_gap_ratio']:.2f}"
         md.append(f"| {r['strategy']} | {r['count']:,} | {r['seconds']:.2f} | {r['peak_numpy_mb']:.0f} | "
-                  f"{r['peak_numpy_mb_tenth_count']:.0f} | {ratio} |")
+                  f"{r['peak_numpy_mb_tenth_count']:.0f} | {ratio} | {gap} |")
     (out / "placement.md").write_text("\n".join(md) + "\n")
     log(f"placement: wrote {out / 'placement.json'}")
     return result

@@ -232,7 +232,8 @@ class DecalLayer:
         area-uniform points; ``"poisson"`` a Poisson-disk set of ``n_decals`` (or every
         ``spacing`` apart); ``"importance"`` variable spacing from the attribute ``importance``
         over ``spacing=(r_lo, r_hi)`` (``n_decals`` optional); ``"faces"`` one per triangle
-        centre; an array of points is snapped to the surface (``max_distance``).
+        centre; an array of points is snapped to the surface (``max_distance``);
+        ``{"lat": ..., "lon": ...}`` places at geographic degrees on a globe centred at the origin.
     n_decals : int
         Number of decals (default 1000).
     radius : float
@@ -334,6 +335,11 @@ class DecalLayer:
             return None, c
         if isinstance(c, placement.Samples):
             return c, None
+        if isinstance(c, dict):
+            if set(c) != {"lat", "lon"}:
+                raise DecalmapsError(f"centers as a dict must be {{'lat': ..., 'lon': ...}}, got keys {sorted(c)}")
+            samples, _ = placement.geographic(surface, c["lat"], c["lon"], max_distance=self.max_distance)
+            return samples, None
         if isinstance(c, str):
             if c == "uniform":
                 return placement.uniform(surface, self.n_decals, seed=self.seed), None
