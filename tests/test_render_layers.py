@@ -177,3 +177,23 @@ def test_per_decal_tint_radius_opacity_arrays():
     np.testing.assert_allclose(d.opacity, [0.2, 0.5, 1.0])
     d = dm.DecalLayer("disc", n_decals=50, tint="h", tint_cmap="gray").describe(surf).decals
     np.testing.assert_allclose(d.tint[:, 0], (d.data["h"] - 0) / 1.0, atol=1 / 255)
+
+
+def test_halo_darkens_around_decals_only(renderer):
+    surf = shapes.plane(n=33)
+    cam = dm.Camera(position=(0, 0, 3), target=(0, 0, 0), up=(0, 1, 0))
+    c = np.array([[0.0, 0.0, 0.0]])
+    plain = dm.DecalLayer("disc", centers=c, radius=0.4, tint="white")
+    haloed = dm.DecalLayer("disc", centers=c, radius=0.4, tint="white", halo=dm.Halo(opacity=0.8, width=0.3))
+    a = renderer.render(dm.Scene(surf, layers=[plain], camera=cam, lighting=False, surface_color="gray"))
+    b = renderer.render(dm.Scene(surf, layers=[haloed], camera=cam, lighting=False, surface_color="gray"))
+    g = renderer.read_gbuffer()
+    rho = np.linalg.norm(g["position"][..., :2], axis=-1)
+    on = g["face"] >= 0
+    ring = on & (rho > 0.4 * 0.9 * 1.03) & (rho < 0.4 * 1.05)  # just outside the disc glyph (radius 0.9 R)
+    inside = on & (rho < 0.3)
+    far = on & (rho > 0.4 * 1.35)
+    darker = a[ring][:, 0].astype(int) - b[ring][:, 0].astype(int)
+    assert np.all(darker > 0) and darker.mean() > 25, "no halo just outside the decal"
+    assert np.array_equal(a[inside], b[inside]), "the halo covered its decal"
+    assert np.array_equal(a[far], b[far]), "the halo reached beyond its width"

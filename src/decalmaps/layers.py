@@ -24,7 +24,7 @@ from .decalmap import DecalMap
 from .errors import DecalmapsError
 from .surface import Surface
 
-__all__ = ["ColormapLayer", "DecalLayer", "ColormapDescription", "DecalDescription"]
+__all__ = ["ColormapLayer", "DecalLayer", "Halo", "ColormapDescription", "DecalDescription"]
 
 
 def _is_colour(text: str) -> bool:
@@ -173,6 +173,46 @@ class DecalDescription:
         return 0 if self.sublayer is None or len(self.sublayer) == 0 else int(self.sublayer.max()) + 1
 
 
+@dataclass(frozen=True)
+class Halo:
+    """A soft shadow drawn under a decal layer (paper Sec. 5.2: it separates decals from what
+    lies beneath them, like an unsharp mask).
+
+    ``width``: how far the halo reaches beyond each decal, as a fraction of its radius;
+    ``blur``: the Gaussian blur, as a fraction of the radius; ``color`` and ``opacity`` its look.
+    All halos of a layer are drawn before its decals, so a halo never covers a decal.
+    """
+
+    color: object = "black"
+    opacity: float = 0.5
+    width: float = 0.2
+    blur: float = 0.12
+
+    def __post_init__(self):
+        to_rgba(self.color, name="Halo.color")
+        if not 0 <= self.opacity <= 1:
+            raise DecalmapsError(f"Halo.opacity must be in [0, 1], got {self.opacity}")
+        if not (0 <= self.width <= 2 and 0 <= self.blur <= 1):
+            raise DecalmapsError(f"Halo.width must be in [0, 2] and blur in [0, 1], got {self.width}, {self.blur}")
+
+    def decal_map(self, decal_map: DecalMap) -> DecalMap:
+        from PIL import Image
+        from scipy.ndimage import gaussian_filter
+
+        size = decal_map.size
+        inner = max(2, int(round(size / (1.0 + self.width))))
+        pad = (size - inner) // 2
+        images = []
+        for img in decal_map.images:
+            a = np.asarray(Image.fromarray(np.ascontiguousarray(img[..., 3])).resize((inner, inner), Image.BILINEAR))
+            canvas = np.zeros((size, size), np.float32)
+            canvas[pad:pad + inner, pad:pad + inner] = a
+            blurred = gaussian_filter(canvas, sigma=max(self.blur * size / 2.0, 0.5))
+            alpha = np.clip(blurred * 1.6, 0.0, 1.0)
+            images.append(np.dstack([np.ones((size, size, 3), np.float32), alpha]))
+        return DecalMap(images, size=size)
+
+
 def _per_decal(value, ds, surface, name, value_range, out_range):
     """A number, an (n,) array, or an attribute name mapped linearly from value_range onto out_range."""
     if isinstance(value, str):
@@ -270,6 +310,8 @@ class DecalLayer:
         faithful reference; sub-layer 0 is drawn on top.
     criterion : {"overlap", "paper"}
         Sphere intersection test of the sub-layer split (see :mod:`decalmaps.sublayers`).
+    halo : Halo or True, optional
+        A soft shadow under the layer's decals.
     zoom : ZoomLaw, optional
         Tie the radius to the zoom (details on demand): ``radius`` holds at the fit view.
     order : None, (n,) array or "sublayers"
@@ -289,7 +331,7 @@ class DecalLayer:
                  image_by=None, clim=None, orient=None, deform: bool = False,
                  estimator: str = "euclidean", b: float = 5.0, max_angle: float | None = None,
                  max_distance: float | None = None, seed: int = 0, method: str = "direct",
-                 criterion: str = "overlap", order=None, zoom=None, visible: bool = True):
+                 criterion: str = "overlap", order=None, zoom=None, halo=None, visible: bool = True):
         self.decal_map = decals if isinstance(decals, DecalMap) else DecalMap(decals)
         param.check_estimator(estimator)
         if method not in ("direct", "sublayers"):
@@ -306,6 +348,12 @@ class DecalLayer:
         if zoom is not None and not isinstance(zoom, ZoomLaw):
             raise DecalmapsError(f"zoom must be a ZoomLaw or None, got {type(zoom).__name__}")
         self.zoom = zoom
+        if halo is True:
+            halo = Halo()
+        if halo is not None and not isinstance(halo, Halo):
+            raise DecalmapsError(f"halo must be a Halo, True or None, got {type(halo).__name__}")
+        self.halo = halo
+        self._halo_cache = None
         if not (np.isfinite(radius) and radius > 0):
             raise DecalmapsError(f"radius must be > 0, got {radius}")
         if not isinstance(opacity, str) and not np.all((np.asarray(opacity) >= 0) & (np.asarray(opacity) <= 1)):
@@ -398,6 +446,24 @@ class DecalLayer:
                                 per_face, self.max_angle, self.method, labels, self.criterion)
         self._cache = (surface, desc)
         return desc
+
+    def halo_description(self, surface: Surface) -> DecalDescription | None:
+        """The layer's halo as decals of its own: the same centres and frames, radii grown by
+        ``halo.width``, the halo's colour, images of the blurred decal alpha."""
+        if self.halo is None:
+            return None
+        desc = self.describe(surface)
+        if self._halo_cache is not None and self._halo_cache[0] is desc:
+            return self._halo_cache[1]
+        h = self.halo
+        ds = desc.decals.take(np.arange(len(desc.decals)))
+        ds.radius = ds.radius * (1.0 + h.width)
+        rgba = np.array(to_rgba(h.color, name="Halo.color"))
+        ds.tint = np.tile(np.append(rgba[:3], rgba[3] * h.opacity), (len(ds), 1))
+        halo = DecalDescription(ds, h.decal_map(desc.decal_map), desc.estimator, desc.b, desc.deform_values,
+                                desc.deform_per_face, desc.max_angle, "direct")
+        self._halo_cache = (desc, halo)
+        return halo
 
     def set_estimator(self, estimator: str) -> None:
         """Change the radial estimator; takes effect on the next frame, with no re-placement."""

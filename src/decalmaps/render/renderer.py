@@ -107,16 +107,17 @@ class Renderer:
         self._layer_res.clear()
         return res
 
-    def _layer_resources(self, layer, surface, sres):
-        desc = layer.describe(surface)
-        cached = self._layer_res.get(id(layer))
+    def _layer_resources(self, layer, surface, sres, *, part: str = "main"):
+        desc = layer.describe(surface) if part == "main" else layer.halo_description(surface)
+        key = id(layer) if part == "main" else (id(layer), part)
+        cached = self._layer_res.get(key)
         if cached is not None and cached[0] is layer and cached[1] is desc:
             return desc, cached[2]
         if isinstance(layer, ColormapLayer):
             res = self._colormap_resources(desc, sres)
         else:
             res = self._decal_resources(desc, sres)
-        self._layer_res[id(layer)] = (layer, desc, res)
+        self._layer_res[key] = (layer, desc, res)
         return desc, res
 
     def _colormap_resources(self, desc, sres):
@@ -254,17 +255,15 @@ class Renderer:
                 rp.draw(3, 1)
                 rp.end()
             elif isinstance(layer, DecalLayer):
+                if layer.halo is not None:
+                    _, halo = self._layer_resources(layer, scene.surface, sres, part="halo")
+                    self._update_decal_params(layer, halo, camera or scene.camera, scene)
+                    self._encode_direct(enc, halo)
                 self._update_decal_params(layer, res, camera or scene.camera, scene)
                 if "sublayers" in res:
                     res["sublayers"].encode(enc)
-                    continue
-                rp = enc.begin_render_pass(
-                    color_attachments=[gpu.attachment(v["t_albedo"], load=True)],
-                    depth_stencil_attachment={"view": v["t_depth"], "depth_read_only": True})
-                rp.set_pipeline(self._pipeline("decal_direct")[0])
-                rp.set_bind_group(0, res["bind_group"])
-                rp.draw(6, res["n"])
-                rp.end()
+                else:
+                    self._encode_direct(enc, res)
         # 3. shade
         shade = np.zeros(12, np.float32)
         lt = scene.lighting
@@ -321,8 +320,21 @@ class Renderer:
 
     def layer_memory(self, layer) -> int:
         """Bytes of GPU memory this renderer allocated for a layer (after a render)."""
-        cached = self._layer_res.get(id(layer))
-        return 0 if cached is None else int(cached[2].get("bytes", 0))
+        total = 0
+        for key in (id(layer), (id(layer), "halo")):
+            cached = self._layer_res.get(key)
+            total += 0 if cached is None else int(cached[2].get("bytes", 0))
+        return total
+
+    def _encode_direct(self, enc, res):
+        v = self._views
+        rp = enc.begin_render_pass(
+            color_attachments=[gpu.attachment(v["t_albedo"], load=True)],
+            depth_stencil_attachment={"view": v["t_depth"], "depth_read_only": True})
+        rp.set_pipeline(self._pipeline("decal_direct")[0])
+        rp.set_bind_group(0, res["bind_group"])
+        rp.draw(6, res["n"])
+        rp.end()
 
     def _update_decal_params(self, layer, res, cam, scene):
         """Per-frame layer state: estimator, isophotic b, and the zoom law's radius scale."""
