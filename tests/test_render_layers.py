@@ -197,3 +197,27 @@ def test_halo_darkens_around_decals_only(renderer):
     assert np.all(darker > 0) and darker.mean() > 25, "no halo just outside the decal"
     assert np.array_equal(a[inside], b[inside]), "the halo covered its decal"
     assert np.array_equal(a[far], b[far]), "the halo reached beyond its width"
+
+
+def test_point_layer_fixed_pixel_size_and_hidden_behind_surface(renderer):
+    surf = shapes.icosphere(subdivisions=5)
+    cam = dm.Camera(position=(0, 0, 4), target=(0, 0, 0), up=(0, 1, 0))
+    front = np.array([[0.0, 0.0, 1.0], [0.3, -0.2, 0.93]])
+    back = np.array([[0.0, 0.0, -1.0]])
+    layer = dm.PointLayer(np.concatenate([front, back]), size=10, color="red")
+    img = renderer.render(dm.Scene(surf, layers=[layer], camera=cam, lighting=False, surface_color="white"))
+    red = (img[..., 0] > 200) & (img[..., 1] < 80)
+    near, far = cam.near_far(surf.center, surf.radius)
+    P = cam.projection_matrix(1.0, near, far) @ cam.view_matrix()
+    for p in front:
+        c = P @ np.append(p / np.linalg.norm(p), 1)
+        x, y = (c[0] / c[3] + 1) * 128, (1 - c[1] / c[3]) * 128
+        assert red[int(y), int(x)], "point not drawn at its position"
+        yy, xx = np.nonzero(red)
+        d = np.hypot(xx + 0.5 - x, yy + 0.5 - y)
+        blob = d < 12
+        assert 60 < blob.sum() < 100  # a disc of 10 px diameter: ~79 pixels
+    # the point on the far side is hidden: only the two front blobs are red
+    assert red.sum() < 2 * 100
+    with pytest.raises(dm.DecalmapsError, match="size"):
+        dm.PointLayer(front, size=0)

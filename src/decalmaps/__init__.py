@@ -17,7 +17,7 @@ from .errors import DecalmapsError, NoGPUError
 from .image import save_png
 from .interaction import OrbitController, ZoomLaw
 from .io import as_surface, read_mesh
-from .layers import ColormapLayer, DecalLayer, Halo
+from .layers import ColormapLayer, DecalLayer, Halo, PointLayer
 from .placement import DecalSet, Samples
 from .scene import Lighting, Scene
 from .surface import Attribute, Surface
@@ -26,7 +26,7 @@ __version__ = "0.1.0"
 
 __all__ = [
     "Attribute", "Camera", "ColormapLayer", "Halo", "DecalLayer", "DecalMap", "DecalSet", "DecalmapsError",
-    "Lighting", "NoGPUError", "Renderer", "RenderContext", "Samples", "Scene", "Surface",
+    "Lighting", "NoGPUError", "PointLayer", "Renderer", "RenderContext", "Samples", "Scene", "Surface",
     "Viewer", "ZoomLaw", "view", "as_surface", "colors", "glyphs", "param", "placement", "read_mesh", "render", "save_png", "shapes",
 ]
 

@@ -24,7 +24,8 @@ from .decalmap import DecalMap
 from .errors import DecalmapsError
 from .surface import Surface
 
-__all__ = ["ColormapLayer", "DecalLayer", "Halo", "ColormapDescription", "DecalDescription"]
+__all__ = ["ColormapLayer", "DecalLayer", "PointLayer", "Halo", "ColormapDescription", "DecalDescription",
+           "PointDescription"]
 
 
 def _is_colour(text: str) -> bool:
@@ -505,3 +506,71 @@ class DecalLayer:
 
     def __repr__(self):
         return f"DecalLayer({self.decal_map!r}, estimator={self.estimator!r})"
+
+
+@dataclass(frozen=True)
+class PointDescription:
+    positions: np.ndarray  # (n, 3) world, on the surface
+    colors: np.ndarray     # (n, 4) straight alpha
+    sizes: np.ndarray      # (n,) diameter in pixels
+
+
+class PointLayer:
+    """Dots of a fixed size on screen at surface points (paper Sec. 5.1, the fire layer).
+
+    Parameters
+    ----------
+    points : (n, 3) array, Samples or {"lat": ..., "lon": ...}
+        Where; arrays and geographic positions are snapped to the surface.
+    size : float or (n,) array
+        Diameter in pixels.
+    color : colour, (n, 3|4) array, or str
+        One colour, one per point, or a surface attribute mapped through ``cmap`` over ``clim``.
+    opacity : float
+    zoom : ZoomLaw, optional
+        Grows the dots as the view closes in (the paper's fire layer): sizes are divided by the
+        law's scale, e.g. ``ZoomLaw(exponent=0.3)`` makes them 23% larger at half the distance.
+
+    Examples
+    --------
+    >>> fires = PointLayer({"lat": lat, "lon": lon}, size=3, color="red")  # doctest: +SKIP
+    """
+
+    def __init__(self, points, *, size=4.0, color="red", cmap=None, clim=None, opacity: float = 1.0,
+                 max_distance: float | None = None, zoom=None, visible: bool = True):
+        if not 0.0 <= float(opacity) <= 1.0:
+            raise DecalmapsError(f"opacity must be in [0, 1], got {opacity}")
+        sz = np.asarray(size, dtype=np.float64)
+        if not np.isfinite(sz).all() or (sz <= 0).any():
+            raise DecalmapsError(f"size must be > 0 pixels, got {size}")
+        if not isinstance(color, (str, np.ndarray)):
+            to_rgba(color, name="color")
+        self.points, self.size, self.color, self.cmap, self.clim = points, sz, color, cmap, clim
+        self.opacity, self.max_distance, self.zoom, self.visible = float(opacity), max_distance, zoom, visible
+        self._cache = None
+
+    def describe(self, surface: Surface) -> PointDescription:
+        if self._cache is not None and self._cache[0] is surface:
+            return self._cache[1]
+        p = self.points
+        if isinstance(p, placement.Samples):
+            samples = p
+        elif isinstance(p, dict):
+            samples, _ = placement.geographic(surface, p["lat"], p["lon"], max_distance=self.max_distance,
+                                              on_far="drop" if self.max_distance else "raise")
+        else:
+            samples, _ = placement.snap(surface, p, max_distance=self.max_distance,
+                                        on_far="drop" if self.max_distance else "raise")
+        n = len(samples)
+        ds = placement.DecalSet(samples.points, np.zeros((n, 3)), np.zeros((n, 3)), np.ones(n), np.zeros(n, np.int64),
+                                np.ones((n, 4)), np.ones(n), np.arange(n, dtype=float), samples.faces,
+                                {k: placement.interpolate(surface, k, samples) for k in surface.attributes})
+        colors = _tints(self.color, self.cmap, self.clim, ds, surface)
+        colors[:, 3] *= self.opacity
+        sizes = np.broadcast_to(self.size, (n,)).astype(np.float64)
+        desc = PointDescription(np.asarray(samples.points, np.float64), colors, sizes)
+        self._cache = (surface, desc)
+        return desc
+
+    def __repr__(self):
+        return f"PointLayer(color={self.color!r})"

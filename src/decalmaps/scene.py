@@ -16,7 +16,7 @@ from .camera import Camera
 from .colors import to_rgba
 from .errors import DecalmapsError
 from .io import as_surface
-from .layers import ColormapLayer, DecalLayer
+from .layers import ColormapLayer, DecalLayer, PointLayer
 
 __all__ = ["Lighting", "Scene"]
 
@@ -47,7 +47,7 @@ class Scene:
     Parameters
     ----------
     surface : Surface, path, meshio or PyVista mesh
-    layers : list of ColormapLayer / DecalLayer
+    layers : list of ColormapLayer / DecalLayer / PointLayer
     camera : Camera, optional
         Defaults to :meth:`Camera.fit` of the surface.
     lighting : Lighting or bool
@@ -66,8 +66,9 @@ class Scene:
         self.surface = as_surface(surface)
         self.layers = list(layers)
         for i, layer in enumerate(self.layers):
-            if not isinstance(layer, (ColormapLayer, DecalLayer)):
-                raise DecalmapsError(f"layers[{i}] is a {type(layer).__name__}, not a ColormapLayer or DecalLayer")
+            if not isinstance(layer, (ColormapLayer, DecalLayer, PointLayer)):
+                raise DecalmapsError(f"layers[{i}] is a {type(layer).__name__}, not a ColormapLayer, DecalLayer "
+                                     "or PointLayer")
         self.camera = camera if camera is not None else Camera.fit(self.surface)
         if isinstance(lighting, bool):
             lighting = Lighting(enabled=lighting)

@@ -50,6 +50,10 @@ PIPELINES = {
         "bindings": ["tex_f"],
         "targets": ["albedo"], "blend": True,
     },
+    "points": {
+        "bindings": ["uniform", "uniform", "storage"],
+        "targets": ["albedo"], "blend": True, "depth": "test",
+    },
     "blit": {
         "bindings": ["tex_f", "tex_f", "uniform"],
         "targets": ["present"],

@@ -15,7 +15,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import DecalmapsError
-from ..layers import ColormapLayer, DecalLayer
+from ..layers import ColormapLayer, DecalLayer, PointLayer
 from . import gpu
 from .context import RenderContext
 
@@ -115,6 +115,8 @@ class Renderer:
             return desc, cached[2]
         if isinstance(layer, ColormapLayer):
             res = self._colormap_resources(desc, sres)
+        elif isinstance(layer, PointLayer):
+            res = self._point_resources(desc, sres)
         else:
             res = self._decal_resources(desc, sres)
         self._layer_res[key] = (layer, desc, res)
@@ -135,6 +137,18 @@ class Renderer:
         bg = gpu.bind_group(self.device, self._pipeline("colormap")[1], [
             uniform, self._views["t_face"], sres["faces"], values_buf, lut_buf])
         return {"bind_group": bg, "keep": (uniform, values_buf, lut_buf)}
+
+    def _point_resources(self, desc, sres):
+        n = len(desc.sizes)
+        data = np.empty((n, 8), np.float32)
+        data[:, 0:3] = desc.positions - sres["origin"]
+        data[:, 3] = desc.sizes
+        data[:, 4:8] = desc.colors
+        buf = gpu.storage(self.device, data)
+        params = np.array([1.0, 0, 0, 0], np.float32)
+        uniform = gpu.uniform(self.device, params)
+        bg = gpu.bind_group(self.device, self._pipeline("points")[1], [self._camera_buf, uniform, buf])
+        return {"bind_group": bg, "n": n, "uniform": uniform, "params": params, "keep": (buf,), "bytes": data.nbytes}
 
     def _decal_resources(self, desc, sres):
         ds = desc.decals
@@ -254,6 +268,8 @@ class Renderer:
                 rp.set_bind_group(0, res["bind_group"])
                 rp.draw(3, 1)
                 rp.end()
+            elif isinstance(layer, PointLayer):
+                self._encode_points(enc, layer, res, camera or scene.camera, scene)
             elif isinstance(layer, DecalLayer):
                 if layer.halo is not None:
                     _, halo = self._layer_resources(layer, scene.surface, sres, part="halo")
@@ -325,6 +341,25 @@ class Renderer:
             cached = self._layer_res.get(key)
             total += 0 if cached is None else int(cached[2].get("bytes", 0))
         return total
+
+    def _encode_points(self, enc, layer, res, cam, scene):
+        from ..camera import Camera
+
+        scale = 1.0
+        if layer.zoom is not None:
+            fit = Camera.fit_distance(scene.surface.radius, cam.fov, self.width / self.height)
+            scale = 1.0 / layer.zoom.scale(cam.distance, fit)
+        if res["params"][0] != scale:
+            res["params"][0] = scale
+            self.device.queue.write_buffer(res["uniform"], 0, res["params"])
+        v = self._views
+        rp = enc.begin_render_pass(
+            color_attachments=[gpu.attachment(v["t_albedo"], load=True)],
+            depth_stencil_attachment={"view": v["t_depth"], "depth_read_only": True})
+        rp.set_pipeline(self._pipeline("points")[0])
+        rp.set_bind_group(0, res["bind_group"])
+        rp.draw(6, res["n"])
+        rp.end()
 
     def _encode_direct(self, enc, res):
         v = self._views
