@@ -152,7 +152,7 @@ def test_bad_decal_arguments():
     with pytest.raises(dm.DecalmapsError, match="deform"):
         dm.DecalLayer("disc", deform=True)
     with pytest.raises(dm.DecalmapsError, match="unknown glyph"):
-        dm.DecalLayer("lightning")
+        dm.DecalLayer("starburst")
     with pytest.raises(dm.DecalmapsError, match="need a vector field"):
         dm.DecalLayer("disc", orient="h").describe(surf)
     with pytest.raises(dm.DecalmapsError, match="no attribute 'nope'"):
@@ -221,3 +221,31 @@ def test_point_layer_fixed_pixel_size_and_hidden_behind_surface(renderer):
     assert red.sum() < 2 * 100
     with pytest.raises(dm.DecalmapsError, match="size"):
         dm.PointLayer(front, size=0)
+
+
+def test_normal_map_decal_tilts_the_lighting_only(renderer, seed):
+    rng = np.random.default_rng(seed)
+    surf = shapes.plane(n=9)
+    cam = dm.Camera(position=(0, 0, 4), target=(0, 0, 0), up=(0, 1, 0))
+    tilt = float(rng.uniform(0.3, 0.9))
+    n_img = np.array([np.sin(tilt), 0.0, np.cos(tilt)])  # tilted towards the image's +u
+    nmap = np.tile(np.append(0.5 + 0.5 * n_img, 1.0).astype(np.float32), (8, 8, 1))
+    layer = dm.DecalLayer(dm.DecalMap([nmap], size=8), centers=np.zeros((1, 3)), radius=0.5, normal_map=True,
+                          orient=tuple(np.append(rng.normal(size=2), 0.0)))
+    lt = dm.Lighting(ambient=0.0, diffuse=1.0, specular=0.0)
+    img = renderer.render(dm.Scene(surf, layers=[layer], camera=cam, lighting=lt, surface_color="white"))
+    g = renderer.read_gbuffer()
+    on = g["face"] >= 0
+    p = g["position"][on]
+    u = layer.describe(surf).decals.tangent_u[0]
+    n_world = n_img[0] * u + n_img[2] * np.array([0, 0, 1.0])
+    l = np.array([0, 0, 4.0]) - p
+    l /= np.linalg.norm(l, axis=1, keepdims=True)
+    inside = np.linalg.norm(p, axis=1) < 0.45
+    outside = np.linalg.norm(p, axis=1) > 0.55
+    got = img[on][:, 0].astype(int)
+    assert np.abs(got[inside] - np.round(255 * np.clip(l[inside] @ n_world, 0, 1))).max() <= 3
+    assert np.abs(got[outside] - np.round(255 * l[outside, 2])).max() <= 1
+    # unlit, the colours are untouched: a normal map carries no colour
+    img = renderer.render(dm.Scene(surf, layers=[layer], camera=cam, lighting=False, surface_color="white"))
+    assert np.all(img[on][:, :3] == 255)

@@ -17,7 +17,8 @@ import numpy as np
 from .colors import to_rgba
 from .errors import DecalmapsError
 
-__all__ = ["arrow", "disc", "rings", "checkerboard", "brush", "uv_image", "GLYPHS", "glyph"]
+__all__ = ["arrow", "disc", "rings", "checkerboard", "brush", "sphere_normal", "lightning", "uv_image", "GLYPHS",
+           "glyph"]
 
 
 def _grid(size: int):
@@ -146,6 +147,28 @@ def brush(*, size: int = 128, color="white", seed: int = 0, bristles: int = 9) -
     return img
 
 
+def sphere_normal(*, size: int = 128, radius: float = 0.9) -> np.ndarray:
+    """Normal map of a hemisphere (a grain, a bump): RGB = 0.5 + 0.5 n, alpha its disc."""
+    x, y, px = _grid(size)
+    rx, ry = x / radius, y / radius
+    z = np.sqrt(np.clip(1.0 - rx * rx - ry * ry, 0.0, 1.0))
+    n = np.stack([rx * (z > 0), ry * (z > 0), np.where(z > 0, z, 1.0)], axis=-1)
+    n /= np.linalg.norm(n, axis=-1, keepdims=True)
+    out = np.concatenate([0.5 + 0.5 * n, _coverage(np.hypot(x, y) - radius, px)[..., None]], axis=-1)
+    return out.astype(np.float32)
+
+
+def lightning(*, size: int = 128, color="white", edge_color=None, fill=None) -> np.ndarray:
+    """A lightning bolt (the nuclear-plant glyph of the paper's Fig. 11), optionally on a disc."""
+    x, y, px = _grid(size)
+    upper = _convex(x, y, [(-0.42, -0.02), (0.14, -0.02), (0.38, 0.85), (0.05, 0.85)])  # counter-clockwise
+    lower = _convex(x, y, [(-0.38, -0.85), (-0.05, -0.85), (0.42, 0.08), (-0.14, 0.08)])
+    bolt = _paint(np.minimum(upper, lower), px, color, edge_color)
+    if fill is None:
+        return bolt
+    return _over(bolt, _paint(np.hypot(x, y) - 0.95, px, fill))
+
+
 def uv_image(*, size: int = 256) -> np.ndarray:
     """A debug decal whose red and green channels are its own (u, v) at each texel centre."""
     c = (np.arange(size) + 0.5) / size
@@ -159,6 +182,8 @@ GLYPHS = {
     "rings": rings,
     "checkerboard": checkerboard,
     "brush": brush,
+    "sphere_normal": sphere_normal,
+    "lightning": lightning,
     "uv": uv_image,
 }
 

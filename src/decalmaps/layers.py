@@ -311,6 +311,10 @@ class DecalLayer:
         faithful reference; sub-layer 0 is drawn on top.
     criterion : {"overlap", "paper"}
         Sphere intersection test of the sub-layer split (see :mod:`decalmaps.sublayers`).
+    normal_map : bool
+        The decal map holds normal maps (RGB = 0.5 + 0.5 n in the image frame: x along +u, y
+        along +v, z out of the surface): the decals set the shading normal instead of the
+        colour, so lighting embosses them into the layers beneath (``glyphs.sphere_normal``).
     halo : Halo or True, optional
         A soft shadow under the layer's decals.
     zoom : ZoomLaw, optional
@@ -332,7 +336,8 @@ class DecalLayer:
                  image_by=None, clim=None, orient=None, deform: bool = False,
                  estimator: str = "euclidean", b: float = 5.0, max_angle: float | None = None,
                  max_distance: float | None = None, seed: int = 0, method: str = "direct",
-                 criterion: str = "overlap", order=None, zoom=None, halo=None, visible: bool = True):
+                 criterion: str = "overlap", order=None, zoom=None, halo=None, normal_map: bool = False,
+                 visible: bool = True):
         self.decal_map = decals if isinstance(decals, DecalMap) else DecalMap(decals)
         param.check_estimator(estimator)
         if method not in ("direct", "sublayers"):
@@ -355,6 +360,9 @@ class DecalLayer:
             raise DecalmapsError(f"halo must be a Halo, True or None, got {type(halo).__name__}")
         self.halo = halo
         self._halo_cache = None
+        if normal_map and method != "direct":
+            raise DecalmapsError("normal_map=True is drawn by the direct method only")
+        self.normal_map = bool(normal_map)
         if not (np.isfinite(radius) and radius > 0):
             raise DecalmapsError(f"radius must be > 0, got {radius}")
         if not isinstance(opacity, str) and not np.all((np.asarray(opacity) >= 0) & (np.asarray(opacity) <= 1)):

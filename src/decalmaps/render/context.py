@@ -11,6 +11,10 @@ from ..errors import NoGPUError
 
 __all__ = ["RenderContext"]
 
+#: bytes per pixel of the G-buffer's colour targets: position and normal (rgba32float), triangle
+#: id and barycentrics (rgba32uint), albedo and shading normal (rgba16float)
+GBUFFER_BYTES = 16 + 16 + 16 + 8 + 8
+
 _HINT = (
     "No GPU adapter found. On Debian/Ubuntu without a GPU install the software Vulkan driver: "
     "`sudo apt-get install mesa-vulkan-drivers`; elsewhere install your GPU's Vulkan, Metal or "
@@ -41,7 +45,13 @@ class RenderContext:
             "max-buffer-size": limits["max-buffer-size"],
             "max-texture-array-layers": limits["max-texture-array-layers"],
             "max-texture-dimension-2d": limits["max-texture-dimension-2d"],
+            "max-color-attachment-bytes-per-sample": limits["max-color-attachment-bytes-per-sample"],
         }
+        if limits["max-color-attachment-bytes-per-sample"] < GBUFFER_BYTES:
+            raise NoGPUError(
+                f"the GPU adapter ({adapter.info.get('device', '?')}) allows "
+                f"{limits['max-color-attachment-bytes-per-sample']} bytes of render targets per pixel; "
+                f"the decalmaps G-buffer needs {GBUFFER_BYTES}")
         self.adapter = adapter
         self.device = adapter.request_device_sync(required_limits=wanted)
         self.wgpu = wgpu

@@ -20,7 +20,7 @@ _VIS = wgpu.ShaderStage.VERTEX | wgpu.ShaderStage.FRAGMENT
 PIPELINES = {
     "gbuffer": {
         "bindings": ["uniform", "uniform", "storage", "storage", "storage"],
-        "targets": ["position", "normal", "face", "albedo"],
+        "targets": ["position", "normal", "face", "albedo", "shading"],
         "depth": "write",
     },
     "colormap": {
@@ -31,6 +31,11 @@ PIPELINES = {
         "bindings": ["uniform", "uniform", "storage", "tex_f", "tex_f", "tex_u", "storage", "storage",
                      "tex_arr", "sampler"],
         "targets": ["albedo"], "blend": True, "depth": "test",
+    },
+    "decal_normal": {
+        "bindings": ["uniform", "uniform", "storage", "tex_f", "tex_f", "tex_u", "storage", "storage",
+                     "tex_arr", "sampler"],
+        "targets": ["shading"], "blend": True, "depth": "test",
     },
     "decal_debug": {
         "bindings": ["uniform", "uniform", "storage", "tex_f", "tex_f", "tex_u", "storage", "storage",

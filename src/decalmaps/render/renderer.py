@@ -28,6 +28,7 @@ FMT_POSITION = "rgba32float"
 FMT_NORMAL = "rgba32float"
 FMT_FACE = "rgba32uint"
 FMT_ALBEDO = "rgba16float"
+FMT_SHADING = "rgba16float"
 FMT_DEPTH = "depth32float"
 FMT_OUTPUT = "rgba8unorm"
 
@@ -76,10 +77,11 @@ class Renderer:
         self.t_normal = mk(FMT_NORMAL, copy)
         self.t_face = mk(FMT_FACE, copy)
         self.t_albedo = mk(FMT_ALBEDO, copy)
+        self.t_shading = mk(FMT_SHADING)
         self.t_depth = mk(FMT_DEPTH)
         self.t_output = mk(FMT_OUTPUT, copy)
         self._views = {k: getattr(self, k).create_view() for k in
-                       ("t_position", "t_normal", "t_face", "t_albedo", "t_depth", "t_output")}
+                       ("t_position", "t_normal", "t_face", "t_albedo", "t_shading", "t_depth", "t_output")}
         self._last = None
         self._t_debug = None
         # bind groups hold views of the old targets
@@ -206,7 +208,7 @@ class Renderer:
         if key not in self.ctx.pipelines:
             self.ctx.pipelines[key] = gpu.build_pipeline(self.device, name, {
                 "position": FMT_POSITION, "normal": FMT_NORMAL, "face": FMT_FACE,
-                "albedo": FMT_ALBEDO, "depth": FMT_DEPTH, "output": FMT_OUTPUT,
+                "albedo": FMT_ALBEDO, "shading": FMT_SHADING, "depth": FMT_DEPTH, "output": FMT_OUTPUT,
                 "sm": "r32uint", "acc": "rgba16float", "debug": "rgba32float"})
         return self.ctx.pipelines[key]
 
@@ -253,7 +255,8 @@ class Renderer:
         # 1. G-buffer
         rp = enc.begin_render_pass(
             color_attachments=[gpu.attachment(v["t_position"]), gpu.attachment(v["t_normal"]),
-                               gpu.attachment(v["t_face"]), gpu.attachment(v["t_albedo"])],
+                               gpu.attachment(v["t_face"]), gpu.attachment(v["t_albedo"]),
+                               gpu.attachment(v["t_shading"])],
             depth_stencil_attachment={"view": v["t_depth"], "depth_clear_value": 1.0,
                                       "depth_load_op": "clear", "depth_store_op": "store"})
         rp.set_pipeline(self._pipeline("gbuffer")[0])
@@ -278,6 +281,8 @@ class Renderer:
                 self._update_decal_params(layer, res, camera or scene.camera, scene)
                 if "sublayers" in res:
                     res["sublayers"].encode(enc)
+                elif layer.normal_map:
+                    self._encode_direct(enc, res, pipeline="decal_normal", target="t_shading")
                 else:
                     self._encode_direct(enc, res)
         # 3. shade
@@ -289,7 +294,7 @@ class Renderer:
         if not hasattr(self, "_shade_buf"):
             self._shade_buf = gpu.uniform(device, shade)
             self._shade_bg = gpu.bind_group(device, self._pipeline("shade")[1], [
-                self._camera_buf, self._shade_buf, v["t_albedo"], v["t_position"], v["t_normal"], v["t_face"]])
+                self._camera_buf, self._shade_buf, v["t_albedo"], v["t_position"], v["t_shading"], v["t_face"]])
         device.queue.write_buffer(self._shade_buf, 0, shade)
         rp = enc.begin_render_pass(color_attachments=[gpu.attachment(v["t_output"])])
         rp.set_pipeline(self._pipeline("shade")[0])
@@ -361,12 +366,12 @@ class Renderer:
         rp.draw(6, res["n"])
         rp.end()
 
-    def _encode_direct(self, enc, res):
+    def _encode_direct(self, enc, res, *, pipeline="decal_direct", target="t_albedo"):
         v = self._views
         rp = enc.begin_render_pass(
-            color_attachments=[gpu.attachment(v["t_albedo"], load=True)],
+            color_attachments=[gpu.attachment(v[target], load=True)],
             depth_stencil_attachment={"view": v["t_depth"], "depth_read_only": True})
-        rp.set_pipeline(self._pipeline("decal_direct")[0])
+        rp.set_pipeline(self._pipeline(pipeline)[0])
         rp.set_bind_group(0, res["bind_group"])
         rp.draw(6, res["n"])
         rp.end()
@@ -442,7 +447,7 @@ class Renderer:
                     obj.destroy()
         self._layer_res.clear()
         self._surface_res = None
-        for name in ("t_position", "t_normal", "t_face", "t_albedo", "t_depth", "t_output"):
+        for name in ("t_position", "t_normal", "t_face", "t_albedo", "t_shading", "t_depth", "t_output"):
             getattr(self, name).destroy()
 
     # ------------------------------------------------------------------ read-back

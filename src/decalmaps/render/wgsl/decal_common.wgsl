@@ -31,16 +31,22 @@ fn field_at(face: u32, bary: vec3<f32>) -> vec3<f32> {
          + bary.z * sb_field[sb_faces[3u * face + 2u]].xyz;
 }
 
-// uv of `decal` at surface point p with normal n_p, G-buffer face texel `texel`.
-fn decal_uv_at(decal: Decal, p: vec3<f32>, n_p: vec3<f32>, texel: vec4<u32>) -> vec2<f32> {
+// uv of `decal` at surface point p with normal n_p, G-buffer face texel `texel`, and the
+// deformation angle thetaV used (0 without deformation): vec3(u, v, thetaV).
+fn decal_uvt_at(decal: Decal, p: vec3<f32>, n_p: vec3<f32>, texel: vec4<u32>) -> vec3<f32> {
     let n_c = decal.normal_image.xyz;
     let u_c = decal.tangent_opacity.xyz;
     var theta_v = 0.0;
     if (u_layer.flags.y == 1u) {
         theta_v = deformation_angle(field_at(gbuffer_face(texel), gbuffer_bary(texel)), n_c, u_c);
     }
-    return decal_uv(p, n_p, decal.center_radius.xyz, n_c, u_c, decal_radius(decal),
-                    u_layer.flags.x, u_layer.values.x, theta_v);
+    let uv = decal_uv(p, n_p, decal.center_radius.xyz, n_c, u_c, decal_radius(decal),
+                      u_layer.flags.x, u_layer.values.x, theta_v);
+    return vec3<f32>(uv, theta_v);
+}
+
+fn decal_uv_at(decal: Decal, p: vec3<f32>, n_p: vec3<f32>, texel: vec4<u32>) -> vec2<f32> {
+    return decal_uvt_at(decal, p, n_p, texel).xy;
 }
 
 // Screen-space footprint of the decal map along `step`, for mip selection: the world step to
@@ -67,29 +73,72 @@ fn uv_gradient(decal: Decal, px: vec2<i32>, step: vec2<i32>, p: vec3<f32>) -> ve
     return 0.5 / decal_radius(decal) * vec2<f32>(dot(dp, u_c), dot(dp, cross(decal.normal_image.xyz, u_c)));
 }
 
+struct DecalHit {
+    texel: vec4<f32>,    // the decal map sampled at the pixel (premultiplied), zero outside
+    theta_v: f32,        // deformation angle at the pixel
+    n_p: vec3<f32>,      // surface normal at the pixel
+};
+
+// Decal `id` at pixel `px`: the sphere mask, the parametrization and the filtered texel.
+fn decal_hit(id: u32, px: vec2<i32>) -> DecalHit {
+    let decal = sb_decals[id];
+    var hit: DecalHit;
+    hit.texel = vec4<f32>(0.0);
+    hit.theta_v = 0.0;
+    let texel = textureLoad(t_face, px, 0);
+    let p = textureLoad(t_position, px, 0).xyz;
+    // the sphere mask first: most fragments of a bounding quad fail it, and it is cheap
+    if (texel.x == 0u || length(p - decal.center_radius.xyz) > decal_radius(decal)) {
+        return hit;
+    }
+    let n_p = textureLoad(t_normal, px, 0).xyz;
+    hit.n_p = n_p;
+    if (u_layer.flags.w == 1u && dot(n_p, decal.normal_image.xyz) < u_layer.values.y) {
+        return hit;
+    }
+    let uvt = decal_uvt_at(decal, p, n_p, texel);
+    let uv = uvt.xy;
+    if (any(uv < vec2<f32>(0.0)) || any(uv > vec2<f32>(1.0))) {
+        return hit;
+    }
+    hit.theta_v = uvt.z;
+    let gx = uv_gradient(decal, px, vec2<i32>(1, 0), p);
+    let gy = uv_gradient(decal, px, vec2<i32>(0, 1), p);
+    hit.texel = textureSampleGrad(t_decals, smp_decals, uv, i32(decal.normal_image.w), gx, gy);
+    return hit;
+}
+
 // Premultiplied colour of decal `id` at pixel `px`; zero outside its mask.
 fn decal_color(id: u32, px: vec2<i32>) -> vec4<f32> {
     let decal = sb_decals[id];
-    let texel = textureLoad(t_face, px, 0);
-    let p = textureLoad(t_position, px, 0).xyz;
-    let R = decal_radius(decal);
-    // the sphere mask first: most fragments of a bounding quad fail it, and it is cheap
-    if (texel.x == 0u || length(p - decal.center_radius.xyz) > R) {
-        return vec4<f32>(0.0);
-    }
-    let n_p = textureLoad(t_normal, px, 0).xyz;
-    if (u_layer.flags.w == 1u && dot(n_p, decal.normal_image.xyz) < u_layer.values.y) {
-        return vec4<f32>(0.0);
-    }
-    let uv = decal_uv_at(decal, p, n_p, texel);
-    if (any(uv < vec2<f32>(0.0)) || any(uv > vec2<f32>(1.0))) {
-        return vec4<f32>(0.0);
-    }
-    let gx = uv_gradient(decal, px, vec2<i32>(1, 0), p);
-    let gy = uv_gradient(decal, px, vec2<i32>(0, 1), p);
-    let color = textureSampleGrad(t_decals, smp_decals, uv, i32(decal.normal_image.w), gx, gy);
+    let t = decal_hit(id, px).texel;
     let k = decal.tint.a * decal.tangent_opacity.w;
-    return vec4<f32>(color.rgb * decal.tint.rgb * k, color.a * k);
+    return vec4<f32>(t.rgb * decal.tint.rgb * k, t.a * k);
+}
+
+// A normal-map decal at pixel `px`: the world-space normal it sets (premultiplied by its
+// opacity, for blending into the shading normal). The map's RGB encode the normal in the
+// decal's image frame (x along +u, y along +v, z along the surface normal) as 0.5 + 0.5 n;
+// the frame is the decal's, carried to the tangent plane at the pixel and turned with the
+// deformation, so the bumps follow the decal as its colours would.
+fn decal_normal(id: u32, px: vec2<i32>) -> vec4<f32> {
+    let decal = sb_decals[id];
+    let hit = decal_hit(id, px);
+    let a = hit.texel.a * decal.tint.a * decal.tangent_opacity.w;
+    if (hit.texel.a <= 0.0) {
+        return vec4<f32>(0.0);
+    }
+    let n_map = hit.texel.rgb / hit.texel.a * 2.0 - 1.0;
+    let n_p = hit.n_p;
+    let u_c = decal.tangent_opacity.xyz;
+    var u_p = u_c - dot(u_c, n_p) * n_p;
+    u_p = select(normalize(cross(n_p, vec3<f32>(0.0, 0.0, 1.0)) + vec3<f32>(1e-6, 0.0, 0.0)), normalize(u_p),
+                 dot(u_p, u_p) > 1e-12);
+    let v_p = cross(n_p, u_p);
+    let u_img = cos(hit.theta_v) * u_p + sin(hit.theta_v) * v_p;
+    let v_img = cross(n_p, u_img);
+    let n = normalize(n_map.x * u_img + n_map.y * v_img + n_map.z * n_p);
+    return vec4<f32>(n * a, a);
 }
 
 struct DecalVertex {

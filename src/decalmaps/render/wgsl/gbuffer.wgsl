@@ -40,6 +40,7 @@ struct GBufferOut {
     @location(1) normal: vec4<f32>,    // world unit normal (not flipped towards the eye)
     @location(2) face: vec4<u32>,      // see gbuffer_bary()
     @location(3) albedo: vec4<f32>,    // premultiplied colour, layers blend onto it
+    @location(4) shading: vec4<f32>,   // the normal lighting uses; normal-map decals blend onto it
 };
 
 @fragment
@@ -50,5 +51,6 @@ fn fs_main(in: VertexOut) -> GBufferOut {
     out.normal = vec4<f32>(select(vec3<f32>(0.0, 0.0, 1.0), in.normal / len_n, len_n > 1e-20), 0.0);
     out.face = vec4<u32>(in.face + 1u, bitcast<u32>(in.bary.x), bitcast<u32>(in.bary.y), 0u);
     out.albedo = vec4<f32>(u_surface.color.rgb * u_surface.color.a, u_surface.color.a);
+    out.shading = vec4<f32>(out.normal.xyz, 1.0);
     return out;
 }

@@ -13,7 +13,7 @@ struct ShadeParams {
 @group(0) @binding(1) var<uniform> u_shade: ShadeParams;
 @group(0) @binding(2) var t_albedo: texture_2d<f32>;
 @group(0) @binding(3) var t_position: texture_2d<f32>;
-@group(0) @binding(4) var t_normal: texture_2d<f32>;
+@group(0) @binding(4) var t_shading: texture_2d<f32>;  // blended normals, not unit length
 @group(0) @binding(5) var t_face: texture_2d<u32>;
 
 @fragment
@@ -27,7 +27,7 @@ fn fs_main(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
     if (u_shade.flags.x == 0u) {
         return vec4<f32>(base, 1.0);
     }
-    var n = textureLoad(t_normal, px, 0).xyz;
+    var n = normalize(textureLoad(t_shading, px, 0).xyz);
     let l = normalize(u_camera.eye.xyz - textureLoad(t_position, px, 0).xyz);
     n = select(n, -n, dot(n, l) < 0.0);
     let ndl = max(dot(n, l), 0.0);
