@@ -59,3 +59,13 @@ def test_bench_table1_quick(ctx, data_dir, tmp_path):
     assert row["decals"] == 50_000 and 60 < row["sublayers_overlap"] < 100 and 20 < row["sublayers_paper"] < 35
     assert row["mem_sublayers_mb"] > row["mem_direct_mb"] > 0
     assert "| 50,000 |" in (tmp_path / "table1.md").read_text()
+
+
+def test_legend_beside_the_image(ctx, tmp_path):
+    p = tmp_path / "demo.png"
+    res = run("demo", "-o", str(p), "--width", "320", "--height", "256", "--legend")
+    assert res.returncode == 0, res.stderr
+    img = np.asarray(Image.open(p))
+    assert img.shape[0] == 256 and img.shape[1] > 320 + 100
+    panel = img[:, 330:, :3].astype(int)
+    assert (np.abs(panel - 255).sum(-1) > 60).mean() > 0.02  # the colour bar and the decal key are drawn

@@ -63,12 +63,14 @@ def _build_parser() -> argparse.ArgumentParser:
                                    "arrows oriented and deformed by a vortex field, and ring glyphs picked "
                                    "by a second scalar.")
     p.add_argument("-o", "--output", default="out/demo.png", help="PNG to write (default out/demo.png)")
+    p.add_argument("--legend", action="store_true", help="add the layers' legend to the right of the image")
     _size_args(p)
 
     p = sub.add_parser("render", help="render a mesh file with a colour map and optional decals",
                        description="Render MESH coloured by an attribute, with an optional decal layer.")
     _scene_args(p)
     p.add_argument("-o", "--output", default="out/render.png", help="PNG to write (default out/render.png)")
+    p.add_argument("--legend", action="store_true", help="add the layers' legend to the right of the image")
     _size_args(p)
 
     p = sub.add_parser("view", help="open an interactive window on a mesh file or the demo",
@@ -122,6 +124,10 @@ def _cmd_demo(args):
     scene = demo_scene()
     r = Renderer(width=args.width, height=args.height)
     img = r.render(scene)
+    if args.legend:
+        from .legend import with_legend
+
+        img = with_legend(img, scene)
     path = save_png(img, args.output, metadata={"Device": r.ctx.device_name})
     print(f"wrote {path} ({args.width}x{args.height}, {time.perf_counter() - t0:.1f} s on {r.ctx.device_name})")
 
@@ -163,7 +169,12 @@ def _cmd_render(args):
 
     scene = _scene_from_args(args)
     r = Renderer(width=args.width, height=args.height)
-    path = save_png(r.render(scene), args.output, metadata={"Source": args.mesh})
+    img = r.render(scene)
+    if args.legend:
+        from .legend import with_legend
+
+        img = with_legend(img, scene)
+    path = save_png(img, args.output, metadata={"Source": args.mesh})
     print(f"wrote {path}")
 
 

@@ -84,11 +84,17 @@ class Scene:
         r = renderer or Renderer(width=width, height=height)
         return r.render(self, camera=camera)
 
-    def save(self, path, **kwargs) -> str:
-        """Render and write a PNG; returns the path."""
+    def save(self, path, *, legend: bool = False, **kwargs) -> str:
+        """Render and write a PNG (with ``legend=True``, the layers' legend to the right);
+        returns the path."""
         from .image import save_png
 
-        return save_png(self.render(**kwargs), path)
+        img = self.render(**kwargs)
+        if legend:
+            from .legend import with_legend
+
+            img = with_legend(img, self)
+        return save_png(img, path)
 
     def show(self, **kwargs):
         """Open the interactive viewer (a window, or a widget in Jupyter); see :func:`decalmaps.view`."""
