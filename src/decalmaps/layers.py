@@ -275,6 +275,8 @@ class DecalLayer:
         over ``spacing=(r_lo, r_hi)`` (``n_decals`` optional); ``"faces"`` one per triangle
         centre; an array of points is snapped to the surface (``max_distance``);
         ``{"lat": ..., "lon": ...}`` places at geographic degrees on a globe centred at the origin.
+        A DecalSet keeps its own image indices (unless ``image_by`` is given) and draw order;
+        radius, opacity, tint and orientation come from the layer.
     n_decals : int
         Number of decals (default 1000).
     radius : float
@@ -389,7 +391,7 @@ class DecalLayer:
     def _samples(self, surface):
         c = self.centers
         if isinstance(c, placement.DecalSet):
-            return None, c
+            return None, c.take(np.arange(len(c)))  # a copy: the user's set is never modified
         if isinstance(c, placement.Samples):
             return c, None
         if isinstance(c, dict):
@@ -420,6 +422,7 @@ class DecalLayer:
         if self._cache is not None and self._cache[0] is surface:
             return self._cache[1]
         samples, ds = self._samples(surface)
+        given_images = None if ds is None else ds.decal_index.copy()
         if ds is None:
             ds = placement.decal_set(surface, samples)
         ds.radius = self.radius * (_per_decal(self.scale, ds, surface, "scale", self.scale_range, self.factor)
@@ -429,7 +432,8 @@ class DecalLayer:
         ds.opacity = _per_decal(self.opacity, ds, surface, "opacity", self.opacity_range, self.opacity_factor)
         ds.tint = _tints(self.tint, self.tint_cmap, self.tint_clim, ds, surface)
         ds.tangent_u = self._orientation(surface, ds)
-        ds.decal_index = self._images(surface, ds)
+        ds.decal_index = self._images(surface, ds) if (given_images is None or self.image_by is not None) \
+            else given_images
         deform_values, per_face = None, False
         if self.deform:
             att = surface[self.orient]
