@@ -249,3 +249,33 @@ def test_normal_map_decal_tilts_the_lighting_only(renderer, seed):
     # unlit, the colours are untouched: a normal map carries no colour
     img = renderer.render(dm.Scene(surf, layers=[layer], camera=cam, lighting=False, surface_color="white"))
     assert np.all(img[on][:, :3] == 255)
+
+
+def test_quad_baseline_equals_decals_on_a_plane_and_is_clipped_on_a_sphere(renderer):
+    plane = shapes.plane(n=17)
+    cam = dm.Camera(position=(0.3, -0.4, 3), target=(0, 0, 0), up=(0, 1, 0))
+    kw = dict(centers=np.array([[0.0, 0.0, 0.0], [0.5, 0.3, 0.0]]), radius=0.3, orient=(1.0, 0.3, 0.0))
+    m = dm.DecalMap(["checkerboard"], size=64)
+    a = renderer.render(dm.Scene(plane, layers=[dm.DecalLayer(m, **kw)], camera=cam, lighting=False))
+    b = renderer.render(dm.Scene(plane, layers=[dm.DecalLayer(m, method="quads", **kw)], camera=cam, lighting=False))
+    g = renderer.read_gbuffer()
+    d = np.min([np.linalg.norm(g["position"] - c, axis=-1) for c in kw["centers"]], axis=0)
+    inside = (g["face"] >= 0) & (d < 0.95 * 0.3)
+    corners = (g["face"] >= 0) & (d > 1.05 * 0.3) & (d < 1.3 * 0.3)  # inside a quad, outside its sphere
+    diff = np.abs(a.astype(int) - b.astype(int)).max(-1)
+    # planar mapping either way; hardware and explicit mip selection differ at the checker edges
+    assert (diff[inside] <= 24).mean() > 0.97
+    assert (diff[corners] > 8).mean() > 0.3  # the quads' corners reach beyond the decals' discs
+    # in a bowl the walls rise into the tangent quad and cut it; the decal follows the wall
+    bowl = shapes.paraboloid(6.0, 6.0, size=1.4, n=81)
+    cam = dm.Camera(position=(0, 0, 3), target=(0, 0, 0), up=(0, 1, 0))
+    solid = dm.DecalMap([np.ones((8, 8, 4), np.float32)], size=8)
+    count = {}
+    for method in ("direct", "quads"):
+        layer = dm.DecalLayer(solid, method=method, tint="red", centers=np.zeros((1, 3)), radius=0.5)
+        img = renderer.render(dm.Scene(bowl, layers=[layer], camera=cam, lighting=False, surface_color="black",
+                                       background="black"))
+        count[method] = int(np.sum((img[..., 0] > 128) & (img[..., 1] < 64)))
+    assert count["quads"] < 0.8 * count["direct"], count
+    with pytest.raises(dm.DecalmapsError, match="quad_offset"):
+        dm.DecalLayer("disc", method="quads", quad_offset=-1)

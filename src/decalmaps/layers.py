@@ -307,10 +307,13 @@ class DecalLayer:
         Normal guard in degrees: reject surface points whose normal turns more than this from the
         decal normal (keeps a decal off a nearby opposite sheet).
     seed : int
-    method : {"direct", "sublayers"}
+    method : {"direct", "sublayers", "quads"}
         ``direct`` (ours, default): one instanced draw, no preprocessing. ``sublayers``: the
         paper's pipeline (Algorithm 1 split, SM-buffer passes, mapping pass), kept as the
-        faithful reference; sub-layer 0 is drawn on top.
+        faithful reference; sub-layer 0 is drawn on top. ``quads``: the quad-glyph baseline
+        the paper compares against (flat textured squares in the tangent planes, depth-tested
+        as geometry), lifted by ``quad_offset`` radii along the normal (default 0.01: just
+        enough to avoid z-fighting with the surface they lie on).
     criterion : {"overlap", "paper"}
         Sphere intersection test of the sub-layer split (see :mod:`decalmaps.sublayers`).
     normal_map : bool
@@ -339,11 +342,14 @@ class DecalLayer:
                  estimator: str = "euclidean", b: float = 5.0, max_angle: float | None = None,
                  max_distance: float | None = None, seed: int = 0, method: str = "direct",
                  criterion: str = "overlap", order=None, zoom=None, halo=None, normal_map: bool = False,
-                 visible: bool = True):
+                 quad_offset: float = 0.01, visible: bool = True):
         self.decal_map = decals if isinstance(decals, DecalMap) else DecalMap(decals)
         param.check_estimator(estimator)
-        if method not in ("direct", "sublayers"):
-            raise DecalmapsError(f"method must be 'direct' or 'sublayers', got {method!r}")
+        if method not in ("direct", "sublayers", "quads"):
+            raise DecalmapsError(f"method must be 'direct', 'sublayers' or 'quads', got {method!r}")
+        if not (np.isfinite(quad_offset) and quad_offset >= 0):
+            raise DecalmapsError(f"quad_offset must be >= 0, got {quad_offset}")
+        self.quad_offset = float(quad_offset)
         from .sublayers import CRITERIA
 
         if criterion not in CRITERIA:
@@ -362,6 +368,8 @@ class DecalLayer:
             raise DecalmapsError(f"halo must be a Halo, True or None, got {type(halo).__name__}")
         self.halo = halo
         self._halo_cache = None
+        if (normal_map or halo is not None) and method == "quads":
+            raise DecalmapsError("normal_map and halo are not drawn by the quads baseline")
         if normal_map and method != "direct":
             raise DecalmapsError("normal_map=True is drawn by the direct method only")
         self.normal_map = bool(normal_map)

@@ -32,6 +32,11 @@ PIPELINES = {
                      "tex_arr", "sampler"],
         "targets": ["albedo"], "blend": True, "depth": "test",
     },
+    "decal_quads": {
+        "bindings": ["uniform", "uniform", "storage", "tex_f", "tex_f", "tex_u", "storage", "storage",
+                     "tex_arr", "sampler"],
+        "targets": ["albedo"], "blend": True, "depth": "test",
+    },
     "decal_normal": {
         "bindings": ["uniform", "uniform", "storage", "tex_f", "tex_f", "tex_u", "storage", "storage",
                      "tex_arr", "sampler"],

@@ -283,6 +283,8 @@ class Renderer:
                     res["sublayers"].encode(enc)
                 elif layer.normal_map:
                     self._encode_direct(enc, res, pipeline="decal_normal", target="t_shading")
+                elif layer.method == "quads":
+                    self._encode_direct(enc, res, pipeline="decal_quads")
                 else:
                     self._encode_direct(enc, res)
         # 3. shade
@@ -387,7 +389,7 @@ class Renderer:
         layer.radius_scale = scale
         params = res["params"].copy()
         params[0:4].view(np.uint32)[0] = ESTIMATOR_CODE[layer.estimator]
-        params[4], params[6] = layer.b, scale
+        params[4], params[6], params[7] = layer.b, scale, layer.quad_offset
         if not np.array_equal(params, res["params"]):
             res["params"] = params
             self.device.queue.write_buffer(res["uniform"], 0, params)

@@ -9,5 +9,5 @@ struct Decal {
 
 struct DecalParams {
     flags: vec4<u32>,   // estimator, deform (1/0), field per face (1/0), normal guard (1/0)
-    values: vec4<f32>,  // isophotic b, cos(max_angle), radius scale, unused
+    values: vec4<f32>,  // isophotic b, cos(max_angle), radius scale, quad lift (quads baseline, in radii)
 };

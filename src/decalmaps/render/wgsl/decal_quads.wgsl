@@ -1,0 +1,40 @@
+// The standard quad-glyph baseline of the paper's Sec. 4.6 (after Pelt et al.): each glyph a
+// flat square in the tangent plane at its centre (half side R, optionally lifted by `offset`
+// along the normal), textured by planar mapping and depth-tested against the surface like any
+// geometry. Where the surface curves away the quad floats above it ("flying" glyphs); where it
+// curves up the surface cuts the quad (clipping) - the artifacts decals avoid.
+// #include decal_common.wgsl
+
+struct QuadVertex {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) uv: vec2<f32>,
+    @location(1) @interpolate(flat) id: u32,
+};
+
+@vertex
+fn vs_main(@builtin(vertex_index) vi: u32, @builtin(instance_index) ii: u32) -> QuadVertex {
+    var corners = array<vec2<f32>, 6>(
+        vec2<f32>(0.0, 0.0), vec2<f32>(1.0, 0.0), vec2<f32>(1.0, 1.0),
+        vec2<f32>(0.0, 0.0), vec2<f32>(1.0, 1.0), vec2<f32>(0.0, 1.0));
+    let k = corners[vi];
+    let decal = sb_decals[ii];
+    let R = decal_radius(decal);
+    let n_c = decal.normal_image.xyz;
+    let u_c = decal.tangent_opacity.xyz;
+    let v_c = cross(n_c, u_c);
+    // u_layer.values.w: the lift along the normal, in units of R
+    let p = decal.center_radius.xyz + n_c * (u_layer.values.w * R) + R * ((2.0 * k.x - 1.0) * u_c + (2.0 * k.y - 1.0) * v_c);
+    var out: QuadVertex;
+    out.clip = u_camera.view_proj * vec4<f32>(p, 1.0);
+    out.uv = k;
+    out.id = ii;
+    return out;
+}
+
+@fragment
+fn fs_main(in: QuadVertex) -> @location(0) vec4<f32> {
+    let decal = sb_decals[in.id];
+    let color = textureSample(t_decals, smp_decals, in.uv, i32(decal.normal_image.w));
+    let k = decal.tint.a * decal.tangent_opacity.w;
+    return vec4<f32>(color.rgb * decal.tint.rgb * k, color.a * k);
+}
