@@ -17,6 +17,9 @@ _VIS = wgpu.ShaderStage.VERTEX | wgpu.ShaderStage.FRAGMENT
 
 # binding kinds: uniform, storage, tex_f (unfilterable float), tex_u (uint), tex_depth,
 # tex_arr (filterable float array), tex_u_arr (uint array), sampler
+# what every decal pass binds (decal_common.wgsl)
+_DECAL_BINDINGS = ["uniform", "uniform", "storage", "tex_f", "tex_f", "tex_u", "storage", "storage", "tex_arr", "sampler"]
+
 PIPELINES = {
     "gbuffer": {
         "bindings": ["uniform", "uniform", "storage", "storage", "storage"],
@@ -28,23 +31,19 @@ PIPELINES = {
         "targets": ["albedo"], "blend": True,
     },
     "decal_direct": {
-        "bindings": ["uniform", "uniform", "storage", "tex_f", "tex_f", "tex_u", "storage", "storage",
-                     "tex_arr", "sampler"],
+        "bindings": _DECAL_BINDINGS,
         "targets": ["albedo"], "blend": True, "depth": "test",
     },
     "decal_quads": {
-        "bindings": ["uniform", "uniform", "storage", "tex_f", "tex_f", "tex_u", "storage", "storage",
-                     "tex_arr", "sampler"],
+        "bindings": _DECAL_BINDINGS,
         "targets": ["albedo"], "blend": True, "depth": "test",
     },
     "decal_normal": {
-        "bindings": ["uniform", "uniform", "storage", "tex_f", "tex_f", "tex_u", "storage", "storage",
-                     "tex_arr", "sampler"],
+        "bindings": _DECAL_BINDINGS,
         "targets": ["shading"], "blend": True, "depth": "test",
     },
     "decal_debug": {
-        "bindings": ["uniform", "uniform", "storage", "tex_f", "tex_f", "tex_u", "storage", "storage",
-                     "tex_arr", "sampler"],
+        "bindings": _DECAL_BINDINGS,
         "targets": ["debug"], "depth": "test",
     },
     "sm_buffer": {
@@ -52,8 +51,7 @@ PIPELINES = {
         "targets": ["sm"], "depth": "write",
     },
     "decal_sublayers": {
-        "bindings": ["uniform", "uniform", "storage", "tex_f", "tex_f", "tex_u", "storage", "storage",
-                     "tex_arr", "sampler", "tex_u_arr", "tex_f", "uniform"],
+        "bindings": _DECAL_BINDINGS + ["tex_u_arr", "tex_f", "uniform"],
         "targets": ["acc"],
     },
     "composite": {

@@ -141,6 +141,14 @@ fn decal_normal(id: u32, px: vec2<i32>) -> vec4<f32> {
     return vec4<f32>(n * a, a);
 }
 
+// Corner `vi` (0..5, two triangles) of a unit square, in [0, 1]^2.
+fn quad_corner(vi: u32) -> vec2<f32> {
+    var corners = array<vec2<f32>, 6>(
+        vec2<f32>(0.0, 0.0), vec2<f32>(1.0, 0.0), vec2<f32>(1.0, 1.0),
+        vec2<f32>(0.0, 0.0), vec2<f32>(1.0, 1.0), vec2<f32>(0.0, 1.0));
+    return corners[vi];
+}
+
 struct DecalVertex {
     @builtin(position) clip: vec4<f32>,
     @location(0) @interpolate(flat) id: u32,
@@ -149,10 +157,7 @@ struct DecalVertex {
 // The bounding quad of decal `ii`, corner `vi` (two triangles): the exact screen rectangle of
 // its sphere on the view plane through the sphere's nearest depth.
 fn decal_quad(vi: u32, ii: u32) -> DecalVertex {
-    var corners = array<vec2<f32>, 6>(
-        vec2<f32>(0.0, 0.0), vec2<f32>(1.0, 0.0), vec2<f32>(1.0, 1.0),
-        vec2<f32>(0.0, 0.0), vec2<f32>(1.0, 1.0), vec2<f32>(0.0, 1.0));
-    let k = corners[vi];
+    let k = quad_corner(vi);
     let decal = sb_decals[ii];
     let R = decal_radius(decal);
     let cv = (u_camera.view * vec4<f32>(decal.center_radius.xyz, 1.0)).xyz;  // view

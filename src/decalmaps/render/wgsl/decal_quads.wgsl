@@ -13,10 +13,7 @@ struct QuadVertex {
 
 @vertex
 fn vs_main(@builtin(vertex_index) vi: u32, @builtin(instance_index) ii: u32) -> QuadVertex {
-    var corners = array<vec2<f32>, 6>(
-        vec2<f32>(0.0, 0.0), vec2<f32>(1.0, 0.0), vec2<f32>(1.0, 1.0),
-        vec2<f32>(0.0, 0.0), vec2<f32>(1.0, 1.0), vec2<f32>(0.0, 1.0));
-    let k = corners[vi];
+    let k = quad_corner(vi);
     let decal = sb_decals[ii];
     let R = decal_radius(decal);
     let n_c = decal.normal_image.xyz;
