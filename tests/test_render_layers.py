@@ -279,3 +279,18 @@ def test_quad_baseline_equals_decals_on_a_plane_and_is_clipped_on_a_sphere(rende
     assert count["quads"] < 0.8 * count["direct"], count
     with pytest.raises(dm.DecalmapsError, match="quad_offset"):
         dm.DecalLayer("disc", method="quads", quad_offset=-1)
+
+
+def test_changing_a_layer_takes_effect_on_the_next_frame(renderer):
+    surf = shapes.plane(n=9)
+    cam = dm.Camera(position=(0, 0, 3), target=(0, 0, 0), up=(0, 1, 0))
+    layer = dm.DecalLayer("disc", centers=np.zeros((1, 3)), radius=0.2, tint="red")
+    scene = dm.Scene(surf, layers=[layer], camera=cam, lighting=False, surface_color="white")
+    small = np.sum(renderer.render(scene)[..., 1] < 100)
+    layer.radius = 0.4
+    large = np.sum(renderer.render(scene)[..., 1] < 100)
+    assert large > 3 * small
+    layer.tint = "blue"
+    img = renderer.render(scene)
+    blue = np.sum((img[..., 2] > 200) & (img[..., 0] < 60))
+    assert abs(blue - large) < 0.03 * large  # the same disc, now blue (anti-aliased rims aside)

@@ -47,6 +47,20 @@ def _range(values, clim, name):
     return float(finite.min()), float(finite.max())
 
 
+class _Layer:
+    """Base of the layers: a layer caches its description per surface; setting any attribute
+    that feeds the description drops the cache, so ``layer.radius = 0.1`` takes effect on the
+    next frame. Attributes the renderer reads every frame do not (changing them is free)."""
+
+    _PER_FRAME = frozenset({"visible", "estimator", "b", "zoom", "radius_scale", "quad_offset"})
+
+    def __setattr__(self, name, value):
+        if not name.startswith("_") and name not in self._PER_FRAME:
+            object.__setattr__(self, "_cache", None)
+            object.__setattr__(self, "_halo_cache", None)
+        object.__setattr__(self, name, value)
+
+
 @dataclass(frozen=True)
 class ColormapDescription:
     values: np.ndarray      # float32, per vertex or per triangle; NaN kept
@@ -88,7 +102,7 @@ class ColormapDescription:
         return out
 
 
-class ColormapLayer:
+class ColormapLayer(_Layer):
     """Colour the surface by an attribute.
 
     Parameters
@@ -261,7 +275,7 @@ def _tints(tint, cmap, clim, ds, surface):
     return np.broadcast_to(np.asarray(to_rgba(tint, name="tint")), (len(ds), 4)).copy()
 
 
-class DecalLayer:
+class DecalLayer(_Layer):
     """A layer of decals.
 
     Parameters
@@ -535,7 +549,7 @@ class PointDescription:
     sizes: np.ndarray      # (n,) diameter in pixels
 
 
-class PointLayer:
+class PointLayer(_Layer):
     """Dots of a fixed size on screen at surface points (paper Sec. 5.1, the fire layer).
 
     Parameters
