@@ -25,7 +25,7 @@ def _size_args(p, width=1280, height=1024):
 
 def _scene_args(p, demo=False):
     p.add_argument("mesh", help="mesh file: OBJ, PLY, STL, OFF, VTK, VTU, VTP, ..."
-                   + (" or 'demo' for the embedded demo" if demo else ""))
+                   + (" or 'demo' for the embedded demo (then the layer options are ignored)" if demo else ""))
     p.add_argument("--scalars", help="attribute to colour by; 'x', 'y' or 'z' colour by a coordinate "
                                      "when the mesh has no attribute of that name")
     p.add_argument("--cmap", default=None, help="matplotlib colour map or palette (default viridis / tab10)")
@@ -77,7 +77,7 @@ def _build_parser() -> argparse.ArgumentParser:
                        description="Open MESH (or 'demo') in an interactive window. Mouse: left drag orbit, "
                                    "right/middle drag pan, wheel zoom, click pick. Keys: R reset, F fit, 1-9 "
                                    "toggle layer, E estimator, L lighting, H help, S screenshot, Q/Esc quit.")
-    _scene_args(p, demo=True)
+    _scene_args(p, demo=True)  # (with 'demo', the scene options are the demo's own)
     p.add_argument("--screenshot", default=None, help="save the last frame drawn to this PNG")
     p.add_argument("--exit-after", type=int, default=None, metavar="N",
                    help="draw N frames, then exit with status 0 (scripted runs)")
@@ -99,7 +99,7 @@ def _build_parser() -> argparse.ArgumentParser:
                    help="paraboloid: radial-coordinate error on osculating paraboloids (Sec. 3.3, Figs. 3-4)")
     p.add_argument("--out", default="out/paraboloid", help="output folder (default out/paraboloid)")
     p.add_argument("--quick", action="store_true", help="a coarse grid, one radius (for CI)")
-    p.add_argument("--no-gpu", action="store_true", help="analytic part only")
+    p.add_argument("--no-gpu", action="store_true", help="analytic part only (no GPU rows, no figures)")
 
     sub.add_parser("info", help="print the version and the GPU adapter that would be used")
     return parser
@@ -220,11 +220,17 @@ def _cmd_info(args):
 def main(argv=None) -> int:
     parser = _build_parser()
     args = parser.parse_args(argv)
+    for name in ("width", "height"):
+        value = getattr(args, name, None)
+        if value is not None and value < 1:
+            parser.error(f"--{name} must be a positive number of pixels, got {value}")
     if args.command is None:
         parser.print_help()
         return 2
     try:
-        {"demo": _cmd_demo, "render": _cmd_render, "view": _cmd_view, "bench": _cmd_bench, "study": _cmd_study, "info": _cmd_info}[args.command](args)
+        commands = {"demo": _cmd_demo, "render": _cmd_render, "view": _cmd_view, "bench": _cmd_bench,
+                    "study": _cmd_study, "info": _cmd_info}
+        commands[args.command](args)
     except (DecalmapsError, NoGPUError) as exc:
         print(f"decalmaps: error: {exc}", file=sys.stderr)
         return 1

@@ -64,7 +64,10 @@ def palette(cmap="tab10", n: int | None = None) -> np.ndarray:
 def apply_lut(t, lut) -> np.ndarray:
     """Linear interpolation in a LUT at normalised positions ``t`` in [0, 1] (the GPU's rule)."""
     lut = np.asarray(lut, dtype=np.float64)
-    x = np.clip(np.asarray(t, dtype=np.float64), 0.0, 1.0) * (len(lut) - 1)
+    t = np.asarray(t, dtype=np.float64)
+    if np.isnan(t).any():
+        raise DecalmapsError(f"apply_lut: {int(np.isnan(t).sum())} values are NaN")
+    x = np.clip(t, 0.0, 1.0) * (len(lut) - 1)
     i0 = np.minimum(np.floor(x).astype(int), len(lut) - 2)
     f = (x - i0)[..., None]
     return (1 - f) * lut[i0] + f * lut[i0 + 1]

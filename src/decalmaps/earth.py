@@ -30,9 +30,16 @@ def read_ascii_grid(path) -> tuple[np.ndarray, dict]:
     """An ESRI ASCII grid: (values with NaN for NODATA, row 0 at the north), header."""
     header = {}
     with open(path) as fh:
-        for _ in range(6):
-            key, value = fh.readline().split()
-            header[key.lower()] = float(value)
+        while True:
+            pos = fh.tell()
+            parts = fh.readline().split()
+            if len(parts) != 2 or not parts[0][0].isalpha():
+                fh.seek(pos)
+                break
+            header[parts[0].lower()] = float(parts[1])
+        missing = {"ncols", "nrows", "xllcorner", "yllcorner", "cellsize"} - set(header)
+        if missing:
+            raise DecalmapsError(f"{path}: ESRI ASCII grid header lacks {sorted(missing)}")
         values = np.loadtxt(fh, dtype=np.float64)
     values[values == header.get("nodata_value", -9999)] = np.nan
     return values, header

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import base64
 import os
+import warnings
 import xml.etree.ElementTree as ET
 import zlib
 from pathlib import Path
@@ -43,10 +44,15 @@ def read_mesh(path, *, progress: bool = False) -> Surface:
         print(f"decalmaps: reading {p} ({p.stat().st_size / 1e6:.1f} MB)", flush=True)
     suffix = p.suffix.lower()
     try:
-        if suffix == ".obj":
-            return _read_obj(p)
-        if suffix == ".vtp":
-            return _read_vtp(p)
+        try:
+            if suffix == ".obj":
+                return _read_obj(p)
+            if suffix == ".vtp":
+                return _read_vtp(p)
+        except (KeyError, TypeError, ValueError, IndexError, zlib.error) as exc:
+            if isinstance(exc, DecalmapsError):
+                raise
+            raise DecalmapsError(f"{p}: malformed file ({type(exc).__name__}: {exc})") from exc
         import meshio
 
         try:
@@ -93,11 +99,11 @@ def _read_obj(p: Path) -> Surface:
                     idx = [int(tok.split("/")[0]) for tok in line.split()[1:]]
                 except ValueError:
                     raise DecalmapsError(f"{p}:{lineno}: bad face line {line.strip()!r}") from None
-                polys.append(idx)
+                # negative indices count back from the vertices read so far (OBJ spec)
+                polys.append([i - 1 if i > 0 else len(verts) + i for i in idx])
     if not verts or not polys:
         raise DecalmapsError(f"{p}: no vertices or no faces")
-    n = len(verts)
-    fixed = [np.array([i - 1 if i > 0 else n + i for i in q]) for q in polys]
+    fixed = [np.array(q) for q in polys]
     sizes = {len(q) for q in fixed}
     if sizes in ({3}, {4}):
         return Surface(np.array(verts), np.array(fixed))
@@ -156,6 +162,8 @@ def _read_vtp(p: Path) -> Surface:
         return out
 
     def read_array(el) -> np.ndarray:
+        if el.get("type") not in _VTK_TYPES:
+            raise DecalmapsError(f"{p}: DataArray {el.get('Name')!r} has unsupported type {el.get('type')!r}")
         dtype = np.dtype(_VTK_TYPES[el.get("type")])
         if not little:
             dtype = dtype.newbyteorder(">")
@@ -182,6 +190,8 @@ def _read_vtp(p: Path) -> Surface:
         raise DecalmapsError(f"{p}: no Points or no Polys")
     points = read_array(pts_el).astype(np.float64)
     arrays = {a.get("Name"): a for a in polys_el.findall("DataArray")}
+    if "connectivity" not in arrays or "offsets" not in arrays:
+        raise DecalmapsError(f"{p}: Polys lacks its connectivity or offsets array")
     conn = read_array(arrays["connectivity"]).astype(np.int64)
     offsets = read_array(arrays["offsets"]).astype(np.int64)
     starts = np.concatenate([[0], offsets[:-1]])
@@ -196,6 +206,9 @@ def _read_vtp(p: Path) -> Surface:
     pd_el = piece.find("PointData")
     normals_name = pd_el.get("Normals") if pd_el is not None else None
     for a in (pd_el.findall("DataArray") if pd_el is not None else []):
+        if a.get("type") not in _VTK_TYPES:
+            warnings.warn(f"{p}: skipped point data {a.get('Name')!r} of type {a.get('type')!r}", stacklevel=3)
+            continue
         arr = read_array(a)
         if a.get("Name") == normals_name and arr.shape == points.shape:
             normals = arr
@@ -204,10 +217,15 @@ def _read_vtp(p: Path) -> Surface:
     cell_data = {}
     cd_el = piece.find("CellData")
     for a in (cd_el.findall("DataArray") if cd_el is not None else []):
+        if a.get("type") not in _VTK_TYPES:
+            warnings.warn(f"{p}: skipped cell data {a.get('Name')!r} of type {a.get('type')!r}", stacklevel=3)
+            continue
         arr = read_array(a)
         if len(arr) == len(offsets) and (arr.ndim == 1 or arr.shape[1] in (1, 3)):
             cell_data[a.get("Name")] = arr
-    if faces.shape[0] != len(offsets):
+    if faces.shape[0] != len(offsets) and cell_data:
+        warnings.warn(f"{p}: polygons with more than four corners were split; their cell data were dropped",
+                      stacklevel=3)
         cell_data = {}
     return Surface(points, faces, normals=normals, point_data=point_data, cell_data=cell_data)
 
@@ -228,6 +246,8 @@ def from_meshio(mesh, *, name: str = "mesh") -> Surface:
             faces.append(d)
         faces = np.concatenate(faces)
         cell_data = {}
+        if mesh.cell_data:
+            warnings.warn(f"{name}: mixed triangle and quad blocks; their cell data were dropped", stacklevel=3)
     else:
         faces = np.concatenate([np.asarray(c.data) for _, c in blocks])
         cell_data = {}

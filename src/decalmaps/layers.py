@@ -50,15 +50,20 @@ def _range(values, clim, name):
 class _Layer:
     """Base of the layers: a layer caches its description per surface; setting any attribute
     that feeds the description drops the cache, so ``layer.radius = 0.1`` takes effect on the
-    next frame. Attributes the renderer reads every frame do not (changing them is free)."""
+    next frame. Attributes the renderer reads every frame do not (changing them is free).
+    Assignments go through :meth:`_check`, the same checks as the constructor's."""
 
     _PER_FRAME = frozenset({"visible", "estimator", "b", "zoom", "radius_scale", "quad_offset"})
 
     def __setattr__(self, name, value):
+        value = self._check(name, value)
         if not name.startswith("_") and name not in self._PER_FRAME:
             object.__setattr__(self, "_cache", None)
             object.__setattr__(self, "_halo_cache", None)
         object.__setattr__(self, name, value)
+
+    def _check(self, name, value):
+        return value
 
 
 @dataclass(frozen=True)
@@ -95,7 +100,7 @@ class ColormapDescription:
                 t = (np.minimum(np.floor(np.clip(t, 0, 1) * k), k - 1) + 0.5) / k
             from .colors import apply_lut
 
-            rgba = apply_lut(t, self.lut)
+            rgba = apply_lut(np.nan_to_num(t), self.lut)  # NaN rows take nan_color below
         rgba[nan] = self.nan_color
         out = rgba.copy()
         out[:, 3] *= self.opacity
@@ -157,6 +162,9 @@ class ColormapLayer(_Layer):
             if np.isnan(values).any():
                 raise DecalmapsError(f"categorical attribute {self.scalars!r} contains NaN")
             codes = values.astype(np.int64)
+            if codes.size and codes.min() < 0:
+                raise DecalmapsError(f"categorical attribute {self.scalars!r} has negative codes "
+                                     f"(min {int(codes.min())}); use codes 0, 1, 2, ...")
             n_cat = int(codes.max()) + 1 if codes.size else 1
             lut = palette(self.cmap or "tab10", n_cat)
             clim = (0.0, float(len(lut)))
@@ -253,6 +261,9 @@ def _tints(tint, cmap, clim, ds, surface):
     if isinstance(tint, str) and tint in surface:
         att = surface[tint]
         v, full = ds.data[tint], att.values
+        if np.isnan(np.asarray(v, np.float64)).any():
+            raise DecalmapsError(f"tint / color: attribute {tint!r} is NaN at {int(np.isnan(v).sum())} "
+                                 "decal or point positions")
         if att.kind == "categorical":
             return palette(cmap or "tab10", int(att.values.max()) + 1)[v.astype(np.int64)].astype(np.float64)
         if att.kind == "vector":
@@ -375,18 +386,17 @@ class DecalLayer(_Layer):
 
         if zoom is not None and not isinstance(zoom, ZoomLaw):
             raise DecalmapsError(f"zoom must be a ZoomLaw or None, got {type(zoom).__name__}")
+        if zoom is not None and method == "sublayers":
+            raise DecalmapsError("zoom needs the direct method: the sub-layer split holds for one radius only")
         self.zoom = zoom
-        if halo is True:
-            halo = Halo()
-        if halo is not None and not isinstance(halo, Halo):
-            raise DecalmapsError(f"halo must be a Halo, True or None, got {type(halo).__name__}")
-        self.halo = halo
+        self.halo = halo  # validated by _check
         self._halo_cache = None
         if (normal_map or halo is not None) and method == "quads":
             raise DecalmapsError("normal_map and halo are not drawn by the quads baseline")
         if normal_map and method != "direct":
             raise DecalmapsError("normal_map=True is drawn by the direct method only")
         self.normal_map = bool(normal_map)
+        self._init_done = True
         if not (np.isfinite(radius) and radius > 0):
             raise DecalmapsError(f"radius must be > 0, got {radius}")
         if not isinstance(opacity, str) and not np.all((np.asarray(opacity) >= 0) & (np.asarray(opacity) <= 1)):
@@ -406,6 +416,8 @@ class DecalLayer(_Layer):
         self.image_by, self.clim = image_by, clim
         self.orient, self.deform = orient, bool(deform)
         self.estimator, self.b, self.max_angle = estimator, float(b), max_angle
+        if not (np.isfinite(self.b) and self.b >= 0):
+            raise DecalmapsError(f"b (the isophotic exponent) must be finite and >= 0, got {b}")
         self.max_distance, self.seed, self.method, self.visible = max_distance, seed, method, visible
         self._cache = None
 
@@ -502,7 +514,25 @@ class DecalLayer(_Layer):
 
     def set_estimator(self, estimator: str) -> None:
         """Change the radial estimator; takes effect on the next frame, with no re-placement."""
-        self.estimator = param.check_estimator(estimator)
+        self.estimator = estimator
+
+    def _check(self, name, value):
+        if name == "estimator":
+            return param.check_estimator(value)
+        if name == "radius" and not (np.isfinite(value) and value > 0):
+            raise DecalmapsError(f"radius must be > 0, got {value}")
+        if name == "b" and not (np.isfinite(value) and value >= 0):
+            raise DecalmapsError(f"b (the isophotic exponent) must be finite and >= 0, got {value}")
+        if name == "halo":
+            if value is True:
+                value = Halo()
+            if value is not None and not isinstance(value, Halo):
+                raise DecalmapsError(f"halo must be a Halo, True or None, got {type(value).__name__}")
+        if name == "n_decals" and getattr(self, "_init_done", False):
+            object.__setattr__(self, "n_decals_given", True)
+        if name == "zoom" and value is not None and getattr(self, "method", "direct") == "sublayers":
+            raise DecalmapsError("zoom needs the direct method: the sub-layer split holds for one radius only")
+        return value
 
     def _orientation(self, surface, ds):
         o = self.orient

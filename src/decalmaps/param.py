@@ -89,6 +89,8 @@ def radial_coordinate(p, n_p, c, n_c, *, estimator: str = "euclidean", b: float 
     if estimator == "euclidean":
         return L
     if estimator == "isophotic":
+        if not (np.isfinite(b) and b >= 0):
+            raise DecalmapsError(f"b (the isophotic exponent) must be finite and >= 0, got {b}")
         w = np.clip(1.0 - _dot(n_p, n_c), 0.0, 2.0)
         return L * (1.0 + w ** b)
     if estimator == "parabolic":
@@ -128,7 +130,8 @@ def deformation_angle(V_p, n_c, u_c) -> np.ndarray:
     V_p = np.asarray(V_p, dtype=np.float64)
     v_c = np.cross(n_c, u_c)
     x, y = _dot(V_p, u_c), _dot(V_p, v_c)
-    return np.where(x * x + y * y > 1e-24, np.arctan2(y, x), 0.0)
+    # the same relative test as param.wgsl: the projection must not vanish against |V|
+    return np.where(x * x + y * y > 1e-12 * np.maximum(_dot(V_p, V_p), 1e-30), np.arctan2(y, x), 0.0)
 
 
 def decal_uv(p, n_p, c, n_c, u_c, radius, *, estimator="euclidean", b=5.0, V_p=None,

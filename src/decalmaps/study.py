@@ -126,7 +126,7 @@ def paraboloid_study(*, out_dir="out/paraboloid", quick: bool = False, gpu: bool
     fig4 = fig4_errors()
     summary = _summary(rows, radii, fig4, device)
     (out / "paraboloid.md").write_text(summary["markdown"])
-    figures = make_figures(out)
+    figures = make_figures(out) if gpu else []
     log(f"paraboloid: wrote {out / 'paraboloid.csv'}, {out / 'paraboloid.md'} and {len(figures)} figures")
     return {"rows": rows, "fig4": fig4, "summary": summary, "figures": figures}
 

@@ -290,6 +290,10 @@ class Surface:
         for k, a in self._attributes.items():
             if a.categories:
                 (pd if a.association == "point" else cd)[k] = np.asarray(a.categories)[a.values]
+        for k in (point_data or {}):
+            cd.pop(k, None)  # an attribute replaced by one of the other association
+        for k in (cell_data or {}):
+            pd.pop(k, None)
         pd.update(point_data or {})
         cd.update(cell_data or {})
         new = Surface.__new__(Surface)

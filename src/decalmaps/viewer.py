@@ -264,7 +264,9 @@ def view(scene, *, size=(1280, 1024), **kwargs):
     """Show a scene interactively: a window on a desktop, a widget in Jupyter, and a static PNG
     where no widget can run (a notebook without jupyter_rfb, or no display).
 
-    Returns the :class:`Viewer` (in a notebook, display it or let it be the cell's last value).
+    Returns the :class:`Viewer` on a desktop (after its window closes); in a notebook the
+    widget (the viewer's canvas: let it be the cell's last value), or None when a static PNG
+    was shown instead.
     """
     if _in_notebook():
         try:

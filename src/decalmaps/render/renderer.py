@@ -423,12 +423,20 @@ class Renderer:
             layer = scene.layers[li]
             if not isinstance(layer, DecalLayer) or not layer.visible:
                 continue
-            ds = layer.describe(surf).decals
+            desc = layer.describe(surf)
+            ds = desc.decals
             R = ds.radius * float(getattr(layer, "radius_scale", 1.0))
             near = np.flatnonzero(np.linalg.norm(ds.center - point, axis=1) <= R)
+            n_p = surf.normals[surf.faces[tri]].T @ bary
+            n_p /= np.linalg.norm(n_p)
+            V_p = None
+            if desc.deform_values is not None:  # the field at the point, as the shader interpolates it
+                V = desc.deform_values.astype(np.float64)
+                V_p = V[tri] if desc.deform_per_face else V[surf.faces[tri]].T @ bary
             for k in near[::-1]:  # the last drawn is on top
-                uv, inside = param.decal_uv(point, surf.normals[surf.faces[tri]].T @ bary, ds.center[k], ds.normal[k],
-                                            ds.tangent_u[k], R[k], estimator=layer.estimator, b=layer.b)
+                uv, inside = param.decal_uv(point, n_p, ds.center[k], ds.normal[k], ds.tangent_u[k], R[k],
+                                            estimator=layer.estimator, b=layer.b, V_p=V_p,
+                                            max_angle=desc.max_angle)
                 if not inside:
                     continue
                 img = layer.decal_map.images[ds.decal_index[k]]
