@@ -10,6 +10,9 @@ import pytest
 
 @pytest.fixture(scope="session")
 def ctx():
+    from decalmaps.cli import _quiet_wayland_probe
+
+    _quiet_wayland_probe()  # keep the logs free of libwayland's harmless probe message
     if os.environ.get("DECALMAPS_SKIP_GPU"):
         pytest.skip("DECALMAPS_SKIP_GPU is set")
     from decalmaps.render import RenderContext

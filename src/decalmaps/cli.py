@@ -217,6 +217,24 @@ def _cmd_info(args):
     print(f"GPU: {RenderContext().device_name}")
 
 
+def _quiet_wayland_probe() -> None:
+    """Vulkan drivers probe for a Wayland display when the adapter is created, and without
+    XDG_RUNTIME_DIR libwayland prints an alarming but harmless "error" line (headless machines,
+    CI). The command-line tool - an application, so its own environment is its to set - gives
+    itself a private runtime folder when none is set; the library never touches the environment."""
+    import os
+    import tempfile
+
+    if sys.platform.startswith("linux") and not os.environ.get("XDG_RUNTIME_DIR"):
+        path = os.path.join(tempfile.gettempdir(), f"decalmaps-runtime-{os.getuid()}")
+        try:
+            os.makedirs(path, mode=0o700, exist_ok=True)
+            os.chmod(path, 0o700)
+            os.environ["XDG_RUNTIME_DIR"] = path
+        except OSError:
+            pass
+
+
 def main(argv=None) -> int:
     parser = _build_parser()
     args = parser.parse_args(argv)
@@ -227,6 +245,7 @@ def main(argv=None) -> int:
     if args.command is None:
         parser.print_help()
         return 2
+    _quiet_wayland_probe()
     try:
         commands = {"demo": _cmd_demo, "render": _cmd_render, "view": _cmd_view, "bench": _cmd_bench,
                     "study": _cmd_study, "info": _cmd_info}
