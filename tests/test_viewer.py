@@ -191,6 +191,7 @@ def test_window_shows_the_surface_and_reacts_to_input(ctx, xvfb, tmp_path):
     assert info is not None and "pick: point" in v.overlay_text
     v.close()
     canvas._process_events()
+    assert v.renderer._surface_res is None and not v.renderer._layer_res  # GPU resources freed
 
 
 def test_scripted_view_exits_with_a_screenshot(ctx, xvfb, tmp_path):
@@ -204,3 +205,27 @@ def test_scripted_view_exits_with_a_screenshot(ctx, xvfb, tmp_path):
     img = np.asarray(Image.open(out))
     assert img.shape[:2] == (256, 320)
     assert "after 3 frames" in res.stdout
+
+
+def test_notebook_without_widget_support_shows_a_static_png(ctx, monkeypatch, tmp_path):
+    import types
+
+    from decalmaps import viewer
+
+    shown = []
+    display_mod = types.ModuleType("IPython.display")
+    display_mod.Image = lambda filename: ("image", filename)
+    display_mod.display = lambda obj: shown.append(obj)
+    ipython = types.ModuleType("IPython")
+    ipython.display = display_mod
+    monkeypatch.setitem(sys.modules, "IPython", ipython)
+    monkeypatch.setitem(sys.modules, "IPython.display", display_mod)
+    monkeypatch.setitem(sys.modules, "jupyter_rfb", None)  # import fails: no widget backend
+    monkeypatch.setattr(viewer, "_in_notebook", lambda: True)
+    monkeypatch.chdir(tmp_path)
+    surf = shapes.icosphere(subdivisions=2)
+    assert viewer.view(dm.Scene(surf), size=(160, 128)) is None
+    assert shown and shown[0][0] == "image"
+    from PIL import Image
+
+    assert Image.open(shown[0][1]).size == (160, 128)
