@@ -69,3 +69,33 @@ def test_legend_beside_the_image(ctx, tmp_path):
     assert img.shape[0] == 256 and img.shape[1] > 320 + 100
     panel = img[:, 330:, :3].astype(int)
     assert (np.abs(panel - 255).sum(-1) > 60).mean() > 0.02  # the colour bar and the decal key are drawn
+
+
+def test_render_a_spec_file(ctx, tmp_path):
+    from pathlib import Path
+
+    spec = Path(__file__).parent.parent / "examples" / "specs" / "bumpy.toml"
+    out = tmp_path / "spec.png"
+    res = run("render", str(spec), "-o", str(out))
+    assert res.returncode == 0, res.stderr[-2000:]
+    img = np.asarray(Image.open(out))
+    assert img.shape[0] == 640 and img.shape[1] > 800  # the spec's size, plus its legend
+
+
+def test_spec_errors_name_the_field(tmp_path):
+    import decalmaps as dm
+    from decalmaps.spec import load_spec
+
+    p = tmp_path / "bad.toml"
+    p.write_text('[surface]\nshape = "icosphere"\n[[layers]]\ntype = "decals"\ndecals = ["disc"]\nradius = -1\n'
+                 'colour = "red"\n')
+    with pytest.raises(dm.DecalmapsError) as err:
+        load_spec(p)
+    msg = str(err.value)
+    assert "layers.0.radius" in msg and "layers.0.colour" in msg
+    p.write_text('[surface]\nshape = "torus"\n')
+    with pytest.raises(dm.DecalmapsError, match="surface.shape"):
+        load_spec(p)
+    p.write_text('[surface]\n')
+    with pytest.raises(dm.DecalmapsError, match="exactly one of file or shape"):
+        load_spec(p)

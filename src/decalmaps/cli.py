@@ -24,7 +24,8 @@ def _size_args(p, width=1280, height=1024):
 
 
 def _scene_args(p, demo=False):
-    p.add_argument("mesh", help="mesh file: OBJ, PLY, STL, OFF, VTK, VTU, VTP, ..."
+    p.add_argument("mesh", help="mesh file (OBJ, PLY, STL, OFF, VTK, VTU, VTP, ...) or a scene spec (.toml, "
+                                "see docs/spec.md; then the layer and size options come from the spec)"
                    + (" or 'demo' for the embedded demo (then the layer options are ignored)" if demo else ""))
     p.add_argument("--scalars", help="attribute to colour by; 'x', 'y' or 'z' colour by a coordinate "
                                      "when the mesh has no attribute of that name")
@@ -142,6 +143,13 @@ def _scene_from_args(args):
         from .demo import demo_scene
 
         return demo_scene()
+    if args.mesh.endswith(".toml"):
+        from .spec import scene_from_spec
+
+        scene, settings = scene_from_spec(args.mesh)
+        args.width, args.height = settings.width, settings.height
+        args.legend = getattr(args, "legend", False) or settings.legend
+        return scene
     surf = read_mesh(args.mesh, progress=True)
     layers = []
     if args.scalars:
