@@ -10,7 +10,8 @@ from gpu_helpers import POISON_BACKGROUND, POISON_SURFACE, aim, as_u8, one_point
 SURFACES = {
     "plane": lambda: shapes.plane(size=2.0, n=65),
     "sphere": lambda: shapes.icosphere(subdivisions=5),
-    "paraboloid": lambda: shapes.paraboloid(-1.2, 2.0, size=2.0, n=129),
+    # small enough that its rising rim never hides the decal from the tilted cameras below
+    "paraboloid": lambda: shapes.paraboloid(-1.2, 2.0, size=1.6, n=129),
 }
 
 
@@ -30,7 +31,8 @@ def test_decal_uv_matches_numpy_reference(renderer, seed, shape, estimator):
                           radius=R, orient="random", seed=int(rng.integers(1000)), estimator=estimator)
     ds = layer.describe(surf).decals
     c, n_c, u_c = ds.center[0], ds.normal[0], ds.tangent_u[0]
-    cam = aim(c, n_c, distance=6.0 * R, tilt_deg=float(rng.uniform(0, 35)), turn=float(rng.uniform(0, 360)))
+    max_tilt = 20.0 if shape == "paraboloid" else 35.0
+    cam = aim(c, n_c, distance=6.0 * R, tilt_deg=float(rng.uniform(0, max_tilt)), turn=float(rng.uniform(0, 360)))
     img = renderer.render(poisoned_scene(surf, [layer], cam))
     g = renderer.read_gbuffer()
 
