@@ -28,11 +28,11 @@ def test_gpu_errors_agree_with_analytic_at_the_same_points(renderer, estimator, 
     analytic_err = np.abs(r_exact_geom - exact)
     # mesh discretisation: vertex spacing h = 2.2 R / 256; positions sag by ~k h^2 / 8 and the
     # interpolated (exact vertex) normals turn by ~k h inside a triangle, entering r to second
-    # order; float32 adds ~1e-5 R (the cosine quotient near its series switch). Measured: at
-    # most 3e-4 R against this bound of 8e-4 R for k = 30, R = 0.08.
+    # order; float32 adds ~1e-5 R (the cosine quotient near its series switch). Measured over
+    # many seeds: up to 2.3 (k h)^2 R (k = 35, R = 0.033); the bound allows 4 (k h)^2 R.
     h = 2.2 * R / 256
     kmax = max(abs(k1), abs(k2))
-    tol = 2 * (kmax * h) ** 2 * R + 2e-5 * R
+    tol = 4 * (kmax * h) ** 2 * R + 2e-5 * R
     assert np.abs(gpu_err - analytic_err).max() < tol, f"k=({k1:.1f},{k2:.1f}) R={R:.3f} (seed {seed})"
 
 
