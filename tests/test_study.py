@@ -40,7 +40,7 @@ def test_gpu_errors_agree_with_analytic_at_the_same_points(renderer, estimator, 
 def test_errors_vanish_with_curvature(estimator):
     errs = [study.analytic_errors(k, -k / 2, 0.1, estimator, n_rho=30, n_theta=60)["max_abs"]
             for k in (10.0, 1.0, 0.1, 0.01)]
-    assert all(b < a or a < 1e-15 for a, b in zip(errs, errs[1:])), errs
+    assert all(b < a or max(a, b) < 1e-12 for a, b in zip(errs, errs[1:])), errs  # parabolic: rounding only
     assert errs[-1] < 1e-6
 
 

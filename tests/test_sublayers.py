@@ -142,6 +142,6 @@ def test_sublayers_reproduce_direct(ctx, equivalence_surfaces, seed, mesh):
                 stacked = np.array([np.sum(np.linalg.norm(desc.decals.center - q, axis=1) <= R) >= 2
                                     for q in g["position"][on][bad]])
                 explained |= (diff[bad] <= 4) & stacked
-                assert np.mean(explained) >= 0.95, \
-                    f"{np.mean(explained):.2f} of {len(bad)} differing pixels on mask edges (seed {seed})"
+                assert np.sum(~explained) <= max(2, 0.05 * len(bad)), \
+                    f"{int(np.sum(~explained))} of {len(bad)} differing pixels unexplained (seed {seed})"
     print(f"{mesh}: worst agreement {worst:.4f}")

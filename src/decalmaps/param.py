@@ -115,7 +115,9 @@ def parabolic_arc(d, n_c) -> np.ndarray:
     a = np.linalg.norm(d - h[..., None] * np.asarray(n_c), axis=-1)
     s = 2.0 * np.abs(h) / np.where(a > 0, a, 1.0)
     # the same series as param.wgsl below s = 0.05 (where float32 asinh loses digits)
-    ratio = np.where(s > 0.05, np.arcsinh(s) / np.where(s > 0.05, s, 1.0), 1.0 - s * s / 6.0 + 0.075 * s ** 4)
+    s2 = s * s
+    series = 1.0 + s2 * (-1.0 / 6.0 + s2 * (3.0 / 40.0 - s2 * 5.0 / 112.0))
+    ratio = np.where(s > 0.05, np.arcsinh(s) / np.where(s > 0.05, s, 1.0), series)
     return np.where(a > 0, 0.5 * (np.sqrt(a * a + 4.0 * h * h) + a * ratio), np.abs(h))
 
 

@@ -30,9 +30,10 @@ fn parabolic_arc(d: vec3<f32>, n_c: vec3<f32>) -> f32 {
     let h = dot(d, n_c);
     let a = length(d - h * n_c);
     let s = 2.0 * abs(h) / max(a, 1e-30);
-    // asinh(s) / s by its series below 0.05 (error < 1e-9): float32 asinh loses digits there
+    // asinh(s) / s by its series below 0.05 (error < 2e-12): float32 asinh loses digits there
     let s2 = s * s;
-    let ratio = select(1.0 - s2 / 6.0 + 0.075 * s2 * s2, asinh(s) / max(s, 1e-30), s > 0.05);
+    let series = 1.0 + s2 * (-1.0 / 6.0 + s2 * (3.0 / 40.0 - s2 * 5.0 / 112.0));
+    let ratio = select(series, asinh(s) / max(s, 1e-30), s > 0.05);
     return select(abs(h), 0.5 * (sqrt(a * a + 4.0 * h * h) + a * ratio), a > 0.0);
 }
 
