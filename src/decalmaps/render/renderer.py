@@ -180,7 +180,8 @@ class Renderer:
         else:
             field = np.zeros((1, 4), np.float32)
         field_buf = gpu.storage(self.device, field)
-        tex = gpu.texture_array(self.device, desc.decal_map.mip_levels())
+        levels = desc.decal_map.mip_levels()
+        tex = gpu.texture_array(self.device, levels)
         params = np.zeros(8, np.float32)
         flags = params[0:4].view(np.uint32)
         flags[:] = [ESTIMATOR_CODE[desc.estimator], int(desc.deform_values is not None),
@@ -192,7 +193,7 @@ class Renderer:
                      gpu.linear_sampler(self.device)]
         res = {"n": n, "uniform": uniform, "params": params, "decals": decals_buf, "resources": resources,
                "keep": (field_buf, tex),
-               "bytes": data.nbytes + field.nbytes + sum(l.nbytes // 4 for l in desc.decal_map.mip_levels())}
+               "bytes": data.nbytes + field.nbytes + sum(l.nbytes // 4 for l in levels)}  # rgba8 on the GPU
         if desc.method == "sublayers":
             from .sublayer_pass import SublayerResources
 
