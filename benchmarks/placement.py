@@ -5,7 +5,7 @@ Run: python benchmarks/placement.py [--out DIR]   (same as `decalmaps bench plac
 
 import sys
 
-from decalmaps.cli import main
+from decalmaps.app.cli import main
 
 if __name__ == "__main__":
     sys.exit(main(["bench", "placement", *sys.argv[1:]]))

@@ -6,7 +6,7 @@ Needs meshes/stanford-bunny.obj under $DECALMAPS_DATA (or network to download it
 
 import sys
 
-from decalmaps.cli import main
+from decalmaps.app.cli import main
 
 if __name__ == "__main__":
     sys.exit(main(["bench", "table1", *sys.argv[1:]]))

@@ -17,7 +17,7 @@ import sys
 import numpy as np
 
 import decalmaps as dm
-from decalmaps.data import data_path
+from decalmaps.research.datasets import data_path
 
 artery = dm.read_mesh(data_path("meshes/aneurysm-artery.vtp"))
 p = (artery.vertices - artery.center) / artery.radius

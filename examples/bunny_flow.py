@@ -11,7 +11,7 @@ import sys
 import numpy as np
 
 import decalmaps as dm
-from decalmaps.data import data_path
+from decalmaps.research.datasets import data_path
 
 bunny = dm.read_mesh(data_path("meshes/stanford-bunny.obj"))
 p = (bunny.vertices - bunny.center) / bunny.radius

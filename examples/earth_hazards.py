@@ -14,8 +14,8 @@ import sys
 import numpy as np
 
 import decalmaps as dm
-from decalmaps import earth
-from decalmaps.glyphs import lightning, rings
+from decalmaps.research import earth
+from decalmaps.decals.glyphs import lightning, rings
 
 surf = earth.globe(subdivisions=7)
 quakes, plants, fire = earth.earthquakes(), earth.nuclear_plants(), earth.fires(min_confidence=80)

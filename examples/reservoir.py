@@ -5,7 +5,7 @@ Rock type as a pastel categorical colour map; porosity as the proximity of norma
 water flow as red and blue arrows at the triangle centres of each cell face (oil on the first
 triangle of a quad, water on the second, so the layers do not pile up), oriented by the phase
 velocity, sized and faded by its magnitude, with a soft halo. Velocities are derived from the
-pressure gradient, permeability and Corey relative permeabilities (see decalmaps.reservoir).
+pressure gradient, permeability and Corey relative permeabilities (see decalmaps.research.reservoir).
 Depth is exaggerated 5x. Most of the model is aquifer (water saturation 1), so oil moves only
 under the crest of the dome.
 
@@ -19,8 +19,8 @@ import sys
 import numpy as np
 
 import decalmaps as dm
-from decalmaps import reservoir
-from decalmaps.data import data_path
+from decalmaps.research import reservoir
+from decalmaps.research.datasets import data_path
 
 field = reservoir.brugge(data_path("reservoir/brugge/BRUGGE_0000.EGRID").parent, step=10)
 field = field.with_data(cell_data={"oil_log": np.log10(1 + field["oil_speed"].values),

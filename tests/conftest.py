@@ -10,7 +10,7 @@ import pytest
 
 @pytest.fixture(scope="session")
 def ctx():
-    from decalmaps.cli import _quiet_wayland_probe
+    from decalmaps.app.cli import _quiet_wayland_probe
 
     _quiet_wayland_probe()  # keep the logs free of libwayland's harmless probe message
     if os.environ.get("DECALMAPS_SKIP_GPU"):

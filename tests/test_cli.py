@@ -7,7 +7,7 @@ from PIL import Image
 
 
 def run(*args):
-    return subprocess.run([sys.executable, "-m", "decalmaps.cli", *args], capture_output=True, text=True, timeout=300)
+    return subprocess.run([sys.executable, "-m", "decalmaps.app.cli", *args], capture_output=True, text=True, timeout=300)
 
 
 def test_help_explains_each_option():
@@ -84,7 +84,7 @@ def test_render_a_spec_file(ctx, tmp_path):
 
 def test_spec_errors_name_the_field(tmp_path):
     import decalmaps as dm
-    from decalmaps.spec import load_spec
+    from decalmaps.scene.spec import load_spec
 
     p = tmp_path / "bad.toml"
     p.write_text('[surface]\nshape = "icosphere"\n[[layers]]\ntype = "decals"\ndecals = ["disc"]\nradius = -1\n'

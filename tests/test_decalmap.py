@@ -3,7 +3,7 @@ import pytest
 from PIL import Image
 
 import decalmaps as dm
-from decalmaps import glyphs
+from decalmaps.decals import glyphs
 
 
 @pytest.mark.parametrize("name", list(glyphs.GLYPHS))

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import decalmaps as dm
-from decalmaps import shapes
+from decalmaps.core import shapes
 
 
 def test_with_data_replaces_across_point_and_cell():
@@ -77,13 +77,13 @@ def test_pick_follows_the_deformation(ctx):
 
 
 def test_cli_rejects_zero_size():
-    res = subprocess.run([sys.executable, "-m", "decalmaps.cli", "demo", "--height", "0"],
+    res = subprocess.run([sys.executable, "-m", "decalmaps.app.cli", "demo", "--height", "0"],
                          capture_output=True, text=True, timeout=120)
     assert res.returncode == 2 and "--height must be a positive" in res.stderr
 
 
 def test_ascii_grid_header_must_be_complete(tmp_path):
-    from decalmaps.earth import read_ascii_grid
+    from decalmaps.research.earth import read_ascii_grid
 
     p = tmp_path / "g.asc"
     p.write_text("ncols 2\nnrows 1\nxllcorner 0\nyllcorner 0\n1 2\n")

@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 import decalmaps as dm
-from decalmaps import shapes
+from decalmaps.core import shapes
 
 
 def test_roundtrip_formats_through_meshio(tmp_path):

@@ -5,7 +5,7 @@ import pytest
 from scipy.integrate import quad
 
 import decalmaps as dm
-from decalmaps import param
+from decalmaps.decals import param
 
 
 def random_sphere_pairs(rng, n, radius):

@@ -2,7 +2,8 @@ import numpy as np
 import pytest
 
 import decalmaps as dm
-from decalmaps import placement, shapes
+from decalmaps.decals import placement, poisson
+from decalmaps.core import shapes
 
 
 def test_uniform_is_area_weighted_and_seeded():
@@ -77,7 +78,7 @@ def test_poisson_by_count_is_blue_noise(seed):
     p = placement.poisson(s, count=3000, seed=seed)
     u = placement.uniform(s, 3000, seed=seed)
     assert len(p) == 3000
-    r = dm.poisson.r_max_2d(s.area, 3000)
+    r = poisson.r_max_2d(s.area, 3000)
     # minimum distance against the densest packing (2 r_max): sample elimination reaches > 0.55
     assert _min_dist(p.points) / (2 * r) > 0.55
     assert _min_dist(u.points) / (2 * r) < 0.1

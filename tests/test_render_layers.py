@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 import decalmaps as dm
-from decalmaps import param, shapes
+from decalmaps.decals import param
+from decalmaps.core import shapes
 from gpu_helpers import POISON_SURFACE, aim, as_u8, poisoned_scene
 
 

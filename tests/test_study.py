@@ -3,7 +3,9 @@
 import numpy as np
 import pytest
 
-from decalmaps import param, study
+from decalmaps.decals import param
+
+from decalmaps.research import study
 
 
 @pytest.fixture(scope="module")
@@ -54,7 +56,7 @@ def test_fig4_setting_reproduces_paper_euclidean_and_cosine():
 def test_study_command_writes_csv_table_and_figures(ctx, tmp_path):
     from PIL import Image
 
-    from decalmaps.cli import main
+    from decalmaps.app.cli import main
 
     assert main(["study", "paraboloid", "--quick", "--out", str(tmp_path)]) == 0
     lines = (tmp_path / "paraboloid.csv").read_text().splitlines()

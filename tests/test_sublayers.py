@@ -6,7 +6,8 @@ import pytest
 from scipy.spatial import cKDTree
 
 import decalmaps as dm
-from decalmaps import param, shapes, sublayers
+from decalmaps.decals import param, sublayers
+from decalmaps.core import shapes
 from decalmaps.render.sublayer_pass import coarse_sphere
 
 

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import decalmaps as dm
-from decalmaps import shapes
+from decalmaps.core import shapes
 
 
 def quad_mesh():

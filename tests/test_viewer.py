@@ -12,8 +12,8 @@ import numpy as np
 import pytest
 
 import decalmaps as dm
-from decalmaps import shapes
-from decalmaps.interaction import OrbitController, ZoomLaw
+from decalmaps.core import shapes
+from decalmaps.scene.interaction import OrbitController, ZoomLaw
 
 
 def test_orbit_never_flips_at_the_poles():
@@ -148,8 +148,8 @@ def _pointer(kind, x, y, button=1):
 def test_window_shows_the_surface_and_reacts_to_input(ctx, xvfb, tmp_path):
     from rendercanvas.glfw import RenderCanvas
 
-    from decalmaps.demo import demo_scene
-    from decalmaps.viewer import Viewer
+    from decalmaps.app.demo import demo_scene
+    from decalmaps.app.viewer import Viewer
 
     canvas = RenderCanvas(size=(320, 256), title="decalmaps test", update_mode="ondemand")
     v = Viewer(demo_scene(), canvas=canvas, context=ctx)
@@ -196,7 +196,7 @@ def test_window_shows_the_surface_and_reacts_to_input(ctx, xvfb, tmp_path):
 
 def test_scripted_view_exits_with_a_screenshot(ctx, xvfb, tmp_path):
     out = tmp_path / "view.png"
-    res = subprocess.run([sys.executable, "-m", "decalmaps.cli", "view", "demo", "--screenshot", str(out),
+    res = subprocess.run([sys.executable, "-m", "decalmaps.app.cli", "view", "demo", "--screenshot", str(out),
                           "--exit-after", "3", "--width", "320", "--height", "256"],
                          capture_output=True, text=True, timeout=300, env={**os.environ, "DISPLAY": xvfb})
     assert res.returncode == 0, res.stderr[-2000:]
@@ -210,7 +210,7 @@ def test_scripted_view_exits_with_a_screenshot(ctx, xvfb, tmp_path):
 def test_notebook_without_widget_support_shows_a_static_png(ctx, monkeypatch, tmp_path):
     import types
 
-    from decalmaps import viewer
+    from decalmaps.app import viewer
 
     shown = []
     display_mod = types.ModuleType("IPython.display")

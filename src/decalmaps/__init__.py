@@ -1,7 +1,7 @@
 """decalmaps: layered decals and colour maps on 3D surfaces for multivariate visualization.
 
 >>> import decalmaps as dm
->>> surf = dm.Surface.from_file("bunny.obj")  # doctest: +SKIP
+>>> surf = dm.read_mesh("bunny.obj")  # doctest: +SKIP
 >>> scene = dm.Scene(surf, layers=[dm.ColormapLayer("height"), dm.DecalLayer("arrow")])  # doctest: +SKIP
 >>> dm.save_png(scene.render(width=800, height=600), "bunny.png")  # doctest: +SKIP
 
@@ -10,17 +10,18 @@ The CPU side (surface, parametrization, placement, decal maps, layers) imports n
 without a GPU.
 """
 
-from . import colors, glyphs, param, placement, shapes
-from .camera import Camera
-from .decalmap import DecalMap
-from .errors import DecalmapsError, NoGPUError
-from .image import save_png
-from .interaction import OrbitController, ZoomLaw
-from .io import as_surface, read_mesh
-from .layers import ColormapLayer, DecalLayer, Halo, PointLayer
-from .placement import DecalSet, Samples
-from .scene import Lighting, Scene
-from .surface import Attribute, Surface
+from .core import colors, shapes
+from .decals import glyphs, param, placement
+from .scene.camera import Camera
+from .decals.decalmap import DecalMap
+from .core.errors import DecalmapsError, NoGPUError
+from .app.image import save_png
+from .scene.interaction import OrbitController, ZoomLaw
+from .core.io import as_surface, read_mesh
+from .scene.layers import ColormapLayer, DecalLayer, Halo, PointLayer
+from .decals.placement import DecalSet, Samples
+from .scene.scene import Lighting, Scene
+from .core.surface import Attribute, Surface
 
 __version__ = "0.1.0"
 
@@ -37,7 +38,7 @@ def __getattr__(name):
 
         return getattr(_render, name)
     if name in ("view", "Viewer"):
-        from . import viewer as _viewer
+        from .app import viewer as _viewer
 
         return getattr(_viewer, name)
     if name == "render":

@@ -7,7 +7,7 @@ share GPU memory and compiled pipelines.
 
 from __future__ import annotations
 
-from ..errors import NoGPUError
+from ..core.errors import NoGPUError
 
 __all__ = ["RenderContext"]
 

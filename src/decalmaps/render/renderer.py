@@ -14,8 +14,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..errors import DecalmapsError
-from ..layers import ColormapLayer, DecalLayer, PointLayer
+from ..core.errors import DecalmapsError
+from ..scene.layers import ColormapLayer, DecalLayer, PointLayer
 from . import gpu
 from .context import RenderContext
 
@@ -215,7 +215,7 @@ class Renderer:
 
     # ------------------------------------------------------------------ frame
     def _camera_uniform(self, scene, camera, origin):
-        from ..camera import look_at
+        from ..scene.camera import look_at
 
         cam = camera or scene.camera
         eye = cam.position - origin
@@ -351,7 +351,7 @@ class Renderer:
         return total
 
     def _encode_points(self, enc, layer, res, cam, scene):
-        from ..camera import Camera
+        from ..scene.camera import Camera
 
         scale = 1.0
         if layer.zoom is not None:
@@ -381,7 +381,7 @@ class Renderer:
 
     def _update_decal_params(self, layer, res, cam, scene):
         """Per-frame layer state: estimator, isophotic b, and the zoom law's radius scale."""
-        from ..camera import Camera
+        from ..scene.camera import Camera
 
         scale = 1.0
         if layer.zoom is not None:
@@ -401,7 +401,7 @@ class Renderer:
         the surface point, the user's face and its attributes there, and for each visible decal
         layer (top first) the decal covering the point, with its data.
         """
-        from .. import param, placement
+        from ..decals import param, placement
 
         if self._last is None or self._last["surface"] is not scene.surface:
             raise DecalmapsError("pick() needs the scene rendered by this renderer first")

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..shapes import _unit_icosphere
+from ..core.shapes import _unit_icosphere
 from . import gpu
 
 __all__ = ["SublayerResources", "coarse_sphere"]

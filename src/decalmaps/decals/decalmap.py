@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import DecalmapsError
+from ..core.errors import DecalmapsError
 from .glyphs import glyph
 
 __all__ = ["DecalMap", "quantize"]

@@ -23,8 +23,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .errors import DecalmapsError
-from .surface import Surface
+from ..core.errors import DecalmapsError
+from ..core.surface import Surface
 
 __all__ = ["read_grid", "boundary_surface", "brugge"]
 

@@ -16,8 +16,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .errors import DecalmapsError
-from .surface import Surface
+from ..core.errors import DecalmapsError
+from ..core.surface import Surface
 
 __all__ = ["Samples", "DecalSet", "uniform", "snap", "decal_set", "interpolate", "poisson", "importance",
            "face_centers", "geographic", "latlon_to_xyz", "xyz_to_latlon"]

@@ -13,7 +13,7 @@ import os
 import urllib.request
 from pathlib import Path
 
-from .errors import DecalmapsError
+from ..core.errors import DecalmapsError
 
 __all__ = ["data_path", "REGISTRY"]
 

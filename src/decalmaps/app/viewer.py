@@ -18,10 +18,10 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import DecalmapsError
-from .interaction import OrbitController
-from .layers import DecalLayer
-from .param import ESTIMATORS
+from ..core.errors import DecalmapsError
+from ..scene.interaction import OrbitController
+from ..scene.layers import DecalLayer
+from ..decals.param import ESTIMATORS
 
 __all__ = ["Viewer", "view", "HELP"]
 
@@ -66,7 +66,7 @@ class Viewer:
 
     def __init__(self, scene, *, size=(1280, 1024), title="decalmaps", canvas=None, context=None,
                  screenshot=None, exit_after: int | None = None):
-        from .render import Renderer, RenderContext
+        from ..render import Renderer, RenderContext
 
         if canvas is None:
             from rendercanvas.auto import RenderCanvas
@@ -96,7 +96,7 @@ class Viewer:
 
     # ------------------------------------------------------------------ drawing
     def _blit_resources(self):
-        from .render import gpu
+        from ..render import gpu
 
         key = ("blit", self.format)
         if key not in self.ctx.pipelines:
@@ -119,7 +119,7 @@ class Viewer:
         return pipeline, self._blit[1]
 
     def _draw(self):
-        from .render import gpu
+        from ..render import gpu
 
         w, h = (int(x) for x in self.canvas.get_physical_size())
         if w < 1 or h < 1:

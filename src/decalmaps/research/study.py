@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import param
+from ..decals import param
 
 __all__ = ["paraboloid_study", "analytic_errors", "gpu_errors", "KS", "KS_GPU", "RADII"]
 
@@ -57,10 +57,10 @@ def analytic_errors(k1, k2, radius, estimator, *, n_rho=120, n_theta=360, b=5.0)
 
 
 def _paraboloid_scene(k1, k2, radius, estimator, *, n=257):
-    from .camera import Camera
-    from .layers import DecalLayer
-    from .scene import Scene
-    from .shapes import paraboloid
+    from ..scene.camera import Camera
+    from ..scene.layers import DecalLayer
+    from ..scene.scene import Scene
+    from ..core.shapes import paraboloid
 
     surf = paraboloid(k1, k2, size=2.2 * radius, n=n)
     layer = DecalLayer("disc", centers=np.zeros((1, 3)), radius=radius, orient=(1.0, 0.0, 0.0), estimator=estimator)
@@ -101,7 +101,7 @@ def paraboloid_study(*, out_dir="out/paraboloid", quick: bool = False, gpu: bool
     log(f"paraboloid: {len(rows)} analytic cases in {time.perf_counter() - t0:.1f} s")
     device = None
     if gpu:
-        from .render import Renderer
+        from ..render import Renderer
 
         renderer = Renderer(width=192, height=192)
         device = renderer.ctx.device_name
@@ -193,14 +193,14 @@ def make_figures(out_dir, *, size=(640, 512)) -> list[str]:
     """Figs. 3 and 4 of the paper, rendered by decalmaps on the hyperbolic paraboloid."""
     from PIL import Image, ImageDraw
 
-    from .camera import Camera
-    from .decalmap import DecalMap
-    from .glyphs import checkerboard
-    from .image import save_png
-    from .layers import ColormapLayer, DecalLayer
-    from .render import Renderer
-    from .scene import Scene
-    from .shapes import paraboloid
+    from ..scene.camera import Camera
+    from ..decals.decalmap import DecalMap
+    from ..decals.glyphs import checkerboard
+    from ..app.image import save_png
+    from ..scene.layers import ColormapLayer, DecalLayer
+    from ..render import Renderer
+    from ..scene.scene import Scene
+    from ..core.shapes import paraboloid
 
     k1, k2, half = -8.0, 16.0, 0.5
     base = paraboloid(k1, k2, size=2 * half, n=201)

@@ -14,8 +14,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .colors import to_rgba
-from .errors import DecalmapsError
+from ..core.colors import to_rgba
+from ..core.errors import DecalmapsError
 
 __all__ = ["arrow", "disc", "rings", "checkerboard", "brush", "sphere_normal", "lightning", "uv_image", "GLYPHS",
            "glyph"]

@@ -12,16 +12,16 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import DecalmapsError
-from .placement import xyz_to_latlon
-from .shapes import icosphere
-from .surface import Surface
+from ..core.errors import DecalmapsError
+from ..decals.placement import xyz_to_latlon
+from ..core.shapes import icosphere
+from ..core.surface import Surface
 
 __all__ = ["read_ascii_grid", "globe", "earthquakes", "nuclear_plants", "fires"]
 
 
 def _path(name):
-    from .data import data_path
+    from .datasets import data_path
 
     return data_path(f"earth/{name}")
 

@@ -10,12 +10,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from .camera import Camera
-from .decalmap import DecalMap
-from .glyphs import arrow, rings
-from .layers import ColormapLayer, DecalLayer
-from .scene import Scene
-from .shapes import bumpy_sphere
+from ..scene.camera import Camera
+from ..decals.decalmap import DecalMap
+from ..decals.glyphs import arrow, rings
+from ..scene.layers import ColormapLayer, DecalLayer
+from ..scene.scene import Scene
+from ..core.shapes import bumpy_sphere
 
 __all__ = ["demo_scene", "vortex_field"]
 

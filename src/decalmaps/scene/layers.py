@@ -18,11 +18,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import param, placement
-from .colors import colormap_lut, palette, to_rgba
-from .decalmap import DecalMap
-from .errors import DecalmapsError
-from .surface import Surface
+from ..decals import param, placement
+from ..core.colors import colormap_lut, palette, to_rgba
+from ..decals.decalmap import DecalMap
+from ..core.errors import DecalmapsError
+from ..core.surface import Surface
 
 __all__ = ["ColormapLayer", "DecalLayer", "PointLayer", "Halo", "ColormapDescription", "DecalDescription",
            "PointDescription"]
@@ -98,7 +98,7 @@ class ColormapDescription:
             if self.n_colors:
                 k = self.n_colors
                 t = (np.minimum(np.floor(np.clip(t, 0, 1) * k), k - 1) + 0.5) / k
-            from .colors import apply_lut
+            from ..core.colors import apply_lut
 
             rgba = apply_lut(np.nan_to_num(t), self.lut)  # NaN rows take nan_color below
         rgba[nan] = self.nan_color
@@ -269,7 +269,7 @@ def _tints(tint, cmap, clim, ds, surface):
         if att.kind == "vector":
             v, full = np.linalg.norm(v, axis=1), np.linalg.norm(full, axis=1)
         lo, hi = _range(full, clim, tint)
-        from .colors import apply_lut
+        from ..core.colors import apply_lut
 
         return apply_lut(np.where(hi > lo, (v - lo) / (hi - lo if hi > lo else 1.0), 0.5),
                          colormap_lut(cmap or "viridis"))
@@ -375,7 +375,7 @@ class DecalLayer(_Layer):
         if not (np.isfinite(quad_offset) and quad_offset >= 0):
             raise DecalmapsError(f"quad_offset must be >= 0, got {quad_offset}")
         self.quad_offset = float(quad_offset)
-        from .sublayers import CRITERIA
+        from ..decals.sublayers import CRITERIA
 
         if criterion not in CRITERIA:
             raise DecalmapsError(f"criterion must be one of {tuple(CRITERIA)}, got {criterion!r}")
@@ -480,7 +480,7 @@ class DecalLayer(_Layer):
         ds = ds.sorted()
         labels = None
         if self.method == "sublayers" or isinstance(self.order, str):
-            from .sublayers import split
+            from ..decals.sublayers import split
 
             labels = split(ds.center, ds.radius, criterion=self.criterion)
             if isinstance(self.order, str):

@@ -12,8 +12,8 @@ import time
 
 import numpy as np
 
-from .errors import DecalmapsError, NoGPUError
-from .param import ESTIMATORS
+from ..core.errors import DecalmapsError, NoGPUError
+from ..decals.param import ESTIMATORS
 
 __all__ = ["main"]
 
@@ -119,7 +119,7 @@ def _vec(text, name):
 def _cmd_demo(args):
     from .demo import demo_scene
     from .image import save_png
-    from .render import Renderer
+    from ..render import Renderer
 
     t0 = time.perf_counter()
     scene = demo_scene()
@@ -134,17 +134,17 @@ def _cmd_demo(args):
 
 
 def _scene_from_args(args):
-    from .camera import Camera
-    from .io import read_mesh
-    from .layers import DecalLayer, ColormapLayer
-    from .scene import Scene
+    from ..scene.camera import Camera
+    from ..core.io import read_mesh
+    from ..scene.layers import DecalLayer, ColormapLayer
+    from ..scene.scene import Scene
 
     if args.mesh == "demo" and not __import__("os").path.exists("demo"):
         from .demo import demo_scene
 
         return demo_scene()
     if args.mesh.endswith(".toml"):
-        from .spec import scene_from_spec
+        from ..scene.spec import scene_from_spec
 
         scene, settings = scene_from_spec(args.mesh)
         args.width, args.height = settings.width, settings.height
@@ -173,7 +173,7 @@ def _scene_from_args(args):
 
 def _cmd_render(args):
     from .image import save_png
-    from .render import Renderer
+    from ..render import Renderer
 
     scene = _scene_from_args(args)
     r = Renderer(width=args.width, height=args.height)
@@ -187,8 +187,8 @@ def _cmd_render(args):
 
 
 def _cmd_view(args):
-    from .interaction import ZoomLaw
-    from .layers import DecalLayer
+    from ..scene.interaction import ZoomLaw
+    from ..scene.layers import DecalLayer
     from .viewer import Viewer
 
     scene = _scene_from_args(args)
@@ -203,7 +203,7 @@ def _cmd_view(args):
 
 
 def _cmd_bench(args):
-    from . import bench
+    from ..research import bench
 
     if args.name == "table1":
         bench.table1(out_dir=args.out, quick=args.quick, frames=args.frames)
@@ -212,14 +212,14 @@ def _cmd_bench(args):
 
 
 def _cmd_study(args):
-    from .study import paraboloid_study
+    from ..research.study import paraboloid_study
 
     paraboloid_study(out_dir=args.out, quick=args.quick, gpu=not args.no_gpu)
 
 
 def _cmd_info(args):
-    from . import __version__
-    from .render import RenderContext
+    from .. import __version__
+    from ..render import RenderContext
 
     print(f"decalmaps {__version__}")
     print(f"GPU: {RenderContext().device_name}")

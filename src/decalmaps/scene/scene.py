@@ -13,9 +13,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from .camera import Camera
-from .colors import to_rgba
-from .errors import DecalmapsError
-from .io import as_surface
+from ..core.colors import to_rgba
+from ..core.errors import DecalmapsError
+from ..core.io import as_surface
 from .layers import ColormapLayer, DecalLayer, PointLayer
 
 __all__ = ["Lighting", "Scene"]
@@ -79,7 +79,7 @@ class Scene:
     def render(self, *, width: int = 1280, height: int = 1024, camera: Camera | None = None,
                renderer=None) -> np.ndarray:
         """Render offscreen; returns an (height, width, 4) uint8 RGBA array."""
-        from .render import Renderer
+        from ..render import Renderer
 
         r = renderer or Renderer(width=width, height=height)
         return r.render(self, camera=camera)
@@ -87,18 +87,18 @@ class Scene:
     def save(self, path, *, legend: bool = False, **kwargs) -> str:
         """Render and write a PNG (with ``legend=True``, the layers' legend to the right);
         returns the path."""
-        from .image import save_png
+        from ..app.image import save_png
 
         img = self.render(**kwargs)
         if legend:
-            from .legend import with_legend
+            from ..app.legend import with_legend
 
             img = with_legend(img, self)
         return save_png(img, path)
 
     def show(self, **kwargs):
         """Open the interactive viewer (a window, or a widget in Jupyter); see :func:`decalmaps.view`."""
-        from .viewer import view
+        from ..app.viewer import view
 
         return view(self, **kwargs)
 

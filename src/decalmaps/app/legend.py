@@ -11,15 +11,15 @@ from __future__ import annotations
 
 import numpy as np
 
-from .layers import ColormapLayer, DecalLayer, PointLayer
+from ..scene.layers import ColormapLayer, DecalLayer, PointLayer
 
 __all__ = ["legend_image", "with_legend"]
 
 
 def _tint_rgb(tint) -> np.ndarray:
     """The layer's tint when it is one colour (per-decal tints are not shown in the key)."""
-    from .colors import to_rgba
-    from .layers import _is_colour
+    from ..core.colors import to_rgba
+    from ..scene.layers import _is_colour
 
     if (isinstance(tint, str) and _is_colour(tint)) or isinstance(tint, tuple):
         return np.asarray(to_rgba(tint))[:3]
@@ -28,7 +28,7 @@ def _tint_rgb(tint) -> np.ndarray:
 
 def _bins(layer, surface):
     """(value range per image, label) of a decal layer whose images are picked by data."""
-    from .layers import _range
+    from ..scene.layers import _range
 
     names = (layer.image_by,) if isinstance(layer.image_by, str) else tuple(layer.image_by)
     if len(names) != 1:
@@ -82,7 +82,7 @@ def legend_image(scene, *, height: int = 1024, width: int = 320, dpi: int = 100)
                 lut = desc.lut
                 if desc.n_colors:
                     k = desc.n_colors
-                    from .colors import apply_lut
+                    from ..core.colors import apply_lut
 
                     lut = apply_lut((np.arange(k) + 0.5) / k, desc.lut)
                 cb = fig.colorbar(plt.cm.ScalarMappable(norm=Normalize(*desc.clim), cmap=ListedColormap(lut)),

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import DecalmapsError
+from ..core.errors import DecalmapsError
 
 __all__ = ["save_png"]
 

@@ -39,7 +39,7 @@ from typing import Annotated, Any, Literal, Optional, Union
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
-from .errors import DecalmapsError
+from ..core.errors import DecalmapsError
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -160,10 +160,10 @@ def scene_from_spec(path):
     >>> scene, render = scene_from_spec("bunny.toml")  # doctest: +SKIP
     >>> img = scene.render(width=render.width, height=render.height)  # doctest: +SKIP
     """
-    from . import shapes
+    from ..core import shapes
     from .camera import Camera
-    from .decalmap import DecalMap
-    from .io import read_mesh
+    from ..decals.decalmap import DecalMap
+    from ..core.io import read_mesh
     from .layers import ColormapLayer, DecalLayer, PointLayer
     from .scene import Scene
 

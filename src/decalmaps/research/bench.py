@@ -37,15 +37,15 @@ def _median_ms(renderer, scene, frames):
 def table1(*, out_dir="benchmarks/results", quick: bool = False, counts=None, width=None, height=None,
            frames: int = 5, radius: float = 0.003, seed: int = 0, log=print) -> dict:
     """Run the Table 1 benchmark; writes ``table1.json`` and ``table1.md`` in ``out_dir``."""
-    from . import placement
-    from .camera import Camera
-    from .data import data_path
-    from .decalmap import DecalMap
-    from .io import read_mesh
-    from .layers import DecalLayer
-    from .render import Renderer
-    from .scene import Scene
-    from .sublayers import split
+    from ..decals import placement
+    from ..scene.camera import Camera
+    from .datasets import data_path
+    from ..decals.decalmap import DecalMap
+    from ..core.io import read_mesh
+    from ..scene.layers import DecalLayer
+    from ..render import Renderer
+    from ..scene.scene import Scene
+    from ..decals.sublayers import split
 
     counts = counts or ([50_000] if quick else sorted(PAPER_TABLE1))
     width = width or (320 if quick else 1280)
@@ -130,10 +130,10 @@ def placement_bench(*, out_dir="benchmarks/results", quick: bool = False, seed: 
 
     from scipy.spatial import cKDTree
 
-    from . import placement
-    from .data import data_path
-    from .io import read_mesh
-    from .poisson import r_max_2d
+    from ..decals import placement
+    from .datasets import data_path
+    from ..core.io import read_mesh
+    from ..decals.poisson import r_max_2d
 
     surf = read_mesh(data_path("meshes/stanford-bunny.obj"), progress=True)
     height = surf.vertices[:, 1]

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .errors import DecalmapsError
+from ..core.errors import DecalmapsError
 
 __all__ = ["Camera", "look_at", "perspective"]
 

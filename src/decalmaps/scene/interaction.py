@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .camera import Camera
-from .errors import DecalmapsError
+from ..core.errors import DecalmapsError
 
 __all__ = ["OrbitController", "ZoomLaw"]
 

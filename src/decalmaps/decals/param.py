@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .errors import DecalmapsError
+from ..core.errors import DecalmapsError
 
 __all__ = [
     "ESTIMATORS",

@@ -23,7 +23,7 @@ from numba import njit
 
 from .spatial_hash import grid
 
-from .errors import DecalmapsError
+from ..core.errors import DecalmapsError
 
 __all__ = ["split", "split_reference", "CRITERIA"]
 

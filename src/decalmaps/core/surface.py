@@ -309,19 +309,6 @@ class Surface:
         names = ", ".join(f"{k}:{a.association}/{a.kind}" for k, a in self._attributes.items())
         return f"Surface({self.n_vertices} vertices, {self.n_faces} triangles; {names or 'no attributes'})"
 
-    # ------------------------------------------------------------------ loaders
-    @classmethod
-    def from_file(cls, path, **kwargs) -> "Surface":
-        """Load a mesh file through meshio (OBJ, PLY, STL, OFF, VTK, VTU, VTP, ...).
-
-        Examples
-        --------
-        >>> s = dm.Surface.from_file("bunny.obj")  # doctest: +SKIP
-        """
-        from .io import read_mesh
-
-        return read_mesh(path, **kwargs)
-
 
 def _readonly(a: np.ndarray) -> np.ndarray:
     view = a.view()
