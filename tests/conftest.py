@@ -2,7 +2,6 @@
 and the real-data folder."""
 
 import os
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -38,12 +37,23 @@ def pytest_runtest_makereport(item, call):
                 rep.sections.append(("seed", f"rerun with DECALMAPS_TEST_SEED={v}"))
 
 
+def _need(*names):
+    """Paths of dataset files, or a skip that names the first one neither present nor downloadable."""
+    from decalmaps.research.datasets import available
+
+    paths = []
+    for name in names:
+        path = available(name)
+        if path is None:
+            pytest.skip(f"{name}: not in $DECALMAPS_DATA and not downloadable")
+        paths.append(path)
+    return paths[0] if len(paths) == 1 else paths
+
+
 @pytest.fixture(scope="session")
-def data_dir():
-    root = os.environ.get("DECALMAPS_DATA")
-    if not root or not Path(root).is_dir():
-        pytest.skip("DECALMAPS_DATA is not set to the shared data folder")
-    return Path(root)
+def need():
+    """``need("meshes/bumpy.off")``: the file's path, or skip the test with the reason."""
+    return _need
 
 
 @pytest.fixture

@@ -29,9 +29,9 @@ def test_demo_writes_image(ctx, tmp_path):
     assert red.sum() > 200  # arrows are there
 
 
-def test_render_mesh_file(ctx, data_dir, tmp_path):
+def test_render_mesh_file(ctx, need, tmp_path):
     p = tmp_path / "bumpy.png"
-    res = run("render", str(data_dir / "meshes/bumpy.off"), "--scalars", "z", "--cmap", "magma",
+    res = run("render", str(need("meshes/bumpy.off")), "--scalars", "z", "--cmap", "magma",
               "--decals", "rings", "--n-decals", "50", "-o", str(p), "--width", "200", "--height", "160")
     assert res.returncode == 0, res.stderr
     assert np.asarray(Image.open(p)).shape == (160, 200, 4)
@@ -45,7 +45,8 @@ def test_errors_are_one_line(tmp_path):
     assert res.returncode == 2 and "invalid choice" in res.stderr
 
 
-def test_bench_table1_quick(ctx, data_dir, tmp_path):
+def test_bench_table1_quick(ctx, need, tmp_path):
+    need("meshes/stanford-bunny.obj")
     import json
 
     res = run("bench", "table1", "--quick", "--frames", "1", "--out", str(tmp_path))

@@ -41,22 +41,22 @@ def test_missing_and_broken_files(tmp_path):
     ("meshes/aneurysm-artery.vtp", 3862, None),
     ("meshes/stanford-bunny.obj", 35947, 69451),
 ])
-def test_real_meshes(data_dir, name, n_vertices, n_faces):
-    s = dm.read_mesh(data_dir / name)
+def test_real_meshes(need, name, n_vertices, n_faces):
+    s = dm.read_mesh(need(name))
     assert s.n_vertices == n_vertices
     if n_faces:
         assert s.n_faces <= n_faces and s.n_faces >= n_faces - 10
     assert np.isfinite(s.normals).all()
 
 
-def test_vtp_polygons_fan_triangulated(data_dir):
-    s = dm.read_mesh(data_dir / "meshes/aneurysm-artery.vtp")
+def test_vtp_polygons_fan_triangulated(need):
+    s = dm.read_mesh(need("meshes/aneurysm-artery.vtp"))
     assert s.n_faces >= 7407  # 7,407 polygons, some with more than three corners
     assert 40 < s.area < 4000 and np.isfinite(s.area)
 
 
-def test_stanford_bunny_matches_readme(data_dir):
-    s = dm.read_mesh(data_dir / "meshes/stanford-bunny.obj")
+def test_stanford_bunny_matches_readme(need):
+    s = dm.read_mesh(need("meshes/stanford-bunny.obj"))
     assert abs(s.area - 0.0571) < 0.001
     lo, hi = s.bounds
     assert abs(lo[0] + 0.095) < 0.001 and abs(hi[0] - 0.061) < 0.001

@@ -84,24 +84,22 @@ def _surfaces(data_dir_or_none):
     bumpy, u = shapes.bumpy_sphere(subdivisions=5)
     out = {"bumpy": bumpy.with_data(point_data={"k": u[:, 0]})}
     if data_dir_or_none is not None:
-        b = dm.read_mesh(data_dir_or_none / "meshes/bunny-3k.obj")
+        b = dm.read_mesh(data_dir_or_none)
         out["bunny"] = b.with_data(point_data={"k": b.vertices[:, 1]})
     return out
 
 
 @pytest.fixture(scope="module")
 def equivalence_surfaces(request):
-    import os
-    from pathlib import Path
+    from decalmaps.research.datasets import available
 
-    root = os.environ.get("DECALMAPS_DATA")
-    return _surfaces(Path(root) if root and Path(root, "meshes/bunny-3k.obj").exists() else None)
+    return _surfaces(available("meshes/bunny-3k.obj"))
 
 
 @pytest.mark.parametrize("mesh", ["bumpy", "bunny"])
 def test_sublayers_reproduce_direct(ctx, equivalence_surfaces, seed, mesh):
     if mesh not in equivalence_surfaces:
-        pytest.skip("bunny-3k.obj needs DECALMAPS_DATA")
+        pytest.skip("meshes/bunny-3k.obj: not in $DECALMAPS_DATA and not downloadable")
     surf = equivalence_surfaces[mesh]
     rng = np.random.default_rng(seed)
     n = 2500

@@ -5,30 +5,38 @@
 >>> scene = dm.Scene(surf, layers=[dm.ColormapLayer("height"), dm.DecalLayer("arrow")])  # doctest: +SKIP
 >>> dm.save_png(scene.render(width=800, height=600), "bunny.png")  # doctest: +SKIP
 
-The CPU side (surface, parametrization, placement, decal maps, layers) imports no GPU code;
-``decalmaps.render`` is imported on first use, so ``import decalmaps`` is fast and works
-without a GPU.
+The package is layered (docs/architecture.md): ``core`` (surfaces, readers, colours) <-
+``decals`` (the parametrization, placement, sub-layers, decal maps) <- ``scene`` (layers, scene,
+camera, spec) <- ``render`` (wgpu) <- ``app`` (CLI, viewer, legends, images); ``research``
+(studies, benchmarks, datasets, case-study readers) may use all. ``decalmaps.render`` and the
+viewer are imported on first use, so ``import decalmaps`` is fast and works without a GPU.
 """
 
-from .core import colors, shapes
-from .decals import glyphs, param, placement
-from .scene.camera import Camera
-from .decals.decalmap import DecalMap
-from .core.errors import DecalmapsError, NoGPUError
+from . import _frontends
 from .app.image import save_png
-from .scene.interaction import OrbitController, ZoomLaw
+from .core import colors, shapes
+from .core.errors import DecalmapsError, NoGPUError
 from .core.io import as_surface, read_mesh
-from .scene.layers import ColormapLayer, DecalLayer, Halo, PointLayer
-from .decals.placement import DecalSet, Samples
-from .scene.scene import Lighting, Scene
 from .core.surface import Attribute, Surface
+from .decals import glyphs, param, placement
+from .decals.decalmap import DecalMap
+from .decals.decalset import DecalSet, Samples
+from .scene.camera import Camera
+from .scene.interaction import OrbitController, ZoomLaw
+from .scene.layers import ColormapLayer, DecalLayer, Halo, PointLayer
+from .scene.scene import FRONTENDS as _FRONTENDS
+from .scene.scene import Lighting, Scene
+from .scene.spec import SceneSpec, build_scene, load_spec
 
-__version__ = "0.1.0"
+_frontends.install(_FRONTENDS)
+
+__version__ = "0.2.0.dev0"
 
 __all__ = [
-    "Attribute", "Camera", "ColormapLayer", "Halo", "DecalLayer", "DecalMap", "DecalSet", "DecalmapsError",
-    "Lighting", "NoGPUError", "PointLayer", "Renderer", "RenderContext", "Samples", "Scene", "Surface",
-    "Viewer", "ZoomLaw", "view", "as_surface", "colors", "glyphs", "param", "placement", "read_mesh", "render", "save_png", "shapes",
+    "Attribute", "Camera", "ColormapLayer", "DecalLayer", "DecalMap", "DecalSet", "DecalmapsError", "Halo",
+    "Lighting", "NoGPUError", "OrbitController", "PointLayer", "RenderContext", "Renderer", "Samples", "Scene",
+    "SceneSpec", "Surface", "Viewer", "ZoomLaw", "as_surface", "build_scene", "colors", "glyphs", "load_spec",
+    "param", "placement", "read_mesh", "render", "save_png", "shapes", "view",
 ]
 
 

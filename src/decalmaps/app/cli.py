@@ -1,7 +1,9 @@
-"""Command line: ``decalmaps demo | render | view | bench | study | info``.
+"""Command line: ``decalmaps demo | render | view | bench | study | data | info``.
 
 Option names are the Python API's (``--scalars --cmap --clim --opacity``), so what works on the
-command line reads the same in a script.
+command line reads the same in a script. ``render`` and ``view`` turn their options into the same
+:class:`~decalmaps.scene.spec.SceneSpec` that TOML files hold and call the one scene builder, so a
+command line, its spec file and the same scene built in Python give the same image.
 """
 
 from __future__ import annotations
@@ -10,47 +12,153 @@ import argparse
 import sys
 import time
 
-import numpy as np
-
 from ..core.errors import DecalmapsError, NoGPUError
 from ..decals.param import ESTIMATORS
+from ..decals.placement import STRATEGIES
 
-__all__ = ["main"]
+__all__ = ["main", "spec_from_args"]
 
 
-def _size_args(p, width=1280, height=1024):
-    p.add_argument("--width", type=int, default=width, help=f"image width in pixels (default {width})")
-    p.add_argument("--height", type=int, default=height, help=f"image height in pixels (default {height})")
+def _size_args(p):
+    p.add_argument("--width", type=int, default=None, help="image width in pixels (default 1280, or the spec's)")
+    p.add_argument("--height", type=int, default=None, help="image height in pixels (default 1024, or the spec's)")
 
 
 def _scene_args(p, demo=False):
     p.add_argument("mesh", help="mesh file (OBJ, PLY, STL, OFF, VTK, VTU, VTP, ...) or a scene spec (.toml, "
-                                "see docs/spec.md; then the layer and size options come from the spec)"
+                                "see docs/spec.md; then the layer options come from the spec)"
                    + (" or 'demo' for the embedded demo (then the layer options are ignored)" if demo else ""))
-    p.add_argument("--scalars", help="attribute to colour by; 'x', 'y' or 'z' colour by a coordinate "
-                                     "when the mesh has no attribute of that name")
-    p.add_argument("--cmap", default=None, help="matplotlib colour map or palette (default viridis / tab10)")
-    p.add_argument("--clim", nargs=2, type=float, metavar=("LO", "HI"), help="colour range (default: data range)")
-    p.add_argument("--opacity", type=float, default=1.0, help="colour-map layer opacity in [0, 1]")
-    p.add_argument("--n-colors", type=int, default=None, help="quantise the colour map into N bands")
-    p.add_argument("--decals", default=None, help="add a decal layer of this glyph (arrow, disc, rings, "
-                                                   "checkerboard, brush) or PNG image")
-    p.add_argument("--n-decals", type=int, default=300, help="number of uniformly placed decals (default 300)")
-    p.add_argument("--radius", type=float, default=None,
-                   help="decal sphere radius in mesh units (default 4%% of the bounding radius)")
-    p.add_argument("--decal-opacity", type=float, default=1.0, help="decal opacity in [0, 1]")
-    p.add_argument("--tint", default="white", help="decal colour multiplier (name or #rrggbb)")
-    p.add_argument("--orient", default=None,
-                   help="decal orientation: 'random', a vector attribute name, or x,y,z")
-    p.add_argument("--deform", action="store_true", help="deform decals by the --orient vector field")
-    p.add_argument("--estimator", default="euclidean", choices=list(ESTIMATORS),
+    g = p.add_argument_group("surface")
+    g.add_argument("--point-data", action="append", default=[], metavar="NAME=SOURCE",
+                   help="add a per-vertex attribute: x|y|z (a coordinate), FILE.npy, FILE.csv[:COLUMN]")
+    g.add_argument("--cell-data", action="append", default=[], metavar="NAME=SOURCE",
+                   help="add a per-face attribute from FILE.npy or FILE.csv[:COLUMN]")
+    g.add_argument("--up", default=None, help="the surface's up axis x,y,z (default: +y for OBJ/PLY/OFF, else +z)")
+    g = p.add_argument_group("colour-map layer")
+    g.add_argument("--scalars", help="attribute to colour by; 'x', 'y' or 'z' colour by a coordinate")
+    g.add_argument("--cmap", default=None, help="matplotlib colour map or palette (default viridis / tab10)")
+    g.add_argument("--clim", nargs=2, type=float, metavar=("LO", "HI"), help="colour range (default: data range)")
+    g.add_argument("--opacity", type=float, default=1.0, help="colour-map layer opacity in [0, 1]")
+    g.add_argument("--n-colors", type=int, default=None, help="quantise the colour map into N bands")
+    g.add_argument("--categorical", action="store_true", default=None, help="treat the scalars as categories")
+    g = p.add_argument_group("decal layer")
+    g.add_argument("--decals", default=None, help="add a decal layer of these images, comma-separated: glyph "
+                                                   "names (arrow, disc, rings, checkerboard, brush, ...) or PNGs")
+    g.add_argument("--image-by", default=None, metavar="NAME[,NAME]",
+                   help="pick each decal's image by this attribute (two for a 2D map, with --grid)")
+    g.add_argument("--grid", nargs=2, type=int, metavar=("ROWS", "COLS"), help="the images form a 2D decal map")
+    g.add_argument("--image-clim", nargs=2, type=float, metavar=("LO", "HI"), help="value range of --image-by")
+    g.add_argument("--centers", default="uniform",
+                   help=f"placement: {', '.join(STRATEGIES)}, or points from FILE.npy / FILE.csv")
+    g.add_argument("--n-decals", type=int, default=None, help="number of decals (default 1000)")
+    g.add_argument("--spacing", default=None, metavar="R|LO,HI",
+                   help="poisson: disc radius; importance: radius range")
+    g.add_argument("--importance", default=None, metavar="NAME", help="attribute driving importance placement")
+    g.add_argument("--radius", type=float, default=None,
+                   help="decal radius in mesh units (default: from the area and the count, see docs/placement.md)")
+    g.add_argument("--scale", default=None, metavar="NAME", help="size decals by this attribute")
+    g.add_argument("--scale-range", nargs=2, type=float, metavar=("LO", "HI"), help="value range of --scale")
+    g.add_argument("--factor", nargs=2, type=float, metavar=("LO", "HI"), default=None,
+                   help="radius factors at the ends of --scale-range (default 0.3 1)")
+    g.add_argument("--decal-opacity", default="1", metavar="ALPHA|NAME",
+                   help="decal opacity in [0, 1], or an attribute to fade them by")
+    g.add_argument("--opacity-range", nargs=2, type=float, metavar=("LO", "HI"), help="value range of opacity")
+    g.add_argument("--opacity-factor", nargs=2, type=float, metavar=("LO", "HI"), default=None,
+                   help="opacity at the ends of --opacity-range (default 0.2 1)")
+    g.add_argument("--tint", default="white", help="decal colour multiplier (name, #rrggbb) or an attribute")
+    g.add_argument("--tint-cmap", default=None, help="colour map of an attribute --tint")
+    g.add_argument("--orient", default=None, help="orientation: 'random', a vector attribute name, or x,y,z")
+    g.add_argument("--deform", action="store_true", help="deform decals by the --orient vector field")
+    g.add_argument("--estimator", default="euclidean", choices=list(ESTIMATORS),
                    help="radial coordinate estimator (paper Sec. 3.2; 'parabolic' is ours)")
-    p.add_argument("--seed", type=int, default=0, help="placement seed")
-    p.add_argument("--azimuth", type=float, default=30.0, help="camera azimuth in degrees about +z")
-    p.add_argument("--elevation", type=float, default=20.0, help="camera elevation in degrees")
-    p.add_argument("--up", default="0,0,1", help="camera up vector x,y,z (default 0,0,1)")
-    p.add_argument("--no-lighting", action="store_true", help="show colours unshaded")
-    p.add_argument("--background", default="white", help="background colour")
+    g.add_argument("--b", type=float, default=5.0, help="isophotic exponent (default 5)")
+    g.add_argument("--max-angle", type=float, default=None, help="normal guard in degrees")
+    g.add_argument("--method", default="direct", choices=["direct", "sublayers", "quads"],
+                   help="how decals are drawn: ours (direct), the paper's (sublayers), the quad baseline")
+    g.add_argument("--halo", action="store_true", help="draw a soft halo under the decals")
+    g.add_argument("--normal-map", action="store_true", help="the images are normal maps")
+    g.add_argument("--zoom-decals", type=float, default=None, metavar="EXPONENT",
+                   help="tie decal radii to zoom: scale = (distance / fit distance) ** EXPONENT")
+    g.add_argument("--seed", type=int, default=0, help="placement seed")
+    g = p.add_argument_group("camera and look")
+    g.add_argument("--azimuth", type=float, default=30.0, help="camera azimuth in degrees about the up axis")
+    g.add_argument("--elevation", type=float, default=20.0, help="camera elevation in degrees")
+    g.add_argument("--fov", type=float, default=30.0, help="vertical field of view in degrees")
+    g.add_argument("--zoom", type=float, default=1.0, help="zoom factor from the fitted view (> 1 is closer)")
+    g.add_argument("--position", default=None, help="camera position x,y,z (default: fitted)")
+    g.add_argument("--target", default=None, help="camera target x,y,z (default: the surface's centre)")
+    g.add_argument("--no-lighting", action="store_true", help="show colours unshaded")
+    g.add_argument("--background", default="white", help="background colour")
+    g.add_argument("--surface-color", default="lightgray", help="colour under the first layer")
+
+
+def _vec(text, name):
+    try:
+        v = [float(x) for x in text.split(",")]
+    except ValueError:
+        raise DecalmapsError(f"{name}: expected x,y,z, got {text!r}") from None
+    if len(v) != 3:
+        raise DecalmapsError(f"{name}: expected three comma-separated numbers, got {text!r}")
+    return v
+
+
+def _sources(items, flag):
+    out = {}
+    for item in items:
+        name, eq, source = item.partition("=")
+        if not eq or not name or not source:
+            raise DecalmapsError(f"{flag}: expected NAME=SOURCE, got {item!r}")
+        out[name] = source
+    return out
+
+
+def spec_from_args(args) -> dict:
+    """The scene spec (as the dict a TOML file would hold) that ``render`` / ``view`` options
+    describe; :func:`decalmaps.scene.spec.parse_spec` validates it."""
+    point_data = _sources(args.point_data, "--point-data")
+    if args.scalars in ("x", "y", "z"):
+        point_data.setdefault(args.scalars, args.scalars)
+    surface = {"file": args.mesh, "point_data": point_data, "cell_data": _sources(args.cell_data, "--cell-data")}
+    if args.up:
+        surface["up"] = _vec(args.up, "--up")
+    layers = []
+    if args.scalars:
+        layers.append({"type": "colormap", "scalars": args.scalars, "cmap": args.cmap, "clim": args.clim,
+                       "opacity": args.opacity, "n_colors": args.n_colors, "categorical": args.categorical})
+    if args.decals:
+        d = {"type": "decals", "decals": args.decals.split(","), "centers": args.centers, "n_decals": args.n_decals,
+             "importance": args.importance, "radius": args.radius, "scale": args.scale,
+             "scale_range": args.scale_range, "opacity_range": args.opacity_range, "tint": args.tint,
+             "tint_cmap": args.tint_cmap, "deform": args.deform, "estimator": args.estimator, "b": args.b,
+             "max_angle": args.max_angle, "method": args.method, "halo": args.halo, "normal_map": args.normal_map,
+             "seed": args.seed, "zoom": args.zoom_decals, "grid": args.grid, "clim": args.image_clim}
+        try:
+            d["opacity"] = float(args.decal_opacity)
+        except ValueError:
+            d["opacity"] = args.decal_opacity
+        if args.image_by:
+            names = args.image_by.split(",")
+            d["image_by"] = names[0] if len(names) == 1 else names
+        if args.spacing:
+            parts = [float(x) for x in args.spacing.split(",")]
+            d["spacing"] = parts[0] if len(parts) == 1 else parts
+        if args.factor:
+            d["factor"] = args.factor
+        if args.opacity_factor:
+            d["opacity_factor"] = args.opacity_factor
+        if args.orient:
+            d["orient"] = _vec(args.orient, "--orient") if "," in args.orient else args.orient
+        layers.append(d)
+    camera = {"azimuth": args.azimuth, "elevation": args.elevation, "fov": args.fov, "zoom": args.zoom}
+    if args.position:
+        camera["position"] = _vec(args.position, "--position")
+    if args.target:
+        camera["target"] = _vec(args.target, "--target")
+    render = {"width": args.width or 1280, "height": args.height or 1024, "background": args.background,
+              "surface_color": args.surface_color, "lighting": not args.no_lighting,
+              "legend": bool(getattr(args, "legend", False))}
+    strip = lambda m: {k: v for k, v in m.items() if v is not None}  # noqa: E731 - None means "the default"
+    return {"surface": surface, "layers": [strip(L) for L in layers], "camera": camera, "render": render}
 
 
 def _build_parser() -> argparse.ArgumentParser:
@@ -65,7 +173,8 @@ def _build_parser() -> argparse.ArgumentParser:
                                    "by a second scalar.")
     p.add_argument("-o", "--output", default="out/demo.png", help="PNG to write (default out/demo.png)")
     p.add_argument("--legend", action="store_true", help="add the layers' legend to the right of the image")
-    _size_args(p)
+    p.add_argument("--width", type=int, default=1280, help="image width in pixels (default 1280)")
+    p.add_argument("--height", type=int, default=1024, help="image height in pixels (default 1024)")
 
     p = sub.add_parser("render", help="render a mesh file with a colour map and optional decals",
                        description="Render MESH coloured by an attribute, with an optional decal layer.")
@@ -82,8 +191,6 @@ def _build_parser() -> argparse.ArgumentParser:
     p.add_argument("--screenshot", default=None, help="save the last frame drawn to this PNG")
     p.add_argument("--exit-after", type=int, default=None, metavar="N",
                    help="draw N frames, then exit with status 0 (scripted runs)")
-    p.add_argument("--zoom-decals", type=float, default=None, metavar="EXPONENT",
-                   help="tie decal radii to zoom: scale = (distance / fit distance) ** EXPONENT")
     _size_args(p)
 
     p = sub.add_parser("bench", help="run a benchmark (writes JSON and Markdown results)",
@@ -102,24 +209,21 @@ def _build_parser() -> argparse.ArgumentParser:
     p.add_argument("--quick", action="store_true", help="a coarse grid, one radius (for CI)")
     p.add_argument("--no-gpu", action="store_true", help="analytic part only (no GPU rows, no figures)")
 
+    p = sub.add_parser("data", help="list or download the datasets of the tests, examples and case studies",
+                       description="Datasets are found in $DECALMAPS_DATA, else downloaded once into the cache "
+                                   "(checked against their SHA-256). Sources and licences: docs/data.md.")
+    p.add_argument("action", choices=["list", "fetch"], help="list: where each file is; fetch: download")
+    p.add_argument("names", nargs="*", metavar="NAME", help="files (e.g. meshes/bumpy.off) or groups (meshes, "
+                                                             "earth, reservoir); all by default")
+
     sub.add_parser("info", help="print the version and the GPU adapter that would be used")
     return parser
 
 
-def _vec(text, name):
-    try:
-        v = [float(x) for x in text.split(",")]
-    except ValueError:
-        raise DecalmapsError(f"{name}: expected x,y,z, got {text!r}") from None
-    if len(v) != 3:
-        raise DecalmapsError(f"{name}: expected three comma-separated numbers, got {text!r}")
-    return v
-
-
 def _cmd_demo(args):
+    from ..render import Renderer
     from .demo import demo_scene
     from .image import save_png
-    from ..render import Renderer
 
     t0 = time.perf_counter()
     scene = demo_scene()
@@ -134,51 +238,35 @@ def _cmd_demo(args):
 
 
 def _scene_from_args(args):
-    from ..scene.camera import Camera
-    from ..core.io import read_mesh
-    from ..scene.layers import DecalLayer, ColormapLayer
-    from ..scene.scene import Scene
+    """(scene, width, height, legend) from the command line: a spec file, the demo, or options."""
+    import os
 
-    if args.mesh == "demo" and not __import__("os").path.exists("demo"):
+    from ..scene.spec import build_scene, load_spec, parse_spec
+
+    if args.mesh == "demo" and not os.path.exists("demo"):
         from .demo import demo_scene
 
-        return demo_scene()
-    if args.mesh.endswith(".toml"):
-        from ..scene.spec import scene_from_spec
-
-        scene, settings = scene_from_spec(args.mesh)
-        args.width, args.height = settings.width, settings.height
-        args.legend = getattr(args, "legend", False) or settings.legend
-        return scene
-    surf = read_mesh(args.mesh, progress=True)
-    layers = []
-    if args.scalars:
-        if args.scalars not in surf and args.scalars in ("x", "y", "z"):
-            axis = "xyz".index(args.scalars)
-            surf = surf.with_data(point_data={args.scalars: surf.vertices[:, axis]})
-        layers.append(ColormapLayer(args.scalars, cmap=args.cmap, clim=args.clim, opacity=args.opacity,
-                                    n_colors=args.n_colors))
-    if args.decals:
-        orient = args.orient
-        if orient and "," in orient:
-            orient = _vec(orient, "--orient")
-        layers.append(DecalLayer(args.decals, n_decals=args.n_decals,
-                                 radius=args.radius or 0.04 * surf.radius, opacity=args.decal_opacity,
-                                 tint=args.tint, orient=orient, deform=args.deform,
-                                 estimator=args.estimator, seed=args.seed))
-    aspect = args.width / args.height
-    cam = Camera.fit(surf, azimuth=args.azimuth, elevation=args.elevation, up=_vec(args.up, "--up"), aspect=aspect)
-    return Scene(surf, layers=layers, camera=cam, lighting=not args.no_lighting, background=args.background)
+        return demo_scene(), args.width or 1280, args.height or 1024, getattr(args, "legend", False)
+    if args.mesh.lower().endswith(".toml"):
+        spec, root = load_spec(args.mesh)
+        if args.width or args.height:
+            spec.render.width = args.width or spec.render.width
+            spec.render.height = args.height or spec.render.height
+        source = args.mesh
+    else:
+        spec, root, source = parse_spec(spec_from_args(args), source="command line"), ".", "command line"
+    scene = build_scene(spec, root, source=source)
+    return scene, spec.render.width, spec.render.height, getattr(args, "legend", False) or spec.render.legend
 
 
 def _cmd_render(args):
-    from .image import save_png
     from ..render import Renderer
+    from .image import save_png
 
-    scene = _scene_from_args(args)
-    r = Renderer(width=args.width, height=args.height)
+    scene, width, height, legend = _scene_from_args(args)
+    r = Renderer(width=width, height=height)
     img = r.render(scene)
-    if args.legend:
+    if legend:
         from .legend import with_legend
 
         img = with_legend(img, scene)
@@ -187,19 +275,25 @@ def _cmd_render(args):
 
 
 def _cmd_view(args):
-    from ..scene.interaction import ZoomLaw
-    from ..scene.layers import DecalLayer
     from .viewer import Viewer
 
-    scene = _scene_from_args(args)
-    if args.zoom_decals is not None:
-        for layer in scene.layers:
-            if isinstance(layer, DecalLayer):
-                layer.zoom = ZoomLaw(exponent=args.zoom_decals)
-    v = Viewer(scene, size=(args.width, args.height), screenshot=args.screenshot, exit_after=args.exit_after)
+    scene, width, height, _ = _scene_from_args(args)
+    v = Viewer(scene, size=(width, height), screenshot=args.screenshot, exit_after=args.exit_after)
     v.run()
     if args.screenshot:
         print(f"wrote {args.screenshot} after {v.frames} frames ({v.frame_ms:.0f} ms/frame)")
+
+
+def _cmd_data(args):
+    from ..research import datasets
+
+    names = datasets.expand(args.names)
+    if args.action == "list":
+        for name in names:
+            print(f"{name:52s} {datasets.where(name)}")
+        return
+    for name in names:
+        print(f"{name}: {datasets.fetch(name)}", flush=True)
 
 
 def _cmd_bench(args):
@@ -256,7 +350,7 @@ def main(argv=None) -> int:
     _quiet_wayland_probe()
     try:
         commands = {"demo": _cmd_demo, "render": _cmd_render, "view": _cmd_view, "bench": _cmd_bench,
-                    "study": _cmd_study, "info": _cmd_info}
+                    "study": _cmd_study, "data": _cmd_data, "info": _cmd_info}
         commands[args.command](args)
     except (DecalmapsError, NoGPUError) as exc:
         print(f"decalmaps: error: {exc}", file=sys.stderr)

@@ -12,30 +12,19 @@ from __future__ import annotations
 import numpy as np
 
 from ..scene.layers import ColormapLayer, DecalLayer, PointLayer
+from ..scene.layers.mapping import single_colour, value_range
 
 __all__ = ["legend_image", "with_legend"]
 
 
-def _tint_rgb(tint) -> np.ndarray:
-    """The layer's tint when it is one colour (per-decal tints are not shown in the key)."""
-    from ..core.colors import to_rgba
-    from ..scene.layers import _is_colour
-
-    if (isinstance(tint, str) and _is_colour(tint)) or isinstance(tint, tuple):
-        return np.asarray(to_rgba(tint))[:3]
-    return np.ones(3)
-
-
 def _bins(layer, surface):
     """(value range per image, label) of a decal layer whose images are picked by data."""
-    from ..scene.layers import _range
-
-    names = (layer.image_by,) if isinstance(layer.image_by, str) else tuple(layer.image_by)
+    names = layer.image_names()
     if len(names) != 1:
         return None
     att = surface[names[0]]
     full = att.values if att.kind != "vector" else np.linalg.norm(att.values, axis=1)
-    lo, hi = _range(full, layer.clim, names[0])
+    lo, hi = value_range(full, layer.clim, names[0])
     k = layer.decal_map.n_images
     edges = np.linspace(lo, hi, k + 1)
     return [(edges[i], edges[i + 1]) for i in range(k)], names[0]
@@ -98,7 +87,7 @@ def legend_image(scene, *, height: int = 1024, width: int = 320, dpi: int = 100)
                 ax = fig.add_axes([0.05 + j * (0.9 / k), top - slot * 0.2 - cell * width / height, cell,
                                    cell * width / height])
                 tinted = img.copy()
-                tinted[..., :3] *= _tint_rgb(layer.tint)
+                tinted[..., :3] *= single_colour(layer.tint)
                 ax.imshow(np.clip(tinted, 0, 1))
                 ax.set_xticks([])
                 ax.set_yticks([])

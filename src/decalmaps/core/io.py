@@ -23,6 +23,10 @@ from .surface import Surface
 __all__ = ["read_mesh", "as_surface"]
 
 
+#: formats whose convention is +y up (graphics: scanned and modelled objects); others are +z up
+Y_UP_SUFFIXES = (".obj", ".ply", ".off", ".gltf", ".glb")
+
+
 def read_mesh(path, *, progress: bool = False) -> Surface:
     """Read a surface mesh file.
 
@@ -33,11 +37,21 @@ def read_mesh(path, *, progress: bool = False) -> Surface:
     progress : bool
         Print what is being read (useful for big meshes).
 
+    The surface's ``up`` is +y for OBJ, PLY, OFF and glTF files (their convention) and +z
+    otherwise; :meth:`Surface.with_up` changes it.
+
     Examples
     --------
     >>> surf = read_mesh("bumpy.off")  # doctest: +SKIP
     """
     p = Path(os.fspath(path))
+    surface = _read(p, progress)
+    if p.suffix.lower() in Y_UP_SUFFIXES:
+        surface = surface.with_up((0.0, 1.0, 0.0))
+    return surface
+
+
+def _read(p: Path, progress: bool) -> Surface:
     if not p.exists():
         raise DecalmapsError(f"mesh file not found: {p}")
     if progress:

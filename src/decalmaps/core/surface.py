@@ -102,6 +102,10 @@ class Surface:
         Per-vertex normals; area-weighted normals are computed when omitted.
     point_data, cell_data : mapping of str to array_like, optional
         Per-vertex and per-face attributes (names as in PyVista).
+    up : (3,) array_like, optional
+        The surface's up direction, the default up of cameras that frame it; +z when not given.
+        :func:`~decalmaps.read_mesh` sets +y for the formats whose convention it is (OBJ, PLY,
+        OFF: scanned and modelled objects), so a scanned model stands on its feet.
 
     Examples
     --------
@@ -119,7 +123,13 @@ class Surface:
         normals=None,
         point_data: Mapping | None = None,
         cell_data: Mapping | None = None,
+        up=None,
     ):
+        up = (0.0, 0.0, 1.0) if up is None else up
+        up_arr = np.asarray(up, dtype=np.float64)
+        if up_arr.shape != (3,) or not np.isfinite(up_arr).all() or not np.any(up_arr):
+            raise DecalmapsError(f"up must be a non-zero (x, y, z), got {up!r}")
+        self._up = up_arr / np.linalg.norm(up_arr)
         v = np.array(vertices, dtype=np.float64, copy=True)
         if v.ndim != 2 or v.shape[1] != 3:
             raise DecalmapsError(f"vertices must have shape (n, 3), got {v.shape}")
@@ -223,6 +233,21 @@ class Surface:
     def normals(self) -> np.ndarray:
         """(n, 3) unit vertex normals."""
         return _readonly(self._normals)
+
+    @property
+    def up(self) -> np.ndarray:
+        """Unit up direction: the default ``up`` of :meth:`Camera.fit`."""
+        return self._up.copy()
+
+    def with_up(self, up) -> "Surface":
+        """The same surface with another up direction (shares the arrays)."""
+        new = Surface.__new__(Surface)
+        new.__dict__.update(self.__dict__)
+        u = np.asarray(up, dtype=np.float64)
+        if u.shape != (3,) or not np.isfinite(u).all() or not np.any(u):
+            raise DecalmapsError(f"up must be a non-zero (x, y, z), got {up!r}")
+        new._up = u / np.linalg.norm(u)
+        return new
 
     @property
     def n_vertices(self) -> int:

@@ -12,55 +12,14 @@ to the surface, and geographic latitude / longitude on a globe.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-
 import numpy as np
 
 from ..core.errors import DecalmapsError
 from ..core.surface import Surface
+from .decalset import DecalSet, Samples, decal_set, interpolate
 
-__all__ = ["Samples", "DecalSet", "uniform", "snap", "decal_set", "interpolate", "poisson", "importance",
-           "face_centers", "geographic", "latlon_to_xyz", "xyz_to_latlon"]
-
-
-@dataclass(frozen=True)
-class Samples:
-    """Points on a surface: ``points`` (n, 3), ``faces`` (n,) triangle ids, ``bary`` (n, 3)."""
-
-    points: np.ndarray
-    faces: np.ndarray
-    bary: np.ndarray
-
-    def __len__(self) -> int:
-        return len(self.faces)
-
-
-@dataclass
-class DecalSet:
-    """Decals as struct-of-arrays (DESIGN.md); every array has one row per decal."""
-
-    center: np.ndarray       # (n, 3) world
-    normal: np.ndarray       # (n, 3) unit surface normal at the centre
-    tangent_u: np.ndarray    # (n, 3) unit tangent: the image's +u direction
-    radius: np.ndarray       # (n,) sphere radius, world units
-    decal_index: np.ndarray  # (n,) image in the decal map
-    tint: np.ndarray         # (n, 4) RGBA multiplier
-    opacity: np.ndarray      # (n,) in [0, 1]
-    order: np.ndarray        # (n,) draw order: higher is drawn later (on top)
-    face: np.ndarray         # (n,) triangle under the centre
-    data: dict = field(default_factory=dict)  # attribute name -> values at the centres
-
-    def __len__(self) -> int:
-        return len(self.radius)
-
-    def take(self, idx) -> "DecalSet":
-        """The decals at ``idx``, in that order."""
-        return DecalSet(**{k: (v[idx] if isinstance(v, np.ndarray) else {n: a[idx] for n, a in v.items()})
-                           for k, v in self.__dict__.items()})
-
-    def sorted(self) -> "DecalSet":
-        """The same decals in draw order (stable in the index for equal ``order``)."""
-        return self.take(np.argsort(self.order, kind="stable"))
+__all__ = ["Samples", "DecalSet", "STRATEGIES", "place", "auto_radius", "uniform", "snap", "decal_set", "interpolate", "poisson",
+           "importance", "face_centers", "geographic", "latlon_to_xyz", "xyz_to_latlon"]
 
 
 def uniform(surface: Surface, n: int, *, seed: int = 0) -> Samples:
@@ -190,54 +149,6 @@ def snap(surface: Surface, points, *, max_distance: float | None = None, on_far:
             if len(kept) == 0:
                 raise DecalmapsError("no point lies within max_distance of the surface")
     return Samples(best_q[kept], best_f[kept], best_b[kept]), kept
-
-
-def interpolate(surface: Surface, name: str, samples: Samples) -> np.ndarray:
-    """An attribute at sample points: barycentric for per-vertex data (nearest corner for
-    categorical data, which is never interpolated), the face's value for per-face data."""
-    att = surface[name]
-    if att.association == "cell":
-        return att.values[surface.face_origin[samples.faces]]
-    corner_vals = att.values[surface.faces[samples.faces]]  # (n, 3) or (n, 3, 3)
-    if att.kind == "categorical":
-        return corner_vals[np.arange(len(samples)), np.argmax(samples.bary, axis=1)]
-    if att.kind == "vector":
-        return np.einsum("nk,nkd->nd", samples.bary, corner_vals.astype(np.float64))
-    return np.einsum("nk,nk->n", samples.bary, corner_vals.astype(np.float64))
-
-
-def decal_set(surface: Surface, samples: Samples, *, radius=1.0, tangent_u=None, decal_index=0,
-              tint=(1.0, 1.0, 1.0, 1.0), opacity=1.0, order=None) -> DecalSet:
-    """Assemble a :class:`DecalSet` at samples, with normals and all attributes sampled there."""
-    from .param import default_tangent
-
-    n = len(samples)
-    if n == 0:
-        raise DecalmapsError("no decals to place: the placement returned no samples")
-    vn = surface.normals[surface.faces[samples.faces]]
-    normal = np.einsum("nk,nkd->nd", samples.bary, vn)
-    length = np.linalg.norm(normal, axis=1, keepdims=True)
-    normal = np.where(length > 1e-12, normal / np.maximum(length, 1e-300), surface.face_normals[samples.faces])
-    r = np.broadcast_to(np.asarray(radius, dtype=np.float64), (n,)).copy()
-    if not np.isfinite(r).all() or (r <= 0).any():
-        bad = r[~(np.isfinite(r) & (r > 0))][0]
-        raise DecalmapsError(f"radius must be finite and > 0, got {bad}")
-    op = np.broadcast_to(np.asarray(opacity, dtype=np.float64), (n,)).copy()
-    if not np.isfinite(op).all():
-        raise DecalmapsError("opacity contains NaN or inf")
-    data = {name: interpolate(surface, name, samples) for name in surface.attributes}
-    return DecalSet(
-        center=np.asarray(samples.points, dtype=np.float64),
-        normal=normal,
-        tangent_u=default_tangent(normal) if tangent_u is None else np.asarray(tangent_u, np.float64),
-        radius=r,
-        decal_index=np.broadcast_to(np.asarray(decal_index, np.int64), (n,)).copy(),
-        tint=np.broadcast_to(np.asarray(tint, np.float64), (n, 4)).copy(),
-        opacity=np.clip(op, 0.0, 1.0),
-        order=np.arange(n, dtype=np.float64) if order is None else np.asarray(order, np.float64),
-        face=np.asarray(samples.faces, np.int64),
-        data=data,
-    )
 
 
 # ---------------------------------------------------------------------- more strategies
@@ -436,3 +347,81 @@ def geographic(surface: Surface, lat, lon, *, radius: float | None = None, max_d
     """
     r = float(np.mean(np.linalg.norm(surface.vertices, axis=1))) if radius is None else float(radius)
     return snap(surface, latlon_to_xyz(lat, lon, radius=r).reshape(-1, 3), max_distance=max_distance, on_far=on_far)
+
+
+_by_importance = importance  # place() takes a keyword of the same name
+
+#: the strategies :func:`place` knows by name
+STRATEGIES = ("uniform", "poisson", "importance", "faces")
+
+
+def place(surface: Surface, centers="uniform", *, count: int | None = None, spacing=None,
+          importance: str | None = None, seed: int = 0, max_distance: float | None = None) -> Samples:
+    """Decal centres by strategy name or from given positions: the one dispatch that layers,
+    specs and the command line share.
+
+    Parameters
+    ----------
+    centers : str, (n, 3) array_like, {"lat": ..., "lon": ...} or Samples
+        A strategy of :data:`STRATEGIES`, points to snap to the surface, geographic positions,
+        or samples used as they are.
+    count : int, optional
+        Number of decals (``uniform``, ``poisson`` by count, ``importance``); 1000 when not given.
+    spacing : float or (r_lo, r_hi), optional
+        ``poisson``: the disc radius (instead of a count); ``importance``: the radius range.
+    importance : str, optional
+        The attribute that drives ``importance`` placement.
+
+    Examples
+    --------
+    >>> from decalmaps.core import shapes
+    >>> len(place(shapes.icosphere(subdivisions=2), "uniform", count=50))
+    50
+    """
+    if isinstance(centers, Samples):
+        return centers
+    if isinstance(centers, dict):
+        if set(centers) != {"lat", "lon"}:
+            raise DecalmapsError(f"centers as a dict must be {{'lat': ..., 'lon': ...}}, got keys {sorted(centers)}")
+        return geographic(surface, centers["lat"], centers["lon"], max_distance=max_distance)[0]
+    if isinstance(centers, str):
+        n = 1000 if count is None else count
+        if centers == "uniform":
+            return uniform(surface, n, seed=seed)
+        if centers == "poisson":
+            if spacing is not None:
+                return poisson(surface, radius=float(spacing), seed=seed)
+            return poisson(surface, count=n, seed=seed)
+        if centers == "importance":
+            if importance is None or spacing is None or np.ndim(spacing) != 1:
+                raise DecalmapsError("centers='importance' needs importance=<attribute> and spacing=(r_lo, r_hi)")
+            return _by_importance(surface, importance, radius_range=spacing, count=count, seed=seed)
+        if centers == "faces":
+            return face_centers(surface)
+        raise DecalmapsError(f"centers must be one of {STRATEGIES}, points, lat/lon, Samples or a DecalSet, "
+                             f"got {centers!r}")
+    return snap(surface, centers, max_distance=max_distance)[0]
+
+
+#: decals covering an average surface point under the automatic radius
+AUTO_COVERAGE = 1.0
+
+
+def auto_radius(area: float, count: int, *, coverage: float = AUTO_COVERAGE) -> float:
+    """The default decal radius for ``count`` decals on a surface of ``area``.
+
+    ``R = sqrt(coverage * area / (pi * count))``: the radius at which the decals' discs add up to
+    ``coverage`` times the surface area, so that an average point lies under ``coverage`` decals
+    whatever the mesh's units (the paper's future work 3). With uniform placement and the
+    default coverage of 1, about 63% of the surface lies under at least one decal.
+
+    Examples
+    --------
+    >>> round(auto_radius(4 * np.pi, 400), 4)
+    0.1
+    """
+    if not (np.isfinite(area) and area > 0):
+        raise DecalmapsError(f"auto_radius: surface area must be > 0, got {area}")
+    if count < 1:
+        raise DecalmapsError(f"auto_radius: need at least one decal, got {count}")
+    return float(np.sqrt(coverage * area / (np.pi * count)))

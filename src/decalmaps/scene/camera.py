@@ -79,10 +79,14 @@ class Camera:
 
     @classmethod
     def fit(cls, surface, *, azimuth: float = 30.0, elevation: float = 20.0, fov: float = 30.0,
-            up=(0.0, 0.0, 1.0), aspect: float = 1.25, margin: float = 1.05) -> "Camera":
+            up=None, aspect: float = 1.25, margin: float = 1.05) -> "Camera":
         """A camera that frames the whole surface, looking at its centre from the given angles
-        (degrees; azimuth about ``up`` from +x, elevation above the plane normal to ``up``)."""
+        (degrees; azimuth about ``up`` from +x, elevation above the plane normal to ``up``).
+        ``up`` defaults to the surface's own (:attr:`Surface.up`: +y for OBJ / PLY / OFF files,
+        +z otherwise)."""
         center, radius = surface.center, surface.radius
+        if up is None:
+            up = surface.up
         cam = cls(position=center + np.array([0, 0, 1.0]) * radius * 3, target=center, up=up, fov=fov)
         cam._place(azimuth, elevation, cls.fit_distance(radius, fov, aspect, margin))
         return cam

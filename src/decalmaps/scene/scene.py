@@ -18,7 +18,18 @@ from ..core.errors import DecalmapsError
 from ..core.io import as_surface
 from .layers import ColormapLayer, DecalLayer, PointLayer
 
-__all__ = ["Lighting", "Scene"]
+__all__ = ["Lighting", "Scene", "FRONTENDS"]
+
+#: what ``Scene.render`` / ``save`` / ``show`` call: installed by the package's top level (the one
+#: place that knows every layer), so this module names no GPU or application module
+FRONTENDS: dict = {}
+
+
+def _frontend(name):
+    try:
+        return FRONTENDS[name]
+    except KeyError:
+        raise DecalmapsError(f"Scene.{name}() needs the full package: import decalmaps") from None
 
 
 @dataclass
@@ -78,29 +89,18 @@ class Scene:
 
     def render(self, *, width: int = 1280, height: int = 1024, camera: Camera | None = None,
                renderer=None) -> np.ndarray:
-        """Render offscreen; returns an (height, width, 4) uint8 RGBA array."""
-        from ..render import Renderer
-
-        r = renderer or Renderer(width=width, height=height)
-        return r.render(self, camera=camera)
+        """Render offscreen; returns an (height, width, 4) uint8 RGBA array. For repeated frames
+        hold a :class:`~decalmaps.Renderer` (this makes a GPU device per call when none is given)."""
+        return _frontend("render")(self, width=width, height=height, camera=camera, renderer=renderer)
 
     def save(self, path, *, legend: bool = False, **kwargs) -> str:
         """Render and write a PNG (with ``legend=True``, the layers' legend to the right);
         returns the path."""
-        from ..app.image import save_png
-
-        img = self.render(**kwargs)
-        if legend:
-            from ..app.legend import with_legend
-
-            img = with_legend(img, self)
-        return save_png(img, path)
+        return _frontend("save")(self, path, legend=legend, **kwargs)
 
     def show(self, **kwargs):
         """Open the interactive viewer (a window, or a widget in Jupyter); see :func:`decalmaps.view`."""
-        from ..app.viewer import view
-
-        return view(self, **kwargs)
+        return _frontend("show")(self, **kwargs)
 
     def __repr__(self):
         return f"Scene({self.surface!r}, {len(self.layers)} layers)"

@@ -1,11 +1,12 @@
-"""Scene spec files: a TOML description of a scene, validated by pydantic.
+"""The scene spec: one pydantic model of a whole scene, the common form of every front door.
 
-A spec names a surface (a mesh file, relative to the spec, or a built-in shape), an ordered
-list of layers with the same keywords as the Python classes, a camera and the image size::
+A TOML file, the command line and a Python dict all become a :class:`SceneSpec`; one builder
+(:mod:`decalmaps.scene.builder`) turns it into a :class:`~decalmaps.Scene`. Every layer keyword of
+the Python API has a field here, with the same name::
 
     [surface]
-    file = "bunny.obj"              # or: shape = "bumpy_sphere" | "icosphere" | "plane"
-    point_data = { height = "z" }   # derived attributes: a vertex coordinate "x", "y" or "z"
+    file = "bunny.obj"                 # or: shape = "bumpy_sphere" | "icosphere" | "plane"
+    point_data = { height = "z", speed = "speed.npy", t = "table.csv:temperature" }
 
     [[layers]]
     type = "colormap"
@@ -16,8 +17,8 @@ list of layers with the same keywords as the Python classes, a camera and the im
     type = "decals"
     decals = ["arrow"]
     n_decals = 400
-    radius = 0.01
     orient = "random"
+    halo = true
 
     [camera]
     azimuth = 30
@@ -27,8 +28,11 @@ list of layers with the same keywords as the Python classes, a camera and the im
     width = 1280
     height = 1024
 
-Unknown keys are errors, and every error names the field at fault (``layers.1.radius``), in the
-words of the file, before anything is loaded or drawn.
+Array sources (``point_data``, ``cell_data``, ``centers``, ``points``, ``lat`` / ``lon``): ``"x"``,
+``"y"``, ``"z"`` (a vertex coordinate), ``"FILE.npy"``, ``"FILE.csv"`` (its only column, or
+``"FILE.csv:COLUMN"``), or inline numbers. Arrays the mesh file holds are attributes already.
+Every path is relative to the spec file. Unknown keys are errors, and every error names the field
+at fault (``layers.1.radius``) in the words of the file, before anything is loaded or drawn.
 """
 
 from __future__ import annotations
@@ -40,13 +44,20 @@ from typing import Annotated, Any, Literal, Optional, Union
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from ..core.errors import DecalmapsError
+from ..decals.param import ESTIMATORS
+from ..decals.placement import STRATEGIES
 
 if sys.version_info >= (3, 11):
     import tomllib
 else:  # pragma: no cover - Python 3.10
     import tomli as tomllib
 
-__all__ = ["load_spec", "scene_from_spec"]
+__all__ = ["SceneSpec", "load_spec", "parse_spec", "scene_from_spec", "build_scene"]
+
+Vec3 = tuple[float, float, float]
+Pair = tuple[float, float]
+#: an array: a source string (coordinate, .npy, .csv[:column]) or inline values
+ArraySource = Union[str, list[float], list[Vec3]]
 
 
 class _Strict(BaseModel):
@@ -56,155 +67,187 @@ class _Strict(BaseModel):
 class SurfaceSpec(_Strict):
     file: Optional[str] = None
     shape: Optional[Literal["bumpy_sphere", "icosphere", "plane"]] = None
-    point_data: dict[str, Literal["x", "y", "z"]] = Field(default_factory=dict)
+    point_data: dict[str, ArraySource] = Field(default_factory=dict)
+    cell_data: dict[str, ArraySource] = Field(default_factory=dict)
+    up: Optional[Vec3] = None
 
 
 class ColormapSpec(_Strict):
     type: Literal["colormap"]
     scalars: str
     cmap: Optional[str] = None
-    clim: Optional[tuple[float, float]] = None
+    clim: Optional[Pair] = None
     opacity: float = Field(1.0, ge=0, le=1)
     nan_color: str = "gray"
     n_colors: Optional[int] = Field(None, ge=1)
     categorical: Optional[bool] = None
+    visible: bool = True
+
+
+class HaloSpec(_Strict):
+    color: str = "black"
+    opacity: float = Field(0.5, ge=0, le=1)
+    width: float = Field(0.2, ge=0, le=2)
+    blur: float = Field(0.12, ge=0, le=1)
+
+
+class ZoomSpec(_Strict):
+    exponent: float = Field(1.0, ge=0, le=2)
+    min_scale: float = Field(0.1, gt=0, le=1)
+    max_scale: float = Field(4.0, ge=1)
+
+
+class LatLonSpec(_Strict):
+    lat: ArraySource
+    lon: ArraySource
 
 
 class DecalSpec(_Strict):
     type: Literal["decals"]
     decals: list[str] = Field(min_length=1)
-    centers: Union[Literal["uniform", "poisson", "importance", "faces"], list[tuple[float, float, float]]] = "uniform"
+    grid: Optional[tuple[int, int]] = None
+    image_by: Optional[Union[str, tuple[str, str]]] = None
+    clim: Optional[Union[Pair, tuple[Pair, Pair]]] = None
+    centers: Union[Literal[STRATEGIES], list[Vec3], LatLonSpec, str] = "uniform"
     n_decals: Optional[int] = Field(None, ge=1)
-    spacing: Optional[Union[float, tuple[float, float]]] = None
+    spacing: Optional[Union[float, Pair]] = None
     importance: Optional[str] = None
-    radius: float = Field(0.05, gt=0)
+    max_distance: Optional[float] = Field(None, gt=0)
+    seed: int = Field(0, ge=0)
+    radius: Optional[float] = Field(None, gt=0)
     scale: Optional[str] = None
+    scale_range: Optional[Pair] = None
+    factor: Pair = (0.3, 1.0)
+    zoom: Optional[Union[float, ZoomSpec]] = None
     opacity: Union[float, str] = 1.0
+    opacity_range: Optional[Pair] = None
+    opacity_factor: Pair = (0.2, 1.0)
     tint: str = "white"
-    image_by: Optional[str] = None
-    clim: Optional[tuple[float, float]] = None
-    orient: Optional[Union[str, tuple[float, float, float]]] = None
+    tint_cmap: Optional[str] = None
+    tint_clim: Optional[Pair] = None
+    halo: Union[bool, HaloSpec] = False
+    orient: Optional[Union[str, Vec3]] = None
     deform: bool = False
-    estimator: Literal["euclidean", "cosine", "isophotic", "parabolic"] = "euclidean"
+    estimator: Literal[ESTIMATORS] = "euclidean"
+    b: float = Field(5.0, ge=0)
+    max_angle: Optional[float] = Field(None, gt=0, le=180)
     method: Literal["direct", "sublayers", "quads"] = "direct"
-    halo: bool = False
+    criterion: Literal["overlap", "paper"] = "overlap"
+    order: Optional[Literal["sublayers"]] = None
     normal_map: bool = False
-    seed: int = 0
+    quad_offset: float = Field(0.01, ge=0)
+    visible: bool = True
 
 
 class PointSpec(_Strict):
     type: Literal["points"]
-    points: Optional[list[tuple[float, float, float]]] = None
-    lat: Optional[list[float]] = None
-    lon: Optional[list[float]] = None
+    points: Optional[ArraySource] = None
+    lat: Optional[ArraySource] = None
+    lon: Optional[ArraySource] = None
     size: float = Field(4.0, gt=0)
     color: str = "red"
+    cmap: Optional[str] = None
+    clim: Optional[Pair] = None
     opacity: float = Field(1.0, ge=0, le=1)
+    max_distance: Optional[float] = Field(None, gt=0)
+    zoom: Optional[Union[float, ZoomSpec]] = None
+    visible: bool = True
 
 
 class CameraSpec(_Strict):
     azimuth: float = 30.0
     elevation: float = Field(20.0, ge=-89, le=89)
     fov: float = Field(30.0, ge=1, le=170)
-    up: tuple[float, float, float] = (0.0, 0.0, 1.0)
+    up: Optional[Vec3] = None
     zoom: float = Field(1.0, gt=0)
+    position: Optional[Vec3] = None
+    target: Optional[Vec3] = None
+
+
+class LightingSpec(_Strict):
+    enabled: bool = True
+    ambient: float = Field(0.3, ge=0)
+    diffuse: float = Field(0.7, ge=0)
+    specular: float = Field(0.25, ge=0)
+    shininess: float = Field(32.0, ge=0)
 
 
 class RenderSpec(_Strict):
     width: int = Field(1280, ge=1, le=16384)
     height: int = Field(1024, ge=1, le=16384)
     background: str = "white"
-    lighting: bool = True
+    surface_color: str = "lightgray"
+    lighting: Union[bool, LightingSpec] = True
     legend: bool = False
 
 
+LayerSpec = Annotated[Union[ColormapSpec, DecalSpec, PointSpec], Field(discriminator="type")]
+
+
 class SceneSpec(_Strict):
+    """A whole scene; see the module docstring for the file form."""
+
     surface: SurfaceSpec
-    layers: list[Annotated[Union[ColormapSpec, DecalSpec, PointSpec], Field(discriminator="type")]] = \
-        Field(default_factory=list)
+    layers: list[LayerSpec] = Field(default_factory=list)
     camera: CameraSpec = Field(default_factory=CameraSpec)
     render: RenderSpec = Field(default_factory=RenderSpec)
+
+
+_TAGS = ("colormap", "decals", "points", "float", "str", "list[float]", "list[tuple[float, float, float]]",
+         "tuple[float, float]", "tuple[float, float, float]", "LatLonSpec", "ZoomSpec", "HaloSpec", "bool",
+         "LightingSpec")
 
 
 def _explain(exc: ValidationError, source: str) -> str:
     lines = []
     for err in exc.errors():
-        where = ".".join(str(x) for x in err["loc"] if not (isinstance(x, str) and x in ("colormap", "decals", "points")))
-        lines.append(f"{where}: {err['msg']}")
-    return f"{source}: invalid scene spec\n  " + "\n  ".join(lines)
+        loc = [str(x) for x in err["loc"] if str(x) not in _TAGS and not str(x).startswith(("literal[", "tuple[",
+                                                                                              "function-"))]
+        lines.append(f"{'.'.join(loc)}: {err['msg']}")
+    return f"{source}: invalid scene spec\n  " + "\n  ".join(dict.fromkeys(lines))
+
+
+def parse_spec(data: dict, *, source: str = "spec") -> SceneSpec:
+    """Validate a spec given as a dict (the parsed TOML, or one built in code)."""
+    try:
+        spec = SceneSpec.model_validate(data)
+    except ValidationError as exc:
+        raise DecalmapsError(_explain(exc, source)) from None
+    if (spec.surface.file is None) == (spec.surface.shape is None):
+        raise DecalmapsError(f"{source}: surface: give exactly one of file or shape")
+    return spec
 
 
 def load_spec(path) -> tuple[SceneSpec, Path]:
-    """Parse and validate a TOML scene spec; returns the spec and the folder it is relative to."""
+    """Parse and validate a TOML scene spec; returns the spec and the folder its paths are
+    relative to."""
     p = Path(path)
-    if not p.exists():
-        raise DecalmapsError(f"spec file not found: {p}")
+    if not p.is_file():
+        raise DecalmapsError(f"spec file not found: {p}" if not p.exists() else f"spec {p} is not a file")
     try:
-        raw: Any = tomllib.loads(p.read_text())
+        raw: Any = tomllib.loads(p.read_text(encoding="utf-8"))
+    except UnicodeDecodeError as exc:
+        raise DecalmapsError(f"{p}: not UTF-8 text ({exc.reason} at byte {exc.start})") from None
     except tomllib.TOMLDecodeError as exc:
         raise DecalmapsError(f"{p}: not valid TOML ({exc})") from None
-    try:
-        spec = SceneSpec.model_validate(raw)
-    except ValidationError as exc:
-        raise DecalmapsError(_explain(exc, str(p))) from None
-    if (spec.surface.file is None) == (spec.surface.shape is None):
-        raise DecalmapsError(f"{p}: surface: give exactly one of file or shape")
-    return spec, p.parent
+    return parse_spec(raw, source=str(p)), p.parent
+
+
+def build_scene(spec: SceneSpec, root=".", *, source: str = "spec"):
+    """The :class:`~decalmaps.Scene` a spec describes (paths relative to ``root``); see
+    :func:`decalmaps.scene.builder.build`."""
+    from .builder import build
+
+    return build(spec, Path(root), source=source)
 
 
 def scene_from_spec(path):
-    """A :class:`Scene` (and its render settings) from a TOML spec file.
+    """A :class:`Scene` and its render settings from a TOML spec file.
 
     Examples
     --------
     >>> scene, render = scene_from_spec("bunny.toml")  # doctest: +SKIP
     >>> img = scene.render(width=render.width, height=render.height)  # doctest: +SKIP
     """
-    from ..core import shapes
-    from .camera import Camera
-    from ..decals.decalmap import DecalMap
-    from ..core.io import read_mesh
-    from .layers import ColormapLayer, DecalLayer, PointLayer
-    from .scene import Scene
-
     spec, root = load_spec(path)
-    s = spec.surface
-    if s.file is not None:
-        f = Path(s.file)
-        surf = read_mesh(f if f.is_absolute() else root / f)
-    elif s.shape == "bumpy_sphere":
-        surf = shapes.bumpy_sphere()[0]
-    elif s.shape == "icosphere":
-        surf = shapes.icosphere(subdivisions=5)
-    else:
-        surf = shapes.plane()
-    if s.point_data:
-        surf = surf.with_data(point_data={name: surf.vertices[:, "xyz".index(axis)]
-                                          for name, axis in s.point_data.items()})
-    layers = []
-    for i, L in enumerate(spec.layers):
-        try:
-            if isinstance(L, ColormapSpec):
-                layers.append(ColormapLayer(L.scalars, cmap=L.cmap, clim=L.clim, opacity=L.opacity,
-                                            nan_color=L.nan_color, n_colors=L.n_colors, categorical=L.categorical))
-            elif isinstance(L, DecalSpec):
-                kw = L.model_dump(exclude={"type", "decals", "centers", "halo"})
-                centers = L.centers if isinstance(L.centers, str) else [list(c) for c in L.centers]
-                layers.append(DecalLayer(DecalMap(L.decals), centers=centers, halo=L.halo or None,
-                                         **{k: v for k, v in kw.items() if v is not None or k in ("orient",)}))
-            else:
-                if L.points is not None:
-                    where = [list(p) for p in L.points]
-                elif L.lat is not None and L.lon is not None:
-                    where = {"lat": L.lat, "lon": L.lon}
-                else:
-                    raise DecalmapsError("give points or lat and lon")
-                layers.append(PointLayer(where, size=L.size, color=L.color, opacity=L.opacity))
-        except DecalmapsError as exc:
-            raise DecalmapsError(f"{path}: layers.{i}: {exc}") from None
-    c = spec.camera
-    cam = Camera.fit(surf, azimuth=c.azimuth, elevation=c.elevation, fov=c.fov, up=c.up,
-                     aspect=spec.render.width / spec.render.height)
-    cam.zoom(c.zoom)
-    scene = Scene(surf, layers=layers, camera=cam, lighting=spec.render.lighting, background=spec.render.background)
-    return scene, spec.render
+    return build_scene(spec, root, source=str(path)), spec.render

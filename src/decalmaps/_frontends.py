@@ -1,0 +1,37 @@
+"""The composition root: what ``Scene.render``, ``Scene.save`` and ``Scene.show`` do.
+
+``scene/`` must not import ``render/`` or ``app/`` (the import-direction test holds it to
+that), yet a scene should render itself in one call. The top of the package, which sits above
+every layer, installs these functions into :data:`decalmaps.scene.scene.FRONTENDS`; each imports
+its GPU or window code on first use, so ``import decalmaps`` stays free of wgpu.
+"""
+
+from __future__ import annotations
+
+
+def render(scene, *, width, height, camera=None, renderer=None):
+    from .render import Renderer
+
+    r = renderer or Renderer(width=width, height=height)
+    return r.render(scene, camera=camera)
+
+
+def save(scene, path, *, legend=False, **kwargs):
+    from .app.image import save_png
+
+    img = render(scene, width=kwargs.pop("width", 1280), height=kwargs.pop("height", 1024), **kwargs)
+    if legend:
+        from .app.legend import with_legend
+
+        img = with_legend(img, scene)
+    return save_png(img, path)
+
+
+def show(scene, **kwargs):
+    from .app.viewer import view
+
+    return view(scene, **kwargs)
+
+
+def install(frontends: dict) -> None:
+    frontends.update(render=render, save=save, show=show)

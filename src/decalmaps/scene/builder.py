@@ -1,0 +1,172 @@
+"""The one scene builder: :class:`~decalmaps.scene.spec.SceneSpec` -> :class:`~decalmaps.Scene`.
+
+The TOML loader, the command line and ``dm.build_scene`` all end here, so a scene means the same
+whichever door it came through. Array sources are resolved against the spec's folder; every
+error names the field (``layers.1.centers``) and the file.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from ..core import shapes
+from ..core.errors import DecalmapsError
+from ..core.io import read_mesh
+from ..decals.decalmap import DecalMap
+from ..decals.placement import STRATEGIES
+from .camera import Camera
+from .interaction import ZoomLaw
+from .layers import ColormapLayer, DecalLayer, Halo, PointLayer
+from .scene import Lighting, Scene
+from .spec import ColormapSpec, DecalSpec, LatLonSpec, SceneSpec, ZoomSpec
+
+__all__ = ["build", "read_array"]
+
+
+def read_array(source, root: Path, *, surface=None, field: str = "array") -> np.ndarray:
+    """An array from a spec value: inline numbers, a vertex coordinate ``x|y|z`` (needs the
+    surface), ``FILE.npy`` or ``FILE.csv[:COLUMN]`` relative to ``root``."""
+    if not isinstance(source, str):
+        return np.asarray(source, dtype=np.float64)
+    if source in ("x", "y", "z") and surface is not None:
+        return surface.vertices[:, "xyz".index(source)].copy()
+    name, _, column = source.partition(":") if source.lower().split(":")[0].endswith(".csv") else (source, "", "")
+    path = Path(name) if Path(name).is_absolute() else root / name
+    suffix = path.suffix.lower()
+    if suffix not in (".npy", ".csv"):
+        raise DecalmapsError(f"{field}: {source!r} is not a coordinate (x, y, z), a .npy or a .csv file")
+    if not path.is_file():
+        raise DecalmapsError(f"{field}: array file not found: {path}")
+    if suffix == ".npy":
+        try:
+            arr = np.load(path, allow_pickle=False)
+        except ValueError as exc:
+            raise DecalmapsError(f"{field}: {path} is not a numeric .npy file ({exc})") from None
+        if arr.dtype.kind not in "biuf":
+            raise DecalmapsError(f"{field}: {path} holds {arr.dtype} values, not numbers")
+        return arr
+    return _read_csv(path, column, field)
+
+
+def _read_csv(path: Path, column: str, field: str) -> np.ndarray:
+    import csv
+
+    with open(path, newline="", encoding="utf-8") as fh:
+        rows = list(csv.reader(fh))
+    if not rows:
+        raise DecalmapsError(f"{field}: {path} is empty")
+    header = rows[0]
+    numeric_header = all(_is_number(x) for x in header)
+    body = rows if numeric_header else rows[1:]
+    if column:
+        if numeric_header or column not in header:
+            raise DecalmapsError(f"{field}: {path} has no column {column!r} (columns: {', '.join(header)})")
+        cols = [header.index(column)]
+    else:
+        cols = list(range(len(header)))
+    try:
+        arr = np.array([[float(r[c]) for c in cols] for r in body if r], dtype=np.float64)
+    except (ValueError, IndexError) as exc:
+        raise DecalmapsError(f"{field}: {path}: a row is not numeric ({exc})") from None
+    return arr[:, 0] if arr.ndim == 2 and arr.shape[1] == 1 else arr
+
+
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
+
+
+def _surface(spec: SceneSpec, root: Path):
+    s = spec.surface
+    if s.file is not None:
+        f = Path(s.file)
+        surf = read_mesh(f if f.is_absolute() else root / f, progress=True)
+    elif s.shape == "bumpy_sphere":
+        surf = shapes.bumpy_sphere()[0]
+    elif s.shape == "icosphere":
+        surf = shapes.icosphere(subdivisions=5)
+    else:
+        surf = shapes.plane()
+    pd = {k: read_array(v, root, surface=surf, field=f"surface.point_data.{k}") for k, v in s.point_data.items()}
+    cd = {k: read_array(v, root, surface=surf, field=f"surface.cell_data.{k}") for k, v in s.cell_data.items()}
+    if pd or cd:
+        surf = surf.with_data(point_data=pd or None, cell_data=cd or None)
+    if s.up is not None:
+        surf = surf.with_up(s.up)
+    return surf
+
+
+def _zoom(z):
+    if z is None:
+        return None
+    if isinstance(z, ZoomSpec):
+        return ZoomLaw(exponent=z.exponent, min_scale=z.min_scale, max_scale=z.max_scale)
+    return ZoomLaw(exponent=float(z))
+
+
+def _latlon(ll: LatLonSpec, root, field):
+    return {"lat": read_array(ll.lat, root, field=f"{field}.lat"), "lon": read_array(ll.lon, root, field=f"{field}.lon")}
+
+
+def _decal_layer(L: DecalSpec, root: Path, surf, field: str) -> DecalLayer:
+    images = [d if not d.lower().endswith((".png", ".jpg", ".jpeg")) or Path(d).is_absolute() else str(root / d)
+              for d in L.decals]
+    decal_map = DecalMap(images, shape=L.grid)
+    if isinstance(L.centers, LatLonSpec):
+        centers = _latlon(L.centers, root, f"{field}.centers")
+    elif isinstance(L.centers, str) and L.centers not in STRATEGIES:
+        centers = read_array(L.centers, root, field=f"{field}.centers")
+    elif isinstance(L.centers, list):
+        centers = np.asarray(L.centers, np.float64)
+    else:
+        centers = L.centers
+    halo = (Halo() if L.halo else None) if isinstance(L.halo, bool) else Halo(**L.halo.model_dump())
+    kw = L.model_dump(exclude={"type", "decals", "grid", "centers", "halo", "zoom", "orient"})
+    return DecalLayer(decal_map, centers=centers, halo=halo, zoom=_zoom(L.zoom),
+                      orient=list(L.orient) if isinstance(L.orient, tuple) else L.orient, **kw)
+
+
+def _point_layer(L, root: Path, surf, field: str) -> PointLayer:
+    if L.points is not None:
+        where = read_array(L.points, root, field=f"{field}.points")
+    elif L.lat is not None and L.lon is not None:
+        where = {"lat": read_array(L.lat, root, field=f"{field}.lat"),
+                 "lon": read_array(L.lon, root, field=f"{field}.lon")}
+    else:
+        raise DecalmapsError("give points, or lat and lon")
+    kw = L.model_dump(exclude={"type", "points", "lat", "lon", "zoom"})
+    return PointLayer(where, zoom=_zoom(L.zoom), **kw)
+
+
+def build(spec: SceneSpec, root: Path, *, source: str = "spec") -> Scene:
+    """The scene of ``spec``, arrays and files relative to ``root``."""
+    surf = _surface(spec, root)
+    layers = []
+    for i, L in enumerate(spec.layers):
+        field = f"layers.{i}"
+        try:
+            if isinstance(L, ColormapSpec):
+                layers.append(ColormapLayer(**L.model_dump(exclude={"type"})))
+            elif isinstance(L, DecalSpec):
+                layers.append(_decal_layer(L, root, surf, field))
+            else:
+                layers.append(_point_layer(L, root, surf, field))
+        except DecalmapsError as exc:
+            raise DecalmapsError(f"{source}: {field}: {exc}") from None
+    r, c = spec.render, spec.camera
+    try:
+        cam = Camera.fit(surf, azimuth=c.azimuth, elevation=c.elevation, fov=c.fov, up=c.up, aspect=r.width / r.height)
+        if c.position is not None or c.target is not None:
+            cam = Camera(position=cam.position if c.position is None else c.position,
+                         target=cam.target if c.target is None else c.target, up=cam.up, fov=c.fov)
+        cam.zoom(c.zoom)
+    except DecalmapsError as exc:
+        raise DecalmapsError(f"{source}: camera: {exc}") from None
+    lighting = r.lighting if isinstance(r.lighting, bool) else Lighting(**r.lighting.model_dump())
+    return Scene(surf, layers=layers, camera=cam, lighting=lighting, background=r.background,
+                 surface_color=r.surface_color)

@@ -1,0 +1,53 @@
+"""What every layer shares: checked attributes and a description cached per surface.
+
+A layer is a description of intent (``scalars``, ``radius``, ``orient``, ...). Every public
+attribute is validated by one checker, ``_check_<name>``, whether it is set by the constructor
+or later (``layer.radius = 0.1``), so a value is checked in one place only. Setting an attribute
+that feeds the description drops the cached description, so the change shows on the next frame;
+the attributes in ``_PER_FRAME`` are read by the renderer every frame and keep the cache.
+"""
+
+from __future__ import annotations
+
+__all__ = ["Layer"]
+
+
+class Layer:
+    """Base of :class:`ColormapLayer`, :class:`DecalLayer` and :class:`PointLayer`."""
+
+    _PER_FRAME: frozenset = frozenset({"visible"})
+
+    def __setattr__(self, name, value):
+        if not name.startswith("_"):
+            check = getattr(type(self), f"_check_{name}", None)
+            if check is not None:
+                value = check(self, value)
+            if name not in self._PER_FRAME:
+                object.__setattr__(self, "_stale", True)
+        object.__setattr__(self, name, value)
+        if not name.startswith("_") and getattr(self, "_ready", False):
+            self._check_combination()
+
+    def _finish_init(self) -> None:
+        """Called at the end of a constructor: from here on, assignments re-check the layer."""
+        object.__setattr__(self, "_ready", True)
+        self._check_combination()
+
+    def _check_combination(self) -> None:
+        """Checks that involve several attributes (a subclass's rules)."""
+
+    def _check_visible(self, value):
+        return bool(value)
+
+    def describe(self, surface):
+        """What the renderer draws for this layer on ``surface`` (cached until an attribute changes)."""
+        cache = self.__dict__.get("_desc")
+        if cache is not None and cache[0] is surface and not self.__dict__.get("_stale", True):
+            return cache[1]
+        desc = self._describe(surface)
+        object.__setattr__(self, "_desc", (surface, desc))
+        object.__setattr__(self, "_stale", False)
+        return desc
+
+    def _describe(self, surface):  # pragma: no cover - abstract
+        raise NotImplementedError

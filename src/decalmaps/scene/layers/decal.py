@@ -1,0 +1,382 @@
+"""The decal layer: decals from a decal map, placed, sized, faded, tinted, picked, oriented and
+deformed by data (paper Secs. 3-5).
+
+The keywords group as: *which images* (``decals``, ``image_by``, ``clim``); *where*
+(``centers``, ``n_decals``, ``spacing``, ``importance``, ``max_distance``, ``seed``); *how big*
+(``radius``, ``scale``, ``scale_range``, ``factor``, ``zoom``); *how opaque and what colour*
+(``opacity``, ``opacity_range``, ``opacity_factor``, ``tint``, ``tint_cmap``, ``tint_clim``,
+``halo``); *which way* (``orient``, ``deform``); *the parametrization* (``estimator``, ``b``,
+``max_angle``); *how it is drawn* (``method``, ``criterion``, ``order``, ``normal_map``,
+``quad_offset``). Every one is checked by one ``_check_<name>``, at construction and on
+assignment.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ...core.colors import to_rgba
+from ...core.errors import DecalmapsError
+from ...decals import param, placement
+from ...decals.decalmap import DecalMap
+from ...decals.decalset import DecalSet, Samples
+from ...decals.sublayers import CRITERIA, split
+from ..interaction import ZoomLaw
+from .base import Layer
+from .halo import Halo
+from .mapping import magnitude, per_decal, tints, value_range
+
+__all__ = ["DecalLayer", "DecalDescription", "METHODS"]
+
+METHODS = ("direct", "sublayers", "quads")
+
+
+@dataclass(frozen=True)
+class DecalDescription:
+    decals: DecalSet  # sorted in draw order
+    decal_map: DecalMap
+    estimator: str
+    b: float
+    deform_values: np.ndarray | None  # (n, 3) float32 per vertex or per triangle
+    deform_per_face: bool
+    max_angle: float | None
+    method: str
+    sublayer: np.ndarray | None = None  # (n,) sub-layer of each decal (method "sublayers")
+    criterion: str = "overlap"
+
+    @property
+    def n_sublayers(self) -> int:
+        return 0 if self.sublayer is None or len(self.sublayer) == 0 else int(self.sublayer.max()) + 1
+
+
+def _unit_interval(name, value):
+    if isinstance(value, str):
+        return value
+    arr = np.asarray(value, dtype=np.float64)
+    if not np.all(np.isfinite(arr) & (arr >= 0) & (arr <= 1)):
+        raise DecalmapsError(f"{name} must be in [0, 1] or an attribute name, got {value}")
+    return value if arr.ndim else float(arr)
+
+
+def _pair(name, value, *, positive=False):
+    if value is None:
+        return None
+    try:
+        lo, hi = (float(x) for x in value)
+    except (TypeError, ValueError):
+        raise DecalmapsError(f"{name} must be two numbers (lo, hi), got {value!r}") from None
+    if not (np.isfinite(lo) and np.isfinite(hi)) or (positive and (lo <= 0 or hi <= 0)):
+        raise DecalmapsError(f"{name} must be two finite numbers{' > 0' if positive else ''}, got {value!r}")
+    return (lo, hi)
+
+
+class DecalLayer(Layer):
+    """A layer of decals.
+
+    Parameters
+    ----------
+    decals : DecalMap, str or image
+        The decal map, or a glyph name / image for a one-image map.
+    centers : {"uniform", "poisson", "importance", "faces"}, (n, 3) points, {"lat", "lon"}, Samples or DecalSet
+        Where the decals go (:func:`decalmaps.placement.place`); a DecalSet is used as given.
+    n_decals : int, optional
+        How many (strategies that take a count); 1000 by default.
+    spacing : float or (r_lo, r_hi), optional
+        ``poisson``: disc radius instead of a count; ``importance``: the radius range.
+    importance : str, optional
+        Attribute driving ``importance`` placement.
+    radius : float, optional
+        Sphere radius in the surface's units. By default derived from the surface's area and the
+        decal count (:func:`decalmaps.placement.auto_radius`: an average point under one decal).
+    scale, scale_range, factor
+        Size by an attribute: radius x a factor in ``factor`` mapped linearly over ``scale_range``.
+    opacity : float, (n,) array or str; opacity_range, opacity_factor
+        Opacity, or by an attribute like ``scale``.
+    tint : colour, (n, 3|4) array or str; tint_cmap, tint_clim
+        Colour multiplier, or an attribute through a colour map.
+    image_by : str or (str, str), optional
+        Attribute(s) that pick the image of a 1D (2D) decal map, over ``clim``.
+    orient : None, "random", str or (x, y, z)
+        Tangent direction: default frame, seeded random, a vector attribute, or a direction.
+    deform : bool
+        Bend each decal along the ``orient`` vector field (eq. 5, with our sign).
+    estimator : {"euclidean", "cosine", "isophotic", "parabolic"}; b; max_angle
+        The radial coordinate (Sec. 3.2; ``parabolic`` is ours), the isophotic exponent, and the
+        optional normal guard in degrees.
+    method : {"direct", "sublayers", "quads"}
+        ``direct`` (ours, default): one instanced draw, no preprocessing. ``sublayers``: the
+        paper's pipeline (Algorithm 1 split, SM-buffer passes, mapping pass), the faithful
+        reference; sub-layer 0 is drawn on top. ``quads``: the quad-glyph baseline (flat
+        textured squares in the tangent planes), lifted by ``quad_offset`` radii.
+    criterion : {"overlap", "paper"}
+        Sphere intersection test of the sub-layer split (see :mod:`decalmaps.decals.sublayers`).
+    order : None, (n,) array or "sublayers"
+        Draw order, higher on top; ``"sublayers"`` makes ``direct`` reproduce ``sublayers``.
+    zoom : ZoomLaw, optional
+        Tie the radius to the zoom (details on demand): ``radius`` holds at the fit view.
+    halo : Halo or True, optional
+    normal_map : bool
+        The images are normal maps (RGB = 0.5 + 0.5 n in the image frame): the decals set the
+        shading normal instead of the colour (``glyphs.sphere_normal``).
+
+    Examples
+    --------
+    >>> layer = DecalLayer("arrow", n_decals=500, radius=0.05, orient="flow", deform=True)
+    >>> layer.radius, layer.method
+    (0.05, 'direct')
+    """
+
+    _PER_FRAME = frozenset({"visible", "estimator", "b", "zoom", "quad_offset"})
+
+    def __init__(self, decals, *, centers="uniform", n_decals: int | None = None, spacing=None,
+                 importance: str | None = None, radius: float | None = None,
+                 scale: str | None = None, scale_range=None, factor=(0.3, 1.0),
+                 opacity=1.0, opacity_range=None, opacity_factor=(0.2, 1.0), tint="white",
+                 tint_cmap=None, tint_clim=None,
+                 image_by=None, clim=None, orient=None, deform: bool = False,
+                 estimator: str = "euclidean", b: float = 5.0, max_angle: float | None = None,
+                 max_distance: float | None = None, seed: int = 0, method: str = "direct",
+                 criterion: str = "overlap", order=None, zoom=None, halo=None, normal_map: bool = False,
+                 quad_offset: float = 0.01, visible: bool = True):
+        self.decal_map = decals
+        self.centers, self.n_decals, self.spacing, self.importance = centers, n_decals, spacing, importance
+        self.max_distance, self.seed = max_distance, seed
+        self.radius, self.scale, self.scale_range, self.factor = radius, scale, scale_range, factor
+        self.opacity, self.opacity_range, self.opacity_factor = opacity, opacity_range, opacity_factor
+        self.tint, self.tint_cmap, self.tint_clim = tint, tint_cmap, tint_clim
+        self.image_by, self.clim = image_by, clim
+        self.orient, self.deform = orient, deform
+        self.estimator, self.b, self.max_angle = estimator, b, max_angle
+        self.method, self.criterion, self.order = method, criterion, order
+        self.zoom, self.halo, self.normal_map, self.quad_offset = zoom, halo, normal_map, quad_offset
+        self.visible = visible
+        self._finish_init()
+
+    # ------------------------------------------------------------------ checks, one per attribute
+    def _check_decal_map(self, value):
+        return value if isinstance(value, DecalMap) else DecalMap(value)
+
+    def _check_centers(self, value):
+        if isinstance(value, str) and value not in placement.STRATEGIES:
+            raise DecalmapsError(f"centers must be one of {placement.STRATEGIES}, points, lat/lon, Samples or a "
+                                 f"DecalSet, got {value!r}")
+        return value
+
+    def _check_n_decals(self, value):
+        if value is None:
+            return None
+        if isinstance(value, bool) or not float(value).is_integer() or value < 1:
+            raise DecalmapsError(f"n_decals must be a whole number >= 1, got {value!r}")
+        return int(value)
+
+    def _check_seed(self, value):
+        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 0:
+            raise DecalmapsError(f"seed must be an integer >= 0, got {value!r}")
+        return int(value)
+
+    def _check_radius(self, value):
+        if value is None:
+            return None
+        v = float(value)
+        if not (np.isfinite(v) and v > 0):
+            raise DecalmapsError(f"radius must be > 0 (or None for the automatic radius), got {value}")
+        return v
+
+    def _check_factor(self, value):
+        return _pair("factor", value)
+
+    def _check_opacity_factor(self, value):
+        return _pair("opacity_factor", value)
+
+    def _check_scale_range(self, value):
+        return _pair("scale_range", value)
+
+    def _check_opacity_range(self, value):
+        return _pair("opacity_range", value)
+
+    def _check_opacity(self, value):
+        return _unit_interval("opacity", value)
+
+    def _check_tint(self, value):
+        if not isinstance(value, (str, np.ndarray)):
+            to_rgba(value, name="tint")  # a tuple must be a colour; strings may name attributes
+        return value
+
+    def _check_deform(self, value):
+        return bool(value)
+
+    def _check_estimator(self, value):
+        return param.check_estimator(value)
+
+    def _check_b(self, value):
+        v = float(value)
+        if not (np.isfinite(v) and v >= 0):
+            raise DecalmapsError(f"b (the isophotic exponent) must be finite and >= 0, got {value}")
+        return v
+
+    def _check_max_angle(self, value):
+        if value is not None and not 0 < float(value) <= 180:
+            raise DecalmapsError(f"max_angle must be in (0, 180] degrees, got {value}")
+        return None if value is None else float(value)
+
+    def _check_method(self, value):
+        if value not in METHODS:
+            raise DecalmapsError(f"method must be one of {METHODS}, got {value!r}")
+        return value
+
+    def _check_criterion(self, value):
+        if value not in CRITERIA:
+            raise DecalmapsError(f"criterion must be one of {tuple(CRITERIA)}, got {value!r}")
+        return value
+
+    def _check_order(self, value):
+        if isinstance(value, str) and value != "sublayers":
+            raise DecalmapsError(f"order must be None, an array or 'sublayers', got {value!r}")
+        return value
+
+    def _check_zoom(self, value):
+        if value is not None and not isinstance(value, ZoomLaw):
+            raise DecalmapsError(f"zoom must be a ZoomLaw or None, got {type(value).__name__}")
+        return value
+
+    def _check_halo(self, value):
+        if value is True:
+            return Halo()
+        if value is False:
+            return None
+        if value is not None and not isinstance(value, Halo):
+            raise DecalmapsError(f"halo must be a Halo, True or None, got {type(value).__name__}")
+        return value
+
+    def _check_normal_map(self, value):
+        return bool(value)
+
+    def _check_quad_offset(self, value):
+        v = float(value)
+        if not (np.isfinite(v) and v >= 0):
+            raise DecalmapsError(f"quad_offset must be >= 0, got {value}")
+        return v
+
+    def _check_combination(self):
+        if self.deform and (not isinstance(self.orient, str) or self.orient == "random"):
+            raise DecalmapsError("deform=True needs orient=<vector attribute name>")
+        if self.zoom is not None and self.method == "sublayers":
+            raise DecalmapsError("zoom needs the direct method: the sub-layer split holds for one radius only")
+        if (self.normal_map or self.halo is not None) and self.method == "quads":
+            raise DecalmapsError("normal_map and halo are not drawn by the quads baseline")
+        if self.normal_map and self.method != "direct":
+            raise DecalmapsError("normal_map=True is drawn by the direct method only")
+
+    # ------------------------------------------------------------------ description
+    def _placed(self, surface) -> tuple[DecalSet, np.ndarray | None]:
+        """The decal set at its centres, and the images a given DecalSet already chose."""
+        c = self.centers
+        if isinstance(c, DecalSet):
+            ds = c.take(np.arange(len(c)))  # a copy: the user's set is never modified
+            return ds, ds.decal_index.copy()
+        samples = c if isinstance(c, Samples) else placement.place(
+            surface, c, count=self.n_decals, spacing=self.spacing, importance=self.importance, seed=self.seed,
+            max_distance=self.max_distance)
+        return placement.decal_set(surface, samples), None
+
+    def base_radius(self, surface, count: int) -> float:
+        """``radius``, or the automatic radius for ``count`` decals on ``surface``."""
+        return self.radius if self.radius is not None else placement.auto_radius(surface.area, count)
+
+    def _describe(self, surface) -> DecalDescription:
+        ds, given_images = self._placed(surface)
+        size = per_decal(self.scale, ds, surface, "scale", self.scale_range, self.factor) \
+            if self.scale is not None else np.ones(len(ds))
+        ds.radius = self.base_radius(surface, len(ds)) * size
+        if (ds.radius <= 0).any():
+            raise DecalmapsError(f"scale gives {int((ds.radius <= 0).sum())} decals a radius <= 0")
+        ds.opacity = per_decal(self.opacity, ds, surface, "opacity", self.opacity_range, self.opacity_factor)
+        ds.tint = tints(self.tint, self.tint_cmap, self.tint_clim, ds, surface)
+        ds.tangent_u = self._orientation(surface, ds)
+        if given_images is None or self.image_by is not None:
+            ds.decal_index = self._images(surface, ds)
+        deform_values, per_face = None, False
+        if self.deform:
+            att = surface[self.orient]
+            per_face = att.association == "cell"
+            deform_values = surface.triangle_values(self.orient) if per_face else att.values
+            if not np.isfinite(deform_values).all():
+                raise DecalmapsError(f"deform: vector field {self.orient!r} contains NaN or inf")
+            deform_values = np.asarray(deform_values, np.float32)
+        if self.order is not None and not isinstance(self.order, str):
+            ds.order = per_decal(self.order, ds, surface, "order", None, (0, 1))
+        ds = ds.sorted()
+        labels = None
+        if self.method == "sublayers" or isinstance(self.order, str):
+            labels = split(ds.center, ds.radius, criterion=self.criterion)
+            if isinstance(self.order, str):
+                # descending sub-layer: sub-layer 0 drawn last, on top, as the sub-layer pipeline shows it
+                ds.order = -labels.astype(np.float64)
+                idx = np.argsort(ds.order, kind="stable")
+                ds, labels = ds.sorted(), labels[idx]
+        return DecalDescription(ds, self.decal_map, self.estimator, self.b, deform_values, per_face,
+                                self.max_angle, self.method, labels, self.criterion)
+
+    def halo_description(self, surface) -> DecalDescription | None:
+        """The layer's halo as decals of its own: the same centres and frames, radii grown by
+        ``halo.width``, the halo's colour, images of the blurred decal alpha."""
+        if self.halo is None:
+            return None
+        desc = self.describe(surface)
+        cached = self.__dict__.get("_halo_desc")
+        if cached is not None and cached[0] is desc and cached[1] == self.halo:
+            return cached[2]
+        h = self.halo
+        ds = desc.decals.take(np.arange(len(desc.decals)))
+        ds.radius = ds.radius * (1.0 + h.width)
+        rgba = np.array(to_rgba(h.color, name="Halo.color"))
+        ds.tint = np.tile(np.append(rgba[:3], rgba[3] * h.opacity), (len(ds), 1))
+        halo = DecalDescription(ds, h.decal_map(desc.decal_map), desc.estimator, desc.b, desc.deform_values,
+                                desc.deform_per_face, desc.max_angle, "direct")
+        object.__setattr__(self, "_halo_desc", (desc, h, halo))
+        return halo
+
+    def set_estimator(self, estimator: str) -> None:
+        """Change the radial estimator; takes effect on the next frame, with no re-placement."""
+        self.estimator = estimator
+
+    def _orientation(self, surface, ds):
+        o = self.orient
+        base = param.default_tangent(ds.normal)
+        if o is None:
+            return base
+        if isinstance(o, str) and o == "random":
+            rng = np.random.default_rng(self.seed + 1)
+            return param.tangent_frame(ds.normal, angle=rng.uniform(0, 2 * np.pi, len(ds)))
+        if isinstance(o, str):
+            att = surface[o]
+            if att.kind != "vector":
+                raise DecalmapsError(f"orient: attribute {o!r} is {att.kind}, need a vector field")
+            return param.orient_by_field(ds.data[o], ds.normal, base)
+        d = np.asarray(o, dtype=np.float64)
+        if d.shape != (3,) or not np.isfinite(d).all() or not np.any(d):
+            raise DecalmapsError(f"orient must be None, 'random', an attribute name or a non-zero (x, y, z), got {o!r}")
+        return param.tangent_frame(ds.normal, direction=d)
+
+    def image_names(self) -> tuple[str, ...]:
+        """The attributes that pick the image (empty when the image is fixed)."""
+        if self.image_by is None:
+            return ()
+        return (self.image_by,) if isinstance(self.image_by, str) else tuple(self.image_by)
+
+    def _images(self, surface, ds):
+        names = self.image_names()
+        if not names:
+            return np.zeros(len(ds), np.int64)
+        values, ranges = [], []
+        clims = self.clim if (self.clim is not None and len(names) > 1) else [self.clim] * len(names)
+        for name, clim in zip(names, clims):
+            att = surface[name]  # raises a clear error for an unknown name
+            values.append(magnitude(att, ds.data[name]))
+            ranges.append(value_range(magnitude(att, att.values), clim, name))
+        return self.decal_map.pick(*values, ranges=ranges)
+
+    def __repr__(self):
+        return f"DecalLayer({self.decal_map!r}, estimator={self.estimator!r})"

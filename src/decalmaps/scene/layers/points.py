@@ -1,0 +1,102 @@
+"""The point layer: dots of a fixed size on screen at surface points (the paper's fire layer)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ...core.colors import to_rgba
+from ...core.errors import DecalmapsError
+from ...decals import placement
+from ...decals.decalset import DecalSet, Samples
+from ..interaction import ZoomLaw
+from .base import Layer
+from .mapping import tints
+
+__all__ = ["PointLayer", "PointDescription"]
+
+
+@dataclass(frozen=True)
+class PointDescription:
+    positions: np.ndarray  # (n, 3) world, on the surface
+    colors: np.ndarray  # (n, 4) straight alpha
+    sizes: np.ndarray  # (n,) diameter in pixels
+
+
+class PointLayer(Layer):
+    """Dots of a fixed size on screen at surface points (paper Sec. 5.1, the fire layer).
+
+    Parameters
+    ----------
+    points : (n, 3) array, Samples or {"lat": ..., "lon": ...}
+        Where; arrays and geographic positions are snapped to the surface.
+    size : float or (n,) array
+        Diameter in pixels.
+    color : colour, (n, 3|4) array, or str
+        One colour, one per point, or a surface attribute mapped through ``cmap`` over ``clim``.
+    opacity : float
+    max_distance : float, optional
+        Drop points farther than this from the surface (instead of refusing them).
+    zoom : ZoomLaw, optional
+        Grows the dots as the view closes in: sizes are divided by the law's scale, e.g.
+        ``ZoomLaw(exponent=0.3)`` makes them 23% larger at half the distance.
+
+    Examples
+    --------
+    >>> fires = PointLayer({"lat": [10.0], "lon": [20.0]}, size=3, color="red")
+    >>> float(fires.size)
+    3.0
+    """
+
+    _PER_FRAME = frozenset({"visible", "zoom"})
+
+    def __init__(self, points, *, size=4.0, color="red", cmap=None, clim=None, opacity: float = 1.0,
+                 max_distance: float | None = None, zoom=None, visible: bool = True):
+        self.points, self.size, self.color, self.cmap, self.clim = points, size, color, cmap, clim
+        self.opacity, self.max_distance, self.zoom, self.visible = opacity, max_distance, zoom, visible
+        self._finish_init()
+
+    def _check_size(self, value):
+        sz = np.asarray(value, dtype=np.float64)
+        if not np.isfinite(sz).all() or (sz <= 0).any():
+            raise DecalmapsError(f"size must be > 0 pixels, got {value}")
+        return sz
+
+    def _check_color(self, value):
+        if not isinstance(value, (str, np.ndarray)):
+            to_rgba(value, name="color")
+        return value
+
+    def _check_opacity(self, value):
+        v = float(value)
+        if not 0.0 <= v <= 1.0:
+            raise DecalmapsError(f"opacity must be in [0, 1], got {value}")
+        return v
+
+    def _check_zoom(self, value):
+        if value is not None and not isinstance(value, ZoomLaw):
+            raise DecalmapsError(f"zoom must be a ZoomLaw or None, got {type(value).__name__}")
+        return value
+
+    def _describe(self, surface) -> PointDescription:
+        p = self.points
+        on_far = "drop" if self.max_distance else "raise"
+        if isinstance(p, Samples):
+            samples = p
+        elif isinstance(p, dict):
+            samples, _ = placement.geographic(surface, p["lat"], p["lon"], max_distance=self.max_distance,
+                                              on_far=on_far)
+        else:
+            samples, _ = placement.snap(surface, p, max_distance=self.max_distance, on_far=on_far)
+        n = len(samples)
+        at = DecalSet(samples.points, np.zeros((n, 3)), np.zeros((n, 3)), np.ones(n), np.zeros(n, np.int64),
+                      np.ones((n, 4)), np.ones(n), np.arange(n, dtype=float), samples.faces,
+                      {k: placement.interpolate(surface, k, samples) for k in surface.attributes})
+        colors = tints(self.color, self.cmap, self.clim, at, surface)
+        colors[:, 3] *= self.opacity
+        sizes = np.broadcast_to(self.size, (n,)).astype(np.float64)
+        return PointDescription(np.asarray(samples.points, np.float64), colors, sizes)
+
+    def __repr__(self):
+        return f"PointLayer(color={self.color!r})"
