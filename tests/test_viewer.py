@@ -59,7 +59,8 @@ def test_zoom_law_keeps_decals_the_same_size_on_screen(ctx):
         c = cam.copy().zoom(zoom)
         img = r.render(dm.Scene(surf, layers=[layer], camera=c, lighting=False, surface_color="white"), camera=c)
         fit = dm.Camera.fit_distance(surf.radius, c.fov, 1.0)
-        assert layer.radius_scale == pytest.approx(c.distance / fit, rel=1e-9)
+        assert not hasattr(layer, "radius_scale")  # the renderer keeps it, not the user's layer
+        assert r.radius_scale(layer) == pytest.approx(c.distance / fit, rel=1e-9)
         areas.append(np.sum((img[..., 0] > 200) & (img[..., 1] < 60)))
     # the same size on screen, where a fixed radius would have grown 4x in area
     assert 0.9 < areas[1] / areas[0] < 1.1, areas
@@ -191,7 +192,7 @@ def test_window_shows_the_surface_and_reacts_to_input(ctx, xvfb, tmp_path):
     assert info is not None and "pick: point" in v.overlay_text
     v.close()
     canvas._process_events()
-    assert v.renderer._surface_res is None and not v.renderer._layer_res  # GPU resources freed
+    assert v.renderer._surface is None and not v.renderer._layers  # GPU resources freed
 
 
 def test_scripted_view_exits_with_a_screenshot(ctx, xvfb, tmp_path):

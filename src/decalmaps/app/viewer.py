@@ -97,6 +97,7 @@ class Viewer:
     # ------------------------------------------------------------------ drawing
     def _blit_resources(self):
         from ..render import gpu
+        from ..render.layout import record
 
         key = ("blit", self.format)
         if key not in self.ctx.pipelines:
@@ -112,9 +113,11 @@ class Viewer:
                                                 np.ascontiguousarray(overlay),
                                                 {"offset": 0, "bytes_per_row": overlay.shape[1] * 4,
                                                  "rows_per_image": overlay.shape[0]}, (overlay.shape[1], overlay.shape[0], 1))
-            flags = np.array([int(self.format.endswith("srgb")), int(bool(self.overlay_text)), 0, 0], np.uint32)
+            flags = record("BlitParams")
+            flags["flags"] = [int(self.format.endswith("srgb")), int(bool(self.overlay_text)), 0, 0]
             uni = gpu.uniform(self.ctx.device, flags)
-            bg = gpu.bind_group(self.ctx.device, layout, [r.t_output.create_view(), tex.create_view(), uni])
+            bg = gpu.bind_group(self.ctx.device, layout, "blit", {"t_frame": r.targets.views["output"],
+                                                                   "t_overlay": tex.create_view(), "u_blit": uni})
             self._blit = (sig, bg, (tex, uni))
         return pipeline, self._blit[1]
 

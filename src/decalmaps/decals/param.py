@@ -22,6 +22,7 @@ from ..core.errors import DecalmapsError
 __all__ = [
     "ESTIMATORS",
     "COSINE_SERIES_THRESHOLD",
+    "PARABOLIC_SERIES_THRESHOLD",
     "sphere_mask",
     "radial_coordinate",
     "angle",
@@ -38,6 +39,10 @@ ESTIMATORS = ("euclidean", "cosine", "isophotic", "parabolic")
 #: Below this |q_c - q_p| the cosine estimator uses its Taylor series about the midpoint
 #: instead of the difference quotient, which cancels catastrophically in float32.
 COSINE_SERIES_THRESHOLD = 1e-2
+
+#: Below this s = 2|h| / a the parabolic estimator uses the series of asinh(s) / s (error < 2e-12),
+#: since float32 asinh loses digits there.
+PARABOLIC_SERIES_THRESHOLD = 0.05
 
 
 def _dot(a, b):
@@ -114,10 +119,11 @@ def parabolic_arc(d, n_c) -> np.ndarray:
     h = _dot(d, n_c)
     a = np.linalg.norm(d - h[..., None] * np.asarray(n_c), axis=-1)
     s = 2.0 * np.abs(h) / np.where(a > 0, a, 1.0)
-    # the same series as param.wgsl below s = 0.05 (where float32 asinh loses digits)
+    # the same series as param.wgsl below the threshold
     s2 = s * s
     series = 1.0 + s2 * (-1.0 / 6.0 + s2 * (3.0 / 40.0 - s2 * 5.0 / 112.0))
-    ratio = np.where(s > 0.05, np.arcsinh(s) / np.where(s > 0.05, s, 1.0), series)
+    big = s > PARABOLIC_SERIES_THRESHOLD
+    ratio = np.where(big, np.arcsinh(s) / np.where(big, s, 1.0), series)
     return np.where(a > 0, 0.5 * (np.sqrt(a * a + 4.0 * h * h) + a * ratio), np.abs(h))
 
 

@@ -1,8 +1,10 @@
-"""Thin wgpu helpers: buffers, textures, bind groups, and the pipeline table.
+"""Thin wgpu helpers: buffers, textures, bind groups, and pipelines built from the tables of
+:mod:`decalmaps.render.layout`.
 
 Bind group layouts are explicit (never ``layout="auto"``) because the G-buffer's float32
-textures are read with ``textureLoad`` and must be declared unfilterable; the table
-:data:`PIPELINES` lists, for each shader, its bindings in order and its targets.
+textures are read with ``textureLoad`` and must be declared unfilterable. A bind group is made
+from a mapping of binding names to resources and checked against the pipeline's table, so a
+resource cannot land on another binding's slot.
 """
 
 from __future__ import annotations
@@ -10,67 +12,11 @@ from __future__ import annotations
 import numpy as np
 import wgpu
 
+from .layout import PIPELINES
 from .shaders import compile_shader
 
 TEX_TARGET = wgpu.TextureUsage.RENDER_ATTACHMENT | wgpu.TextureUsage.TEXTURE_BINDING
 _VIS = wgpu.ShaderStage.VERTEX | wgpu.ShaderStage.FRAGMENT
-
-# binding kinds: uniform, storage, tex_f (unfilterable float), tex_u (uint), tex_depth,
-# tex_arr (filterable float array), tex_u_arr (uint array), sampler
-# what every decal pass binds (decal_common.wgsl)
-_DECAL_BINDINGS = ["uniform", "uniform", "storage", "tex_f", "tex_f", "tex_u", "storage", "storage", "tex_arr", "sampler"]
-
-PIPELINES = {
-    "gbuffer": {
-        "bindings": ["uniform", "uniform", "storage", "storage", "storage"],
-        "targets": ["position", "normal", "face", "albedo", "shading"],
-        "depth": "write",
-    },
-    "colormap": {
-        "bindings": ["uniform", "tex_u", "storage", "storage", "storage"],
-        "targets": ["albedo"], "blend": True,
-    },
-    "decal_direct": {
-        "bindings": _DECAL_BINDINGS,
-        "targets": ["albedo"], "blend": True, "depth": "test",
-    },
-    "decal_quads": {
-        "bindings": _DECAL_BINDINGS,
-        "targets": ["albedo"], "blend": True, "depth": "test",
-    },
-    "decal_normal": {
-        "bindings": _DECAL_BINDINGS,
-        "targets": ["shading"], "blend": True, "depth": "test",
-    },
-    "decal_debug": {
-        "bindings": _DECAL_BINDINGS,
-        "targets": ["debug"], "depth": "test",
-    },
-    "sm_buffer": {
-        "bindings": ["uniform", "uniform", "storage", "storage", "tex_depth"],
-        "targets": ["sm"], "depth": "write",
-    },
-    "decal_sublayers": {
-        "bindings": _DECAL_BINDINGS + ["tex_u_arr", "tex_f", "uniform"],
-        "targets": ["acc"],
-    },
-    "composite": {
-        "bindings": ["tex_f"],
-        "targets": ["albedo"], "blend": True,
-    },
-    "points": {
-        "bindings": ["uniform", "uniform", "storage"],
-        "targets": ["albedo"], "blend": True, "depth": "test",
-    },
-    "blit": {
-        "bindings": ["tex_f", "tex_f", "uniform"],
-        "targets": ["present"],
-    },
-    "shade": {
-        "bindings": ["uniform", "uniform", "tex_f", "tex_f", "tex_f", "tex_u"],
-        "targets": ["output"],
-    },
-}
 
 _PREMULTIPLIED_OVER = {
     "color": {"src_factor": "one", "dst_factor": "one-minus-src-alpha", "operation": "add"},
@@ -102,22 +48,22 @@ def _layout_entry(i, kind):
 
 
 def build_pipeline(device, name, formats):
-    """(pipeline, bind group layout) for ``name`` in :data:`PIPELINES`."""
+    """(pipeline, bind group layout) for ``name`` in :data:`~decalmaps.render.layout.PIPELINES`."""
     spec = PIPELINES[name]
     bgl = device.create_bind_group_layout(
-        entries=[_layout_entry(i, k) for i, k in enumerate(spec["bindings"])])
+        entries=[_layout_entry(i, b.kind) for i, b in enumerate(spec.bindings)])
     layout = device.create_pipeline_layout(bind_group_layouts=[bgl])
-    module = compile_shader(device, f"{name}.wgsl")
+    module = compile_shader(device, name)
     targets = []
-    for t in spec["targets"]:
+    for t in spec.targets:
         target = {"format": formats[t]}
-        if spec.get("blend"):
+        if spec.blend:
             target["blend"] = _PREMULTIPLIED_OVER
         targets.append(target)
     depth = None
-    if spec.get("depth") == "write":
+    if spec.depth == "write":
         depth = {"format": formats["depth"], "depth_write_enabled": True, "depth_compare": "less"}
-    elif spec.get("depth") == "test":
+    elif spec.depth == "test":
         depth = {"format": formats["depth"], "depth_write_enabled": False, "depth_compare": "less-equal"}
     pipeline = device.create_render_pipeline(
         label=name,
@@ -131,21 +77,38 @@ def build_pipeline(device, name, formats):
     return pipeline, bgl
 
 
+def as_bytes(array) -> np.ndarray:
+    """A record or array as contiguous bytes for upload."""
+    return np.ascontiguousarray(array).view(np.uint8).reshape(-1) if np.ndim(array) else \
+        np.frombuffer(np.asarray(array).tobytes(), np.uint8)
+
+
 def storage(device, array) -> "wgpu.GPUBuffer":
-    data = np.ascontiguousarray(array)
+    data = as_bytes(array)
     if data.nbytes == 0:
-        data = np.zeros(4, np.float32)
+        data = np.zeros(16, np.uint8)
     return device.create_buffer_with_data(data=data, usage=wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_DST)
 
 
 def uniform(device, array) -> "wgpu.GPUBuffer":
-    return device.create_buffer_with_data(data=np.ascontiguousarray(array),
+    return device.create_buffer_with_data(data=as_bytes(array),
                                           usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST)
 
 
-def bind_group(device, layout, resources):
+def write(device, buffer, array) -> None:
+    """Upload a record (or array) into a buffer made by :func:`uniform` or :func:`storage`."""
+    device.queue.write_buffer(buffer, 0, as_bytes(array))
+
+
+def bind_group(device, layout, name, resources: dict):
+    """A bind group of pipeline ``name`` from {binding name: buffer, view or sampler}; every
+    binding of the table must be given, and nothing else."""
+    expected = PIPELINES[name].names()
+    if set(resources) != set(expected):
+        missing, extra = set(expected) - set(resources), set(resources) - set(expected)
+        raise KeyError(f"bind group {name}: missing {sorted(missing)}, unknown {sorted(extra)}")
     entries = []
-    for i, r in enumerate(resources):
+    for i, r in enumerate(resources[n] for n in expected):
         if isinstance(r, wgpu.GPUBuffer):
             entries.append({"binding": i, "resource": {"buffer": r, "offset": 0, "size": r.size}})
         else:

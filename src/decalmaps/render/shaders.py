@@ -1,4 +1,6 @@
-"""WGSL sources: loaded from ``wgsl/*.wgsl`` with ``// #include NAME.wgsl`` composition.
+"""WGSL sources: loaded from ``wgsl/*.wgsl`` with ``// #include NAME.wgsl`` composition, each
+pipeline's shader headed by the constants, structs and bindings that
+:mod:`decalmaps.render.layout` generates.
 
 Set ``DECALMAPS_PRINT_WGSL=1`` to print the composed source of a shader that fails to compile.
 """
@@ -10,7 +12,7 @@ import re
 from functools import lru_cache
 from importlib import resources
 
-__all__ = ["load_wgsl", "compile_shader"]
+__all__ = ["load_wgsl", "compose", "compile_shader"]
 
 _INCLUDE = re.compile(r"^//\s*#include\s+(\S+)\s*$", re.MULTILINE)
 
@@ -33,8 +35,16 @@ def load_wgsl(name: str) -> str:
     return expand(name)
 
 
-def compile_shader(device, name: str):
-    code = load_wgsl(name)
+def compose(pipeline: str) -> str:
+    """The full WGSL of ``pipeline``: the generated prelude, then its file with includes."""
+    from .layout import PIPELINES, prelude
+
+    return prelude(pipeline) + load_wgsl(PIPELINES[pipeline].shader or f"{pipeline}.wgsl")
+
+
+def compile_shader(device, pipeline: str):
+    name = pipeline
+    code = compose(pipeline)
     try:
         return device.create_shader_module(label=name, code=code)
     except Exception:

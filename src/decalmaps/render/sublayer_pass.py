@@ -18,6 +18,7 @@ import numpy as np
 
 from ..core.shapes import _unit_icosphere
 from . import gpu
+from .layout import record
 
 __all__ = ["SublayerResources", "coarse_sphere"]
 
@@ -56,26 +57,27 @@ class SublayerResources:
                          for k in range(self.chunk)]
         self.t_sm_depth = device.create_texture(size=(w, h, 1), format="depth32float", usage=usage)
         self.t_acc = [device.create_texture(size=(w, h, 1), format="rgba16float", usage=usage) for _ in range(2)]
-        sphere = renderer.ctx.pipelines.get("_coarse_sphere")
-        if sphere is None:
-            sphere = gpu.storage(device, coarse_sphere())
-            renderer.ctx.pipelines["_coarse_sphere"] = sphere
-        self.n_sphere_vertices = sphere.size // 16
-        self.sm_bind_group = gpu.bind_group(device, renderer._pipeline("sm_buffer")[1], [
-            renderer._camera_buf, common["uniform"], common["decals"], sphere, renderer._views["t_depth"]])
+        self.sphere = gpu.storage(device, coarse_sphere())
+        self.n_sphere_vertices = self.sphere.size // 16
+        self.sm_bind_group = renderer.bind_group("sm_buffer", u_camera=renderer.camera_buffer, u_layer=common.uniform,
+                                                 sb_decals=common.decals, sb_sphere=self.sphere,
+                                                 t_depth=renderer.targets.views["depth"])
         sm_array = self.t_sm.create_view(dimension="2d-array")
         full = self.chunk
         last = n_sub - (int(np.ceil(n_sub / self.chunk)) - 1) * self.chunk
-        self.chunk_uniforms = {c: gpu.uniform(device, np.array([c, 0, 0, 0], np.uint32)) for c in {full, last}}
-        layout = renderer._pipeline("decal_sublayers")[1]
+        self.chunk_uniforms = {}
+        for c in {full, last}:
+            chunk = record("Chunk")
+            chunk["count"] = [c, 0, 0, 0]
+            self.chunk_uniforms[c] = gpu.uniform(device, chunk)
         self.map_groups = {}
         for parity in (0, 1):
             for c, buf in self.chunk_uniforms.items():
-                self.map_groups[parity, c] = gpu.bind_group(device, layout, common["resources"] + [
-                    sm_array, self.t_acc[parity].create_view(), buf])
-        self.composite_groups = [gpu.bind_group(device, renderer._pipeline("composite")[1], [t.create_view()])
-                                 for t in self.t_acc]
-        self.bytes = w * h * 4 * self.chunk + w * h * 4 + 2 * w * h * 8  # SM array, SM depth, accumulation
+                self.map_groups[parity, c] = renderer.bind_group(
+                    "decal_sublayers", **common.bindings, t_sm=sm_array, t_prev=self.t_acc[parity].create_view(),
+                    u_chunk=buf)
+        self.composite_groups = [renderer.bind_group("composite", t_src=t.create_view()) for t in self.t_acc]
+        self.nbytes = w * h * 4 * self.chunk + w * h * 4 + 2 * w * h * 8  # SM array, SM depth, accumulation
 
     def encode(self, enc):
         r = self.renderer
@@ -91,18 +93,22 @@ class SublayerResources:
                     color_attachments=[gpu.attachment(self.sm_views[k])],
                     depth_stencil_attachment={"view": self.t_sm_depth.create_view(), "depth_clear_value": 1.0,
                                               "depth_load_op": "clear", "depth_store_op": "discard"})
-                rp.set_pipeline(r._pipeline("sm_buffer")[0])
+                rp.set_pipeline(r.pipeline("sm_buffer"))
                 rp.set_bind_group(0, self.sm_bind_group)
                 rp.draw(self.n_sphere_vertices, int(self.counts[sub]), 0, int(self.offsets[sub]))
                 rp.end()
             rp = enc.begin_render_pass(color_attachments=[gpu.attachment(self.t_acc[1 - parity].create_view())])
-            rp.set_pipeline(r._pipeline("decal_sublayers")[0])
+            rp.set_pipeline(r.pipeline("decal_sublayers"))
             rp.set_bind_group(0, self.map_groups[parity, count])
             rp.draw(3, 1)
             rp.end()
             parity = 1 - parity
-        rp = enc.begin_render_pass(color_attachments=[gpu.attachment(r._views["t_albedo"], load=True)])
-        rp.set_pipeline(r._pipeline("composite")[0])
+        rp = enc.begin_render_pass(color_attachments=[gpu.attachment(r.targets.views["albedo"], load=True)])
+        rp.set_pipeline(r.pipeline("composite"))
         rp.set_bind_group(0, self.composite_groups[parity])
         rp.draw(3, 1)
         rp.end()
+
+    def release(self):
+        for obj in (self.t_sm, self.t_sm_depth, *self.t_acc, self.sphere, *self.chunk_uniforms.values()):
+            obj.destroy()

@@ -75,7 +75,7 @@ def table1(*, out_dir="benchmarks/results", quick: bool = False, counts=None, wi
             ms[method], times = _median_ms(renderer, scene, frames)
             mem[method] = renderer.layer_memory(layer) / 2**20
             log(f"table1: N = {n}: {method}: {ms[method]:.1f} ms/frame (median of {frames}), {mem[method]:.1f} MiB")
-            renderer._layer_res.clear()  # free the layer's GPU resources before the next
+            renderer.release_layer(layer)  # free the layer's GPU resources before the next
         rows.append({
             "decals": n, "sublayers_overlap": overlap, "sublayers_paper": paper,
             "placement_s": round(place_s, 4), "split_s": round(split_s, 4),

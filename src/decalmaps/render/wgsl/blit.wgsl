@@ -3,14 +3,6 @@
 // values; on an sRGB swapchain the hardware encodes again, so they are decoded first.
 // #include fullscreen.wgsl
 
-struct BlitParams {
-    flags: vec4<u32>,  // swapchain is sRGB (1/0), overlay shown (1/0), unused...
-};
-
-@group(0) @binding(0) var t_frame: texture_2d<f32>;
-@group(0) @binding(1) var t_overlay: texture_2d<f32>;
-@group(0) @binding(2) var<uniform> u_blit: BlitParams;
-
 fn srgb_to_linear(c: vec3<f32>) -> vec3<f32> {
     return select(pow((c + 0.055) / 1.055, vec3<f32>(2.4)), c / 12.92, c <= vec3<f32>(0.04045));
 }

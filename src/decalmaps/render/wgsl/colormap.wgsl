@@ -3,21 +3,8 @@
 // (never colours); categories are never interpolated (nearest corner or the face's value).
 // #include fullscreen.wgsl
 
-struct ColormapParams {
-    range: vec4<f32>,      // lo, hi, opacity, n_colors (0 = continuous)
-    nan_color: vec4<f32>,  // straight alpha
-    flags: vec4<u32>,      // per_face, categorical, lut size, unused
-};
-
 // NaN cannot be tested reliably in WGSL (compilers may assume no NaN), so the CPU writes
 // values above this for NaN.
-const NAN_SENTINEL: f32 = 1e38;
-
-@group(0) @binding(0) var<uniform> u_cmap: ColormapParams;
-@group(0) @binding(1) var t_face: texture_2d<u32>;
-@group(0) @binding(2) var<storage, read> sb_faces: array<u32>;
-@group(0) @binding(3) var<storage, read> sb_values: array<f32>;
-@group(0) @binding(4) var<storage, read> sb_lut: array<vec4<f32>>;
 
 fn lut_linear(t: f32) -> vec4<f32> {
     let n = u_cmap.flags.z;
@@ -39,12 +26,12 @@ fn fs_main(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
     var is_nan = false;
     if (u_cmap.flags.x == 1u) {
         s = sb_values[face];
-        is_nan = s > NAN_SENTINEL;
+        is_nan = s >= NAN_SENTINEL;
     } else {
         let s0 = sb_values[sb_faces[3u * face]];
         let s1 = sb_values[sb_faces[3u * face + 1u]];
         let s2 = sb_values[sb_faces[3u * face + 2u]];
-        is_nan = max(s0, max(s1, s2)) > NAN_SENTINEL;
+        is_nan = max(s0, max(s1, s2)) >= NAN_SENTINEL;
         if (u_cmap.flags.y == 1u) {
             // nearest corner; ties go to the lower corner, as numpy's argmax does
             s = select(select(s2, s1, bary.y >= bary.z), s0, bary.x >= bary.y && bary.x >= bary.z);

@@ -10,14 +10,6 @@
 // Depth convention: 0 at the near plane, 1 at the far plane, the depth test is `less`
 // (`less-equal` for decal quads tested against the surface).
 
-struct Camera {
-    view_proj: mat4x4<f32>,  // world -> clip
-    view: mat4x4<f32>,       // world -> view
-    proj: mat4x4<f32>,       // view -> clip
-    eye: vec4<f32>,          // camera position, world
-    viewport: vec4<f32>,     // width, height (pixels), near, far (view units)
-};
-
 // One triangle that covers the whole screen (vertex_index 0, 1, 2), in clip space.
 fn fullscreen_position(vi: u32) -> vec4<f32> {
     let x = f32((vi << 1u) & 2u) * 2.0 - 1.0;

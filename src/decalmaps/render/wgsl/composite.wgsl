@@ -1,8 +1,6 @@
 // Copy a premultiplied colour texture onto the target; the pipeline blends it "over".
 // #include fullscreen.wgsl
 
-@group(0) @binding(0) var t_src: texture_2d<f32>;
-
 @fragment
 fn fs_main(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
     return textureLoad(t_src, vec2<i32>(frag.xy), 0);

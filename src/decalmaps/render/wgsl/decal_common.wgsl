@@ -5,19 +5,6 @@
 // #include common.wgsl
 // #include param.wgsl
 
-// #include decal_types.wgsl
-
-@group(0) @binding(0) var<uniform> u_camera: Camera;
-@group(0) @binding(1) var<uniform> u_layer: DecalParams;
-@group(0) @binding(2) var<storage, read> sb_decals: array<Decal>;
-@group(0) @binding(3) var t_position: texture_2d<f32>;
-@group(0) @binding(4) var t_normal: texture_2d<f32>;
-@group(0) @binding(5) var t_face: texture_2d<u32>;
-@group(0) @binding(6) var<storage, read> sb_faces: array<u32>;
-@group(0) @binding(7) var<storage, read> sb_field: array<vec4<f32>>;  // deformation field, world
-@group(0) @binding(8) var t_decals: texture_2d_array<f32>;             // premultiplied, v up
-@group(0) @binding(9) var smp_decals: sampler;
-
 fn decal_radius(decal: Decal) -> f32 {
     return decal.center_radius.w * u_layer.values.z;
 }

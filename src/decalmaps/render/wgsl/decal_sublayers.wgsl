@@ -6,14 +6,6 @@
 // #include decal_common.wgsl
 // #include fullscreen.wgsl
 
-struct Chunk {
-    count: vec4<u32>,  // sub-layers in this chunk, unused...
-};
-
-@group(0) @binding(10) var t_sm: texture_2d_array<u32>;
-@group(0) @binding(11) var t_prev: texture_2d<f32>;
-@group(0) @binding(12) var<uniform> u_chunk: Chunk;
-
 @fragment
 fn fs_main(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
     let px = vec2<i32>(frag.xy);

@@ -3,16 +3,6 @@
 // primitive-id feature. Everything later passes need per pixel comes from here.
 // #include common.wgsl
 
-struct SurfaceParams {
-    color: vec4<f32>,  // surface colour under the first layer (sRGB-encoded, straight alpha)
-};
-
-@group(0) @binding(0) var<uniform> u_camera: Camera;
-@group(0) @binding(1) var<uniform> u_surface: SurfaceParams;
-@group(0) @binding(2) var<storage, read> sb_positions: array<vec4<f32>>;  // world
-@group(0) @binding(3) var<storage, read> sb_normals: array<vec4<f32>>;    // world, unit
-@group(0) @binding(4) var<storage, read> sb_faces: array<u32>;            // 3 per triangle
-
 struct VertexOut {
     @builtin(position) clip: vec4<f32>,
     @location(0) world: vec3<f32>,

@@ -2,13 +2,8 @@
 // All vectors are in world space; n_c, u_c, n_p are unit vectors.
 // Change one file, change the other: the tests compare them pixel by pixel.
 
-const ESTIMATOR_EUCLIDEAN: u32 = 0u;
-const ESTIMATOR_COSINE: u32 = 1u;
-const ESTIMATOR_ISOPHOTIC: u32 = 2u;
-const ESTIMATOR_PARABOLIC: u32 = 3u;
 // Below this |q_c - q_p| the cosine estimator uses its Taylor series about the midpoint;
 // the difference quotient cancels catastrophically in float32.
-const COSINE_SERIES_THRESHOLD: f32 = 1e-2;
 
 // (asin qc - asin qp) / (qc - qp), continuous through qc = qp. Written with select(), not
 // if/else, so callers stay in uniform control flow (dpdx follows).
@@ -33,7 +28,7 @@ fn parabolic_arc(d: vec3<f32>, n_c: vec3<f32>) -> f32 {
     // asinh(s) / s by its series below 0.05 (error < 2e-12): float32 asinh loses digits there
     let s2 = s * s;
     let series = 1.0 + s2 * (-1.0 / 6.0 + s2 * (3.0 / 40.0 - s2 * 5.0 / 112.0));
-    let ratio = select(series, asinh(s) / max(s, 1e-30), s > 0.05);
+    let ratio = select(series, asinh(s) / max(s, 1e-30), s > PARABOLIC_SERIES_THRESHOLD);
     return select(abs(h), 0.5 * (sqrt(a * a + 4.0 * h * h) + a * ratio), a > 0.0);
 }
 

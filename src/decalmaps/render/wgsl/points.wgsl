@@ -4,19 +4,6 @@
 // the surface stay hidden. Premultiplied "over" into the albedo, so lighting shades them too.
 // #include common.wgsl
 
-struct Point {
-    position_size: vec4<f32>,  // world position, diameter in pixels
-    color: vec4<f32>,          // straight alpha
-};
-
-struct PointParams {
-    values: vec4<f32>,  // size scale, unused...
-};
-
-@group(0) @binding(0) var<uniform> u_camera: Camera;
-@group(0) @binding(1) var<uniform> u_points: PointParams;
-@group(0) @binding(2) var<storage, read> sb_points: array<Point>;
-
 struct PointVertex {
     @builtin(position) clip: vec4<f32>,
     @location(0) local: vec2<f32>,                       // [-1, 1]^2 over the quad

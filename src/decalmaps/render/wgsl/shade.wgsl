@@ -3,19 +3,6 @@
 // towards the eye, so open surfaces are lit on both sides.
 // #include fullscreen.wgsl
 
-struct ShadeParams {
-    light: vec4<f32>,       // ambient, diffuse, specular, shininess
-    background: vec4<f32>,  // straight alpha
-    flags: vec4<u32>,       // lighting enabled, unused...
-};
-
-@group(0) @binding(0) var<uniform> u_camera: Camera;
-@group(0) @binding(1) var<uniform> u_shade: ShadeParams;
-@group(0) @binding(2) var t_albedo: texture_2d<f32>;
-@group(0) @binding(3) var t_position: texture_2d<f32>;
-@group(0) @binding(4) var t_shading: texture_2d<f32>;  // blended normals, not unit length
-@group(0) @binding(5) var t_face: texture_2d<u32>;
-
 @fragment
 fn fs_main(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
     let px = vec2<i32>(frag.xy);

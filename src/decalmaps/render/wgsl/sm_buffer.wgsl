@@ -4,14 +4,7 @@
 // rest, the depth test keeps the nearest, and it marks the pixel with the decal's id + 1 when
 // it is a back face (the surface point lies inside that sphere), 0 when it is a front face.
 
-// #include decal_types.wgsl
 // #include common.wgsl
-
-@group(0) @binding(0) var<uniform> u_camera: Camera;
-@group(0) @binding(1) var<uniform> u_layer: DecalParams;
-@group(0) @binding(2) var<storage, read> sb_decals: array<Decal>;
-@group(0) @binding(3) var<storage, read> sb_sphere: array<vec4<f32>>;  // unit-sphere mesh, de-indexed
-@group(0) @binding(4) var t_depth: texture_depth_2d;                   // G-buffer depth
 
 struct SphereVertex {
     @builtin(position) clip: vec4<f32>,

@@ -1,0 +1,116 @@
+"""The passes of a frame, one function each, and the registry that maps a layer kind to the
+function that draws it (instead of an isinstance chain in the frame loop).
+
+Every pass function takes the renderer, the command encoder, and what it draws; none of them
+creates resources (``resources.py`` does) or computes data mappings (``scene/layers`` do).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..scene.camera import Camera
+from ..scene.layers import ColormapLayer, DecalLayer, PointLayer
+from . import gpu
+
+__all__ = ["encode_gbuffer", "encode_shade", "LAYER_PASSES", "zoom_scale"]
+
+
+def _pass(r, enc, target: str, *, depth: bool = False):
+    return enc.begin_render_pass(
+        color_attachments=[gpu.attachment(r.targets.views[target], load=True)],
+        depth_stencil_attachment={"view": r.targets.views["depth"], "depth_read_only": True} if depth else None)
+
+
+def _draw(rp, pipeline, bind_group, vertices, instances=1):
+    rp.set_pipeline(pipeline)
+    rp.set_bind_group(0, bind_group)
+    rp.draw(vertices, instances)
+    rp.end()
+
+
+def encode_gbuffer(r, enc, sres) -> None:
+    v = r.targets.views
+    rp = enc.begin_render_pass(
+        color_attachments=[gpu.attachment(v[k]) for k in ("position", "normal", "face", "albedo", "shading")],
+        depth_stencil_attachment={"view": v["depth"], "depth_clear_value": 1.0, "depth_load_op": "clear",
+                                  "depth_store_op": "store"})
+    _draw(rp, r.pipeline("gbuffer"), sres.bind_group, 3 * sres.n_faces)
+
+
+def encode_shade(r, enc) -> None:
+    rp = enc.begin_render_pass(color_attachments=[gpu.attachment(r.targets.views["output"])])
+    _draw(rp, r.pipeline("shade"), r.shade_bind_group, 3)
+
+
+def zoom_scale(r, layer, cam, scene) -> float:
+    """The zoom law's radius factor of ``layer`` for this frame (1 without a law)."""
+    if layer.zoom is None:
+        return 1.0
+    fit = Camera.fit_distance(scene.surface.radius, cam.fov, r.width / r.height)
+    return layer.zoom.scale(cam.distance, fit)
+
+
+def _encode_colormap(r, enc, layer, desc, res, cam, scene) -> None:
+    _draw(_pass(r, enc, "albedo"), r.pipeline("colormap"), res.bind_group, 3)
+
+
+def _encode_points(r, enc, layer, desc, res, cam, scene) -> None:
+    scale = 1.0 / zoom_scale(r, layer, cam, scene)
+    if res.params["values"][0] != scale:
+        res.params["values"][0] = scale
+        gpu.write(r.device, res.uniform, res.params)
+    _draw(_pass(r, enc, "albedo", depth=True), r.pipeline("points"), res.bind_group, 6, res.n)
+
+
+def update_decal_params(r, layer, res, cam, scene) -> None:
+    """Per-frame layer state (estimator, isophotic b, zoom factor, quad lift) into the uniform;
+    the factor is kept in ``res`` (never written into the user's layer)."""
+    from ..decals.param import ESTIMATORS
+
+    res.radius_scale = zoom_scale(r, layer, cam, scene)
+    params = res.params.copy()
+    params["flags"][0] = ESTIMATORS.index(layer.estimator)
+    params["values"][0], params["values"][2], params["values"][3] = layer.b, res.radius_scale, layer.quad_offset
+    if params.tobytes() != res.params.tobytes():
+        res.params = params
+        gpu.write(r.device, res.uniform, params)
+
+
+def encode_direct(r, enc, res, *, pipeline="decal_direct", target="albedo") -> None:
+    _draw(_pass(r, enc, target, depth=True), r.pipeline(pipeline), res.bind_group, 6, res.n)
+
+
+def _encode_decals(r, enc, layer, desc, res, cam, scene) -> None:
+    if layer.halo is not None:
+        _, halo = r.layer_resources(layer, scene.surface, part="halo")
+        update_decal_params(r, layer, halo, cam, scene)
+        encode_direct(r, enc, halo)
+    update_decal_params(r, layer, res, cam, scene)
+    if res.sublayers is not None:
+        res.sublayers.encode(enc)
+    elif layer.normal_map:
+        encode_direct(r, enc, res, pipeline="decal_normal", target="shading")
+    elif layer.method == "quads":
+        encode_direct(r, enc, res, pipeline="decal_quads")
+    else:
+        encode_direct(r, enc, res)
+
+
+#: layer class -> (resource class name, pass function)
+LAYER_PASSES = {
+    ColormapLayer: ("ColormapResources", _encode_colormap),
+    PointLayer: ("PointResources", _encode_points),
+    DecalLayer: ("DecalResources", _encode_decals),
+}
+
+
+def shade_record(scene) -> np.ndarray:
+    from .layout import record
+
+    u = record("ShadeParams")
+    lt = scene.lighting
+    u["light"] = [lt.ambient, lt.diffuse, lt.specular, lt.shininess]
+    u["background"] = scene.background
+    u["flags"] = [int(lt.enabled), 0, 0, 0]
+    return u

@@ -1,0 +1,208 @@
+"""Typed GPU resources: what the renderer keeps per surface, per layer and per frame.
+
+Each class is built from a description (``scene/layers``) by its ``build`` function and holds
+every buffer, texture and bind group it made in named fields, so nothing is created lazily or
+looked up by a string key, and :meth:`release` frees exactly what was allocated.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..core.errors import DecalmapsError
+from . import gpu
+from .layout import NAN_SENTINEL, record
+
+__all__ = ["Targets", "SurfaceResources", "ColormapResources", "DecalResources", "PointResources", "FORMATS"]
+
+#: texture formats of the G-buffer and the passes' targets
+FORMATS = {"position": "rgba32float", "normal": "rgba32float", "face": "rgba32uint", "albedo": "rgba16float",
+           "shading": "rgba16float", "depth": "depth32float", "output": "rgba8unorm", "sm": "r32uint",
+           "acc": "rgba16float", "debug": "rgba32float"}
+
+
+def _destroy(*objs):
+    for obj in objs:
+        if obj is not None and hasattr(obj, "destroy"):
+            obj.destroy()
+
+
+@dataclass
+class Targets:
+    """The frame's render targets at one size, and their views."""
+
+    width: int
+    height: int
+    textures: dict
+    views: dict
+
+    @classmethod
+    def build(cls, device, width, height) -> "Targets":
+        import wgpu
+
+        copy = wgpu.TextureUsage.COPY_SRC
+        textures = {name: device.create_texture(size=(width, height, 1), format=FORMATS[name],
+                                                usage=gpu.TEX_TARGET | (0 if name in ("shading", "depth") else copy))
+                    for name in ("position", "normal", "face", "albedo", "shading", "depth", "output")}
+        return cls(width, height, textures, {k: t.create_view() for k, t in textures.items()})
+
+    def release(self):
+        _destroy(*self.textures.values())
+
+
+@dataclass
+class SurfaceResources:
+    surface: object
+    origin: np.ndarray  # world = surface coordinates - origin, so float32 keeps its digits
+    n_faces: int
+    positions: object
+    normals: object
+    faces: object
+    params: object  # SurfaceParams uniform
+    bind_group: object = None
+
+    @classmethod
+    def build(cls, renderer, surface) -> "SurfaceResources":
+        device = renderer.device
+        origin = surface.center
+        pos = np.ones((surface.n_vertices, 4), np.float32)
+        pos[:, :3] = surface.vertices - origin
+        nrm = np.zeros((surface.n_vertices, 4), np.float32)
+        nrm[:, :3] = surface.normals
+        res = cls(surface, origin, surface.n_faces, gpu.storage(device, pos), gpu.storage(device, nrm),
+                  gpu.storage(device, surface.faces.astype(np.uint32).ravel()),
+                  gpu.uniform(device, record("SurfaceParams")))
+        res.bind_group = renderer.bind_group("gbuffer", u_camera=renderer.camera_buffer, u_surface=res.params,
+                                             sb_positions=res.positions, sb_normals=res.normals, sb_faces=res.faces)
+        return res
+
+    def release(self):
+        _destroy(self.positions, self.normals, self.faces, self.params)
+
+
+@dataclass
+class ColormapResources:
+    bind_group: object
+    buffers: tuple
+    nbytes: int
+
+    @classmethod
+    def build(cls, renderer, desc, sres) -> "ColormapResources":
+        if len(desc.lut) < 2 and not desc.categorical:
+            raise DecalmapsError("a continuous colour map needs at least 2 colours")
+        device = renderer.device
+        values = np.where(np.isnan(desc.values), NAN_SENTINEL, desc.values).astype(np.float32)
+        u = record("ColormapParams")
+        u["range"] = [desc.clim[0], desc.clim[1], desc.opacity, desc.n_colors]
+        u["nan_color"] = desc.nan_color
+        u["flags"] = [int(desc.per_face), int(desc.categorical), len(desc.lut), 0]
+        bufs = (gpu.uniform(device, u), gpu.storage(device, values), gpu.storage(device, np.asarray(desc.lut, np.float32)))
+        bg = renderer.bind_group("colormap", u_cmap=bufs[0], t_face=renderer.targets.views["face"], sb_faces=sres.faces,
+                                 sb_values=bufs[1], sb_lut=bufs[2])
+        return cls(bg, bufs, values.nbytes + desc.lut.nbytes)
+
+    def release(self):
+        _destroy(*self.buffers)
+
+
+@dataclass
+class PointResources:
+    n: int
+    params: np.ndarray  # PointParams record as last uploaded
+    uniform: object
+    points: object
+    bind_group: object
+    nbytes: int
+
+    @classmethod
+    def build(cls, renderer, desc, sres) -> "PointResources":
+        device = renderer.device
+        n = len(desc.sizes)
+        data = record("Point", n)
+        data["position_size"][:, :3] = desc.positions - sres.origin
+        data["position_size"][:, 3] = desc.sizes
+        data["color"] = desc.colors
+        params = record("PointParams")
+        params["values"] = [1.0, 0, 0, 0]
+        uni, buf = gpu.uniform(device, params), gpu.storage(device, data)
+        bg = renderer.bind_group("points", u_camera=renderer.camera_buffer, u_points=uni, sb_points=buf)
+        return cls(n, params, uni, buf, bg, data.nbytes)
+
+    def release(self):
+        _destroy(self.uniform, self.points)
+
+
+@dataclass
+class DecalResources:
+    """One decal layer (or its halo) on the GPU: the decal records, the deformation field, the
+    decal map's texture array, the layer uniform, and the bindings every decal pass shares."""
+
+    n: int
+    params: np.ndarray  # DecalParams record as last uploaded
+    uniform: object
+    decals: object
+    field: object
+    texture: object
+    bindings: dict  # the shared decal bindings, by name (layout._DECAL)
+    nbytes: int
+    radius_scale: float = 1.0  # the zoom law's factor of the last frame (picking reads it)
+    bind_group: object = None  # direct / quads / normal passes
+    sublayers: object = None  # SublayerResources for method "sublayers"
+    extra: list = field(default_factory=list)
+
+    @classmethod
+    def build(cls, renderer, desc, sres) -> "DecalResources":
+        device, limits = renderer.device, renderer.ctx.limits
+        ds = desc.decals
+        n = len(ds)
+        if n * 64 > limits["max-storage-buffer-binding-size"]:
+            raise DecalmapsError(f"{n} decals exceed the device's storage-buffer limit "
+                                 f"({limits['max-storage-buffer-binding-size'] // 64} decals)")
+        if desc.decal_map.n_images > limits["max-texture-array-layers"]:
+            raise DecalmapsError(f"the decal map has {desc.decal_map.n_images} images, more than the "
+                                 f"device's {limits['max-texture-array-layers']} array layers")
+        if np.any(ds.decal_index < 0) or np.any(ds.decal_index >= desc.decal_map.n_images):
+            raise DecalmapsError(f"decal_index out of range for a map of {desc.decal_map.n_images} images")
+        if desc.method == "sublayers":
+            ds = ds.take(np.argsort(desc.sublayer, kind="stable"))  # each SM pass draws one contiguous range
+        data = record("Decal", n)
+        data["center_radius"][:, :3] = ds.center - sres.origin
+        data["center_radius"][:, 3] = ds.radius
+        data["normal_image"][:, :3] = ds.normal
+        data["normal_image"][:, 3] = ds.decal_index
+        data["tangent_opacity"][:, :3] = ds.tangent_u
+        data["tangent_opacity"][:, 3] = ds.opacity
+        data["tint"] = ds.tint
+        field_values = np.zeros((1 if desc.deform_values is None else len(desc.deform_values), 4), np.float32)
+        if desc.deform_values is not None:
+            field_values[:, :3] = desc.deform_values
+        levels = desc.decal_map.mip_levels()
+        params = record("DecalParams")
+        params["flags"] = [0, int(desc.deform_values is not None), int(desc.deform_per_face),
+                           int(desc.max_angle is not None)]
+        params["values"] = [desc.b, np.cos(np.radians(desc.max_angle or 180.0)), 1.0, 0.0]
+        uni = gpu.uniform(device, params)
+        decals_buf, field_buf = gpu.storage(device, data), gpu.storage(device, field_values)
+        tex = gpu.texture_array(device, levels)
+        views = renderer.targets.views
+        bindings = {"u_camera": renderer.camera_buffer, "u_layer": uni, "sb_decals": decals_buf,
+                    "t_position": views["position"], "t_normal": views["normal"], "t_face": views["face"],
+                    "sb_faces": sres.faces, "sb_field": field_buf, "t_decals": tex.create_view(dimension="2d-array"),
+                    "smp_decals": renderer.sampler}
+        nbytes = data.nbytes + field_values.nbytes + sum(lv.nbytes // 4 for lv in levels)  # rgba8 on the GPU
+        res = cls(n, params, uni, decals_buf, field_buf, tex, bindings, nbytes)
+        if desc.method == "sublayers":
+            from .sublayer_pass import SublayerResources
+
+            res.sublayers = SublayerResources(renderer, desc, res)
+            res.nbytes += res.sublayers.nbytes
+        else:
+            res.bind_group = renderer.bind_group("decal_direct", **bindings)
+        return res
+
+    def release(self):
+        _destroy(self.uniform, self.decals, self.field, self.texture)
+        if self.sublayers is not None:
+            self.sublayers.release()
