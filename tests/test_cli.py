@@ -52,7 +52,10 @@ def test_bench_table1_quick(ctx, need, tmp_path):
     res = run("bench", "table1", "--quick", "--frames", "1", "--out", str(tmp_path))
     assert res.returncode == 0, res.stderr[-2000:]
     result = json.loads((tmp_path / "table1.json").read_text())
-    assert result["resolution"] == [320, 256] and "llvmpipe" in result["device"] or result["device"]
+    from decalmaps.render import RenderContext
+
+    assert result["resolution"] == [320, 256]
+    assert result["device"] == RenderContext().device_name  # the adapter this machine gives wgpu
     (row,) = result["rows"]
     for key in ("decals", "sublayers_overlap", "sublayers_paper", "split_s", "ms_sublayers", "ms_direct",
                 "speedup", "mem_sublayers_mb", "mem_direct_mb"):

@@ -91,4 +91,7 @@ def test_ascii_grid_header_must_be_complete(tmp_path):
         read_ascii_grid(p)
     p.write_text("ncols 2\nnrows 1\nxllcorner 0\nyllcorner 0\ncellsize 1\n1 -9999\n")
     vals, h = read_ascii_grid(p)
-    assert vals.shape == (2,) or vals.shape == (1, 2)
+    assert vals.shape == (1, 2) and vals[0, 0] == 1 and np.isnan(vals[0, 1])
+    p.write_text("ncols 3\nnrows 1\nxllcorner 0\nyllcorner 0\ncellsize 1\n1 2\n")
+    with pytest.raises(dm.DecalmapsError, match="1 x 3 values"):
+        read_ascii_grid(p)

@@ -51,8 +51,8 @@ def test_real_meshes(need, name, n_vertices, n_faces):
 
 def test_vtp_polygons_fan_triangulated(need):
     s = dm.read_mesh(need("meshes/aneurysm-artery.vtp"))
-    assert s.n_faces >= 7407  # 7,407 polygons, some with more than three corners
-    assert 40 < s.area < 4000 and np.isfinite(s.area)
+    assert s.n_faces == 7485  # 7,407 polygons, some with more than three corners, fanned into triangles
+    assert s.area == pytest.approx(197.484020, rel=1e-6)  # mm^2 of the artery wall
 
 
 def test_stanford_bunny_matches_readme(need):

@@ -157,7 +157,8 @@ def test_layer_placement_options():
     assert len(dm.DecalLayer("disc", centers="poisson", n_decals=200).describe(s).decals) == 200
     assert len(dm.DecalLayer("disc", centers="faces").describe(s).decals) == s.n_faces
     d = dm.DecalLayer("disc", centers="importance", importance="h", spacing=(0.1, 0.3)).describe(s).decals
-    assert len(d) > 50
+    assert len(d) == len(placement.importance(s, "h", radius_range=(0.1, 0.3), seed=0))  # the same dispatch
+    assert len(d) == 249  # seed 0: the count the radius field gives
     globe = shapes.icosphere(radius=2.0, subdivisions=4)
     d = dm.DecalLayer("disc", centers={"lat": [0.0, 45.0], "lon": [90.0, -30.0]}).describe(globe).decals
     np.testing.assert_allclose(dm.placement.xyz_to_latlon(d.center)[0], [0, 45], atol=0.1)

@@ -40,7 +40,11 @@ def read_ascii_grid(path) -> tuple[np.ndarray, dict]:
         missing = {"ncols", "nrows", "xllcorner", "yllcorner", "cellsize"} - set(header)
         if missing:
             raise DecalmapsError(f"{path}: ESRI ASCII grid header lacks {sorted(missing)}")
-        values = np.loadtxt(fh, dtype=np.float64)
+        values = np.loadtxt(fh, dtype=np.float64, ndmin=2)  # a one-row grid stays 2-D
+    shape = (int(header["nrows"]), int(header["ncols"]))
+    if values.shape != shape:
+        raise DecalmapsError(f"{path}: the header says {shape[0]} x {shape[1]} values, the file holds "
+                             f"{values.shape[0]} x {values.shape[1]}")
     values[values == header.get("nodata_value", -9999)] = np.nan
     return values, header
 

@@ -95,7 +95,10 @@ def _surface(spec: SceneSpec, root: Path):
     pd = {k: read_array(v, root, surface=surf, field=f"surface.point_data.{k}") for k, v in s.point_data.items()}
     cd = {k: read_array(v, root, surface=surf, field=f"surface.cell_data.{k}") for k, v in s.cell_data.items()}
     if pd or cd:
-        surf = surf.with_data(point_data=pd or None, cell_data=cd or None)
+        try:
+            surf = surf.with_data(point_data=pd or None, cell_data=cd or None)
+        except DecalmapsError as exc:
+            raise DecalmapsError(f"surface: {exc}") from None
     if s.up is not None:
         surf = surf.with_up(s.up)
     return surf
