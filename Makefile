@@ -8,7 +8,7 @@ BIN := $(VENV)/bin
 DECALMAPS_DATA ?= $(abspath ../shared/data)
 export DECALMAPS_DATA
 
-.PHONY: demo test vulkan venv clean
+.PHONY: demo test lint vulkan venv clean
 
 $(BIN)/.installed: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -24,7 +24,11 @@ vulkan:
 demo: venv vulkan
 	$(BIN)/decalmaps demo -o out/demo.png
 
-test: venv vulkan
+lint: venv
+	$(BIN)/ruff check src tests examples benchmarks
+	$(BIN)/ruff format --check src tests examples benchmarks
+
+test: venv vulkan lint
 	$(BIN)/python -m pytest -q
 
 clean:

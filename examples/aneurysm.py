@@ -8,7 +8,7 @@ decals follow the wall. The scalar is synthetic (the vessel file carries no haem
 smooth function of position standing in for pressure. Writes the two views side by side and
 prints how much of each glyph is visible.
 
-Needs: DECALMAPS_DATA (meshes/aneurysm-artery.vtp; AneuRisk project, via KVSlab/VaMPy).
+Data: meshes/aneurysm-artery.vtp (AneuRisk project, via KVSlab/VaMPy; `decalmaps data fetch`).
 Run: python examples/aneurysm.py [OUTPUT.png]
 """
 
@@ -35,8 +35,9 @@ cam = dm.Camera.fit(surf, azimuth=200, elevation=10, up=(0, 0, 1), fov=30, aspec
 def render(layer):
     r = dm.Renderer(width=640, height=800)
     img = r.render(dm.Scene(surf, layers=[base, layer], camera=cam, background="white"))
-    alone = r.render(dm.Scene(surf, layers=[layer], camera=cam, lighting=False, surface_color="black",
-                              background="black"))
+    alone = r.render(
+        dm.Scene(surf, layers=[layer], camera=cam, lighting=False, surface_color="black", background="black")
+    )
     return img, int(np.count_nonzero(alone[..., :3].max(axis=-1) > 40))
 
 
@@ -44,5 +45,11 @@ quads, quad_px = render(dm.DecalLayer(glyphs, method="quads", **common))
 decals, decal_px = render(dm.DecalLayer(glyphs, estimator="isophotic", **common))
 print(f"visible glyph pixels: quads {quad_px}, decals {decal_px} ({quad_px / decal_px:.2f} of the decals')")
 out = sys.argv[1] if len(sys.argv) > 1 else "out/aneurysm.png"
-print("wrote", dm.save_png(np.concatenate([quads, decals], axis=1), out,
-                           metadata={"Credits": "AneuRisk project (case C0015), via KVSlab/VaMPy"}))
+print(
+    "wrote",
+    dm.save_png(
+        np.concatenate([quads, decals], axis=1),
+        out,
+        metadata={"Credits": "AneuRisk project (case C0015), via KVSlab/VaMPy"},
+    ),
+)

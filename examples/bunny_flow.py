@@ -2,7 +2,7 @@
 sampling, oriented and deformed by a synthetic tangential vector field, over its speed as a
 colour map - an effect close to line integral convolution, drawn in real time.
 
-Needs: DECALMAPS_DATA (meshes/stanford-bunny.obj; credit: Stanford Computer Graphics Laboratory).
+Data: meshes/stanford-bunny.obj (credit: Stanford Computer Graphics Laboratory; `decalmaps data fetch`).
 Run: python examples/bunny_flow.py [OUTPUT.png]
 """
 
@@ -20,13 +20,32 @@ field = np.cross([0.0, 1.0, 0.0], p) + 0.6 * np.column_stack([np.sin(6 * p[:, 1]
 field -= np.sum(field * bunny.normals, axis=1, keepdims=True) * bunny.normals
 surf = bunny.with_data(point_data={"flow": field, "speed": np.linalg.norm(field, axis=1)})
 
-scene = dm.Scene(surf, layers=[
-    dm.ColormapLayer("speed", cmap="YlOrBr", clim=(0.0, 3.0)),
-    dm.DecalLayer(dm.DecalMap([dm.glyphs.brush(color="#08306b", seed=k) for k in range(4)]), centers="poisson",
-                  n_decals=2600, radius=0.0045, orient="flow", deform=True, estimator="isophotic",
-                  image_by="speed", opacity=0.8, seed=2),
-], camera=dm.Camera.fit(surf, azimuth=80, elevation=15, up=(0, 1, 0), fov=28, margin=1.0))
+scene = dm.Scene(
+    surf,
+    layers=[
+        dm.ColormapLayer("speed", cmap="YlOrBr", clim=(0.0, 3.0)),
+        dm.DecalLayer(
+            dm.DecalMap([dm.glyphs.brush(color="#08306b", seed=k) for k in range(4)]),
+            centers="poisson",
+            n_decals=2600,
+            radius=0.0045,
+            orient="flow",
+            deform=True,
+            estimator="isophotic",
+            image_by="speed",
+            opacity=0.8,
+            seed=2,
+        ),
+    ],
+    camera=dm.Camera.fit(surf, azimuth=80, elevation=15, up=(0, 1, 0), fov=28, margin=1.0),
+)
 
 out = sys.argv[1] if len(sys.argv) > 1 else "out/bunny_flow.png"
-print("wrote", dm.save_png(dm.Renderer(width=1280, height=1024).render(scene), out,
-                           metadata={"Credits": "Stanford bunny: Stanford Computer Graphics Laboratory"}))
+print(
+    "wrote",
+    dm.save_png(
+        dm.Renderer(width=1280, height=1024).render(scene),
+        out,
+        metadata={"Credits": "Stanford bunny: Stanford Computer Graphics Laboratory"},
+    ),
+)

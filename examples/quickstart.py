@@ -9,17 +9,23 @@ import numpy as np
 
 import decalmaps as dm
 
-surf, _ = dm.shapes.bumpy_sphere()                      # or dm.read_mesh("scan.ply")
+surf, _ = dm.shapes.bumpy_sphere()  # or dm.read_mesh("scan.ply")
 x, y, z = surf.vertices.T
-surf = surf.with_data(point_data={"height": z, "wave": np.sin(4 * x) * np.cos(3 * y),
-                                  "swirl": np.cross([0.0, 0.0, 1.0], surf.vertices)})
+surf = surf.with_data(
+    point_data={"height": z, "wave": np.sin(4 * x) * np.cos(3 * y), "swirl": np.cross([0.0, 0.0, 1.0], surf.vertices)}
+)
 
-scene = dm.Scene(surf, layers=[
-    dm.ColormapLayer("height", cmap="YlGnBu", clim=(-1.6, 1.6)),
-    dm.DecalLayer(dm.DecalMap(["disc", "rings"]), n_decals=80, radius=0.12,
-                  image_by="wave", tint="orange"),                # image picked by data
-    dm.DecalLayer("arrow", n_decals=400, radius=0.09, orient="swirl", deform=True,
-                  tint="darkred", estimator="cosine"),            # oriented and bent by a field
-])
+scene = dm.Scene(
+    surf,
+    layers=[
+        dm.ColormapLayer("height", cmap="YlGnBu", clim=(-1.6, 1.6)),
+        dm.DecalLayer(
+            dm.DecalMap(["disc", "rings"]), n_decals=80, radius=0.12, image_by="wave", tint="orange"
+        ),  # image picked by data
+        dm.DecalLayer(
+            "arrow", n_decals=400, radius=0.09, orient="swirl", deform=True, tint="darkred", estimator="cosine"
+        ),  # oriented and bent by a field
+    ],
+)
 out = sys.argv[1] if len(sys.argv) > 1 else "out/quickstart.png"
 print("wrote", dm.save_png(scene.render(width=800, height=640), out))

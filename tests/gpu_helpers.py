@@ -4,7 +4,7 @@ import numpy as np
 
 import decalmaps as dm
 
-POISON_SURFACE = (1.0, 0.0, 1.0, 1.0)   # magenta: a surface pixel no layer touched
+POISON_SURFACE = (1.0, 0.0, 1.0, 1.0)  # magenta: a surface pixel no layer touched
 POISON_BACKGROUND = (0.0, 1.0, 1.0, 1.0)  # cyan: no surface
 
 
@@ -23,8 +23,14 @@ def aim(center, normal, *, distance, tilt_deg=20.0, up=(0.0, 0.0, 1.0), fov=30.0
 
 
 def poisoned_scene(surface, layers, camera):
-    return dm.Scene(surface, layers=layers, camera=camera, lighting=False,
-                    surface_color=POISON_SURFACE, background=POISON_BACKGROUND)
+    return dm.Scene(
+        surface,
+        layers=layers,
+        camera=camera,
+        lighting=False,
+        surface_color=POISON_SURFACE,
+        background=POISON_BACKGROUND,
+    )
 
 
 def as_u8(rgba):
@@ -38,4 +44,19 @@ def one_point(surface, rng, *, within=0.3):
     if surface.center[2] == 0 and np.ptp(surface.vertices[:, 2]) > 1.5:  # a sphere: keep the front cap
         ok = np.flatnonzero(s.points[:, 2] > 0.3)
     i = ok[int(rng.integers(len(ok)))]
-    return dm.Samples(s.points[i:i + 1], s.faces[i:i + 1], s.bary[i:i + 1])
+    return dm.Samples(s.points[i : i + 1], s.faces[i : i + 1], s.bary[i : i + 1])
+
+
+def image_array(path):
+    """A PNG's pixels, with the file closed (warnings are errors: no unclosed files)."""
+    from PIL import Image
+
+    with Image.open(path) as im:
+        return np.asarray(im).copy()
+
+
+def image_size(path):
+    from PIL import Image
+
+    with Image.open(path) as im:
+        return im.size

@@ -12,6 +12,7 @@ import pytest
 
 import decalmaps as dm
 from decalmaps.core import shapes
+from gpu_helpers import image_array as _image_array
 
 PKG = Path(dm.__file__).parent
 ORDER = ["core", "decals", "scene", "render", "app"]
@@ -47,8 +48,10 @@ def test_imports_point_down_only(layer):
 
 
 def test_import_decalmaps_imports_no_gpu_code():
-    code = "import sys, decalmaps; print(any(m.startswith(('wgpu', 'decalmaps.render', 'decalmaps.app.viewer')) " \
-           "for m in sys.modules))"
+    code = (
+        "import sys, decalmaps; print(any(m.startswith(('wgpu', 'decalmaps.render', 'decalmaps.app.viewer')) "
+        "for m in sys.modules))"
+    )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert out.stdout.strip() == "False", out.stderr
 
@@ -75,12 +78,15 @@ def test_bind_group_refuses_wrong_names(ctx):
 
 def _cli_png(tmp_path, *args):
     out = tmp_path / f"{abs(hash(args))}.png"
-    res = subprocess.run([sys.executable, "-m", "decalmaps", "render", *args, "-o", str(out)],
-                         capture_output=True, text=True, timeout=300)
+    res = subprocess.run(
+        [sys.executable, "-m", "decalmaps", "render", *args, "-o", str(out)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert res.returncode == 0, res.stderr[-2000:]
-    from PIL import Image
 
-    return np.asarray(Image.open(out))
+    return _image_array(out)
 
 
 @pytest.fixture
@@ -89,17 +95,43 @@ def mesh_file(tmp_path):
     surf, _ = shapes.bumpy_sphere(subdivisions=4)
     v = surf.vertices * 10.0 + [100.0, -40.0, 7.0]
     path = tmp_path / "blob.obj"
-    path.write_text("".join(f"v {x} {y} {z}\n" for x, y, z in v) + "".join(f"f {a + 1} {b + 1} {c + 1}\n"
-                                                                          for a, b, c in surf.faces))
+    path.write_text(
+        "".join(f"v {x} {y} {z}\n" for x, y, z in v) + "".join(f"f {a + 1} {b + 1} {c + 1}\n" for a, b, c in surf.faces)
+    )
     np.save(tmp_path / "wave.npy", np.sin(surf.vertices[:, 0] * 3))
     return path
 
 
 def test_cli_spec_and_api_give_the_same_image(ctx, mesh_file, tmp_path):
-    cli = _cli_png(tmp_path, str(mesh_file), "--point-data", f"wave={tmp_path / 'wave.npy'}", "--scalars", "wave",
-                   "--cmap", "magma", "--decals", "arrow,disc", "--image-by", "wave", "--n-decals", "150",
-                   "--orient", "random", "--halo", "--estimator", "cosine", "--azimuth", "60", "--zoom", "1.3",
-                   "--width", "160", "--height", "128")
+    cli = _cli_png(
+        tmp_path,
+        str(mesh_file),
+        "--point-data",
+        f"wave={tmp_path / 'wave.npy'}",
+        "--scalars",
+        "wave",
+        "--cmap",
+        "magma",
+        "--decals",
+        "arrow,disc",
+        "--image-by",
+        "wave",
+        "--n-decals",
+        "150",
+        "--orient",
+        "random",
+        "--halo",
+        "--estimator",
+        "cosine",
+        "--azimuth",
+        "60",
+        "--zoom",
+        "1.3",
+        "--width",
+        "160",
+        "--height",
+        "128",
+    )
     spec = tmp_path / "scene.toml"
     spec.write_text("""
 [surface]
@@ -128,10 +160,21 @@ height = 128
     surf = dm.read_mesh(mesh_file)
     surf = surf.with_data(point_data={"wave": np.load(tmp_path / "wave.npy")})
     cam = dm.Camera.fit(surf, azimuth=60, aspect=160 / 128).zoom(1.3)
-    scene = dm.Scene(surf, camera=cam, layers=[
-        dm.ColormapLayer("wave", cmap="magma"),
-        dm.DecalLayer(dm.DecalMap(["arrow", "disc"]), image_by="wave", n_decals=150, orient="random", halo=True,
-                      estimator="cosine")])
+    scene = dm.Scene(
+        surf,
+        camera=cam,
+        layers=[
+            dm.ColormapLayer("wave", cmap="magma"),
+            dm.DecalLayer(
+                dm.DecalMap(["arrow", "disc"]),
+                image_by="wave",
+                n_decals=150,
+                orient="random",
+                halo=True,
+                estimator="cosine",
+            ),
+        ],
+    )
     api = dm.Renderer(width=160, height=128, context=ctx).render(scene)[..., :3]
     np.testing.assert_array_equal(cli[..., :3], from_spec[..., :3])
     np.testing.assert_array_equal(cli[..., :3], api)
@@ -156,8 +199,10 @@ def test_spec_arrays_and_paths_are_relative_to_the_spec(tmp_path):
     np.save(sub / "t.npy", np.arange(n, dtype=float))
     (sub / "pts.csv").write_text("x,y,z\n0,0,1\n1,0,0\n")
     spec = sub / "s.toml"
-    spec.write_text('[surface]\nshape = "icosphere"\npoint_data = { t = "t.npy", h = "z" }\n'
-                    '[[layers]]\ntype = "decals"\ndecals = ["disc"]\ncenters = "pts.csv"\nradius = 0.2\n')
+    spec.write_text(
+        '[surface]\nshape = "icosphere"\npoint_data = { t = "t.npy", h = "z" }\n'
+        '[[layers]]\ntype = "decals"\ndecals = ["disc"]\ncenters = "pts.csv"\nradius = 0.2\n'
+    )
     scene, _ = dm.scene.spec.scene_from_spec(spec)
     assert scene.surface["t"].values[5] == 5.0
     assert len(scene.layers[0].describe(scene.surface).decals) == 2

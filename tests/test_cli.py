@@ -3,11 +3,14 @@ import sys
 
 import numpy as np
 import pytest
-from PIL import Image
+
+from gpu_helpers import image_array as _image_array
 
 
 def run(*args):
-    return subprocess.run([sys.executable, "-m", "decalmaps.app.cli", *args], capture_output=True, text=True, timeout=300)
+    return subprocess.run(
+        [sys.executable, "-m", "decalmaps.app.cli", *args], capture_output=True, text=True, timeout=300
+    )
 
 
 def test_help_explains_each_option():
@@ -21,7 +24,7 @@ def test_demo_writes_image(ctx, tmp_path):
     p = tmp_path / "demo.png"
     res = run("demo", "-o", str(p), "--width", "320", "--height", "256")
     assert res.returncode == 0, res.stderr
-    img = np.asarray(Image.open(p))
+    img = _image_array(p)
     assert img.shape == (256, 320, 4)
     white = np.all(img[..., :3] == 255, axis=-1)
     assert 0.2 < white.mean() < 0.7  # the surface fills the middle, background around it
@@ -31,10 +34,26 @@ def test_demo_writes_image(ctx, tmp_path):
 
 def test_render_mesh_file(ctx, need, tmp_path):
     p = tmp_path / "bumpy.png"
-    res = run("render", str(need("meshes/bumpy.off")), "--scalars", "z", "--cmap", "magma",
-              "--decals", "rings", "--n-decals", "50", "-o", str(p), "--width", "200", "--height", "160")
+    res = run(
+        "render",
+        str(need("meshes/bumpy.off")),
+        "--scalars",
+        "z",
+        "--cmap",
+        "magma",
+        "--decals",
+        "rings",
+        "--n-decals",
+        "50",
+        "-o",
+        str(p),
+        "--width",
+        "200",
+        "--height",
+        "160",
+    )
     assert res.returncode == 0, res.stderr
-    assert np.asarray(Image.open(p)).shape == (160, 200, 4)
+    assert _image_array(p).shape == (160, 200, 4)
 
 
 def test_errors_are_one_line(tmp_path):
@@ -57,8 +76,17 @@ def test_bench_table1_quick(ctx, need, tmp_path):
     assert result["resolution"] == [320, 256]
     assert result["device"] == RenderContext().device_name  # the adapter this machine gives wgpu
     (row,) = result["rows"]
-    for key in ("decals", "sublayers_overlap", "sublayers_paper", "split_s", "ms_sublayers", "ms_direct",
-                "speedup", "mem_sublayers_mb", "mem_direct_mb"):
+    for key in (
+        "decals",
+        "sublayers_overlap",
+        "sublayers_paper",
+        "split_s",
+        "ms_sublayers",
+        "ms_direct",
+        "speedup",
+        "mem_sublayers_mb",
+        "mem_direct_mb",
+    ):
         assert key in row
     assert row["decals"] == 50_000 and 60 < row["sublayers_overlap"] < 100 and 20 < row["sublayers_paper"] < 35
     assert row["mem_sublayers_mb"] > row["mem_direct_mb"] > 0
@@ -69,7 +97,7 @@ def test_legend_beside_the_image(ctx, tmp_path):
     p = tmp_path / "demo.png"
     res = run("demo", "-o", str(p), "--width", "320", "--height", "256", "--legend")
     assert res.returncode == 0, res.stderr
-    img = np.asarray(Image.open(p))
+    img = _image_array(p)
     assert img.shape[0] == 256 and img.shape[1] > 320 + 100
     panel = img[:, 330:, :3].astype(int)
     assert (np.abs(panel - 255).sum(-1) > 60).mean() > 0.02  # the colour bar and the decal key are drawn
@@ -82,7 +110,7 @@ def test_render_a_spec_file(ctx, tmp_path):
     out = tmp_path / "spec.png"
     res = run("render", str(spec), "-o", str(out))
     assert res.returncode == 0, res.stderr[-2000:]
-    img = np.asarray(Image.open(out))
+    img = _image_array(out)
     assert img.shape[0] == 640 and img.shape[1] > 800  # the spec's size, plus its legend
 
 
@@ -91,8 +119,9 @@ def test_spec_errors_name_the_field(tmp_path):
     from decalmaps.scene.spec import load_spec
 
     p = tmp_path / "bad.toml"
-    p.write_text('[surface]\nshape = "icosphere"\n[[layers]]\ntype = "decals"\ndecals = ["disc"]\nradius = -1\n'
-                 'colour = "red"\n')
+    p.write_text(
+        '[surface]\nshape = "icosphere"\n[[layers]]\ntype = "decals"\ndecals = ["disc"]\nradius = -1\ncolour = "red"\n'
+    )
     with pytest.raises(dm.DecalmapsError) as err:
         load_spec(p)
     msg = str(err.value)
@@ -100,6 +129,6 @@ def test_spec_errors_name_the_field(tmp_path):
     p.write_text('[surface]\nshape = "torus"\n')
     with pytest.raises(dm.DecalmapsError, match="surface.shape"):
         load_spec(p)
-    p.write_text('[surface]\n')
+    p.write_text("[surface]\n")
     with pytest.raises(dm.DecalmapsError, match="exactly one of file or shape"):
         load_spec(p)

@@ -25,9 +25,11 @@ def test_obj_negative_indices_count_back_from_the_vertices_so_far(tmp_path):
 
 def test_malformed_vtp_is_a_clear_error(tmp_path):
     p = tmp_path / "bad.vtp"
-    p.write_text('<VTKFile type="PolyData"><PolyData><Piece><Points><DataArray type="Float32" '
-                 'NumberOfComponents="3" format="ascii">0 0 0 1 0 0 0 1 0</DataArray></Points>'
-                 '<Polys></Polys></Piece></PolyData></VTKFile>')
+    p.write_text(
+        '<VTKFile type="PolyData"><PolyData><Piece><Points><DataArray type="Float32" '
+        'NumberOfComponents="3" format="ascii">0 0 0 1 0 0 0 1 0</DataArray></Points>'
+        "<Polys></Polys></Piece></PolyData></VTKFile>"
+    )
     with pytest.raises(dm.DecalmapsError, match="connectivity or offsets"):
         dm.read_mesh(p)
 
@@ -54,8 +56,10 @@ def test_layer_assignments_are_checked_and_take_effect():
 
 def test_negative_categories_and_nan_tints_are_rejected():
     s = shapes.plane(n=3)
-    s = s.with_data(cell_data={"rock": np.array([-1, 0, 1, 2, 0, 1, 2, 0])},
-                    point_data={"t": np.where(np.arange(9) == 4, np.nan, 1.0)})
+    s = s.with_data(
+        cell_data={"rock": np.array([-1, 0, 1, 2, 0, 1, 2, 0])},
+        point_data={"t": np.where(np.arange(9) == 4, np.nan, 1.0)},
+    )
     with pytest.raises(dm.DecalmapsError, match="negative codes"):
         dm.ColormapLayer("rock").describe(s)
     with pytest.raises(dm.DecalmapsError, match="is NaN"):
@@ -77,8 +81,12 @@ def test_pick_follows_the_deformation(ctx):
 
 
 def test_cli_rejects_zero_size():
-    res = subprocess.run([sys.executable, "-m", "decalmaps.app.cli", "demo", "--height", "0"],
-                         capture_output=True, text=True, timeout=120)
+    res = subprocess.run(
+        [sys.executable, "-m", "decalmaps.app.cli", "demo", "--height", "0"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert res.returncode == 2 and "--height must be a positive" in res.stderr
 
 

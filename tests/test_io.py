@@ -19,8 +19,7 @@ def test_roundtrip_formats_through_meshio(tmp_path):
 
 def test_obj_with_polygons_and_normals(tmp_path):
     p = tmp_path / "q.obj"
-    p.write_text("v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 2 0.5 0\nvn 0 0 1\n"
-                 "f 1//1 2//1 3//1 4//1\nf 2//1 5//1 3//1\n")
+    p.write_text("v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 2 0.5 0\nvn 0 0 1\nf 1//1 2//1 3//1 4//1\nf 2//1 5//1 3//1\n")
     s = dm.read_mesh(p)
     assert s.n_faces == 3
     np.testing.assert_allclose(s.area, 1.5)
@@ -35,12 +34,15 @@ def test_missing_and_broken_files(tmp_path):
         dm.read_mesh(bad)
 
 
-@pytest.mark.parametrize("name, n_vertices, n_faces", [
-    ("meshes/bunny-3k.obj", 3301, None),
-    ("meshes/bumpy.off", 1250, 2496),
-    ("meshes/aneurysm-artery.vtp", 3862, None),
-    ("meshes/stanford-bunny.obj", 35947, 69451),
-])
+@pytest.mark.parametrize(
+    "name, n_vertices, n_faces",
+    [
+        ("meshes/bunny-3k.obj", 3301, None),
+        ("meshes/bumpy.off", 1250, 2496),
+        ("meshes/aneurysm-artery.vtp", 3862, None),
+        ("meshes/stanford-bunny.obj", 35947, 69451),
+    ],
+)
 def test_real_meshes(need, name, n_vertices, n_faces):
     s = dm.read_mesh(need(name))
     assert s.n_vertices == n_vertices

@@ -80,12 +80,16 @@ def test_cosine_branch_continuous_through_qc_equals_qp():
         qp = qc - dlt
         d = p / L
         perp = np.array([-d[2], 0, d[0]])
-        n_p = qp * d + np.sqrt(1 - qp ** 2) * perp
+        n_p = qp * d + np.sqrt(1 - qp**2) * perp
         rs.append(float(param.radial_coordinate(p, n_p, c, n_c, estimator="cosine")))
     rs = np.array(rs)
     # eq. 1 as the integral it comes from, by quadrature
-    exact = np.array([quad(lambda t: L / np.sqrt(1 - ((1 - t) * qc + t * (qc - d)) ** 2), 0, 1,
-                           epsabs=1e-15, epsrel=1e-13)[0] for d in deltas])
+    exact = np.array(
+        [
+            quad(lambda t: L / np.sqrt(1 - ((1 - t) * qc + t * (qc - d)) ** 2), 0, 1, epsabs=1e-15, epsrel=1e-13)[0]
+            for d in deltas
+        ]
+    )
     np.testing.assert_allclose(rs, exact, rtol=1e-9)
     # no jump where the series takes over
     t = param.COSINE_SERIES_THRESHOLD
@@ -100,7 +104,7 @@ def test_uniform_field_gives_no_deformation(seed):
     V = np.array([2.0, 1.0, 0.3])
     u_c = param.orient_by_field(V, n_c, param.default_tangent(n_c))
     p = np.column_stack([rng.uniform(-1, 1, (100, 2)), rng.uniform(-0.1, 0.1, 100)])
-    theta0 = param.angle(p, np.zeros(3), n_c, u_c)
+    assert np.isfinite(param.angle(p, np.zeros(3), n_c, u_c)).all()
     thetaV = param.deformation_angle(np.tile(V, (100, 1)), n_c, u_c)
     np.testing.assert_allclose(thetaV, 0.0, atol=1e-12)
     uv_field, _ = param.decal_uv(p, n_c, np.zeros(3), n_c, u_c, 1.0, V_p=np.tile(V, (100, 1)))

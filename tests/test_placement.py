@@ -2,8 +2,8 @@ import numpy as np
 import pytest
 
 import decalmaps as dm
-from decalmaps.decals import placement, poisson
 from decalmaps.core import shapes
+from decalmaps.decals import placement, poisson
 
 
 def test_uniform_is_area_weighted_and_seeded():

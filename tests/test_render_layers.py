@@ -4,9 +4,8 @@ import numpy as np
 import pytest
 
 import decalmaps as dm
-from decalmaps.decals import param
 from decalmaps.core import shapes
-from gpu_helpers import POISON_SURFACE, aim, as_u8, poisoned_scene
+from gpu_helpers import aim, as_u8, poisoned_scene
 
 
 @pytest.fixture(scope="module")
@@ -82,9 +81,18 @@ def test_later_decal_wins_and_order_is_view_independent(renderer, seed):
     red = dm.DecalLayer(solid("red"), centers=pts[:1], radius=R)
     blue = dm.DecalLayer(solid("blue"), centers=pts[1:], radius=R)
     # one layer, two decals, blue later in order
-    both = dm.DecalLayer(dm.DecalMap([np.tile(np.array([1, 0, 0, 1], np.float32), (8, 8, 1)),
-                                      np.tile(np.array([0, 0, 1, 1], np.float32), (8, 8, 1))], size=8),
-                         centers=pts, radius=R, image_by="k")
+    both = dm.DecalLayer(
+        dm.DecalMap(
+            [
+                np.tile(np.array([1, 0, 0, 1], np.float32), (8, 8, 1)),
+                np.tile(np.array([0, 0, 1, 1], np.float32), (8, 8, 1)),
+            ],
+            size=8,
+        ),
+        centers=pts,
+        radius=R,
+        image_by="k",
+    )
     surf_k = surf.with_data(point_data={"k": (surf.vertices @ (pts[1] - pts[0]) > 0).astype(float)})
     for turn in (0.0, 120.0, 240.0):
         cam = aim(n, n, distance=2.5, tilt_deg=float(rng.uniform(25, 45)), turn=turn + float(rng.uniform(-20, 20)))
@@ -231,8 +239,13 @@ def test_normal_map_decal_tilts_the_lighting_only(renderer, seed):
     tilt = float(rng.uniform(0.3, 0.9))
     n_img = np.array([np.sin(tilt), 0.0, np.cos(tilt)])  # tilted towards the image's +u
     nmap = np.tile(np.append(0.5 + 0.5 * n_img, 1.0).astype(np.float32), (8, 8, 1))
-    layer = dm.DecalLayer(dm.DecalMap([nmap], size=8), centers=np.zeros((1, 3)), radius=0.5, normal_map=True,
-                          orient=tuple(np.append(rng.normal(size=2), 0.0)))
+    layer = dm.DecalLayer(
+        dm.DecalMap([nmap], size=8),
+        centers=np.zeros((1, 3)),
+        radius=0.5,
+        normal_map=True,
+        orient=tuple(np.append(rng.normal(size=2), 0.0)),
+    )
     lt = dm.Lighting(ambient=0.0, diffuse=1.0, specular=0.0)
     img = renderer.render(dm.Scene(surf, layers=[layer], camera=cam, lighting=lt, surface_color="white"))
     g = renderer.read_gbuffer()
@@ -274,8 +287,9 @@ def test_quad_baseline_equals_decals_on_a_plane_and_is_clipped_on_a_sphere(rende
     count = {}
     for method in ("direct", "quads"):
         layer = dm.DecalLayer(solid, method=method, tint="red", centers=np.zeros((1, 3)), radius=0.5)
-        img = renderer.render(dm.Scene(bowl, layers=[layer], camera=cam, lighting=False, surface_color="black",
-                                       background="black"))
+        img = renderer.render(
+            dm.Scene(bowl, layers=[layer], camera=cam, lighting=False, surface_color="black", background="black")
+        )
         count[method] = int(np.sum((img[..., 0] > 128) & (img[..., 1] < 64)))
     assert count["quads"] < 0.8 * count["direct"], count
     with pytest.raises(dm.DecalmapsError, match="quad_offset"):

@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 import decalmaps as dm
-from decalmaps.decals import param
 from decalmaps.core import shapes
+from decalmaps.decals import param
 from gpu_helpers import POISON_BACKGROUND, POISON_SURFACE, aim, as_u8, one_point, poisoned_scene
 
 SURFACES = {
@@ -28,8 +28,14 @@ def test_decal_uv_matches_numpy_reference(renderer, seed, shape, estimator):
     surf = SURFACES[shape]()
     # large enough on the sphere that cosine and Euclidean differ by more than the tolerance
     R = float(rng.uniform(0.45, 0.65) if shape == "sphere" else rng.uniform(0.25, 0.42))
-    layer = dm.DecalLayer(dm.DecalMap([dm.glyphs.uv_image(size=256)], size=256), centers=one_point(surf, rng),
-                          radius=R, orient="random", seed=int(rng.integers(1000)), estimator=estimator)
+    layer = dm.DecalLayer(
+        dm.DecalMap([dm.glyphs.uv_image(size=256)], size=256),
+        centers=one_point(surf, rng),
+        radius=R,
+        orient="random",
+        seed=int(rng.integers(1000)),
+        estimator=estimator,
+    )
     ds = layer.describe(surf).decals
     c, n_c, u_c = ds.center[0], ds.normal[0], ds.tangent_u[0]
     max_tilt = 20.0 if shape == "paraboloid" else 35.0

@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 from decalmaps.decals import param
-
 from decalmaps.research import study
+from gpu_helpers import image_size as _image_size
 
 
 @pytest.fixture(scope="module")
@@ -40,8 +40,10 @@ def test_gpu_errors_agree_with_analytic_at_the_same_points(renderer, estimator, 
 
 @pytest.mark.parametrize("estimator", param.ESTIMATORS)
 def test_errors_vanish_with_curvature(estimator):
-    errs = [study.analytic_errors(k, -k / 2, 0.1, estimator, n_rho=30, n_theta=60)["max_abs"]
-            for k in (10.0, 1.0, 0.1, 0.01)]
+    errs = [
+        study.analytic_errors(k, -k / 2, 0.1, estimator, n_rho=30, n_theta=60)["max_abs"]
+        for k in (10.0, 1.0, 0.1, 0.01)
+    ]
     assert all(b < a or max(a, b) < 1e-12 for a, b in zip(errs, errs[1:])), errs  # parabolic: rounding only
     assert errs[-1] < 1e-6
 
@@ -54,7 +56,6 @@ def test_fig4_setting_reproduces_paper_euclidean_and_cosine():
 
 
 def test_study_command_writes_csv_table_and_figures(ctx, tmp_path):
-    from PIL import Image
 
     from decalmaps.app.cli import main
 
@@ -65,4 +66,4 @@ def test_study_command_writes_csv_table_and_figures(ctx, tmp_path):
     assert sources == {"analytic", "gpu"}
     assert "parabolic (ours)" in (tmp_path / "paraboloid.md").read_text()
     for name in ("fig3_exact.png", "fig4_errors.png"):
-        assert Image.open(tmp_path / name).size[0] >= 1280
+        assert _image_size(tmp_path / name)[0] >= 1280

@@ -6,8 +6,8 @@ import pytest
 from scipy.spatial import cKDTree
 
 import decalmaps as dm
-from decalmaps.decals import param, sublayers
 from decalmaps.core import shapes
+from decalmaps.decals import param, sublayers
 from decalmaps.render.sublayer_pass import coarse_sphere
 
 
@@ -109,14 +109,20 @@ def test_sublayers_reproduce_direct(ctx, equivalence_surfaces, seed, mesh):
     base = dm.ColormapLayer("k", cmap="Greys")
     worst = 1.0
     for estimator in param.ESTIMATORS:
-        kw = dict(centers="uniform", n_decals=n, radius=R, orient="random", image_by="k",
-                  estimator=estimator, seed=seed)
+        kw = dict(
+            centers="uniform", n_decals=n, radius=R, orient="random", image_by="k", estimator=estimator, seed=seed
+        )
         sub = dm.DecalLayer(images, method="sublayers", **kw)
         direct = dm.DecalLayer(images, method="direct", order="sublayers", **kw)
         assert sub.describe(surf).n_sublayers > 5
         for az in rng.uniform(0, 360, 3):
-            cam = dm.Camera.fit(surf, azimuth=float(az), elevation=float(rng.uniform(-40, 60)), aspect=1.0,
-                                up=(0, 1, 0) if mesh == "bunny" else (0, 0, 1))
+            cam = dm.Camera.fit(
+                surf,
+                azimuth=float(az),
+                elevation=float(rng.uniform(-40, 60)),
+                aspect=1.0,
+                up=(0, 1, 0) if mesh == "bunny" else (0, 0, 1),
+            )
             a = renderer.render(dm.Scene(surf, layers=[base, sub], camera=cam, lighting=False))
             b = renderer.render(dm.Scene(surf, layers=[base, direct], camera=cam, lighting=False))
             g = renderer.read_gbuffer()
@@ -133,14 +139,15 @@ def test_sublayers_reproduce_direct(ctx, equivalence_surfaces, seed, mesh):
             bad = np.flatnonzero(diff > 2)
             if len(bad):
                 desc = sub.describe(surf)
-                explained = _mask_edge(g["position"][on][bad], cam.position, desc.decals.center,
-                                       desc.sublayer, R)
+                explained = _mask_edge(g["position"][on][bad], cam.position, desc.decals.center, desc.sublayer, R)
                 # or a small difference (<= 4/255) where several decals stack: front-to-back "under"
                 # against back-to-front "over" compositing rounds differently in float16, and the
                 # sub-layer walk stops at opacity 0.99
-                stacked = np.array([np.sum(np.linalg.norm(desc.decals.center - q, axis=1) <= R) >= 2
-                                    for q in g["position"][on][bad]])
+                stacked = np.array(
+                    [np.sum(np.linalg.norm(desc.decals.center - q, axis=1) <= R) >= 2 for q in g["position"][on][bad]]
+                )
                 explained |= (diff[bad] <= 4) & stacked
-                assert np.sum(~explained) <= max(2, 0.05 * len(bad)), \
+                assert np.sum(~explained) <= max(2, 0.05 * len(bad)), (
                     f"{int(np.sum(~explained))} of {len(bad)} differing pixels unexplained (seed {seed})"
+                )
     print(f"{mesh}: worst agreement {worst:.4f}")

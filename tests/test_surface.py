@@ -1,5 +1,3 @@
-import warnings
-
 import numpy as np
 import pytest
 
@@ -25,8 +23,12 @@ def test_quads_split_and_cell_data_follow():
 
 def test_area_weighted_normals_and_kinds():
     s = shapes.icosphere(subdivisions=3)
-    raw = dm.Surface(s.vertices, s.faces, point_data={"t": s.vertices[:, 0], "V": s.vertices},
-                     cell_data={"label": np.array(["a", "b"] * (s.n_faces // 2))})
+    raw = dm.Surface(
+        s.vertices,
+        s.faces,
+        point_data={"t": s.vertices[:, 0], "V": s.vertices},
+        cell_data={"label": np.array(["a", "b"] * (s.n_faces // 2))},
+    )
     # area-weighted normals of a fine sphere point outwards
     assert np.min(np.sum(raw.normals * s.vertices, axis=1)) > 0.99
     assert raw["t"].kind == "scalar" and raw["V"].kind == "vector"
@@ -45,19 +47,22 @@ def test_user_arrays_never_modified():
     assert "u" in s2 and "u" not in s
 
 
-@pytest.mark.parametrize("bad, match", [
-    (dict(vertices=[[0, 0, np.nan], [1, 0, 0], [0, 1, 0]]), "NaN or inf"),
-    (dict(vertices=[[0, 0, np.inf], [1, 0, 0], [0, 1, 0]]), "NaN or inf"),
-    (dict(faces=[[0, 1, 3]]), "out of range"),
-    (dict(faces=[[0, -1, 2]]), "out of range"),
-    (dict(vertices=np.zeros((0, 3)), faces=np.zeros((0, 3), int)), "empty"),
-    (dict(faces=np.zeros((0, 3), int)), "empty"),
-    (dict(point_data={"t": [1.0, 2.0]}), r"point_data\['t'\] has length 2, but the surface has 3 vertices"),
-    (dict(cell_data={"c": [1.0, 2.0]}), r"cell_data\['c'\] has length 2, but the surface has 1 faces"),
-    (dict(vertices=[[0, 0], [1, 0], [0, 1]]), "shape"),
-    (dict(faces=[[0.5, 1, 2]]), "integer"),
-    (dict(normals=[[0, 0, 0], [0, 0, 1], [0, 0, 1]]), "zero-length"),
-])
+@pytest.mark.parametrize(
+    "bad, match",
+    [
+        (dict(vertices=[[0, 0, np.nan], [1, 0, 0], [0, 1, 0]]), "NaN or inf"),
+        (dict(vertices=[[0, 0, np.inf], [1, 0, 0], [0, 1, 0]]), "NaN or inf"),
+        (dict(faces=[[0, 1, 3]]), "out of range"),
+        (dict(faces=[[0, -1, 2]]), "out of range"),
+        (dict(vertices=np.zeros((0, 3)), faces=np.zeros((0, 3), int)), "empty"),
+        (dict(faces=np.zeros((0, 3), int)), "empty"),
+        (dict(point_data={"t": [1.0, 2.0]}), r"point_data\['t'\] has length 2, but the surface has 3 vertices"),
+        (dict(cell_data={"c": [1.0, 2.0]}), r"cell_data\['c'\] has length 2, but the surface has 1 faces"),
+        (dict(vertices=[[0, 0], [1, 0], [0, 1]]), "shape"),
+        (dict(faces=[[0.5, 1, 2]]), "integer"),
+        (dict(normals=[[0, 0, 0], [0, 0, 1], [0, 0, 1]]), "zero-length"),
+    ],
+)
 def test_bad_input_names_the_problem(bad, match):
     kwargs = dict(vertices=[[0, 0, 0], [1, 0, 0], [0, 1, 0]], faces=[[0, 1, 2]])
     kwargs.update(bad)

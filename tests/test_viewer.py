@@ -14,6 +14,8 @@ import pytest
 import decalmaps as dm
 from decalmaps.core import shapes
 from decalmaps.scene.interaction import OrbitController, ZoomLaw
+from gpu_helpers import image_array as _image_array
+from gpu_helpers import image_size as _image_size
 
 
 def test_orbit_never_flips_at_the_poles():
@@ -49,8 +51,9 @@ def test_zoom_law():
 
 def test_zoom_law_keeps_decals_the_same_size_on_screen(ctx):
     surf = shapes.icosphere(subdivisions=5)
-    layer = dm.DecalLayer("disc", centers=np.array([[0.0, 0.0, 1.0]]), radius=0.1, zoom=ZoomLaw(exponent=1.0),
-                          tint="red")
+    layer = dm.DecalLayer(
+        "disc", centers=np.array([[0.0, 0.0, 1.0]]), radius=0.1, zoom=ZoomLaw(exponent=1.0), tint="red"
+    )
     r = dm.Renderer(width=256, height=256, context=ctx)
     # looking at the decal itself, so its distance is the camera's distance to the target
     cam = dm.Camera(position=(0.0, 0.0, 5.0), target=(0.0, 0.0, 1.0), up=(0.0, 1.0, 0.0))
@@ -66,14 +69,18 @@ def test_zoom_law_keeps_decals_the_same_size_on_screen(ctx):
     assert 0.9 < areas[1] / areas[0] < 1.1, areas
 
 
-def test_pick_returns_face_and_decal_at_known_pixels(ctx, seed):
-    rng = np.random.default_rng(seed)
+def test_pick_returns_face_and_decal_at_known_pixels(ctx):
     surf = shapes.plane(size=2.0, n=21)
-    surf = surf.with_data(point_data={"x": surf.vertices[:, 0]}, cell_data={"cell": np.arange(surf.n_faces, dtype=float)})
+    surf = surf.with_data(
+        point_data={"x": surf.vertices[:, 0]}, cell_data={"cell": np.arange(surf.n_faces, dtype=float)}
+    )
     pts = np.array([[-0.5, 0.0, 0.0], [0.5, 0.2, 0.0], [0.55, 0.25, 0.0]])
     decals = dm.DecalLayer("disc", centers=pts, radius=0.2)
-    scene = dm.Scene(surf, layers=[dm.ColormapLayer("x"), decals],
-                     camera=dm.Camera(position=(0, 0, 4), target=(0, 0, 0), up=(0, 1, 0)))
+    scene = dm.Scene(
+        surf,
+        layers=[dm.ColormapLayer("x"), decals],
+        camera=dm.Camera(position=(0, 0, 4), target=(0, 0, 0), up=(0, 1, 0)),
+    )
     r = dm.Renderer(width=200, height=200, context=ctx)
     r.render(scene)
     g = r.read_gbuffer()
@@ -104,11 +111,12 @@ def test_pick_returns_face_and_decal_at_known_pixels(ctx, seed):
 
 # ---------------------------------------------------------------------- a real window
 
+
 def _read_xwd(path):
     raw = Path(path).read_bytes()
     h = struct.unpack(">25I", raw[:100])
     header, w, hgt, bpp, bpl, order, ncolors = h[0], h[4], h[5], h[11], h[12], h[7], h[19]
-    data = np.frombuffer(raw[header + 12 * ncolors:][: bpl * hgt], np.uint8).reshape(hgt, bpl)
+    data = np.frombuffer(raw[header + 12 * ncolors :][: bpl * hgt], np.uint8).reshape(hgt, bpl)
     px = data[:, : w * bpp // 8].reshape(hgt, w, bpp // 8)
     return px[..., [2, 1, 0]] if order == 0 else px[..., [1, 2, 3]]
 
@@ -118,8 +126,11 @@ def xvfb():
     if not shutil.which("Xvfb"):
         pytest.skip("Xvfb is not installed (.ci/run installs it)")
     display = f":{100 + os.getpid() % 400}"
-    proc = subprocess.Popen(["Xvfb", display, "-screen", "0", "1024x768x24", "-nolisten", "tcp"],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    proc = subprocess.Popen(
+        ["Xvfb", display, "-screen", "0", "1024x768x24", "-nolisten", "tcp"],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
     sock = Path(f"/tmp/.X11-unix/X{display[1:]}")
     for _ in range(100):
         if sock.exists():
@@ -142,8 +153,17 @@ def xvfb():
 
 
 def _pointer(kind, x, y, button=1):
-    return {"event_type": kind, "x": x, "y": y, "button": button, "buttons": (button,) if kind != "pointer_up" else (),
-            "modifiers": (), "ntouches": 0, "touches": {}, "time_stamp": time.perf_counter()}
+    return {
+        "event_type": kind,
+        "x": x,
+        "y": y,
+        "button": button,
+        "buttons": (button,) if kind != "pointer_up" else (),
+        "modifiers": (),
+        "ntouches": 0,
+        "touches": {},
+        "time_stamp": time.perf_counter(),
+    }
 
 
 def test_window_shows_the_surface_and_reacts_to_input(ctx, xvfb, tmp_path):
@@ -172,8 +192,12 @@ def test_window_shows_the_surface_and_reacts_to_input(ctx, xvfb, tmp_path):
         assert 0.2 < surface.mean() < 0.8
         assert np.abs(shot.astype(int) - before[..., :3].astype(int)).mean() < 3
     # drag to orbit, wheel to zoom, keys: the next frame differs, and the title reports it
-    for e in (_pointer("pointer_down", 100, 100), _pointer("pointer_move", 160, 110), _pointer("pointer_up", 160, 110),
-              {"event_type": "wheel", "dx": 0, "dy": -200, "x": 160, "y": 128, "modifiers": (), "time_stamp": 0}):
+    for e in (
+        _pointer("pointer_down", 100, 100),
+        _pointer("pointer_move", 160, 110),
+        _pointer("pointer_up", 160, 110),
+        {"event_type": "wheel", "dx": 0, "dy": -200, "x": 160, "y": 128, "modifiers": (), "time_stamp": 0},
+    ):
         canvas.submit_event(e)
     canvas._process_events()
     canvas.force_draw()
@@ -197,13 +221,30 @@ def test_window_shows_the_surface_and_reacts_to_input(ctx, xvfb, tmp_path):
 
 def test_scripted_view_exits_with_a_screenshot(ctx, xvfb, tmp_path):
     out = tmp_path / "view.png"
-    res = subprocess.run([sys.executable, "-m", "decalmaps.app.cli", "view", "demo", "--screenshot", str(out),
-                          "--exit-after", "3", "--width", "320", "--height", "256"],
-                         capture_output=True, text=True, timeout=300, env={**os.environ, "DISPLAY": xvfb})
+    res = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "decalmaps.app.cli",
+            "view",
+            "demo",
+            "--screenshot",
+            str(out),
+            "--exit-after",
+            "3",
+            "--width",
+            "320",
+            "--height",
+            "256",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        env={**os.environ, "DISPLAY": xvfb},
+    )
     assert res.returncode == 0, res.stderr[-2000:]
-    from PIL import Image
 
-    img = np.asarray(Image.open(out))
+    img = _image_array(out)
     assert img.shape[:2] == (256, 320)
     assert "after 3 frames" in res.stdout
 
@@ -227,6 +268,5 @@ def test_notebook_without_widget_support_shows_a_static_png(ctx, monkeypatch, tm
     surf = shapes.icosphere(subdivisions=2)
     assert viewer.view(dm.Scene(surf), size=(160, 128)) is None
     assert shown and shown[0][0] == "image"
-    from PIL import Image
 
-    assert Image.open(shown[0][1]).size == (160, 128)
+    assert _image_size(shown[0][1]) == (160, 128)

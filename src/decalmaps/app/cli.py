@@ -25,14 +25,27 @@ def _size_args(p):
 
 
 def _scene_args(p, demo=False):
-    p.add_argument("mesh", help="mesh file (OBJ, PLY, STL, OFF, VTK, VTU, VTP, ...) or a scene spec (.toml, "
-                                "see docs/spec.md; then the layer options come from the spec)"
-                   + (" or 'demo' for the embedded demo (then the layer options are ignored)" if demo else ""))
+    p.add_argument(
+        "mesh",
+        help="mesh file (OBJ, PLY, STL, OFF, VTK, VTU, VTP, ...) or a scene spec (.toml, "
+        "see docs/spec.md; then the layer options come from the spec)"
+        + (" or 'demo' for the embedded demo (then the layer options are ignored)" if demo else ""),
+    )
     g = p.add_argument_group("surface")
-    g.add_argument("--point-data", action="append", default=[], metavar="NAME=SOURCE",
-                   help="add a per-vertex attribute: x|y|z (a coordinate), FILE.npy, FILE.csv[:COLUMN]")
-    g.add_argument("--cell-data", action="append", default=[], metavar="NAME=SOURCE",
-                   help="add a per-face attribute from FILE.npy or FILE.csv[:COLUMN]")
+    g.add_argument(
+        "--point-data",
+        action="append",
+        default=[],
+        metavar="NAME=SOURCE",
+        help="add a per-vertex attribute: x|y|z (a coordinate), FILE.npy, FILE.csv[:COLUMN]",
+    )
+    g.add_argument(
+        "--cell-data",
+        action="append",
+        default=[],
+        metavar="NAME=SOURCE",
+        help="add a per-face attribute from FILE.npy or FILE.csv[:COLUMN]",
+    )
     g.add_argument("--up", default=None, help="the surface's up axis x,y,z (default: +y for OBJ/PLY/OFF, else +z)")
     g = p.add_argument_group("colour-map layer")
     g.add_argument("--scalars", help="attribute to colour by; 'x', 'y' or 'z' colour by a coordinate")
@@ -42,43 +55,84 @@ def _scene_args(p, demo=False):
     g.add_argument("--n-colors", type=int, default=None, help="quantise the colour map into N bands")
     g.add_argument("--categorical", action="store_true", default=None, help="treat the scalars as categories")
     g = p.add_argument_group("decal layer")
-    g.add_argument("--decals", default=None, help="add a decal layer of these images, comma-separated: glyph "
-                                                   "names (arrow, disc, rings, checkerboard, brush, ...) or PNGs")
-    g.add_argument("--image-by", default=None, metavar="NAME[,NAME]",
-                   help="pick each decal's image by this attribute (two for a 2D map, with --grid)")
+    g.add_argument(
+        "--decals",
+        default=None,
+        help="add a decal layer of these images, comma-separated: glyph "
+        "names (arrow, disc, rings, checkerboard, brush, ...) or PNGs",
+    )
+    g.add_argument(
+        "--image-by",
+        default=None,
+        metavar="NAME[,NAME]",
+        help="pick each decal's image by this attribute (two for a 2D map, with --grid)",
+    )
     g.add_argument("--grid", nargs=2, type=int, metavar=("ROWS", "COLS"), help="the images form a 2D decal map")
     g.add_argument("--image-clim", nargs=2, type=float, metavar=("LO", "HI"), help="value range of --image-by")
-    g.add_argument("--centers", default="uniform",
-                   help=f"placement: {', '.join(STRATEGIES)}, or points from FILE.npy / FILE.csv")
+    g.add_argument(
+        "--centers", default="uniform", help=f"placement: {', '.join(STRATEGIES)}, or points from FILE.npy / FILE.csv"
+    )
     g.add_argument("--n-decals", type=int, default=None, help="number of decals (default 1000)")
-    g.add_argument("--spacing", default=None, metavar="R|LO,HI",
-                   help="poisson: disc radius; importance: radius range")
+    g.add_argument("--spacing", default=None, metavar="R|LO,HI", help="poisson: disc radius; importance: radius range")
     g.add_argument("--importance", default=None, metavar="NAME", help="attribute driving importance placement")
-    g.add_argument("--radius", type=float, default=None,
-                   help="decal radius in mesh units (default: from the area and the count, see docs/placement.md)")
+    g.add_argument(
+        "--radius",
+        type=float,
+        default=None,
+        help="decal radius in mesh units (default: from the area and the count, see docs/placement.md)",
+    )
     g.add_argument("--scale", default=None, metavar="NAME", help="size decals by this attribute")
     g.add_argument("--scale-range", nargs=2, type=float, metavar=("LO", "HI"), help="value range of --scale")
-    g.add_argument("--factor", nargs=2, type=float, metavar=("LO", "HI"), default=None,
-                   help="radius factors at the ends of --scale-range (default 0.3 1)")
-    g.add_argument("--decal-opacity", default="1", metavar="ALPHA|NAME",
-                   help="decal opacity in [0, 1], or an attribute to fade them by")
+    g.add_argument(
+        "--factor",
+        nargs=2,
+        type=float,
+        metavar=("LO", "HI"),
+        default=None,
+        help="radius factors at the ends of --scale-range (default 0.3 1)",
+    )
+    g.add_argument(
+        "--decal-opacity",
+        default="1",
+        metavar="ALPHA|NAME",
+        help="decal opacity in [0, 1], or an attribute to fade them by",
+    )
     g.add_argument("--opacity-range", nargs=2, type=float, metavar=("LO", "HI"), help="value range of opacity")
-    g.add_argument("--opacity-factor", nargs=2, type=float, metavar=("LO", "HI"), default=None,
-                   help="opacity at the ends of --opacity-range (default 0.2 1)")
+    g.add_argument(
+        "--opacity-factor",
+        nargs=2,
+        type=float,
+        metavar=("LO", "HI"),
+        default=None,
+        help="opacity at the ends of --opacity-range (default 0.2 1)",
+    )
     g.add_argument("--tint", default="white", help="decal colour multiplier (name, #rrggbb) or an attribute")
     g.add_argument("--tint-cmap", default=None, help="colour map of an attribute --tint")
     g.add_argument("--orient", default=None, help="orientation: 'random', a vector attribute name, or x,y,z")
     g.add_argument("--deform", action="store_true", help="deform decals by the --orient vector field")
-    g.add_argument("--estimator", default="euclidean", choices=list(ESTIMATORS),
-                   help="radial coordinate estimator (paper Sec. 3.2; 'parabolic' is ours)")
+    g.add_argument(
+        "--estimator",
+        default="euclidean",
+        choices=list(ESTIMATORS),
+        help="radial coordinate estimator (paper Sec. 3.2; 'parabolic' is ours)",
+    )
     g.add_argument("--b", type=float, default=5.0, help="isophotic exponent (default 5)")
     g.add_argument("--max-angle", type=float, default=None, help="normal guard in degrees")
-    g.add_argument("--method", default="direct", choices=["direct", "sublayers", "quads"],
-                   help="how decals are drawn: ours (direct), the paper's (sublayers), the quad baseline")
+    g.add_argument(
+        "--method",
+        default="direct",
+        choices=["direct", "sublayers", "quads"],
+        help="how decals are drawn: ours (direct), the paper's (sublayers), the quad baseline",
+    )
     g.add_argument("--halo", action="store_true", help="draw a soft halo under the decals")
     g.add_argument("--normal-map", action="store_true", help="the images are normal maps")
-    g.add_argument("--zoom-decals", type=float, default=None, metavar="EXPONENT",
-                   help="tie decal radii to zoom: scale = (distance / fit distance) ** EXPONENT")
+    g.add_argument(
+        "--zoom-decals",
+        type=float,
+        default=None,
+        metavar="EXPONENT",
+        help="tie decal radii to zoom: scale = (distance / fit distance) ** EXPONENT",
+    )
     g.add_argument("--seed", type=int, default=0, help="placement seed")
     g = p.add_argument_group("camera and look")
     g.add_argument("--azimuth", type=float, default=30.0, help="camera azimuth in degrees about the up axis")
@@ -123,15 +177,42 @@ def spec_from_args(args) -> dict:
         surface["up"] = _vec(args.up, "--up")
     layers = []
     if args.scalars:
-        layers.append({"type": "colormap", "scalars": args.scalars, "cmap": args.cmap, "clim": args.clim,
-                       "opacity": args.opacity, "n_colors": args.n_colors, "categorical": args.categorical})
+        layers.append(
+            {
+                "type": "colormap",
+                "scalars": args.scalars,
+                "cmap": args.cmap,
+                "clim": args.clim,
+                "opacity": args.opacity,
+                "n_colors": args.n_colors,
+                "categorical": args.categorical,
+            }
+        )
     if args.decals:
-        d = {"type": "decals", "decals": args.decals.split(","), "centers": args.centers, "n_decals": args.n_decals,
-             "importance": args.importance, "radius": args.radius, "scale": args.scale,
-             "scale_range": args.scale_range, "opacity_range": args.opacity_range, "tint": args.tint,
-             "tint_cmap": args.tint_cmap, "deform": args.deform, "estimator": args.estimator, "b": args.b,
-             "max_angle": args.max_angle, "method": args.method, "halo": args.halo, "normal_map": args.normal_map,
-             "seed": args.seed, "zoom": args.zoom_decals, "grid": args.grid, "clim": args.image_clim}
+        d = {
+            "type": "decals",
+            "decals": args.decals.split(","),
+            "centers": args.centers,
+            "n_decals": args.n_decals,
+            "importance": args.importance,
+            "radius": args.radius,
+            "scale": args.scale,
+            "scale_range": args.scale_range,
+            "opacity_range": args.opacity_range,
+            "tint": args.tint,
+            "tint_cmap": args.tint_cmap,
+            "deform": args.deform,
+            "estimator": args.estimator,
+            "b": args.b,
+            "max_angle": args.max_angle,
+            "method": args.method,
+            "halo": args.halo,
+            "normal_map": args.normal_map,
+            "seed": args.seed,
+            "zoom": args.zoom_decals,
+            "grid": args.grid,
+            "clim": args.image_clim,
+        }
         try:
             d["opacity"] = float(args.decal_opacity)
         except ValueError:
@@ -154,67 +235,103 @@ def spec_from_args(args) -> dict:
         camera["position"] = _vec(args.position, "--position")
     if args.target:
         camera["target"] = _vec(args.target, "--target")
-    render = {"width": args.width or 1280, "height": args.height or 1024, "background": args.background,
-              "surface_color": args.surface_color, "lighting": not args.no_lighting,
-              "legend": bool(getattr(args, "legend", False))}
+    render = {
+        "width": args.width or 1280,
+        "height": args.height or 1024,
+        "background": args.background,
+        "surface_color": args.surface_color,
+        "lighting": not args.no_lighting,
+        "legend": bool(getattr(args, "legend", False)),
+    }
     strip = lambda m: {k: v for k, v in m.items() if v is not None}  # noqa: E731 - None means "the default"
     return {"surface": surface, "layers": [strip(L) for L in layers], "camera": camera, "render": render}
 
 
 def _build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
-        prog="decalmaps",
-        description="Layered decals and colour maps on 3D surfaces (multivariate visualization).")
+        prog="decalmaps", description="Layered decals and colour maps on 3D surfaces (multivariate visualization)."
+    )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
 
-    p = sub.add_parser("demo", help="render the embedded demo (no download) to a PNG",
-                       description="Render the embedded demo: a bumpy sphere with a colour map, flow "
-                                   "arrows oriented and deformed by a vortex field, and ring glyphs picked "
-                                   "by a second scalar.")
+    p = sub.add_parser(
+        "demo",
+        help="render the embedded demo (no download) to a PNG",
+        description="Render the embedded demo: a bumpy sphere with a colour map, flow "
+        "arrows oriented and deformed by a vortex field, and ring glyphs picked "
+        "by a second scalar.",
+    )
     p.add_argument("-o", "--output", default="out/demo.png", help="PNG to write (default out/demo.png)")
     p.add_argument("--legend", action="store_true", help="add the layers' legend to the right of the image")
     p.add_argument("--width", type=int, default=1280, help="image width in pixels (default 1280)")
     p.add_argument("--height", type=int, default=1024, help="image height in pixels (default 1024)")
 
-    p = sub.add_parser("render", help="render a mesh file with a colour map and optional decals",
-                       description="Render MESH coloured by an attribute, with an optional decal layer.")
+    p = sub.add_parser(
+        "render",
+        help="render a mesh file with a colour map and optional decals",
+        description="Render MESH coloured by an attribute, with an optional decal layer.",
+    )
     _scene_args(p)
     p.add_argument("-o", "--output", default="out/render.png", help="PNG to write (default out/render.png)")
     p.add_argument("--legend", action="store_true", help="add the layers' legend to the right of the image")
     _size_args(p)
 
-    p = sub.add_parser("view", help="open an interactive window on a mesh file or the demo",
-                       description="Open MESH (or 'demo') in an interactive window. Mouse: left drag orbit, "
-                                   "right/middle drag pan, wheel zoom, click pick. Keys: R reset, F fit, 1-9 "
-                                   "toggle layer, E estimator, L lighting, H help, S screenshot, Q/Esc quit.")
+    p = sub.add_parser(
+        "view",
+        help="open an interactive window on a mesh file or the demo",
+        description="Open MESH (or 'demo') in an interactive window. Mouse: left drag orbit, "
+        "right/middle drag pan, wheel zoom, click pick. Keys: R reset, F fit, 1-9 "
+        "toggle layer, E estimator, L lighting, H help, S screenshot, Q/Esc quit.",
+    )
     _scene_args(p, demo=True)  # (with 'demo', the scene options are the demo's own)
     p.add_argument("--screenshot", default=None, help="save the last frame drawn to this PNG")
-    p.add_argument("--exit-after", type=int, default=None, metavar="N",
-                   help="draw N frames, then exit with status 0 (scripted runs)")
+    p.add_argument(
+        "--exit-after",
+        type=int,
+        default=None,
+        metavar="N",
+        help="draw N frames, then exit with status 0 (scripted runs)",
+    )
     _size_args(p)
 
-    p = sub.add_parser("bench", help="run a benchmark (writes JSON and Markdown results)",
-                       description="Benchmarks measured side by side in one run.")
-    p.add_argument("name", choices=["table1", "placement"],
-                   help="table1: the paper's Table 1 (sub-layers vs direct); placement: sampling strategies")
+    p = sub.add_parser(
+        "bench",
+        help="run a benchmark (writes JSON and Markdown results)",
+        description="Benchmarks measured side by side in one run.",
+    )
+    p.add_argument(
+        "name",
+        choices=["table1", "placement"],
+        help="table1: the paper's Table 1 (sub-layers vs direct); placement: sampling strategies",
+    )
     p.add_argument("--quick", action="store_true", help="the smallest case at 320x256 (for CI)")
     p.add_argument("--frames", type=int, default=5, help="frames timed per case (median reported)")
     p.add_argument("--out", default="benchmarks/results", help="output folder (default benchmarks/results)")
 
-    p = sub.add_parser("study", help="run a study (tables and figures)",
-                       description="Reproducible studies of the paper.")
-    p.add_argument("name", choices=["paraboloid"],
-                   help="paraboloid: radial-coordinate error on osculating paraboloids (Sec. 3.3, Figs. 3-4)")
+    p = sub.add_parser(
+        "study", help="run a study (tables and figures)", description="Reproducible studies of the paper."
+    )
+    p.add_argument(
+        "name",
+        choices=["paraboloid"],
+        help="paraboloid: radial-coordinate error on osculating paraboloids (Sec. 3.3, Figs. 3-4)",
+    )
     p.add_argument("--out", default="out/paraboloid", help="output folder (default out/paraboloid)")
     p.add_argument("--quick", action="store_true", help="a coarse grid, one radius (for CI)")
     p.add_argument("--no-gpu", action="store_true", help="analytic part only (no GPU rows, no figures)")
 
-    p = sub.add_parser("data", help="list or download the datasets of the tests, examples and case studies",
-                       description="Datasets are found in $DECALMAPS_DATA, else downloaded once into the cache "
-                                   "(checked against their SHA-256). Sources and licences: docs/data.md.")
+    p = sub.add_parser(
+        "data",
+        help="list or download the datasets of the tests, examples and case studies",
+        description="Datasets are found in $DECALMAPS_DATA, else downloaded once into the cache "
+        "(checked against their SHA-256). Sources and licences: docs/data.md.",
+    )
     p.add_argument("action", choices=["list", "fetch"], help="list: where each file is; fetch: download")
-    p.add_argument("names", nargs="*", metavar="NAME", help="files (e.g. meshes/bumpy.off) or groups (meshes, "
-                                                             "earth, reservoir); all by default")
+    p.add_argument(
+        "names",
+        nargs="*",
+        metavar="NAME",
+        help="files (e.g. meshes/bumpy.off) or groups (meshes, earth, reservoir); all by default",
+    )
 
     sub.add_parser("info", help="print the version and the GPU adapter that would be used")
     return parser
@@ -349,8 +466,15 @@ def main(argv=None) -> int:
         return 2
     _quiet_wayland_probe()
     try:
-        commands = {"demo": _cmd_demo, "render": _cmd_render, "view": _cmd_view, "bench": _cmd_bench,
-                    "study": _cmd_study, "data": _cmd_data, "info": _cmd_info}
+        commands = {
+            "demo": _cmd_demo,
+            "render": _cmd_render,
+            "view": _cmd_view,
+            "bench": _cmd_bench,
+            "study": _cmd_study,
+            "data": _cmd_data,
+            "info": _cmd_info,
+        }
         commands[args.command](args)
     except (DecalmapsError, NoGPUError) as exc:
         print(f"decalmaps: error: {exc}", file=sys.stderr)

@@ -64,8 +64,13 @@ def legend_image(scene, *, height: int = 1024, width: int = 320, dpi: int = 100)
                 labels = [att.categories[c] if att.categories else str(c) for c in codes]
                 ax = fig.add_axes([0.05, top - slot * 0.95, 0.9, slot * 0.9])
                 ax.axis("off")
-                ax.legend(handles=[Patch(color=desc.lut[c % len(desc.lut)], label=lab) for c, lab in zip(codes, labels)],
-                          loc="upper left", title=layer.scalars, frameon=False, fontsize=9)
+                ax.legend(
+                    handles=[Patch(color=desc.lut[c % len(desc.lut)], label=lab) for c, lab in zip(codes, labels)],
+                    loc="upper left",
+                    title=layer.scalars,
+                    frameon=False,
+                    fontsize=9,
+                )
             else:
                 ax = fig.add_axes([0.12, top - slot * 0.55, 0.76, min(0.035, slot * 0.12)])
                 lut = desc.lut
@@ -74,8 +79,11 @@ def legend_image(scene, *, height: int = 1024, width: int = 320, dpi: int = 100)
                     from ..core.colors import apply_lut
 
                     lut = apply_lut((np.arange(k) + 0.5) / k, desc.lut)
-                cb = fig.colorbar(plt.cm.ScalarMappable(norm=Normalize(*desc.clim), cmap=ListedColormap(lut)),
-                                  cax=ax, orientation="horizontal")
+                cb = fig.colorbar(
+                    plt.cm.ScalarMappable(norm=Normalize(*desc.clim), cmap=ListedColormap(lut)),
+                    cax=ax,
+                    orientation="horizontal",
+                )
                 cb.set_label(layer.scalars, fontsize=10)
                 cb.ax.tick_params(labelsize=8)
         elif kind == "decals":
@@ -84,8 +92,9 @@ def legend_image(scene, *, height: int = 1024, width: int = 320, dpi: int = 100)
             fig.text(0.05, top - slot * 0.08, f"{name} (decals)", fontsize=10, va="top")
             cell = min(0.9 / k, slot * 0.6 * height / width)
             for j, ((lo, hi), img) in enumerate(zip(ranges, layer.decal_map.images)):
-                ax = fig.add_axes([0.05 + j * (0.9 / k), top - slot * 0.2 - cell * width / height, cell,
-                                   cell * width / height])
+                ax = fig.add_axes(
+                    [0.05 + j * (0.9 / k), top - slot * 0.2 - cell * width / height, cell, cell * width / height]
+                )
                 tinted = img.copy()
                 tinted[..., :3] *= single_colour(layer.tint)
                 ax.imshow(np.clip(tinted, 0, 1))

@@ -19,9 +19,9 @@ from pathlib import Path
 import numpy as np
 
 from ..core.errors import DecalmapsError
+from ..decals.param import ESTIMATORS
 from ..scene.interaction import OrbitController
 from ..scene.layers import DecalLayer
-from ..decals.param import ESTIMATORS
 
 __all__ = ["Viewer", "view", "HELP"]
 
@@ -64,9 +64,18 @@ class Viewer:
     >>> Viewer(scene).run()  # doctest: +SKIP
     """
 
-    def __init__(self, scene, *, size=(1280, 1024), title="decalmaps", canvas=None, context=None,
-                 screenshot=None, exit_after: int | None = None):
-        from ..render import Renderer, RenderContext
+    def __init__(
+        self,
+        scene,
+        *,
+        size=(1280, 1024),
+        title="decalmaps",
+        canvas=None,
+        context=None,
+        screenshot=None,
+        exit_after: int | None = None,
+    ):
+        from ..render import RenderContext, Renderer
 
         if canvas is None:
             from rendercanvas.auto import RenderCanvas
@@ -90,8 +99,9 @@ class Viewer:
         self._drag = None
         self._blit = None
         self._screenshots = 0
-        self.canvas.add_event_handler(self._on_event, "pointer_down", "pointer_move", "pointer_up", "wheel",
-                                      "key_down", "resize", "close")
+        self.canvas.add_event_handler(
+            self._on_event, "pointer_down", "pointer_move", "pointer_up", "wheel", "key_down", "resize", "close"
+        )
         self.canvas.request_draw(self._draw)
 
     # ------------------------------------------------------------------ drawing
@@ -106,18 +116,31 @@ class Viewer:
         r = self.renderer
         sig = (r.width, r.height, self.overlay_text)
         if self._blit is None or self._blit[0] != sig:
-            overlay = _text_image(self.overlay_text, min(r.width, 560)) if self.overlay_text else np.zeros((1, 1, 4), np.uint8)
-            tex = self.ctx.device.create_texture(size=(overlay.shape[1], overlay.shape[0], 1), format="rgba8unorm",
-                                                 usage=self.ctx.wgpu.TextureUsage.TEXTURE_BINDING | self.ctx.wgpu.TextureUsage.COPY_DST)
-            self.ctx.device.queue.write_texture({"texture": tex, "mip_level": 0, "origin": (0, 0, 0)},
-                                                np.ascontiguousarray(overlay),
-                                                {"offset": 0, "bytes_per_row": overlay.shape[1] * 4,
-                                                 "rows_per_image": overlay.shape[0]}, (overlay.shape[1], overlay.shape[0], 1))
+            overlay = (
+                _text_image(self.overlay_text, min(r.width, 560))
+                if self.overlay_text
+                else np.zeros((1, 1, 4), np.uint8)
+            )
+            tex = self.ctx.device.create_texture(
+                size=(overlay.shape[1], overlay.shape[0], 1),
+                format="rgba8unorm",
+                usage=self.ctx.wgpu.TextureUsage.TEXTURE_BINDING | self.ctx.wgpu.TextureUsage.COPY_DST,
+            )
+            self.ctx.device.queue.write_texture(
+                {"texture": tex, "mip_level": 0, "origin": (0, 0, 0)},
+                np.ascontiguousarray(overlay),
+                {"offset": 0, "bytes_per_row": overlay.shape[1] * 4, "rows_per_image": overlay.shape[0]},
+                (overlay.shape[1], overlay.shape[0], 1),
+            )
             flags = record("BlitParams")
             flags["flags"] = [int(self.format.endswith("srgb")), int(bool(self.overlay_text)), 0, 0]
             uni = gpu.uniform(self.ctx.device, flags)
-            bg = gpu.bind_group(self.ctx.device, layout, "blit", {"t_frame": r.targets.views["output"],
-                                                                   "t_overlay": tex.create_view(), "u_blit": uni})
+            bg = gpu.bind_group(
+                self.ctx.device,
+                layout,
+                "blit",
+                {"t_frame": r.targets.views["output"], "t_overlay": tex.create_view(), "u_blit": uni},
+            )
             self._blit = (sig, bg, (tex, uni))
         return pipeline, self._blit[1]
 
@@ -144,8 +167,11 @@ class Viewer:
         self.ctx.device.queue.submit([enc.finish()])
         self.frames += 1
         self.frame_ms = (time.perf_counter() - t0) * 1e3
-        n = sum(len(l.describe(self.scene.surface).decals) for l in self.scene.layers
-                if isinstance(l, DecalLayer) and l.visible)
+        n = sum(
+            len(l.describe(self.scene.surface).decals)
+            for l in self.scene.layers
+            if isinstance(l, DecalLayer) and l.visible
+        )
         self.canvas.set_title(f"{self.title} - {self.frame_ms:.0f} ms/frame, {n} decals")
         if self.exit_after is not None:
             if self.frames >= self.exit_after:
@@ -287,7 +313,8 @@ def view(scene, *, size=(1280, 1024), **kwargs):
     try:
         v = Viewer(scene, size=size, **kwargs)
     except Exception as exc:  # no display / no windowing backend
-        raise DecalmapsError(f"cannot open a window ({exc}); use Scene.render() / save() instead, "
-                             "or run under a desktop session") from exc
+        raise DecalmapsError(
+            f"cannot open a window ({exc}); use Scene.render() / save() instead, or run under a desktop session"
+        ) from exc
     v.run()
     return v

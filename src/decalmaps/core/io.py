@@ -126,9 +126,16 @@ def _read_obj(p: Path) -> Surface:
 
 
 _VTK_TYPES = {
-    "Int8": np.int8, "UInt8": np.uint8, "Int16": np.int16, "UInt16": np.uint16,
-    "Int32": np.int32, "UInt32": np.uint32, "Int64": np.int64, "UInt64": np.uint64,
-    "Float32": np.float32, "Float64": np.float64,
+    "Int8": np.int8,
+    "UInt8": np.uint8,
+    "Int16": np.int16,
+    "UInt16": np.uint16,
+    "Int32": np.int32,
+    "UInt32": np.uint32,
+    "Int64": np.int64,
+    "UInt64": np.uint64,
+    "Float32": np.float32,
+    "Float64": np.float64,
 }
 
 
@@ -164,14 +171,14 @@ def _read_vtp(p: Path) -> Surface:
         hsize = np.dtype(header_t).itemsize
         if not compressed:
             n = int(np.frombuffer(buf[:hsize], dtype=header_t)[0])
-            return buf[hsize:hsize + n]
+            return buf[hsize : hsize + n]
         nblocks = int(np.frombuffer(buf[:hsize], dtype=header_t)[0])
         hdr = np.frombuffer(buf[: hsize * (3 + nblocks)], dtype=header_t)
         sizes = hdr[3:]
         pos = hsize * (3 + nblocks)
         out = b""
         for s in sizes:
-            out += zlib.decompress(buf[pos:pos + int(s)])
+            out += zlib.decompress(buf[pos : pos + int(s)])
             pos += int(s)
         return out
 
@@ -219,7 +226,7 @@ def _read_vtp(p: Path) -> Surface:
     point_data, normals = {}, None
     pd_el = piece.find("PointData")
     normals_name = pd_el.get("Normals") if pd_el is not None else None
-    for a in (pd_el.findall("DataArray") if pd_el is not None else []):
+    for a in pd_el.findall("DataArray") if pd_el is not None else []:
         if a.get("type") not in _VTK_TYPES:
             warnings.warn(f"{p}: skipped point data {a.get('Name')!r} of type {a.get('type')!r}", stacklevel=3)
             continue
@@ -230,7 +237,7 @@ def _read_vtp(p: Path) -> Surface:
             point_data[a.get("Name")] = arr
     cell_data = {}
     cd_el = piece.find("CellData")
-    for a in (cd_el.findall("DataArray") if cd_el is not None else []):
+    for a in cd_el.findall("DataArray") if cd_el is not None else []:
         if a.get("type") not in _VTK_TYPES:
             warnings.warn(f"{p}: skipped cell data {a.get('Name')!r} of type {a.get('type')!r}", stacklevel=3)
             continue
@@ -238,8 +245,9 @@ def _read_vtp(p: Path) -> Surface:
         if len(arr) == len(offsets) and (arr.ndim == 1 or arr.shape[1] in (1, 3)):
             cell_data[a.get("Name")] = arr
     if faces.shape[0] != len(offsets) and cell_data:
-        warnings.warn(f"{p}: polygons with more than four corners were split; their cell data were dropped",
-                      stacklevel=3)
+        warnings.warn(
+            f"{p}: polygons with more than four corners were split; their cell data were dropped", stacklevel=3
+        )
         cell_data = {}
     return Surface(points, faces, normals=normals, point_data=point_data, cell_data=cell_data)
 
@@ -252,7 +260,7 @@ def from_meshio(mesh, *, name: str = "mesh") -> Surface:
         raise DecalmapsError(f"{name}: no triangle or quad cells (cell types: {types})")
     if len({c.type for _, c in blocks}) > 1:
         # mixed triangles and quads: split quads here so one (m, 3) array results
-        faces, cell_index = [], []
+        faces = []
         for _, c in blocks:
             d = np.asarray(c.data)
             if c.type == "quad":
@@ -271,7 +279,8 @@ def from_meshio(mesh, *, name: str = "mesh") -> Surface:
             if arr.ndim == 1 or (arr.ndim == 2 and arr.shape[1] in (1, 3)):
                 cell_data[key] = arr
     point_data = {
-        k: np.asarray(v) for k, v in mesh.point_data.items()
+        k: np.asarray(v)
+        for k, v in mesh.point_data.items()
         if np.asarray(v).ndim == 1 or np.asarray(v).shape[1] in (1, 3)
     }
     normals = None

@@ -43,12 +43,48 @@ def paraboloid(k1: float, k2: float, *, size: float = 1.0, n: int = 129, point_d
 
 
 def _icosahedron():
-    t = (1 + 5 ** 0.5) / 2
-    v = np.array([[-1, t, 0], [1, t, 0], [-1, -t, 0], [1, -t, 0], [0, -1, t], [0, 1, t], [0, -1, -t],
-                  [0, 1, -t], [t, 0, -1], [t, 0, 1], [-t, 0, -1], [-t, 0, 1]], dtype=np.float64)
-    f = np.array([[0, 11, 5], [0, 5, 1], [0, 1, 7], [0, 7, 10], [0, 10, 11], [1, 5, 9], [5, 11, 4],
-                  [11, 10, 2], [10, 7, 6], [7, 1, 8], [3, 9, 4], [3, 4, 2], [3, 2, 6], [3, 6, 8],
-                  [3, 8, 9], [4, 9, 5], [2, 4, 11], [6, 2, 10], [8, 6, 7], [9, 8, 1]])
+    t = (1 + 5**0.5) / 2
+    v = np.array(
+        [
+            [-1, t, 0],
+            [1, t, 0],
+            [-1, -t, 0],
+            [1, -t, 0],
+            [0, -1, t],
+            [0, 1, t],
+            [0, -1, -t],
+            [0, 1, -t],
+            [t, 0, -1],
+            [t, 0, 1],
+            [-t, 0, -1],
+            [-t, 0, 1],
+        ],
+        dtype=np.float64,
+    )
+    f = np.array(
+        [
+            [0, 11, 5],
+            [0, 5, 1],
+            [0, 1, 7],
+            [0, 7, 10],
+            [0, 10, 11],
+            [1, 5, 9],
+            [5, 11, 4],
+            [11, 10, 2],
+            [10, 7, 6],
+            [7, 1, 8],
+            [3, 9, 4],
+            [3, 4, 2],
+            [3, 2, 6],
+            [3, 6, 8],
+            [3, 8, 9],
+            [4, 9, 5],
+            [2, 4, 11],
+            [6, 2, 10],
+            [8, 6, 7],
+            [9, 8, 1],
+        ]
+    )
     return v / np.linalg.norm(v, axis=1, keepdims=True), f
 
 
@@ -64,8 +100,14 @@ def _unit_icosphere(subdivisions: int):
         m = inv.reshape(3, -1).T + len(v)  # midpoints of edges 01, 12, 20 per face
         v = np.concatenate([v, mid])
         a, b, c = f[:, 0], f[:, 1], f[:, 2]
-        f = np.concatenate([np.column_stack([a, m[:, 0], m[:, 2]]), np.column_stack([b, m[:, 1], m[:, 0]]),
-                            np.column_stack([c, m[:, 2], m[:, 1]]), m])
+        f = np.concatenate(
+            [
+                np.column_stack([a, m[:, 0], m[:, 2]]),
+                np.column_stack([b, m[:, 1], m[:, 0]]),
+                np.column_stack([c, m[:, 2], m[:, 1]]),
+                m,
+            ]
+        )
     return v, f
 
 
@@ -75,8 +117,9 @@ def icosphere(*, radius: float = 1.0, subdivisions: int = 4, center=(0.0, 0.0, 0
     return Surface(v * radius + np.asarray(center), f, normals=v, point_data=point_data)
 
 
-def bumpy_sphere(*, subdivisions: int = 5, n_bumps: int = 24, height: float = 0.08, width: float = 0.35,
-                 seed: int = 3) -> tuple[Surface, np.ndarray]:
+def bumpy_sphere(
+    *, subdivisions: int = 5, n_bumps: int = 24, height: float = 0.08, width: float = 0.35, seed: int = 3
+) -> tuple[Surface, np.ndarray]:
     """A unit sphere displaced by smooth Gaussian bumps; returns the surface (area-weighted
     normals) and the unit directions of the vertices (for defining fields on it)."""
     u, f = _unit_icosphere(subdivisions)
@@ -85,5 +128,5 @@ def bumpy_sphere(*, subdivisions: int = 5, n_bumps: int = 24, height: float = 0.
     centres /= np.linalg.norm(centres, axis=1, keepdims=True)
     sign = rng.choice([-0.6, 1.0], size=n_bumps)
     cosang = u @ centres.T
-    r = 1.0 + height * (sign * np.exp(-(1 - cosang) / (width ** 2 / 2))).sum(axis=1)
+    r = 1.0 + height * (sign * np.exp(-(1 - cosang) / (width**2 / 2))).sum(axis=1)
     return Surface(u * r[:, None], f), u

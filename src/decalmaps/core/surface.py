@@ -54,9 +54,7 @@ def _classify(name: str, values, n_expected: int, association: str) -> Attribute
     if arr.ndim == 0 or arr.shape[0] != n_expected:
         what = "vertices" if association == "point" else "faces"
         got = "a scalar" if arr.ndim == 0 else f"length {arr.shape[0]}"
-        raise DecalmapsError(
-            f"{association}_data[{name!r}] has {got}, but the surface has {n_expected} {what}"
-        )
+        raise DecalmapsError(f"{association}_data[{name!r}] has {got}, but the surface has {n_expected} {what}")
     categories: tuple = ()
     if arr.dtype.kind in "USO":
         labels, codes = np.unique(arr.astype(str), return_inverse=True)
@@ -64,14 +62,11 @@ def _classify(name: str, values, n_expected: int, association: str) -> Attribute
     if arr.dtype.kind in "iub":
         if arr.ndim != 1:
             raise DecalmapsError(
-                f"{association}_data[{name!r}]: integer (categorical) data must be 1-D, "
-                f"got shape {arr.shape}"
+                f"{association}_data[{name!r}]: integer (categorical) data must be 1-D, got shape {arr.shape}"
             )
         return Attribute(arr.astype(np.int32), association, "categorical", categories)
     if arr.dtype.kind != "f":
-        raise DecalmapsError(
-            f"{association}_data[{name!r}] has unsupported dtype {arr.dtype}"
-        )
+        raise DecalmapsError(f"{association}_data[{name!r}] has unsupported dtype {arr.dtype}")
     if arr.ndim == 1:
         kind = "scalar"
     elif arr.ndim == 2 and arr.shape[1] == 3:
@@ -79,9 +74,7 @@ def _classify(name: str, values, n_expected: int, association: str) -> Attribute
     elif arr.ndim == 2 and arr.shape[1] == 1:
         arr, kind = arr[:, 0], "scalar"
     else:
-        raise DecalmapsError(
-            f"{association}_data[{name!r}] must have shape (n,) or (n, 3), got {arr.shape}"
-        )
+        raise DecalmapsError(f"{association}_data[{name!r}] must have shape (n,) or (n, 3), got {arr.shape}")
     if np.isinf(arr).any():
         raise DecalmapsError(f"{association}_data[{name!r}] contains inf")
     # NaN is legal in scalar data (drawn with nan_color); it is rejected where it would
@@ -137,9 +130,7 @@ class Surface:
             raise DecalmapsError("the surface is empty: vertices has no rows")
         bad = ~np.isfinite(v).all(axis=1)
         if bad.any():
-            raise DecalmapsError(
-                f"vertices contain NaN or inf at {int(bad.sum())} rows (first: {int(np.argmax(bad))})"
-            )
+            raise DecalmapsError(f"vertices contain NaN or inf at {int(bad.sum())} rows (first: {int(np.argmax(bad))})")
         f = np.asarray(faces)
         if f.size == 0:
             raise DecalmapsError("the surface is empty: faces has no rows")
@@ -154,9 +145,7 @@ class Surface:
         lo, hi = int(f.min()), int(f.max())
         if lo < 0 or hi >= v.shape[0]:
             bad_val = lo if lo < 0 else hi
-            raise DecalmapsError(
-                f"faces index vertex {bad_val}, out of range for {v.shape[0]} vertices"
-            )
+            raise DecalmapsError(f"faces index vertex {bad_val}, out of range for {v.shape[0]} vertices")
         n_user_faces = f.shape[0]
         if f.shape[1] == 4:
             tris = np.concatenate([f[:, [0, 1, 2]], f[:, [0, 2, 3]]])
@@ -315,9 +304,9 @@ class Surface:
         for k, a in self._attributes.items():
             if a.categories:
                 (pd if a.association == "point" else cd)[k] = np.asarray(a.categories)[a.values]
-        for k in (point_data or {}):
+        for k in point_data or {}:
             cd.pop(k, None)  # an attribute replaced by one of the other association
-        for k in (cell_data or {}):
+        for k in cell_data or {}:
             pd.pop(k, None)
         pd.update(point_data or {})
         cd.update(cell_data or {})

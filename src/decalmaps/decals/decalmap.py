@@ -48,8 +48,7 @@ def _load_image(item, size: int, k: int) -> np.ndarray:
         # resample premultiplied, so transparent texels do not darken the edges
         pre = arr.copy()
         pre[..., :3] *= pre[..., 3:4]
-        chans = [np.asarray(Image.fromarray(pre[..., c]).resize((size, size), Image.BICUBIC))
-                 for c in range(4)]
+        chans = [np.asarray(Image.fromarray(pre[..., c]).resize((size, size), Image.BICUBIC)) for c in range(4)]
         pre = np.clip(np.stack(chans, axis=-1), 0.0, 1.0)
         a = pre[..., 3:4]
         arr = np.concatenate([np.where(a > 1e-6, pre[..., :3] / np.maximum(a, 1e-6), 0), a], axis=-1)
@@ -125,7 +124,9 @@ class DecalMap:
     def pick(self, *values, ranges) -> np.ndarray:
         """Image index per decal from one (1D map) or two (2D map) value arrays."""
         if len(values) != self.ndim:
-            raise DecalmapsError(f"a {self.ndim}D decal map needs {self.ndim} attributes to pick images, got {len(values)}")
+            raise DecalmapsError(
+                f"a {self.ndim}D decal map needs {self.ndim} attributes to pick images, got {len(values)}"
+            )
         idx = [quantize(v, n, rng) for v, n, rng in zip(values, self.shape, ranges)]
         return idx[0] if self.ndim == 1 else idx[0] * self.shape[1] + idx[1]
 

@@ -33,15 +33,15 @@ class Samples:
 class DecalSet:
     """Decals as struct-of-arrays (DESIGN.md); every array has one row per decal."""
 
-    center: np.ndarray       # (n, 3) world
-    normal: np.ndarray       # (n, 3) unit surface normal at the centre
-    tangent_u: np.ndarray    # (n, 3) unit tangent: the image's +u direction
-    radius: np.ndarray       # (n,) sphere radius, world units
+    center: np.ndarray  # (n, 3) world
+    normal: np.ndarray  # (n, 3) unit surface normal at the centre
+    tangent_u: np.ndarray  # (n, 3) unit tangent: the image's +u direction
+    radius: np.ndarray  # (n,) sphere radius, world units
     decal_index: np.ndarray  # (n,) image in the decal map
-    tint: np.ndarray         # (n, 4) RGBA multiplier
-    opacity: np.ndarray      # (n,) in [0, 1]
-    order: np.ndarray        # (n,) draw order: higher is drawn later (on top)
-    face: np.ndarray         # (n,) triangle under the centre
+    tint: np.ndarray  # (n, 4) RGBA multiplier
+    opacity: np.ndarray  # (n,) in [0, 1]
+    order: np.ndarray  # (n,) draw order: higher is drawn later (on top)
+    face: np.ndarray  # (n,) triangle under the centre
     data: dict = field(default_factory=dict)  # attribute name -> values at the centres
 
     def __len__(self) -> int:
@@ -49,8 +49,12 @@ class DecalSet:
 
     def take(self, idx) -> "DecalSet":
         """The decals at ``idx``, in that order."""
-        return DecalSet(**{k: (v[idx] if isinstance(v, np.ndarray) else {n: a[idx] for n, a in v.items()})
-                           for k, v in self.__dict__.items()})
+        return DecalSet(
+            **{
+                k: (v[idx] if isinstance(v, np.ndarray) else {n: a[idx] for n, a in v.items()})
+                for k, v in self.__dict__.items()
+            }
+        )
 
     def sorted(self) -> "DecalSet":
         """The same decals in draw order (stable in the index for equal ``order``)."""
@@ -71,8 +75,17 @@ def interpolate(surface: Surface, name: str, samples: Samples) -> np.ndarray:
     return np.einsum("nk,nk->n", samples.bary, corner_vals.astype(np.float64))
 
 
-def decal_set(surface: Surface, samples: Samples, *, radius=1.0, tangent_u=None, decal_index=0,
-              tint=(1.0, 1.0, 1.0, 1.0), opacity=1.0, order=None) -> DecalSet:
+def decal_set(
+    surface: Surface,
+    samples: Samples,
+    *,
+    radius=1.0,
+    tangent_u=None,
+    decal_index=0,
+    tint=(1.0, 1.0, 1.0, 1.0),
+    opacity=1.0,
+    order=None,
+) -> DecalSet:
     """Assemble a :class:`DecalSet` at samples, with normals and all attributes sampled there."""
     n = len(samples)
     if n == 0:

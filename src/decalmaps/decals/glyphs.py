@@ -17,8 +17,18 @@ import numpy as np
 from ..core.colors import to_rgba
 from ..core.errors import DecalmapsError
 
-__all__ = ["arrow", "disc", "rings", "checkerboard", "brush", "sphere_normal", "lightning", "uv_image", "GLYPHS",
-           "glyph"]
+__all__ = [
+    "arrow",
+    "disc",
+    "rings",
+    "checkerboard",
+    "brush",
+    "sphere_normal",
+    "lightning",
+    "uv_image",
+    "GLYPHS",
+    "glyph",
+]
 
 
 def _grid(size: int):
@@ -69,8 +79,15 @@ def _convex(x, y, pts):
     return d
 
 
-def arrow(*, size: int = 128, color="white", edge_color=None, shaft_width: float = 0.28,
-          head_width: float = 0.9, head_length: float = 0.7) -> np.ndarray:
+def arrow(
+    *,
+    size: int = 128,
+    color="white",
+    edge_color=None,
+    shaft_width: float = 0.28,
+    head_width: float = 0.9,
+    head_length: float = 0.7,
+) -> np.ndarray:
     """An arrow along +x from -0.9 to 0.9.
 
     Examples
@@ -92,8 +109,7 @@ def disc(*, size: int = 128, color="white", edge_color=None, radius: float = 0.9
     return _paint(np.hypot(x, y) - radius, px, color, edge_color)
 
 
-def rings(*, size: int = 128, color="white", n: int = 3, width: float = 0.12,
-          fill=None) -> np.ndarray:
+def rings(*, size: int = 128, color="white", n: int = 3, width: float = 0.12, fill=None) -> np.ndarray:
     """``n`` concentric rings out to radius 0.95 (an earthquake glyph), optionally on a filled disc."""
     if n < 1:
         raise DecalmapsError(f"rings: n must be >= 1, got {n}")
@@ -119,6 +135,7 @@ def checkerboard(*, size: int = 128, n: int = 8, colors=("black", "white")) -> n
     """An ``n`` x ``n`` checkerboard over the whole square, box-filtered at the cell edges."""
     x, y, px = _grid(size)
     c0, c1 = (np.array(to_rgba(c), dtype=np.float32) for c in colors)
+
     # anti-aliased square wave: product of two smooth +-1 waves
     def wave(t):
         s = (t + 1.0) * n / 2.0  # cells in [0, n)
@@ -126,6 +143,7 @@ def checkerboard(*, size: int = 128, n: int = 8, colors=("black", "white")) -> n
         dist = (np.minimum(frac, 1 - frac)) * 2.0 / n  # distance to the nearest cell edge
         sign = np.where(np.floor(s) % 2 == 0, 1.0, -1.0)
         return sign * np.clip(dist / px * 2.0, 0.0, 1.0)
+
     w = 0.5 + 0.5 * wave(x) * wave(y)
     return ((1 - w)[..., None] * c0 + w[..., None] * c1).astype(np.float32)
 
@@ -140,9 +158,14 @@ def brush(*, size: int = 128, color="white", seed: int = 0, bristles: int = 9) -
     rng = np.random.default_rng(seed)
     phase = rng.uniform(0, 2 * np.pi, bristles)
     amp = rng.uniform(0.1, 0.3, bristles)
-    streak = 1.0 - np.sum(
-        [a * (0.5 + 0.5 * np.cos((k + 3) * np.pi * y / 0.35 + ph)) for k, (a, ph) in enumerate(zip(amp, phase))],
-        axis=0) / bristles
+    streak = (
+        1.0
+        - np.sum(
+            [a * (0.5 + 0.5 * np.cos((k + 3) * np.pi * y / 0.35 + ph)) for k, (a, ph) in enumerate(zip(amp, phase))],
+            axis=0,
+        )
+        / bristles
+    )
     img[..., :3] *= np.clip(streak, 0.55, 1.0)[..., None]
     return img
 

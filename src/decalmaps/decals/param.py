@@ -71,7 +71,7 @@ def _asin_quotient(qc, qp):
     m = 0.5 * (qc + qp)
     one_m2 = np.maximum(1.0 - m * m, 1e-12)
     # Taylor about the midpoint: f'(m) + f'''(m) delta^2 / 24, f = asin.
-    series = 1.0 / np.sqrt(one_m2) + (1.0 + 2.0 * m * m) / one_m2 ** 2.5 * delta * delta / 24.0
+    series = 1.0 / np.sqrt(one_m2) + (1.0 + 2.0 * m * m) / one_m2**2.5 * delta * delta / 24.0
     small = np.abs(delta) < COSINE_SERIES_THRESHOLD
     safe = np.where(small, 1.0, delta)
     quotient = (np.arcsin(qc) - np.arcsin(qp)) / safe
@@ -97,7 +97,7 @@ def radial_coordinate(p, n_p, c, n_c, *, estimator: str = "euclidean", b: float 
         if not (np.isfinite(b) and b >= 0):
             raise DecalmapsError(f"b (the isophotic exponent) must be finite and >= 0, got {b}")
         w = np.clip(1.0 - _dot(n_p, n_c), 0.0, 2.0)
-        return L * (1.0 + w ** b)
+        return L * (1.0 + w**b)
     if estimator == "parabolic":
         return parabolic_arc(d, n_c)
     safe_L = np.where(L > 0, L, 1.0)
@@ -143,8 +143,7 @@ def deformation_angle(V_p, n_c, u_c) -> np.ndarray:
     return np.where(x * x + y * y > 1e-12 * np.maximum(_dot(V_p, V_p), 1e-30), np.arctan2(y, x), 0.0)
 
 
-def decal_uv(p, n_p, c, n_c, u_c, radius, *, estimator="euclidean", b=5.0, V_p=None,
-             max_angle=None):
+def decal_uv(p, n_p, c, n_c, u_c, radius, *, estimator="euclidean", b=5.0, V_p=None, max_angle=None):
     """Texture coordinates and mask of one decal at surface points.
 
     Returns
@@ -195,8 +194,11 @@ def tangent_frame(n, *, direction=None, angle=None) -> np.ndarray:
     where the direction is parallel to the normal."""
     n = np.asarray(n, dtype=np.float64)
     base = default_tangent(n)
-    u = base if direction is None else _project_tangent(
-        np.broadcast_to(np.asarray(direction, dtype=np.float64), n.shape), n, base)
+    u = (
+        base
+        if direction is None
+        else _project_tangent(np.broadcast_to(np.asarray(direction, dtype=np.float64), n.shape), n, base)
+    )
     if angle is not None:
         a = np.asarray(angle, dtype=np.float64)[..., None]
         v = np.cross(n, u)

@@ -18,8 +18,23 @@ from ..core.errors import DecalmapsError
 from ..core.surface import Surface
 from .decalset import DecalSet, Samples, decal_set, interpolate
 
-__all__ = ["Samples", "DecalSet", "STRATEGIES", "place", "auto_radius", "uniform", "snap", "decal_set", "interpolate", "poisson",
-           "importance", "face_centers", "geographic", "latlon_to_xyz", "xyz_to_latlon"]
+__all__ = [
+    "Samples",
+    "DecalSet",
+    "STRATEGIES",
+    "place",
+    "auto_radius",
+    "uniform",
+    "snap",
+    "decal_set",
+    "interpolate",
+    "poisson",
+    "importance",
+    "face_centers",
+    "geographic",
+    "latlon_to_xyz",
+    "xyz_to_latlon",
+]
 
 
 def uniform(surface: Surface, n: int, *, seed: int = 0) -> Samples:
@@ -81,8 +96,9 @@ def _closest_on_triangles(p, a, b, c):
     return q, bary
 
 
-def snap(surface: Surface, points, *, max_distance: float | None = None, on_far: str = "raise",
-         k: int = 8) -> tuple[Samples, np.ndarray]:
+def snap(
+    surface: Surface, points, *, max_distance: float | None = None, on_far: str = "raise", k: int = 8
+) -> tuple[Samples, np.ndarray]:
     """Snap points to the nearest surface point.
 
     Candidate triangles are those around the ``k`` nearest vertices; the exact closest point on
@@ -140,11 +156,11 @@ def snap(surface: Surface, points, *, max_distance: float | None = None, on_far:
                 i = int(np.argmax(far))
                 raise DecalmapsError(
                     f"{int(far.sum())} points lie farther than max_distance={max_distance} from the "
-                    f"surface (point {i} at distance {best_d[i]:.4g})")
+                    f"surface (point {i} at distance {best_d[i]:.4g})"
+                )
             import warnings
 
-            warnings.warn(f"dropped {int(far.sum())} points farther than {max_distance} from the surface",
-                          stacklevel=2)
+            warnings.warn(f"dropped {int(far.sum())} points farther than {max_distance} from the surface", stacklevel=2)
             kept = kept[~far]
             if len(kept) == 0:
                 raise DecalmapsError("no point lies within max_distance of the surface")
@@ -169,8 +185,15 @@ def _samples_at(surface: Surface, base: Samples, idx) -> Samples:
     return Samples(base.points[idx], base.faces[idx], base.bary[idx])
 
 
-def poisson(surface: Surface, *, count: int | None = None, radius: float | None = None, seed: int = 0,
-            candidates: float = 4.0, progress=None) -> Samples:
+def poisson(
+    surface: Surface,
+    *,
+    count: int | None = None,
+    radius: float | None = None,
+    seed: int = 0,
+    candidates: float = 4.0,
+    progress=None,
+) -> Samples:
     """Poisson-disk samples on the surface (Euclidean distance), by target count or by radius.
 
     ``count``: sample elimination (Yuksel 2015) from ``candidates * count`` uniform points (4x: measured
@@ -196,7 +219,7 @@ def poisson(surface: Surface, *, count: int | None = None, radius: float | None 
     else:
         if not (np.isfinite(radius) and radius > 0):
             raise DecalmapsError(f"poisson: radius must be > 0, got {radius}")
-        n_cand = int(np.ceil(candidates * surface.area / (np.sqrt(3) / 2 * radius ** 2)))
+        n_cand = int(np.ceil(candidates * surface.area / (np.sqrt(3) / 2 * radius**2)))
         if n_cand > 50_000_000:
             raise DecalmapsError(f"poisson: radius {radius} is too small for this surface ({n_cand} candidates)")
         cand = uniform(surface, max(n_cand, 1), seed=seed)
@@ -208,8 +231,18 @@ def poisson(surface: Surface, *, count: int | None = None, radius: float | None 
     return _samples_at(surface, cand, keep)
 
 
-def importance(surface: Surface, values, *, radius_range, count: int | None = None, mapping="linear",
-               conflict: str = "min", seed: int = 0, candidates: float = 6.0, progress=None) -> Samples:
+def importance(
+    surface: Surface,
+    values,
+    *,
+    radius_range,
+    count: int | None = None,
+    mapping="linear",
+    conflict: str = "min",
+    seed: int = 0,
+    candidates: float = 6.0,
+    progress=None,
+) -> Samples:
     """Importance-driven Poisson sampling: a radius field from an attribute (paper Sec. 5.2).
 
     Parameters
@@ -242,7 +275,9 @@ def importance(surface: Surface, values, *, radius_range, count: int | None = No
     else:
         v = np.asarray(values, dtype=np.float64)
         if v.shape != (surface.n_vertices,):
-            raise DecalmapsError(f"importance: values must have one value per vertex ({surface.n_vertices}), got {v.shape}")
+            raise DecalmapsError(
+                f"importance: values must have one value per vertex ({surface.n_vertices}), got {v.shape}"
+            )
     full = (v if v is not None else surface.triangle_values(name)).astype(np.float64)
     if np.isnan(full).any():
         raise DecalmapsError(f"importance: the field contains {int(np.isnan(full).sum())} NaN values")
@@ -264,7 +299,7 @@ def importance(surface: Surface, values, *, radius_range, count: int | None = No
     expected = float(weight.sum()) / (np.sqrt(3) / 2)  # samples at scale 1, hexagonal estimate
 
     def draw(scale):
-        n_cand = int(np.ceil(candidates * expected / scale ** 2))
+        n_cand = int(np.ceil(candidates * expected / scale**2))
         rng = np.random.default_rng(seed)
         cdf = np.cumsum(weight)
         faces = np.minimum(np.searchsorted(cdf, rng.random(n_cand) * cdf[-1], side="right"), surface.n_faces - 1)
@@ -338,8 +373,9 @@ def xyz_to_latlon(points) -> tuple[np.ndarray, np.ndarray]:
     return np.degrees(np.arcsin(np.clip(p[..., 2] / r, -1, 1))), np.degrees(np.arctan2(p[..., 1], p[..., 0]))
 
 
-def geographic(surface: Surface, lat, lon, *, radius: float | None = None, max_distance=None,
-               on_far: str = "raise") -> tuple[Samples, np.ndarray]:
+def geographic(
+    surface: Surface, lat, lon, *, radius: float | None = None, max_distance=None, on_far: str = "raise"
+) -> tuple[Samples, np.ndarray]:
     """Samples at geographic positions on a globe surface centred at the origin.
 
     ``radius`` defaults to the surface's mean vertex distance from the origin. Returns the
@@ -355,8 +391,16 @@ _by_importance = importance  # place() takes a keyword of the same name
 STRATEGIES = ("uniform", "poisson", "importance", "faces")
 
 
-def place(surface: Surface, centers="uniform", *, count: int | None = None, spacing=None,
-          importance: str | None = None, seed: int = 0, max_distance: float | None = None) -> Samples:
+def place(
+    surface: Surface,
+    centers="uniform",
+    *,
+    count: int | None = None,
+    spacing=None,
+    importance: str | None = None,
+    seed: int = 0,
+    max_distance: float | None = None,
+) -> Samples:
     """Decal centres by strategy name or from given positions: the one dispatch that layers,
     specs and the command line share.
 
@@ -398,8 +442,9 @@ def place(surface: Surface, centers="uniform", *, count: int | None = None, spac
             return _by_importance(surface, importance, radius_range=spacing, count=count, seed=seed)
         if centers == "faces":
             return face_centers(surface)
-        raise DecalmapsError(f"centers must be one of {STRATEGIES}, points, lat/lon, Samples or a DecalSet, "
-                             f"got {centers!r}")
+        raise DecalmapsError(
+            f"centers must be one of {STRATEGIES}, points, lat/lon, Samples or a DecalSet, got {centers!r}"
+        )
     return snap(surface, centers, max_distance=max_distance)[0]
 
 

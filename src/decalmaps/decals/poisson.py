@@ -96,8 +96,9 @@ def _csr_from_pairs(n, pairs, points):
     dist = np.empty(offs[n])
     for k in range(pairs.shape[0]):
         a, b = pairs[k, 0], pairs[k, 1]
-        d = np.sqrt((points[a, 0] - points[b, 0]) ** 2 + (points[a, 1] - points[b, 1]) ** 2
-                    + (points[a, 2] - points[b, 2]) ** 2)
+        d = np.sqrt(
+            (points[a, 0] - points[b, 0]) ** 2 + (points[a, 1] - points[b, 1]) ** 2 + (points[a, 2] - points[b, 2]) ** 2
+        )
         nbr[fill[a]], dist[fill[a]] = b, d
         fill[a] += 1
         nbr[fill[b]], dist[fill[b]] = a, d

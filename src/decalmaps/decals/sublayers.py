@@ -21,9 +21,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .spatial_hash import grid
-
 from ..core.errors import DecalmapsError
+from .spatial_hash import grid
 
 __all__ = ["split", "split_reference", "CRITERIA"]
 

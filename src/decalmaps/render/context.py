@@ -51,7 +51,8 @@ class RenderContext:
             raise NoGPUError(
                 f"the GPU adapter ({adapter.info.get('device', '?')}) allows "
                 f"{limits['max-color-attachment-bytes-per-sample']} bytes of render targets per pixel; "
-                f"the decalmaps G-buffer needs {GBUFFER_BYTES}")
+                f"the decalmaps G-buffer needs {GBUFFER_BYTES}"
+            )
         self.adapter = adapter
         self.device = adapter.request_device_sync(required_limits=wanted)
         self.wgpu = wgpu

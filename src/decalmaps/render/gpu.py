@@ -50,8 +50,7 @@ def _layout_entry(i, kind):
 def build_pipeline(device, name, formats):
     """(pipeline, bind group layout) for ``name`` in :data:`~decalmaps.render.layout.PIPELINES`."""
     spec = PIPELINES[name]
-    bgl = device.create_bind_group_layout(
-        entries=[_layout_entry(i, b.kind) for i, b in enumerate(spec.bindings)])
+    bgl = device.create_bind_group_layout(entries=[_layout_entry(i, b.kind) for i, b in enumerate(spec.bindings)])
     layout = device.create_pipeline_layout(bind_group_layouts=[bgl])
     module = compile_shader(device, name)
     targets = []
@@ -79,8 +78,11 @@ def build_pipeline(device, name, formats):
 
 def as_bytes(array) -> np.ndarray:
     """A record or array as contiguous bytes for upload."""
-    return np.ascontiguousarray(array).view(np.uint8).reshape(-1) if np.ndim(array) else \
-        np.frombuffer(np.asarray(array).tobytes(), np.uint8)
+    return (
+        np.ascontiguousarray(array).view(np.uint8).reshape(-1)
+        if np.ndim(array)
+        else np.frombuffer(np.asarray(array).tobytes(), np.uint8)
+    )
 
 
 def storage(device, array) -> "wgpu.GPUBuffer":
@@ -91,8 +93,9 @@ def storage(device, array) -> "wgpu.GPUBuffer":
 
 
 def uniform(device, array) -> "wgpu.GPUBuffer":
-    return device.create_buffer_with_data(data=as_bytes(array),
-                                          usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST)
+    return device.create_buffer_with_data(
+        data=as_bytes(array), usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST
+    )
 
 
 def write(device, buffer, array) -> None:
@@ -117,39 +120,60 @@ def bind_group(device, layout, name, resources: dict):
 
 
 def attachment(view, *, load: bool = False, clear=(0.0, 0.0, 0.0, 0.0)):
-    return {"view": view, "resolve_target": None, "clear_value": clear,
-            "load_op": "load" if load else "clear", "store_op": "store"}
+    return {
+        "view": view,
+        "resolve_target": None,
+        "clear_value": clear,
+        "load_op": "load" if load else "clear",
+        "store_op": "store",
+    }
 
 
 def texture_array(device, levels):
     """An rgba8unorm 2D-array texture from float mip levels, each (n, s, s, 4) in [0, 1]."""
     n, s = levels[0].shape[0], levels[0].shape[1]
-    tex = device.create_texture(size=(s, s, n), format="rgba8unorm", mip_level_count=len(levels),
-                                usage=wgpu.TextureUsage.TEXTURE_BINDING | wgpu.TextureUsage.COPY_DST)
+    tex = device.create_texture(
+        size=(s, s, n),
+        format="rgba8unorm",
+        mip_level_count=len(levels),
+        usage=wgpu.TextureUsage.TEXTURE_BINDING | wgpu.TextureUsage.COPY_DST,
+    )
     for level, data in enumerate(levels):
         size = data.shape[1]
         texels = np.ascontiguousarray(np.clip(np.round(data * 255.0), 0, 255).astype(np.uint8))
-        device.queue.write_texture({"texture": tex, "mip_level": level, "origin": (0, 0, 0)}, texels,
-                                   {"offset": 0, "bytes_per_row": size * 4, "rows_per_image": size},
-                                   (size, size, n))
+        device.queue.write_texture(
+            {"texture": tex, "mip_level": level, "origin": (0, 0, 0)},
+            texels,
+            {"offset": 0, "bytes_per_row": size * 4, "rows_per_image": size},
+            (size, size, n),
+        )
     return tex
 
 
 def linear_sampler(device):
-    return device.create_sampler(mag_filter="linear", min_filter="linear", mipmap_filter="linear",
-                                 address_mode_u="clamp-to-edge", address_mode_v="clamp-to-edge")
+    return device.create_sampler(
+        mag_filter="linear",
+        min_filter="linear",
+        mipmap_filter="linear",
+        address_mode_u="clamp-to-edge",
+        address_mode_v="clamp-to-edge",
+    )
 
 
 def read_texture(device, tex, width, height, bytes_per_texel) -> bytes:
-    data = device.queue.read_texture({"texture": tex, "mip_level": 0, "origin": (0, 0, 0)},
-                                     {"offset": 0, "bytes_per_row": width * bytes_per_texel,
-                                      "rows_per_image": height}, (width, height, 1))
+    data = device.queue.read_texture(
+        {"texture": tex, "mip_level": 0, "origin": (0, 0, 0)},
+        {"offset": 0, "bytes_per_row": width * bytes_per_texel, "rows_per_image": height},
+        (width, height, 1),
+    )
     return bytes(data)
 
 
 def read_texel(device, tex, x, y, bytes_per_texel) -> bytes:
     """One texel, for picking (a full read-back of the G-buffer would cost ~60 MB at 1280x1024)."""
-    data = device.queue.read_texture({"texture": tex, "mip_level": 0, "origin": (x, y, 0)},
-                                     {"offset": 0, "bytes_per_row": bytes_per_texel, "rows_per_image": 1},
-                                     (1, 1, 1))
+    data = device.queue.read_texture(
+        {"texture": tex, "mip_level": 0, "origin": (x, y, 0)},
+        {"offset": 0, "bytes_per_row": bytes_per_texel, "rows_per_image": 1},
+        (1, 1, 1),
+    )
     return bytes(data)

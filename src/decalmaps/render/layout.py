@@ -23,12 +23,14 @@ _VEC4F, _VEC4U, _MAT4 = (_F4, (4,)), (_U4, (4,)), (_F4, (4, 4))
 #: WGSL struct name -> numpy dtype; every field a vec4 or mat4, so the std140-like WGSL layout
 #: is the packed numpy layout (checked at import by _check_layout)
 STRUCTS: dict[str, np.dtype] = {
-    "Camera": np.dtype([("view_proj", _MAT4), ("view", _MAT4), ("proj", _MAT4), ("eye", _VEC4F),
-                        ("viewport", _VEC4F)]),  # viewport: width, height (pixels), near, far
+    "Camera": np.dtype(
+        [("view_proj", _MAT4), ("view", _MAT4), ("proj", _MAT4), ("eye", _VEC4F), ("viewport", _VEC4F)]
+    ),  # viewport: width, height (pixels), near, far
     "SurfaceParams": np.dtype([("color", _VEC4F)]),
     "ColormapParams": np.dtype([("range", _VEC4F), ("nan_color", _VEC4F), ("flags", _VEC4U)]),
-    "Decal": np.dtype([("center_radius", _VEC4F), ("normal_image", _VEC4F), ("tangent_opacity", _VEC4F),
-                       ("tint", _VEC4F)]),
+    "Decal": np.dtype(
+        [("center_radius", _VEC4F), ("normal_image", _VEC4F), ("tangent_opacity", _VEC4F), ("tint", _VEC4F)]
+    ),
     "DecalParams": np.dtype([("flags", _VEC4U), ("values", _VEC4F)]),
     "Point": np.dtype([("position_size", _VEC4F), ("color", _VEC4F)]),
     "PointParams": np.dtype([("values", _VEC4F)]),
@@ -98,8 +100,13 @@ class Binding:
             return "storage"
         if self.name.startswith("smp_"):
             return "sampler"
-        return {"texture_2d<f32>": "tex_f", "texture_2d<u32>": "tex_u", "texture_depth_2d": "tex_depth",
-                "texture_2d_array<f32>": "tex_arr", "texture_2d_array<u32>": "tex_u_arr"}[self.type]
+        return {
+            "texture_2d<f32>": "tex_f",
+            "texture_2d<u32>": "tex_u",
+            "texture_depth_2d": "tex_depth",
+            "texture_2d_array<f32>": "tex_arr",
+            "texture_2d_array<u32>": "tex_u_arr",
+        }[self.type]
 
     def declaration(self, index: int) -> str:
         space = {"uniform": "var<uniform>", "storage": "var<storage, read>"}.get(self.kind, "var")
@@ -122,33 +129,78 @@ class Pipeline:
 
 B = Binding
 _CAMERA = B("u_camera", "Camera")
-_DECAL = (_CAMERA, B("u_layer", "DecalParams"), B("sb_decals", "array<Decal>"), B("t_position", "texture_2d<f32>"),
-          B("t_normal", "texture_2d<f32>"), B("t_face", "texture_2d<u32>"), B("sb_faces", "array<u32>"),
-          B("sb_field", "array<vec4<f32>>"), B("t_decals", "texture_2d_array<f32>"), B("smp_decals", "sampler"))
+_DECAL = (
+    _CAMERA,
+    B("u_layer", "DecalParams"),
+    B("sb_decals", "array<Decal>"),
+    B("t_position", "texture_2d<f32>"),
+    B("t_normal", "texture_2d<f32>"),
+    B("t_face", "texture_2d<u32>"),
+    B("sb_faces", "array<u32>"),
+    B("sb_field", "array<vec4<f32>>"),
+    B("t_decals", "texture_2d_array<f32>"),
+    B("smp_decals", "sampler"),
+)
 
 PIPELINES: dict[str, Pipeline] = {
-    "gbuffer": Pipeline((_CAMERA, B("u_surface", "SurfaceParams"), B("sb_positions", "array<vec4<f32>>"),
-                         B("sb_normals", "array<vec4<f32>>"), B("sb_faces", "array<u32>")),
-                        ("position", "normal", "face", "albedo", "shading"), depth="write"),
-    "colormap": Pipeline((B("u_cmap", "ColormapParams"), B("t_face", "texture_2d<u32>"), B("sb_faces", "array<u32>"),
-                          B("sb_values", "array<f32>"), B("sb_lut", "array<vec4<f32>>")), ("albedo",), blend=True),
+    "gbuffer": Pipeline(
+        (
+            _CAMERA,
+            B("u_surface", "SurfaceParams"),
+            B("sb_positions", "array<vec4<f32>>"),
+            B("sb_normals", "array<vec4<f32>>"),
+            B("sb_faces", "array<u32>"),
+        ),
+        ("position", "normal", "face", "albedo", "shading"),
+        depth="write",
+    ),
+    "colormap": Pipeline(
+        (
+            B("u_cmap", "ColormapParams"),
+            B("t_face", "texture_2d<u32>"),
+            B("sb_faces", "array<u32>"),
+            B("sb_values", "array<f32>"),
+            B("sb_lut", "array<vec4<f32>>"),
+        ),
+        ("albedo",),
+        blend=True,
+    ),
     "decal_direct": Pipeline(_DECAL, ("albedo",), blend=True, depth="test"),
     "decal_quads": Pipeline(_DECAL, ("albedo",), blend=True, depth="test"),
     "decal_normal": Pipeline(_DECAL, ("shading",), blend=True, depth="test"),
     "decal_debug": Pipeline(_DECAL, ("debug",), depth="test"),
-    "sm_buffer": Pipeline((_CAMERA, B("u_layer", "DecalParams"), B("sb_decals", "array<Decal>"),
-                           B("sb_sphere", "array<vec4<f32>>"), B("t_depth", "texture_depth_2d")), ("sm",),
-                          depth="write"),
-    "decal_sublayers": Pipeline(_DECAL + (B("t_sm", "texture_2d_array<u32>"), B("t_prev", "texture_2d<f32>"),
-                                          B("u_chunk", "Chunk")), ("acc",)),
+    "sm_buffer": Pipeline(
+        (
+            _CAMERA,
+            B("u_layer", "DecalParams"),
+            B("sb_decals", "array<Decal>"),
+            B("sb_sphere", "array<vec4<f32>>"),
+            B("t_depth", "texture_depth_2d"),
+        ),
+        ("sm",),
+        depth="write",
+    ),
+    "decal_sublayers": Pipeline(
+        _DECAL + (B("t_sm", "texture_2d_array<u32>"), B("t_prev", "texture_2d<f32>"), B("u_chunk", "Chunk")), ("acc",)
+    ),
     "composite": Pipeline((B("t_src", "texture_2d<f32>"),), ("albedo",), blend=True),
-    "points": Pipeline((_CAMERA, B("u_points", "PointParams"), B("sb_points", "array<Point>")), ("albedo",),
-                       blend=True, depth="test"),
-    "blit": Pipeline((B("t_frame", "texture_2d<f32>"), B("t_overlay", "texture_2d<f32>"), B("u_blit", "BlitParams")),
-                     ("present",)),
-    "shade": Pipeline((_CAMERA, B("u_shade", "ShadeParams"), B("t_albedo", "texture_2d<f32>"),
-                       B("t_position", "texture_2d<f32>"), B("t_shading", "texture_2d<f32>"),
-                       B("t_face", "texture_2d<u32>")), ("output",)),
+    "points": Pipeline(
+        (_CAMERA, B("u_points", "PointParams"), B("sb_points", "array<Point>")), ("albedo",), blend=True, depth="test"
+    ),
+    "blit": Pipeline(
+        (B("t_frame", "texture_2d<f32>"), B("t_overlay", "texture_2d<f32>"), B("u_blit", "BlitParams")), ("present",)
+    ),
+    "shade": Pipeline(
+        (
+            _CAMERA,
+            B("u_shade", "ShadeParams"),
+            B("t_albedo", "texture_2d<f32>"),
+            B("t_position", "texture_2d<f32>"),
+            B("t_shading", "texture_2d<f32>"),
+            B("t_face", "texture_2d<u32>"),
+        ),
+        ("output",),
+    ),
 }
 
 

@@ -19,7 +19,8 @@ __all__ = ["encode_gbuffer", "encode_shade", "LAYER_PASSES", "zoom_scale"]
 def _pass(r, enc, target: str, *, depth: bool = False):
     return enc.begin_render_pass(
         color_attachments=[gpu.attachment(r.targets.views[target], load=True)],
-        depth_stencil_attachment={"view": r.targets.views["depth"], "depth_read_only": True} if depth else None)
+        depth_stencil_attachment={"view": r.targets.views["depth"], "depth_read_only": True} if depth else None,
+    )
 
 
 def _draw(rp, pipeline, bind_group, vertices, instances=1):
@@ -33,8 +34,13 @@ def encode_gbuffer(r, enc, sres) -> None:
     v = r.targets.views
     rp = enc.begin_render_pass(
         color_attachments=[gpu.attachment(v[k]) for k in ("position", "normal", "face", "albedo", "shading")],
-        depth_stencil_attachment={"view": v["depth"], "depth_clear_value": 1.0, "depth_load_op": "clear",
-                                  "depth_store_op": "store"})
+        depth_stencil_attachment={
+            "view": v["depth"],
+            "depth_clear_value": 1.0,
+            "depth_load_op": "clear",
+            "depth_store_op": "store",
+        },
+    )
     _draw(rp, r.pipeline("gbuffer"), sres.bind_group, 3 * sres.n_faces)
 
 

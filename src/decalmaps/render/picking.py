@@ -26,8 +26,18 @@ def _top_decal(layer, desc, scale, surf, point, tri, bary):
         V = desc.deform_values.astype(np.float64)
         V_p = V[tri] if desc.deform_per_face else V[surf.faces[tri]].T @ bary
     for k in near[::-1]:  # the last drawn is on top
-        uv, inside = param.decal_uv(point, n_p, ds.center[k], ds.normal[k], ds.tangent_u[k], R[k],
-                                    estimator=layer.estimator, b=layer.b, V_p=V_p, max_angle=desc.max_angle)
+        uv, inside = param.decal_uv(
+            point,
+            n_p,
+            ds.center[k],
+            ds.normal[k],
+            ds.tangent_u[k],
+            R[k],
+            estimator=layer.estimator,
+            b=layer.b,
+            V_p=V_p,
+            max_angle=desc.max_angle,
+        )
         if not inside:
             continue
         img = desc.decal_map.images[ds.decal_index[k]]
@@ -69,7 +79,22 @@ def pick(renderer, scene, x: float, y: float) -> dict | None:
         if hit is not None:
             k, uv = hit
             ds = desc.decals
-            decals.append({"layer": li, "decal": k, "image": int(ds.decal_index[k]), "center": ds.center[k],
-                           "uv": uv, "data": {n: v[k] for n, v in ds.data.items()}})
-    return {"pixel": (xi, yi), "point": point, "triangle": tri, "face": int(surf.face_origin[tri]),
-            "bary": bary, "values": values, "decals": decals}
+            decals.append(
+                {
+                    "layer": li,
+                    "decal": k,
+                    "image": int(ds.decal_index[k]),
+                    "center": ds.center[k],
+                    "uv": uv,
+                    "data": {n: v[k] for n, v in ds.data.items()},
+                }
+            )
+    return {
+        "pixel": (xi, yi),
+        "point": point,
+        "triangle": tri,
+        "face": int(surf.face_origin[tri]),
+        "bary": bary,
+        "values": values,
+        "decals": decals,
+    }

@@ -67,8 +67,14 @@ class Renderer:
     >>> rgba = r.render(scene)  # (512, 640, 4) uint8  # doctest: +SKIP
     """
 
-    def __init__(self, *, width: int = 1280, height: int = 1024, context: RenderContext | None = None,
-                 sublayer_budget_mb: float = 1024.0):
+    def __init__(
+        self,
+        *,
+        width: int = 1280,
+        height: int = 1024,
+        context: RenderContext | None = None,
+        sublayer_budget_mb: float = 1024.0,
+    ):
         self._lock = threading.RLock()
         self.ctx = context or RenderContext()
         self.device = self.ctx.device
@@ -104,9 +110,15 @@ class Renderer:
             self.targets.release()
         self.targets = resources.Targets.build(self.device, int(width), int(height))
         v = self.targets.views
-        self.shade_bind_group = self.bind_group("shade", u_camera=self.camera_buffer, u_shade=self.shade_buffer,
-                                                t_albedo=v["albedo"], t_position=v["position"],
-                                                t_shading=v["shading"], t_face=v["face"])
+        self.shade_bind_group = self.bind_group(
+            "shade",
+            u_camera=self.camera_buffer,
+            u_shade=self.shade_buffer,
+            t_albedo=v["albedo"],
+            t_position=v["position"],
+            t_shading=v["shading"],
+            t_face=v["face"],
+        )
         self._release_layers()  # their bind groups hold views of the old targets
         if self._debug_texture is not None:
             self._debug_texture.destroy()
@@ -211,8 +223,11 @@ class Renderer:
             draw(self, enc, layer, desc, res, cam, scene)
         passes.encode_shade(self, enc)
         self.device.queue.submit([enc.finish()])
-        self._last = (scene.surface, sres.origin,
-                      {id(layer): res for _, layer, _, res in drawn if isinstance(layer, DecalLayer)})
+        self._last = (
+            scene.surface,
+            sres.origin,
+            {id(layer): res for _, layer, _, res in drawn if isinstance(layer, DecalLayer)},
+        )
         return self.read_output() if read else None
 
     @_synchronized
@@ -246,12 +261,15 @@ class Renderer:
             import wgpu
 
             self._debug_texture = self.device.create_texture(
-                size=(self.width, self.height, 1), format=resources.FORMATS["debug"],
-                usage=gpu.TEX_TARGET | wgpu.TextureUsage.COPY_SRC)
+                size=(self.width, self.height, 1),
+                format=resources.FORMATS["debug"],
+                usage=gpu.TEX_TARGET | wgpu.TextureUsage.COPY_SRC,
+            )
         enc = self.device.create_command_encoder()
-        rp = enc.begin_render_pass(color_attachments=[gpu.attachment(self._debug_texture.create_view())],
-                                   depth_stencil_attachment={"view": self.targets.views["depth"],
-                                                             "depth_read_only": True})
+        rp = enc.begin_render_pass(
+            color_attachments=[gpu.attachment(self._debug_texture.create_view())],
+            depth_stencil_attachment={"view": self.targets.views["depth"], "depth_read_only": True},
+        )
         rp.set_pipeline(self.pipeline("decal_debug"))
         rp.set_bind_group(0, group)
         rp.draw(6, res.n)

@@ -18,9 +18,18 @@ from .layout import NAN_SENTINEL, record
 __all__ = ["Targets", "SurfaceResources", "ColormapResources", "DecalResources", "PointResources", "FORMATS"]
 
 #: texture formats of the G-buffer and the passes' targets
-FORMATS = {"position": "rgba32float", "normal": "rgba32float", "face": "rgba32uint", "albedo": "rgba16float",
-           "shading": "rgba16float", "depth": "depth32float", "output": "rgba8unorm", "sm": "r32uint",
-           "acc": "rgba16float", "debug": "rgba32float"}
+FORMATS = {
+    "position": "rgba32float",
+    "normal": "rgba32float",
+    "face": "rgba32uint",
+    "albedo": "rgba16float",
+    "shading": "rgba16float",
+    "depth": "depth32float",
+    "output": "rgba8unorm",
+    "sm": "r32uint",
+    "acc": "rgba16float",
+    "debug": "rgba32float",
+}
 
 
 def _destroy(*objs):
@@ -43,9 +52,14 @@ class Targets:
         import wgpu
 
         copy = wgpu.TextureUsage.COPY_SRC
-        textures = {name: device.create_texture(size=(width, height, 1), format=FORMATS[name],
-                                                usage=gpu.TEX_TARGET | (0 if name in ("shading", "depth") else copy))
-                    for name in ("position", "normal", "face", "albedo", "shading", "depth", "output")}
+        textures = {
+            name: device.create_texture(
+                size=(width, height, 1),
+                format=FORMATS[name],
+                usage=gpu.TEX_TARGET | (0 if name in ("shading", "depth") else copy),
+            )
+            for name in ("position", "normal", "face", "albedo", "shading", "depth", "output")
+        }
         return cls(width, height, textures, {k: t.create_view() for k, t in textures.items()})
 
     def release(self):
@@ -71,11 +85,23 @@ class SurfaceResources:
         pos[:, :3] = surface.vertices - origin
         nrm = np.zeros((surface.n_vertices, 4), np.float32)
         nrm[:, :3] = surface.normals
-        res = cls(surface, origin, surface.n_faces, gpu.storage(device, pos), gpu.storage(device, nrm),
-                  gpu.storage(device, surface.faces.astype(np.uint32).ravel()),
-                  gpu.uniform(device, record("SurfaceParams")))
-        res.bind_group = renderer.bind_group("gbuffer", u_camera=renderer.camera_buffer, u_surface=res.params,
-                                             sb_positions=res.positions, sb_normals=res.normals, sb_faces=res.faces)
+        res = cls(
+            surface,
+            origin,
+            surface.n_faces,
+            gpu.storage(device, pos),
+            gpu.storage(device, nrm),
+            gpu.storage(device, surface.faces.astype(np.uint32).ravel()),
+            gpu.uniform(device, record("SurfaceParams")),
+        )
+        res.bind_group = renderer.bind_group(
+            "gbuffer",
+            u_camera=renderer.camera_buffer,
+            u_surface=res.params,
+            sb_positions=res.positions,
+            sb_normals=res.normals,
+            sb_faces=res.faces,
+        )
         return res
 
     def release(self):
@@ -98,9 +124,19 @@ class ColormapResources:
         u["range"] = [desc.clim[0], desc.clim[1], desc.opacity, desc.n_colors]
         u["nan_color"] = desc.nan_color
         u["flags"] = [int(desc.per_face), int(desc.categorical), len(desc.lut), 0]
-        bufs = (gpu.uniform(device, u), gpu.storage(device, values), gpu.storage(device, np.asarray(desc.lut, np.float32)))
-        bg = renderer.bind_group("colormap", u_cmap=bufs[0], t_face=renderer.targets.views["face"], sb_faces=sres.faces,
-                                 sb_values=bufs[1], sb_lut=bufs[2])
+        bufs = (
+            gpu.uniform(device, u),
+            gpu.storage(device, values),
+            gpu.storage(device, np.asarray(desc.lut, np.float32)),
+        )
+        bg = renderer.bind_group(
+            "colormap",
+            u_cmap=bufs[0],
+            t_face=renderer.targets.views["face"],
+            sb_faces=sres.faces,
+            sb_values=bufs[1],
+            sb_lut=bufs[2],
+        )
         return cls(bg, bufs, values.nbytes + desc.lut.nbytes)
 
     def release(self):
@@ -158,11 +194,15 @@ class DecalResources:
         ds = desc.decals
         n = len(ds)
         if n * 64 > limits["max-storage-buffer-binding-size"]:
-            raise DecalmapsError(f"{n} decals exceed the device's storage-buffer limit "
-                                 f"({limits['max-storage-buffer-binding-size'] // 64} decals)")
+            raise DecalmapsError(
+                f"{n} decals exceed the device's storage-buffer limit "
+                f"({limits['max-storage-buffer-binding-size'] // 64} decals)"
+            )
         if desc.decal_map.n_images > limits["max-texture-array-layers"]:
-            raise DecalmapsError(f"the decal map has {desc.decal_map.n_images} images, more than the "
-                                 f"device's {limits['max-texture-array-layers']} array layers")
+            raise DecalmapsError(
+                f"the decal map has {desc.decal_map.n_images} images, more than the "
+                f"device's {limits['max-texture-array-layers']} array layers"
+            )
         if np.any(ds.decal_index < 0) or np.any(ds.decal_index >= desc.decal_map.n_images):
             raise DecalmapsError(f"decal_index out of range for a map of {desc.decal_map.n_images} images")
         if desc.method == "sublayers":
@@ -180,17 +220,29 @@ class DecalResources:
             field_values[:, :3] = desc.deform_values
         levels = desc.decal_map.mip_levels()
         params = record("DecalParams")
-        params["flags"] = [0, int(desc.deform_values is not None), int(desc.deform_per_face),
-                           int(desc.max_angle is not None)]
+        params["flags"] = [
+            0,
+            int(desc.deform_values is not None),
+            int(desc.deform_per_face),
+            int(desc.max_angle is not None),
+        ]
         params["values"] = [desc.b, np.cos(np.radians(desc.max_angle or 180.0)), 1.0, 0.0]
         uni = gpu.uniform(device, params)
         decals_buf, field_buf = gpu.storage(device, data), gpu.storage(device, field_values)
         tex = gpu.texture_array(device, levels)
         views = renderer.targets.views
-        bindings = {"u_camera": renderer.camera_buffer, "u_layer": uni, "sb_decals": decals_buf,
-                    "t_position": views["position"], "t_normal": views["normal"], "t_face": views["face"],
-                    "sb_faces": sres.faces, "sb_field": field_buf, "t_decals": tex.create_view(dimension="2d-array"),
-                    "smp_decals": renderer.sampler}
+        bindings = {
+            "u_camera": renderer.camera_buffer,
+            "u_layer": uni,
+            "sb_decals": decals_buf,
+            "t_position": views["position"],
+            "t_normal": views["normal"],
+            "t_face": views["face"],
+            "sb_faces": sres.faces,
+            "sb_field": field_buf,
+            "t_decals": tex.create_view(dimension="2d-array"),
+            "smp_decals": renderer.sampler,
+        }
         nbytes = data.nbytes + field_values.nbytes + sum(lv.nbytes // 4 for lv in levels)  # rgba8 on the GPU
         res = cls(n, params, uni, decals_buf, field_buf, tex, bindings, nbytes)
         if desc.method == "sublayers":

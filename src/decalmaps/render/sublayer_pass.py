@@ -53,15 +53,21 @@ class SublayerResources:
         self.n_sub = n_sub
         usage = gpu.TEX_TARGET
         self.t_sm = device.create_texture(size=(w, h, self.chunk), format="r32uint", usage=usage)
-        self.sm_views = [self.t_sm.create_view(dimension="2d", base_array_layer=k, array_layer_count=1)
-                         for k in range(self.chunk)]
+        self.sm_views = [
+            self.t_sm.create_view(dimension="2d", base_array_layer=k, array_layer_count=1) for k in range(self.chunk)
+        ]
         self.t_sm_depth = device.create_texture(size=(w, h, 1), format="depth32float", usage=usage)
         self.t_acc = [device.create_texture(size=(w, h, 1), format="rgba16float", usage=usage) for _ in range(2)]
         self.sphere = gpu.storage(device, coarse_sphere())
         self.n_sphere_vertices = self.sphere.size // 16
-        self.sm_bind_group = renderer.bind_group("sm_buffer", u_camera=renderer.camera_buffer, u_layer=common.uniform,
-                                                 sb_decals=common.decals, sb_sphere=self.sphere,
-                                                 t_depth=renderer.targets.views["depth"])
+        self.sm_bind_group = renderer.bind_group(
+            "sm_buffer",
+            u_camera=renderer.camera_buffer,
+            u_layer=common.uniform,
+            sb_decals=common.decals,
+            sb_sphere=self.sphere,
+            t_depth=renderer.targets.views["depth"],
+        )
         sm_array = self.t_sm.create_view(dimension="2d-array")
         full = self.chunk
         last = n_sub - (int(np.ceil(n_sub / self.chunk)) - 1) * self.chunk
@@ -74,8 +80,12 @@ class SublayerResources:
         for parity in (0, 1):
             for c, buf in self.chunk_uniforms.items():
                 self.map_groups[parity, c] = renderer.bind_group(
-                    "decal_sublayers", **common.bindings, t_sm=sm_array, t_prev=self.t_acc[parity].create_view(),
-                    u_chunk=buf)
+                    "decal_sublayers",
+                    **common.bindings,
+                    t_sm=sm_array,
+                    t_prev=self.t_acc[parity].create_view(),
+                    u_chunk=buf,
+                )
         self.composite_groups = [renderer.bind_group("composite", t_src=t.create_view()) for t in self.t_acc]
         self.nbytes = w * h * 4 * self.chunk + w * h * 4 + 2 * w * h * 8  # SM array, SM depth, accumulation
 
@@ -91,8 +101,13 @@ class SublayerResources:
                 sub = start + k
                 rp = enc.begin_render_pass(
                     color_attachments=[gpu.attachment(self.sm_views[k])],
-                    depth_stencil_attachment={"view": self.t_sm_depth.create_view(), "depth_clear_value": 1.0,
-                                              "depth_load_op": "clear", "depth_store_op": "discard"})
+                    depth_stencil_attachment={
+                        "view": self.t_sm_depth.create_view(),
+                        "depth_clear_value": 1.0,
+                        "depth_load_op": "clear",
+                        "depth_store_op": "discard",
+                    },
+                )
                 rp.set_pipeline(r.pipeline("sm_buffer"))
                 rp.set_bind_group(0, self.sm_bind_group)
                 rp.draw(self.n_sphere_vertices, int(self.counts[sub]), 0, int(self.offsets[sub]))

@@ -34,18 +34,28 @@ def _median_ms(renderer, scene, frames):
     return float(np.median(times)), times
 
 
-def table1(*, out_dir="benchmarks/results", quick: bool = False, counts=None, width=None, height=None,
-           frames: int = 5, radius: float = 0.003, seed: int = 0, log=print) -> dict:
+def table1(
+    *,
+    out_dir="benchmarks/results",
+    quick: bool = False,
+    counts=None,
+    width=None,
+    height=None,
+    frames: int = 5,
+    radius: float = 0.003,
+    seed: int = 0,
+    log=print,
+) -> dict:
     """Run the Table 1 benchmark; writes ``table1.json`` and ``table1.md`` in ``out_dir``."""
-    from ..decals import placement
-    from ..scene.camera import Camera
-    from .datasets import data_path
-    from ..decals.decalmap import DecalMap
     from ..core.io import read_mesh
-    from ..scene.layers import DecalLayer
-    from ..render import Renderer
-    from ..scene.scene import Scene
+    from ..decals import placement
+    from ..decals.decalmap import DecalMap
     from ..decals.sublayers import split
+    from ..render import Renderer
+    from ..scene.camera import Camera
+    from ..scene.layers import DecalLayer
+    from ..scene.scene import Scene
+    from .datasets import data_path
 
     counts = counts or ([50_000] if quick else sorted(PAPER_TABLE1))
     width = width or (320 if quick else 1280)
@@ -69,23 +79,43 @@ def table1(*, out_dir="benchmarks/results", quick: bool = False, counts=None, wi
         log(f"table1: N = {n}: {overlap} sub-layers (overlap), {paper} (paper) in {split_s:.2f} s; rendering ...")
         ms, mem = {}, {}
         for method in ("sublayers", "direct"):
-            layer = DecalLayer(decal_map, centers=samples, radius=radius, method=method, orient="random", seed=seed,
-                               order="sublayers" if method == "direct" else None)
+            layer = DecalLayer(
+                decal_map,
+                centers=samples,
+                radius=radius,
+                method=method,
+                orient="random",
+                seed=seed,
+                order="sublayers" if method == "direct" else None,
+            )
             scene = Scene(surf, layers=[layer], camera=cam)
             ms[method], times = _median_ms(renderer, scene, frames)
             mem[method] = renderer.layer_memory(layer) / 2**20
             log(f"table1: N = {n}: {method}: {ms[method]:.1f} ms/frame (median of {frames}), {mem[method]:.1f} MiB")
             renderer.release_layer(layer)  # free the layer's GPU resources before the next
-        rows.append({
-            "decals": n, "sublayers_overlap": overlap, "sublayers_paper": paper,
-            "placement_s": round(place_s, 4), "split_s": round(split_s, 4),
-            "ms_sublayers": round(ms["sublayers"], 2), "ms_direct": round(ms["direct"], 2),
-            "speedup": round(ms["sublayers"] / ms["direct"], 2),
-            "mem_sublayers_mb": round(mem["sublayers"], 2), "mem_direct_mb": round(mem["direct"], 2),
-        })
-    result = {"device": device, "resolution": [width, height], "cpu": platform.processor() or platform.machine(),
-              "frame": "G-buffer + decal layer + shade + synchronous RGBA8 read-back; median of "
-                       f"{frames} frames after 1 warm-up", "radius": radius, "rows": rows}
+        rows.append(
+            {
+                "decals": n,
+                "sublayers_overlap": overlap,
+                "sublayers_paper": paper,
+                "placement_s": round(place_s, 4),
+                "split_s": round(split_s, 4),
+                "ms_sublayers": round(ms["sublayers"], 2),
+                "ms_direct": round(ms["direct"], 2),
+                "speedup": round(ms["sublayers"] / ms["direct"], 2),
+                "mem_sublayers_mb": round(mem["sublayers"], 2),
+                "mem_direct_mb": round(mem["direct"], 2),
+            }
+        )
+    result = {
+        "device": device,
+        "resolution": [width, height],
+        "cpu": platform.processor() or platform.machine(),
+        "frame": "G-buffer + decal layer + shade + synchronous RGBA8 read-back; median of "
+        f"{frames} frames after 1 warm-up",
+        "radius": radius,
+        "rows": rows,
+    }
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     (out / "table1.json").write_text(json.dumps(result, indent=2) + "\n")
@@ -110,7 +140,8 @@ def _table1_markdown(result) -> str:
         lines.append(
             f"| {r['decals']:,} | {r['sublayers_overlap']} | {r['sublayers_paper']} | {paper_sub} | {r['split_s']:.2f} | "
             f"{r['ms_sublayers']:.1f} | {r['ms_direct']:.1f} | {r['speedup']:.1f}x | {r['mem_sublayers_mb']:.1f} | "
-            f"{r['mem_direct_mb']:.1f} | {paper_fps} |")
+            f"{r['mem_direct_mb']:.1f} | {paper_fps} |"
+        )
     return "\n".join(lines) + "\n"
 
 
@@ -130,10 +161,10 @@ def placement_bench(*, out_dir="benchmarks/results", quick: bool = False, seed: 
 
     from scipy.spatial import cKDTree
 
-    from ..decals import placement
-    from .datasets import data_path
     from ..core.io import read_mesh
+    from ..decals import placement
     from ..decals.poisson import r_max_2d
+    from .datasets import data_path
 
     surf = read_mesh(data_path("meshes/stanford-bunny.obj"), progress=True)
     height = surf.vertices[:, 1]
@@ -176,27 +207,46 @@ def placement_bench(*, out_dir="benchmarks/results", quick: bool = False, seed: 
             gap = float(tree.query(probe)[0].max() / (2 * r_max_2d(surf.area, len(s))))
         # memory at the count and at a tenth of it, to show it grows linearly (numpy allocations)
         mem, mem_tenth = peak_mb(fn, n), peak_mb(fn, max(n // 10, 1))
-        rows.append({"strategy": name, "mesh": "stanford-bunny", "count": len(s), "seconds": round(sec, 3),
-                     "peak_numpy_mb": mem, "peak_numpy_mb_tenth_count": mem_tenth,
-                     "min_distance_ratio": None if ratio is None else round(ratio, 4),
-                     "largest_gap_ratio": None if gap is None else round(gap, 4)})
-        log(f"placement: {name}: {len(s)} decals in {sec:.2f} s (numpy peak {mem:.0f} MiB; {mem_tenth:.0f} MiB at a tenth)")
-    result = {"device_cpu": _cpu_name(),
-              "min_distance_ratio": "minimum pairwise distance / the densest packing's (2 r_max = 2 sqrt(A / (2 sqrt(3) n))); "
-                                    "for poisson_radius, / the radius (>= 1 by construction)",
-              "largest_gap_ratio": "largest distance from a surface point to its nearest sample / 2 r_max",
-              "rows": rows}
+        rows.append(
+            {
+                "strategy": name,
+                "mesh": "stanford-bunny",
+                "count": len(s),
+                "seconds": round(sec, 3),
+                "peak_numpy_mb": mem,
+                "peak_numpy_mb_tenth_count": mem_tenth,
+                "min_distance_ratio": None if ratio is None else round(ratio, 4),
+                "largest_gap_ratio": None if gap is None else round(gap, 4),
+            }
+        )
+        log(
+            f"placement: {name}: {len(s)} decals in {sec:.2f} s (numpy peak {mem:.0f} MiB; {mem_tenth:.0f} MiB at a tenth)"
+        )
+    result = {
+        "device_cpu": _cpu_name(),
+        "min_distance_ratio": "minimum pairwise distance / the densest packing's (2 r_max = 2 sqrt(A / (2 sqrt(3) n))); "
+        "for poisson_radius, / the radius (>= 1 by construction)",
+        "largest_gap_ratio": "largest distance from a surface point to its nearest sample / 2 r_max",
+        "rows": rows,
+    }
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     (out / "placement.json").write_text(json.dumps(result, indent=2) + "\n")
-    md = ["# Placement on the Stanford bunny", "", f"CPU: {result['device_cpu']}.", "",
-          "| strategy | decals | seconds | numpy peak MiB | at a tenth of the count | min distance ratio | largest gap / 2 r_max |",
-          "|---|---|---|---|---|---|---|"]
+    md = [
+        "# Placement on the Stanford bunny",
+        "",
+        f"CPU: {result['device_cpu']}.",
+        "",
+        "| strategy | decals | seconds | numpy peak MiB | at a tenth of the count | min distance ratio | largest gap / 2 r_max |",
+        "|---|---|---|---|---|---|---|",
+    ]
     for r in rows:
         ratio = "-" if r["min_distance_ratio"] is None else f"{r['min_distance_ratio']:.3f}"
         gap = "-" if r["largest_gap_ratio"] is None else f"{r['largest_gap_ratio']:.2f}"
-        md.append(f"| {r['strategy']} | {r['count']:,} | {r['seconds']:.2f} | {r['peak_numpy_mb']:.0f} | "
-                  f"{r['peak_numpy_mb_tenth_count']:.0f} | {ratio} | {gap} |")
+        md.append(
+            f"| {r['strategy']} | {r['count']:,} | {r['seconds']:.2f} | {r['peak_numpy_mb']:.0f} | "
+            f"{r['peak_numpy_mb_tenth_count']:.0f} | {ratio} | {gap} |"
+        )
     (out / "placement.md").write_text("\n".join(md) + "\n")
     log(f"placement: wrote {out / 'placement.json'}")
     return result

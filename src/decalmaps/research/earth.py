@@ -8,14 +8,13 @@ surface (a fine icosphere of radius 1) with the population density on it.
 from __future__ import annotations
 
 import csv
-from pathlib import Path
 
 import numpy as np
 
 from ..core.errors import DecalmapsError
-from ..decals.placement import xyz_to_latlon
 from ..core.shapes import icosphere
 from ..core.surface import Surface
+from ..decals.placement import xyz_to_latlon
 
 __all__ = ["read_ascii_grid", "globe", "earthquakes", "nuclear_plants", "fires"]
 
@@ -43,8 +42,10 @@ def read_ascii_grid(path) -> tuple[np.ndarray, dict]:
         values = np.loadtxt(fh, dtype=np.float64, ndmin=2)  # a one-row grid stays 2-D
     shape = (int(header["nrows"]), int(header["ncols"]))
     if values.shape != shape:
-        raise DecalmapsError(f"{path}: the header says {shape[0]} x {shape[1]} values, the file holds "
-                             f"{values.shape[0]} x {values.shape[1]}")
+        raise DecalmapsError(
+            f"{path}: the header says {shape[0]} x {shape[1]} values, the file holds "
+            f"{values.shape[0]} x {values.shape[1]}"
+        )
     values[values == header.get("nodata_value", -9999)] = np.nan
     return values, header
 
@@ -61,7 +62,7 @@ def globe(*, subdivisions: int = 6) -> Surface:
     g = icosphere(subdivisions=subdivisions)
     lat, lon = xyz_to_latlon(g.vertices)
     d = _bilinear(np.log10(1.0 + density), lat, lon, h)
-    return g.with_data(point_data={"population_density": 10.0 ** d - 1.0, "log_density": d})
+    return g.with_data(point_data={"population_density": 10.0**d - 1.0, "log_density": d})
 
 
 def _bilinear(grid, lat, lon, h):
@@ -102,21 +103,25 @@ def earthquakes(*, min_magnitude: float = 5.5) -> dict:
 def nuclear_plants(*, status=("Operational",)) -> dict:
     """Nuclear power plants (reactor units grouped by site, 0.05 degree), ``lat``, ``lon``,
     ``reactors`` and ``name``; only units whose status is in ``status``."""
-    rows = [r for r in _read_csv(_path("nuclear_power_plants.csv"))
-            if r["Status"] in status and r["Latitude"] and r["Longitude"]]
+    rows = [
+        r
+        for r in _read_csv(_path("nuclear_power_plants.csv"))
+        if r["Status"] in status and r["Latitude"] and r["Longitude"]
+    ]
     if not rows:
         raise DecalmapsError(f"no nuclear plants with status in {status}")
     lat = np.array([float(r["Latitude"]) for r in rows])
     lon = np.array([float(r["Longitude"]) for r in rows])
     key = np.round(lat / 0.05).astype(int) * 100000 + np.round(lon / 0.05).astype(int)
     sites, first, count = np.unique(key, return_index=True, return_counts=True)
-    return {"lat": lat[first], "lon": lon[first], "reactors": count,
-            "name": [rows[i]["Name"] for i in first]}
+    return {"lat": lat[first], "lon": lon[first], "reactors": count, "name": [rows[i]["Name"] for i in first]}
 
 
 def fires(*, min_confidence: int = 0) -> dict:
     """MODIS active fires over 7 days: ``lat``, ``lon``, ``frp`` (fire radiative power, MW)."""
     rows = [r for r in _read_csv(_path("MODIS_C6_1_Global_7d.csv")) if int(r["confidence"]) >= min_confidence]
-    return {"lat": np.array([float(r["latitude"]) for r in rows]),
-            "lon": np.array([float(r["longitude"]) for r in rows]),
-            "frp": np.array([float(r["frp"]) for r in rows])}
+    return {
+        "lat": np.array([float(r["latitude"]) for r in rows]),
+        "lon": np.array([float(r["longitude"]) for r in rows]),
+        "frp": np.array([float(r["frp"]) for r in rows]),
+    }

@@ -57,7 +57,7 @@ def read_grid(egrid) -> dict:
         for b in (0, 1):
             for a in (0, 1):
                 z = zcorn[:, t, :, b, :, a].transpose(2, 1, 0)  # (nx, ny, nz)
-                pil = coord[b:b + ny, a:a + nx].transpose(1, 0, 2)  # (nx, ny, 6): top and bottom points
+                pil = coord[b : b + ny, a : a + nx].transpose(1, 0, 2)  # (nx, ny, 6): top and bottom points
                 top, bot = pil[..., None, 0:3], pil[..., None, 3:6]
                 dz = np.where(np.abs(bot[..., 2] - top[..., 2]) > 1e-12, bot[..., 2] - top[..., 2], 1.0)
                 f = (z - top[..., 2]) / dz
@@ -70,9 +70,12 @@ def read_grid(egrid) -> dict:
 # the six faces as corner indices, counter-clockwise seen from outside (z down in Eclipse:
 # the right-hand rule is flipped when the surface is drawn with z up)
 _FACES = {
-    (-1, 0, 0): (0, 4, 6, 2), (1, 0, 0): (1, 3, 7, 5),
-    (0, -1, 0): (0, 1, 5, 4), (0, 1, 0): (2, 6, 7, 3),
-    (0, 0, -1): (0, 2, 3, 1), (0, 0, 1): (4, 5, 7, 6),
+    (-1, 0, 0): (0, 4, 6, 2),
+    (1, 0, 0): (1, 3, 7, 5),
+    (0, -1, 0): (0, 1, 5, 4),
+    (0, 1, 0): (2, 6, 7, 3),
+    (0, 0, -1): (0, 2, 3, 1),
+    (0, 0, 1): (4, 5, 7, 6),
 }
 
 
@@ -85,7 +88,7 @@ def boundary_surface(grid: dict, cell_values: dict, *, z_scale: float = 1.0) -> 
     padded[1:-1, 1:-1, 1:-1] = act
     verts, quads, cells = [], [], []
     for (di, dj, dk), idx in _FACES.items():
-        neighbour = padded[1 + di:1 + di + nx, 1 + dj:1 + dj + ny, 1 + dk:1 + dk + nz]
+        neighbour = padded[1 + di : 1 + di + nx, 1 + dj : 1 + dj + ny, 1 + dk : 1 + dk + nz]
         ii, jj, kk = np.nonzero(act & ~neighbour)
         c = corners[ii, jj, kk][:, list(idx)]  # (m, 4, 3)
         base = sum(len(v) for v in verts)
@@ -168,8 +171,15 @@ def brugge(root, *, step: int = 10, z_scale: float = 5.0) -> Surface:
     # z up on the surface
     water[..., 2] *= -z_scale
     oil[..., 2] *= -z_scale
-    values = {"rock": np.nan_to_num(rock).astype(np.int32), "porosity": np.nan_to_num(poro),
-              "permx": np.nan_to_num(permx), "swat": np.nan_to_num(swat), "pressure": np.nan_to_num(pressure),
-              "oil": oil, "water": water,
-              "oil_speed": np.linalg.norm(oil, axis=-1), "water_speed": np.linalg.norm(water, axis=-1)}
+    values = {
+        "rock": np.nan_to_num(rock).astype(np.int32),
+        "porosity": np.nan_to_num(poro),
+        "permx": np.nan_to_num(permx),
+        "swat": np.nan_to_num(swat),
+        "pressure": np.nan_to_num(pressure),
+        "oil": oil,
+        "water": water,
+        "oil_speed": np.linalg.norm(oil, axis=-1),
+        "water_speed": np.linalg.norm(water, axis=-1),
+    }
     return boundary_surface(grid, values, z_scale=z_scale)

@@ -39,8 +39,12 @@ def _surface_points(p1, p2, k1, k2):
 
 
 def _stats(err, radius):
-    return {"max_abs": float(err.max()), "mean_abs": float(err.mean()),
-            "max_rel": float(err.max() / radius), "mean_rel": float(err.mean() / radius)}
+    return {
+        "max_abs": float(err.max()),
+        "mean_abs": float(err.mean()),
+        "max_rel": float(err.max() / radius),
+        "mean_rel": float(err.mean() / radius),
+    }
 
 
 def analytic_errors(k1, k2, radius, estimator, *, n_rho=120, n_theta=360, b=5.0):
@@ -57,15 +61,19 @@ def analytic_errors(k1, k2, radius, estimator, *, n_rho=120, n_theta=360, b=5.0)
 
 
 def _paraboloid_scene(k1, k2, radius, estimator, *, n=257):
+    from ..core.shapes import paraboloid
     from ..scene.camera import Camera
     from ..scene.layers import DecalLayer
     from ..scene.scene import Scene
-    from ..core.shapes import paraboloid
 
     surf = paraboloid(k1, k2, size=2.2 * radius, n=n)
     layer = DecalLayer("disc", centers=np.zeros((1, 3)), radius=radius, orient=(1.0, 0.0, 0.0), estimator=estimator)
-    cam = Camera(position=(0.0, 0.0, 5.0 * radius + max(0.0, 0.5 * max(k1, k2, 0) * (1.1 * radius) ** 2)),
-                 target=(0.0, 0.0, 0.0), up=(0.0, 1.0, 0.0), fov=30.0)
+    cam = Camera(
+        position=(0.0, 0.0, 5.0 * radius + max(0.0, 0.5 * max(k1, k2, 0) * (1.1 * radius) ** 2)),
+        target=(0.0, 0.0, 0.0),
+        up=(0.0, 1.0, 0.0),
+        fov=30.0,
+    )
     return Scene(surf, layers=[layer], camera=cam), layer
 
 
@@ -96,8 +104,16 @@ def paraboloid_study(*, out_dir="out/paraboloid", quick: bool = False, gpu: bool
         for k1 in ks:
             for k2 in ks:
                 for est in param.ESTIMATORS:
-                    rows.append({"k1": k1, "k2": k2, "radius": radius, "estimator": est, "source": "analytic",
-                                 **analytic_errors(k1, k2, radius, est)})
+                    rows.append(
+                        {
+                            "k1": k1,
+                            "k2": k2,
+                            "radius": radius,
+                            "estimator": est,
+                            "source": "analytic",
+                            **analytic_errors(k1, k2, radius, est),
+                        }
+                    )
     log(f"paraboloid: {len(rows)} analytic cases in {time.perf_counter() - t0:.1f} s")
     device = None
     if gpu:
@@ -138,8 +154,10 @@ def fig4_errors(k1=-8.0, k2=16.0, half=0.5, n=401):
     P1, P2 = np.meshgrid(g, g)
     p, nrm = _surface_points(P1.ravel(), P2.ravel(), k1, k2)
     exact = param.paraboloid_exact_r(p[:, 0], p[:, 1], k1, k2)
-    return {est: float(np.abs(param.radial_coordinate(p, nrm, np.zeros(3), N_Z, estimator=est) - exact).max())
-            for est in param.ESTIMATORS}
+    return {
+        est: float(np.abs(param.radial_coordinate(p, nrm, np.zeros(3), N_Z, estimator=est) - exact).max())
+        for est in param.ESTIMATORS
+    }
 
 
 def _summary(rows, radii, fig4, device):
@@ -154,35 +172,54 @@ def _summary(rows, radii, fig4, device):
     gpu_grid = {(r["k1"], r["k2"]) for r in rows if r["source"] == "gpu"}
     on_gpu_grid = lambda r: (r["k1"], r["k2"]) in gpu_grid
     fmt = lambda v: "-" if v is None else f"{v:.2e}"
-    lines = ["# Radial-coordinate error on osculating paraboloids", "",
-             "Errors relative to the sphere radius R: *max* is the largest error over the decal and over the "
-             "curvature grid, *mean* the error averaged over the decal, then over the grid; k1, k2 in [-63, 64]. "
-             "*GPU* columns come from the renderer's float32 debug output on a 257x257-vertex mesh, on a coarser "
-             "curvature grid; *analytic on GPU grid* is the numpy reference on that same grid."
-             + (f" GPU: {device}." if device else ""), ""]
+    lines = [
+        "# Radial-coordinate error on osculating paraboloids",
+        "",
+        "Errors relative to the sphere radius R: *max* is the largest error over the decal and over the "
+        "curvature grid, *mean* the error averaged over the decal, then over the grid; k1, k2 in [-63, 64]. "
+        "*GPU* columns come from the renderer's float32 debug output on a 257x257-vertex mesh, on a coarser "
+        "curvature grid; *analytic on GPU grid* is the numpy reference on that same grid."
+        + (f" GPU: {device}." if device else ""),
+        "",
+    ]
     table = {}
     for radius in radii:
-        lines += [f"## R = {radius}", "",
-                  "| estimator | analytic max | analytic mean | analytic mean, GPU grid | GPU mean | GPU max | "
-                  "mean, max(abs k) <= 2 | mean, max(abs k) >= 32 |",
-                  "|---|---|---|---|---|---|---|---|"]
+        lines += [
+            f"## R = {radius}",
+            "",
+            "| estimator | analytic max | analytic mean | analytic mean, GPU grid | GPU mean | GPU max | "
+            "mean, max(abs k) <= 2 | mean, max(abs k) >= 32 |",
+            "|---|---|---|---|---|---|---|---|",
+        ]
         for est in param.ESTIMATORS:
             a, gp = agg("analytic", est, radius), agg("gpu", est, radius)
             ag = agg("analytic", est, radius, on_gpu_grid)
             sm, hi = agg("analytic", est, radius, small), agg("analytic", est, radius, high)
             table[radius, est] = {"analytic": a, "gpu": gp, "analytic_gpu_grid": ag, "small": sm, "high": hi}
             name = f"{est} (ours)" if est == "parabolic" else est
-            lines.append(f"| {name} | {fmt(a[0])} | {fmt(a[1])} | {fmt(ag and ag[1])} | {fmt(gp and gp[1])} | "
-                         f"{fmt(gp and gp[0])} | {fmt(sm and sm[1])} | {fmt(hi and hi[1])} |")
+            lines.append(
+                f"| {name} | {fmt(a[0])} | {fmt(a[1])} | {fmt(ag and ag[1])} | {fmt(gp and gp[1])} | "
+                f"{fmt(gp and gp[0])} | {fmt(sm and sm[1])} | {fmt(hi and hi[1])} |"
+            )
         best_paper = min(table[radius, e]["analytic"][1] for e in param.ESTIMATORS if e != "parabolic")
         ours = table[radius, "parabolic"]["analytic"][1]
         ours_gpu = table[radius, "parabolic"]["gpu"]
-        lines += ["", f"Mean error, ours against the paper's best estimator: analytic {ours:.2e} vs {best_paper:.2e}"
-                  + (f"; GPU {ours_gpu[1]:.2e} (mesh discretisation)" if ours_gpu else "") + ".", ""]
-    lines += ["## The paper's Fig. 4 setting", "",
-              "Hyperbolic paraboloid k1 = -8, k2 = 16 over the tangent-plane square [-0.5, 0.5]^2 (the "
-              "checkerboard's domain), max |error| in the paraboloid's units:", "",
-              "| estimator | ours | paper |", "|---|---|---|"]
+        lines += [
+            "",
+            f"Mean error, ours against the paper's best estimator: analytic {ours:.2e} vs {best_paper:.2e}"
+            + (f"; GPU {ours_gpu[1]:.2e} (mesh discretisation)" if ours_gpu else "")
+            + ".",
+            "",
+        ]
+    lines += [
+        "## The paper's Fig. 4 setting",
+        "",
+        "Hyperbolic paraboloid k1 = -8, k2 = 16 over the tangent-plane square [-0.5, 0.5]^2 (the "
+        "checkerboard's domain), max |error| in the paraboloid's units:",
+        "",
+        "| estimator | ours | paper |",
+        "|---|---|---|",
+    ]
     paper = {"euclidean": "0.06", "cosine": "0.7", "isophotic": "0.06", "parabolic": "-"}
     for est in param.ESTIMATORS:
         lines.append(f"| {est} | {fig4[est]:.3f} | {paper[est]} |")
@@ -193,22 +230,23 @@ def make_figures(out_dir, *, size=(640, 512)) -> list[str]:
     """Figs. 3 and 4 of the paper, rendered by decalmaps on the hyperbolic paraboloid."""
     from PIL import Image, ImageDraw
 
-    from ..scene.camera import Camera
+    from ..app.image import save_png
+    from ..core.shapes import paraboloid
     from ..decals.decalmap import DecalMap
     from ..decals.glyphs import checkerboard
-    from ..app.image import save_png
-    from ..scene.layers import ColormapLayer, DecalLayer
     from ..render import Renderer
+    from ..scene.camera import Camera
+    from ..scene.layers import ColormapLayer, DecalLayer
     from ..scene.scene import Scene
-    from ..core.shapes import paraboloid
 
     k1, k2, half = -8.0, 16.0, 0.5
     base = paraboloid(k1, k2, size=2 * half, n=201)
     v, nrm = base.vertices, base.normals
     exact = param.paraboloid_exact_r(v[:, 0], v[:, 1], k1, k2)
     R = 1.05 * float(np.linalg.norm(v, axis=1).max())  # one decal covering the whole patch
-    errors = {e: np.abs(param.radial_coordinate(v, nrm, np.zeros(3), N_Z, estimator=e) - exact)
-              for e in param.ESTIMATORS}
+    errors = {
+        e: np.abs(param.radial_coordinate(v, nrm, np.zeros(3), N_Z, estimator=e) - exact) for e in param.ESTIMATORS
+    }
     surf = base.with_data(point_data={"exact_r": exact, **{f"err_{e}": errors[e] for e in errors}})
     board = DecalMap([checkerboard(size=512, n=24, colors=("black", "white"))], size=512)
     w, h = size
@@ -221,9 +259,10 @@ def make_figures(out_dir, *, size=(640, 512)) -> list[str]:
     paths = []
 
     def panel(est, color_by, clim, cmap, view):
-        layers = [ColormapLayer(color_by, cmap=cmap, clim=clim),
-                  DecalLayer(board, centers=np.zeros((1, 3)), radius=R, orient=(1.0, 0.0, 0.0),
-                             estimator=est, opacity=0.45)]
+        layers = [
+            ColormapLayer(color_by, cmap=cmap, clim=clim),
+            DecalLayer(board, centers=np.zeros((1, 3)), radius=R, orient=(1.0, 0.0, 0.0), estimator=est, opacity=0.45),
+        ]
         return r.render(Scene(surf, layers=layers, camera=views[view], background="white"))
 
     def label(img, text):
@@ -232,14 +271,23 @@ def make_figures(out_dir, *, size=(640, 512)) -> list[str]:
         return im
 
     # Fig. 3: exact radial coordinate (the parabolic estimator is eq. 4 on this surface)
-    fig3 = [label(panel("parabolic", "exact_r", (0, float(exact.max())), "viridis", view),
-                  f"exact r (eq. 4), {view} view; k1=-8, k2=16") for view in ("side", "top")]
+    fig3 = [
+        label(
+            panel("parabolic", "exact_r", (0, float(exact.max())), "viridis", view),
+            f"exact r (eq. 4), {view} view; k1=-8, k2=16",
+        )
+        for view in ("side", "top")
+    ]
     paths.append(_montage(fig3, out / "fig3_exact.png", save_png))
     # Fig. 4: each estimator, error from blue (0) to red (the Euclidean maximum)
     emax = float(errors["euclidean"].max())
-    fig4 = [label(panel(est, f"err_{est}", (0, emax), "coolwarm", "top"),
-                  f"{est}{' (ours)' if est == 'parabolic' else ''}: max |error| {errors[est].max():.3f}")
-            for est in param.ESTIMATORS]
+    fig4 = [
+        label(
+            panel(est, f"err_{est}", (0, emax), "coolwarm", "top"),
+            f"{est}{' (ours)' if est == 'parabolic' else ''}: max |error| {errors[est].max():.3f}",
+        )
+        for est in param.ESTIMATORS
+    ]
     paths.append(_montage(fig4, out / "fig4_errors.png", save_png))
     return paths
 

@@ -113,12 +113,17 @@ def _zoom(z):
 
 
 def _latlon(ll: LatLonSpec, root, field):
-    return {"lat": read_array(ll.lat, root, field=f"{field}.lat"), "lon": read_array(ll.lon, root, field=f"{field}.lon")}
+    return {
+        "lat": read_array(ll.lat, root, field=f"{field}.lat"),
+        "lon": read_array(ll.lon, root, field=f"{field}.lon"),
+    }
 
 
 def _decal_layer(L: DecalSpec, root: Path, surf, field: str) -> DecalLayer:
-    images = [d if not d.lower().endswith((".png", ".jpg", ".jpeg")) or Path(d).is_absolute() else str(root / d)
-              for d in L.decals]
+    images = [
+        d if not d.lower().endswith((".png", ".jpg", ".jpeg")) or Path(d).is_absolute() else str(root / d)
+        for d in L.decals
+    ]
     decal_map = DecalMap(images, shape=L.grid)
     if isinstance(L.centers, LatLonSpec):
         centers = _latlon(L.centers, root, f"{field}.centers")
@@ -130,16 +135,24 @@ def _decal_layer(L: DecalSpec, root: Path, surf, field: str) -> DecalLayer:
         centers = L.centers
     halo = (Halo() if L.halo else None) if isinstance(L.halo, bool) else Halo(**L.halo.model_dump())
     kw = L.model_dump(exclude={"type", "decals", "grid", "centers", "halo", "zoom", "orient"})
-    return DecalLayer(decal_map, centers=centers, halo=halo, zoom=_zoom(L.zoom),
-                      orient=list(L.orient) if isinstance(L.orient, tuple) else L.orient, **kw)
+    return DecalLayer(
+        decal_map,
+        centers=centers,
+        halo=halo,
+        zoom=_zoom(L.zoom),
+        orient=list(L.orient) if isinstance(L.orient, tuple) else L.orient,
+        **kw,
+    )
 
 
 def _point_layer(L, root: Path, surf, field: str) -> PointLayer:
     if L.points is not None:
         where = read_array(L.points, root, field=f"{field}.points")
     elif L.lat is not None and L.lon is not None:
-        where = {"lat": read_array(L.lat, root, field=f"{field}.lat"),
-                 "lon": read_array(L.lon, root, field=f"{field}.lon")}
+        where = {
+            "lat": read_array(L.lat, root, field=f"{field}.lat"),
+            "lon": read_array(L.lon, root, field=f"{field}.lon"),
+        }
     else:
         raise DecalmapsError("give points, or lat and lon")
     kw = L.model_dump(exclude={"type", "points", "lat", "lon", "zoom"})
@@ -165,11 +178,16 @@ def build(spec: SceneSpec, root: Path, *, source: str = "spec") -> Scene:
     try:
         cam = Camera.fit(surf, azimuth=c.azimuth, elevation=c.elevation, fov=c.fov, up=c.up, aspect=r.width / r.height)
         if c.position is not None or c.target is not None:
-            cam = Camera(position=cam.position if c.position is None else c.position,
-                         target=cam.target if c.target is None else c.target, up=cam.up, fov=c.fov)
+            cam = Camera(
+                position=cam.position if c.position is None else c.position,
+                target=cam.target if c.target is None else c.target,
+                up=cam.up,
+                fov=c.fov,
+            )
         cam.zoom(c.zoom)
     except DecalmapsError as exc:
         raise DecalmapsError(f"{source}: camera: {exc}") from None
     lighting = r.lighting if isinstance(r.lighting, bool) else Lighting(**r.lighting.model_dump())
-    return Scene(surf, layers=layers, camera=cam, lighting=lighting, background=r.background,
-                 surface_color=r.surface_color)
+    return Scene(
+        surf, layers=layers, camera=cam, lighting=lighting, background=r.background, surface_color=r.surface_color
+    )

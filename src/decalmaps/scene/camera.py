@@ -66,8 +66,7 @@ class Camera:
     >>> cam.orbit(15, 0)  # doctest: +SKIP
     """
 
-    def __init__(self, *, position=(0.0, 0.0, 3.0), target=(0.0, 0.0, 0.0), up=(0.0, 0.0, 1.0),
-                 fov: float = 30.0):
+    def __init__(self, *, position=(0.0, 0.0, 3.0), target=(0.0, 0.0, 0.0), up=(0.0, 0.0, 1.0), fov: float = 30.0):
         self.position = np.asarray(position, dtype=np.float64).copy()
         self.target = np.asarray(target, dtype=np.float64).copy()
         self.up = _unit(up)
@@ -78,8 +77,17 @@ class Camera:
             raise DecalmapsError("camera position and target coincide")
 
     @classmethod
-    def fit(cls, surface, *, azimuth: float = 30.0, elevation: float = 20.0, fov: float = 30.0,
-            up=None, aspect: float = 1.25, margin: float = 1.05) -> "Camera":
+    def fit(
+        cls,
+        surface,
+        *,
+        azimuth: float = 30.0,
+        elevation: float = 20.0,
+        fov: float = 30.0,
+        up=None,
+        aspect: float = 1.25,
+        margin: float = 1.05,
+    ) -> "Camera":
         """A camera that frames the whole surface, looking at its centre from the given angles
         (degrees; azimuth about ``up`` from +x, elevation above the plane normal to ``up``).
         ``up`` defaults to the surface's own (:attr:`Surface.up`: +y for OBJ / PLY / OFF files,

@@ -11,8 +11,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .camera import Camera
 from ..core.errors import DecalmapsError
+from .camera import Camera
 
 __all__ = ["OrbitController", "ZoomLaw"]
 
@@ -35,11 +35,13 @@ class ZoomLaw:
         if not (np.isfinite(self.exponent) and 0.0 <= self.exponent <= 2.0):
             raise DecalmapsError(f"ZoomLaw.exponent must be in [0, 2], got {self.exponent}")
         if not (0.0 < self.min_scale <= 1.0 <= self.max_scale):
-            raise DecalmapsError(f"ZoomLaw needs 0 < min_scale <= 1 <= max_scale, got {self.min_scale}, {self.max_scale}")
+            raise DecalmapsError(
+                f"ZoomLaw needs 0 < min_scale <= 1 <= max_scale, got {self.min_scale}, {self.max_scale}"
+            )
 
     def scale(self, distance: float, fit_distance: float) -> float:
         ratio = max(float(distance), 1e-300) / max(float(fit_distance), 1e-300)
-        return float(np.clip(ratio ** self.exponent, self.min_scale, self.max_scale))
+        return float(np.clip(ratio**self.exponent, self.min_scale, self.max_scale))
 
 
 class OrbitController:
@@ -91,6 +93,7 @@ class OrbitController:
         if self.surface is None:
             return self.reset()
         az, el = self.camera.angles()
-        fitted = Camera.fit(self.surface, azimuth=az, elevation=el, fov=self.camera.fov, up=self.camera.up,
-                            aspect=self.aspect)
+        fitted = Camera.fit(
+            self.surface, azimuth=az, elevation=el, fov=self.camera.fov, up=self.camera.up, aspect=self.aspect
+        )
         self.camera.position, self.camera.target = fitted.position, fitted.target

@@ -12,10 +12,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .camera import Camera
 from ..core.colors import to_rgba
 from ..core.errors import DecalmapsError
 from ..core.io import as_surface
+from .camera import Camera
 from .layers import ColormapLayer, DecalLayer, PointLayer
 
 __all__ = ["Lighting", "Scene", "FRONTENDS"]
@@ -72,14 +72,23 @@ class Scene:
     >>> img = scene.render(width=640, height=512)  # doctest: +SKIP
     """
 
-    def __init__(self, surface, *, layers=(), camera: Camera | None = None, lighting=True,
-                 background="white", surface_color="lightgray"):
+    def __init__(
+        self,
+        surface,
+        *,
+        layers=(),
+        camera: Camera | None = None,
+        lighting=True,
+        background="white",
+        surface_color="lightgray",
+    ):
         self.surface = as_surface(surface)
         self.layers = list(layers)
         for i, layer in enumerate(self.layers):
             if not isinstance(layer, (ColormapLayer, DecalLayer, PointLayer)):
-                raise DecalmapsError(f"layers[{i}] is a {type(layer).__name__}, not a ColormapLayer, DecalLayer "
-                                     "or PointLayer")
+                raise DecalmapsError(
+                    f"layers[{i}] is a {type(layer).__name__}, not a ColormapLayer, DecalLayer or PointLayer"
+                )
         self.camera = camera if camera is not None else Camera.fit(self.surface)
         if isinstance(lighting, bool):
             lighting = Lighting(enabled=lighting)
@@ -87,8 +96,9 @@ class Scene:
         self.background = to_rgba(background, name="background")
         self.surface_color = to_rgba(surface_color, name="surface_color")
 
-    def render(self, *, width: int = 1280, height: int = 1024, camera: Camera | None = None,
-               renderer=None) -> np.ndarray:
+    def render(
+        self, *, width: int = 1280, height: int = 1024, camera: Camera | None = None, renderer=None
+    ) -> np.ndarray:
         """Render offscreen; returns an (height, width, 4) uint8 RGBA array. For repeated frames
         hold a :class:`~decalmaps.Renderer` (this makes a GPU device per call when none is given)."""
         return _frontend("render")(self, width=width, height=height, camera=camera, renderer=renderer)

@@ -193,16 +193,32 @@ class SceneSpec(_Strict):
     render: RenderSpec = Field(default_factory=RenderSpec)
 
 
-_TAGS = ("colormap", "decals", "points", "float", "str", "list[float]", "list[tuple[float, float, float]]",
-         "tuple[float, float]", "tuple[float, float, float]", "LatLonSpec", "ZoomSpec", "HaloSpec", "bool",
-         "LightingSpec")
+_TAGS = (
+    "colormap",
+    "decals",
+    "points",
+    "float",
+    "str",
+    "list[float]",
+    "list[tuple[float, float, float]]",
+    "tuple[float, float]",
+    "tuple[float, float, float]",
+    "LatLonSpec",
+    "ZoomSpec",
+    "HaloSpec",
+    "bool",
+    "LightingSpec",
+)
 
 
 def _explain(exc: ValidationError, source: str) -> str:
     lines = []
     for err in exc.errors():
-        loc = [str(x) for x in err["loc"] if str(x) not in _TAGS and not str(x).startswith(("literal[", "tuple[",
-                                                                                              "function-"))]
+        loc = [
+            str(x)
+            for x in err["loc"]
+            if str(x) not in _TAGS and not str(x).startswith(("literal[", "tuple[", "function-"))
+        ]
         lines.append(f"{'.'.join(loc)}: {err['msg']}")
     return f"{source}: invalid scene spec\n  " + "\n  ".join(dict.fromkeys(lines))
 

@@ -12,5 +12,13 @@ from .decal import DecalDescription, DecalLayer
 from .halo import Halo
 from .points import PointDescription, PointLayer
 
-__all__ = ["Layer", "ColormapLayer", "DecalLayer", "PointLayer", "Halo", "ColormapDescription", "DecalDescription",
-           "PointDescription"]
+__all__ = [
+    "Layer",
+    "ColormapLayer",
+    "DecalLayer",
+    "PointLayer",
+    "Halo",
+    "ColormapDescription",
+    "DecalDescription",
+    "PointDescription",
+]

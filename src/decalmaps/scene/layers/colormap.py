@@ -82,8 +82,18 @@ class ColormapLayer(Layer):
     (0.0, 40.0)
     """
 
-    def __init__(self, scalars: str, *, cmap=None, clim=None, opacity: float = 1.0, nan_color="gray",
-                 n_colors: int | None = None, categorical: bool | None = None, visible: bool = True):
+    def __init__(
+        self,
+        scalars: str,
+        *,
+        cmap=None,
+        clim=None,
+        opacity: float = 1.0,
+        nan_color="gray",
+        n_colors: int | None = None,
+        categorical: bool | None = None,
+        visible: bool = True,
+    ):
         self.scalars, self.cmap, self.clim = scalars, cmap, clim
         self.opacity, self.nan_color, self.n_colors = opacity, nan_color, n_colors
         self.categorical, self.visible = categorical, visible
@@ -130,16 +140,26 @@ class ColormapLayer(Layer):
                 raise DecalmapsError(f"categorical attribute {self.scalars!r} contains NaN")
             codes = values.astype(np.int64)
             if codes.size and codes.min() < 0:
-                raise DecalmapsError(f"categorical attribute {self.scalars!r} has negative codes "
-                                     f"(min {int(codes.min())}); use codes 0, 1, 2, ...")
+                raise DecalmapsError(
+                    f"categorical attribute {self.scalars!r} has negative codes "
+                    f"(min {int(codes.min())}); use codes 0, 1, 2, ..."
+                )
             n_cat = int(codes.max()) + 1 if codes.size else 1
             lut = palette(self.cmap or "tab10", n_cat)
             clim = (0.0, float(len(lut)))
         else:
             lut = colormap_lut(self.cmap or "viridis")
             clim = value_range(values, self.clim, self.scalars)
-        return ColormapDescription(values, per_face, categorical, lut, clim, int(self.n_colors or 0),
-                                   to_rgba(self.nan_color, name="nan_color"), self.opacity)
+        return ColormapDescription(
+            values,
+            per_face,
+            categorical,
+            lut,
+            clim,
+            int(self.n_colors or 0),
+            to_rgba(self.nan_color, name="nan_color"),
+            self.opacity,
+        )
 
     def __repr__(self):
         return f"ColormapLayer({self.scalars!r}, cmap={self.cmap!r})"

@@ -130,16 +130,42 @@ class DecalLayer(Layer):
 
     _PER_FRAME = frozenset({"visible", "estimator", "b", "zoom", "quad_offset"})
 
-    def __init__(self, decals, *, centers="uniform", n_decals: int | None = None, spacing=None,
-                 importance: str | None = None, radius: float | None = None,
-                 scale: str | None = None, scale_range=None, factor=(0.3, 1.0),
-                 opacity=1.0, opacity_range=None, opacity_factor=(0.2, 1.0), tint="white",
-                 tint_cmap=None, tint_clim=None,
-                 image_by=None, clim=None, orient=None, deform: bool = False,
-                 estimator: str = "euclidean", b: float = 5.0, max_angle: float | None = None,
-                 max_distance: float | None = None, seed: int = 0, method: str = "direct",
-                 criterion: str = "overlap", order=None, zoom=None, halo=None, normal_map: bool = False,
-                 quad_offset: float = 0.01, visible: bool = True):
+    def __init__(
+        self,
+        decals,
+        *,
+        centers="uniform",
+        n_decals: int | None = None,
+        spacing=None,
+        importance: str | None = None,
+        radius: float | None = None,
+        scale: str | None = None,
+        scale_range=None,
+        factor=(0.3, 1.0),
+        opacity=1.0,
+        opacity_range=None,
+        opacity_factor=(0.2, 1.0),
+        tint="white",
+        tint_cmap=None,
+        tint_clim=None,
+        image_by=None,
+        clim=None,
+        orient=None,
+        deform: bool = False,
+        estimator: str = "euclidean",
+        b: float = 5.0,
+        max_angle: float | None = None,
+        max_distance: float | None = None,
+        seed: int = 0,
+        method: str = "direct",
+        criterion: str = "overlap",
+        order=None,
+        zoom=None,
+        halo=None,
+        normal_map: bool = False,
+        quad_offset: float = 0.01,
+        visible: bool = True,
+    ):
         self.decal_map = decals
         self.centers, self.n_decals, self.spacing, self.importance = centers, n_decals, spacing, importance
         self.max_distance, self.seed = max_distance, seed
@@ -160,8 +186,9 @@ class DecalLayer(Layer):
 
     def _check_centers(self, value):
         if isinstance(value, str) and value not in placement.STRATEGIES:
-            raise DecalmapsError(f"centers must be one of {placement.STRATEGIES}, points, lat/lon, Samples or a "
-                                 f"DecalSet, got {value!r}")
+            raise DecalmapsError(
+                f"centers must be one of {placement.STRATEGIES}, points, lat/lon, Samples or a DecalSet, got {value!r}"
+            )
         return value
 
     def _check_n_decals(self, value):
@@ -276,9 +303,19 @@ class DecalLayer(Layer):
         if isinstance(c, DecalSet):
             ds = c.take(np.arange(len(c)))  # a copy: the user's set is never modified
             return ds, ds.decal_index.copy()
-        samples = c if isinstance(c, Samples) else placement.place(
-            surface, c, count=self.n_decals, spacing=self.spacing, importance=self.importance, seed=self.seed,
-            max_distance=self.max_distance)
+        samples = (
+            c
+            if isinstance(c, Samples)
+            else placement.place(
+                surface,
+                c,
+                count=self.n_decals,
+                spacing=self.spacing,
+                importance=self.importance,
+                seed=self.seed,
+                max_distance=self.max_distance,
+            )
+        )
         return placement.decal_set(surface, samples), None
 
     def base_radius(self, surface, count: int) -> float:
@@ -287,8 +324,11 @@ class DecalLayer(Layer):
 
     def _describe(self, surface) -> DecalDescription:
         ds, given_images = self._placed(surface)
-        size = per_decal(self.scale, ds, surface, "scale", self.scale_range, self.factor) \
-            if self.scale is not None else np.ones(len(ds))
+        size = (
+            per_decal(self.scale, ds, surface, "scale", self.scale_range, self.factor)
+            if self.scale is not None
+            else np.ones(len(ds))
+        )
         ds.radius = self.base_radius(surface, len(ds)) * size
         if (ds.radius <= 0).any():
             raise DecalmapsError(f"scale gives {int((ds.radius <= 0).sum())} decals a radius <= 0")
@@ -316,8 +356,18 @@ class DecalLayer(Layer):
                 ds.order = -labels.astype(np.float64)
                 idx = np.argsort(ds.order, kind="stable")
                 ds, labels = ds.sorted(), labels[idx]
-        return DecalDescription(ds, self.decal_map, self.estimator, self.b, deform_values, per_face,
-                                self.max_angle, self.method, labels, self.criterion)
+        return DecalDescription(
+            ds,
+            self.decal_map,
+            self.estimator,
+            self.b,
+            deform_values,
+            per_face,
+            self.max_angle,
+            self.method,
+            labels,
+            self.criterion,
+        )
 
     def halo_description(self, surface) -> DecalDescription | None:
         """The layer's halo as decals of its own: the same centres and frames, radii grown by
@@ -333,8 +383,16 @@ class DecalLayer(Layer):
         ds.radius = ds.radius * (1.0 + h.width)
         rgba = np.array(to_rgba(h.color, name="Halo.color"))
         ds.tint = np.tile(np.append(rgba[:3], rgba[3] * h.opacity), (len(ds), 1))
-        halo = DecalDescription(ds, h.decal_map(desc.decal_map), desc.estimator, desc.b, desc.deform_values,
-                                desc.deform_per_face, desc.max_angle, "direct")
+        halo = DecalDescription(
+            ds,
+            h.decal_map(desc.decal_map),
+            desc.estimator,
+            desc.b,
+            desc.deform_values,
+            desc.deform_per_face,
+            desc.max_angle,
+            "direct",
+        )
         object.__setattr__(self, "_halo_desc", (desc, h, halo))
         return halo
 

@@ -66,14 +66,16 @@ def tints(tint, cmap, clim, ds, surface):
         att = surface[tint]
         v = ds.data[tint]
         if np.isnan(np.asarray(v, np.float64)).any():
-            raise DecalmapsError(f"tint / color: attribute {tint!r} is NaN at {int(np.isnan(v).sum())} "
-                                 "decal or point positions")
+            raise DecalmapsError(
+                f"tint / color: attribute {tint!r} is NaN at {int(np.isnan(v).sum())} decal or point positions"
+            )
         if att.kind == "categorical":
             return palette(cmap or "tab10", int(att.values.max()) + 1)[v.astype(np.int64)].astype(np.float64)
         v, full = magnitude(att, v), magnitude(att, att.values)
         lo, hi = value_range(full, clim, tint)
-        return apply_lut(np.where(hi > lo, (v - lo) / (hi - lo if hi > lo else 1.0), 0.5),
-                         colormap_lut(cmap or "viridis"))
+        return apply_lut(
+            np.where(hi > lo, (v - lo) / (hi - lo if hi > lo else 1.0), 0.5), colormap_lut(cmap or "viridis")
+        )
     if isinstance(tint, np.ndarray) and tint.ndim == 2:
         if len(tint) != len(ds) or tint.shape[1] not in (3, 4):
             raise DecalmapsError(f"tint array must be ({len(ds)}, 3|4), got {tint.shape}")

@@ -51,8 +51,19 @@ class PointLayer(Layer):
 
     _PER_FRAME = frozenset({"visible", "zoom"})
 
-    def __init__(self, points, *, size=4.0, color="red", cmap=None, clim=None, opacity: float = 1.0,
-                 max_distance: float | None = None, zoom=None, visible: bool = True):
+    def __init__(
+        self,
+        points,
+        *,
+        size=4.0,
+        color="red",
+        cmap=None,
+        clim=None,
+        opacity: float = 1.0,
+        max_distance: float | None = None,
+        zoom=None,
+        visible: bool = True,
+    ):
         self.points, self.size, self.color, self.cmap, self.clim = points, size, color, cmap, clim
         self.opacity, self.max_distance, self.zoom, self.visible = opacity, max_distance, zoom, visible
         self._finish_init()
@@ -85,14 +96,24 @@ class PointLayer(Layer):
         if isinstance(p, Samples):
             samples = p
         elif isinstance(p, dict):
-            samples, _ = placement.geographic(surface, p["lat"], p["lon"], max_distance=self.max_distance,
-                                              on_far=on_far)
+            samples, _ = placement.geographic(
+                surface, p["lat"], p["lon"], max_distance=self.max_distance, on_far=on_far
+            )
         else:
             samples, _ = placement.snap(surface, p, max_distance=self.max_distance, on_far=on_far)
         n = len(samples)
-        at = DecalSet(samples.points, np.zeros((n, 3)), np.zeros((n, 3)), np.ones(n), np.zeros(n, np.int64),
-                      np.ones((n, 4)), np.ones(n), np.arange(n, dtype=float), samples.faces,
-                      {k: placement.interpolate(surface, k, samples) for k in surface.attributes})
+        at = DecalSet(
+            samples.points,
+            np.zeros((n, 3)),
+            np.zeros((n, 3)),
+            np.ones(n),
+            np.zeros(n, np.int64),
+            np.ones((n, 4)),
+            np.ones(n),
+            np.arange(n, dtype=float),
+            samples.faces,
+            {k: placement.interpolate(surface, k, samples) for k in surface.attributes},
+        )
         colors = tints(self.color, self.cmap, self.clim, at, surface)
         colors[:, 3] *= self.opacity
         sizes = np.broadcast_to(self.size, (n,)).astype(np.float64)
