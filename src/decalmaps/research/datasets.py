@@ -168,7 +168,7 @@ def _offline_root() -> Path | None:
 
 def _cache_root() -> Path:
     root = _offline_root()
-    if root is not None and os.access(root if root.exists() else root.parent, os.W_OK):
+    if root is not None and root.is_dir() and os.access(root, os.W_OK):
         return root
     import pooch
 
