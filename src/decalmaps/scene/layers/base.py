@@ -9,6 +9,9 @@ the attributes in ``_PER_FRAME`` are read by the renderer every frame and keep t
 
 from __future__ import annotations
 
+from ...core.errors import DecalmapsError
+from ..interaction import ZoomLaw
+
 __all__ = ["Layer"]
 
 
@@ -38,6 +41,18 @@ class Layer:
 
     def _check_visible(self, value):
         return bool(value)
+
+    # checks of attributes several kinds share (a kind without the attribute never calls them)
+    def _check_opacity(self, value):
+        v = float(value)
+        if not 0.0 <= v <= 1.0:
+            raise DecalmapsError(f"opacity must be in [0, 1], got {value}")
+        return v
+
+    def _check_zoom(self, value):
+        if value is not None and not isinstance(value, ZoomLaw):
+            raise DecalmapsError(f"zoom must be a ZoomLaw or None, got {type(value).__name__}")
+        return value
 
     def describe(self, surface):
         """What the renderer draws for this layer on ``surface`` (cached until an attribute changes)."""

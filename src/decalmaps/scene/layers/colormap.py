@@ -112,12 +112,6 @@ class ColormapLayer(Layer):
             raise DecalmapsError(f"clim must be finite, got {value}")
         return (lo, hi)
 
-    def _check_opacity(self, value):
-        v = float(value)
-        if not 0.0 <= v <= 1.0:
-            raise DecalmapsError(f"opacity must be in [0, 1], got {value}")
-        return v
-
     def _check_nan_color(self, value):
         to_rgba(value, name="nan_color")
         return value

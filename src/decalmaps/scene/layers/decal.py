@@ -23,7 +23,6 @@ from ...decals import param, placement
 from ...decals.decalmap import DecalMap
 from ...decals.decalset import DecalSet, Samples
 from ...decals.sublayers import CRITERIA, split
-from ..interaction import ZoomLaw
 from .base import Layer
 from .halo import Halo
 from .mapping import magnitude, per_decal, tints, value_range
@@ -261,11 +260,6 @@ class DecalLayer(Layer):
     def _check_order(self, value):
         if isinstance(value, str) and value != "sublayers":
             raise DecalmapsError(f"order must be None, an array or 'sublayers', got {value!r}")
-        return value
-
-    def _check_zoom(self, value):
-        if value is not None and not isinstance(value, ZoomLaw):
-            raise DecalmapsError(f"zoom must be a ZoomLaw or None, got {type(value).__name__}")
         return value
 
     def _check_halo(self, value):

@@ -10,7 +10,6 @@ from ...core.colors import to_rgba
 from ...core.errors import DecalmapsError
 from ...decals import placement
 from ...decals.decalset import DecalSet, Samples
-from ..interaction import ZoomLaw
 from .base import Layer
 from .mapping import tints
 
@@ -77,17 +76,6 @@ class PointLayer(Layer):
     def _check_color(self, value):
         if not isinstance(value, (str, np.ndarray)):
             to_rgba(value, name="color")
-        return value
-
-    def _check_opacity(self, value):
-        v = float(value)
-        if not 0.0 <= v <= 1.0:
-            raise DecalmapsError(f"opacity must be in [0, 1], got {value}")
-        return v
-
-    def _check_zoom(self, value):
-        if value is not None and not isinstance(value, ZoomLaw):
-            raise DecalmapsError(f"zoom must be a ZoomLaw or None, got {type(value).__name__}")
         return value
 
     def _describe(self, surface) -> PointDescription:
