@@ -56,12 +56,17 @@ def test_layer_assignments_are_checked_and_take_effect():
 
 def test_negative_categories_and_nan_tints_are_rejected():
     s = shapes.plane(n=3)
-    s = s.with_data(
-        cell_data={"rock": np.array([-1, 0, 1, 2, 0, 1, 2, 0])},
-        point_data={"t": np.where(np.arange(9) == 4, np.nan, 1.0)},
-    )
+    for bad in (-1, 3_000_000_000, 2**32 + 1, 10**8):  # negative, past int32, past uint32, a huge LUT
+        with pytest.raises(dm.DecalmapsError, match=f"category code {bad} is outside 0..65535"):
+            s.with_data(cell_data={"rock": np.array([bad, 0, 1, 2, 0, 1, 2, 0], dtype=np.int64)})
+    # float codes forced categorical: the colour map refuses a lookup table past the limit
+    s2 = s.with_data(cell_data={"rock": np.array([1e8, 0, 1, 2, 0, 1, 2, 0])})
+    with pytest.raises(dm.DecalmapsError, match="at most 65536 categories"):
+        dm.ColormapLayer("rock", categorical=True).describe(s2)
+    s2 = s.with_data(cell_data={"rock": np.array([-1.0, 0, 1, 2, 0, 1, 2, 0])})
     with pytest.raises(dm.DecalmapsError, match="negative codes"):
-        dm.ColormapLayer("rock").describe(s)
+        dm.ColormapLayer("rock", categorical=True).describe(s2)
+    s = s.with_data(point_data={"t": np.where(np.arange(9) == 4, np.nan, 1.0)})
     with pytest.raises(dm.DecalmapsError, match="is NaN"):
         dm.DecalLayer("disc", centers=np.array([[0.0, 0.0, 0.0]]), tint="t").describe(s)
 

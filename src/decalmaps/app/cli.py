@@ -9,6 +9,7 @@ command line, its spec file and the same scene built in Python give the same ima
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
 import time
 
@@ -247,6 +248,32 @@ def spec_from_args(args) -> dict:
     return {"surface": surface, "layers": [strip(L) for L in layers], "camera": camera, "render": render}
 
 
+#: spec fields whose option is not --<field>
+_DECAL_OPTIONS = {"opacity": "--decal-opacity", "clim": "--image-clim", "zoom": "--zoom-decals", "decals": "--decals"}
+
+
+def _option_words(message: str, data: dict) -> str:
+    """A spec error in the words of the command line: ``layers.1.radius`` -> ``--radius``."""
+    import re
+
+    def option(m):
+        where, rest = m.group(1), m.group(2)
+        parts = where.split(".")
+        if parts[0] == "layers" and len(parts) > 2 and parts[1].isdigit():
+            kind = data["layers"][int(parts[1])].get("type")
+            field = parts[2]
+            if kind == "decals" and field in _DECAL_OPTIONS:
+                return _DECAL_OPTIONS[field] + rest
+            return "--" + field.replace("_", "-") + rest
+        if parts[0] in ("camera", "render") and len(parts) > 1:
+            return "--" + parts[1].replace("_", "-") + rest
+        if parts[0] == "surface" and len(parts) > 1:
+            return "--" + parts[1].replace("_", "-") + ("" if len(parts) < 3 else f" {parts[2]}") + rest
+        return m.group(0)
+
+    return re.sub(r"^  ([\w.]+)(:.*)$", lambda m: "  " + option(m), message, flags=re.M)
+
+
 def _build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="decalmaps", description="Layered decals and colour maps on 3D surfaces (multivariate visualization)."
@@ -340,8 +367,9 @@ def _build_parser() -> argparse.ArgumentParser:
 def _cmd_demo(args):
     from ..render import Renderer
     from .demo import demo_scene
-    from .image import save_png
+    from .image import check_image_path, save_png
 
+    check_image_path(args.output, what="--output")
     t0 = time.perf_counter()
     scene = demo_scene()
     r = Renderer(width=args.width, height=args.height)
@@ -371,15 +399,21 @@ def _scene_from_args(args):
             spec.render.height = args.height or spec.render.height
         source = args.mesh
     else:
-        spec, root, source = parse_spec(spec_from_args(args), source="command line"), ".", "command line"
+        data = spec_from_args(args)
+        try:
+            spec = parse_spec(data, source="command line")
+        except DecalmapsError as exc:
+            raise DecalmapsError(_option_words(str(exc), data)) from None
+        root, source = ".", "command line"
     scene = build_scene(spec, root, source=source)
     return scene, spec.render.width, spec.render.height, getattr(args, "legend", False) or spec.render.legend
 
 
 def _cmd_render(args):
     from ..render import Renderer
-    from .image import save_png
+    from .image import check_image_path, save_png
 
+    check_image_path(args.output, what="--output")
     scene, width, height, legend = _scene_from_args(args)
     r = Renderer(width=width, height=height)
     img = r.render(scene)
@@ -392,8 +426,12 @@ def _cmd_render(args):
 
 
 def _cmd_view(args):
-    from .viewer import Viewer
+    from .image import check_image_path
+    from .viewer import Viewer, check_display
 
+    if args.screenshot:
+        check_image_path(args.screenshot, what="--screenshot")
+    check_display()
     scene, width, height, _ = _scene_from_args(args)
     v = Viewer(scene, size=(width, height), screenshot=args.screenshot, exit_after=args.exit_after)
     v.run()
@@ -414,8 +452,10 @@ def _cmd_data(args):
 
 
 def _cmd_bench(args):
+    from ..core.output import check_output
     from ..research import bench
 
+    check_output(args.out, folder=True, what="--out")
     if args.name == "table1":
         bench.table1(out_dir=args.out, quick=args.quick, frames=args.frames)
     else:
@@ -423,8 +463,10 @@ def _cmd_bench(args):
 
 
 def _cmd_study(args):
+    from ..core.output import check_output
     from ..research.study import paraboloid_study
 
+    check_output(args.out, folder=True, what="--out")
     paraboloid_study(out_dir=args.out, quick=args.quick, gpu=not args.no_gpu)
 
 
@@ -465,6 +507,7 @@ def main(argv=None) -> int:
         parser.print_help()
         return 2
     _quiet_wayland_probe()
+    previous = signal.signal(signal.SIGTERM, _on_sigterm)
     try:
         commands = {
             "demo": _cmd_demo,
@@ -479,7 +522,23 @@ def main(argv=None) -> int:
     except (DecalmapsError, NoGPUError) as exc:
         print(f"decalmaps: error: {exc}", file=sys.stderr)
         return 1
+    except KeyboardInterrupt:
+        print("decalmaps: interrupted; no output was changed", file=sys.stderr)
+        return 130
+    except _Terminated:
+        print("decalmaps: terminated; no output was changed", file=sys.stderr)
+        return 143
+    finally:
+        signal.signal(signal.SIGTERM, previous)
     return 0
+
+
+class _Terminated(BaseException):
+    """SIGTERM, raised where the program is, so that files being written are cleaned up."""
+
+
+def _on_sigterm(signum, frame):
+    raise _Terminated()
 
 
 if __name__ == "__main__":  # pragma: no cover

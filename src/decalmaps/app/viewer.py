@@ -77,14 +77,20 @@ class Viewer:
     ):
         from ..render import RenderContext, Renderer
 
+        self.ctx = context or RenderContext()
+        self.error = None
         if canvas is None:
+            # draw one frame offscreen first: a scene that cannot be drawn fails here, with its
+            # message, before any window exists
+            Renderer(width=64, height=64, context=self.ctx).render(scene, read=False)
+            if not _in_notebook():
+                check_display()
             from rendercanvas.auto import RenderCanvas
 
             canvas = RenderCanvas(size=size, title=title, update_mode="ondemand", max_fps=60)
         self.canvas = canvas
         self.scene = scene
         self.title = title
-        self.ctx = context or RenderContext()
         w, h = self.canvas.get_physical_size()
         self.renderer = Renderer(width=max(int(w), 1), height=max(int(h), 1), context=self.ctx)
         self.controller = OrbitController(scene.camera, surface=scene.surface, aspect=w / max(h, 1))
@@ -145,6 +151,13 @@ class Viewer:
         return pipeline, self._blit[1]
 
     def _draw(self):
+        try:
+            self._draw_frame()
+        except BaseException as exc:  # noqa: BLE001 - any error ends the session, never a hung window
+            self.error = exc
+            self.close()
+
+    def _draw_frame(self):
         from ..render import gpu
 
         w, h = (int(x) for x in self.canvas.get_physical_size())
@@ -265,10 +278,28 @@ class Viewer:
             self.canvas.close()
 
     def run(self) -> None:
-        """Run the event loop until the window closes (returns at once in Jupyter)."""
+        """Run the event loop until the window closes (returns at once in Jupyter). An error
+        while drawing closes the window and is raised here (a DecalmapsError as it is)."""
         from rendercanvas.auto import loop
 
         loop.run()
+        if self.error is not None:
+            exc, self.error = self.error, None
+            if isinstance(exc, (DecalmapsError, KeyboardInterrupt)):
+                raise exc
+            raise DecalmapsError(f"the viewer stopped on an error while drawing: {type(exc).__name__}: {exc}") from exc
+
+
+def check_display() -> None:
+    """Refuse, in one line, to open a window where there is no display to open it on (glfw
+    would abort the process on Linux)."""
+    import os
+
+    if sys.platform.startswith("linux") and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+        raise DecalmapsError(
+            "no display to open a window on (DISPLAY and WAYLAND_DISPLAY are unset); "
+            "use `decalmaps render` for an image, or run the viewer under xvfb-run"
+        )
 
 
 def format_pick(info, scene) -> str:

@@ -31,7 +31,11 @@ def _get_cmap(name):
     import matplotlib
 
     if not isinstance(name, str):
-        return name
+        if callable(name) and hasattr(name, "N"):  # a matplotlib Colormap object
+            return name
+        raise DecalmapsError(
+            f"cmap must be a colour map name (e.g. 'viridis'), a Colormap or a list of colours, got {name!r}"
+        )
     try:
         return matplotlib.colormaps[name]
     except KeyError:

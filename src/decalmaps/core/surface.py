@@ -24,6 +24,7 @@ from typing import Mapping
 import numpy as np
 
 from .errors import DecalmapsError
+from .limits import MAX_CATEGORIES
 
 __all__ = ["Attribute", "Surface"]
 
@@ -63,6 +64,12 @@ def _classify(name: str, values, n_expected: int, association: str) -> Attribute
         if arr.ndim != 1:
             raise DecalmapsError(
                 f"{association}_data[{name!r}]: integer (categorical) data must be 1-D, got shape {arr.shape}"
+            )
+        if arr.size and (int(arr.min()) < 0 or int(arr.max()) >= MAX_CATEGORIES):
+            bad = int(arr.min()) if int(arr.min()) < 0 else int(arr.max())
+            raise DecalmapsError(
+                f"{association}_data[{name!r}]: category code {bad} is outside 0..{MAX_CATEGORIES - 1}; "
+                "use codes 0, 1, 2, ... (or pass the labels as strings)"
             )
         return Attribute(arr.astype(np.int32), association, "categorical", categories)
     if arr.dtype.kind != "f":
@@ -123,7 +130,10 @@ class Surface:
         if up_arr.shape != (3,) or not np.isfinite(up_arr).all() or not np.any(up_arr):
             raise DecalmapsError(f"up must be a non-zero (x, y, z), got {up!r}")
         self._up = up_arr / np.linalg.norm(up_arr)
-        v = np.array(vertices, dtype=np.float64, copy=True)
+        try:
+            v = np.array(vertices, dtype=np.float64, copy=True)
+        except (TypeError, ValueError) as exc:
+            raise DecalmapsError(f"vertices must be an (n, 3) array of numbers ({exc})") from None
         if v.ndim != 2 or v.shape[1] != 3:
             raise DecalmapsError(f"vertices must have shape (n, 3), got {v.shape}")
         if v.shape[0] == 0:
@@ -131,7 +141,15 @@ class Surface:
         bad = ~np.isfinite(v).all(axis=1)
         if bad.any():
             raise DecalmapsError(f"vertices contain NaN or inf at {int(bad.sum())} rows (first: {int(np.argmax(bad))})")
-        f = np.asarray(faces)
+        try:
+            f = np.asarray(faces)
+        except (TypeError, ValueError):
+            raise DecalmapsError(
+                "faces must be an (m, 3) or (m, 4) array: every face needs the same number of "
+                "corners (split polygons, or read the file with read_mesh)"
+            ) from None
+        if f.dtype == object:
+            raise DecalmapsError("faces must be an (m, 3) or (m, 4) array of integer indices; got ragged rows")
         if f.size == 0:
             raise DecalmapsError("the surface is empty: faces has no rows")
         if f.dtype.kind not in "iu":
@@ -157,9 +175,12 @@ class Surface:
 
         fn = np.cross(v[tris[:, 1]] - v[tris[:, 0]], v[tris[:, 2]] - v[tris[:, 0]])
         area2 = np.linalg.norm(fn, axis=1)
-        scale = max(float(np.ptp(v, axis=0).max()), 1e-300)
+        # zero area relative to the triangle's own size: one far vertex must not make every
+        # other triangle look degenerate
+        edge2 = np.max([np.sum((v[tris[:, i]] - v[tris[:, (i + 1) % 3]]) ** 2, axis=1) for i in range(3)], axis=0)
         repeated = (tris[:, 0] == tris[:, 1]) | (tris[:, 1] == tris[:, 2]) | (tris[:, 0] == tris[:, 2])
-        degenerate = repeated | (area2 <= 1e-14 * scale * scale)
+        with np.errstate(over="ignore", invalid="ignore"):
+            degenerate = repeated | ~(area2 > 1e-12 * edge2)
         if degenerate.all():
             raise DecalmapsError(f"the surface is empty: all {len(tris)} triangles are degenerate")
         if degenerate.any():
@@ -169,6 +190,13 @@ class Surface:
             )
             tris, origin, fn = tris[~degenerate], origin[~degenerate], fn[~degenerate]
 
+        tris, fn, flipped = _orient_consistently(tris, fn)
+        if flipped:
+            warnings.warn(
+                f"made the face orientation consistent: flipped {flipped} of {len(tris)} triangles whose "
+                "winding disagreed with their neighbours' (their normals pointed the other way)",
+                stacklevel=2,
+            )
         self._vertices = v
         self._faces = tris.astype(np.int64)
         self._face_origin = origin.astype(np.int64)
@@ -322,6 +350,63 @@ class Surface:
     def __repr__(self) -> str:
         names = ", ".join(f"{k}:{a.association}/{a.kind}" for k, a in self._attributes.items())
         return f"Surface({self.n_vertices} vertices, {self.n_faces} triangles; {names or 'no attributes'})"
+
+
+def _orient_consistently(tris: np.ndarray, fn: np.ndarray):
+    """Flip triangles so that neighbours sharing an edge traverse it in opposite directions.
+
+    Per connected patch (faces joined by manifold edges) the winding that keeps most faces is
+    kept; non-orientable patches (a Moebius strip) keep what the BFS tree gives. Returns the
+    triangles, their raw normals and the number flipped.
+    """
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import breadth_first_order, connected_components
+
+    m = len(tris)
+    a, b = tris, np.roll(tris, -1, axis=1)
+    lo, hi = np.minimum(a, b).ravel(), np.maximum(a, b).ravel()
+    forward = (a < b).ravel()
+    face = np.repeat(np.arange(m), 3)
+    order = np.lexsort((hi, lo))
+    lo, hi, forward, face = lo[order], hi[order], forward[order], face[order]
+    same = (lo[1:] == lo[:-1]) & (hi[1:] == hi[:-1])
+    # an edge shared by exactly two faces (manifold): a pair (i, i+1) not part of a longer run
+    run_start = np.concatenate([[True], ~same])
+    run_id = np.cumsum(run_start) - 1
+    run_len = np.bincount(run_id)
+    pair = same & (run_len[run_id[:-1]] == 2)
+    i = np.flatnonzero(pair)
+    if i.size == 0:
+        return tris, fn, 0
+    f1, f2 = face[i], face[i + 1]
+    disagree = (forward[i] == forward[i + 1]).astype(np.int8)  # same direction: one of them is flipped
+    if not disagree.any():
+        return tris, fn, 0
+    graph = coo_matrix((np.ones(len(i)), (f1, f2)), shape=(m, m)).tocsr()
+    graph = graph + graph.T
+    n_comp, comp = connected_components(graph, directed=False)
+    lookup = {}
+    for x, y, d in zip(f1.tolist(), f2.tolist(), disagree.tolist()):
+        lookup[(x, y)] = lookup[(y, x)] = d
+    flip = np.zeros(m, bool)
+    seen = np.zeros(m, bool)
+    for root in range(m):
+        if seen[root]:
+            continue
+        nodes, pred = breadth_first_order(graph, root, directed=False, return_predecessors=True)
+        seen[nodes] = True
+        for node in nodes[1:]:
+            parent = pred[node]
+            flip[node] = flip[parent] ^ bool(lookup[(parent, node)])
+        if flip[nodes].sum() * 2 > len(nodes):  # keep the majority's winding
+            flip[nodes] = ~flip[nodes]
+    n = int(flip.sum())
+    if n:
+        tris = tris.copy()
+        tris[flip] = tris[flip][:, ::-1]
+        fn = fn.copy()
+        fn[flip] = -fn[flip]
+    return tris, fn, n
 
 
 def _readonly(a: np.ndarray) -> np.ndarray:

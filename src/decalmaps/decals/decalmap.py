@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from ..core.errors import DecalmapsError
+from ..core.limits import MAX_IMAGE_PIXELS
 from .glyphs import glyph
 
 __all__ = ["DecalMap", "quantize"]
@@ -30,13 +31,31 @@ def _load_image(item, size: int, k: int) -> np.ndarray:
         p = Path(item)
         if not p.exists():
             raise DecalmapsError(f"decal image {k}: file not found: {p}")
+        if p.is_dir():
+            raise DecalmapsError(f"decal image {k}: {p} is a folder, not an image")
         try:
-            img = Image.open(p).convert("RGBA")
+            with Image.open(p) as im:
+                if im.size[0] * im.size[1] > MAX_IMAGE_PIXELS:  # checked on the header, before decoding
+                    raise DecalmapsError(
+                        f"decal image {k}: {p} is {im.size[0]}x{im.size[1]} pixels, more than "
+                        f"{MAX_IMAGE_PIXELS:,}; decals are resampled to {size}x{size}, so "
+                        f"shrink it first"
+                    )
+                img = im.convert("RGBA")
+        except DecalmapsError:
+            raise
         except Exception as exc:
             raise DecalmapsError(f"decal image {k}: cannot read {p}: {exc}") from exc
         arr = np.asarray(img, dtype=np.float32) / 255.0
     else:
-        arr = np.asarray(item)
+        try:
+            arr = np.asarray(item, dtype=np.float32) if not isinstance(item, np.ndarray) else item
+        except (TypeError, ValueError):
+            raise DecalmapsError(
+                f"decal image {k} is neither an image array, a file nor a glyph name: {item!r}"
+            ) from None
+        if arr.dtype.kind not in "biuf":
+            raise DecalmapsError(f"decal image {k} must hold numbers, got dtype {arr.dtype}")
         if arr.ndim != 3 or arr.shape[2] not in (3, 4):
             raise DecalmapsError(f"decal image {k} must be (h, w, 3) or (h, w, 4), got {arr.shape}")
         arr = arr.astype(np.float32) / (255.0 if arr.dtype == np.uint8 else 1.0)
@@ -81,10 +100,16 @@ class DecalMap:
             isinstance(images, np.ndarray) and images.ndim == 4
         ):
             images = [images]
-        images = list(images)
+        try:
+            images = list(images)
+        except TypeError:
+            raise DecalmapsError(
+                f"decals must be a glyph name, an image file or array, or a list of them; "
+                f"got {type(images).__name__} {images!r}"
+            ) from None
         if not images:
             raise DecalmapsError("a DecalMap needs at least one image")
-        if size < 4 or size > 4096:
+        if isinstance(size, bool) or not isinstance(size, (int, np.integer)) or size < 4 or size > 4096:
             raise DecalmapsError(f"size must be in [4, 4096], got {size}")
         loaded = []
         for k, item in enumerate(images):

@@ -452,13 +452,15 @@ def place(
 AUTO_COVERAGE = 1.0
 
 
-def auto_radius(area: float, count: int, *, coverage: float = AUTO_COVERAGE) -> float:
+def auto_radius(area: float, count: int, *, coverage: float = AUTO_COVERAGE, max_radius: float | None = None) -> float:
     """The default decal radius for ``count`` decals on a surface of ``area``.
 
     ``R = sqrt(coverage * area / (pi * count))``: the radius at which the decals' discs add up to
     ``coverage`` times the surface area, so that an average point lies under ``coverage`` decals
     whatever the mesh's units (the paper's future work 3). With uniform placement and the
-    default coverage of 1, about 63% of the surface lies under at least one decal.
+    default coverage of 1, about 63% of the surface lies under at least one decal. ``max_radius``
+    caps it (layers pass a quarter of the surface's bounding radius, so a handful of decals stay
+    decals rather than covering the whole surface).
 
     Examples
     --------
@@ -469,4 +471,5 @@ def auto_radius(area: float, count: int, *, coverage: float = AUTO_COVERAGE) -> 
         raise DecalmapsError(f"auto_radius: surface area must be > 0, got {area}")
     if count < 1:
         raise DecalmapsError(f"auto_radius: need at least one decal, got {count}")
-    return float(np.sqrt(coverage * area / (np.pi * count)))
+    r = float(np.sqrt(coverage * area / (np.pi * count)))
+    return r if max_radius is None else min(r, float(max_radius))

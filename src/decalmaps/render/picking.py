@@ -62,11 +62,11 @@ def pick(renderer, scene, x: float, y: float) -> dict | None:
     if face[0] == 0:
         return None
     pos = np.frombuffer(gpu.read_texel(renderer.device, t["position"], xi, yi, 16), np.float32)
-    surf, origin, decal_res = renderer._last
+    surf, sres, decal_res = renderer._last
     tri = int(face[0]) - 1
     b12 = face[1:3].view(np.float32).astype(np.float64)
     bary = np.array([1 - b12.sum(), b12[0], b12[1]])
-    samples = Samples(pos[None, :3].astype(np.float64) + origin, np.array([tri]), bary[None])
+    samples = Samples(sres.from_gpu(pos[None, :3]), np.array([tri]), bary[None])
     point = samples.points[0]
     values = {name: interpolate(surf, name, samples)[0] for name in surf.attributes}
     decals = []

@@ -20,6 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..core.errors import DecalmapsError
+from ..core.limits import check_memory
 from ..scene.camera import look_at
 from ..scene.layers import DecalLayer
 from . import gpu, passes, resources
@@ -85,7 +86,7 @@ class Renderer:
         self.targets = None
         self._surface: resources.SurfaceResources | None = None
         self._layers: dict = {}
-        self._last = None  # (surface, origin, {layer id: DecalResources}) of the last frame
+        self._last = None  # (surface, SurfaceResources, {layer id: DecalResources}) of the last frame
         self._debug_texture = None
         self.resize(width, height)
 
@@ -106,9 +107,18 @@ class Renderer:
         max_dim = self.ctx.limits["max-texture-dimension-2d"]
         if width > max_dim or height > max_dim:
             raise DecalmapsError(f"{width}x{height} exceeds the device's texture limit {max_dim}")
+        # the G-buffer and output (68 bytes a pixel) plus a read-back copy; lavapipe and integrated
+        # GPUs take it from the host's memory, and no discrete GPU has more to spare
+        check_memory(width * height * (resources.BYTES_PER_PIXEL + 4), f"a {width}x{height} frame")
         if self.targets is not None:
             self.targets.release()
-        self.targets = resources.Targets.build(self.device, int(width), int(height))
+            self.targets = None
+        try:
+            self.targets = resources.Targets.build(self.device, int(width), int(height))
+        except Exception as exc:  # wgpu reports out-of-memory as a generic error
+            raise DecalmapsError(
+                f"the GPU could not allocate a {width}x{height} frame ({str(exc).splitlines()[0]}); render smaller"
+            ) from None
         v = self.targets.views
         self.shade_bind_group = self.bind_group(
             "shade",
@@ -149,6 +159,8 @@ class Renderer:
 
     def layer_resources(self, layer, surface, *, part: str = "main"):
         """(description, resources) of a layer (``part="halo"``: its halo), built on first use."""
+        if part == "main" and isinstance(layer, DecalLayer):
+            self._check_decal_count(layer, layer.expected_count(surface))
         desc = layer.describe(surface) if part == "main" else layer.halo_description(surface)
         key = (id(layer), part)
         entry = self._layers.get(key)
@@ -160,6 +172,16 @@ class Renderer:
         res = getattr(resources, kind[0]).build(self, desc, self._surface_resources(surface))
         self._layers[key] = _LayerEntry(layer, desc, res)
         return desc, res
+
+    def _check_decal_count(self, layer, n) -> None:
+        """Refuse, before placing anything, a decal count the device cannot hold in one buffer."""
+        limit = self.ctx.limits["max-storage-buffer-binding-size"] // resources.DECAL_RECORD_BYTES
+        if n is not None and n > limit:
+            raise DecalmapsError(
+                f"{n:,} decals in one layer exceed this GPU's limit of {limit:,} "
+                f"(max-storage-buffer-binding-size {self.ctx.limits['max-storage-buffer-binding-size']:,} "
+                f"bytes, {resources.DECAL_RECORD_BYTES} per decal); split them into several layers"
+            )
 
     def _release_layers(self) -> None:
         for entry in self._layers.values():
@@ -189,10 +211,10 @@ class Renderer:
         self.targets.release()
 
     # ------------------------------------------------------------------ frame
-    def _camera_record(self, scene, cam, origin) -> np.ndarray:
-        eye = cam.position - origin
-        view = look_at(eye, cam.target - origin, cam.up)
-        near, far = cam.near_far(scene.surface.center, scene.surface.radius)
+    def _camera_record(self, scene, cam, sres) -> np.ndarray:
+        eye, target = sres.to_gpu(cam.position), sres.to_gpu(cam.target)
+        view = look_at(eye, target, cam.up)
+        near, far = (d / sres.scale for d in cam.near_far(scene.surface.center, scene.surface.radius))
         proj = cam.projection_matrix(self.width / self.height, near, far)
         u = record("Camera")
         u["view_proj"], u["view"], u["proj"] = (proj @ view).T, view.T, proj.T  # WGSL matrices are column-major
@@ -205,7 +227,7 @@ class Renderer:
         """Draw ``scene`` (from ``camera`` or the scene's) and return (h, w, 4) uint8 RGBA."""
         cam = camera or scene.camera
         sres = self._surface_resources(scene.surface)
-        gpu.write(self.device, self.camera_buffer, self._camera_record(scene, cam, sres.origin))
+        gpu.write(self.device, self.camera_buffer, self._camera_record(scene, cam, sres))
         surface_params = record("SurfaceParams")
         surface_params["color"] = scene.surface_color
         gpu.write(self.device, sres.params, surface_params)
@@ -225,7 +247,7 @@ class Renderer:
         self.device.queue.submit([enc.finish()])
         self._last = (
             scene.surface,
-            sres.origin,
+            sres,
             {id(layer): res for _, layer, _, res in drawn if isinstance(layer, DecalLayer)},
         )
         return self.read_output() if read else None
@@ -278,7 +300,7 @@ class Renderer:
         out = self._read(self._debug_texture, 16, np.float32, 4).astype(np.float64)
         hit = out[..., 3] > 0.5
         g = self.read_gbuffer()
-        g["r"] = np.where(hit, out[..., 0], np.nan)
+        g["r"] = np.where(hit, out[..., 0] * self._last[1].scale, np.nan)
         g["uv"] = np.where(hit[..., None], out[..., 1:3], np.nan)
         return g
 
@@ -313,7 +335,7 @@ class Renderer:
         b12 = face[..., 1:3].copy().view(np.float32).astype(np.float64)
         bary = np.concatenate([1.0 - b12.sum(-1, keepdims=True), b12], axis=-1)
         return {
-            "position": pos[..., :3].astype(np.float64) + self._last[1],
+            "position": self._last[1].from_gpu(pos[..., :3]),
             "normal": nrm[..., :3].astype(np.float64),
             "face": face[..., 0].astype(np.int64) - 1,
             "bary": bary,

@@ -32,6 +32,12 @@ FORMATS = {
 }
 
 
+#: bytes per pixel of the frame's targets (G-buffer 64, output 4)
+BYTES_PER_PIXEL = 16 + 16 + 16 + 8 + 8 + 4 + 4
+#: bytes of one decal record on the GPU
+DECAL_RECORD_BYTES = 64
+
+
 def _destroy(*objs):
     for obj in objs:
         if obj is not None and hasattr(obj, "destroy"):
@@ -69,7 +75,10 @@ class Targets:
 @dataclass
 class SurfaceResources:
     surface: object
-    origin: np.ndarray  # world = surface coordinates - origin, so float32 keeps its digits
+    # GPU world = (surface coordinates - origin) / scale: a unit-sized frame at the origin, so
+    # any finite float64 coordinates (1e-20 or 1e25 across) keep their float32 digits
+    origin: np.ndarray
+    scale: float
     n_faces: int
     positions: object
     normals: object
@@ -80,14 +89,17 @@ class SurfaceResources:
     @classmethod
     def build(cls, renderer, surface) -> "SurfaceResources":
         device = renderer.device
-        origin = surface.center
+        origin, scale = surface.center, surface.radius
+        if not (np.isfinite(scale) and scale > 0):
+            raise DecalmapsError(f"the surface has no extent to draw (bounding radius {scale})")
         pos = np.ones((surface.n_vertices, 4), np.float32)
-        pos[:, :3] = surface.vertices - origin
+        pos[:, :3] = (surface.vertices - origin) / scale
         nrm = np.zeros((surface.n_vertices, 4), np.float32)
         nrm[:, :3] = surface.normals
         res = cls(
             surface,
             origin,
+            scale,
             surface.n_faces,
             gpu.storage(device, pos),
             gpu.storage(device, nrm),
@@ -103,6 +115,13 @@ class SurfaceResources:
             sb_faces=res.faces,
         )
         return res
+
+    def to_gpu(self, points) -> np.ndarray:
+        """Surface coordinates -> the GPU's world frame."""
+        return (np.asarray(points, np.float64) - self.origin) / self.scale
+
+    def from_gpu(self, points) -> np.ndarray:
+        return np.asarray(points, np.float64) * self.scale + self.origin
 
     def release(self):
         _destroy(self.positions, self.normals, self.faces, self.params)
@@ -157,7 +176,7 @@ class PointResources:
         device = renderer.device
         n = len(desc.sizes)
         data = record("Point", n)
-        data["position_size"][:, :3] = desc.positions - sres.origin
+        data["position_size"][:, :3] = sres.to_gpu(desc.positions)
         data["position_size"][:, 3] = desc.sizes
         data["color"] = desc.colors
         params = record("PointParams")
@@ -193,11 +212,7 @@ class DecalResources:
         device, limits = renderer.device, renderer.ctx.limits
         ds = desc.decals
         n = len(ds)
-        if n * 64 > limits["max-storage-buffer-binding-size"]:
-            raise DecalmapsError(
-                f"{n} decals exceed the device's storage-buffer limit "
-                f"({limits['max-storage-buffer-binding-size'] // 64} decals)"
-            )
+        renderer._check_decal_count(None, n)
         if desc.decal_map.n_images > limits["max-texture-array-layers"]:
             raise DecalmapsError(
                 f"the decal map has {desc.decal_map.n_images} images, more than the "
@@ -208,16 +223,17 @@ class DecalResources:
         if desc.method == "sublayers":
             ds = ds.take(np.argsort(desc.sublayer, kind="stable"))  # each SM pass draws one contiguous range
         data = record("Decal", n)
-        data["center_radius"][:, :3] = ds.center - sres.origin
-        data["center_radius"][:, 3] = ds.radius
+        data["center_radius"][:, :3] = sres.to_gpu(ds.center)
+        data["center_radius"][:, 3] = ds.radius / sres.scale
         data["normal_image"][:, :3] = ds.normal
         data["normal_image"][:, 3] = ds.decal_index
         data["tangent_opacity"][:, :3] = ds.tangent_u
         data["tangent_opacity"][:, 3] = ds.opacity
         data["tint"] = ds.tint
         field_values = np.zeros((1 if desc.deform_values is None else len(desc.deform_values), 4), np.float32)
-        if desc.deform_values is not None:
-            field_values[:, :3] = desc.deform_values
+        if desc.deform_values is not None:  # only directions matter: a unit-sized field keeps float32 range
+            top = float(np.abs(desc.deform_values).max())
+            field_values[:, :3] = desc.deform_values / (top if top > 0 else 1.0)
         levels = desc.decal_map.mip_levels()
         params = record("DecalParams")
         params["flags"] = [

@@ -18,6 +18,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ..core.output import write_text
+
 __all__ = ["table1", "placement_bench", "PAPER_TABLE1"]
 
 #: The paper's Table 1 (GeForce GTX 960M, 1280x1024, R = 0.003): decals -> (sub-layers, FPS)
@@ -118,8 +120,8 @@ def table1(
     }
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    (out / "table1.json").write_text(json.dumps(result, indent=2) + "\n")
-    (out / "table1.md").write_text(_table1_markdown(result))
+    write_text(out / "table1.json", json.dumps(result, indent=2) + "\n")
+    write_text(out / "table1.md", _table1_markdown(result))
     log(f"table1: wrote {out / 'table1.json'} and {out / 'table1.md'}")
     return result
 
@@ -231,7 +233,7 @@ def placement_bench(*, out_dir="benchmarks/results", quick: bool = False, seed: 
     }
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    (out / "placement.json").write_text(json.dumps(result, indent=2) + "\n")
+    write_text(out / "placement.json", json.dumps(result, indent=2) + "\n")
     md = [
         "# Placement on the Stanford bunny",
         "",
@@ -247,6 +249,6 @@ def placement_bench(*, out_dir="benchmarks/results", quick: bool = False, seed: 
             f"| {r['strategy']} | {r['count']:,} | {r['seconds']:.2f} | {r['peak_numpy_mb']:.0f} | "
             f"{r['peak_numpy_mb_tenth_count']:.0f} | {ratio} | {gap} |"
         )
-    (out / "placement.md").write_text("\n".join(md) + "\n")
+    write_text(out / "placement.md", "\n".join(md) + "\n")
     log(f"placement: wrote {out / 'placement.json'}")
     return result

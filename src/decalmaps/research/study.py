@@ -22,6 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..core.output import atomic_write, write_text
 from ..decals import param
 
 __all__ = ["paraboloid_study", "analytic_errors", "gpu_errors", "KS", "KS_GPU", "RADII"]
@@ -134,14 +135,14 @@ def paraboloid_study(*, out_dir="out/paraboloid", quick: bool = False, gpu: bool
                         if done % 50 == 0 or done == total:
                             log(f"paraboloid: GPU {done}/{total} ({time.perf_counter() - t0:.0f} s)")
     fields = ["k1", "k2", "radius", "estimator", "source", "max_abs", "mean_abs", "max_rel", "mean_rel"]
-    with open(out / "paraboloid.csv", "w", newline="") as fh:
+    with atomic_write(out / "paraboloid.csv", "w") as fh:
         w = csv.DictWriter(fh, fieldnames=fields)
         w.writeheader()
         for r in rows:
             w.writerow({k: (f"{r[k]:.6g}" if isinstance(r[k], float) else r[k]) for k in fields})
     fig4 = fig4_errors()
     summary = _summary(rows, radii, fig4, device)
-    (out / "paraboloid.md").write_text(summary["markdown"])
+    write_text(out / "paraboloid.md", summary["markdown"])
     figures = make_figures(out) if gpu else []
     log(f"paraboloid: wrote {out / 'paraboloid.csv'}, {out / 'paraboloid.md'} and {len(figures)} figures")
     return {"rows": rows, "fig4": fig4, "summary": summary, "figures": figures}

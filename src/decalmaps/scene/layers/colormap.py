@@ -13,8 +13,9 @@ import numpy as np
 
 from ...core.colors import apply_lut, colormap_lut, palette, to_rgba
 from ...core.errors import DecalmapsError
+from ...core.limits import MAX_CATEGORIES
 from .base import Layer
-from .mapping import value_range
+from .mapping import check_clim, value_range
 
 __all__ = ["ColormapLayer", "ColormapDescription"]
 
@@ -107,10 +108,12 @@ class ColormapLayer(Layer):
     def _check_clim(self, value):
         if value is None:
             return None
-        lo, hi = (float(x) for x in value)
-        if not (np.isfinite(lo) and np.isfinite(hi)):
-            raise DecalmapsError(f"clim must be finite, got {value}")
-        return (lo, hi)
+        return check_clim(value)
+
+    def _check_cmap(self, value):
+        if value is not None and not isinstance(value, (str, list, tuple)):
+            raise DecalmapsError(f"cmap must be a colour map name or a list of colours, got {value!r}")
+        return value
 
     def _check_nan_color(self, value):
         to_rgba(value, name="nan_color")
@@ -139,6 +142,11 @@ class ColormapLayer(Layer):
                     f"(min {int(codes.min())}); use codes 0, 1, 2, ..."
                 )
             n_cat = int(codes.max()) + 1 if codes.size else 1
+            if n_cat > MAX_CATEGORIES:
+                raise DecalmapsError(
+                    f"categorical attribute {self.scalars!r} has code {n_cat - 1}; a colour map "
+                    f"holds at most {MAX_CATEGORIES} categories (codes 0..{MAX_CATEGORIES - 1})"
+                )
             lut = palette(self.cmap or "tab10", n_cat)
             clim = (0.0, float(len(lut)))
         else:

@@ -13,12 +13,14 @@ assignment.
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
 
 from ...core.colors import to_rgba
 from ...core.errors import DecalmapsError
+from ...core.limits import BYTES_PER_DECAL, check_memory
 from ...decals import param, placement
 from ...decals.decalmap import DecalMap
 from ...decals.decalset import DecalSet, Samples
@@ -69,6 +71,15 @@ def _pair(name, value, *, positive=False):
     if not (np.isfinite(lo) and np.isfinite(hi)) or (positive and (lo <= 0 or hi <= 0)):
         raise DecalmapsError(f"{name} must be two finite numbers{' > 0' if positive else ''}, got {value!r}")
     return (lo, hi)
+
+
+def _warn_if_vanishing(V, what, where, consequence="the decals there are not bent"):
+    """A field that is (near) zero where it orients or deforms gives fragments, not glyphs."""
+    length = np.linalg.norm(np.asarray(V, np.float64), axis=1)
+    top = float(length.max()) if length.size else 0.0
+    weak = int(np.sum(length <= 1e-6 * top)) if top > 0 else length.size
+    if weak > 0.05 * max(length.size, 1):
+        warnings.warn(f"{what} is zero or nearly zero at {weak} of {length.size} {where}; {consequence}", stacklevel=4)
 
 
 class DecalLayer(Layer):
@@ -193,8 +204,13 @@ class DecalLayer(Layer):
     def _check_n_decals(self, value):
         if value is None:
             return None
-        if isinstance(value, bool) or not float(value).is_integer() or value < 1:
+        try:
+            whole = float(value).is_integer()
+        except (TypeError, ValueError):
+            whole = False
+        if isinstance(value, bool) or not whole or value < 1:
             raise DecalmapsError(f"n_decals must be a whole number >= 1, got {value!r}")
+        check_memory(int(value) * BYTES_PER_DECAL, f"n_decals = {int(value):,}")
         return int(value)
 
     def _check_seed(self, value):
@@ -205,10 +221,13 @@ class DecalLayer(Layer):
     def _check_radius(self, value):
         if value is None:
             return None
-        v = float(value)
-        if not (np.isfinite(v) and v > 0):
+        try:
+            arr = np.asarray(value, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise DecalmapsError(f"radius must be a number, one per decal, or None, got {value!r}") from None
+        if arr.ndim > 1 or not (np.isfinite(arr).all() and (arr > 0).all()):
             raise DecalmapsError(f"radius must be > 0 (or None for the automatic radius), got {value}")
-        return v
+        return float(arr) if arr.ndim == 0 else arr.copy()
 
     def _check_factor(self, value):
         return _pair("factor", value)
@@ -312,9 +331,28 @@ class DecalLayer(Layer):
         )
         return placement.decal_set(surface, samples), None
 
-    def base_radius(self, surface, count: int) -> float:
-        """``radius``, or the automatic radius for ``count`` decals on ``surface``."""
-        return self.radius if self.radius is not None else placement.auto_radius(surface.area, count)
+    def base_radius(self, surface, count: int):
+        """``radius`` (a number, or one per decal), or the automatic radius for ``count`` decals."""
+        if self.radius is None:
+            return placement.auto_radius(surface.area, count, max_radius=surface.radius / 4)
+        if np.ndim(self.radius) and len(self.radius) != count:
+            raise DecalmapsError(f"radius has {len(self.radius)} values for {count} decals")
+        return self.radius
+
+    def expected_count(self, surface) -> int | None:
+        """The number of decals placement will make, when it is known before placing."""
+        c = self.centers
+        if isinstance(c, (DecalSet, Samples)):
+            return len(c)
+        if isinstance(c, dict):
+            return int(np.size(c.get("lat", ())))
+        if isinstance(c, str):
+            if c == "faces":
+                return surface.n_faces
+            if c == "uniform" or (c == "poisson" and self.spacing is None):
+                return 1000 if self.n_decals is None else self.n_decals
+            return self.n_decals
+        return int(np.shape(c)[0]) if np.ndim(c) else None
 
     def _describe(self, surface) -> DecalDescription:
         ds, given_images = self._placed(surface)
@@ -326,6 +364,13 @@ class DecalLayer(Layer):
         ds.radius = self.base_radius(surface, len(ds)) * size
         if (ds.radius <= 0).any():
             raise DecalmapsError(f"scale gives {int((ds.radius <= 0).sum())} decals a radius <= 0")
+        if len(ds) > 1 and float(np.median(ds.radius)) > surface.radius:
+            warnings.warn(
+                f"decal radius {float(np.median(ds.radius)):.4g} is larger than the surface's bounding "
+                f"radius {surface.radius:.4g}: each decal covers the whole surface (radius is in the "
+                "mesh's units; leave it out for a radius from the area and the count)",
+                stacklevel=3,
+            )
         ds.opacity = per_decal(self.opacity, ds, surface, "opacity", self.opacity_range, self.opacity_factor)
         ds.tint = tints(self.tint, self.tint_cmap, self.tint_clim, ds, surface)
         ds.tangent_u = self._orientation(surface, ds)
@@ -339,6 +384,7 @@ class DecalLayer(Layer):
             if not np.isfinite(deform_values).all():
                 raise DecalmapsError(f"deform: vector field {self.orient!r} contains NaN or inf")
             deform_values = np.asarray(deform_values, np.float32)
+            _warn_if_vanishing(deform_values, f"deform: the vector field {self.orient!r}", "vertices or faces")
         if self.order is not None and not isinstance(self.order, str):
             ds.order = per_decal(self.order, ds, surface, "order", None, (0, 1))
         ds = ds.sorted()
@@ -406,7 +452,12 @@ class DecalLayer(Layer):
             att = surface[o]
             if att.kind != "vector":
                 raise DecalmapsError(f"orient: attribute {o!r} is {att.kind}, need a vector field")
-            return param.orient_by_field(ds.data[o], ds.normal, base)
+            V = ds.data[o]
+            tangential = V - np.sum(V * ds.normal, axis=1, keepdims=True) * ds.normal
+            _warn_if_vanishing(
+                tangential, f"orient: the vector field {o!r}", "decal centres", "those decals keep the default frame"
+            )
+            return param.orient_by_field(V, ds.normal, base)
         d = np.asarray(o, dtype=np.float64)
         if d.shape != (3,) or not np.isfinite(d).all() or not np.any(d):
             raise DecalmapsError(f"orient must be None, 'random', an attribute name or a non-zero (x, y, z), got {o!r}")

@@ -12,7 +12,7 @@ import numpy as np
 from ...core.colors import apply_lut, colormap_lut, palette, to_rgba
 from ...core.errors import DecalmapsError
 
-__all__ = ["is_colour", "value_range", "magnitude", "per_decal", "tints", "single_colour"]
+__all__ = ["check_clim", "is_colour", "value_range", "magnitude", "per_decal", "tints", "single_colour"]
 
 
 def is_colour(text) -> bool:
@@ -22,13 +22,26 @@ def is_colour(text) -> bool:
     return is_color_like(text)
 
 
+def check_clim(clim, name: str = "clim") -> tuple[float, float]:
+    """``(lo, hi)`` as floats: finite and increasing (a reversed map is a ``_r`` colour map)."""
+    try:
+        lo, hi = (float(x) for x in clim)
+    except (TypeError, ValueError):
+        raise DecalmapsError(f"{name} must be two numbers (lo, hi), got {clim!r}") from None
+    if not (np.isfinite(lo) and np.isfinite(hi)):
+        raise DecalmapsError(f"{name} must be finite, got {clim}")
+    if lo >= hi:
+        raise DecalmapsError(
+            f"{name} must have lo < hi, got ({lo:g}, {hi:g}); for a reversed colour map use "
+            "its '_r' name (e.g. 'viridis_r')"
+        )
+    return lo, hi
+
+
 def value_range(values, clim, name) -> tuple[float, float]:
     """``clim`` when given (checked finite), else the finite range of ``values``."""
     if clim is not None:
-        lo, hi = (float(x) for x in clim)
-        if not (np.isfinite(lo) and np.isfinite(hi)):
-            raise DecalmapsError(f"clim for {name!r} must be finite, got {clim}")
-        return lo, hi
+        return check_clim(clim, f"clim for {name!r}")
     finite = np.asarray(values, np.float64)
     finite = finite[np.isfinite(finite)]
     if finite.size == 0:
