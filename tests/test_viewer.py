@@ -270,3 +270,51 @@ def test_notebook_without_widget_support_shows_a_static_png(ctx, monkeypatch, tm
     assert shown and shown[0][0] == "image"
 
     assert _image_size(shown[0][1]) == (160, 128)
+
+
+def test_an_error_while_drawing_closes_the_window_and_is_raised(ctx, xvfb):
+    from rendercanvas.glfw import RenderCanvas
+
+    from decalmaps.app.viewer import Viewer
+
+    surf, _ = shapes.bumpy_sphere(subdivisions=3)
+    scene = dm.Scene(surf, layers=[dm.DecalLayer("disc", n_decals=50)])
+    canvas = RenderCanvas(size=(160, 128), update_mode="ondemand")
+    v = Viewer(scene, canvas=canvas, context=ctx, exit_after=5)
+    scene.layers.append(dm.ColormapLayer("no_such_attribute"))  # fails on the next frame
+    t0 = time.perf_counter()
+    with pytest.raises(dm.DecalmapsError, match="no_such_attribute"):
+        v.run()
+    assert canvas.get_closed() and time.perf_counter() - t0 < 2.0
+
+
+def test_view_command_exits_with_the_message_not_a_hang(xvfb, tmp_path):
+    mesh = tmp_path / "s.obj"
+    surf = shapes.icosphere(subdivisions=2)
+    mesh.write_text(
+        "".join(f"v {a} {b} {c}\n" for a, b, c in surf.vertices)
+        + "".join(f"f {a + 1} {b + 1} {c + 1}\n" for a, b, c in surf.faces)
+    )
+    for args in (["--scalars", "nope"], ["--screenshot", "/proc/x.png"]):
+        t0 = time.perf_counter()
+        res = subprocess.run(
+            [sys.executable, "-m", "decalmaps", "view", str(mesh), *args, "--exit-after", "2"],
+            capture_output=True,
+            text=True,
+            timeout=60,
+        )
+        assert res.returncode == 1 and "Traceback" not in res.stderr, res.stderr
+        assert res.stderr.strip().splitlines()[-1].startswith("decalmaps: error:")
+        assert time.perf_counter() - t0 < 30
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
+    res = subprocess.run(
+        [sys.executable, "-m", "decalmaps", "view", str(mesh), "--exit-after", "2"],
+        capture_output=True,
+        text=True,
+        timeout=60,
+        env=env,
+    )
+    assert res.returncode == 1 and res.stderr.strip() == (
+        "decalmaps: error: no display to open a window on (DISPLAY and WAYLAND_DISPLAY are unset); use "
+        "`decalmaps render` for an image, or run the viewer under xvfb-run"
+    )

@@ -2,6 +2,6 @@
 
 import sys
 
-from .app.cli import main
+from decalmaps_launch import run
 
-sys.exit(main())
+sys.exit(run())

@@ -17,6 +17,14 @@ from ..core.errors import DecalmapsError, NoGPUError
 from ..decals.param import ESTIMATORS
 from ..decals.placement import STRATEGIES
 
+try:  # the launcher's, when the command runs through it, so that one type is caught everywhere
+    from decalmaps_launch import Terminated as _Terminated
+except ImportError:  # pragma: no cover - a source tree without the launcher installed
+
+    class _Terminated(BaseException):
+        pass
+
+
 __all__ = ["main", "spec_from_args"]
 
 
@@ -531,10 +539,6 @@ def main(argv=None) -> int:
     finally:
         signal.signal(signal.SIGTERM, previous)
     return 0
-
-
-class _Terminated(BaseException):
-    """SIGTERM, raised where the program is, so that files being written are cleaned up."""
 
 
 def _on_sigterm(signum, frame):

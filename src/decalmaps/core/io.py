@@ -51,9 +51,15 @@ def read_mesh(path, *, progress: bool = False) -> Surface:
     return surface
 
 
+#: what a parser of a broken file may raise; each becomes one DecalmapsError naming the file
+_MALFORMED = (KeyError, TypeError, ValueError, IndexError, OverflowError, MemoryError, zlib.error, EOFError)
+
+
 def _read(p: Path, progress: bool) -> Surface:
     if not p.exists():
         raise DecalmapsError(f"mesh file not found: {p}")
+    if p.is_dir():
+        raise DecalmapsError(f"{p} is a folder, not a mesh file")
     if progress:
         print(f"decalmaps: reading {p} ({p.stat().st_size / 1e6:.1f} MB)", flush=True)
     suffix = p.suffix.lower()
@@ -63,17 +69,25 @@ def _read(p: Path, progress: bool) -> Surface:
                 return _read_obj(p)
             if suffix == ".vtp":
                 return _read_vtp(p)
-        except (KeyError, TypeError, ValueError, IndexError, zlib.error) as exc:
+        except _MALFORMED as exc:
             if isinstance(exc, DecalmapsError):
                 raise
-            raise DecalmapsError(f"{p}: malformed file ({type(exc).__name__}: {exc})") from exc
+            raise DecalmapsError(f"{p}: malformed file ({type(exc).__name__}: {exc})") from None
         import meshio
 
         try:
             mesh = meshio.read(p)
         except (Exception, SystemExit) as exc:  # meshio raises many types (even exits); name the file
-            raise DecalmapsError(f"could not read mesh file {p}: {exc}") from exc
-        return from_meshio(mesh, name=str(p))
+            text = str(exc).strip()
+            if not text or text.lstrip("-").isdigit():  # an exit code or a bare number says nothing
+                text = f"meshio could not parse it ({type(exc).__name__}{': ' + text if text else ''})"
+            raise DecalmapsError(f"could not read mesh file {p}: {text}") from None
+        try:
+            return from_meshio(mesh, name=str(p))
+        except _MALFORMED as exc:
+            if isinstance(exc, DecalmapsError):
+                raise
+            raise DecalmapsError(f"{p}: malformed mesh ({type(exc).__name__}: {exc})") from None
     except DecalmapsError as exc:
         if str(p) in str(exc):
             raise
@@ -113,8 +127,16 @@ def _read_obj(p: Path) -> Surface:
                     idx = [int(tok.split("/")[0]) for tok in line.split()[1:]]
                 except ValueError:
                     raise DecalmapsError(f"{p}:{lineno}: bad face line {line.strip()!r}") from None
+                if len(idx) < 3:
+                    raise DecalmapsError(f"{p}:{lineno}: a face needs at least 3 corners, got {line.strip()!r}")
+                if 0 in idx:
+                    raise DecalmapsError(f"{p}:{lineno}: vertex index 0 in {line.strip()!r}; OBJ indices start at 1")
                 # negative indices count back from the vertices read so far (OBJ spec)
-                polys.append([i - 1 if i > 0 else len(verts) + i for i in idx])
+                face = [i - 1 if i > 0 else len(verts) + i for i in idx]
+                bad = [i for i, k in zip(idx, face) if k < 0 or (i < 0 and k >= len(verts))]
+                if bad:
+                    raise DecalmapsError(f"{p}:{lineno}: relative index {bad[0]} reaches before the first vertex")
+                polys.append(face)
     if not verts or not polys:
         raise DecalmapsError(f"{p}: no vertices or no faces")
     fixed = [np.array(q) for q in polys]
@@ -215,6 +237,16 @@ def _read_vtp(p: Path) -> Surface:
         raise DecalmapsError(f"{p}: Polys lacks its connectivity or offsets array")
     conn = read_array(arrays["connectivity"]).astype(np.int64)
     offsets = read_array(arrays["offsets"]).astype(np.int64)
+    if offsets.size == 0 or np.any(np.diff(offsets) < 1) or offsets[0] < 1 or offsets[-1] != len(conn):
+        raise DecalmapsError(
+            f"{p}: Polys offsets do not describe the connectivity array "
+            f"({len(conn)} indices; offsets must rise and end at {len(conn)})"
+        )
+    if conn.size and (conn.min() < 0 or conn.max() >= len(points)):
+        raise DecalmapsError(
+            f"{p}: Polys connectivity indexes point {int(conn.max() if conn.max() >= len(points) else conn.min())}, "
+            f"out of range for {len(points)} points"
+        )
     starts = np.concatenate([[0], offsets[:-1]])
     sizes = offsets - starts
     if np.all(sizes == 3):

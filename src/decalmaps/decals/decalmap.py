@@ -13,6 +13,7 @@ picks the row from the first attribute and the column from the second, ``index =
 from __future__ import annotations
 
 import os
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -34,7 +35,10 @@ def _load_image(item, size: int, k: int) -> np.ndarray:
         if p.is_dir():
             raise DecalmapsError(f"decal image {k}: {p} is a folder, not an image")
         try:
-            with Image.open(p) as im:
+            with warnings.catch_warnings():  # the size check below is ours, with the fix in its words
+                warnings.simplefilter("ignore", Image.DecompressionBombWarning)
+                im = Image.open(p)
+            with im:
                 if im.size[0] * im.size[1] > MAX_IMAGE_PIXELS:  # checked on the header, before decoding
                     raise DecalmapsError(
                         f"decal image {k}: {p} is {im.size[0]}x{im.size[1]} pixels, more than "
@@ -44,6 +48,11 @@ def _load_image(item, size: int, k: int) -> np.ndarray:
                 img = im.convert("RGBA")
         except DecalmapsError:
             raise
+        except Image.DecompressionBombError:
+            raise DecalmapsError(
+                f"decal image {k}: {p} has more than {MAX_IMAGE_PIXELS:,} pixels; decals are "
+                f"resampled to {size}x{size}, so shrink it first"
+            ) from None
         except Exception as exc:
             raise DecalmapsError(f"decal image {k}: cannot read {p}: {exc}") from exc
         arr = np.asarray(img, dtype=np.float32) / 255.0

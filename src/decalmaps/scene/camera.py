@@ -73,8 +73,13 @@ class Camera:
         if not 1.0 <= fov <= 170.0:
             raise DecalmapsError(f"fov must be in [1, 170] degrees, got {fov}")
         self.fov = float(fov)
-        if np.allclose(self.position, self.target):
-            raise DecalmapsError("camera position and target coincide")
+        if not np.isfinite(self.position).all() or not np.isfinite(self.target).all():
+            raise DecalmapsError(f"camera position and target must be finite, got {self.position}, {self.target}")
+        if not np.linalg.norm(self.position - self.target) > 0:
+            raise DecalmapsError(
+                f"camera position and target coincide at {self.position.tolist()}: set camera "
+                "position / target (--position, --target) apart"
+            )
 
     @classmethod
     def fit(

@@ -194,9 +194,6 @@ class SceneSpec(_Strict):
 
 
 _TAGS = (
-    "colormap",
-    "decals",
-    "points",
     "float",
     "str",
     "list[float]",
@@ -214,6 +211,10 @@ _TAGS = (
 def _explain(exc: ValidationError, source: str) -> str:
     lines = []
     for err in exc.errors():
+        raw = list(err["loc"])
+        if len(raw) > 2 and raw[0] == "layers" and raw[2] in ("colormap", "decals", "points"):
+            del raw[2]  # the discriminator's tag, not a field (a field may share its name: decals)
+        err = dict(err, loc=tuple(raw))
         loc = [
             str(x)
             for x in err["loc"]
@@ -227,6 +228,8 @@ def parse_spec(data: dict, *, source: str = "spec") -> SceneSpec:
     """Validate a spec given as a dict (the parsed TOML, or one built in code)."""
     try:
         spec = SceneSpec.model_validate(data)
+    except RecursionError:
+        raise DecalmapsError(f"{source}: nested too deeply to be a scene spec") from None
     except ValidationError as exc:
         raise DecalmapsError(_explain(exc, source)) from None
     if (spec.surface.file is None) == (spec.surface.shape is None):
@@ -246,6 +249,8 @@ def load_spec(path) -> tuple[SceneSpec, Path]:
         raise DecalmapsError(f"{p}: not UTF-8 text ({exc.reason} at byte {exc.start})") from None
     except tomllib.TOMLDecodeError as exc:
         raise DecalmapsError(f"{p}: not valid TOML ({exc})") from None
+    except RecursionError:
+        raise DecalmapsError(f"{p}: nested too deeply to be a scene spec") from None
     return parse_spec(raw, source=str(p)), p.parent
 
 

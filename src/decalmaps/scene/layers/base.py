@@ -9,10 +9,56 @@ the attributes in ``_PER_FRAME`` are read by the renderer every frame and keep t
 
 from __future__ import annotations
 
+import numpy as np
+
 from ...core.errors import DecalmapsError
 from ..interaction import ZoomLaw
 
-__all__ = ["Layer"]
+__all__ = ["Layer", "number", "float_array", "attribute_name", "cmap_value", "clim_value"]
+
+
+def number(name: str, value, *, integer: bool = False) -> float:
+    """``value`` as a float (or int), or a DecalmapsError that names the attribute."""
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        if not (isinstance(value, np.ndarray) and value.ndim == 0):
+            raise DecalmapsError(f"{name} must be a number, got {type(value).__name__} {value!r}")
+    v = float(value)
+    if integer:
+        if not v.is_integer():
+            raise DecalmapsError(f"{name} must be a whole number, got {value!r}")
+        return int(v)
+    return v
+
+
+def float_array(name: str, value, what: str = "numbers") -> np.ndarray:
+    """``value`` as a float64 array, or a DecalmapsError (ragged lists, dicts, strings...)."""
+    if isinstance(value, (dict, str, bytes)):
+        raise DecalmapsError(f"{name} must be {what}, got {type(value).__name__} {value!r:.80}")
+    try:
+        return np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise DecalmapsError(f"{name} must be {what}, got {value!r:.80}") from None
+
+
+def attribute_name(name: str, value):
+    """None or the name of an attribute (checked against the surface when described)."""
+    if value is not None and not isinstance(value, str):
+        raise DecalmapsError(f"{name} must be an attribute name or None, got {type(value).__name__} {value!r}")
+    return value
+
+
+def cmap_value(name: str, value):
+    if value is not None and not isinstance(value, (str, list, tuple)) and not hasattr(value, "N"):
+        raise DecalmapsError(f"{name} must be a colour map name, a Colormap or a list of colours, got {value!r}")
+    return value
+
+
+def clim_value(name: str, value):
+    if value is None:
+        return None
+    from .mapping import check_clim
+
+    return check_clim(value, name)
 
 
 class Layer:
@@ -44,7 +90,7 @@ class Layer:
 
     # checks of attributes several kinds share (a kind without the attribute never calls them)
     def _check_opacity(self, value):
-        v = float(value)
+        v = number("opacity", value)
         if not 0.0 <= v <= 1.0:
             raise DecalmapsError(f"opacity must be in [0, 1], got {value}")
         return v

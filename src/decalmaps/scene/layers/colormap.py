@@ -14,8 +14,8 @@ import numpy as np
 from ...core.colors import apply_lut, colormap_lut, palette, to_rgba
 from ...core.errors import DecalmapsError
 from ...core.limits import MAX_CATEGORIES
-from .base import Layer
-from .mapping import check_clim, value_range
+from .base import Layer, clim_value, cmap_value, number
+from .mapping import value_range
 
 __all__ = ["ColormapLayer", "ColormapDescription"]
 
@@ -106,13 +106,14 @@ class ColormapLayer(Layer):
         return value
 
     def _check_clim(self, value):
-        if value is None:
-            return None
-        return check_clim(value)
+        return clim_value("clim", value)
 
     def _check_cmap(self, value):
-        if value is not None and not isinstance(value, (str, list, tuple)):
-            raise DecalmapsError(f"cmap must be a colour map name or a list of colours, got {value!r}")
+        return cmap_value("cmap", value)
+
+    def _check_categorical(self, value):
+        if value is not None and not isinstance(value, (bool, np.bool_)):
+            raise DecalmapsError(f"categorical must be True, False or None, got {value!r}")
         return value
 
     def _check_nan_color(self, value):
@@ -120,9 +121,12 @@ class ColormapLayer(Layer):
         return value
 
     def _check_n_colors(self, value):
-        if value is not None and int(value) < 1:
-            raise DecalmapsError(f"n_colors must be >= 1, got {value}")
-        return None if value is None else int(value)
+        if value is None:
+            return None
+        v = number("n_colors", value, integer=True)
+        if not 1 <= v <= 4096:
+            raise DecalmapsError(f"n_colors must be in 1..4096, got {value}")
+        return v
 
     def _describe(self, surface) -> ColormapDescription:
         att = surface[self.scalars]

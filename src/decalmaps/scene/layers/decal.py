@@ -25,7 +25,7 @@ from ...decals import param, placement
 from ...decals.decalmap import DecalMap
 from ...decals.decalset import DecalSet, Samples
 from ...decals.sublayers import CRITERIA, split
-from .base import Layer
+from .base import Layer, attribute_name, clim_value, cmap_value, float_array, number
 from .halo import Halo
 from .mapping import magnitude, per_decal, tints, value_range
 
@@ -55,10 +55,10 @@ class DecalDescription:
 def _unit_interval(name, value):
     if isinstance(value, str):
         return value
-    arr = np.asarray(value, dtype=np.float64)
-    if not np.all(np.isfinite(arr) & (arr >= 0) & (arr <= 1)):
-        raise DecalmapsError(f"{name} must be in [0, 1] or an attribute name, got {value}")
-    return value if arr.ndim else float(arr)
+    arr = float_array(name, value, "a number in [0, 1], one per decal, or an attribute name")
+    if arr.ndim > 1 or not np.all(np.isfinite(arr) & (arr >= 0) & (arr <= 1)):
+        raise DecalmapsError(f"{name} must be in [0, 1] or an attribute name, got {value!r:.80}")
+    return arr.copy() if arr.ndim else float(arr)
 
 
 def _pair(name, value, *, positive=False):
@@ -195,11 +195,28 @@ class DecalLayer(Layer):
         return value if isinstance(value, DecalMap) else DecalMap(value)
 
     def _check_centers(self, value):
-        if isinstance(value, str) and value not in placement.STRATEGIES:
+        if isinstance(value, str):
+            if value not in placement.STRATEGIES:
+                raise DecalmapsError(
+                    f"centers must be one of {placement.STRATEGIES}, points, lat/lon, Samples or a "
+                    f"DecalSet, got {value!r}"
+                )
+            return value
+        if isinstance(value, (DecalSet, Samples)):
+            return value
+        if isinstance(value, dict):
+            if set(value) != {"lat", "lon"}:
+                raise DecalmapsError(f"centers as a dict must be {{'lat': ..., 'lon': ...}}, got keys {sorted(value)}")
+            return value
+        arr = float_array(
+            "centers", value, "a strategy name, an (n, 3) array of points, lat/lon, Samples or a DecalSet"
+        )
+        if arr.ndim != 2 or arr.shape[1] != 3 or len(arr) == 0 or not np.isfinite(arr).all():
             raise DecalmapsError(
-                f"centers must be one of {placement.STRATEGIES}, points, lat/lon, Samples or a DecalSet, got {value!r}"
+                f"centers must be a strategy name, a non-empty finite (n, 3) array of points, "
+                f"lat/lon, Samples or a DecalSet, got shape {arr.shape}"
             )
-        return value
+        return arr
 
     def _check_n_decals(self, value):
         if value is None:
@@ -213,6 +230,14 @@ class DecalLayer(Layer):
         check_memory(int(value) * BYTES_PER_DECAL, f"n_decals = {int(value):,}")
         return int(value)
 
+    def _check_max_distance(self, value):
+        if value is None:
+            return None
+        v = number("max_distance", value)
+        if not (np.isfinite(v) and v > 0):
+            raise DecalmapsError(f"max_distance must be > 0, got {value}")
+        return v
+
     def _check_seed(self, value):
         if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 0:
             raise DecalmapsError(f"seed must be an integer >= 0, got {value!r}")
@@ -221,10 +246,7 @@ class DecalLayer(Layer):
     def _check_radius(self, value):
         if value is None:
             return None
-        try:
-            arr = np.asarray(value, dtype=np.float64)
-        except (TypeError, ValueError):
-            raise DecalmapsError(f"radius must be a number, one per decal, or None, got {value!r}") from None
+        arr = float_array("radius", value, "a number, one per decal, or None")
         if arr.ndim > 1 or not (np.isfinite(arr).all() and (arr > 0).all()):
             raise DecalmapsError(f"radius must be > 0 (or None for the automatic radius), got {value}")
         return float(arr) if arr.ndim == 0 else arr.copy()
@@ -256,15 +278,18 @@ class DecalLayer(Layer):
         return param.check_estimator(value)
 
     def _check_b(self, value):
-        v = float(value)
+        v = number("b", value)
         if not (np.isfinite(v) and v >= 0):
             raise DecalmapsError(f"b (the isophotic exponent) must be finite and >= 0, got {value}")
         return v
 
     def _check_max_angle(self, value):
-        if value is not None and not 0 < float(value) <= 180:
+        if value is None:
+            return None
+        v = number("max_angle", value)
+        if not 0 < v <= 180:
             raise DecalmapsError(f"max_angle must be in (0, 180] degrees, got {value}")
-        return None if value is None else float(value)
+        return v
 
     def _check_method(self, value):
         if value not in METHODS:
@@ -272,14 +297,65 @@ class DecalLayer(Layer):
         return value
 
     def _check_criterion(self, value):
-        if value not in CRITERIA:
+        if not isinstance(value, str) or value not in CRITERIA:
             raise DecalmapsError(f"criterion must be one of {tuple(CRITERIA)}, got {value!r}")
         return value
 
     def _check_order(self, value):
-        if isinstance(value, str) and value != "sublayers":
+        if value is None or value == "sublayers":
+            return value
+        if isinstance(value, str):
             raise DecalmapsError(f"order must be None, an array or 'sublayers', got {value!r}")
-        return value
+        arr = float_array("order", value, "None, an (n,) array of numbers or 'sublayers'")
+        if arr.ndim != 1 or not np.isfinite(arr).all():
+            raise DecalmapsError(f"order must be a finite (n,) array, got shape {arr.shape}")
+        return arr
+
+    def _check_orient(self, value):
+        if value is None or isinstance(value, str):
+            return value
+        d = float_array("orient", value, "None, 'random', an attribute name or a non-zero (x, y, z)")
+        if d.shape != (3,) or not np.isfinite(d).all() or not np.any(d):
+            raise DecalmapsError(
+                f"orient must be None, 'random', an attribute name or a non-zero (x, y, z), got {value!r}"
+            )
+        return d
+
+    def _check_image_by(self, value):
+        if value is None or isinstance(value, str):
+            return value
+        if isinstance(value, (list, tuple)) and len(value) == 2 and all(isinstance(v, str) for v in value):
+            return tuple(value)
+        raise DecalmapsError(f"image_by must be an attribute name or two (for a 2D map), got {value!r}")
+
+    def _check_clim(self, value):
+        if value is None:
+            return None
+        if isinstance(value, (list, tuple)) and len(value) == 2 and all(isinstance(v, (list, tuple)) for v in value):
+            return tuple(clim_value("clim", v) for v in value)  # one range per attribute of a 2D map
+        return clim_value("clim", value)
+
+    def _check_spacing(self, value):
+        if value is None:
+            return None
+        if np.ndim(float_array("spacing", value, "a radius or (r_lo, r_hi)")) == 0:
+            v = number("spacing", value)
+            if not (np.isfinite(v) and v > 0):
+                raise DecalmapsError(f"spacing must be > 0, got {value}")
+            return v
+        return _pair("spacing", value, positive=True)
+
+    def _check_importance(self, value):
+        return attribute_name("importance", value)
+
+    def _check_scale(self, value):
+        return attribute_name("scale", value)
+
+    def _check_tint_cmap(self, value):
+        return cmap_value("tint_cmap", value)
+
+    def _check_tint_clim(self, value):
+        return clim_value("tint_clim", value)
 
     def _check_halo(self, value):
         if value is True:
@@ -294,7 +370,7 @@ class DecalLayer(Layer):
         return bool(value)
 
     def _check_quad_offset(self, value):
-        v = float(value)
+        v = number("quad_offset", value)
         if not (np.isfinite(v) and v >= 0):
             raise DecalmapsError(f"quad_offset must be >= 0, got {value}")
         return v

@@ -10,7 +10,7 @@ from ...core.colors import to_rgba
 from ...core.errors import DecalmapsError
 from ...decals import placement
 from ...decals.decalset import DecalSet, Samples
-from .base import Layer
+from .base import Layer, clim_value, cmap_value, float_array, number
 from .mapping import tints
 
 __all__ = ["PointLayer", "PointDescription"]
@@ -68,7 +68,9 @@ class PointLayer(Layer):
         self._finish_init()
 
     def _check_size(self, value):
-        sz = np.asarray(value, dtype=np.float64)
+        sz = float_array("size", value, "a number of pixels, or one per point")
+        if sz.ndim > 1 or sz.size == 0:
+            raise DecalmapsError(f"size must be a number of pixels, or one per point, got {value!r:.80}")
         if not np.isfinite(sz).all() or (sz <= 0).any():
             raise DecalmapsError(f"size must be > 0 pixels, got {value}")
         return sz
@@ -77,6 +79,30 @@ class PointLayer(Layer):
         if not isinstance(value, (str, np.ndarray)):
             to_rgba(value, name="color")
         return value
+
+    def _check_cmap(self, value):
+        return cmap_value("cmap", value)
+
+    def _check_clim(self, value):
+        return clim_value("clim", value)
+
+    def _check_points(self, value):
+        if isinstance(value, (Samples, dict)):
+            if isinstance(value, dict) and set(value) != {"lat", "lon"}:
+                raise DecalmapsError(f"points as a dict must be {{'lat': ..., 'lon': ...}}, got keys {sorted(value)}")
+            return value
+        arr = float_array("points", value, "an (n, 3) array, Samples or {'lat', 'lon'}")
+        if arr.ndim != 2 or arr.shape[1] != 3 or len(arr) == 0 or not np.isfinite(arr).all():
+            raise DecalmapsError(f"points must be a non-empty finite (n, 3) array, got shape {arr.shape}")
+        return arr
+
+    def _check_max_distance(self, value):
+        if value is None:
+            return None
+        v = number("max_distance", value)
+        if not (np.isfinite(v) and v > 0):
+            raise DecalmapsError(f"max_distance must be > 0, got {value}")
+        return v
 
     def _describe(self, surface) -> PointDescription:
         p = self.points
@@ -104,6 +130,8 @@ class PointLayer(Layer):
         )
         colors = tints(self.color, self.cmap, self.clim, at, surface)
         colors[:, 3] *= self.opacity
+        if self.size.ndim and len(self.size) != n:
+            raise DecalmapsError(f"size has {len(self.size)} values for {n} points")
         sizes = np.broadcast_to(self.size, (n,)).astype(np.float64)
         return PointDescription(np.asarray(samples.points, np.float64), colors, sizes)
 

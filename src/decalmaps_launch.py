@@ -1,0 +1,55 @@
+"""The ``decalmaps`` command's first code: signal handling installed before the package is
+imported, so an interrupt even during start-up ends with one line and the conventional exit code
+(130 for SIGINT, 143 for SIGTERM), never a traceback. Outside the package on purpose: importing
+any part of ``decalmaps`` first imports numpy and the rest of it.
+
+During the imports a signal is only noted (raising inside an extension's initialisation would
+turn it into that extension's error) and acted on once they are done; from then on SIGINT raises
+KeyboardInterrupt and SIGTERM :class:`Terminated`, which the command line catches after its
+files are cleaned up.
+"""
+
+import signal
+import sys
+
+_MESSAGES = {signal.SIGINT: ("interrupted", 130), signal.SIGTERM: ("terminated", 143)}
+
+
+class Terminated(BaseException):
+    """SIGTERM, raised where the program is, so that files being written are cleaned up."""
+
+
+def _on_sigterm(signum, frame):
+    raise Terminated()
+
+
+def _stop(signum) -> int:
+    word, code = _MESSAGES[signum]
+    print(f"decalmaps: {word}; no output was changed", file=sys.stderr)
+    return code
+
+
+def run(argv=None) -> int:
+    pending = []
+    for s in _MESSAGES:
+        signal.signal(s, lambda signum, frame: pending.append(signum))
+    from decalmaps.app.cli import main
+
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+    signal.signal(signal.SIGTERM, _on_sigterm)
+    if pending:
+        return _stop(pending[0])
+    try:
+        return main(argv)
+    except KeyboardInterrupt:
+        return _stop(signal.SIGINT)
+    except Terminated:
+        return _stop(signal.SIGTERM)
+
+
+def console() -> None:
+    sys.exit(run())
+
+
+if __name__ == "__main__":  # pragma: no cover
+    console()

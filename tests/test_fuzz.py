@@ -1,0 +1,369 @@
+"""Fuzzing the front doors with seeded random inputs: mesh files, scene specs, layer keywords
+and output paths. Every case must end in a result or one DecalmapsError, within its time
+bound, without damaging any existing file. 2,600 cases; the seed of a failing case is printed.
+"""
+
+import math
+import signal
+import warnings
+from contextlib import contextmanager
+
+import numpy as np
+import pytest
+
+import decalmaps as dm
+from decalmaps.core import shapes
+
+SECONDS_PER_CASE = 60  # generous: the first poisson case also compiles its numba kernels
+
+
+class CaseTimeout(Exception):
+    pass
+
+
+@contextmanager
+def bounded(seconds=SECONDS_PER_CASE):
+    def alarm(signum, frame):
+        raise CaseTimeout(f"case took more than {seconds} s")
+
+    old = signal.signal(signal.SIGALRM, alarm)
+    signal.setitimer(signal.ITIMER_REAL, seconds)
+    try:
+        yield
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, old)
+
+
+def survive(fn, what):
+    """Run one case: a value or a DecalmapsError; anything else (or a hang) fails the test."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # warnings are part of the contract elsewhere; here: no crash
+        with bounded():
+            try:
+                return fn()
+            except dm.DecalmapsError:
+                return None
+            except Exception as exc:  # noqa: BLE001 - that is what is being looked for
+                raise AssertionError(f"{what}: {type(exc).__name__}: {exc}") from exc
+
+
+# ---------------------------------------------------------------------- mesh files
+def _valid_files():
+    s = shapes.icosphere(subdivisions=1)
+    v, f = s.vertices, s.faces
+    obj = "".join(f"v {a:.6f} {b:.6f} {c:.6f}\n" for a, b, c in v) + "".join(
+        f"f {a + 1} {b + 1} {c + 1}\n" for a, b, c in f
+    )
+    off = (
+        f"OFF\n{len(v)} {len(f)} 0\n"
+        + "".join(f"{a:.6f} {b:.6f} {c:.6f}\n" for a, b, c in v)
+        + "".join(f"3 {a} {b} {c}\n" for a, b, c in f)
+    )
+    ply = (
+        f"ply\nformat ascii 1.0\nelement vertex {len(v)}\nproperty float x\nproperty float y\nproperty float z\n"
+        f"element face {len(f)}\nproperty list uchar int vertex_indices\nend_header\n"
+        + "".join(f"{a:.6f} {b:.6f} {c:.6f}\n" for a, b, c in v)
+        + "".join(f"3 {a} {b} {c}\n" for a, b, c in f)
+    )
+    stl = (
+        "solid s\n"
+        + "".join(
+            "facet normal 0 0 1\nouter loop\n"
+            + "".join(f"vertex {x:.6f} {y:.6f} {z:.6f}\n" for x, y, z in v[t])
+            + "endloop\nendfacet\n"
+            for t in f
+        )
+        + "endsolid s\n"
+    )
+    conn = " ".join(str(i) for i in f.ravel())
+    offs = " ".join(str(3 * (i + 1)) for i in range(len(f)))
+    pts = " ".join(f"{x:.6f}" for x in v.ravel())
+    vtp = (
+        '<?xml version="1.0"?><VTKFile type="PolyData" version="0.1"><PolyData>'
+        f'<Piece NumberOfPoints="{len(v)}" NumberOfPolys="{len(f)}"><Points><DataArray type="Float32" '
+        f'NumberOfComponents="3" format="ascii">{pts}</DataArray></Points><Polys>'
+        f'<DataArray type="Int32" Name="connectivity" format="ascii">{conn}</DataArray>'
+        f'<DataArray type="Int32" Name="offsets" format="ascii">{offs}</DataArray></Polys>'
+        '<PointData><DataArray type="Float32" Name="t" format="ascii">'
+        + " ".join("1.5" for _ in v)
+        + "</DataArray></PointData></Piece></PolyData></VTKFile>"
+    )
+    return {".obj": obj, ".off": off, ".ply": ply, ".stl": stl, ".vtp": vtp}
+
+
+_JUNK = [
+    "",
+    "-1",
+    "0",
+    "nan",
+    "inf",
+    "-inf",
+    "1e308",
+    "1e400",
+    "999999999999",
+    "-999999999",
+    "x",
+    "#",
+    "/",
+    "//",
+    "1/2/3",
+    "\x00",
+    "é",
+    "3.5",
+    "<",
+    ">",
+    '"',
+    "f",
+    "v",
+    "vertex",
+    "endsolid",
+    "4294967296",
+    "2147483648",
+]
+
+
+def _mutate(text: str, rng) -> bytes:
+    lines = text.splitlines(keepends=True)
+    for _ in range(int(rng.integers(1, 4))):
+        op = rng.integers(0, 6)
+        k = int(rng.integers(0, len(lines))) if lines else 0
+        if op == 0 and lines:
+            del lines[k]
+        elif op == 1 and lines:
+            lines.insert(k, lines[int(rng.integers(0, len(lines)))])
+        elif op == 2 and lines:
+            toks = lines[k].split(" ")
+            toks[int(rng.integers(0, len(toks)))] = _JUNK[int(rng.integers(0, len(_JUNK)))]
+            lines[k] = " ".join(toks)
+        elif op == 3:
+            cut = int(rng.integers(0, max(len("".join(lines)), 1)))
+            lines = ["".join(lines)[:cut]]
+        elif op == 4:
+            lines.insert(k, rng.bytes(int(rng.integers(1, 40))).decode("latin-1"))
+        elif lines:
+            toks = lines[k].split(" ")
+            lines[k] = " ".join(toks[: int(rng.integers(0, len(toks) + 1))]) + "\n"
+    return "".join(lines).encode("latin-1", errors="replace")
+
+
+@pytest.mark.parametrize("suffix", [".obj", ".off", ".ply", ".stl", ".vtp"])
+def test_mesh_readers_survive_broken_files(tmp_path, seed, suffix):
+    text = _valid_files()[suffix]
+    rng = np.random.default_rng(seed)
+    ok = 0
+    for case in range(200):
+        path = tmp_path / f"m{case}{suffix}"
+        path.write_bytes(_mutate(text, rng))
+        result = survive(lambda: dm.read_mesh(path), f"{path.name} (seed {seed})")
+        if result is not None:
+            ok += 1
+            assert np.isfinite(result.vertices).all() and result.n_faces > 0
+    assert 0 < ok < 200  # the mutations produce both readable and broken files
+
+
+# ---------------------------------------------------------------------- scene specs
+def _value(rng, depth=0):
+    kind = int(rng.integers(0, 11 if depth < 2 else 8))
+    return [
+        lambda: float(rng.normal() * 10 ** int(rng.integers(-3, 12))),
+        lambda: int(rng.integers(-5, 10**6)),
+        lambda: [
+            "uniform",
+            "poisson",
+            "faces",
+            "importance",
+            "x",
+            "z",
+            "arrow",
+            "disc",
+            "viridis",
+            "red",
+            "missing.npy",
+            "a.csv:q",
+            "",
+            "direct",
+            "sublayers",
+            "cosine",
+        ][int(rng.integers(0, 16))],
+        lambda: bool(rng.integers(0, 2)),
+        lambda: None,
+        lambda: float("nan"),
+        lambda: [float(x) for x in rng.normal(size=int(rng.integers(0, 4)))],
+        lambda: [[float(x) for x in rng.normal(size=3)] for _ in range(int(rng.integers(0, 3)))],
+        lambda: {"exponent": float(rng.uniform(-1, 3))},
+        lambda: [_value(rng, depth + 1) for _ in range(int(rng.integers(0, 3)))],
+        lambda: {str(_value(rng, 2)): _value(rng, depth + 1)},
+    ][kind]()
+
+
+_LAYER_FIELDS = {
+    "colormap": ["scalars", "cmap", "clim", "opacity", "nan_color", "n_colors", "categorical"],
+    "decals": [
+        "decals",
+        "grid",
+        "image_by",
+        "clim",
+        "centers",
+        "n_decals",
+        "spacing",
+        "importance",
+        "max_distance",
+        "seed",
+        "radius",
+        "scale",
+        "scale_range",
+        "factor",
+        "zoom",
+        "opacity",
+        "opacity_range",
+        "opacity_factor",
+        "tint",
+        "tint_cmap",
+        "tint_clim",
+        "halo",
+        "orient",
+        "deform",
+        "estimator",
+        "b",
+        "max_angle",
+        "method",
+        "criterion",
+        "order",
+        "normal_map",
+        "quad_offset",
+        "visible",
+        "bogus",
+    ],
+    "points": ["points", "lat", "lon", "size", "color", "cmap", "clim", "opacity", "max_distance", "zoom"],
+}
+_GOOD = {
+    "colormap": {"scalars": "h"},
+    "decals": {"decals": ["disc"], "n_decals": 30},
+    "points": {"lat": [0.0], "lon": [0.0]},
+}
+
+
+def _random_spec(rng):
+    layers = []
+    for _ in range(int(rng.integers(0, 3))):
+        kind = ["colormap", "decals", "points"][int(rng.integers(0, 3))]
+        layer = {"type": kind, **_GOOD[kind]}
+        for _ in range(int(rng.integers(1, 4))):
+            fields = _LAYER_FIELDS[kind]
+            layer[fields[int(rng.integers(0, len(fields)))]] = _value(rng)
+        layers.append(layer)
+    spec = {"surface": {"shape": "icosphere", "point_data": {"h": "z"}}, "layers": layers}
+    r = rng.integers(0, 4)
+    if r == 0:
+        spec["camera"] = {
+            ["azimuth", "elevation", "fov", "zoom", "up", "position"][int(rng.integers(0, 6))]: _value(rng)
+        }
+    elif r == 1:
+        spec["render"] = {["width", "height", "background", "lighting"][int(rng.integers(0, 4))]: _value(rng)}
+    elif r == 2:
+        spec["surface"][["up", "point_data", "file", "shape"][int(rng.integers(0, 4))]] = _value(rng)
+    return spec
+
+
+def test_specs_survive_random_fields(tmp_path, seed, monkeypatch):
+    from decalmaps.scene.spec import build_scene, parse_spec
+
+    monkeypatch.setattr(dm.core.shapes, "icosphere", _small_icosphere)
+    rng = np.random.default_rng(seed)
+    built = 0
+    for case in range(700):
+        spec = _random_spec(rng)
+        scene = survive(lambda: build_scene(parse_spec(spec), tmp_path), f"spec {spec} (seed {seed})")
+        if scene is not None:
+            built += 1
+            for layer in scene.layers:
+                survive(lambda: layer.describe(scene.surface), f"describe {layer} of {spec} (seed {seed})")
+    assert built > 50
+
+
+_ICOSPHERE = dm.core.shapes.icosphere
+
+
+def _small_icosphere(*, subdivisions=2, **kw):  # the spec's icosphere at a size that keeps cases fast
+    return _ICOSPHERE(subdivisions=min(subdivisions, 2), **kw)
+
+
+# ---------------------------------------------------------------------- layer keywords
+def test_layer_constructors_survive_random_keywords(seed):
+    rng = np.random.default_rng(seed)
+    surf = shapes.icosphere(subdivisions=2)
+    surf = surf.with_data(
+        point_data={
+            "h": surf.vertices[:, 2],
+            "v": np.cross(surf.vertices, [0, 0, 1.0]),
+            "c": (surf.vertices[:, 0] > 0).astype(int),
+        }
+    )
+    classes = {
+        "colormap": (dm.ColormapLayer, "h"),
+        "decals": (dm.DecalLayer, "disc"),
+        "points": (dm.PointLayer, surf.vertices[:5]),
+    }
+    for case in range(700):
+        kind = ["colormap", "decals", "points"][case % 3]
+        cls, first = classes[kind]
+        kw = {}
+        for _ in range(int(rng.integers(1, 4))):
+            fields = [
+                f
+                for f in _LAYER_FIELDS[kind]
+                if f not in ("decals", "points", "lat", "lon", "scalars", "grid", "bogus")
+            ]
+            kw[fields[int(rng.integers(0, len(fields)))]] = _value(rng)
+        if kind == "decals" and isinstance(kw.get("n_decals"), int) and kw["n_decals"] > 5000:
+            kw["n_decals"] = 5000  # large counts are the limits test's; here, keep cases quick
+        if isinstance(kw.get("zoom"), dict):  # ZoomLaw's keywords; unknown ones are Python's TypeError by design
+            kw["zoom"] = survive(lambda: dm.ZoomLaw(exponent=kw["zoom"].get("exponent", 1.0)), "ZoomLaw")
+        layer = survive(lambda: cls(first, **kw), f"{cls.__name__}({first!r}, **{kw}) (seed {seed})")
+        if layer is not None:
+            survive(lambda: layer.describe(surf), f"{cls.__name__}(**{kw}).describe (seed {seed})")
+
+
+# ---------------------------------------------------------------------- output paths
+def test_output_paths_never_damage_existing_files(tmp_path, seed):
+    from decalmaps.app.image import save_image
+
+    rng = np.random.default_rng(seed)
+    (tmp_path / "dir").mkdir()
+    keep = {tmp_path / "a.png": b"A", tmp_path / "b.jpg": b"B", tmp_path / "dir" / "c.txt": b"C"}
+    for p, data in keep.items():
+        p.write_bytes(data)
+    (tmp_path / "link.png").symlink_to(tmp_path / "a.png")
+    names = [
+        "a.png",
+        "b.jpg",
+        "dir",
+        "dir/c.txt",
+        "dir/c.txt/x.png",
+        "link.png",
+        "new/x.png",
+        "x",
+        "x.eps",
+        "x.PNG",
+        "dir/",
+        "x.png.",
+        " ",
+        "x.tif",
+        "x.webp",
+        "/proc/x.png",
+        "a.png/b.png",
+        "..",
+        "x.jpeg",
+    ]
+    img = np.zeros((8, 8, 4), np.uint8)
+    for case in range(200):
+        name = names[int(rng.integers(0, len(names)))]
+        path = name if name.startswith("/") else tmp_path / name
+        written = survive(lambda: save_image(img, path), f"save_image({name!r}) (seed {seed})")
+        if written is not None and str(path) in [str(k) for k in keep]:
+            keep[path] = path.read_bytes()  # replaced whole, on purpose
+    for p, data in keep.items():
+        assert p.read_bytes() == data, f"{p} damaged"
+    assert not [p for p in tmp_path.rglob("*.part")], "a temporary file was left behind"
+    assert math.isfinite(len(names))
