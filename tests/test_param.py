@@ -16,14 +16,37 @@ def random_sphere_pairs(rng, n, radius):
     return c * radius, c, p * radius, p
 
 
-def test_cosine_exact_on_spheres(seed):
+@pytest.mark.parametrize("estimator", ["cosine", "circular"])
+def test_cosine_and_circular_exact_on_spheres(seed, estimator):
     rng = np.random.default_rng(seed)
     for radius in (0.01, 1.0, 250.0):
         c, n_c, p, n_p = random_sphere_pairs(rng, 2000, radius)
         L = np.linalg.norm(p - c, axis=1)
         exact = 2 * radius * np.arcsin(L / (2 * radius))
-        r = param.radial_coordinate(p, n_p, c, n_c, estimator="cosine")
+        r = param.radial_coordinate(p, n_p, c, n_c, estimator=estimator)
         np.testing.assert_allclose(r, exact, rtol=1e-6, err_msg=f"seed {seed}")
+
+
+def test_circular_is_the_cosine_estimator_with_a_spheres_normal_at_p(seed):
+    rng = np.random.default_rng(seed)
+    d = rng.normal(size=(500, 3))
+    n_c = np.tile([0.0, 0.0, 1.0], (500, 1))
+    # the normal a sphere tangent at c through p has at p: the reflection of n_c in the chord's normal plane
+    u = d / np.linalg.norm(d, axis=1, keepdims=True)
+    n_p = n_c - 2 * np.sum(n_c * u, axis=1, keepdims=True) * u
+    r_cos = param.radial_coordinate(d, n_p, np.zeros(3), n_c, estimator="cosine")
+    np.testing.assert_allclose(
+        param.radial_coordinate(d, n_p, np.zeros(3), n_c, estimator="circular"), r_cos, rtol=1e-7
+    )
+
+
+def test_circular_series_branch_is_continuous():
+    n_c = np.array([0.0, 0.0, 1.0])
+    s = param.CIRCULAR_SERIES_THRESHOLD
+    for eps in (-1e-9, 1e-9):
+        h = s + eps
+        d = np.array([np.sqrt(1 - h * h), 0.0, h])
+        assert float(param.circular_arc(d, n_c)) == pytest.approx(np.arcsin(h) / h, rel=1e-11)
 
 
 def test_all_estimators_euclidean_on_a_plane(seed):

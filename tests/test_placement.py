@@ -169,3 +169,11 @@ def test_layer_placement_options():
         dm.DecalLayer("disc", centers="importance").describe(s)
     with pytest.raises(dm.DecalmapsError, match="centers must be"):
         dm.DecalLayer("disc", centers="hexagonal").describe(s)
+
+
+def test_snap_skips_isolated_vertices():
+    s = shapes.icosphere(subdivisions=2)
+    v = np.vstack([s.vertices, [[0.0, 0.0, 1.01]]])  # an unused vertex nearest to the point, as scans have
+    t = dm.Surface(v, s.faces)
+    samples, _ = placement.snap(t, np.array([[0.0, 0.0, 1.02]]))
+    assert samples.faces[0] >= 0 and np.linalg.norm(samples.points[0]) == pytest.approx(1.0, abs=0.02)

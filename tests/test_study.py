@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 
+from decalmaps.core import shapes
 from decalmaps.decals import param
 from decalmaps.research import study
 from gpu_helpers import image_size as _image_size
@@ -67,3 +68,43 @@ def test_study_command_writes_csv_table_and_figures(ctx, tmp_path):
     assert "parabolic (ours)" in (tmp_path / "paraboloid.md").read_text()
     for name in ("fig3_exact.png", "fig4_errors.png"):
         assert _image_size(tmp_path / name)[0] >= 1280
+
+
+def test_geodesic_study_quick(ctx, need, tmp_path):
+    pytest.importorskip("pygeodesic")
+    need("meshes/bumpy.off")
+    from decalmaps.app.cli import main
+
+    assert main(["study", "geodesic", "--quick", "--out", str(tmp_path)]) == 0
+    lines = (tmp_path / "geodesic.csv").read_text().splitlines()
+    assert lines[0].startswith("mesh,radius_edges,radius,estimator,source,curvature_bin,centres,points")
+    rows = [dict(zip(lines[0].split(","), x.split(","))) for x in lines[1:]]
+    numpy_all = {
+        r["estimator"]: float(r["mean"]) for r in rows if r["source"] == "numpy" and r["curvature_bin"] == "all"
+    }
+    assert set(numpy_all) == {
+        "euclidean",
+        "cosine",
+        "isophotic b=4",
+        "isophotic b=5",
+        "isophotic b=6",
+        "parabolic",
+        "circular",
+    }
+    assert all(0 < v < 0.2 for v in numpy_all.values())
+    gpu = [r for r in rows if r["source"] == "gpu"]
+    assert len(gpu) == 7 and max(float(r["gpu_vs_numpy"]) for r in gpu) < 2e-3  # GPU = numpy at the same points
+    assert _image_size(tmp_path / "errors_bumpy.png") == (1600, 320)
+
+
+def test_geodesics_are_exact_on_a_plane_and_curvature_on_a_sphere():
+    pytest.importorskip("pygeodesic")
+    from decalmaps.research import geodesic
+
+    plane = shapes.plane(size=2.0, n=21)
+    c = int(np.argmin(np.linalg.norm(plane.vertices, axis=1)))
+    g = geodesic.patch_geodesics(plane, c, 0.8)
+    near = np.linalg.norm(plane.vertices - plane.vertices[c], axis=1) <= 0.6
+    np.testing.assert_allclose(g[near], np.linalg.norm(plane.vertices[near] - plane.vertices[c], axis=1), atol=1e-9)
+    sphere = shapes.icosphere(subdivisions=5, radius=2.0)
+    assert abs(geodesic.mean_curvature(sphere, 0, 0.3)) == pytest.approx(0.5, rel=0.02)

@@ -347,10 +347,11 @@ def _build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument(
         "name",
-        choices=["paraboloid"],
-        help="paraboloid: radial-coordinate error on osculating paraboloids (Sec. 3.3, Figs. 3-4)",
+        choices=["paraboloid", "geodesic"],
+        help="paraboloid: radial-coordinate error on osculating paraboloids (Sec. 3.3, Figs. 3-4); "
+        "geodesic: every estimator against exact geodesic distances on the bunny, bumpy sphere and aneurysm",
     )
-    p.add_argument("--out", default="out/paraboloid", help="output folder (default out/paraboloid)")
+    p.add_argument("--out", default=None, help="output folder (default out/NAME)")
     p.add_argument("--quick", action="store_true", help="a coarse grid, one radius (for CI)")
     p.add_argument("--no-gpu", action="store_true", help="analytic part only (no GPU rows, no figures)")
 
@@ -472,10 +473,17 @@ def _cmd_bench(args):
 
 def _cmd_study(args):
     from ..core.output import check_output
-    from ..research.study import paraboloid_study
 
-    check_output(args.out, folder=True, what="--out")
-    paraboloid_study(out_dir=args.out, quick=args.quick, gpu=not args.no_gpu)
+    out = args.out or f"out/{args.name}"
+    check_output(out, folder=True, what="--out")
+    if args.name == "geodesic":
+        from ..research.geodesic import geodesic_study
+
+        geodesic_study(out_dir=out, quick=args.quick, gpu=not args.no_gpu)
+    else:
+        from ..research.study import paraboloid_study
+
+        paraboloid_study(out_dir=out, quick=args.quick, gpu=not args.no_gpu)
 
 
 def _cmd_info(args):

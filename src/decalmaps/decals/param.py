@@ -23,6 +23,7 @@ __all__ = [
     "ESTIMATORS",
     "COSINE_SERIES_THRESHOLD",
     "PARABOLIC_SERIES_THRESHOLD",
+    "CIRCULAR_SERIES_THRESHOLD",
     "sphere_mask",
     "radial_coordinate",
     "angle",
@@ -34,11 +35,14 @@ __all__ = [
     "paraboloid_exact_r",
 ]
 
-ESTIMATORS = ("euclidean", "cosine", "isophotic", "parabolic")
+ESTIMATORS = ("euclidean", "cosine", "isophotic", "parabolic", "circular")
 
 #: Below this |q_c - q_p| the cosine estimator uses its Taylor series about the midpoint
 #: instead of the difference quotient, which cancels catastrophically in float32.
 COSINE_SERIES_THRESHOLD = 1e-2
+
+#: Below this s = |h| / L the circular estimator uses the series of asin(s) / s (error < 2e-12).
+CIRCULAR_SERIES_THRESHOLD = 0.05
 
 #: Below this s = 2|h| / a the parabolic estimator uses the series of asinh(s) / s (error < 2e-12),
 #: since float32 asinh loses digits there.
@@ -100,10 +104,38 @@ def radial_coordinate(p, n_p, c, n_c, *, estimator: str = "euclidean", b: float 
         return L * (1.0 + w**b)
     if estimator == "parabolic":
         return parabolic_arc(d, n_c)
+    if estimator == "circular":
+        return circular_arc(d, n_c)
     safe_L = np.where(L > 0, L, 1.0)
     qc = _dot(n_c, d) / safe_L
     qp = _dot(n_p, d) / safe_L
     return np.where(L > 0, L * _asin_quotient(qc, qp), 0.0)
+
+
+def circular_arc(d, n_c) -> np.ndarray:
+    """Ours: the arc length from c to p of the circle in the normal plane through c and p that is
+    tangent to T_c at c and passes through p: ``L asin(s) / s`` with ``s = |n_c . d| / L``.
+
+    It is the cosine estimator (eq. 1) with the normal at p replaced by the one a sphere would
+    have there (``q_p = -q_c``): exact on spheres like the cosine estimator, but it needs no
+    normal at p, so the noise of a scanned mesh's vertex normals does not enter; on real meshes
+    it is the closest of the estimators to the geodesic distance (docs/paraboloid-study.md).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> theta = 0.5  # an arc of 0.5 on the unit sphere
+    >>> d = np.array([np.sin(theta), 0.0, np.cos(theta) - 1.0])
+    >>> round(float(circular_arc(d, np.array([0.0, 0.0, 1.0]))), 12)
+    0.5
+    """
+    d = np.asarray(d, dtype=np.float64)
+    L = np.linalg.norm(d, axis=-1)
+    s = np.clip(np.abs(_dot(d, n_c)) / np.where(L > 0, L, 1.0), 0.0, 1.0)
+    s2 = s * s
+    series = 1.0 + s2 * (1.0 / 6.0 + s2 * (3.0 / 40.0 + s2 * 5.0 / 112.0))
+    big = s > CIRCULAR_SERIES_THRESHOLD
+    return L * np.where(big, np.arcsin(s) / np.where(big, s, 1.0), series)
 
 
 def parabolic_arc(d, n_c) -> np.ndarray:

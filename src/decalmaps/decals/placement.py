@@ -136,6 +136,8 @@ def snap(
         vid = nearest[:, j]
         counts = starts[vid + 1] - starts[vid]
         rows = np.repeat(np.arange(len(pts)), counts)
+        if rows.size == 0:  # isolated vertices (scans keep some) have no triangles to snap to
+            continue
         offs = np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts)
         tris = tri_of[np.repeat(starts[vid], counts) + offs]
         q, b = _closest_on_triangles(pts[rows], V[F[tris, 0]], V[F[tris, 1]], V[F[tris, 2]])
@@ -148,6 +150,9 @@ def snap(
         better = d[sel] < best_d[r]
         r, sel = r[better], sel[better]
         best_d[r], best_q[r], best_f[r], best_b[r] = d[sel], q[sel], tris[sel], b[sel]
+    if np.isinf(best_d).any():
+        i = int(np.argmax(np.isinf(best_d)))
+        raise DecalmapsError(f"point {i} has only isolated vertices (no triangles) among its {k} nearest vertices")
     kept = np.arange(len(pts))
     if max_distance is not None:
         far = best_d > max_distance

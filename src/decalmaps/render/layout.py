@@ -74,6 +74,7 @@ CONSTANTS: dict[str, tuple[str, float | int]] = {
     **{f"ESTIMATOR_{name.upper()}": ("u32", code) for code, name in enumerate(param.ESTIMATORS)},
     "COSINE_SERIES_THRESHOLD": ("f32", param.COSINE_SERIES_THRESHOLD),
     "PARABOLIC_SERIES_THRESHOLD": ("f32", param.PARABOLIC_SERIES_THRESHOLD),
+    "CIRCULAR_SERIES_THRESHOLD": ("f32", param.CIRCULAR_SERIES_THRESHOLD),
     "NAN_SENTINEL": ("f32", NAN_SENTINEL),
 }
 

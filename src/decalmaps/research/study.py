@@ -197,12 +197,14 @@ def _summary(rows, radii, fig4, device):
             ag = agg("analytic", est, radius, on_gpu_grid)
             sm, hi = agg("analytic", est, radius, small), agg("analytic", est, radius, high)
             table[radius, est] = {"analytic": a, "gpu": gp, "analytic_gpu_grid": ag, "small": sm, "high": hi}
-            name = f"{est} (ours)" if est == "parabolic" else est
+            name = f"{est} (ours)" if est in ("parabolic", "circular") else est
             lines.append(
                 f"| {name} | {fmt(a[0])} | {fmt(a[1])} | {fmt(ag and ag[1])} | {fmt(gp and gp[1])} | "
                 f"{fmt(gp and gp[0])} | {fmt(sm and sm[1])} | {fmt(hi and hi[1])} |"
             )
-        best_paper = min(table[radius, e]["analytic"][1] for e in param.ESTIMATORS if e != "parabolic")
+        best_paper = min(
+            table[radius, e]["analytic"][1] for e in param.ESTIMATORS if e not in ("parabolic", "circular")
+        )
         ours = table[radius, "parabolic"]["analytic"][1]
         ours_gpu = table[radius, "parabolic"]["gpu"]
         lines += [
@@ -221,7 +223,7 @@ def _summary(rows, radii, fig4, device):
         "| estimator | ours | paper |",
         "|---|---|---|",
     ]
-    paper = {"euclidean": "0.06", "cosine": "0.7", "isophotic": "0.06", "parabolic": "-"}
+    paper = {"euclidean": "0.06", "cosine": "0.7", "isophotic": "0.06", "parabolic": "-", "circular": "-"}
     for est in param.ESTIMATORS:
         lines.append(f"| {est} | {fig4[est]:.3f} | {paper[est]} |")
     return {"markdown": "\n".join(lines) + "\n", "table": table}
@@ -285,7 +287,7 @@ def make_figures(out_dir, *, size=(640, 512)) -> list[str]:
     fig4 = [
         label(
             panel(est, f"err_{est}", (0, emax), "coolwarm", "top"),
-            f"{est}{' (ours)' if est == 'parabolic' else ''}: max |error| {errors[est].max():.3f}",
+            f"{est}{' (ours)' if est in ('parabolic', 'circular') else ''}: max |error| {errors[est].max():.3f}",
         )
         for est in param.ESTIMATORS
     ]

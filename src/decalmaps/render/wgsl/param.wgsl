@@ -32,6 +32,16 @@ fn parabolic_arc(d: vec3<f32>, n_c: vec3<f32>) -> f32 {
     return select(abs(h), 0.5 * (sqrt(a * a + 4.0 * h * h) + a * ratio), a > 0.0);
 }
 
+// Ours: arc length of the circle tangent to T_c at c through p (exact on spheres; no normal at
+// p needed). See param.circular_arc.
+fn circular_arc(d: vec3<f32>, n_c: vec3<f32>) -> f32 {
+    let L = length(d);
+    let s = clamp(abs(dot(d, n_c)) / max(L, 1e-30), 0.0, 1.0);
+    let s2 = s * s;
+    let series = 1.0 + s2 * (1.0 / 6.0 + s2 * (3.0 / 40.0 + s2 * 5.0 / 112.0));
+    return L * select(series, asin(s) / max(s, 1e-30), s > CIRCULAR_SERIES_THRESHOLD);
+}
+
 fn radial_coordinate(p: vec3<f32>, n_p: vec3<f32>, c: vec3<f32>, n_c: vec3<f32>,
                      estimator: u32, b: f32) -> f32 {
     let d = p - c;
@@ -41,8 +51,10 @@ fn radial_coordinate(p: vec3<f32>, n_p: vec3<f32>, c: vec3<f32>, n_c: vec3<f32>,
     let safe_L = max(L, 1e-30);
     let cosine = select(0.0, L * asin_quotient(dot(n_c, d) / safe_L, dot(n_p, d) / safe_L), L > 0.0);
     let parabolic = parabolic_arc(d, n_c);
-    return select(select(select(L, cosine, estimator == ESTIMATOR_COSINE), isophotic,
-                         estimator == ESTIMATOR_ISOPHOTIC), parabolic, estimator == ESTIMATOR_PARABOLIC);
+    let circular = circular_arc(d, n_c);
+    return select(select(select(select(L, cosine, estimator == ESTIMATOR_COSINE), isophotic,
+                                estimator == ESTIMATOR_ISOPHOTIC), parabolic, estimator == ESTIMATOR_PARABOLIC),
+                  circular, estimator == ESTIMATOR_CIRCULAR);
 }
 
 // theta0: angle of d = p - c projected on the tangent plane, from u_c towards v_c = n_c x u_c.
