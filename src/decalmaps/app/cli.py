@@ -143,6 +143,12 @@ def _scene_args(p, demo=False):
         help="tie decal radii to zoom: scale = (distance / fit distance) ** EXPONENT",
     )
     g.add_argument("--seed", type=int, default=0, help="placement seed")
+    g.add_argument(
+        "--debug",
+        default=None,
+        choices=["mask", "angle", "radius", "sublayer"],
+        help="draw the decals as a debug view: sphere mask, angular or radial coordinate, sub-layer",
+    )
     g = p.add_argument_group("camera and look")
     g.add_argument("--azimuth", type=float, default=30.0, help="camera azimuth in degrees about the up axis")
     g.add_argument("--elevation", type=float, default=20.0, help="camera elevation in degrees")
@@ -218,6 +224,7 @@ def spec_from_args(args) -> dict:
             "halo": args.halo,
             "normal_map": args.normal_map,
             "seed": args.seed,
+            "debug": args.debug,
             "zoom": args.zoom_decals,
             "grid": args.grid,
             "clim": args.image_clim,

@@ -6,7 +6,7 @@ texture (``blit.wgsl``), so what a user sees is exactly what ``Scene.render`` wr
 Frames are drawn only on demand - after an input event or a resize - never in a busy loop.
 
 Controls: left drag orbit, right or middle drag pan, wheel zoom, click pick; keys R reset,
-F fit, 1-9 toggle layer, E cycle the radial estimator, L lighting, H help, S screenshot,
+F fit, 1-9 toggle layer, E cycle the radial estimator, D cycle the debug views, L lighting, H help, S screenshot,
 Q or Esc quit. The window title shows the frame time and the number of decals drawn.
 """
 
@@ -29,7 +29,8 @@ HELP = """decalmaps viewer
   left drag    orbit          right/middle drag  pan
   wheel        zoom           click              pick (point, face, decal)
   R reset view   F fit   1-9 toggle layer   E next radial estimator
-  L lighting     S screenshot   H this help   Q / Esc quit"""
+  D debug view (mask, angle, radius, sub-layer)   L lighting
+  S screenshot   H this help   Q / Esc quit"""
 
 
 def _text_image(text: str, width: int) -> np.ndarray:
@@ -248,6 +249,14 @@ class Viewer:
                 for l in decal_layers:
                     l.set_estimator(nxt)
                 self.overlay_text = f"radial estimator: {nxt}"
+        elif k == "d":
+            decal_layers = [l for l in layers if isinstance(l, DecalLayer)]
+            if decal_layers:
+                cycle = [None, "mask", "angle", "radius", "sublayer"]
+                nxt = cycle[(cycle.index(decal_layers[0].debug) + 1) % len(cycle)]
+                for l in decal_layers:
+                    l.debug = nxt
+                self.overlay_text = f"debug view: {nxt or 'off (the decals)'}"
         elif k == "l":
             self.scene.lighting.enabled = not self.scene.lighting.enabled
         elif k == "h":

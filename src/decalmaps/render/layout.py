@@ -37,6 +37,7 @@ STRUCTS: dict[str, np.dtype] = {
     "ShadeParams": np.dtype([("light", _VEC4F), ("background", _VEC4F), ("flags", _VEC4U)]),
     "BlitParams": np.dtype([("flags", _VEC4U)]),
     "Chunk": np.dtype([("count", _VEC4U)]),
+    "ViewParams": np.dtype([("flags", _VEC4U)]),  # debug view: mode, LUT size
 }
 
 _WGSL_FIELD = {((4,), "f"): "vec4<f32>", ((4,), "u"): "vec4<u32>", ((4, 4), "f"): "mat4x4<f32>"}
@@ -170,6 +171,12 @@ PIPELINES: dict[str, Pipeline] = {
     "decal_quads": Pipeline(_DECAL, ("albedo",), blend=True, depth="test"),
     "decal_normal": Pipeline(_DECAL, ("shading",), blend=True, depth="test"),
     "decal_debug": Pipeline(_DECAL, ("debug",), depth="test"),
+    "decal_view": Pipeline(
+        _DECAL + (B("u_view", "ViewParams"), B("sb_lut", "array<vec4<f32>>"), B("sb_labels", "array<f32>")),
+        ("albedo",),
+        blend=True,
+        depth="test",
+    ),
     "sm_buffer": Pipeline(
         (
             _CAMERA,

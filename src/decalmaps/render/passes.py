@@ -87,7 +87,33 @@ def encode_direct(r, enc, res, *, pipeline="decal_direct", target="albedo") -> N
     _draw(_pass(r, enc, target, depth=True), r.pipeline(pipeline), res.bind_group, 6, res.n)
 
 
+def _encode_debug_view(r, enc, layer, desc, res, scene) -> None:
+    view = layer.debug_view(scene.surface)
+    group = res.view_groups.get(view.name)
+    if group is None or group[0] is not view:
+        import numpy as np
+
+        from .layout import record
+
+        labels = view.labels
+        if res.sublayers is not None:  # that buffer holds the decals grouped by sub-layer
+            labels = labels[np.argsort(desc.sublayer, kind="stable")]
+        u = record("ViewParams")
+        u["flags"] = [view.mode, len(view.lut), 0, 0]
+        bufs = (gpu.uniform(r.device, u), gpu.storage(r.device, view.lut), gpu.storage(r.device, labels.astype("f4")))
+        bind = r.bind_group("decal_view", **res.bindings, u_view=bufs[0], sb_lut=bufs[1], sb_labels=bufs[2])
+        if group is not None:
+            for b in group[2]:
+                b.destroy()
+        group = res.view_groups[view.name] = (view, bind, bufs)
+    _draw(_pass(r, enc, "albedo", depth=True), r.pipeline("decal_view"), group[1], 6, res.n)
+
+
 def _encode_decals(r, enc, layer, desc, res, cam, scene) -> None:
+    if layer.debug is not None:
+        update_decal_params(r, layer, res, cam, scene)
+        _encode_debug_view(r, enc, layer, desc, res, scene)
+        return
     if layer.halo is not None:
         _, halo = r.layer_resources(layer, scene.surface, part="halo")
         update_decal_params(r, layer, halo, cam, scene)

@@ -205,7 +205,7 @@ class DecalResources:
     radius_scale: float = 1.0  # the zoom law's factor of the last frame (picking reads it)
     bind_group: object = None  # direct / quads / normal passes
     sublayers: object = None  # SublayerResources for method "sublayers"
-    extra: list = field(default_factory=list)
+    view_groups: dict = field(default_factory=dict)  # debug view name -> (view, bind group, buffers)
 
     @classmethod
     def build(cls, renderer, desc, sres) -> "DecalResources":
@@ -272,5 +272,7 @@ class DecalResources:
 
     def release(self):
         _destroy(self.uniform, self.decals, self.field, self.texture)
+        for _, _, bufs in self.view_groups.values():
+            _destroy(*bufs)
         if self.sublayers is not None:
             self.sublayers.release()

@@ -327,8 +327,11 @@ def _figure(renderer, surf, error_map, path):
 
     labels = ["euclidean", "cosine", "isophotic b=5", "parabolic", "circular"]
     # the colour range of the good estimators (isophotic's outliers would wash the others out)
-    top = max(float(np.nanpercentile(error_map[lb], 95)) for lb in ("cosine", "circular", "parabolic")
-              if np.isfinite(error_map[lb]).any())
+    top = max(
+        float(np.nanpercentile(error_map[lb], 95))
+        for lb in ("cosine", "circular", "parabolic")
+        if np.isfinite(error_map[lb]).any()
+    )
     panels = []
     r = renderer
     r.resize(320, 320)

@@ -136,6 +136,7 @@ class DecalSpec(_Strict):
     order: Optional[Literal["sublayers"]] = None
     normal_map: bool = False
     quad_offset: float = Field(0.01, ge=0)
+    debug: Optional[Literal["mask", "angle", "radius", "sublayer"]] = None
     visible: bool = True
 
 

@@ -130,6 +130,10 @@ class DecalLayer(Layer):
     normal_map : bool
         The images are normal maps (RGB = 0.5 + 0.5 n in the image frame): the decals set the
         shading normal instead of the colour (``glyphs.sphere_normal``).
+    debug : {None, "mask", "angle", "radius", "sublayer"}
+        Draw the layer as a debug view instead of its images: each decal's sphere mask, its
+        angular coordinate, its radial coordinate (r / R, with the layer's estimator) or its
+        sub-layer, colour-mapped (:mod:`decalmaps.scene.layers.debug`); changes per frame.
 
     Examples
     --------
@@ -138,7 +142,7 @@ class DecalLayer(Layer):
     (0.05, 'direct')
     """
 
-    _PER_FRAME = frozenset({"visible", "estimator", "b", "zoom", "quad_offset"})
+    _PER_FRAME = frozenset({"visible", "estimator", "b", "zoom", "quad_offset", "debug"})
 
     def __init__(
         self,
@@ -174,6 +178,7 @@ class DecalLayer(Layer):
         halo=None,
         normal_map: bool = False,
         quad_offset: float = 0.01,
+        debug: str | None = None,
         visible: bool = True,
     ):
         self.decal_map = decals
@@ -187,6 +192,7 @@ class DecalLayer(Layer):
         self.estimator, self.b, self.max_angle = estimator, b, max_angle
         self.method, self.criterion, self.order = method, criterion, order
         self.zoom, self.halo, self.normal_map, self.quad_offset = zoom, halo, normal_map, quad_offset
+        self.debug = debug
         self.visible = visible
         self._finish_init()
 
@@ -374,6 +380,25 @@ class DecalLayer(Layer):
         if not (np.isfinite(v) and v >= 0):
             raise DecalmapsError(f"quad_offset must be >= 0, got {value}")
         return v
+
+    def _check_debug(self, value):
+        from .debug import DEBUG_VIEWS
+
+        if value is not None and (not isinstance(value, str) or value not in DEBUG_VIEWS):
+            raise DecalmapsError(f"debug must be None or one of {tuple(DEBUG_VIEWS)}, got {value!r}")
+        return value
+
+    def debug_view(self, surface):
+        """The :class:`~decalmaps.scene.layers.debug.DebugView` the renderer draws for ``debug``."""
+        from .debug import debug_view
+
+        desc = self.describe(surface)
+        cached = self.__dict__.get("_debug_view")
+        if cached is not None and cached[0] is desc and cached[1] == self.debug:
+            return cached[2]
+        view = debug_view(self.debug, desc)
+        object.__setattr__(self, "_debug_view", (desc, self.debug, view))
+        return view
 
     def _check_combination(self):
         if self.deform and (not isinstance(self.orient, str) or self.orient == "random"):

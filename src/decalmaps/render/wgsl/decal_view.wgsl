@@ -1,0 +1,55 @@
+// Debug views of a decal layer (paper Figs. 2 and 7): instead of its images, each decal shows,
+// over its sphere mask, one number of the parametrization mapped through a lookup table -
+//   mode 0 mask:     the decal's index (one palette colour per decal)
+//   mode 1 angle:    theta = theta0 - thetaV in (-pi, pi], a cyclic map
+//   mode 2 radius:   r / R in [0, 1] (any estimator), clamped
+//   mode 3 sublayer: the decal's sub-layer (Algorithm 1), one palette colour per sub-layer
+// Opaque; the last decal drawn at a pixel wins, as the decals themselves overlap.
+// #include decal_common.wgsl
+
+@vertex
+fn vs_main(@builtin(vertex_index) vi: u32, @builtin(instance_index) ii: u32) -> DecalVertex {
+    return decal_quad(vi, ii);
+}
+
+fn lut_at(t: f32) -> vec4<f32> {
+    let n = u_view.flags.y;
+    let i = min(u32(clamp(t, 0.0, 1.0) * f32(n - 1u) + 0.5), n - 1u);
+    return sb_lut[i];
+}
+
+@fragment
+fn fs_main(in: DecalVertex) -> @location(0) vec4<f32> {
+    let px = vec2<i32>(in.clip.xy);
+    let decal = sb_decals[in.id];
+    let texel = textureLoad(t_face, px, 0);
+    let p = textureLoad(t_position, px, 0).xyz;
+    let n_p = textureLoad(t_normal, px, 0).xyz;
+    let R = decal_radius(decal);
+    if (texel.x == 0u || length(p - decal.center_radius.xyz) > R) {
+        discard;
+    }
+    if (u_layer.flags.w == 1u && dot(n_p, decal.normal_image.xyz) < u_layer.values.y) {
+        discard;
+    }
+    let n_c = decal.normal_image.xyz;
+    let u_c = decal.tangent_opacity.xyz;
+    let mode = u_view.flags.x;
+    var color: vec4<f32>;
+    if (mode == 0u || mode == 3u) {
+        let k = select(in.id, u32(sb_labels[in.id]), mode == 3u);
+        color = sb_lut[k % u_view.flags.y];
+    } else if (mode == 1u) {
+        var theta_v = 0.0;
+        if (u_layer.flags.y == 1u) {
+            theta_v = deformation_angle(field_at(gbuffer_face(texel), gbuffer_bary(texel)), n_c, u_c);
+        }
+        var theta = decal_angle(p - decal.center_radius.xyz, n_c, u_c) - theta_v;
+        theta = theta - 6.283185307179586 * floor((theta + 3.141592653589793) / 6.283185307179586);
+        color = lut_at((theta + 3.141592653589793) / 6.283185307179586);
+    } else {
+        let r = radial_coordinate(p, n_p, decal.center_radius.xyz, n_c, u_layer.flags.x, u_layer.values.x);
+        color = lut_at(r / R);
+    }
+    return vec4<f32>(color.rgb, 1.0);
+}
