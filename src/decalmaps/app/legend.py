@@ -46,6 +46,8 @@ def legend_image(scene, *, height: int = 1024, width: int = 320, dpi: int = 100)
             continue
         if isinstance(layer, ColormapLayer):
             panels.append(("cmap", layer))
+        elif isinstance(layer, DecalLayer) and layer.debug is not None:
+            panels.append(("debug", layer))
         elif isinstance(layer, DecalLayer) and layer.image_by is not None and _bins(layer, surf):
             panels.append(("decals", layer))
         elif isinstance(layer, PointLayer):
@@ -86,6 +88,33 @@ def legend_image(scene, *, height: int = 1024, width: int = 320, dpi: int = 100)
                 )
                 cb.set_label(layer.scalars, fontsize=10)
                 cb.ax.tick_params(labelsize=8)
+        elif kind == "debug":
+            from ..scene.layers.debug import DEBUG_VIEWS
+
+            view = layer.debug_view(surf)
+            meaning = DEBUG_VIEWS[view.name][2]
+            if view.name in ("angle", "radius"):
+                ax = fig.add_axes([0.12, top - slot * 0.55, 0.76, min(0.035, slot * 0.12)])
+                lo, hi = (-180.0, 180.0) if view.name == "angle" else (0.0, 1.0)
+                cb = fig.colorbar(
+                    plt.cm.ScalarMappable(norm=Normalize(lo, hi), cmap=ListedColormap(view.lut)),
+                    cax=ax,
+                    orientation="horizontal",
+                )
+                label = "theta (degrees)" if view.name == "angle" else f"r / R ({layer.estimator})"
+                cb.set_label(f"debug view: {label}", fontsize=10)
+                cb.ax.tick_params(labelsize=8)
+            else:
+                n = int(view.labels.max()) + 1 if len(view.labels) else 0
+                fig.text(0.05, top - slot * 0.08, f"debug view: {view.name}", fontsize=10, va="top")
+                fig.text(
+                    0.05,
+                    top - slot * 0.08 - 0.03,
+                    f"{meaning}; {n} {'decals' if view.name == 'mask' else 'sub-layers'}",
+                    fontsize=8,
+                    va="top",
+                    wrap=True,
+                )
         elif kind == "decals":
             ranges, name = _bins(layer, surf)
             k = len(ranges)
