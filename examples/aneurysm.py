@@ -17,39 +17,21 @@ import sys
 import numpy as np
 
 import decalmaps as dm
-from decalmaps.research.datasets import data_path
-
-artery = dm.read_mesh(data_path("meshes/aneurysm-artery.vtp"))
-p = (artery.vertices - artery.center) / artery.radius
-pressure = 0.6 * p[:, 2] + 0.25 * np.sin(3 * p[:, 0]) + 0.15 * p[:, 1]
-surf = artery.with_data(point_data={"pressure": pressure})
-
-levels = [dm.colors.to_rgba(c) for c in ("#f2e6f7", "#d9b3e6", "#b97fd1", "#8e44ad", "#5b2c6f")]
-glyphs = dm.DecalMap([dm.glyphs.rings(color="white", n=2, width=0.14, fill=c) for c in levels])
-centers = dm.placement.poisson(surf, count=260, seed=4)
-common = dict(centers=centers, radius=0.55, image_by="pressure")
-base = dm.ColormapLayer("pressure", cmap="Greys", clim=(-3, 3))
-cam = dm.Camera.fit(surf, azimuth=200, elevation=10, up=(0, 0, 1), fov=30, aspect=0.8, margin=0.95)
+from decalmaps.research.case_studies import CREDITS, aneurysm_scene
 
 
-def render(layer):
+def render(method):
     r = dm.Renderer(width=640, height=800)
-    img = r.render(dm.Scene(surf, layers=[base, layer], camera=cam, background="white"))
-    alone = r.render(
-        dm.Scene(surf, layers=[layer], camera=cam, lighting=False, surface_color="black", background="black")
-    )
+    img = r.render(aneurysm_scene(method))
+    glyphs_only = aneurysm_scene(method, with_base=False)
+    glyphs_only.lighting.enabled = False
+    glyphs_only.surface_color = glyphs_only.background = dm.colors.to_rgba("black")
+    alone = r.render(glyphs_only)
     return img, int(np.count_nonzero(alone[..., :3].max(axis=-1) > 40))
 
 
-quads, quad_px = render(dm.DecalLayer(glyphs, method="quads", **common))
-decals, decal_px = render(dm.DecalLayer(glyphs, estimator="isophotic", **common))
+quads, quad_px = render("quads")
+decals, decal_px = render("direct")
 print(f"visible glyph pixels: quads {quad_px}, decals {decal_px} ({quad_px / decal_px:.2f} of the decals')")
 out = sys.argv[1] if len(sys.argv) > 1 else "out/aneurysm.png"
-print(
-    "wrote",
-    dm.save_png(
-        np.concatenate([quads, decals], axis=1),
-        out,
-        metadata={"Credits": "AneuRisk project (case C0015), via KVSlab/VaMPy"},
-    ),
-)
+print("wrote", dm.save_png(np.concatenate([quads, decals], axis=1), out, metadata={"Credits": CREDITS["aneurysm"]}))

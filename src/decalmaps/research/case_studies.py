@@ -1,0 +1,219 @@
+"""The paper's case studies as scenes built from the real data (Sec. 5): the examples render
+them, ``decalmaps figures`` frames them as the paper's figures. Each function returns the scene
+(and what a figure needs to frame it); the data files come through :mod:`.datasets`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..core.colors import to_rgba
+from ..core.io import read_mesh
+from ..decals import glyphs, placement
+from ..decals.decalmap import DecalMap
+from ..decals.decalset import Samples
+from ..scene.camera import Camera
+from ..scene.interaction import ZoomLaw
+from ..scene.layers import ColormapLayer, DecalLayer, Halo, PointLayer
+from ..scene.scene import Lighting, Scene
+from .datasets import data_path
+
+__all__ = [
+    "earth_scene",
+    "earth_maps",
+    "reservoir_scene",
+    "reservoir_maps",
+    "bunny_flow_scene",
+    "aneurysm_scene",
+    "aneurysm_map",
+    "look_at_latlon",
+    "CREDITS",
+]
+
+CREDITS = {
+    "earth": "GPWv4 (CIESIN/SEDAC, CC BY 4.0); USGS earthquakes; GeoNuclearData (ODbL); NASA FIRMS MODIS",
+    "reservoir": "Brugge benchmark (TNO), OPM/ResInsight test model",
+    "bunny": "Stanford bunny: Stanford Computer Graphics Laboratory",
+    "aneurysm": "AneuRisk project (case C0015), via KVSlab/VaMPy",
+}
+
+
+# ---------------------------------------------------------------------- Earth (Sec. 5.1)
+def earth_maps():
+    """(earthquake map, nuclear plant map): 1-4 rings yellow to purple by magnitude bin; a
+    lightning bolt whose green saturates with the number of reactors (5 bins), as in Fig. 11."""
+    quake = DecalMap(
+        [glyphs.rings(color=c, n=k + 1, width=0.1) for k, c in enumerate(["#fdd835", "#fb8c00", "#e53935", "#6a1b9a"])]
+    )
+    greens = [(0.62 - 0.12 * k, 0.78 - 0.06 * k, 0.62 - 0.14 * k) for k in range(5)]
+    plant = DecalMap([glyphs.lightning(color="white", edge_color="#0d260d", fill=g) for g in greens])
+    return quake, plant
+
+
+def earth_scene(*, subdivisions: int = 7, fires: bool = True) -> Scene:
+    """Population density, fires as dots, earthquakes by magnitude, nuclear plants by reactors,
+    radii tied to the zoom (details on demand)."""
+    from . import earth
+
+    surf = earth.globe(subdivisions=subdivisions)
+    quakes, plants = earth.earthquakes(), earth.nuclear_plants()
+    quake_map, plant_map = earth_maps()
+    q_samples, kept = placement.geographic(surf, quakes["lat"], quakes["lon"])
+    bins = np.clip(np.floor((quakes["magnitude"][kept] - 5.5) / 0.5), 0, 3)
+    quake_set = placement.decal_set(surf, q_samples, decal_index=bins, order=quakes["magnitude"][kept])
+    p_samples, kept_p = placement.geographic(surf, plants["lat"], plants["lon"])
+    plant_set = placement.decal_set(surf, p_samples, decal_index=np.clip(plants["reactors"][kept_p] - 1, 0, 4))
+    zoom = ZoomLaw(exponent=1.0, min_scale=0.15, max_scale=2.0)
+    layers = [ColormapLayer("log_density", cmap="Oranges", clim=(0, 3.5), nan_color="#dfe9f2")]
+    if fires:
+        fire = earth.fires(min_confidence=80)
+        layers.append(
+            PointLayer(
+                {"lat": fire["lat"], "lon": fire["lon"]},
+                size=2.5,
+                color="#d50000",
+                opacity=0.8,
+                zoom=ZoomLaw(exponent=0.3, min_scale=0.3, max_scale=2.0),
+            )
+        )
+    layers += [
+        DecalLayer(quake_map, centers=quake_set, radius=0.013, estimator="cosine", zoom=zoom, opacity=0.9),
+        DecalLayer(plant_map, centers=plant_set, radius=0.03, estimator="cosine", zoom=zoom, halo=Halo(opacity=0.4)),
+    ]
+    scene = Scene(
+        surf,
+        layers=layers,
+        camera=Camera.fit(surf, azimuth=75, elevation=12, fov=28),
+        background="black",
+        lighting=Lighting(ambient=0.35, diffuse=0.65, specular=0.06),
+    )
+    scene.camera.zoom(1.35)
+    return scene
+
+
+def look_at_latlon(lat: float, lon: float, distance: float, *, fov: float = 28.0) -> Camera:
+    """A camera above (lat, lon) of the unit globe at ``distance`` from its surface, north up."""
+    target = placement.latlon_to_xyz([lat], [lon])[0]
+    return Camera(position=target * (1.0 + distance), target=target, up=(0.0, 0.0, 1.0), fov=fov)
+
+
+# ---------------------------------------------------------------------- reservoir (Sec. 5.2)
+def reservoir_maps():
+    """(oil arrow map, water arrow map) as the layers tint them: red and blue arrows (Fig. 14a)."""
+    arrow = DecalMap([glyphs.arrow(color="white", edge_color="#202020")])
+    return arrow, "#c62828", "#1565c0"
+
+
+def reservoir_scene(*, step: int = 10, close: bool = True) -> Scene:
+    """Rock type (pastel categories), porosity as normal-map grains placed by importance, oil and
+    water flow as arrows on the two triangles of each quad face, sized and faded by speed, with
+    halos. ``close``: the camera on the crest of the dome, where the oil moves."""
+    from . import reservoir
+
+    files = [data_path(f"reservoir/brugge/BRUGGE_0000.{ext}") for ext in ("EGRID", "INIT", f"X{step:04d}")]
+    field = reservoir.brugge(files[0].parent, step=step)
+    field = field.with_data(
+        cell_data={
+            "oil_log": np.log10(1 + field["oil_speed"].values),
+            "water_log": np.log10(1 + field["water_speed"].values),
+        }
+    )
+    cell = 400.0  # the grid's cell size, about 400 ft
+    tri = placement.face_centers(field)
+    first, second = (Samples(tri.points[k::2], tri.faces[k::2], tri.bary[k::2]) for k in (0, 1))
+    arrow, oil_tint, water_tint = reservoir_maps()
+    flow = dict(
+        radius=0.75 * cell,
+        deform=True,
+        estimator="euclidean",
+        halo=Halo(opacity=0.45, width=0.25),
+        factor=(0.55, 1.0),
+        opacity_factor=(0.25, 1.0),
+    )
+    scene = Scene(
+        field,
+        layers=[
+            ColormapLayer("rock", cmap="Pastel1"),
+            DecalLayer(
+                "sphere_normal",
+                centers="importance",
+                importance="porosity",
+                spacing=(0.7 * cell, 2.2 * cell),
+                radius=0.6 * cell,
+                normal_map=True,
+                opacity=0.8,
+                seed=3,
+            ),
+            DecalLayer(arrow, centers=first, orient="oil", tint=oil_tint, scale="oil_log", opacity="oil_log", **flow),
+            DecalLayer(
+                arrow, centers=second, orient="water", tint=water_tint, scale="water_log", opacity="water_log", **flow
+            ),
+        ],
+        camera=Camera.fit(field, azimuth=-75, elevation=50, fov=30, margin=0.62),
+        lighting=Lighting(ambient=0.35, diffuse=0.65, specular=0.15),
+    )
+    if close:
+        oily = field.triangle_values("oil_speed") > 0.5
+        crest = field.vertices[field.faces[oily]].mean(axis=(0, 1))
+        cam = scene.camera
+        cam.position, cam.target = cam.position + (crest - cam.target), crest
+        cam.zoom(2.6)
+    return scene
+
+
+# ---------------------------------------------------------------------- bunny (Fig. 1a)
+def bunny_flow_scene() -> Scene:
+    """Brush strokes oriented and bent by a synthetic flow on the Stanford bunny, over its speed."""
+    bunny = read_mesh(data_path("meshes/stanford-bunny.obj"))
+    p = (bunny.vertices - bunny.center) / bunny.radius
+    # a swirl about the vertical axis plus a wave, projected on the tangent planes
+    field = np.cross([0.0, 1.0, 0.0], p) + 0.6 * np.column_stack(
+        [np.sin(6 * p[:, 1]), 0 * p[:, 0], np.cos(5 * p[:, 0])]
+    )
+    field -= np.sum(field * bunny.normals, axis=1, keepdims=True) * bunny.normals
+    surf = bunny.with_data(point_data={"flow": field, "speed": np.linalg.norm(field, axis=1)})
+    return Scene(
+        surf,
+        layers=[
+            ColormapLayer("speed", cmap="YlOrBr", clim=(0.0, 3.0)),
+            DecalLayer(
+                DecalMap([glyphs.brush(color="#08306b", seed=k) for k in range(4)]),
+                centers="poisson",
+                n_decals=2600,
+                radius=0.0045,
+                orient="flow",
+                deform=True,
+                estimator="isophotic",
+                image_by="speed",
+                opacity=0.8,
+                seed=2,
+            ),
+        ],
+        camera=Camera.fit(surf, azimuth=80, elevation=15, up=(0, 1, 0), fov=28, margin=1.0),
+    )
+
+
+# ---------------------------------------------------------------------- aneurysm (Fig. 8)
+def aneurysm_map() -> DecalMap:
+    """Five circular glyphs whose saturation rises with the pressure (Fig. 8b)."""
+    levels = [to_rgba(c) for c in ("#f2e6f7", "#d9b3e6", "#b97fd1", "#8e44ad", "#5b2c6f")]
+    return DecalMap([glyphs.rings(color="white", n=2, width=0.14, fill=c) for c in levels])
+
+
+def aneurysm_scene(method: str = "direct", *, with_base: bool = True) -> Scene:
+    """Pressure on the aneurysm wall as glyphs: ``method="quads"`` is the quad-glyph baseline the
+    paper compares against, ``"direct"`` our decals (isophotic)."""
+    artery = read_mesh(data_path("meshes/aneurysm-artery.vtp"))
+    p = (artery.vertices - artery.center) / artery.radius
+    pressure = 0.6 * p[:, 2] + 0.25 * np.sin(3 * p[:, 0]) + 0.15 * p[:, 1]
+    surf = artery.with_data(point_data={"pressure": pressure})
+    centers = placement.poisson(surf, count=260, seed=4)
+    kw = dict(centers=centers, radius=0.55, image_by="pressure")
+    glyph_layer = (
+        DecalLayer(aneurysm_map(), method="quads", **kw)
+        if method == "quads"
+        else DecalLayer(aneurysm_map(), estimator="isophotic", **kw)
+    )
+    base = ColormapLayer("pressure", cmap="Greys", clim=(-3, 3))
+    cam = Camera.fit(surf, azimuth=200, elevation=10, up=(0, 0, 1), fov=30, aspect=0.8, margin=0.95)
+    return Scene(surf, layers=[base, glyph_layer] if with_base else [glyph_layer], camera=cam, background="white")
