@@ -108,3 +108,28 @@ def test_geodesics_are_exact_on_a_plane_and_curvature_on_a_sphere():
     np.testing.assert_allclose(g[near], np.linalg.norm(plane.vertices[near] - plane.vertices[c], axis=1), atol=1e-9)
     sphere = shapes.icosphere(subdivisions=5, radius=2.0)
     assert abs(geodesic.mean_curvature(sphere, 0, 0.3)) == pytest.approx(0.5, rel=0.02)
+
+
+def test_figures_quick_writes_one_image_per_figure(ctx, need, tmp_path):
+    for name in (
+        "meshes/stanford-bunny.obj",
+        "meshes/aneurysm-artery.vtp",
+        "reservoir/brugge/BRUGGE_0000.EGRID",
+        "reservoir/brugge/BRUGGE_0000.INIT",
+        "reservoir/brugge/BRUGGE_0000.X0010",
+        "earth/gpw_v4_population_count_rev11_2020_1_deg.asc",
+        "earth/earthquakes-23k.csv",
+        "earth/nuclear_power_plants.csv",
+        "earth/MODIS_C6_1_Global_7d.csv",
+    ):
+        need(name)
+    pytest.importorskip("resfo")
+    from decalmaps.app.cli import main
+    from decalmaps.research.figures import FIGURES
+
+    assert main(["figures", "--quick", "--out", str(tmp_path)]) == 0
+    md = (tmp_path / "paper-figures.md").read_text()
+    for f in FIGURES:
+        w, h = _image_size(tmp_path / f"fig{f.number}.png")
+        assert w > 150 and h > 60  # fig. 11 is a row of decal images, the others rendered panels
+        assert f"## Fig. {f.number}" in md and f"](fig{f.number}.png)" in md

@@ -363,6 +363,16 @@ def _build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-gpu", action="store_true", help="analytic part only (no GPU rows, no figures)")
 
     p = sub.add_parser(
+        "figures",
+        help="render every figure of the paper from the real data (docs/paper-figures.md)",
+        description="Reproduce the paper's figures side by side with their captions; needs the datasets "
+        "(decalmaps data fetch) and writes one PNG per figure.",
+    )
+    p.add_argument("--out", default="docs/figures", help="output folder (default docs/figures)")
+    p.add_argument("--quick", action="store_true", help="small panels and meshes (for the tests)")
+    p.add_argument("--only", nargs="*", default=None, metavar="N", help="only these figure numbers (e.g. 1 7)")
+
+    p = sub.add_parser(
         "data",
         help="list or download the datasets of the tests, examples and case studies",
         description="Datasets are found in $DECALMAPS_DATA, else downloaded once into the cache "
@@ -455,6 +465,14 @@ def _cmd_view(args):
         print(f"wrote {args.screenshot} after {v.frames} frames ({v.frame_ms:.0f} ms/frame)")
 
 
+def _cmd_figures(args):
+    from ..core.output import check_output
+    from ..research.figures import make_figures
+
+    check_output(args.out, folder=True, what="--out")
+    make_figures(out_dir=args.out, quick=args.quick, only=args.only)
+
+
 def _cmd_data(args):
     from ..research import datasets
 
@@ -539,6 +557,7 @@ def main(argv=None) -> int:
             "bench": _cmd_bench,
             "study": _cmd_study,
             "data": _cmd_data,
+            "figures": _cmd_figures,
             "info": _cmd_info,
         }
         commands[args.command](args)

@@ -485,7 +485,8 @@ class DecalLayer(Layer):
             if not np.isfinite(deform_values).all():
                 raise DecalmapsError(f"deform: vector field {self.orient!r} contains NaN or inf")
             deform_values = np.asarray(deform_values, np.float32)
-            _warn_if_vanishing(deform_values, f"deform: the vector field {self.orient!r}", "vertices or faces")
+            if not self._fades_by_data():
+                _warn_if_vanishing(deform_values, f"deform: the vector field {self.orient!r}", "vertices or faces")
         if self.order is not None and not isinstance(self.order, str):
             ds.order = per_decal(self.order, ds, surface, "order", None, (0, 1))
         ds = ds.sorted()
@@ -555,14 +556,23 @@ class DecalLayer(Layer):
                 raise DecalmapsError(f"orient: attribute {o!r} is {att.kind}, need a vector field")
             V = ds.data[o]
             tangential = V - np.sum(V * ds.normal, axis=1, keepdims=True) * ds.normal
-            _warn_if_vanishing(
-                tangential, f"orient: the vector field {o!r}", "decal centres", "those decals keep the default frame"
-            )
+            if not self._fades_by_data():
+                _warn_if_vanishing(
+                    tangential,
+                    f"orient: the vector field {o!r}",
+                    "decal centres",
+                    "those decals keep the default frame",
+                )
             return param.orient_by_field(V, ds.normal, base)
         d = np.asarray(o, dtype=np.float64)
         if d.shape != (3,) or not np.isfinite(d).all() or not np.any(d):
             raise DecalmapsError(f"orient must be None, 'random', an attribute name or a non-zero (x, y, z), got {o!r}")
         return param.tangent_frame(ds.normal, direction=d)
+
+    def _fades_by_data(self) -> bool:
+        """Size or opacity mapped from data: where a field vanishes, its decals shrink or fade on
+        purpose (the reservoir's still aquifer), so a vanishing field is no sign of a mistake."""
+        return isinstance(self.scale, str) or isinstance(self.opacity, str)
 
     def image_names(self) -> tuple[str, ...]:
         """The attributes that pick the image (empty when the image is fixed)."""
