@@ -204,6 +204,10 @@ def test_window_shows_the_surface_and_reacts_to_input(ctx, xvfb, tmp_path):
     after = v.renderer.read_output()
     assert np.abs(after.astype(int) - before.astype(int)).mean() > 5
     est = v.scene.layers[1].estimator
+    v.key("d")
+    assert v.scene.layers[1].debug == "mask" and "debug view: mask" in v.overlay_text
+    v.key("d")
+    assert v.scene.layers[1].debug == "angle"
     v.key("e")
     assert v.scene.layers[1].estimator != est
     v.key("1")
