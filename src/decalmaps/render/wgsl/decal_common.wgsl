@@ -60,6 +60,25 @@ fn uv_gradient(decal: Decal, px: vec2<i32>, step: vec2<i32>, p: vec3<f32>) -> ve
     return 0.5 / decal_radius(decal) * vec2<f32>(dot(dp, u_c), dot(dp, cross(decal.normal_image.xyz, u_c)));
 }
 
+// The G-buffer at pixel `px` and whether it lies in decal `decal`'s sphere (and passes the
+// optional normal guard): the first step of every decal shader.
+struct PixelPoint {
+    texel: vec4<u32>,
+    p: vec3<f32>,    // world
+    n_p: vec3<f32>,  // world, unit
+    inside: bool,
+};
+
+fn pixel_point(decal: Decal, px: vec2<i32>) -> PixelPoint {
+    var out: PixelPoint;
+    out.texel = textureLoad(t_face, px, 0);
+    out.p = textureLoad(t_position, px, 0).xyz;
+    out.n_p = textureLoad(t_normal, px, 0).xyz;
+    out.inside = out.texel.x != 0u && length(out.p - decal.center_radius.xyz) <= decal_radius(decal)
+        && !(u_layer.flags.w == 1u && dot(out.n_p, decal.normal_image.xyz) < u_layer.values.y);
+    return out;
+}
+
 struct DecalHit {
     texel: vec4<f32>,    // the decal map sampled at the pixel (premultiplied), zero outside
     theta_v: f32,        // deformation angle at the pixel

@@ -10,14 +10,14 @@ fn vs_main(@builtin(vertex_index) vi: u32, @builtin(instance_index) ii: u32) -> 
 
 @fragment
 fn fs_main(in: DecalVertex) -> @location(0) vec4<f32> {
-    let px = vec2<i32>(in.clip.xy);
     let decal = sb_decals[in.id];
-    let texel = textureLoad(t_face, px, 0);
-    let p = textureLoad(t_position, px, 0).xyz;
-    let n_p = textureLoad(t_normal, px, 0).xyz;
-    if (texel.x == 0u || length(p - decal.center_radius.xyz) > decal_radius(decal)) {
+    let q = pixel_point(decal, vec2<i32>(in.clip.xy));
+    if (!q.inside) {
         discard;
     }
+    let p = q.p;
+    let n_p = q.n_p;
+    let texel = q.texel;
     let r = radial_coordinate(p, n_p, decal.center_radius.xyz, decal.normal_image.xyz,
                               u_layer.flags.x, u_layer.values.x);
     let uv = decal_uv_at(decal, p, n_p, texel);

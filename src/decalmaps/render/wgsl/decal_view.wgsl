@@ -20,18 +20,15 @@ fn lut_at(t: f32) -> vec4<f32> {
 
 @fragment
 fn fs_main(in: DecalVertex) -> @location(0) vec4<f32> {
-    let px = vec2<i32>(in.clip.xy);
     let decal = sb_decals[in.id];
-    let texel = textureLoad(t_face, px, 0);
-    let p = textureLoad(t_position, px, 0).xyz;
-    let n_p = textureLoad(t_normal, px, 0).xyz;
+    let q = pixel_point(decal, vec2<i32>(in.clip.xy));
+    if (!q.inside) {
+        discard;
+    }
+    let p = q.p;
+    let n_p = q.n_p;
+    let texel = q.texel;
     let R = decal_radius(decal);
-    if (texel.x == 0u || length(p - decal.center_radius.xyz) > R) {
-        discard;
-    }
-    if (u_layer.flags.w == 1u && dot(n_p, decal.normal_image.xyz) < u_layer.values.y) {
-        discard;
-    }
     let n_c = decal.normal_image.xyz;
     let u_c = decal.tangent_opacity.xyz;
     let mode = u_view.flags.x;

@@ -95,6 +95,20 @@ class Layer:
             raise DecalmapsError(f"opacity must be in [0, 1], got {value}")
         return v
 
+    def _check_cmap(self, value):
+        return cmap_value("cmap", value)
+
+    def _check_clim(self, value):
+        return clim_value("clim", value)
+
+    def _check_max_distance(self, value):
+        if value is None:
+            return None
+        v = number("max_distance", value)
+        if not (np.isfinite(v) and v > 0):
+            raise DecalmapsError(f"max_distance must be > 0, got {value}")
+        return v
+
     def _check_zoom(self, value):
         if value is not None and not isinstance(value, ZoomLaw):
             raise DecalmapsError(f"zoom must be a ZoomLaw or None, got {type(value).__name__}")

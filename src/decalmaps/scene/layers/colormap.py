@@ -14,7 +14,7 @@ import numpy as np
 from ...core.colors import apply_lut, colormap_lut, palette, to_rgba
 from ...core.errors import DecalmapsError
 from ...core.limits import MAX_CATEGORIES
-from .base import Layer, clim_value, cmap_value, number
+from .base import Layer, number
 from .mapping import value_range
 
 __all__ = ["ColormapLayer", "ColormapDescription"]
@@ -104,12 +104,6 @@ class ColormapLayer(Layer):
         if not isinstance(value, str):
             raise DecalmapsError(f"scalars must be an attribute name, got {type(value).__name__}")
         return value
-
-    def _check_clim(self, value):
-        return clim_value("clim", value)
-
-    def _check_cmap(self, value):
-        return cmap_value("cmap", value)
 
     def _check_categorical(self, value):
         if value is not None and not isinstance(value, (bool, np.bool_)):

@@ -236,14 +236,6 @@ class DecalLayer(Layer):
         check_memory(int(value) * BYTES_PER_DECAL, f"n_decals = {int(value):,}")
         return int(value)
 
-    def _check_max_distance(self, value):
-        if value is None:
-            return None
-        v = number("max_distance", value)
-        if not (np.isfinite(v) and v > 0):
-            raise DecalmapsError(f"max_distance must be > 0, got {value}")
-        return v
-
     def _check_seed(self, value):
         if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 0:
             raise DecalmapsError(f"seed must be an integer >= 0, got {value!r}")

@@ -10,7 +10,7 @@ from ...core.colors import to_rgba
 from ...core.errors import DecalmapsError
 from ...decals import placement
 from ...decals.decalset import DecalSet, Samples
-from .base import Layer, clim_value, cmap_value, float_array, number
+from .base import Layer, float_array
 from .mapping import tints
 
 __all__ = ["PointLayer", "PointDescription"]
@@ -80,12 +80,6 @@ class PointLayer(Layer):
             to_rgba(value, name="color")
         return value
 
-    def _check_cmap(self, value):
-        return cmap_value("cmap", value)
-
-    def _check_clim(self, value):
-        return clim_value("clim", value)
-
     def _check_points(self, value):
         if isinstance(value, (Samples, dict)):
             if isinstance(value, dict) and set(value) != {"lat", "lon"}:
@@ -95,14 +89,6 @@ class PointLayer(Layer):
         if arr.ndim != 2 or arr.shape[1] != 3 or len(arr) == 0 or not np.isfinite(arr).all():
             raise DecalmapsError(f"points must be a non-empty finite (n, 3) array, got shape {arr.shape}")
         return arr
-
-    def _check_max_distance(self, value):
-        if value is None:
-            return None
-        v = number("max_distance", value)
-        if not (np.isfinite(v) and v > 0):
-            raise DecalmapsError(f"max_distance must be > 0, got {value}")
-        return v
 
     def _describe(self, surface) -> PointDescription:
         p = self.points
