@@ -15,11 +15,7 @@ fn fs_main(in: DecalVertex) -> @location(0) vec4<f32> {
     if (!q.inside) {
         discard;
     }
-    let p = q.p;
-    let n_p = q.n_p;
-    let texel = q.texel;
-    let r = radial_coordinate(p, n_p, decal.center_radius.xyz, decal.normal_image.xyz,
+    let r = radial_coordinate(q.p, q.n_p, decal.center_radius.xyz, decal.normal_image.xyz,
                               u_layer.flags.x, u_layer.values.x);
-    let uv = decal_uv_at(decal, p, n_p, texel);
-    return vec4<f32>(r, uv, 1.0);
+    return vec4<f32>(r, decal_uv_at(decal, q.p, q.n_p, q.texel), 1.0);
 }
