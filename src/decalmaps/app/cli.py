@@ -363,6 +363,23 @@ def _build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-gpu", action="store_true", help="analytic part only (no GPU rows, no figures)")
 
     p = sub.add_parser(
+        "animate",
+        help="render a movie: an orbit of a spec's scene or the demo (.mp4, .gif or a folder of PNGs)",
+        description="Render an orbit of SPEC (a .toml scene) or the demo into a movie; frames can be rendered "
+        "on several local processes (--workers) or an existing Dask cluster (--scheduler), in order, "
+        "byte-identical to a serial run on the same device.",
+    )
+    p.add_argument("scene", help="a scene spec (.toml) or 'demo'")
+    p.add_argument("-o", "--output", required=True, help="OUT.mp4, OUT.gif, or a folder for numbered PNG frames")
+    p.add_argument("--frames", type=int, default=48, help="number of frames (default 48)")
+    p.add_argument("--fps", type=float, default=24.0, help="frames per second (default 24)")
+    p.add_argument("--orbit", type=float, default=360.0, metavar="DEGREES", help="turn of the camera (default 360)")
+    p.add_argument("--width", type=int, default=640, help="frame width in pixels (default 640)")
+    p.add_argument("--height", type=int, default=512, help="frame height in pixels (default 512)")
+    p.add_argument("--workers", type=int, default=1, help="local worker processes on a Dask LocalCluster")
+    p.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT", help="an existing Dask scheduler")
+
+    p = sub.add_parser(
         "figures",
         help="render every figure of the paper from the real data (docs/paper-figures.md)",
         description="Reproduce the paper's figures side by side with their captions; needs the datasets "
@@ -465,6 +482,30 @@ def _cmd_view(args):
         print(f"wrote {args.screenshot} after {v.frames} frames ({v.frame_ms:.0f} ms/frame)")
 
 
+def _cmd_animate(args):
+    from ..scene.camera_path import orbit
+    from .batch import Progress, render_frames, scene_from_ref
+    from .movie import check_movie_path, write_movie
+
+    kind = check_movie_path(args.output)
+    if args.frames < 1 or args.fps <= 0 or args.workers < 1:
+        raise DecalmapsError("--frames and --workers must be >= 1 and --fps > 0")
+    if kind == "mp4" and (args.width % 2 or args.height % 2):
+        raise DecalmapsError(f"an .mp4 needs an even --width and --height, got {args.width}x{args.height}")
+    scene = scene_from_ref(args.scene)  # validated here, before any worker starts
+    cams = orbit(scene.camera, args.frames, degrees=args.orbit)
+    frames = render_frames(
+        args.scene,
+        cams,
+        size=(args.width, args.height),
+        workers=args.workers,
+        scheduler=args.scheduler,
+        progress=Progress("animate"),
+    )
+    path = write_movie(frames, args.output, fps=args.fps)
+    print(f"wrote {path} ({args.frames} frames, {kind})")
+
+
 def _cmd_figures(args):
     from ..core.output import check_output
     from ..research.figures import make_figures
@@ -558,6 +599,7 @@ def main(argv=None) -> int:
             "study": _cmd_study,
             "data": _cmd_data,
             "figures": _cmd_figures,
+            "animate": _cmd_animate,
             "info": _cmd_info,
         }
         commands[args.command](args)

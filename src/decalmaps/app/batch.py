@@ -1,0 +1,120 @@
+"""Frames rendered in batches, serially or on a Dask cluster, always returned in order.
+
+The scene travels as a *reference* - ``"demo"`` or the path of a spec file - never as pickled GPU
+objects: each worker builds the scene and one Renderer the first time it sees the reference and
+keeps them for every frame it is given, so a frame costs only its camera. ``workers=N`` starts a
+local cluster (processes, one thread each: a GPU device per process) and stops it afterwards;
+``scheduler="tcp://host:port"`` uses an existing cluster (dask-jobqueue on SLURM, dask-kubernetes)
+whose workers have decalmaps installed and can read the spec's files.
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import numpy as np
+
+from ..core.errors import DecalmapsError
+
+__all__ = ["scene_from_ref", "render_frames", "camera_state"]
+
+_WORKER = {}  # per process: (ref, size) -> (scene, renderer)
+
+
+def scene_from_ref(ref: str):
+    """The scene a reference names: ``"demo"`` or a spec file (.toml)."""
+    if ref == "demo":
+        from .demo import demo_scene
+
+        return demo_scene()
+    if not str(ref).lower().endswith(".toml"):
+        raise DecalmapsError(f"a batch scene is 'demo' or a spec file (.toml), got {ref!r}")
+    from ..scene.spec import scene_from_spec
+
+    return scene_from_spec(ref)[0]
+
+
+def camera_state(cam) -> tuple:
+    return (tuple(cam.position), tuple(cam.target), tuple(cam.up), float(cam.fov))
+
+
+def _render_frame(ref: str, size: tuple, state: tuple) -> np.ndarray:
+    from ..render import Renderer
+    from ..scene.camera import Camera
+
+    key = (ref, size)
+    if key not in _WORKER:
+        _WORKER.clear()  # one scene per worker at a time: free the previous one's GPU memory
+        _WORKER[key] = (scene_from_ref(ref), Renderer(width=size[0], height=size[1]))
+    scene, renderer = _WORKER[key]
+    pos, target, up, fov = state
+    return renderer.render(scene, camera=Camera(position=pos, target=target, up=up, fov=fov))
+
+
+def render_frames(
+    ref: str, cameras, *, size=(1280, 1024), workers: int = 1, scheduler: str | None = None, progress=None
+):
+    """Yield the frames (uint8 RGBA) of ``cameras`` in order; ``progress(done, total)`` after each."""
+    states = [camera_state(c) for c in cameras]
+    total = len(states)
+    size = (int(size[0]), int(size[1]))
+    if workers <= 1 and scheduler is None:
+        for k, s in enumerate(states):
+            yield _render_frame(str(ref), size, s)
+            if progress:
+                progress(k + 1, total)
+        return
+    from dask.distributed import Client, LocalCluster
+
+    cluster = None
+    if scheduler is None:
+        cluster = LocalCluster(n_workers=int(workers), threads_per_worker=1, processes=True, dashboard_address=None)
+    client = Client(cluster if cluster is not None else scheduler)
+    try:
+        if cluster is None:  # an existing cluster's workers must import the package and read the files
+            client.run(lambda: __import__("decalmaps"))
+        futures = client.map(_render_frame, [str(ref)] * total, [size] * total, states, pure=False)
+        for k, f in enumerate(futures):  # gathered in order; later frames render meanwhile
+            yield f.result()
+            f.release()
+            if progress:
+                progress(k + 1, total)
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+class Progress:
+    """A one-line progress bar on a terminal, a line every 10% elsewhere."""
+
+    def __init__(self, label: str, stream=None):
+        import sys
+
+        self.label, self.stream, self.t0, self.last = label, stream or sys.stderr, time.perf_counter(), -1
+
+    def __call__(self, done: int, total: int):
+        frac = done / max(total, 1)
+        el = time.perf_counter() - self.t0
+        rate = done / el if el > 0 else 0.0
+        if getattr(self.stream, "isatty", lambda: False)():
+            bar = "#" * int(30 * frac)
+            self.stream.write(f"\r{self.label} [{bar:<30}] {done}/{total} {rate:.1f} frames/s")
+            if done == total:
+                self.stream.write("\n")
+        elif int(frac * 10) > self.last or done == total:
+            self.last = int(frac * 10)
+            self.stream.write(f"{self.label}: {done}/{total} frames ({rate:.1f} frames/s)\n")
+        self.stream.flush()
+
+
+def movie_kind(out) -> str:
+    """``mp4``, ``gif`` or ``frames`` (a folder of numbered PNGs) from the output path."""
+    p = Path(out)
+    suffix = p.suffix.lower()
+    if suffix in (".mp4", ".gif"):
+        return suffix[1:]
+    if suffix == "" or str(out).endswith(("/", "\\")) or p.is_dir():
+        return "frames"
+    raise DecalmapsError(f"-o {out}: a movie is .mp4, .gif or a folder for PNG frames, not {suffix!r}")

@@ -1,0 +1,81 @@
+"""Movie output: an .mp4 (ffmpeg from imageio-ffmpeg), an animated .gif, or a folder of numbered
+PNG frames, written as atomically as images are: a movie is encoded into a temporary file beside
+the target and renamed over it when complete; each PNG frame is written atomically, and a frame
+folder is only filled once every frame has rendered without error in a temporary folder."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from ..core.errors import DecalmapsError
+from ..core.output import check_output
+from .batch import movie_kind
+
+__all__ = ["write_movie", "check_movie_path"]
+
+
+def check_movie_path(out):
+    kind = movie_kind(out)
+    check_output(out, folder=kind == "frames", suffixes=None if kind == "frames" else (f".{kind}",), what="-o")
+    return kind
+
+
+def write_movie(frames, out, *, fps: float = 24.0) -> str:
+    """Write an iterable of (h, w, 3|4) uint8 frames to ``out``; returns the path."""
+    kind = check_movie_path(out)
+    p = Path(out)
+    p.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{p.name}.", suffix=".part", dir=p.parent))
+    try:
+        if kind == "frames":
+            from .image import save_image
+
+            n = 0
+            for n, frame in enumerate(frames, 1):
+                save_image(frame, tmp / f"frame_{n - 1:05d}.png")
+            if n == 0:
+                raise DecalmapsError("no frames to write")
+            p.mkdir(parents=True, exist_ok=True)
+            for f in sorted(tmp.iterdir()):
+                os.replace(f, p / f.name)
+            for old in p.glob("frame_*.png"):  # a longer earlier run's frames would play on after ours
+                if old.stem[6:].isdigit() and int(old.stem[6:]) >= n:
+                    old.unlink()
+            return str(p)
+        target = tmp / f"movie.{kind}"
+        if kind == "mp4":
+            import imageio_ffmpeg
+
+            writer = None
+            for frame in frames:
+                rgb = np.ascontiguousarray(np.asarray(frame)[..., :3])
+                if writer is None:
+                    h, w = rgb.shape[:2]
+                    if w % 2 or h % 2:
+                        raise DecalmapsError(f"an .mp4 needs an even width and height, got {w}x{h}")
+                    writer = imageio_ffmpeg.write_frames(
+                        str(target), (w, h), fps=fps, quality=8, macro_block_size=2, ffmpeg_log_level="error"
+                    )
+                    writer.send(None)
+                writer.send(rgb)
+            if writer is None:
+                raise DecalmapsError("no frames to write")
+            writer.close()
+        else:
+            from PIL import Image
+
+            images = [Image.fromarray(np.ascontiguousarray(np.asarray(f)[..., :3])) for f in frames]
+            if not images:
+                raise DecalmapsError("no frames to write")
+            images[0].save(target, save_all=True, append_images=images[1:], duration=int(round(1000 / fps)), loop=0)
+        with open(target, "rb") as fh:
+            os.fsync(fh.fileno())
+        os.replace(target, p)
+        return str(p)
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
