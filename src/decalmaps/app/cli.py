@@ -342,8 +342,9 @@ def _build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument(
         "name",
-        choices=["table1", "placement"],
-        help="table1: the paper's Table 1 (sub-layers vs direct); placement: sampling strategies",
+        choices=["table1", "placement", "animate"],
+        help="table1: the paper's Table 1 (sub-layers vs direct); placement: sampling strategies; "
+        "animate: batch rendering serially and on 1 and 2 Dask workers",
     )
     p.add_argument("--quick", action="store_true", help="the smallest case at 320x256 (for CI)")
     p.add_argument("--frames", type=int, default=5, help="frames timed per case (median reported)")
@@ -533,6 +534,10 @@ def _cmd_bench(args):
     check_output(args.out, folder=True, what="--out")
     if args.name == "table1":
         bench.table1(out_dir=args.out, quick=args.quick, frames=args.frames)
+    elif args.name == "animate":
+        from ..research.bench_animate import animate_bench
+
+        animate_bench(out_dir=args.out, quick=args.quick)
     else:
         bench.placement_bench(out_dir=args.out, quick=args.quick)
 
