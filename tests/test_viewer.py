@@ -322,3 +322,31 @@ def test_view_command_exits_with_the_message_not_a_hang(xvfb, tmp_path):
         "decalmaps: error: no display to open a window on (DISPLAY and WAYLAND_DISPLAY are unset); use "
         "`decalmaps render` for an image, or run the viewer under xvfb-run"
     )
+
+
+def test_viewer_plays_and_steps_a_timeline(ctx, xvfb):
+    from rendercanvas.glfw import RenderCanvas
+
+    from decalmaps.app.viewer import Viewer
+
+    s = shapes.icosphere(subdivisions=3)
+    tl = dm.Timeline(s, point_data={"w": np.stack([s.vertices[:, 2] * k for k in range(1, 4)])}, labels=["a", "b", "c"])
+    scene = dm.Scene(s, timeline=tl, layers=[dm.ColormapLayer("w", clim=(-3, 3))])
+    canvas = RenderCanvas(size=(96, 96), update_mode="ondemand")
+    v = Viewer(scene, canvas=canvas, context=ctx)
+    canvas.force_draw()
+    first = v.renderer.read_output()
+    v.key("ArrowRight")
+    assert v.step == 1 and "step 2/3: b" in v.overlay_text
+    canvas.force_draw()
+    assert not np.array_equal(v.renderer.read_output(), first)
+    v.key("ArrowLeft")
+    v.key("ArrowLeft")
+    assert v.step == 2
+    v.key(" ")
+    assert v.playing
+    canvas.force_draw()
+    assert v.step == 0  # playing advances one step a frame, wrapping
+    v.key(" ")
+    assert not v.playing
+    v.close()

@@ -27,6 +27,7 @@ from .scene.layers import ColormapLayer, DecalLayer, Halo, PointLayer
 from .scene.scene import FRONTENDS as _FRONTENDS
 from .scene.scene import Lighting, Scene
 from .scene.spec import SceneSpec, build_scene, load_spec
+from .scene.timeline import Timeline
 
 _frontends.install(_FRONTENDS)
 
@@ -51,6 +52,7 @@ __all__ = [
     "Scene",
     "SceneSpec",
     "Surface",
+    "Timeline",
     "Viewer",
     "ZoomLaw",
     "as_surface",

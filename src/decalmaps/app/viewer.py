@@ -30,6 +30,7 @@ HELP = """decalmaps viewer
   wheel        zoom           click              pick (point, face, decal)
   R reset view   F fit   1-9 toggle layer   E next radial estimator
   D debug view (mask, angle, radius, sub-layer)   L lighting
+  Space play / pause time   Left / Right previous / next step
   S screenshot   H this help   Q / Esc quit"""
 
 
@@ -103,6 +104,8 @@ class Viewer:
         self.screenshot, self.exit_after = screenshot, exit_after
         self.overlay_text = ""
         self.last_pick = None
+        self.playing = False
+        self.step = 0  # the timeline step, or the frame of the event clock
         self._drag = None
         self._blit = None
         self._screenshots = 0
@@ -169,7 +172,9 @@ class Viewer:
             r.resize(w, h)
             self.controller.aspect = w / h
         t0 = time.perf_counter()
-        r.render(self.scene, read=False)
+        if self.playing:
+            self.step = (self.step + 1) % self.n_steps
+        r.render(self.current_scene(), read=False)
         pipeline, bg = self._blit_resources()
         target = self.present.get_current_texture()
         enc = self.ctx.device.create_command_encoder()
@@ -186,7 +191,10 @@ class Viewer:
             for l in self.scene.layers
             if isinstance(l, DecalLayer) and l.visible
         )
-        self.canvas.set_title(f"{self.title} - {self.frame_ms:.0f} ms/frame, {n} decals")
+        when = f", {self.step_label()}" if self.n_steps > 1 else ""
+        self.canvas.set_title(f"{self.title} - {self.frame_ms:.0f} ms/frame, {n} decals{when}")
+        if self.playing:
+            self.canvas.request_draw()
         if self.exit_after is not None:
             if self.frames >= self.exit_after:
                 if self.screenshot:
@@ -228,10 +236,50 @@ class Viewer:
         elif kind == "close":
             self.renderer.release()
 
+    # ------------------------------------------------------------------ time
+    def _event_range(self):
+        times = [np.asarray(layer.times) for layer in self.scene.layers if getattr(layer, "times", None) is not None]
+        if not times:
+            return None
+        return float(min(t.min() for t in times)), float(max(t.max() for t in times))
+
+    @property
+    def n_steps(self) -> int:
+        """Steps the viewer plays through: the timeline's, or 100 frames of the event clock."""
+        if self.scene.timeline is not None:
+            return self.scene.n_steps
+        return 100 if self._event_range() is not None else 1
+
+    def step_label(self) -> str:
+        if self.scene.timeline is not None:
+            return f"step {self.step + 1}/{self.n_steps}: {self.scene.timeline.labels[self.step]}"
+        lo, hi = self._event_range()
+        return f"time {lo + (hi - lo) * self.step / max(self.n_steps - 1, 1):.4g}"
+
+    def current_scene(self):
+        """The scene at the viewer's step: a timeline's step, or the event clock's time."""
+        if self.scene.timeline is not None:
+            return self.scene.at_step(self.step)
+        rng = self._event_range()
+        if rng is not None:
+            self.scene.set_time(rng[0] + (rng[1] - rng[0]) * self.step / max(self.n_steps - 1, 1))
+        return self.scene
+
     def key(self, key: str) -> None:
         """Act on a key as the window would (also for scripts and tests)."""
         k = key.lower() if len(key) == 1 else key
         layers = self.scene.layers
+        if k == " " and self.n_steps > 1:
+            self.playing = not self.playing
+            self.overlay_text = f"{'playing' if self.playing else 'paused'}: {self.step_label()}"
+            self.request()
+            return
+        if k in ("ArrowRight", "ArrowLeft") and self.n_steps > 1:
+            self.playing = False
+            self.step = (self.step + (1 if k == "ArrowRight" else -1)) % self.n_steps
+            self.overlay_text = self.step_label()
+            self.request()
+            return
         if k in ("q", "Escape"):
             self.close()
             return

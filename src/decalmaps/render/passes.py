@@ -61,7 +61,23 @@ def _encode_colormap(r, enc, layer, desc, res, cam, scene) -> None:
     _draw(_pass(r, enc, "albedo"), r.pipeline("colormap"), res.bind_group, 3)
 
 
+def _apply_fade(r, res, times, layer, column, base, buffer) -> None:
+    """Events: the records' opacity times each event's fade at the layer's clock (uploaded only
+    when it changed)."""
+    if times is None:
+        return
+    from ..scene.timeline import event_fade
+
+    fade = event_fade(times, layer.time, layer.window)
+    if res.fade is not None and np.array_equal(fade, res.fade):
+        return
+    res.fade = fade
+    column[:] = base * fade
+    gpu.write(r.device, buffer, res.records)
+
+
 def _encode_points(r, enc, layer, desc, res, cam, scene) -> None:
+    _apply_fade(r, res, desc.times, layer, res.records["color"][:, 3], res.base_alpha, res.points)
     scale = 1.0 / zoom_scale(r, layer, cam, scene)
     if res.params["values"][0] != scale:
         res.params["values"][0] = scale
@@ -75,6 +91,9 @@ def update_decal_params(r, layer, res, cam, scene) -> None:
     from ..decals.param import ESTIMATORS
 
     res.radius_scale = zoom_scale(r, layer, cam, scene)
+    desc = layer.describe(scene.surface)
+    times = desc.decals.data.get("_time") if getattr(layer, "times", None) is not None else None
+    _apply_fade(r, res, times, layer, res.records["tangent_opacity"][:, 3], res.base_opacity, res.decals)
     params = res.params.copy()
     params["flags"][0] = ESTIMATORS.index(layer.estimator)
     params["values"][0], params["values"][2], params["values"][3] = layer.b, res.radius_scale, layer.quad_offset

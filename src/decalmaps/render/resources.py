@@ -170,6 +170,9 @@ class PointResources:
     points: object
     bind_group: object
     nbytes: int
+    records: np.ndarray = None
+    base_alpha: np.ndarray = None
+    fade: np.ndarray = None
 
     @classmethod
     def build(cls, renderer, desc, sres) -> "PointResources":
@@ -183,7 +186,9 @@ class PointResources:
         params["values"] = [1.0, 0, 0, 0]
         uni, buf = gpu.uniform(device, params), gpu.storage(device, data)
         bg = renderer.bind_group("points", u_camera=renderer.camera_buffer, u_points=uni, sb_points=buf)
-        return cls(n, params, uni, buf, bg, data.nbytes)
+        res = cls(n, params, uni, buf, bg, data.nbytes)
+        res.records, res.base_alpha = data, data["color"][:, 3].copy()
+        return res
 
     def release(self):
         _destroy(self.uniform, self.points)
@@ -203,6 +208,9 @@ class DecalResources:
     bindings: dict  # the shared decal bindings, by name (layout._DECAL)
     nbytes: int
     radius_scale: float = 1.0  # the zoom law's factor of the last frame (picking reads it)
+    records: np.ndarray = None  # the decal records as uploaded (events rewrite their opacity)
+    base_opacity: np.ndarray = None
+    fade: np.ndarray = None  # the event fade of the last frame
     bind_group: object = None  # direct / quads / normal passes
     sublayers: object = None  # SublayerResources for method "sublayers"
     view_groups: dict = field(default_factory=dict)  # debug view name -> (view, bind group, buffers)
@@ -261,6 +269,7 @@ class DecalResources:
         }
         nbytes = data.nbytes + field_values.nbytes + sum(lv.nbytes // 4 for lv in levels)  # rgba8 on the GPU
         res = cls(n, params, uni, decals_buf, field_buf, tex, bindings, nbytes)
+        res.records, res.base_opacity = data, data["tangent_opacity"][:, 3].copy()
         if desc.method == "sublayers":
             from .sublayer_pass import SublayerResources
 

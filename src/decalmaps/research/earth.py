@@ -91,13 +91,29 @@ def _read_csv(path):
 
 
 def earthquakes(*, min_magnitude: float = 5.5) -> dict:
-    """USGS earthquakes M >= 5.5, 1965-2016: ``lat``, ``lon``, ``magnitude`` arrays."""
+    """USGS earthquakes M >= 5.5, 1965-2016: ``lat``, ``lon``, ``magnitude`` and ``year`` (a
+    decimal year, e.g. 1965.5 for the start of July) arrays."""
     rows = _read_csv(_path("earthquakes-23k.csv"))
     lat = np.array([float(r["Latitude"]) for r in rows])
     lon = np.array([float(r["Longitude"]) for r in rows])
     mag = np.array([float(r["Magnitude"]) for r in rows])
+    year = np.array([_decimal_year(r["Date"]) for r in rows])
     keep = mag >= min_magnitude
-    return {"lat": lat[keep], "lon": lon[keep], "magnitude": mag[keep]}
+    return {"lat": lat[keep], "lon": lon[keep], "magnitude": mag[keep], "year": year[keep]}
+
+
+def _decimal_year(date: str) -> float:
+    """'MM/DD/YYYY' or an ISO time stamp ('YYYY-MM-DDT...') as a decimal year."""
+    import datetime as dt
+
+    if "T" in date:
+        d = dt.date.fromisoformat(date[:10])
+    else:
+        m, day, y = (int(x) for x in date.split("/"))
+        d = dt.date(y, m, day)
+    start = dt.date(d.year, 1, 1)
+    days = (dt.date(d.year + 1, 1, 1) - start).days
+    return d.year + (d - start).days / days
 
 
 def nuclear_plants(*, status=("Operational",)) -> dict:

@@ -81,7 +81,16 @@ class Scene:
         lighting=True,
         background="white",
         surface_color="lightgray",
+        timeline=None,
     ):
+        self.timeline = timeline
+        self.step = 0
+        if timeline is not None:
+            from .timeline import Timeline
+
+            if not isinstance(timeline, Timeline):
+                raise DecalmapsError(f"timeline must be a Timeline, got {type(timeline).__name__}")
+            surface = timeline.surface_at(0)
         self.surface = as_surface(surface)
         self.layers = list(layers)
         for i, layer in enumerate(self.layers):
@@ -95,6 +104,28 @@ class Scene:
         self.lighting = lighting
         self.background = to_rgba(background, name="background")
         self.surface_color = to_rgba(surface_color, name="surface_color")
+
+    @property
+    def n_steps(self) -> int:
+        return 1 if self.timeline is None else self.timeline.n_steps
+
+    def at_step(self, step: int) -> "Scene":
+        """The scene at step ``step`` of its timeline: the same layers, camera and look on that
+        step's surface (the geometry is shared, so placed decals stay where they are)."""
+        if self.timeline is None:
+            if step != 0:
+                raise DecalmapsError("this scene has no timeline: its only step is 0")
+            return self
+        new = Scene.__new__(Scene)
+        new.__dict__.update(self.__dict__)
+        new.surface, new.step = self.timeline.surface_at(step), int(step)
+        return new
+
+    def set_time(self, time) -> None:
+        """Set the clock of every layer with events (``times=``); None shows all events."""
+        for layer in self.layers:
+            if getattr(layer, "times", None) is not None:
+                layer.time = time
 
     def render(
         self, *, width: int = 1280, height: int = 1024, camera: Camera | None = None, renderer=None

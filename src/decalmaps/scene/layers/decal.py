@@ -73,6 +73,22 @@ def _pair(name, value, *, positive=False):
     return (lo, hi)
 
 
+def _check_event_times(value):
+    if value is None:
+        return None
+    arr = float_array("times", value, "one number per decal or point")
+    if arr.ndim != 1 or not np.isfinite(arr).all():
+        raise DecalmapsError(f"times must be a finite (n,) array, got shape {arr.shape}")
+    return arr.copy()
+
+
+def _check_event_window(value):
+    v = number("window", value)
+    if not (np.isfinite(v) and v > 0):
+        raise DecalmapsError(f"window must be > 0, got {value}")
+    return v
+
+
 def _warn_if_vanishing(V, what, where, consequence="the decals there are not bent"):
     """A field that is (near) zero where it orients or deforms gives fragments, not glyphs."""
     length = np.linalg.norm(np.asarray(V, np.float64), axis=1)
@@ -130,6 +146,9 @@ class DecalLayer(Layer):
     normal_map : bool
         The images are normal maps (RGB = 0.5 + 0.5 n in the image frame): the decals set the
         shading normal instead of the colour (``glyphs.sphere_normal``).
+    times, window, time : optional
+        Events: one time per decal; at the per-frame ``time`` each decal shows from its time until
+        ``window`` later, fading out (``decalmaps.scene.timeline.event_fade``); places never move.
     debug : {None, "mask", "angle", "radius", "sublayer"}
         Draw the layer as a debug view instead of its images: each decal's sphere mask, its
         angular coordinate, its radial coordinate (r / R, with the layer's estimator) or its
@@ -142,7 +161,7 @@ class DecalLayer(Layer):
     (0.05, 'direct')
     """
 
-    _PER_FRAME = frozenset({"visible", "estimator", "b", "zoom", "quad_offset", "debug"})
+    _PER_FRAME = frozenset({"visible", "estimator", "b", "zoom", "quad_offset", "debug", "time", "window"})
 
     def __init__(
         self,
@@ -179,6 +198,9 @@ class DecalLayer(Layer):
         normal_map: bool = False,
         quad_offset: float = 0.01,
         debug: str | None = None,
+        times=None,
+        window: float = 1.0,
+        time: float | None = None,
         visible: bool = True,
     ):
         self.decal_map = decals
@@ -193,6 +215,7 @@ class DecalLayer(Layer):
         self.method, self.criterion, self.order = method, criterion, order
         self.zoom, self.halo, self.normal_map, self.quad_offset = zoom, halo, normal_map, quad_offset
         self.debug = debug
+        self.times, self.window, self.time = times, window, time
         self.visible = visible
         self._finish_init()
 
@@ -373,6 +396,15 @@ class DecalLayer(Layer):
             raise DecalmapsError(f"quad_offset must be >= 0, got {value}")
         return v
 
+    def _check_times(self, value):
+        return _check_event_times(value)
+
+    def _check_window(self, value):
+        return _check_event_window(value)
+
+    def _check_time(self, value):
+        return None if value is None else number("time", value)
+
     def _check_debug(self, value):
         from .debug import DEBUG_VIEWS
 
@@ -401,6 +433,8 @@ class DecalLayer(Layer):
             raise DecalmapsError("normal_map and halo are not drawn by the quads baseline")
         if self.normal_map and self.method != "direct":
             raise DecalmapsError("normal_map=True is drawn by the direct method only")
+        if self.times is not None and self.method != "direct":
+            raise DecalmapsError("events (times=) are drawn by the direct method only")
 
     # ------------------------------------------------------------------ description
     def _placed(self, surface) -> tuple[DecalSet, np.ndarray | None]:
@@ -449,6 +483,10 @@ class DecalLayer(Layer):
 
     def _describe(self, surface) -> DecalDescription:
         ds, given_images = self._placed(surface)
+        if self.times is not None:
+            if len(self.times) != len(ds):
+                raise DecalmapsError(f"times has {len(self.times)} values for {len(ds)} decals (give one per centre)")
+            ds.data["_time"] = np.asarray(self.times, np.float64)
         size = (
             per_decal(self.scale, ds, surface, "scale", self.scale_range, self.factor)
             if self.scale is not None

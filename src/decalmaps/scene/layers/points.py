@@ -10,7 +10,7 @@ from ...core.colors import to_rgba
 from ...core.errors import DecalmapsError
 from ...decals import placement
 from ...decals.decalset import DecalSet, Samples
-from .base import Layer, float_array
+from .base import Layer, float_array, number
 from .mapping import tints
 
 __all__ = ["PointLayer", "PointDescription"]
@@ -21,6 +21,7 @@ class PointDescription:
     positions: np.ndarray  # (n, 3) world, on the surface
     colors: np.ndarray  # (n, 4) straight alpha
     sizes: np.ndarray  # (n,) diameter in pixels
+    times: np.ndarray | None = None  # (n,) event times (``times=``), in the points' order
 
 
 class PointLayer(Layer):
@@ -48,7 +49,7 @@ class PointLayer(Layer):
     3.0
     """
 
-    _PER_FRAME = frozenset({"visible", "zoom"})
+    _PER_FRAME = frozenset({"visible", "zoom", "time", "window"})
 
     def __init__(
         self,
@@ -61,10 +62,14 @@ class PointLayer(Layer):
         opacity: float = 1.0,
         max_distance: float | None = None,
         zoom=None,
+        times=None,
+        window: float = 1.0,
+        time: float | None = None,
         visible: bool = True,
     ):
         self.points, self.size, self.color, self.cmap, self.clim = points, size, color, cmap, clim
         self.opacity, self.max_distance, self.zoom, self.visible = opacity, max_distance, zoom, visible
+        self.times, self.window, self.time = times, window, time
         self._finish_init()
 
     def _check_size(self, value):
@@ -79,6 +84,19 @@ class PointLayer(Layer):
         if not isinstance(value, (str, np.ndarray)):
             to_rgba(value, name="color")
         return value
+
+    def _check_times(self, value):
+        from .decal import _check_event_times
+
+        return _check_event_times(value)
+
+    def _check_window(self, value):
+        from .decal import _check_event_window
+
+        return _check_event_window(value)
+
+    def _check_time(self, value):
+        return None if value is None else number("time", value)
 
     def _check_points(self, value):
         if isinstance(value, (Samples, dict)):
@@ -119,7 +137,12 @@ class PointLayer(Layer):
         if self.size.ndim and len(self.size) != n:
             raise DecalmapsError(f"size has {len(self.size)} values for {n} points")
         sizes = np.broadcast_to(self.size, (n,)).astype(np.float64)
-        return PointDescription(np.asarray(samples.points, np.float64), colors, sizes)
+        times = None
+        if self.times is not None:
+            if len(self.times) != n:
+                raise DecalmapsError(f"times has {len(self.times)} values for {n} points (no point may be dropped)")
+            times = self.times
+        return PointDescription(np.asarray(samples.points, np.float64), colors, sizes, times)
 
     def __repr__(self):
         return f"PointLayer(color={self.color!r})"
