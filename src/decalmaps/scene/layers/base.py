@@ -109,6 +109,23 @@ class Layer:
             raise DecalmapsError(f"max_distance must be > 0, got {value}")
         return v
 
+    def _check_times(self, value):  # events (decal and point layers)
+        if value is None:
+            return None
+        arr = float_array("times", value, "one number per decal or point")
+        if arr.ndim != 1 or not np.isfinite(arr).all():
+            raise DecalmapsError(f"times must be a finite (n,) array, got shape {arr.shape}")
+        return arr.copy()
+
+    def _check_window(self, value):
+        v = number("window", value)
+        if not (np.isfinite(v) and v > 0):
+            raise DecalmapsError(f"window must be > 0, got {value}")
+        return v
+
+    def _check_time(self, value):
+        return None if value is None else number("time", value)
+
     def _check_zoom(self, value):
         if value is not None and not isinstance(value, ZoomLaw):
             raise DecalmapsError(f"zoom must be a ZoomLaw or None, got {type(value).__name__}")

@@ -73,22 +73,6 @@ def _pair(name, value, *, positive=False):
     return (lo, hi)
 
 
-def _check_event_times(value):
-    if value is None:
-        return None
-    arr = float_array("times", value, "one number per decal or point")
-    if arr.ndim != 1 or not np.isfinite(arr).all():
-        raise DecalmapsError(f"times must be a finite (n,) array, got shape {arr.shape}")
-    return arr.copy()
-
-
-def _check_event_window(value):
-    v = number("window", value)
-    if not (np.isfinite(v) and v > 0):
-        raise DecalmapsError(f"window must be > 0, got {value}")
-    return v
-
-
 def _warn_if_vanishing(V, what, where, consequence="the decals there are not bent"):
     """A field that is (near) zero where it orients or deforms gives fragments, not glyphs."""
     length = np.linalg.norm(np.asarray(V, np.float64), axis=1)
@@ -395,15 +379,6 @@ class DecalLayer(Layer):
         if not (np.isfinite(v) and v >= 0):
             raise DecalmapsError(f"quad_offset must be >= 0, got {value}")
         return v
-
-    def _check_times(self, value):
-        return _check_event_times(value)
-
-    def _check_window(self, value):
-        return _check_event_window(value)
-
-    def _check_time(self, value):
-        return None if value is None else number("time", value)
 
     def _check_debug(self, value):
         from .debug import DEBUG_VIEWS

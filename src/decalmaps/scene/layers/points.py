@@ -10,7 +10,7 @@ from ...core.colors import to_rgba
 from ...core.errors import DecalmapsError
 from ...decals import placement
 from ...decals.decalset import DecalSet, Samples
-from .base import Layer, float_array, number
+from .base import Layer, float_array
 from .mapping import tints
 
 __all__ = ["PointLayer", "PointDescription"]
@@ -84,19 +84,6 @@ class PointLayer(Layer):
         if not isinstance(value, (str, np.ndarray)):
             to_rgba(value, name="color")
         return value
-
-    def _check_times(self, value):
-        from .decal import _check_event_times
-
-        return _check_event_times(value)
-
-    def _check_window(self, value):
-        from .decal import _check_event_window
-
-        return _check_event_window(value)
-
-    def _check_time(self, value):
-        return None if value is None else number("time", value)
 
     def _check_points(self, value):
         if isinstance(value, (Samples, dict)):
