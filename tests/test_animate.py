@@ -63,9 +63,10 @@ def test_animate_demo_serial_and_dask_write_identical_frames(ctx, tmp_path):
 def test_movie_formats_and_refusals(ctx, tmp_path):
     gif = _animate("demo", "--frames", 3, "--width", 96, "--height", 64, "-o", tmp_path / "m.gif")
     assert gif.returncode == 0, gif.stderr
-    import imageio.v3 as iio
+    from PIL import Image
 
-    assert iio.imread(tmp_path / "m.gif", index=None).shape == (3, 64, 96, 3)
+    with Image.open(tmp_path / "m.gif") as im:
+        assert im.size == (96, 64) and im.n_frames == 3
     mp4 = _animate("demo", "--frames", 3, "--width", 96, "--height", 64, "-o", tmp_path / "m.mp4")
     assert mp4.returncode == 0, mp4.stderr
     import imageio_ffmpeg
