@@ -65,7 +65,10 @@ def render_frames(
             if progress:
                 progress(k + 1, total)
         return
-    from dask.distributed import Client, LocalCluster
+    try:
+        from dask.distributed import Client, LocalCluster
+    except ImportError:
+        raise DecalmapsError("--workers / --scheduler need Dask: pip install 'decalmaps[movie]'") from None
 
     cluster = None
     if scheduler is None:

@@ -49,7 +49,12 @@ def write_movie(frames, out, *, fps: float = 24.0) -> str:
             return str(p)
         target = tmp / f"movie.{kind}"
         if kind == "mp4":
-            import imageio_ffmpeg
+            try:
+                import imageio_ffmpeg
+            except ImportError:
+                raise DecalmapsError(
+                    "an .mp4 needs imageio-ffmpeg: pip install 'decalmaps[movie]' (or write a .gif or a folder of PNGs)"
+                ) from None
 
             writer = None
             for frame in frames:

@@ -56,7 +56,10 @@ def mean_edge(surface) -> float:
 def patch_geodesics(surface, centre: int, reach: float) -> np.ndarray:
     """Exact geodesic distance from vertex ``centre`` to every vertex (inf outside the patch of
     faces within ``reach`` of it; exact for distances up to ``reach``)."""
-    import pygeodesic.geodesic as geodesic
+    try:
+        import pygeodesic.geodesic as geodesic
+    except ImportError:
+        raise DecalmapsError("the geodesic study needs pygeodesic: pip install 'decalmaps[study]'") from None
 
     v, f = surface.vertices, surface.faces
     near = np.linalg.norm(v - v[centre], axis=1) <= reach
