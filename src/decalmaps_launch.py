@@ -35,11 +35,11 @@ def run(argv=None) -> int:
         signal.signal(s, lambda signum, frame: pending.append(signum))
     from decalmaps.app.cli import main
 
-    signal.signal(signal.SIGINT, signal.default_int_handler)
-    signal.signal(signal.SIGTERM, _on_sigterm)
-    if pending:
-        return _stop(pending[0])
     try:
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+        signal.signal(signal.SIGTERM, _on_sigterm)
+        if pending:
+            return _stop(pending[0])
         return main(argv)
     except KeyboardInterrupt:
         return _stop(signal.SIGINT)

@@ -319,3 +319,68 @@ def test_tiny_meshes_get_a_camera(ctx):
     assert cam.distance > 0
     with pytest.raises(dm.DecalmapsError, match="--position, --target"):
         dm.Camera(position=(1, 1, 1), target=(1, 1, 1))
+
+
+# ---------------------------------------------------------------------- a reviewer's findings
+def test_bad_array_files_in_a_spec_are_one_error(tmp_path):
+    from decalmaps.scene.builder import read_array
+
+    (tmp_path / "bad.csv").write_bytes(b"\xff\xfe\x00garbage")
+    (tmp_path / "empty.npy").write_bytes(b"")
+    with pytest.raises(dm.DecalmapsError, match="surface.point_data.t: cannot read .* as UTF-8 CSV"):
+        read_array("bad.csv", tmp_path, field="surface.point_data.t")
+    with pytest.raises(dm.DecalmapsError, match="is not a numeric .npy file"):
+        read_array("empty.npy", tmp_path, field="x")
+
+
+def test_long_file_names_are_written_or_refused_cleanly(tmp_path):
+    from decalmaps.app.image import save_image
+
+    path = tmp_path / ("a" * 250 + ".png")
+    save_image(np.zeros((4, 4, 4), np.uint8), path)  # the temporary name stays short
+    assert path.exists() and not list(tmp_path.glob("*.part"))
+
+
+def test_unreachable_scheduler_is_one_error():
+    from decalmaps.app.batch import render_frames
+
+    t0 = time.perf_counter()
+    with pytest.raises(dm.DecalmapsError, match="cannot reach the Dask scheduler tcp://127.0.0.1:9"):
+        list(render_frames("demo", [dm.Camera()], scheduler="tcp://127.0.0.1:9"))
+    assert time.perf_counter() - t0 < 60
+
+
+def test_event_clock_must_be_finite_and_events_come_from_specs(tmp_path):
+    with pytest.raises(dm.DecalmapsError, match="time must be finite"):
+        dm.PointLayer(np.zeros((1, 3)), times=[0.0], time=float("nan"))
+    np.save(tmp_path / "t.npy", np.array([1.0, 2.0]))
+    (tmp_path / "s.toml").write_text(
+        '[surface]\nshape = "icosphere"\n[[layers]]\ntype = "decals"\ndecals = ["disc"]\n'
+        'centers = [[0, 0, 1], [1, 0, 0]]\ntimes = "t.npy"\nwindow = 3\ntime = 2.5\n'
+    )
+    scene, _ = dm.scene.spec.scene_from_spec(tmp_path / "s.toml")
+    layer = scene.layers[0]
+    assert layer.window == 3.0 and layer.time == 2.5 and layer.times.tolist() == [1.0, 2.0]
+
+
+def test_frame_moves_are_not_split_by_an_interrupt(tmp_path, monkeypatch):
+    import os as _os
+
+    from decalmaps.app import movie
+
+    folder = tmp_path / "fr"
+    movie.write_movie((np.full((4, 4, 4), 10, np.uint8) for _ in range(3)), folder)
+    calls = {"n": 0}
+    real = _os.replace
+
+    def flaky(a, b):
+        calls["n"] += Path(b).parent == folder  # count only the moves into the frame folder
+        if calls["n"] == 2 and Path(b).parent == folder:
+            _os.kill(_os.getpid(), signal.SIGINT)  # arrives while the frames move: held until they all have
+        return real(a, b)
+
+    monkeypatch.setattr(movie.os, "replace", flaky)
+    with pytest.raises(KeyboardInterrupt):
+        movie.write_movie((np.full((4, 4, 4), 200, np.uint8) for _ in range(3)), folder)
+    values = {p.name: int(image_array(p)[0, 0, 0]) for p in sorted(folder.iterdir())}
+    assert set(values.values()) == {200}, values  # all new (the interrupt came after the moves)

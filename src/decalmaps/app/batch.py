@@ -60,10 +60,17 @@ def render_frames(
     total = len(states)
     size = (int(size[0]), int(size[1]))
     if workers <= 1 and scheduler is None:
-        for k, s in enumerate(states):
-            yield _render_frame(str(ref), size, s)
-            if progress:
-                progress(k + 1, total)
+        from ..render import Renderer
+        from ..scene.camera import Camera
+
+        scene, renderer = scene_from_ref(str(ref)), Renderer(width=size[0], height=size[1])
+        try:
+            for k, (pos, target, up, fov) in enumerate(states):
+                yield renderer.render(scene, camera=Camera(position=pos, target=target, up=up, fov=fov))
+                if progress:
+                    progress(k + 1, total)
+        finally:
+            renderer.release()
         return
     try:
         from dask.distributed import Client, LocalCluster
@@ -73,10 +80,20 @@ def render_frames(
     cluster = None
     if scheduler is None:
         cluster = LocalCluster(n_workers=int(workers), threads_per_worker=1, processes=True, dashboard_address=None)
-    client = Client(cluster if cluster is not None else scheduler)
+    try:
+        client = Client(cluster if cluster is not None else scheduler, timeout=30)
+    except (OSError, TimeoutError) as exc:
+        if cluster is not None:
+            cluster.close()
+        raise DecalmapsError(f"cannot reach the Dask scheduler {scheduler or 'of the local cluster'} ({exc})") from None
     try:
         if cluster is None:  # an existing cluster's workers must import the package and read the files
-            client.run(lambda: __import__("decalmaps"))
+            try:
+                client.run(lambda: __import__("decalmaps"))
+            except Exception as exc:
+                raise DecalmapsError(
+                    f"the workers of {scheduler} cannot import decalmaps ({exc}); install it there"
+                ) from None
         futures = client.map(_render_frame, [str(ref)] * total, [size] * total, states, pure=False)
         for k, f in enumerate(futures):  # gathered in order; later frames render meanwhile
             yield f.result()

@@ -5,6 +5,7 @@ folder is only filled once every frame has rendered without error in a temporary
 
 from __future__ import annotations
 
+import contextlib
 import os
 import shutil
 import tempfile
@@ -19,6 +20,32 @@ from .batch import movie_kind
 __all__ = ["write_movie", "check_movie_path"]
 
 
+@contextlib.contextmanager
+def _signals_deferred():
+    """SIGINT and SIGTERM noted, not acted on, inside the block; the first one noted is raised at
+    its end by the handler that was installed (Python runs signal handlers in the main thread, so
+    swapping the handlers holds them whichever thread the signal reached)."""
+    import signal
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    noted = []
+    old = {s: signal.signal(s, lambda signum, frame: noted.append(signum)) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield
+    finally:
+        for s, handler in old.items():
+            signal.signal(s, handler)
+        if noted:
+            handler = old[noted[0]]
+            if callable(handler):
+                handler(noted[0], None)
+            elif handler == signal.SIG_DFL:
+                signal.raise_signal(noted[0])
+
+
 def check_movie_path(out):
     kind = movie_kind(out)
     check_output(out, folder=kind == "frames", suffixes=None if kind == "frames" else (f".{kind}",), what="-o")
@@ -29,8 +56,11 @@ def write_movie(frames, out, *, fps: float = 24.0) -> str:
     """Write an iterable of (h, w, 3|4) uint8 frames to ``out``; returns the path."""
     kind = check_movie_path(out)
     p = Path(out)
-    p.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{p.name}.", suffix=".part", dir=p.parent))
+    try:
+        p.parent.mkdir(parents=True, exist_ok=True)
+        tmp = Path(tempfile.mkdtemp(prefix=f".{p.name[:40]}.", suffix=".part", dir=p.parent))
+    except OSError as exc:
+        raise DecalmapsError(f"-o {p}: cannot write there ({exc.strerror})") from None
     try:
         if kind == "frames":
             from .image import save_image
@@ -41,11 +71,12 @@ def write_movie(frames, out, *, fps: float = 24.0) -> str:
             if n == 0:
                 raise DecalmapsError("no frames to write")
             p.mkdir(parents=True, exist_ok=True)
-            for f in sorted(tmp.iterdir()):
-                os.replace(f, p / f.name)
-            for old in p.glob("frame_*.png"):  # a longer earlier run's frames would play on after ours
-                if old.stem[6:].isdigit() and int(old.stem[6:]) >= n:
-                    old.unlink()
+            with _signals_deferred():  # the renames are quick; an interrupt must not leave two runs mixed
+                for f in sorted(tmp.iterdir()):
+                    os.replace(f, p / f.name)
+                for stale in p.glob("frame_*.png"):  # a longer earlier run's frames would play on after ours
+                    if stale.stem[6:].isdigit() and int(stale.stem[6:]) >= n:
+                        stale.unlink()
             return str(p)
         target = tmp / f"movie.{kind}"
         if kind == "mp4":

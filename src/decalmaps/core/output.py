@@ -87,8 +87,11 @@ def atomic_write(path, mode: str = "wb"):
     'hello'
     """
     p = check_output(path)
-    p.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".part", dir=p.parent)
+    try:
+        p.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".{p.name[:40]}.", suffix=".part", dir=p.parent)
+    except OSError as exc:
+        raise DecalmapsError(f"cannot write {p} ({exc.strerror})") from None
     try:
         with os.fdopen(fd, mode, **({} if "b" in mode else {"encoding": "utf-8", "newline": ""})) as fh:
             yield fh
@@ -98,7 +101,10 @@ def atomic_write(path, mode: str = "wb"):
             os.chmod(tmp, p.stat().st_mode & 0o7777)
         else:
             os.chmod(tmp, 0o666 & ~_umask())
-        os.replace(tmp, p)
+        try:
+            os.replace(tmp, p)
+        except OSError as exc:
+            raise DecalmapsError(f"cannot write {p} ({exc.strerror})") from None
         tmp = None
         with contextlib.suppress(OSError):  # make the rename itself durable where the OS allows
             dfd = os.open(p.parent, os.O_RDONLY)

@@ -42,7 +42,7 @@ def read_array(source, root: Path, *, surface=None, field: str = "array") -> np.
     if suffix == ".npy":
         try:
             arr = np.load(path, allow_pickle=False)
-        except ValueError as exc:
+        except (OSError, EOFError, ValueError) as exc:
             raise DecalmapsError(f"{field}: {path} is not a numeric .npy file ({exc})") from None
         if arr.dtype.kind not in "biuf":
             raise DecalmapsError(f"{field}: {path} holds {arr.dtype} values, not numbers")
@@ -53,8 +53,11 @@ def read_array(source, root: Path, *, surface=None, field: str = "array") -> np.
 def _read_csv(path: Path, column: str, field: str) -> np.ndarray:
     import csv
 
-    with open(path, newline="", encoding="utf-8") as fh:
-        rows = list(csv.reader(fh))
+    try:
+        with open(path, newline="", encoding="utf-8") as fh:
+            rows = list(csv.reader(fh))
+    except (OSError, UnicodeDecodeError, csv.Error) as exc:
+        raise DecalmapsError(f"{field}: cannot read {path} as UTF-8 CSV ({exc})") from None
     if not rows:
         raise DecalmapsError(f"{field}: {path} is empty")
     header = rows[0]
@@ -134,11 +137,13 @@ def _decal_layer(L: DecalSpec, root: Path, surf, field: str) -> DecalLayer:
     else:
         centers = L.centers
     halo = (Halo() if L.halo else None) if isinstance(L.halo, bool) else Halo(**L.halo.model_dump())
-    kw = L.model_dump(exclude={"type", "decals", "grid", "centers", "halo", "zoom", "orient"})
+    kw = L.model_dump(exclude={"type", "decals", "grid", "centers", "halo", "zoom", "orient", "times"})
+    times = None if L.times is None else read_array(L.times, root, field=f"{field}.times")
     return DecalLayer(
         decal_map,
         centers=centers,
         halo=halo,
+        times=times,
         zoom=_zoom(L.zoom),
         orient=list(L.orient) if isinstance(L.orient, tuple) else L.orient,
         **kw,
@@ -155,8 +160,9 @@ def _point_layer(L, root: Path, surf, field: str) -> PointLayer:
         }
     else:
         raise DecalmapsError("give points, or lat and lon")
-    kw = L.model_dump(exclude={"type", "points", "lat", "lon", "zoom"})
-    return PointLayer(where, zoom=_zoom(L.zoom), **kw)
+    kw = L.model_dump(exclude={"type", "points", "lat", "lon", "zoom", "times"})
+    times = None if L.times is None else read_array(L.times, root, field=f"{field}.times")
+    return PointLayer(where, zoom=_zoom(L.zoom), times=times, **kw)
 
 
 def build(spec: SceneSpec, root: Path, *, source: str = "spec") -> Scene:

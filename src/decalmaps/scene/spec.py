@@ -137,6 +137,9 @@ class DecalSpec(_Strict):
     normal_map: bool = False
     quad_offset: float = Field(0.01, ge=0)
     debug: Optional[Literal["mask", "angle", "radius", "sublayer"]] = None
+    times: Optional[ArraySource] = None
+    window: float = Field(1.0, gt=0)
+    time: Optional[float] = None
     visible: bool = True
 
 
@@ -152,6 +155,9 @@ class PointSpec(_Strict):
     opacity: float = Field(1.0, ge=0, le=1)
     max_distance: Optional[float] = Field(None, gt=0)
     zoom: Optional[Union[float, ZoomSpec]] = None
+    times: Optional[ArraySource] = None
+    window: float = Field(1.0, gt=0)
+    time: Optional[float] = None
     visible: bool = True
 
 

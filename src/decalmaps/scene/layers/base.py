@@ -124,7 +124,12 @@ class Layer:
         return v
 
     def _check_time(self, value):
-        return None if value is None else number("time", value)
+        if value is None:
+            return None
+        v = number("time", value)
+        if not np.isfinite(v):
+            raise DecalmapsError(f"time must be finite (or None to show every event), got {value}")
+        return v
 
     def _check_zoom(self, value):
         if value is not None and not isinstance(value, ZoomLaw):
