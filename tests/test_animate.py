@@ -101,3 +101,15 @@ def test_a_failed_movie_leaves_the_old_one(ctx, tmp_path, monkeypatch):
     with pytest.raises(RuntimeError):
         write_movie(frames(), folder)
     assert (folder / "frame_00000.png").read_bytes() == b"keep"
+
+
+def test_bench_animate_quick_writes_its_results(ctx, tmp_path):
+    import json
+
+    from decalmaps.app.cli import main
+
+    assert main(["bench", "animate", "--quick", "--out", str(tmp_path)]) == 0
+    result = json.loads((tmp_path / "animate.json").read_text())
+    assert set(result["runs"]) == {"serial", "dask, 1 worker", "dask, 2 workers"}
+    assert all(r["fps"] > 0 for r in result["runs"].values())
+    assert "| dask, 2 workers |" in (tmp_path / "animate.md").read_text()

@@ -41,15 +41,20 @@ def camera_state(cam) -> tuple:
 
 def _render_frame(ref: str, size: tuple, state: tuple) -> np.ndarray:
     from ..render import Renderer
-    from ..scene.camera import Camera
 
     key = (ref, size)
     if key not in _WORKER:
         _WORKER.clear()  # one scene per worker at a time: free the previous one's GPU memory
         _WORKER[key] = (scene_from_ref(ref), Renderer(width=size[0], height=size[1]))
     scene, renderer = _WORKER[key]
+    return renderer.render(scene, camera=_camera(state))
+
+
+def _camera(state):
+    from ..scene.camera import Camera
+
     pos, target, up, fov = state
-    return renderer.render(scene, camera=Camera(position=pos, target=target, up=up, fov=fov))
+    return Camera(position=pos, target=target, up=up, fov=fov)
 
 
 def render_frames(
@@ -61,12 +66,11 @@ def render_frames(
     size = (int(size[0]), int(size[1]))
     if workers <= 1 and scheduler is None:
         from ..render import Renderer
-        from ..scene.camera import Camera
 
         scene, renderer = scene_from_ref(str(ref)), Renderer(width=size[0], height=size[1])
         try:
-            for k, (pos, target, up, fov) in enumerate(states):
-                yield renderer.render(scene, camera=Camera(position=pos, target=target, up=up, fov=fov))
+            for k, state in enumerate(states):
+                yield renderer.render(scene, camera=_camera(state))
                 if progress:
                     progress(k + 1, total)
         finally:

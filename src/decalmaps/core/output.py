@@ -27,13 +27,16 @@ def _first_existing(p: Path) -> Path:
     return p
 
 
-def check_output(path, *, suffixes=None, folder: bool = False, what: str = "output") -> Path:
+def check_output(path, *, suffixes=None, folder: bool = False, what: str = "output", probe: bool = True) -> Path:
     """Check that ``path`` can be written (``folder=True``: created and filled) before any work.
 
     Parameters
     ----------
     suffixes : iterable of str, optional
         The extensions the writer knows (lower case, with the dot); any when None.
+    probe : bool
+        Create and remove a file in the folder to prove it writable; a writer that is about to
+        create its temporary file there anyway passes False.
 
     Examples
     --------
@@ -64,6 +67,8 @@ def check_output(path, *, suffixes=None, folder: bool = False, what: str = "outp
         base = _first_existing(p.parent)
     if not base.is_dir():
         raise DecalmapsError(f"{what} {p}: {base} is a file, not a folder")
+    if not probe:
+        return p
     try:  # a probe is the only test every file system answers truthfully (/proc, read-only mounts)
         fd, probe = tempfile.mkstemp(prefix=".decalmaps-probe-", dir=base)
         os.close(fd)
@@ -86,7 +91,7 @@ def atomic_write(path, mode: str = "wb"):
     >>> target.read_text()
     'hello'
     """
-    p = check_output(path)
+    p = check_output(path, probe=False)  # the temporary file below proves the folder writable
     try:
         p.parent.mkdir(parents=True, exist_ok=True)
         fd, tmp = tempfile.mkstemp(prefix=f".{p.name[:40]}.", suffix=".part", dir=p.parent)

@@ -160,7 +160,7 @@ class Renderer:
     def layer_resources(self, layer, surface, *, part: str = "main"):
         """(description, resources) of a layer (``part="halo"``: its halo), built on first use."""
         if part == "main" and isinstance(layer, DecalLayer):
-            self._check_decal_count(layer, layer.expected_count(surface))
+            self.check_decal_count(layer.expected_count(surface))
         desc = layer.describe(surface) if part == "main" else layer.halo_description(surface)
         key = (id(layer), part)
         entry = self._layers.get(key)
@@ -173,7 +173,7 @@ class Renderer:
         self._layers[key] = _LayerEntry(layer, desc, res)
         return desc, res
 
-    def _check_decal_count(self, layer, n) -> None:
+    def check_decal_count(self, n) -> None:
         """Refuse, before placing anything, a decal count the device cannot hold in one buffer."""
         limit = self.ctx.limits["max-storage-buffer-binding-size"] // resources.DECAL_RECORD_BYTES
         if n is not None and n > limit:

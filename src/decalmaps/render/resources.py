@@ -220,7 +220,7 @@ class DecalResources:
         device, limits = renderer.device, renderer.ctx.limits
         ds = desc.decals
         n = len(ds)
-        renderer._check_decal_count(None, n)
+        renderer.check_decal_count(n)
         if desc.decal_map.n_images > limits["max-texture-array-layers"]:
             raise DecalmapsError(
                 f"the decal map has {desc.decal_map.n_images} images, more than the "

@@ -26,6 +26,13 @@ __all__ = ["table1", "placement_bench", "PAPER_TABLE1"]
 PAPER_TABLE1 = {50_000: (26, 19.0), 100_000: (41, 11.0), 150_000: (58, 7.5), 200_000: (72, 5.9)}
 
 
+def write_results(out_dir, stem, result: dict, markdown: str) -> None:
+    """A benchmark's numbers as DIR/STEM.json and its table as DIR/STEM.md (both atomically)."""
+    out = Path(out_dir)
+    write_text(out / f"{stem}.json", json.dumps(result, indent=2) + "\n")
+    write_text(out / f"{stem}.md", markdown)
+
+
 def _median_ms(renderer, scene, frames):
     renderer.render(scene)  # warm-up: resources, pipelines, first submit
     times = []
@@ -119,9 +126,7 @@ def table1(
         "rows": rows,
     }
     out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    write_text(out / "table1.json", json.dumps(result, indent=2) + "\n")
-    write_text(out / "table1.md", _table1_markdown(result))
+    write_results(out, "table1", result, _table1_markdown(result))
     log(f"table1: wrote {out / 'table1.json'} and {out / 'table1.md'}")
     return result
 
@@ -232,8 +237,7 @@ def placement_bench(*, out_dir="benchmarks/results", quick: bool = False, seed: 
         "rows": rows,
     }
     out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    write_text(out / "placement.json", json.dumps(result, indent=2) + "\n")
+
     md = [
         "# Placement on the Stanford bunny",
         "",
@@ -249,6 +253,6 @@ def placement_bench(*, out_dir="benchmarks/results", quick: bool = False, seed: 
             f"| {r['strategy']} | {r['count']:,} | {r['seconds']:.2f} | {r['peak_numpy_mb']:.0f} | "
             f"{r['peak_numpy_mb_tenth_count']:.0f} | {ratio} | {gap} |"
         )
-    write_text(out / "placement.md", "\n".join(md) + "\n")
+    write_results(out, "placement", result, "\n".join(md) + "\n")
     log(f"placement: wrote {out / 'placement.json'}")
     return result

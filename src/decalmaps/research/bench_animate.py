@@ -4,11 +4,10 @@ shipping a frame through Dask (a scene reference and a camera out, an RGBA frame
 
 from __future__ import annotations
 
-import json
 import platform
 import time
 
-from ..core.output import write_text
+from .bench import write_results
 
 __all__ = ["animate_bench"]
 
@@ -24,25 +23,21 @@ def animate_bench(
         frames, size = 4, (160, 128)
     cams = orbit(scene_from_ref("demo").camera, frames)
     runs = {}
-    for label, workers in (("serial", 1), ("dask, 1 worker", "dask1"), ("dask, 2 workers", 2)):
-        kw = {"workers": 1} if workers == 1 else {"workers": 1 if workers == "dask1" else workers}
-        if workers == "dask1":
-            from dask.distributed import LocalCluster
 
-            with LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None) as cl:
-                t0 = time.perf_counter()
-                first = None
-                for k, _ in enumerate(render_frames("demo", cams, size=size, scheduler=cl.scheduler_address)):
-                    if k == 0:
-                        first = time.perf_counter()
-                end = time.perf_counter()
-        else:
-            t0 = time.perf_counter()
-            first = None
-            for k, _ in enumerate(render_frames("demo", cams, size=size, **kw)):
-                if k == 0:
-                    first = time.perf_counter()
-            end = time.perf_counter()
+    def timed(label, frames_iter):
+        t0, first = time.perf_counter(), None
+        for _ in frames_iter:
+            first = first or time.perf_counter()
+        return label, t0, first, time.perf_counter()
+
+    from dask.distributed import LocalCluster
+
+    timings = [timed("serial", render_frames("demo", cams, size=size))]
+    for n in (1, 2):  # the cluster starts outside the timing, the same for both rows
+        with LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None) as cl:
+            label = f"dask, {n} worker{'s' if n > 1 else ''}"
+            timings.append(timed(label, render_frames("demo", cams, size=size, scheduler=cl.scheduler_address)))
+    for label, t0, first, end in timings:
         steady = (end - first) / max(frames - 1, 1)
         runs[label] = {
             "total_s": round(end - t0, 3),
@@ -64,11 +59,6 @@ def animate_bench(
             runs["serial"]["steady_ms_per_frame"] / runs["dask, 2 workers"]["steady_ms_per_frame"], 2
         ),
     }
-    from pathlib import Path
-
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    write_text(out / "animate.json", json.dumps(result, indent=2) + "\n")
     md = [
         "# Batch rendering (`decalmaps bench animate`)",
         "",
@@ -86,5 +76,5 @@ def animate_bench(
         f"Shipping a frame through Dask (reference + camera out, RGBA back): "
         f"{result['shipping_ms_per_frame']} ms / frame; 2 workers vs serial: {result['speedup_2_workers']}x.",
     ]
-    write_text(out / "animate.md", "\n".join(md) + "\n")
+    write_results(out_dir, "animate", result, "\n".join(md) + "\n")
     return result

@@ -45,18 +45,12 @@ class _Ctx:
         w, h = size or self.size
         if (self.r.width, self.r.height) != (w, h):
             self.r.resize(w, h)
-        if camera is None and scene.camera is not None:
-            camera = _refit(scene.camera, w / h)
         return self.r.render(scene, camera=camera)[..., :3]
 
     def cached(self, key, build):
         if key not in self._cache:
             self._cache[key] = build()
         return self._cache[key]
-
-
-def _refit(cam, aspect):
-    return cam  # cameras here are set for the panel aspect already
 
 
 def _only(scene, *keep):
