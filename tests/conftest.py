@@ -6,6 +6,8 @@ import os
 import numpy as np
 import pytest
 
+from browser import browser, serve  # noqa: F401  (fixtures of the browser tests)
+
 
 @pytest.fixture(scope="session")
 def ctx():
