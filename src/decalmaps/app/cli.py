@@ -130,7 +130,7 @@ def _scene_args(p, demo=False):
     g.add_argument(
         "--method",
         default="direct",
-        choices=["direct", "sublayers", "quads"],
+        choices=["direct", "tiled", "raster", "sublayers", "quads"],
         help="how decals are drawn: ours (direct), the paper's (sublayers), the quad baseline",
     )
     g.add_argument("--halo", action="store_true", help="draw a soft halo under the decals")

@@ -16,7 +16,7 @@ from .layout import PIPELINES
 from .shaders import compile_shader
 
 TEX_TARGET = wgpu.TextureUsage.RENDER_ATTACHMENT | wgpu.TextureUsage.TEXTURE_BINDING
-_VIS = wgpu.ShaderStage.VERTEX | wgpu.ShaderStage.FRAGMENT
+_VIS_RENDER = wgpu.ShaderStage.VERTEX | wgpu.ShaderStage.FRAGMENT
 
 _PREMULTIPLIED_OVER = {
     "color": {"src_factor": "one", "dst_factor": "one-minus-src-alpha", "operation": "add"},
@@ -24,12 +24,14 @@ _PREMULTIPLIED_OVER = {
 }
 
 
-def _layout_entry(i, kind):
-    e = {"binding": i, "visibility": _VIS}
+def _layout_entry(i, kind, visibility):
+    e = {"binding": i, "visibility": visibility}
     if kind == "uniform":
         e["buffer"] = {"type": "uniform"}
     elif kind == "storage":
         e["buffer"] = {"type": "read-only-storage"}
+    elif kind == "storage_rw":
+        e["buffer"] = {"type": "storage"}
     elif kind == "tex_f":
         e["texture"] = {"sample_type": "unfilterable-float", "view_dimension": "2d"}
     elif kind == "tex_u":
@@ -50,9 +52,13 @@ def _layout_entry(i, kind):
 def build_pipeline(device, name, formats):
     """(pipeline, bind group layout) for ``name`` in :data:`~decalmaps.render.layout.PIPELINES`."""
     spec = PIPELINES[name]
-    bgl = device.create_bind_group_layout(entries=[_layout_entry(i, b.kind) for i, b in enumerate(spec.bindings)])
+    vis = wgpu.ShaderStage.COMPUTE if spec.compute else _VIS_RENDER
+    bgl = device.create_bind_group_layout(entries=[_layout_entry(i, b.kind, vis) for i, b in enumerate(spec.bindings)])
     layout = device.create_pipeline_layout(bind_group_layouts=[bgl])
     module = compile_shader(device, name)
+    if spec.compute:
+        compute = {"module": module, "entry_point": spec.compute}
+        return device.create_compute_pipeline(label=name, layout=layout, compute=compute), bgl
     targets = []
     for t in spec.targets:
         target = {"format": formats[t]}

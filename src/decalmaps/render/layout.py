@@ -15,7 +15,17 @@ import numpy as np
 
 from ..decals import param
 
-__all__ = ["STRUCTS", "PIPELINES", "Binding", "Pipeline", "CONSTANTS", "NAN_SENTINEL", "record", "prelude"]
+__all__ = [
+    "STRUCTS",
+    "PIPELINES",
+    "Binding",
+    "Pipeline",
+    "CONSTANTS",
+    "NAN_SENTINEL",
+    "SATURATED",
+    "record",
+    "prelude",
+]
 
 _F4, _U4 = np.dtype("<f4"), np.dtype("<u4")
 _VEC4F, _VEC4U, _MAT4 = (_F4, (4,)), (_U4, (4,)), (_F4, (4, 4))
@@ -38,6 +48,9 @@ STRUCTS: dict[str, np.dtype] = {
     "BlitParams": np.dtype([("flags", _VEC4U)]),
     "Chunk": np.dtype([("count", _VEC4U)]),
     "ViewParams": np.dtype([("flags", _VEC4U)]),  # debug view: mode, LUT size
+    # tiled direct method: grid = tiles across, tiles down, tile size (pixels), decals;
+    # size = width, height, entry capacity, tiles
+    "Bins": np.dtype([("grid", _VEC4U), ("size", _VEC4U)]),
 }
 
 _WGSL_FIELD = {((4,), "f"): "vec4<f32>", ((4,), "u"): "vec4<u32>", ((4, 4), "f"): "mat4x4<f32>"}
@@ -70,6 +83,9 @@ def _wgsl_struct(name: str, dt: np.dtype) -> str:
 #: where the colour-map values are NaN the CPU writes this (WGSL compilers may assume no NaN)
 NAN_SENTINEL = 3e38
 
+#: coverage at which the tiled direct method stops adding decals under a pixel
+SATURATED = 0.998
+
 #: name -> (WGSL type, value): injected into every shader
 CONSTANTS: dict[str, tuple[str, float | int]] = {
     **{f"ESTIMATOR_{name.upper()}": ("u32", code) for code, name in enumerate(param.ESTIMATORS)},
@@ -77,6 +93,8 @@ CONSTANTS: dict[str, tuple[str, float | int]] = {
     "PARABOLIC_SERIES_THRESHOLD": ("f32", param.PARABOLIC_SERIES_THRESHOLD),
     "CIRCULAR_SERIES_THRESHOLD": ("f32", param.CIRCULAR_SERIES_THRESHOLD),
     "NAN_SENTINEL": ("f32", NAN_SENTINEL),
+    # the tiled direct method stops a pixel at this coverage: what it leaves out is below 1/510
+    "SATURATED": ("f32", SATURATED),
 }
 
 
@@ -88,8 +106,9 @@ def _wgsl_const(name, kind, value) -> str:
 # ---------------------------------------------------------------------- bindings
 @dataclass(frozen=True)
 class Binding:
-    """One binding: its WGSL name (prefix: ``u_`` uniform, ``sb_`` storage, ``t_`` texture,
-    ``smp_`` sampler) and type; the kind of layout entry follows from both."""
+    """One binding: its WGSL name (prefix: ``u_`` uniform, ``sb_`` read-only storage, ``rw_``
+    read-write storage (compute only), ``t_`` texture, ``smp_`` sampler) and type; the kind of
+    layout entry follows from both."""
 
     name: str
     type: str
@@ -100,6 +119,8 @@ class Binding:
             return "uniform"
         if self.name.startswith("sb_"):
             return "storage"
+        if self.name.startswith("rw_"):
+            return "storage_rw"
         if self.name.startswith("smp_"):
             return "sampler"
         return {
@@ -111,19 +132,25 @@ class Binding:
         }[self.type]
 
     def declaration(self, index: int) -> str:
-        space = {"uniform": "var<uniform>", "storage": "var<storage, read>"}.get(self.kind, "var")
+        space = {
+            "uniform": "var<uniform>",
+            "storage": "var<storage, read>",
+            "storage_rw": "var<storage, read_write>",
+        }.get(self.kind, "var")
         return f"@group(0) @binding({index}) {space} {self.name}: {self.type};\n"
 
 
 @dataclass(frozen=True)
 class Pipeline:
-    """A render pipeline: its shader file, bindings in order, colour targets, blending, depth."""
+    """A render pipeline (its shader file, bindings in order, colour targets, blending, depth),
+    or, with ``compute`` set to an entry point, a compute pipeline."""
 
     bindings: tuple[Binding, ...]
-    targets: tuple[str, ...]
+    targets: tuple[str, ...] = ()
     blend: bool = False
     depth: str | None = None  # None, "write" (less) or "test" (less-equal, read-only)
     shader: str | None = None  # default: <name>.wgsl
+    compute: str | None = None  # the entry point of a compute pipeline
 
     def names(self) -> tuple[str, ...]:
         return tuple(b.name for b in self.bindings)
@@ -142,6 +169,17 @@ _DECAL = (
     B("sb_field", "array<vec4<f32>>"),
     B("t_decals", "texture_2d_array<f32>"),
     B("smp_decals", "sampler"),
+)
+
+_BINS = (
+    _CAMERA,
+    B("u_layer", "DecalParams"),
+    B("sb_decals", "array<Decal>"),
+    B("u_bins", "Bins"),
+    B("rw_counts", "array<atomic<u32>>"),
+    B("rw_cursor", "array<atomic<u32>>"),
+    B("rw_offsets", "array<u32>"),
+    B("rw_entries", "array<u32>"),
 )
 
 PIPELINES: dict[str, Pipeline] = {
@@ -169,6 +207,16 @@ PIPELINES: dict[str, Pipeline] = {
     ),
     "decal_direct": Pipeline(_DECAL, ("albedo",), blend=True, depth="test"),
     "decal_quads": Pipeline(_DECAL, ("albedo",), blend=True, depth="test"),
+    "decal_floor": Pipeline(_DECAL, ("albedo",), blend=True, depth="test"),  # benchmarks: the raster floor
+    **{
+        f"bin_{step}": Pipeline(_BINS, shader="decal_bin.wgsl", compute=f"{step}_main")
+        for step in ("count", "scan", "fill", "sort")
+    },
+    "decal_tiled": Pipeline(
+        _DECAL + (B("u_bins", "Bins"), B("sb_offsets", "array<u32>"), B("sb_entries", "array<u32>")),
+        ("albedo",),
+        blend=True,
+    ),
     "decal_normal": Pipeline(_DECAL, ("shading",), blend=True, depth="test"),
     "decal_debug": Pipeline(_DECAL, ("debug",), depth="test"),
     "decal_view": Pipeline(

@@ -13,7 +13,7 @@ from ..scene.camera import Camera
 from ..scene.layers import ColormapLayer, DecalLayer, PointLayer
 from . import gpu
 
-__all__ = ["encode_gbuffer", "encode_shade", "LAYER_PASSES", "zoom_scale"]
+__all__ = ["encode_gbuffer", "encode_shade", "LAYER_PASSES", "zoom_scale", "direct_form"]
 
 
 def _pass(r, enc, target: str, *, depth: bool = False):
@@ -128,6 +128,21 @@ def _encode_debug_view(r, enc, layer, desc, res, scene) -> None:
     _draw(_pass(r, enc, "albedo", depth=True), r.pipeline("decal_view"), group[1], 6, res.n)
 
 
+def direct_form(layer) -> str:
+    """``"tiled"`` or ``"raster"``: how a layer of the direct method is drawn (docs/methods.md)."""
+    if layer.method in ("tiled", "raster"):
+        return layer.method
+    return "raster" if layer.normal_map else "tiled"
+
+
+def _encode_direct_form(r, enc, layer, res) -> None:
+    from .tiled_pass import encode_tiled
+
+    if direct_form(layer) == "tiled" and encode_tiled(r, enc, res):
+        return
+    encode_direct(r, enc, res)  # raster form, or the tiled lists would not fit one buffer
+
+
 def _encode_decals(r, enc, layer, desc, res, cam, scene) -> None:
     if layer.debug is not None:
         update_decal_params(r, layer, res, cam, scene)
@@ -136,7 +151,7 @@ def _encode_decals(r, enc, layer, desc, res, cam, scene) -> None:
     if layer.halo is not None:
         _, halo = r.layer_resources(layer, scene.surface, part="halo")
         update_decal_params(r, layer, halo, cam, scene)
-        encode_direct(r, enc, halo)
+        _encode_direct_form(r, enc, layer, halo)
     update_decal_params(r, layer, res, cam, scene)
     if res.sublayers is not None:
         res.sublayers.encode(enc)
@@ -145,7 +160,7 @@ def _encode_decals(r, enc, layer, desc, res, cam, scene) -> None:
     elif layer.method == "quads":
         encode_direct(r, enc, res, pipeline="decal_quads")
     else:
-        encode_direct(r, enc, res)
+        _encode_direct_form(r, enc, layer, res)
 
 
 #: layer class -> (resource class name, pass function)

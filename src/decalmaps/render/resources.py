@@ -206,13 +206,14 @@ class DecalResources:
     field: object
     texture: object
     bindings: dict  # the shared decal bindings, by name (layout._DECAL)
-    nbytes: int
+    static_bytes: int  # records, field, decal map
     radius_scale: float = 1.0  # the zoom law's factor of the last frame (picking reads it)
     records: np.ndarray = None  # the decal records as uploaded (events rewrite their opacity)
     base_opacity: np.ndarray = None
     fade: np.ndarray = None  # the event fade of the last frame
     bind_group: object = None  # direct / quads / normal passes
     sublayers: object = None  # SublayerResources for method "sublayers"
+    tiles: object = None  # TileBins of the tiled direct form, made on its first frame
     view_groups: dict = field(default_factory=dict)  # debug view name -> (view, bind group, buffers)
 
     @classmethod
@@ -274,14 +275,20 @@ class DecalResources:
             from .sublayer_pass import SublayerResources
 
             res.sublayers = SublayerResources(renderer, desc, res)
-            res.nbytes += res.sublayers.nbytes
         else:
             res.bind_group = renderer.bind_group("decal_direct", **bindings)
         return res
+
+    @property
+    def nbytes(self) -> int:
+        """GPU memory held now (the tile lists grow with the view)."""
+        parts = (self.sublayers, self.tiles)
+        return self.static_bytes + sum(p.nbytes for p in parts if p is not None)
 
     def release(self):
         _destroy(self.uniform, self.decals, self.field, self.texture)
         for _, _, bufs in self.view_groups.values():
             _destroy(*bufs)
-        if self.sublayers is not None:
-            self.sublayers.release()
+        for part in (self.sublayers, self.tiles):
+            if part is not None:
+                part.release()

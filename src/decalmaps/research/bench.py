@@ -3,10 +3,11 @@
 ``table1``: the paper's Table 1 (Sec. 4.5) - the Stanford bunny in original units at 1280x1024,
 uniform Monte Carlo placement, sphere radius 0.003, N = 50K..200K decals - with, per N, the
 sub-layer counts for both intersection criteria, placement and split times, milliseconds per
-frame for the paper's ``sublayers`` pipeline and our ``direct`` method, their ratio, and the GPU
-memory each method allocates. A frame is the G-buffer pass, the decal layer, the shade pass and
-a synchronous read-back of the RGBA8 image (so the GPU has finished); the median of ``frames``
-frames after one warm-up frame.
+frame for the paper's ``sublayers`` pipeline and both forms of our ``direct`` method (``tiled``,
+the default, and ``raster``), the raster form's floor (``floor_ms``: its bounding quads drawn with
+a fragment shader that returns at once), the ratios, and the GPU memory each method allocates. A
+frame is the G-buffer pass, the decal layer, the shade pass and a synchronous read-back of the
+RGBA8 image (so the GPU has finished); the median of ``frames`` frames after one warm-up frame.
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ from __future__ import annotations
 import json
 import platform
 import time
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
@@ -41,6 +43,20 @@ def _median_ms(renderer, scene, frames):
         renderer.render(scene)
         times.append((time.perf_counter() - t0) * 1e3)
     return float(np.median(times)), times
+
+
+@contextmanager
+def _floor_shader(renderer):
+    """Draw the raster form with ``decal_floor`` (same bindings, a fragment shader that returns
+    at once) while inside: the floor of any bounding-quad design."""
+    pipes = renderer.ctx.pipelines
+    renderer.pipeline("decal_direct"), renderer.pipeline("decal_floor")
+    saved = pipes["decal_direct"]
+    pipes["decal_direct"] = pipes["decal_floor"]
+    try:
+        yield
+    finally:
+        pipes["decal_direct"] = saved
 
 
 def table1(
@@ -87,18 +103,22 @@ def table1(
         paper = int(split(samples.points, radius, criterion="paper").max()) + 1
         log(f"table1: N = {n}: {overlap} sub-layers (overlap), {paper} (paper) in {split_s:.2f} s; rendering ...")
         ms, mem = {}, {}
-        for method in ("sublayers", "direct"):
+        for method in ("sublayers", "raster", "floor", "tiled"):
             layer = DecalLayer(
                 decal_map,
                 centers=samples,
                 radius=radius,
-                method=method,
+                method="raster" if method == "floor" else method,
                 orient="random",
                 seed=seed,
-                order="sublayers" if method == "direct" else None,
+                order=None if method == "sublayers" else "sublayers",
             )
             scene = Scene(surf, layers=[layer], camera=cam)
-            ms[method], times = _median_ms(renderer, scene, frames)
+            if method == "floor":
+                with _floor_shader(renderer):
+                    ms[method], times = _median_ms(renderer, scene, frames)
+            else:
+                ms[method], times = _median_ms(renderer, scene, frames)
             mem[method] = renderer.layer_memory(layer) / 2**20
             log(f"table1: N = {n}: {method}: {ms[method]:.1f} ms/frame (median of {frames}), {mem[method]:.1f} MiB")
             renderer.release_layer(layer)  # free the layer's GPU resources before the next
@@ -110,10 +130,15 @@ def table1(
                 "placement_s": round(place_s, 4),
                 "split_s": round(split_s, 4),
                 "ms_sublayers": round(ms["sublayers"], 2),
-                "ms_direct": round(ms["direct"], 2),
-                "speedup": round(ms["sublayers"] / ms["direct"], 2),
+                "ms_direct": round(ms["tiled"], 2),  # the default form
+                "ms_raster": round(ms["raster"], 2),
+                "floor_ms": round(ms["floor"], 2),
+                "speedup": round(ms["sublayers"] / ms["tiled"], 2),
+                "speedup_raster": round(ms["sublayers"] / ms["raster"], 2),
+                "direct_over_floor": round(ms["tiled"] / ms["floor"], 2),
                 "mem_sublayers_mb": round(mem["sublayers"], 2),
-                "mem_direct_mb": round(mem["direct"], 2),
+                "mem_direct_mb": round(mem["tiled"], 2),
+                "mem_raster_mb": round(mem["raster"], 2),
             }
         )
     result = {
@@ -138,16 +163,22 @@ def _table1_markdown(result) -> str:
         "",
         f"Device: {result['device']}. Frame: {result['frame']}.",
         "",
+        "`direct` is the default (tiled) form of our method; `raster` its bounding-quad form; `floor` "
+        "that form's quads with a fragment shader that returns at once (the least any bounding-quad "
+        "design costs). Speed-ups are over `sublayers`.",
+        "",
         "| decals | sub-layers (overlap) | sub-layers (paper criterion) | paper's sub-layers | split s | "
-        "sublayers ms | direct ms | speedup | sublayers MiB | direct MiB | paper's FPS (GTX 960M) |",
-        "|---|---|---|---|---|---|---|---|---|---|---|",
+        "sublayers ms | raster ms | floor ms | direct ms | direct / floor | speedup (direct) | speedup (raster) | "
+        "sublayers MiB | direct MiB | paper's FPS (GTX 960M) |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in result["rows"]:
         paper_sub, paper_fps = PAPER_TABLE1.get(r["decals"], ("-", "-"))
         lines.append(
             f"| {r['decals']:,} | {r['sublayers_overlap']} | {r['sublayers_paper']} | {paper_sub} | {r['split_s']:.2f} | "
-            f"{r['ms_sublayers']:.1f} | {r['ms_direct']:.1f} | {r['speedup']:.1f}x | {r['mem_sublayers_mb']:.1f} | "
-            f"{r['mem_direct_mb']:.1f} | {paper_fps} |"
+            f"{r['ms_sublayers']:.1f} | {r['ms_raster']:.1f} | {r['floor_ms']:.1f} | {r['ms_direct']:.1f} | "
+            f"{r['direct_over_floor']:.2f} | {r['speedup']:.1f}x | {r['speedup_raster']:.1f}x | "
+            f"{r['mem_sublayers_mb']:.1f} | {r['mem_direct_mb']:.1f} | {paper_fps} |"
         )
     return "\n".join(lines) + "\n"
 

@@ -131,7 +131,7 @@ class DecalSpec(_Strict):
     estimator: Literal[ESTIMATORS] = "euclidean"
     b: float = Field(5.0, ge=0)
     max_angle: Optional[float] = Field(None, gt=0, le=180)
-    method: Literal["direct", "sublayers", "quads"] = "direct"
+    method: Literal["direct", "tiled", "raster", "sublayers", "quads"] = "direct"
     criterion: Literal["overlap", "paper"] = "overlap"
     order: Optional[Literal["sublayers"]] = None
     normal_map: bool = False

@@ -4,10 +4,7 @@
 // which pixel, never in how a decal looks.
 // #include common.wgsl
 // #include param.wgsl
-
-fn decal_radius(decal: Decal) -> f32 {
-    return decal.center_radius.w * u_layer.values.z;
-}
+// #include decal_bounds.wgsl
 
 fn field_at(face: u32, bary: vec3<f32>) -> vec3<f32> {
     if (u_layer.flags.z == 1u) {
@@ -75,7 +72,7 @@ fn pixel_point(decal: Decal, px: vec2<i32>) -> PixelPoint {
     out.p = textureLoad(t_position, px, 0).xyz;
     out.n_p = textureLoad(t_normal, px, 0).xyz;
     out.inside = out.texel.x != 0u && length(out.p - decal.center_radius.xyz) <= decal_radius(decal)
-        && !(u_layer.flags.w == 1u && dot(out.n_p, decal.normal_image.xyz) < u_layer.values.y);
+        && normal_guard(decal, out.n_p);
     return out;
 }
 
@@ -84,6 +81,31 @@ struct DecalHit {
     theta_v: f32,        // deformation angle at the pixel
     n_p: vec3<f32>,      // surface normal at the pixel
 };
+
+// Decal `decal` at pixel `px`, whose G-buffer texel, point and normal are given and lie in
+// its mask: the parametrization and the filtered texel (zero outside the decal's square).
+fn decal_sample(decal: Decal, px: vec2<i32>, texel: vec4<u32>, p: vec3<f32>, n_p: vec3<f32>) -> DecalHit {
+    var hit: DecalHit;
+    hit.texel = vec4<f32>(0.0);
+    hit.theta_v = 0.0;
+    hit.n_p = n_p;
+    let uvt = decal_uvt_at(decal, p, n_p, texel);
+    let uv = uvt.xy;
+    if (any(uv < vec2<f32>(0.0)) || any(uv > vec2<f32>(1.0))) {
+        return hit;
+    }
+    hit.theta_v = uvt.z;
+    let gx = uv_gradient(decal, px, vec2<i32>(1, 0), p);
+    let gy = uv_gradient(decal, px, vec2<i32>(0, 1), p);
+    hit.texel = textureSampleGrad(t_decals, smp_decals, uv, i32(decal.normal_image.w), gx, gy);
+    return hit;
+}
+
+// The optional normal guard: false where the surface turns away from the decal's normal by
+// more than max_angle.
+fn normal_guard(decal: Decal, n_p: vec3<f32>) -> bool {
+    return !(u_layer.flags.w == 1u && dot(n_p, decal.normal_image.xyz) < u_layer.values.y);
+}
 
 // Decal `id` at pixel `px`: the sphere mask, the parametrization and the filtered texel.
 fn decal_hit(id: u32, px: vec2<i32>) -> DecalHit {
@@ -99,27 +121,21 @@ fn decal_hit(id: u32, px: vec2<i32>) -> DecalHit {
     }
     let n_p = textureLoad(t_normal, px, 0).xyz;
     hit.n_p = n_p;
-    if (u_layer.flags.w == 1u && dot(n_p, decal.normal_image.xyz) < u_layer.values.y) {
+    if (!normal_guard(decal, n_p)) {
         return hit;
     }
-    let uvt = decal_uvt_at(decal, p, n_p, texel);
-    let uv = uvt.xy;
-    if (any(uv < vec2<f32>(0.0)) || any(uv > vec2<f32>(1.0))) {
-        return hit;
-    }
-    hit.theta_v = uvt.z;
-    let gx = uv_gradient(decal, px, vec2<i32>(1, 0), p);
-    let gy = uv_gradient(decal, px, vec2<i32>(0, 1), p);
-    hit.texel = textureSampleGrad(t_decals, smp_decals, uv, i32(decal.normal_image.w), gx, gy);
-    return hit;
+    return decal_sample(decal, px, texel, p, n_p);
+}
+
+// A decal's texel as the colour it adds: tinted and weighted by its opacity, premultiplied.
+fn decal_tinted(decal: Decal, t: vec4<f32>) -> vec4<f32> {
+    let k = decal.tint.a * decal.tangent_opacity.w;
+    return vec4<f32>(t.rgb * decal.tint.rgb * k, t.a * k);
 }
 
 // Premultiplied colour of decal `id` at pixel `px`; zero outside its mask.
 fn decal_color(id: u32, px: vec2<i32>) -> vec4<f32> {
-    let decal = sb_decals[id];
-    let t = decal_hit(id, px).texel;
-    let k = decal.tint.a * decal.tangent_opacity.w;
-    return vec4<f32>(t.rgb * decal.tint.rgb * k, t.a * k);
+    return decal_tinted(sb_decals[id], decal_hit(id, px).texel);
 }
 
 // A normal-map decal at pixel `px`: the world-space normal it sets (premultiplied by its
@@ -164,28 +180,15 @@ struct DecalVertex {
 // its sphere on the view plane through the sphere's nearest depth.
 fn decal_quad(vi: u32, ii: u32) -> DecalVertex {
     let k = quad_corner(vi);
-    let decal = sb_decals[ii];
-    let R = decal_radius(decal);
-    let cv = (u_camera.view * vec4<f32>(decal.center_radius.xyz, 1.0)).xyz;  // view
-    let z = -cv.z;  // depth of the centre in front of the eye
-    let near = u_camera.viewport.z;
+    let b = decal_bounds(sb_decals[ii]);
     var out: DecalVertex;
     out.id = ii;
-    let lx = cv.x * cv.x + z * z - R * R;
-    let ly = cv.y * cv.y + z * z - R * R;
-    if (z <= R * 1.0001 || lx <= 0.0 || ly <= 0.0) {
-        // The sphere reaches behind the eye plane: cover the screen at the near plane; the
-        // exact mask in the fragment shader still decides.
+    if (b.full) {
+        // the exact mask in the fragment shader still decides
         out.clip = vec4<f32>(k * 2.0 - 1.0, 0.0, 1.0);
         return out;
     }
-    // Exact x/z and y/z bounds of the sphere's silhouette (tangent lines from the eye in the
-    // xz and yz planes of view space), laid on the plane z = zq in front of the sphere.
-    let den = z * z - R * R;
-    let mx = (cv.x * z + vec2<f32>(-1.0, 1.0) * R * sqrt(lx)) / den;
-    let my = (cv.y * z + vec2<f32>(-1.0, 1.0) * R * sqrt(ly)) / den;
-    let zq = max((z - R) * 0.9999, near * 1.0001);
-    let corner = vec3<f32>(mix(mx.x, mx.y, k.x) * zq, mix(my.x, my.y, k.y) * zq, -zq);  // view
+    let corner = vec3<f32>(mix(b.tan_x.x, b.tan_x.y, k.x) * b.zq, mix(b.tan_y.x, b.tan_y.y, k.y) * b.zq, -b.zq);  // view
     out.clip = u_camera.proj * vec4<f32>(corner, 1.0);
     return out;
 }

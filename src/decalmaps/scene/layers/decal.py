@@ -29,9 +29,11 @@ from .base import Layer, attribute_name, clim_value, cmap_value, float_array, nu
 from .halo import Halo
 from .mapping import magnitude, per_decal, tints, value_range
 
-__all__ = ["DecalLayer", "DecalDescription", "METHODS"]
+__all__ = ["DecalLayer", "DecalDescription", "METHODS", "DIRECT_FORMS"]
 
-METHODS = ("direct", "sublayers", "quads")
+METHODS = ("direct", "tiled", "raster", "sublayers", "quads")
+#: the forms of our direct method: ``direct`` picks one, ``tiled`` and ``raster`` force it
+DIRECT_FORMS = ("direct", "tiled", "raster")
 
 
 @dataclass(frozen=True)
@@ -115,8 +117,11 @@ class DecalLayer(Layer):
     estimator : {"euclidean", "cosine", "isophotic", "parabolic"}; b; max_angle
         The radial coordinate (Sec. 3.2; ``parabolic`` is ours), the isophotic exponent, and the
         optional normal guard in degrees.
-    method : {"direct", "sublayers", "quads"}
-        ``direct`` (ours, default): one instanced draw, no preprocessing. ``sublayers``: the
+    method : {"direct", "tiled", "raster", "sublayers", "quads"}
+        ``direct`` (ours, default): no preprocessing, every decal evaluated exactly where its
+        sphere holds the surface; it is drawn in its ``tiled`` form (decals binned into screen
+        tiles, each pixel resolved front to back until covered) or its ``raster`` form (one
+        instanced draw of bounding quads; normal maps), see docs/methods.md. ``sublayers``: the
         paper's pipeline (Algorithm 1 split, SM-buffer passes, mapping pass), the faithful
         reference; sub-layer 0 is drawn on top. ``quads``: the quad-glyph baseline (flat
         textured squares in the tangent planes), lifted by ``quad_offset`` radii.
@@ -307,7 +312,7 @@ class DecalLayer(Layer):
         return value
 
     def _check_order(self, value):
-        if value is None or value == "sublayers":
+        if value is None or (isinstance(value, str) and value == "sublayers"):
             return value
         if isinstance(value, str):
             raise DecalmapsError(f"order must be None, an array or 'sublayers', got {value!r}")
@@ -406,9 +411,11 @@ class DecalLayer(Layer):
             raise DecalmapsError("zoom needs the direct method: the sub-layer split holds for one radius only")
         if (self.normal_map or self.halo is not None) and self.method == "quads":
             raise DecalmapsError("normal_map and halo are not drawn by the quads baseline")
-        if self.normal_map and self.method != "direct":
-            raise DecalmapsError("normal_map=True is drawn by the direct method only")
-        if self.times is not None and self.method != "direct":
+        if self.normal_map and self.method not in ("direct", "raster"):
+            raise DecalmapsError(
+                "normal_map=True is drawn by the direct method's raster form: method 'direct' or 'raster'"
+            )
+        if self.times is not None and self.method not in DIRECT_FORMS:
             raise DecalmapsError("events (times=) are drawn by the direct method only")
 
     # ------------------------------------------------------------------ description

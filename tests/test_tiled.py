@@ -1,0 +1,102 @@
+"""The tiled form of the direct method draws what the raster form draws: every pixel within
+2/255 on random scenes (4 estimators, deformation on and off, translucent overlapping decals,
+near and far cameras), its tile lists hold every decal whose mask holds in the tile, in draw
+order, and it falls back to the raster form where the lists cannot fit one buffer."""
+
+import numpy as np
+import pytest
+
+import decalmaps as dm
+from decalmaps import shapes
+from decalmaps.render import Renderer
+from decalmaps.render.tiled_pass import TILE
+
+
+def _scene(seed, estimator, deform, method, *, n=300, radius=None, distance=3.2):
+    rng = np.random.default_rng(seed)
+    surf, _ = shapes.bumpy_sphere(subdivisions=4, seed=seed % 1000)
+    v = surf.vertices
+    field = np.cross(v, rng.normal(size=3)) + 0.3 * rng.normal(size=v.shape)
+    surf = surf.with_data(point_data={"V": field, "h": v[:, 2]})
+    layer = dm.DecalLayer(
+        dm.DecalMap(["checkerboard", "arrow", "disc"]),
+        n_decals=n,
+        radius=radius or float(rng.uniform(0.12, 0.3)),
+        image_by="h",
+        opacity=float(rng.uniform(0.45, 0.9)),  # translucent: the draw order shows
+        orient="V",
+        deform=deform,
+        estimator=estimator,
+        method=method,
+        seed=seed,
+        order=rng.random(n),
+    )
+    az, el = rng.uniform(0, 360), rng.uniform(-60, 60)
+    cam = dm.Camera.fit(surf, azimuth=az, elevation=el, aspect=1.25)
+    cam = dm.Camera(position=cam.target + (cam.position - cam.target) * distance / 3.2, target=cam.target, up=cam.up)
+    return dm.Scene(surf, layers=[dm.ColormapLayer("h"), layer], camera=cam)
+
+
+@pytest.mark.parametrize("estimator", ["euclidean", "cosine", "isophotic", "parabolic"])
+@pytest.mark.parametrize("deform", [False, True])
+def test_tiled_equals_raster(ctx, seed, estimator, deform):
+    r = Renderer(width=200, height=160, context=ctx)
+    images = {m: r.render(_scene(seed, estimator, deform, m)).astype(int) for m in ("raster", "tiled")}
+    diff = np.abs(images["raster"] - images["tiled"]).max(-1)
+    decal_pixels = (images["raster"] != r.render(_scene(seed, estimator, deform, "raster", n=1))).any(-1)
+    assert decal_pixels.mean() > 0.1  # the decals cover a good part of the frame
+    assert diff.max() <= 2, f"{(diff > 2).sum()} pixels differ by more than 2/255"
+
+
+def test_tiled_near_camera_and_growing_lists(ctx, seed):
+    """Decals larger than the screen (spheres around the eye among them) make lists longer than
+    the first guess: they grow, and the image still equals the raster form's."""
+    r = Renderer(width=160, height=128, context=ctx)
+    images = {}
+    for m in ("raster", "tiled"):
+        scene = _scene(seed, "euclidean", False, m, n=40, radius=0.9, distance=1.25)
+        images[m] = r.render(scene).astype(int)
+        if m == "tiled":
+            res = r.layer_resources(scene.layers[1], scene.surface)[1]
+            assert res.tiles.capacity > 8 * res.n  # it grew
+    assert np.abs(images["raster"] - images["tiled"]).max() <= 2
+
+
+def test_tile_lists_hold_every_covering_decal_in_draw_order(ctx, seed):
+    r = Renderer(width=192, height=144, context=ctx)
+    scene = _scene(seed, "cosine", False, "tiled", n=200)
+    r.render(scene)
+    layer = scene.layers[1]
+    res = r.layer_resources(layer, scene.surface)[1]
+    bins = res.tiles
+    offsets = np.frombuffer(r.device.queue.read_buffer(bins.offsets), np.uint32)
+    entries = np.frombuffer(r.device.queue.read_buffer(bins.entries), np.uint32)[: offsets[-1]]
+    assert offsets[0] == 0 and np.all(np.diff(offsets.astype(np.int64)) >= 0)
+    # which decal covers which pixel, on the CPU from the G-buffer and the uploaded records
+    g = r.read_gbuffer()
+    sres = r._last[1]
+    p = sres.to_gpu(g["position"])
+    centers, radii = res.records["center_radius"][:, :3], res.records["center_radius"][:, 3]
+    ys, xs = np.nonzero(g["face"] >= 0)
+    d = np.linalg.norm(p[ys, xs][:, None, :] - centers[None], axis=-1)
+    inside = d < radii * (1 - 1e-4)  # clear of float32 ties at the sphere's edge
+    tiles = (ys // TILE) * bins.tiles_x + xs // TILE
+    for t in np.unique(tiles):
+        seg = entries[offsets[t] : offsets[t + 1]]
+        assert np.all(np.diff(seg.astype(np.int64)) < 0), f"tile {t} is not in descending draw order"
+        needed = np.nonzero(inside[tiles == t].any(0))[0]
+        missing = np.setdiff1d(needed, seg)
+        assert missing.size == 0, f"tile {t} lacks decals {missing[:5]}"
+    assert len(np.unique(tiles)) > 20
+
+
+def test_lists_too_long_for_one_buffer_fall_back_to_raster(ctx, seed, monkeypatch):
+    r = Renderer(width=120, height=96, context=ctx)
+    want = r.render(_scene(seed, "euclidean", True, "raster", radius=0.9)).astype(int)
+    # room for the 300 decal records, not for their (decal, tile) entries
+    monkeypatch.setitem(r.ctx.limits, "max-storage-buffer-binding-size", 300 * 64)
+    scene = _scene(seed, "euclidean", True, "tiled", radius=0.9)
+    got = r.render(scene).astype(int)
+    assert np.array_equal(want, got)
+    bins = r.layer_resources(scene.layers[1], scene.surface)[1].tiles
+    assert bins.count(r, r.layer_resources(scene.layers[1], scene.surface)[1]) > bins.max_entries
