@@ -100,3 +100,16 @@ def test_lists_too_long_for_one_buffer_fall_back_to_raster(ctx, seed, monkeypatc
     assert np.array_equal(want, got)
     bins = r.layer_resources(scene.layers[1], scene.surface)[1].tiles
     assert bins.count(r, r.layer_resources(scene.layers[1], scene.surface)[1]) > bins.max_entries
+
+
+def test_direct_picks_its_form_by_overdraw(ctx, seed):
+    """method="direct" draws few, small decals by the raster form and many overlapping ones by
+    the tiled form, each equal to the forced form's image."""
+    r = Renderer(width=160, height=128, context=ctx)
+    for n, radius, form in ((20, 0.1, "raster"), (400, 0.45, "tiled")):
+        scene = _scene(seed, "isophotic", False, "direct", n=n, radius=radius)
+        got = r.render(scene).astype(int)
+        res = r.layer_resources(scene.layers[1], scene.surface)[1]
+        assert res.form == form, (n, radius, res.overdraw)
+        want = r.render(_scene(seed, "isophotic", False, form, n=n, radius=radius)).astype(int)
+        assert np.array_equal(got, want)

@@ -128,19 +128,36 @@ def _encode_debug_view(r, enc, layer, desc, res, scene) -> None:
     _draw(_pass(r, enc, "albedo", depth=True), r.pipeline("decal_view"), group[1], 6, res.n)
 
 
-def direct_form(layer) -> str:
-    """``"tiled"`` or ``"raster"``: how a layer of the direct method is drawn (docs/methods.md)."""
+#: above this many decals per frame pixel (estimated) ``method="direct"`` takes the tiled form;
+#: measured on lavapipe (docs/methods.md): the raster form wins below about 2, the tiled above
+TILED_ABOVE_OVERDRAW = 2.0
+
+
+def direct_form(r, layer, res, cam, scene) -> str:
+    """``"tiled"`` or ``"raster"``: how a layer of the direct method is drawn this frame
+    (docs/methods.md). ``method="direct"`` picks by the estimated overdraw."""
     if layer.method in ("tiled", "raster"):
         return layer.method
-    return "raster" if layer.normal_map else "tiled"
+    if layer.normal_map:
+        return "raster"
+    from .tiled_pass import overdraw
+
+    sres = r._surface_resources(scene.surface)
+    eye, target = sres.to_gpu(cam.position), sres.to_gpu(cam.target)
+    forward = (target - eye) / np.linalg.norm(target - eye)
+    focal = r.height / 2 / np.tan(np.radians(cam.fov) / 2)
+    res.overdraw = overdraw(res, eye, forward, focal, r.width, r.height)
+    return "tiled" if res.overdraw > TILED_ABOVE_OVERDRAW else "raster"
 
 
-def _encode_direct_form(r, enc, layer, res) -> None:
+def _encode_direct_form(r, enc, layer, res, cam, scene) -> None:
     from .tiled_pass import encode_tiled
 
-    if direct_form(layer) == "tiled" and encode_tiled(r, enc, res):
+    res.form = direct_form(r, layer, res, cam, scene)
+    if res.form == "tiled" and encode_tiled(r, enc, res):
         return
-    encode_direct(r, enc, res)  # raster form, or the tiled lists would not fit one buffer
+    res.form = "raster"  # chosen, or the tiled lists would not fit one buffer
+    encode_direct(r, enc, res)
 
 
 def _encode_decals(r, enc, layer, desc, res, cam, scene) -> None:
@@ -151,7 +168,7 @@ def _encode_decals(r, enc, layer, desc, res, cam, scene) -> None:
     if layer.halo is not None:
         _, halo = r.layer_resources(layer, scene.surface, part="halo")
         update_decal_params(r, layer, halo, cam, scene)
-        _encode_direct_form(r, enc, layer, halo)
+        _encode_direct_form(r, enc, layer, halo, cam, scene)
     update_decal_params(r, layer, res, cam, scene)
     if res.sublayers is not None:
         res.sublayers.encode(enc)
@@ -160,7 +177,7 @@ def _encode_decals(r, enc, layer, desc, res, cam, scene) -> None:
     elif layer.method == "quads":
         encode_direct(r, enc, res, pipeline="decal_quads")
     else:
-        _encode_direct_form(r, enc, layer, res)
+        _encode_direct_form(r, enc, layer, res, cam, scene)
 
 
 #: layer class -> (resource class name, pass function)

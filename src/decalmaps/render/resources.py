@@ -214,6 +214,8 @@ class DecalResources:
     bind_group: object = None  # direct / quads / normal passes
     sublayers: object = None  # SublayerResources for method "sublayers"
     tiles: object = None  # TileBins of the tiled direct form, made on its first frame
+    form: str | None = None  # the direct method's form of the last frame: "tiled" or "raster"
+    overdraw: float | None = None  # its estimated decals per frame pixel (method "direct")
     view_groups: dict = field(default_factory=dict)  # debug view name -> (view, bind group, buffers)
 
     @classmethod
