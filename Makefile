@@ -8,7 +8,7 @@ BIN := $(VENV)/bin
 DECALMAPS_DATA ?= $(abspath ../shared/data)
 export DECALMAPS_DATA
 
-.PHONY: demo test lint vulkan venv clean
+.PHONY: demo test lint vulkan venv clean bench-gpu
 
 $(BIN)/.installed: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -30,6 +30,11 @@ lint: venv
 
 test: venv vulkan lint
 	$(BIN)/python -m pytest -q
+
+# On a machine with a GPU: Table 1 and a million decals at 1920x1080, both methods, in one run
+# (under 5 minutes); writes benchmarks/results/table1-gpu.{json,md}.
+bench-gpu: venv vulkan
+	$(BIN)/decalmaps bench gpu
 
 clean:
 	rm -rf $(VENV) out .pytest_cache

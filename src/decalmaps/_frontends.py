@@ -9,10 +9,10 @@ its GPU or window code on first use, so ``import decalmaps`` stays free of wgpu.
 from __future__ import annotations
 
 
-def render(scene, *, width, height, camera=None, renderer=None):
+def render(scene, *, width, height, camera=None, renderer=None, ssaa=1):
     from .render import Renderer
 
-    r = renderer or Renderer(width=width, height=height)
+    r = renderer or Renderer(width=width, height=height, ssaa=ssaa)
     return r.render(scene, camera=camera)
 
 

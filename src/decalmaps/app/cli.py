@@ -33,6 +33,16 @@ def _size_args(p):
     p.add_argument("--height", type=int, default=None, help="image height in pixels (default 1024, or the spec's)")
 
 
+def _ssaa_arg(p, default=None):
+    p.add_argument(
+        "--ssaa",
+        type=int,
+        default=default,
+        metavar="S",
+        help="supersample: draw at S times the size and average down (1 to 4; default 1, or the spec's)",
+    )
+
+
 def _scene_args(p, demo=False):
     p.add_argument(
         "mesh",
@@ -306,6 +316,7 @@ def _build_parser() -> argparse.ArgumentParser:
     p.add_argument("--legend", action="store_true", help="add the layers' legend to the right of the image")
     p.add_argument("--width", type=int, default=1280, help="image width in pixels (default 1280)")
     p.add_argument("--height", type=int, default=1024, help="image height in pixels (default 1024)")
+    _ssaa_arg(p, default=1)
 
     p = sub.add_parser(
         "render",
@@ -316,6 +327,7 @@ def _build_parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--output", default="out/render.png", help="PNG to write (default out/render.png)")
     p.add_argument("--legend", action="store_true", help="add the layers' legend to the right of the image")
     _size_args(p)
+    _ssaa_arg(p)
 
     p = sub.add_parser(
         "view",
@@ -342,9 +354,10 @@ def _build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument(
         "name",
-        choices=["table1", "placement", "animate"],
+        choices=["table1", "placement", "animate", "gpu", "antialias"],
         help="table1: the paper's Table 1 (sub-layers vs direct); placement: sampling strategies; "
-        "animate: batch rendering serially and on 1 and 2 Dask workers",
+        "animate: batch rendering serially and on 1 and 2 Dask workers; gpu: Table 1 and a million "
+        "decals at 1920x1080 (table1-gpu.*, for a machine with a GPU); antialias: edge AA and SSAA",
     )
     p.add_argument("--quick", action="store_true", help="the smallest case at 320x256 (for CI)")
     p.add_argument("--frames", type=int, default=5, help="frames timed per case (median reported)")
@@ -416,7 +429,7 @@ def _cmd_demo(args):
     check_image_path(args.output, what="--output")
     t0 = time.perf_counter()
     scene = demo_scene()
-    r = Renderer(width=args.width, height=args.height)
+    r = Renderer(width=args.width, height=args.height, ssaa=args.ssaa)
     img = r.render(scene)
     if args.legend:
         from .legend import with_legend
@@ -427,7 +440,7 @@ def _cmd_demo(args):
 
 
 def _scene_from_args(args):
-    """(scene, width, height, legend) from the command line: a spec file, the demo, or options."""
+    """(scene, width, height, legend, ssaa) from the command line: a spec file, the demo, or options."""
     import os
 
     from ..scene.spec import build_scene, load_spec, parse_spec
@@ -435,12 +448,15 @@ def _scene_from_args(args):
     if args.mesh == "demo" and not os.path.exists("demo"):
         from .demo import demo_scene
 
-        return demo_scene(), args.width or 1280, args.height or 1024, getattr(args, "legend", False)
+        ssaa = getattr(args, "ssaa", None) or 1
+        return demo_scene(), args.width or 1280, args.height or 1024, getattr(args, "legend", False), ssaa
     if args.mesh.lower().endswith(".toml"):
         spec, root = load_spec(args.mesh)
         if args.width or args.height:
             spec.render.width = args.width or spec.render.width
             spec.render.height = args.height or spec.render.height
+        if getattr(args, "ssaa", None):
+            spec.render.ssaa = args.ssaa
         source = args.mesh
     else:
         data = spec_from_args(args)
@@ -450,7 +466,8 @@ def _scene_from_args(args):
             raise DecalmapsError(_option_words(str(exc), data)) from None
         root, source = ".", "command line"
     scene = build_scene(spec, root, source=source)
-    return scene, spec.render.width, spec.render.height, getattr(args, "legend", False) or spec.render.legend
+    legend = getattr(args, "legend", False) or spec.render.legend
+    return scene, spec.render.width, spec.render.height, legend, spec.render.ssaa
 
 
 def _cmd_render(args):
@@ -458,8 +475,8 @@ def _cmd_render(args):
     from .image import check_image_path, save_png
 
     check_image_path(args.output, what="--output")
-    scene, width, height, legend = _scene_from_args(args)
-    r = Renderer(width=width, height=height)
+    scene, width, height, legend, ssaa = _scene_from_args(args)
+    r = Renderer(width=width, height=height, ssaa=ssaa)
     img = r.render(scene)
     if legend:
         from .legend import with_legend
@@ -476,7 +493,7 @@ def _cmd_view(args):
     if args.screenshot:
         check_image_path(args.screenshot, what="--screenshot")
     check_display()
-    scene, width, height, _ = _scene_from_args(args)
+    scene, width, height, _, _ = _scene_from_args(args)
     v = Viewer(scene, size=(width, height), screenshot=args.screenshot, exit_after=args.exit_after)
     v.run()
     if args.screenshot:
@@ -538,6 +555,13 @@ def _cmd_bench(args):
         from ..research.bench_animate import animate_bench
 
         animate_bench(out_dir=args.out, quick=args.quick)
+    elif args.name in ("gpu", "antialias"):
+        from ..research import bench_render
+
+        if args.name == "gpu":
+            bench_render.gpu_bench(out_dir=args.out, quick=args.quick, frames=args.frames)
+        else:
+            bench_render.antialias_bench(out_dir=args.out, quick=args.quick, frames=args.frames, crops=args.out)
     else:
         bench.placement_bench(out_dir=args.out, quick=args.quick)
 

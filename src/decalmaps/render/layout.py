@@ -46,6 +46,7 @@ STRUCTS: dict[str, np.dtype] = {
     "PointParams": np.dtype([("values", _VEC4F)]),
     "ShadeParams": np.dtype([("light", _VEC4F), ("background", _VEC4F), ("flags", _VEC4U)]),
     "BlitParams": np.dtype([("flags", _VEC4U)]),
+    "EdgeParams": np.dtype([("flags", _VEC4U)]),  # edge anti-aliasing: on
     "Chunk": np.dtype([("count", _VEC4U)]),
     "ViewParams": np.dtype([("flags", _VEC4U)]),  # debug view: mode, LUT size
     # tiled direct method: grid = tiles across, tiles down, tile size (pixels), decals;
@@ -253,6 +254,17 @@ PIPELINES: dict[str, Pipeline] = {
             B("t_albedo", "texture_2d<f32>"),
             B("t_position", "texture_2d<f32>"),
             B("t_shading", "texture_2d<f32>"),
+            B("t_face", "texture_2d<u32>"),
+        ),
+        ("output",),
+    ),
+    "edge_aa": Pipeline(
+        (
+            _CAMERA,
+            B("u_aa", "EdgeParams"),
+            B("t_lit", "texture_2d<f32>"),
+            B("t_position", "texture_2d<f32>"),
+            B("t_normal", "texture_2d<f32>"),
             B("t_face", "texture_2d<u32>"),
         ),
         ("output",),

@@ -45,8 +45,12 @@ def encode_gbuffer(r, enc, sres) -> None:
 
 
 def encode_shade(r, enc) -> None:
-    rp = enc.begin_render_pass(color_attachments=[gpu.attachment(r.targets.views["output"])])
+    """Light the albedo into ``lit``, then anti-alias its geometric edges into ``output``
+    (a copy where ``Renderer.edge_aa`` is off)."""
+    rp = enc.begin_render_pass(color_attachments=[gpu.attachment(r.targets.views["lit"])])
     _draw(rp, r.pipeline("shade"), r.shade_bind_group, 3)
+    rp = enc.begin_render_pass(color_attachments=[gpu.attachment(r.targets.views["output"])])
+    _draw(rp, r.pipeline("edge_aa"), r.edge_bind_group, 3)
 
 
 def zoom_scale(r, layer, cam, scene) -> float:
@@ -78,7 +82,7 @@ def _apply_fade(r, res, times, layer, column, base, buffer) -> None:
 
 def _encode_points(r, enc, layer, desc, res, cam, scene) -> None:
     _apply_fade(r, res, desc.times, layer, res.records["color"][:, 3], res.base_alpha, res.points)
-    scale = 1.0 / zoom_scale(r, layer, cam, scene)
+    scale = r.ssaa / zoom_scale(r, layer, cam, scene)  # sizes in output pixels
     if res.params["values"][0] != scale:
         res.params["values"][0] = scale
         gpu.write(r.device, res.uniform, res.params)
@@ -145,8 +149,8 @@ def direct_form(r, layer, res, cam, scene) -> str:
     sres = r._surface_resources(scene.surface)
     eye, target = sres.to_gpu(cam.position), sres.to_gpu(cam.target)
     forward = (target - eye) / np.linalg.norm(target - eye)
-    focal = r.height / 2 / np.tan(np.radians(cam.fov) / 2)
-    res.overdraw = overdraw(res, eye, forward, focal, r.width, r.height)
+    w, h = r.targets.width, r.targets.height
+    res.overdraw = overdraw(res, eye, forward, h / 2 / np.tan(np.radians(cam.fov) / 2), w, h)
     return "tiled" if res.overdraw > TILED_ABOVE_OVERDRAW else "raster"
 
 

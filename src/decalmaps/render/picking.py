@@ -58,10 +58,12 @@ def pick(renderer, scene, x: float, y: float) -> dict | None:
     if not (0 <= xi < renderer.width and 0 <= yi < renderer.height):
         raise DecalmapsError(f"pixel ({x}, {y}) outside the {renderer.width}x{renderer.height} image")
     t = renderer.targets.textures
-    face = np.frombuffer(gpu.read_texel(renderer.device, t["face"], xi, yi, 16), np.uint32)
+    s = renderer.ssaa  # the supersampled texel at the output pixel's centre
+    tx, ty = xi * s + s // 2, yi * s + s // 2
+    face = np.frombuffer(gpu.read_texel(renderer.device, t["face"], tx, ty, 16), np.uint32)
     if face[0] == 0:
         return None
-    pos = np.frombuffer(gpu.read_texel(renderer.device, t["position"], xi, yi, 16), np.float32)
+    pos = np.frombuffer(gpu.read_texel(renderer.device, t["position"], tx, ty, 16), np.float32)
     surf, sres, decal_res = renderer._last
     tri = int(face[0]) - 1
     b12 = face[1:3].view(np.float32).astype(np.float64)

@@ -27,7 +27,20 @@ from . import gpu, passes, resources
 from .context import RenderContext
 from .layout import record
 
-__all__ = ["Renderer"]
+__all__ = ["Renderer", "downsample"]
+
+
+def downsample(img: np.ndarray, s: int) -> np.ndarray:
+    """An (h s, w s, 4) uint8 RGBA image averaged over s x s blocks, in premultiplied alpha (so
+    a transparent background adds no colour to the edges)."""
+    h, w = img.shape[0] // s, img.shape[1] // s
+    x = img.astype(np.float32).reshape(h, s, w, s, 4)
+    a = x[..., 3:] / 255.0
+    premul = np.concatenate([x[..., :3] * a, a], axis=-1).mean(axis=(1, 3))
+    alpha = premul[..., 3:]
+    rgb = np.where(alpha > 0, premul[..., :3] / np.maximum(alpha, 1e-12), 0.0)
+    out = np.concatenate([rgb, alpha * 255.0], axis=-1)
+    return np.clip(np.round(out), 0, 255).astype(np.uint8)
 
 
 @dataclass
@@ -58,6 +71,14 @@ class Renderer:
     sublayer_budget_mb : float
         GPU memory the sub-layer pipeline may use for SM-buffer layers at once; more sub-layers
         than fit are processed in chunks.
+    edge_aa : bool
+        Anti-alias silhouettes and creases in a post pass (default; a few per cent of a frame,
+        docs/methods.md). Settable between frames.
+    ssaa : int
+        Supersampling: the frame is drawn at ``ssaa`` times the size in each direction and
+        averaged down (silhouettes and creases without stair steps, at ``ssaa**2`` times the
+        pixels). Point sizes stay in output pixels; :meth:`read_gbuffer`, :meth:`read_albedo`
+        and :meth:`decal_coordinates` return the supersampled frame.
 
     Thread safety: every public method holds the renderer's lock, so threads sharing one
     renderer get correct, whole frames (one at a time).
@@ -75,13 +96,21 @@ class Renderer:
         height: int = 1024,
         context: RenderContext | None = None,
         sublayer_budget_mb: float = 1024.0,
+        ssaa: int = 1,
+        edge_aa: bool = True,
     ):
+        if not isinstance(ssaa, (int, np.integer)) or isinstance(ssaa, bool) or not 1 <= ssaa <= 4:
+            raise DecalmapsError(f"ssaa must be an integer from 1 to 4, got {ssaa!r}")
+        self.ssaa = int(ssaa)
+        self.edge_buffer = None
+        self._size = (0, 0)
         self._lock = threading.RLock()
         self.ctx = context or RenderContext()
         self.device = self.ctx.device
         self.sublayer_budget = int(sublayer_budget_mb * 2**20)
         self.camera_buffer = gpu.uniform(self.device, record("Camera"))
         self.shade_buffer = gpu.uniform(self.device, record("ShadeParams"))
+        self.edge_aa = edge_aa
         self.sampler = gpu.linear_sampler(self.device)
         self.targets = None
         self._surface: resources.SurfaceResources | None = None
@@ -92,11 +121,12 @@ class Renderer:
 
     @property
     def width(self) -> int:
-        return self.targets.width
+        """Output width in pixels (the targets are ``ssaa`` times wider)."""
+        return self._size[0]
 
     @property
     def height(self) -> int:
-        return self.targets.height
+        return self._size[1]
 
     # ------------------------------------------------------------------ targets and pipelines
     @_synchronized
@@ -105,21 +135,33 @@ class Renderer:
             if not isinstance(v, (int, np.integer)) or v < 1:
                 raise DecalmapsError(f"{name} must be a positive integer, got {v!r}")
         max_dim = self.ctx.limits["max-texture-dimension-2d"]
-        if width > max_dim or height > max_dim:
-            raise DecalmapsError(f"{width}x{height} exceeds the device's texture limit {max_dim}")
+        s = self.ssaa
+        if width * s > max_dim or height * s > max_dim:
+            what = f"{width}x{height}" + (f" with ssaa={s}" if s > 1 else "")
+            raise DecalmapsError(f"{what} exceeds the device's texture limit {max_dim}")
         # the G-buffer and output (68 bytes a pixel) plus a read-back copy; lavapipe and integrated
         # GPUs take it from the host's memory, and no discrete GPU has more to spare
-        check_memory(width * height * (resources.BYTES_PER_PIXEL + 4), f"a {width}x{height} frame")
+        check_memory(width * height * s * s * (resources.BYTES_PER_PIXEL + 4), f"a {width}x{height} frame")
         if self.targets is not None:
             self.targets.release()
             self.targets = None
         try:
-            self.targets = resources.Targets.build(self.device, int(width), int(height))
+            self.targets = resources.Targets.build(self.device, int(width) * s, int(height) * s)
+            self._size = (int(width), int(height))
         except Exception as exc:  # wgpu reports out-of-memory as a generic error
             raise DecalmapsError(
                 f"the GPU could not allocate a {width}x{height} frame ({str(exc).splitlines()[0]}); render smaller"
             ) from None
         v = self.targets.views
+        self.edge_bind_group = self.bind_group(
+            "edge_aa",
+            u_camera=self.camera_buffer,
+            u_aa=self.edge_buffer,
+            t_lit=v["lit"],
+            t_position=v["position"],
+            t_normal=v["normal"],
+            t_face=v["face"],
+        )
         self.shade_bind_group = self.bind_group(
             "shade",
             u_camera=self.camera_buffer,
@@ -134,6 +176,22 @@ class Renderer:
             self._debug_texture.destroy()
             self._debug_texture = None
         self._last = None
+
+    @property
+    def edge_aa(self) -> bool:
+        return self._edge_aa
+
+    @edge_aa.setter
+    def edge_aa(self, on: bool) -> None:
+        if not isinstance(on, (bool, np.bool_)):
+            raise DecalmapsError(f"edge_aa must be True or False, got {on!r}")
+        self._edge_aa = bool(on)
+        u = record("EdgeParams")
+        u["flags"][0] = int(on)
+        if self.edge_buffer is None:
+            self.edge_buffer = gpu.uniform(self.device, u)
+        else:
+            gpu.write(self.device, self.edge_buffer, u)
 
     def pipeline(self, name):
         """The compiled render pipeline ``name`` of :data:`~decalmaps.render.layout.PIPELINES`."""
@@ -216,10 +274,11 @@ class Renderer:
         view = look_at(eye, target, cam.up)
         near, far = (d / sres.scale for d in cam.near_far(scene.surface.center, scene.surface.radius))
         proj = cam.projection_matrix(self.width / self.height, near, far)
+        w, h = self.targets.width, self.targets.height
         u = record("Camera")
         u["view_proj"], u["view"], u["proj"] = (proj @ view).T, view.T, proj.T  # WGSL matrices are column-major
         u["eye"][:3] = eye
-        u["viewport"] = [self.width, self.height, near, far]
+        u["viewport"] = [w, h, near, far]
         return u
 
     @_synchronized
@@ -283,7 +342,7 @@ class Renderer:
             import wgpu
 
             self._debug_texture = self.device.create_texture(
-                size=(self.width, self.height, 1),
+                size=(self.targets.width, self.targets.height, 1),
                 format=resources.FORMATS["debug"],
                 usage=gpu.TEX_TARGET | wgpu.TextureUsage.COPY_SRC,
             )
@@ -306,13 +365,15 @@ class Renderer:
 
     # ------------------------------------------------------------------ read-back
     def _read(self, tex, bytes_per_texel, dtype, channels):
-        raw = gpu.read_texture(self.device, tex, self.width, self.height, bytes_per_texel)
-        return np.frombuffer(raw, dtype=dtype).reshape(self.height, self.width, channels)
+        w, h = self.targets.width, self.targets.height
+        raw = gpu.read_texture(self.device, tex, w, h, bytes_per_texel)
+        return np.frombuffer(raw, dtype=dtype).reshape(h, w, channels)
 
     @_synchronized
     def read_output(self) -> np.ndarray:
-        """The last frame as (h, w, 4) uint8 RGBA."""
-        return self._read(self.targets.textures["output"], 4, np.uint8, 4).copy()
+        """The last frame as (h, w, 4) uint8 RGBA (averaged down from the supersampled frame)."""
+        img = self._read(self.targets.textures["output"], 4, np.uint8, 4)
+        return downsample(img, self.ssaa) if self.ssaa > 1 else img.copy()
 
     @_synchronized
     def read_albedo(self) -> np.ndarray:

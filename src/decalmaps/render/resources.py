@@ -26,14 +26,15 @@ FORMATS = {
     "shading": "rgba16float",
     "depth": "depth32float",
     "output": "rgba8unorm",
+    "lit": "rgba8unorm",  # the shaded frame before edge anti-aliasing
     "sm": "r32uint",
     "acc": "rgba16float",
     "debug": "rgba32float",
 }
 
 
-#: bytes per pixel of the frame's targets (G-buffer 64, output 4)
-BYTES_PER_PIXEL = 16 + 16 + 16 + 8 + 8 + 4 + 4
+#: bytes per pixel of the frame's targets (G-buffer 64, lit and output 8)
+BYTES_PER_PIXEL = 16 + 16 + 16 + 8 + 8 + 4 + 4 + 4
 #: bytes of one decal record on the GPU
 DECAL_RECORD_BYTES = 64
 
@@ -64,7 +65,7 @@ class Targets:
                 format=FORMATS[name],
                 usage=gpu.TEX_TARGET | (0 if name in ("shading", "depth") else copy),
             )
-            for name in ("position", "normal", "face", "albedo", "shading", "depth", "output")
+            for name in ("position", "normal", "face", "albedo", "shading", "depth", "lit", "output")
         }
         return cls(width, height, textures, {k: t.create_view() for k, t in textures.items()})
 

@@ -42,7 +42,7 @@ class SublayerResources:
     def __init__(self, renderer, desc, common):
         device = renderer.device
         self.renderer = renderer
-        w, h = renderer.width, renderer.height
+        w, h = renderer.targets.width, renderer.targets.height
         labels = desc.sublayer
         n_sub = desc.n_sublayers
         self.counts = np.bincount(labels, minlength=n_sub)

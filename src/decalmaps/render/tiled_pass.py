@@ -46,8 +46,8 @@ class TileBins:
 
     def __init__(self, renderer, res):
         device = renderer.device
-        self.size = (renderer.width, renderer.height)
-        self.tiles_x, self.tiles_y = -(-renderer.width // TILE), -(-renderer.height // TILE)
+        self.size = (renderer.targets.width, renderer.targets.height)
+        self.tiles_x, self.tiles_y = -(-self.size[0] // TILE), -(-self.size[1] // TILE)
         self.n_tiles = self.tiles_x * self.tiles_y
         rw = wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_DST | wgpu.BufferUsage.COPY_SRC
         self.counts = device.create_buffer(size=4 * self.n_tiles, usage=rw)
@@ -136,7 +136,7 @@ def encode_tiled(renderer, enc, res) -> bool:
     if res.n == 0:
         return True
     bins = res.tiles
-    if bins is None or bins.size != (renderer.width, renderer.height):
+    if bins is None or bins.size != (renderer.targets.width, renderer.targets.height):
         if bins is not None:
             bins.release()
         bins = res.tiles = TileBins(renderer, res)

@@ -70,8 +70,13 @@ def table1(
     radius: float = 0.003,
     seed: int = 0,
     log=print,
+    stem: str = "table1",
+    extra=(),
 ) -> dict:
-    """Run the Table 1 benchmark; writes ``table1.json`` and ``table1.md`` in ``out_dir``."""
+    """Run the Table 1 benchmark; writes ``STEM.json`` and ``STEM.md`` in ``out_dir``.
+
+    ``extra``: more (decals, radius, width, height) cases timed the same way, in the same run
+    (the GPU benchmark's million decals)."""
     from ..core.io import read_mesh
     from ..decals import placement
     from ..decals.decalmap import DecalMap
@@ -86,14 +91,16 @@ def table1(
     width = width or (320 if quick else 1280)
     height = height or (256 if quick else 1024)
     surf = read_mesh(data_path("meshes/stanford-bunny.obj"), progress=True)
-    cam = Camera.fit(surf, azimuth=90, elevation=10, up=(0, 1, 0), aspect=width / height, margin=1.02)
     renderer = Renderer(width=width, height=height)
     device = renderer.ctx.device_name
     decal_map = DecalMap(["checkerboard"], size=64)
     split(np.zeros((2, 3)), 1.0)  # compile (or load) the numba kernel outside the timings
     rows = []
-    for n in counts:
-        log(f"table1: N = {n}: placement ...")
+    for n, case_radius, w, h in [(n, radius, width, height) for n in counts] + list(extra):
+        radius = case_radius
+        renderer.resize(w, h)
+        cam = Camera.fit(surf, azimuth=90, elevation=10, up=(0, 1, 0), aspect=w / h, margin=1.02)
+        log(f"table1: N = {n}, R = {radius}, {w}x{h}: placement ...")
         t0 = time.perf_counter()
         samples = placement.uniform(surf, n, seed=seed)
         place_s = time.perf_counter() - t0
@@ -125,6 +132,8 @@ def table1(
         rows.append(
             {
                 "decals": n,
+                "radius": radius,
+                "resolution": [w, h],
                 "sublayers_overlap": overlap,
                 "sublayers_paper": paper,
                 "placement_s": round(place_s, 4),
@@ -151,15 +160,15 @@ def table1(
         "rows": rows,
     }
     out = Path(out_dir)
-    write_results(out, "table1", result, _table1_markdown(result))
-    log(f"table1: wrote {out / 'table1.json'} and {out / 'table1.md'}")
+    write_results(out, stem, result, _table1_markdown(result))
+    log(f"table1: wrote {out / (stem + '.json')} and {out / (stem + '.md')}")
     return result
 
 
 def _table1_markdown(result) -> str:
     w, h = result["resolution"]
     lines = [
-        f"# Table 1: Stanford bunny, {w}x{h}, R = {result['radius']}, uniform placement",
+        f"# Table 1: Stanford bunny, {w}x{h}, R = {result['radius']}, uniform placement (other cases as marked)",
         "",
         f"Device: {result['device']}. Frame: {result['frame']}.",
         "",
@@ -167,15 +176,15 @@ def _table1_markdown(result) -> str:
         "that form's quads with a fragment shader that returns at once (the least any bounding-quad "
         "design costs). Speed-ups are over `sublayers`.",
         "",
-        "| decals | sub-layers (overlap) | sub-layers (paper criterion) | paper's sub-layers | split s | "
+        "| decals | R | size | sub-layers (overlap) | sub-layers (paper criterion) | paper's sub-layers | split s | "
         "sublayers ms | raster ms | floor ms | direct ms | direct / floor | speedup (direct) | speedup (raster) | "
         "sublayers MiB | direct MiB | paper's FPS (GTX 960M) |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in result["rows"]:
         paper_sub, paper_fps = PAPER_TABLE1.get(r["decals"], ("-", "-"))
         lines.append(
-            f"| {r['decals']:,} | {r['sublayers_overlap']} | {r['sublayers_paper']} | {paper_sub} | {r['split_s']:.2f} | "
+            f"| {r['decals']:,} | {r['radius']} | {r['resolution'][0]}x{r['resolution'][1]} | {r['sublayers_overlap']} | {r['sublayers_paper']} | {paper_sub} | {r['split_s']:.2f} | "
             f"{r['ms_sublayers']:.1f} | {r['ms_raster']:.1f} | {r['floor_ms']:.1f} | {r['ms_direct']:.1f} | "
             f"{r['direct_over_floor']:.2f} | {r['speedup']:.1f}x | {r['speedup_raster']:.1f}x | "
             f"{r['mem_sublayers_mb']:.1f} | {r['mem_direct_mb']:.1f} | {paper_fps} |"

@@ -128,11 +128,18 @@ class Scene:
                 layer.time = time
 
     def render(
-        self, *, width: int = 1280, height: int = 1024, camera: Camera | None = None, renderer=None
+        self,
+        *,
+        width: int = 1280,
+        height: int = 1024,
+        camera: Camera | None = None,
+        renderer=None,
+        ssaa: int = 1,
     ) -> np.ndarray:
-        """Render offscreen; returns an (height, width, 4) uint8 RGBA array. For repeated frames
-        hold a :class:`~decalmaps.Renderer` (this makes a GPU device per call when none is given)."""
-        return _frontend("render")(self, width=width, height=height, camera=camera, renderer=renderer)
+        """Render offscreen; returns an (height, width, 4) uint8 RGBA array (``ssaa=2``: drawn at
+        twice the size and averaged down, for smooth silhouettes). For repeated frames hold a
+        :class:`~decalmaps.Renderer` (this makes a GPU device per call when none is given)."""
+        return _frontend("render")(self, width=width, height=height, camera=camera, renderer=renderer, ssaa=ssaa)
 
     def save(self, path, *, legend: bool = False, **kwargs) -> str:
         """Render and write a PNG (with ``legend=True``, the layers' legend to the right);

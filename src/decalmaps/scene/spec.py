@@ -186,6 +186,7 @@ class RenderSpec(_Strict):
     surface_color: str = "lightgray"
     lighting: Union[bool, LightingSpec] = True
     legend: bool = False
+    ssaa: int = Field(1, ge=1, le=4)  # supersampling factor per direction
 
 
 LayerSpec = Annotated[Union[ColormapSpec, DecalSpec, PointSpec], Field(discriminator="type")]

@@ -1,0 +1,98 @@
+"""Supersampling (``ssaa``) and the default edge anti-aliasing: smoother silhouettes measured
+against a 4x4-supersampled frame, nothing changed away from geometric edges, point sizes and
+picking in output pixels, and the option reachable from API, spec and CLI."""
+
+import numpy as np
+import pytest
+
+import decalmaps as dm
+from decalmaps import shapes
+from decalmaps.render import Renderer
+
+
+def _scene(seed, points=False):
+    rng = np.random.default_rng(seed)
+    surf, _ = shapes.bumpy_sphere(subdivisions=4, seed=seed % 1000)
+    surf = surf.with_data(point_data={"h": surf.vertices[:, 2]})
+    layers = [dm.ColormapLayer("h"), dm.DecalLayer("arrow", n_decals=60, seed=seed)]
+    if points:
+        layers.append(dm.PointLayer(surf.vertices[rng.choice(surf.n_vertices, 30)] * 1.02, size=9, color="black"))
+    cam = dm.Camera.fit(surf, azimuth=rng.uniform(0, 360), elevation=rng.uniform(-40, 40), aspect=1.25)
+    return dm.Scene(surf, layers=layers, camera=cam, background="white")
+
+
+def _silhouette(ctx, scene, w, h):
+    r = Renderer(width=w, height=h, ssaa=4, edge_aa=False, context=ctx)
+    ref = r.render(scene).astype(float)
+    coverage = (r.read_gbuffer()["face"] >= 0).reshape(h, 4, w, 4).mean(axis=(1, 3))
+    return ref, (coverage > 0) & (coverage < 1), coverage == 1
+
+
+def test_edge_aa_and_ssaa_bring_silhouettes_closer_to_the_supersampled_frame(ctx, seed):
+    w, h = 160, 128
+    scene = _scene(seed)
+    ref, edge, inside = _silhouette(ctx, scene, w, h)
+    err = {}
+    for name, kw in (("off", dict(edge_aa=False)), ("edge_aa", {}), ("ssaa", dict(ssaa=2, edge_aa=False))):
+        img = Renderer(width=w, height=h, context=ctx, **kw).render(scene).astype(float)
+        assert img.shape == (h, w, 4)
+        err[name] = np.abs(img - ref)[edge][:, :3].mean()
+    assert edge.sum() > 100
+    assert err["edge_aa"] < 0.7 * err["off"], err
+    assert err["ssaa"] < 0.6 * err["off"], err
+
+
+def test_edge_aa_leaves_pixels_away_from_geometric_edges_alone(ctx, seed):
+    r = Renderer(width=160, height=128, context=ctx)
+    scene = _scene(seed)
+    on = r.render(scene)
+    r.edge_aa = False
+    off = r.render(scene)
+    face = r.read_gbuffer()["face"] >= 0
+    # the edge test looks at the 4 neighbours: pixels two away from any background are interior
+    interior = face.copy()
+    for axis in (0, 1):
+        for shift in (-2, -1, 1, 2):
+            interior &= np.roll(face, shift, axis=axis)
+    changed = (on != off).any(-1)
+    assert changed.sum() > 0
+    assert not (changed & interior & (np.abs(r.read_gbuffer()["normal"]).sum(-1) > 0)).sum() > 0.01 * interior.sum()
+    assert np.array_equal(on[~face & ~changed], off[~face & ~changed])
+
+
+def test_ssaa_keeps_point_sizes_and_picking_in_output_pixels(ctx, seed):
+    scene = _scene(seed, points=True)
+    bare = _scene(seed)
+    area, picks = {}, {}
+    rng = np.random.default_rng(seed)
+    xy = rng.integers([0, 0], [160, 128], size=(40, 2))
+    for s in (1, 2):
+        r = Renderer(width=160, height=128, ssaa=s, edge_aa=False, context=ctx)
+        dots = np.abs(r.render(scene).astype(int) - r.render(bare).astype(int)).max(-1) > 40
+        area[s] = dots.sum()
+        r.render(scene)
+        picks[s] = [(p or {}).get("triangle") for p in (r.pick(scene, x, y) for x, y in xy)]
+    assert area[1] > 50 and abs(area[2] / area[1] - 1) < 0.25, area
+    assert np.mean([a == b for a, b in zip(picks[1], picks[2])]) >= 0.9
+
+
+def test_ssaa_from_api_spec_and_cli(ctx, tmp_path):
+    with pytest.raises(dm.DecalmapsError, match="ssaa"):
+        Renderer(width=8, height=8, ssaa=8, context=ctx)
+    with pytest.raises(dm.DecalmapsError, match="ssaa"):
+        Renderer(width=8, height=8, ssaa=True, context=ctx)
+    from decalmaps.scene.spec import parse_spec
+
+    assert parse_spec({"surface": {"shape": "icosphere"}, "render": {"ssaa": 3}}).render.ssaa == 3
+    with pytest.raises(dm.DecalmapsError, match="ssaa"):
+        parse_spec({"surface": {"shape": "icosphere"}, "render": {"ssaa": 9}}, source="test")
+    from decalmaps.app.cli import main
+
+    out = tmp_path / "demo.png"
+    assert main(["demo", "-o", str(out), "--width", "96", "--height", "80", "--ssaa", "2"]) in (0, None)
+    from decalmaps.app.demo import demo_scene
+
+    want = Renderer(width=96, height=80, ssaa=2, context=ctx).render(demo_scene())
+    from gpu_helpers import image_array
+
+    assert np.abs(image_array(out).astype(int) - want.astype(int)).max() <= 1
