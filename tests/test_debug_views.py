@@ -10,7 +10,8 @@ from decalmaps.decals import param
 
 @pytest.fixture(scope="module")
 def renderer(ctx):
-    return dm.Renderer(width=160, height=160, context=ctx)
+    # exact per-pixel checks: no edge anti-aliasing (a post pass that blends silhouette pixels)
+    return dm.Renderer(width=160, height=160, context=ctx, edge_aa=False)
 
 
 @pytest.mark.parametrize("mode", ["mask", "angle", "radius", "sublayer"])

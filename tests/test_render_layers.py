@@ -10,7 +10,8 @@ from gpu_helpers import aim, as_u8, poisoned_scene
 
 @pytest.fixture(scope="module")
 def renderer(ctx):
-    return dm.Renderer(width=256, height=256, context=ctx)
+    # exact per-pixel checks: no edge anti-aliasing (a post pass that blends silhouette pixels)
+    return dm.Renderer(width=256, height=256, context=ctx, edge_aa=False)
 
 
 def solid(color):

@@ -18,7 +18,8 @@ SURFACES = {
 
 @pytest.fixture(scope="module")
 def renderer(ctx):
-    return dm.Renderer(width=256, height=256, context=ctx)
+    # exact per-pixel checks: no edge anti-aliasing (a post pass that blends silhouette pixels)
+    return dm.Renderer(width=256, height=256, context=ctx, edge_aa=False)
 
 
 @pytest.mark.parametrize("estimator", param.ESTIMATORS)

@@ -105,7 +105,8 @@ def test_sublayers_reproduce_direct(ctx, equivalence_surfaces, seed, mesh):
     n = 2500
     R = float(np.sqrt(3.0 * surf.area / (n * np.pi)))  # each point under ~3 decals
     images = dm.DecalMap(["checkerboard", "disc", "arrow"], size=64)
-    renderer = dm.Renderer(width=192, height=192, context=ctx)
+    # the methods compared, not the edge anti-aliasing (whose edge decisions amplify small differences)
+    renderer = dm.Renderer(width=192, height=192, context=ctx, edge_aa=False)
     base = dm.ColormapLayer("k", cmap="Greys")
     worst = 1.0
     for estimator in param.ESTIMATORS:

@@ -1,5 +1,5 @@
 """The tiled form of the direct method draws what the raster form draws: every pixel within
-2/255 on random scenes (4 estimators, deformation on and off, translucent overlapping decals,
+2/255 on random scenes, compared before edge anti-aliasing (4 estimators, deformation on and off, translucent overlapping decals,
 near and far cameras), its tile lists hold every decal whose mask holds in the tile, in draw
 order, and it falls back to the raster form where the lists cannot fit one buffer."""
 
@@ -40,7 +40,7 @@ def _scene(seed, estimator, deform, method, *, n=300, radius=None, distance=3.2)
 @pytest.mark.parametrize("estimator", ["euclidean", "cosine", "isophotic", "parabolic"])
 @pytest.mark.parametrize("deform", [False, True])
 def test_tiled_equals_raster(ctx, seed, estimator, deform):
-    r = Renderer(width=200, height=160, context=ctx)
+    r = Renderer(width=200, height=160, context=ctx, edge_aa=False)
     images = {m: r.render(_scene(seed, estimator, deform, m)).astype(int) for m in ("raster", "tiled")}
     diff = np.abs(images["raster"] - images["tiled"]).max(-1)
     decal_pixels = (images["raster"] != r.render(_scene(seed, estimator, deform, "raster", n=1))).any(-1)
@@ -51,7 +51,7 @@ def test_tiled_equals_raster(ctx, seed, estimator, deform):
 def test_tiled_near_camera_and_growing_lists(ctx, seed):
     """Decals larger than the screen (spheres around the eye among them) make lists longer than
     the first guess: they grow, and the image still equals the raster form's."""
-    r = Renderer(width=160, height=128, context=ctx)
+    r = Renderer(width=160, height=128, context=ctx, edge_aa=False)
     images = {}
     for m in ("raster", "tiled"):
         scene = _scene(seed, "euclidean", False, m, n=40, radius=0.9, distance=1.25)
@@ -91,7 +91,7 @@ def test_tile_lists_hold_every_covering_decal_in_draw_order(ctx, seed):
 
 
 def test_lists_too_long_for_one_buffer_fall_back_to_raster(ctx, seed, monkeypatch):
-    r = Renderer(width=120, height=96, context=ctx)
+    r = Renderer(width=120, height=96, context=ctx, edge_aa=False)
     want = r.render(_scene(seed, "euclidean", True, "raster", radius=0.9)).astype(int)
     # room for the 300 decal records, not for their (decal, tile) entries
     monkeypatch.setitem(r.ctx.limits, "max-storage-buffer-binding-size", 300 * 64)
@@ -105,7 +105,7 @@ def test_lists_too_long_for_one_buffer_fall_back_to_raster(ctx, seed, monkeypatc
 def test_direct_picks_its_form_by_overdraw(ctx, seed):
     """method="direct" draws few, small decals by the raster form and many overlapping ones by
     the tiled form, each equal to the forced form's image."""
-    r = Renderer(width=160, height=128, context=ctx)
+    r = Renderer(width=160, height=128, context=ctx, edge_aa=False)
     for n, radius, form in ((20, 0.1, "raster"), (400, 0.45, "tiled")):
         scene = _scene(seed, "isophotic", False, "direct", n=n, radius=radius)
         got = r.render(scene).astype(int)
