@@ -15,7 +15,6 @@ import decalmaps as dm
 from decalmaps.core import shapes
 from decalmaps.scene.interaction import OrbitController, ZoomLaw
 from gpu_helpers import image_array as _image_array
-from gpu_helpers import image_size as _image_size
 
 
 def test_orbit_never_flips_at_the_poles():
@@ -253,27 +252,27 @@ def test_scripted_view_exits_with_a_screenshot(ctx, xvfb, tmp_path):
     assert "after 3 frames" in res.stdout
 
 
-def test_notebook_without_widget_support_shows_a_static_png(ctx, monkeypatch, tmp_path):
-    import types
+def test_notebook_without_widget_support_shows_a_static_png(ctx, monkeypatch):
+    import base64
+    import io
 
-    from decalmaps.app import viewer
+    from PIL import Image
 
-    shown = []
-    display_mod = types.ModuleType("IPython.display")
-    display_mod.Image = lambda filename: ("image", filename)
-    display_mod.display = lambda obj: shown.append(obj)
-    ipython = types.ModuleType("IPython")
-    ipython.display = display_mod
-    monkeypatch.setitem(sys.modules, "IPython", ipython)
-    monkeypatch.setitem(sys.modules, "IPython.display", display_mod)
-    monkeypatch.setitem(sys.modules, "jupyter_rfb", None)  # import fails: no widget backend
-    monkeypatch.setattr(viewer, "_in_notebook", lambda: True)
-    monkeypatch.chdir(tmp_path)
+    pytest.importorskip("IPython", reason="IPython not installed (the test extra has it)")
+    from decalmaps.app import notebook, viewer
+
+    monkeypatch.setitem(sys.modules, "anywidget", None)  # import fails: no widget backend
+    monkeypatch.delitem(sys.modules, "rendercanvas.anywidget", raising=False)
+    monkeypatch.setattr(notebook, "in_notebook", lambda: True)
     surf = shapes.icosphere(subdivisions=2)
-    assert viewer.view(dm.Scene(surf), size=(160, 128)) is None
-    assert shown and shown[0][0] == "image"
-
-    assert _image_size(shown[0][1]) == (160, 128)
+    shown = viewer.view(dm.Scene(surf), size=(160, 128))
+    assert isinstance(shown, notebook.StaticView) and shown.last_pick is None
+    data, meta = shown._repr_mimebundle_()
+    png = data["image/png"]
+    img = np.asarray(Image.open(io.BytesIO(png if isinstance(png, bytes) else base64.b64decode(png))))
+    assert img.shape[:2] == (128, 160) and meta["image/png"] == {"width": 160, "height": 128}
+    # the surface in the middle, the background around it: the scene, not a blank
+    assert 0.1 < (np.abs(img[..., :3].astype(int) - img[0, 0, :3]).max(-1) > 10).mean() < 0.9
 
 
 def test_an_error_while_drawing_closes_the_window_and_is_raised(ctx, xvfb):

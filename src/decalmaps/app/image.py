@@ -11,7 +11,7 @@ import numpy as np
 from ..core.errors import DecalmapsError
 from ..core.output import atomic_write, check_output
 
-__all__ = ["save_png", "save_image", "check_image_path", "IMAGE_FORMATS"]
+__all__ = ["save_png", "save_image", "png_bytes", "check_image_path", "IMAGE_FORMATS"]
 
 #: extension -> (Pillow format, keeps alpha)
 IMAGE_FORMATS = {
@@ -30,14 +30,41 @@ def check_image_path(path, what: str = "output image"):
     return check_output(path, suffixes=IMAGE_FORMATS, what=what)
 
 
-def save_image(image, path, *, metadata: dict | None = None, background=(255, 255, 255)) -> str:
-    """Write an (h, w, 3|4) uint8 array to ``path`` in the format its extension names; returns
-    the path. The file appears complete or not at all; an existing file is replaced only then."""
-    from PIL import Image, PngImagePlugin
-
+def _checked(image) -> np.ndarray:
     arr = np.asarray(image)
     if arr.ndim != 3 or arr.shape[2] not in (3, 4) or arr.dtype != np.uint8:
         raise DecalmapsError(f"an image must be an (h, w, 3|4) uint8 array, got {arr.shape} {arr.dtype}")
+    return arr
+
+
+def _png_info(metadata):
+    from PIL import PngImagePlugin
+
+    info = PngImagePlugin.PngInfo()
+    info.add_text("Software", "decalmaps")
+    for k, v in (metadata or {}).items():
+        info.add_text(str(k), str(v))
+    return info
+
+
+def png_bytes(image, *, metadata: dict | None = None) -> bytes:
+    """An (h, w, 3|4) uint8 array as PNG bytes, for displays that take data, not files (a
+    notebook's static image)."""
+    import io
+
+    from PIL import Image
+
+    buf = io.BytesIO()
+    Image.fromarray(_checked(image)).save(buf, format="PNG", pnginfo=_png_info(metadata))
+    return buf.getvalue()
+
+
+def save_image(image, path, *, metadata: dict | None = None, background=(255, 255, 255)) -> str:
+    """Write an (h, w, 3|4) uint8 array to ``path`` in the format its extension names; returns
+    the path. The file appears complete or not at all; an existing file is replaced only then."""
+    from PIL import Image
+
+    arr = _checked(image)
     p = check_image_path(path)
     fmt, alpha = IMAGE_FORMATS[p.suffix.lower()]
     if arr.shape[2] == 4 and not alpha:
@@ -45,11 +72,7 @@ def save_image(image, path, *, metadata: dict | None = None, background=(255, 25
         arr = np.round(arr[..., :3] * a + np.asarray(background, np.float64) * (1.0 - a)).astype(np.uint8)
     kwargs = {}
     if fmt == "PNG":
-        info = PngImagePlugin.PngInfo()
-        info.add_text("Software", "decalmaps")
-        for k, v in (metadata or {}).items():
-            info.add_text(str(k), str(v))
-        kwargs["pnginfo"] = info
+        kwargs["pnginfo"] = _png_info(metadata)
     elif fmt == "JPEG":
         kwargs["quality"] = 95
     with atomic_write(p) as fh:

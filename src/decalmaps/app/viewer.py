@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import sys
 import time
-from pathlib import Path
 
 import numpy as np
 
@@ -56,8 +55,12 @@ class Viewer:
     size : (width, height)
         Window size in logical pixels.
     canvas : rendercanvas canvas, optional
-        Defaults to ``rendercanvas.auto.RenderCanvas`` (glfw on a desktop, the Jupyter widget in
-        a notebook).
+        Defaults to a glfw window (``rendercanvas.auto``), or with ``notebook=True`` to the
+        notebook widget (``rendercanvas.anywidget``).
+    notebook : bool
+        Draw into a notebook widget: Q / Esc do not close it, and the viewer displays itself as
+        the widget when it is a cell's value (with its current frame as a PNG for frontends
+        that cannot show widgets).
     screenshot, exit_after : optional
         Scripted runs: draw ``exit_after`` frames, save the last as ``screenshot``, close.
 
@@ -76,26 +79,37 @@ class Viewer:
         context=None,
         screenshot=None,
         exit_after: int | None = None,
+        notebook: bool = False,
     ):
         from ..render import RenderContext, Renderer
 
         self.ctx = context or RenderContext()
         self.error = None
+        self.notebook = notebook
+        self.renderer = None
         if canvas is None:
-            # draw one frame offscreen first: a scene that cannot be drawn fails here, with its
-            # message, before any window exists
-            Renderer(width=64, height=64, context=self.ctx).render(scene, read=False)
-            if not _in_notebook():
-                check_display()
-            from rendercanvas.auto import RenderCanvas
+            # draw the first frame offscreen: a scene that cannot be drawn fails here, with its
+            # message, before any window or widget exists (and a notebook shows this frame
+            # before its widget has a view)
+            self.renderer = Renderer(width=size[0], height=size[1], context=self.ctx)
+            self.renderer.render(scene, read=False)
+            if notebook:
+                from .notebook import widget_canvas_class
 
-            canvas = RenderCanvas(size=size, title=title, update_mode="ondemand", max_fps=60)
+                canvas = widget_canvas_class()(size=size, title=title, update_mode="ondemand", max_fps=30)
+            else:
+                check_display()
+                from rendercanvas.auto import RenderCanvas
+
+                canvas = RenderCanvas(size=size, title=title, update_mode="ondemand", max_fps=60)
         self.canvas = canvas
         self.scene = scene
         self.title = title
-        w, h = self.canvas.get_physical_size()
-        self.renderer = Renderer(width=max(int(w), 1), height=max(int(h), 1), context=self.ctx)
-        self.controller = OrbitController(scene.camera, surface=scene.surface, aspect=w / max(h, 1))
+        if self.renderer is None:
+            w, h = self.canvas.get_physical_size()
+            self.renderer = Renderer(width=max(int(w), 1), height=max(int(h), 1), context=self.ctx)
+        r = self.renderer
+        self.controller = OrbitController(scene.camera, surface=scene.surface, aspect=r.width / r.height)
         self.present = self.canvas.get_wgpu_context()
         self.format = self.present.get_preferred_format(self.ctx.adapter)
         self.present.configure(device=self.ctx.device, format=self.format)
@@ -281,7 +295,8 @@ class Viewer:
             self.request()
             return
         if k in ("q", "Escape"):
-            self.close()
+            if not self.notebook:  # a widget is part of the notebook's page: nothing to quit
+                self.close()
             return
         if k == "r":
             self.controller.reset()
@@ -312,6 +327,7 @@ class Viewer:
         elif k == "s":
             self._screenshots += 1
             path = self.save_screenshot(f"decalmaps-screenshot-{self._screenshots}.png")
+            self.overlay_text = f"saved {path}"
             print(f"decalmaps: saved {path}", flush=True)
         self.request()
 
@@ -329,6 +345,14 @@ class Viewer:
         from .image import save_png
 
         return save_png(self.renderer.read_output(), path)
+
+    def _repr_mimebundle_(self, **kwargs):
+        """In a notebook the viewer is shown as its widget (the cell's value)."""
+        if not self.notebook:
+            return None
+        from .notebook import display_bundle
+
+        return display_bundle(self, **kwargs)
 
     def close(self) -> None:
         if not self.canvas.get_closed():
@@ -371,35 +395,25 @@ def format_pick(info, scene) -> str:
     return "\n".join(lines)
 
 
-def _in_notebook() -> bool:
-    ip = sys.modules.get("IPython")
-    shell = ip.get_ipython() if ip is not None and hasattr(ip, "get_ipython") else None
-    return shell is not None and type(shell).__name__ == "ZMQInteractiveShell"
-
-
 def view(scene, *, size=(1280, 1024), **kwargs):
-    """Show a scene interactively: a window on a desktop, a widget in Jupyter, and a static PNG
-    where no widget can run (a notebook without jupyter_rfb, or no display).
+    """Show a scene interactively: a window on a desktop, a widget in a notebook, and a static
+    PNG in a notebook where no widget can run (the ``notebook`` extra not installed).
 
-    Returns the :class:`Viewer` on a desktop (after its window closes); in a notebook the
-    widget (the viewer's canvas: let it be the cell's last value), or None when a static PNG
-    was shown instead.
+    On a desktop this returns the :class:`Viewer` after its window closes. In a notebook it
+    returns at once: the Viewer, which shows itself as the widget when it is the cell's value
+    (or pass it to ``display``; its ``last_pick`` holds the data of the last click), or a
+    :class:`~decalmaps.app.notebook.StaticView` (a PNG) where there is no widget.
     """
-    if _in_notebook():
-        try:
-            import jupyter_rfb  # noqa: F401  (the widget backend of rendercanvas)
-        except ImportError:
-            from IPython.display import Image, display
+    from .notebook import StaticView, in_notebook, widget_canvas_class
 
-            from .image import save_png
-
-            path = save_png(scene.render(width=size[0], height=size[1]), Path("decalmaps-view.png"))
-            display(Image(filename=path))
-            return None
-        v = Viewer(scene, size=size, **kwargs)
-        return v.canvas
+    if in_notebook():
+        if widget_canvas_class() is None:
+            return StaticView(scene, size)
+        return Viewer(scene, size=size, notebook=True, **kwargs)
     try:
         v = Viewer(scene, size=size, **kwargs)
+    except DecalmapsError:
+        raise
     except Exception as exc:  # no display / no windowing backend
         raise DecalmapsError(
             f"cannot open a window ({exc}); use Scene.render() / save() instead, or run under a desktop session"

@@ -63,6 +63,9 @@ def earth_scene(*, subdivisions: int = 7, fires: bool = True) -> Scene:
     quake_set = placement.decal_set(surf, q_samples, decal_index=bins, order=quakes["magnitude"][kept])
     p_samples, kept_p = placement.geographic(surf, plants["lat"], plants["lon"])
     plant_set = placement.decal_set(surf, p_samples, decal_index=np.clip(plants["reactors"][kept_p] - 1, 0, 4))
+    # what a click on a decal reports (beside the population density under it)
+    quake_set.data.update(magnitude=quakes["magnitude"][kept], year=quakes["year"][kept])
+    plant_set.data.update(reactors=plants["reactors"][kept_p].astype(np.float64))
     zoom = ZoomLaw(exponent=1.0, min_scale=0.15, max_scale=2.0)
     layers = [ColormapLayer("log_density", cmap="Oranges", clim=(0, 3.5), nan_color="#dfe9f2")]
     if fires:
