@@ -103,7 +103,7 @@ def test_notebook_runs_and_shows_the_widget_with_its_first_frame(ctx, need, path
         (result,) = execute_results(cell)
         model_id = result.data[WIDGET_VIEW]["model_id"]
         state = models[model_id]["state"]  # the kernel created the widget's model
-        assert state["_anywidget_id"].startswith("rendercanvas.")
+        assert state["_anywidget_id"].endswith("NotebookCanvas")
         assert (float(state["_css_width"][:-2]), float(state["_css_height"][:-2])) == (w, h)
         frame = png_array(result.data["image/png"])
         assert frame.shape[:2] == (h, w)

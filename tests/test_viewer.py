@@ -265,6 +265,8 @@ def test_notebook_without_widget_support_shows_a_static_png(ctx, monkeypatch):
     monkeypatch.delitem(sys.modules, "rendercanvas.anywidget", raising=False)
     monkeypatch.setattr(notebook, "in_notebook", lambda: True)
     surf = shapes.icosphere(subdivisions=2)
+    with pytest.raises(dm.DecalmapsError, match="size must be"):
+        viewer.view(dm.Scene(surf), size=160)
     shown = viewer.view(dm.Scene(surf), size=(160, 128))
     assert isinstance(shown, notebook.StaticView) and shown.last_pick is None
     data, meta = shown._repr_mimebundle_()
@@ -273,6 +275,30 @@ def test_notebook_without_widget_support_shows_a_static_png(ctx, monkeypatch):
     assert img.shape[:2] == (128, 160) and meta["image/png"] == {"width": 160, "height": 128}
     # the surface in the middle, the background around it: the scene, not a blank
     assert 0.1 < (np.abs(img[..., :3].astype(int) - img[0, 0, :3]).max(-1) > 10).mean() < 0.9
+
+
+def test_notebook_viewer_fails_early_on_a_bad_scene_and_reports_later_errors_in_its_title(ctx, monkeypatch):
+    pytest.importorskip("anywidget", reason="anywidget not installed (the notebook extra has it)")
+    from decalmaps.app import notebook, viewer
+
+    monkeypatch.setattr(notebook, "in_notebook", lambda: True)
+    surf, _ = shapes.bumpy_sphere(subdivisions=3)
+    with pytest.raises(dm.DecalmapsError, match="no_such_attribute"):  # in the cell, before any widget
+        viewer.view(dm.Scene(surf, layers=[dm.ColormapLayer("no_such_attribute")]), size=(96, 64))
+    scene = dm.Scene(surf, layers=[dm.DecalLayer("disc", n_decals=20)])
+    v = viewer.view(scene, size=(96, 64), context=ctx)
+    assert isinstance(v, viewer.Viewer) and v.notebook
+    data, meta = v._repr_mimebundle_()
+    assert data["application/vnd.jupyter.widget-view+json"]["model_id"] == v.canvas.model_id
+    assert meta["image/png"] == {"width": 96, "height": 64}
+    v.key("q")  # a widget in a page: nothing to quit
+    assert not v.canvas.get_closed()
+    scene.layers.append(dm.ColormapLayer("no_such_attribute"))
+    v._draw()  # what the widget's next frame does
+    assert "no_such_attribute" in str(v.error) and "error: " in v.canvas._title  # the trait the page shows
+    assert not v.canvas.get_closed()
+    v.close()
+    assert v.canvas.get_closed() and v.renderer._surface is None and not v.renderer._layers
 
 
 def test_an_error_while_drawing_closes_the_window_and_is_raised(ctx, xvfb):

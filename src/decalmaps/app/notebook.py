@@ -14,6 +14,7 @@ renders widgets shows the live view, any other shows the image, and a saved note
 
 from __future__ import annotations
 
+import functools
 import sys
 
 __all__ = ["in_notebook", "widget_canvas_class", "StaticView", "display_bundle"]
@@ -32,7 +33,27 @@ def widget_canvas_class():
         from rendercanvas.anywidget import RenderCanvas
     except ImportError:
         return None
-    return RenderCanvas
+    return _closed_once(RenderCanvas)
+
+
+@functools.lru_cache(maxsize=None)
+def _closed_once(base):
+    class NotebookCanvas(base):
+        """rendercanvas's widget, closed once: its close() reports the close to itself, which
+        closes it again, without end (rendercanvas 2.7), whether the kernel or the page closes it."""
+
+        _closing = False
+
+        def close(self):
+            if self._closing or self.get_closed():
+                return
+            self._closing = True
+            try:
+                super().close()
+            finally:
+                self._closing = False
+
+    return NotebookCanvas
 
 
 def _png_entry(frame, logical_size):

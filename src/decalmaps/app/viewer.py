@@ -173,6 +173,11 @@ class Viewer:
             self._draw_frame()
         except BaseException as exc:  # noqa: BLE001 - any error ends the session, never a hung window
             self.error = exc
+            if self.notebook and isinstance(exc, Exception):
+                # no run() to raise it from, and a closed widget would vanish without a word:
+                # the widget stays, its title bar says what went wrong
+                self.canvas.set_title(f"{self.title} - error: {exc}")
+                return
             self.close()
 
     def _draw_frame(self):
@@ -357,6 +362,8 @@ class Viewer:
     def close(self) -> None:
         if not self.canvas.get_closed():
             self.canvas.close()
+            if self.notebook:  # the widget sends no close event to free the GPU memory on
+                self.renderer.release()
 
     def run(self) -> None:
         """Run the event loop until the window closes (returns at once in Jupyter). An error
@@ -406,6 +413,8 @@ def view(scene, *, size=(1280, 1024), **kwargs):
     """
     from .notebook import StaticView, in_notebook, widget_canvas_class
 
+    if not (isinstance(size, (tuple, list)) and len(size) == 2):
+        raise DecalmapsError(f"size must be (width, height) in pixels, got {size!r}")
     if in_notebook():
         if widget_canvas_class() is None:
             return StaticView(scene, size)
