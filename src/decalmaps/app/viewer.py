@@ -86,24 +86,30 @@ class Viewer:
         self.ctx = context or RenderContext()
         self.error = None
         self.notebook = notebook
+        self.scene = scene
+        self.step = 0  # the timeline step, or the frame of the event clock
         self.renderer = None
         if canvas is None:
+            widget = None
+            if notebook:
+                from .notebook import widget_canvas_class
+
+                widget = widget_canvas_class()
+                if widget is None:
+                    raise DecalmapsError("the notebook widget needs anywidget: pip install 'decalmaps[notebook]'")
             # draw the first frame offscreen: a scene that cannot be drawn fails here, with its
             # message, before any window or widget exists (and a notebook shows this frame
             # before its widget has a view)
             self.renderer = Renderer(width=size[0], height=size[1], context=self.ctx)
-            self.renderer.render(scene, read=False)
-            if notebook:
-                from .notebook import widget_canvas_class
-
-                canvas = widget_canvas_class()(size=size, title=title, update_mode="ondemand", max_fps=30)
+            self.renderer.render(self.current_scene(), read=False)
+            if widget is not None:
+                canvas = widget(size=size, title=title, update_mode="ondemand", max_fps=30)
             else:
                 check_display()
                 from rendercanvas.auto import RenderCanvas
 
                 canvas = RenderCanvas(size=size, title=title, update_mode="ondemand", max_fps=60)
         self.canvas = canvas
-        self.scene = scene
         self.title = title
         if self.renderer is None:
             w, h = self.canvas.get_physical_size()
@@ -119,7 +125,6 @@ class Viewer:
         self.overlay_text = ""
         self.last_pick = None
         self.playing = False
-        self.step = 0  # the timeline step, or the frame of the event clock
         self._drag = None
         self._blit = None
         self._screenshots = 0
