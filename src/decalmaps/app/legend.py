@@ -14,10 +14,10 @@ import numpy as np
 from ..scene.layers import ColormapLayer, DecalLayer, PointLayer
 from ..scene.layers.mapping import single_colour, value_range
 
-__all__ = ["legend_image", "with_legend"]
+__all__ = ["legend_image", "legend_panels", "legend_bins", "with_legend"]
 
 
-def _bins(layer, surface):
+def legend_bins(layer, surface):
     """(value range per image, label) of a decal layer whose images are picked by data."""
     names = layer.image_names()
     if len(names) != 1:
@@ -30,6 +30,26 @@ def _bins(layer, surface):
     return [(edges[i], edges[i + 1]) for i in range(k)], names[0]
 
 
+def legend_panels(scene, *, visible_only: bool = True) -> list[tuple[str, object]]:
+    """(kind, layer) of each layer with a legend, in layer order: ``cmap`` (colour bar or
+    category key), ``debug`` (a debug view's key), ``decals`` (a decal map picked by data, read as
+    a key) or ``points``."""
+    surf = scene.surface
+    panels = []
+    for layer in scene.layers:
+        if visible_only and not getattr(layer, "visible", True):
+            continue
+        if isinstance(layer, ColormapLayer):
+            panels.append(("cmap", layer))
+        elif isinstance(layer, DecalLayer) and layer.debug is not None:
+            panels.append(("debug", layer))
+        elif isinstance(layer, DecalLayer) and layer.image_by is not None and legend_bins(layer, surf):
+            panels.append(("decals", layer))
+        elif isinstance(layer, PointLayer):
+            panels.append(("points", layer))
+    return panels
+
+
 def legend_image(scene, *, height: int = 1024, width: int = 320, dpi: int = 100) -> np.ndarray:
     """An (height, width, 4) uint8 legend for the scene's visible data-mapping layers."""
     import matplotlib
@@ -40,18 +60,7 @@ def legend_image(scene, *, height: int = 1024, width: int = 320, dpi: int = 100)
     from matplotlib.patches import Patch
 
     surf = scene.surface
-    panels = []
-    for layer in scene.layers:
-        if not getattr(layer, "visible", True):
-            continue
-        if isinstance(layer, ColormapLayer):
-            panels.append(("cmap", layer))
-        elif isinstance(layer, DecalLayer) and layer.debug is not None:
-            panels.append(("debug", layer))
-        elif isinstance(layer, DecalLayer) and layer.image_by is not None and _bins(layer, surf):
-            panels.append(("decals", layer))
-        elif isinstance(layer, PointLayer):
-            panels.append(("points", layer))
+    panels = legend_panels(scene)
     fig = plt.figure(figsize=(width / dpi, height / dpi), dpi=dpi)
     fig.patch.set_facecolor(scene.background[:3])
     n = max(len(panels), 1)
@@ -116,7 +125,7 @@ def legend_image(scene, *, height: int = 1024, width: int = 320, dpi: int = 100)
                     wrap=True,
                 )
         elif kind == "decals":
-            ranges, name = _bins(layer, surf)
+            ranges, name = legend_bins(layer, surf)
             k = len(ranges)
             fig.text(0.05, top - slot * 0.08, f"{name} (decals)", fontsize=10, va="top")
             cell = min(0.9 / k, slot * 0.6 * height / width)

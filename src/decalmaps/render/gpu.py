@@ -129,6 +129,11 @@ def attachment(view, *, load: bool = False, clear=(0.0, 0.0, 0.0, 0.0)):
     }
 
 
+def rgba8(level) -> np.ndarray:
+    """A float mip level in [0, 1] as the rgba8unorm texels uploaded (contiguous uint8)."""
+    return np.ascontiguousarray(np.clip(np.round(level * 255.0), 0, 255).astype(np.uint8))
+
+
 def texture_array(device, levels):
     """An rgba8unorm 2D-array texture from float mip levels, each (n, s, s, 4) in [0, 1]."""
     n, s = levels[0].shape[0], levels[0].shape[1]
@@ -140,7 +145,7 @@ def texture_array(device, levels):
     )
     for level, data in enumerate(levels):
         size = data.shape[1]
-        texels = np.ascontiguousarray(np.clip(np.round(data * 255.0), 0, 255).astype(np.uint8))
+        texels = rgba8(data)
         device.queue.write_texture(
             {"texture": tex, "mip_level": level, "origin": (0, 0, 0)},
             texels,

@@ -171,6 +171,7 @@ PIPELINES: dict[str, Pipeline] = {
     "decal_quads": Pipeline(_DECAL, ("albedo",), blend=True, depth="test"),
     "decal_normal": Pipeline(_DECAL, ("shading",), blend=True, depth="test"),
     "decal_debug": Pipeline(_DECAL, ("debug",), depth="test"),
+    "decal_pick": Pipeline(_DECAL, ("pick",), depth="test"),  # the web page's picking
     "decal_view": Pipeline(
         _DECAL + (B("u_view", "ViewParams"), B("sb_lut", "array<vec4<f32>>"), B("sb_labels", "array<f32>")),
         ("albedo",),

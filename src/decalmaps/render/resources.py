@@ -15,7 +15,18 @@ from ..core.errors import DecalmapsError
 from . import gpu
 from .layout import NAN_SENTINEL, record
 
-__all__ = ["Targets", "SurfaceResources", "ColormapResources", "DecalResources", "PointResources", "FORMATS"]
+__all__ = [
+    "Targets",
+    "SurfaceResources",
+    "ColormapResources",
+    "DecalResources",
+    "PointResources",
+    "FORMATS",
+    "surface_arrays",
+    "colormap_arrays",
+    "point_arrays",
+    "decal_arrays",
+]
 
 #: texture formats of the G-buffer and the passes' targets
 FORMATS = {
@@ -29,6 +40,7 @@ FORMATS = {
     "sm": "r32uint",
     "acc": "rgba16float",
     "debug": "rgba32float",
+    "pick": "rgba32uint",
 }
 
 
@@ -42,6 +54,69 @@ def _destroy(*objs):
     for obj in objs:
         if obj is not None and hasattr(obj, "destroy"):
             obj.destroy()
+
+
+# ---------------------------------------------------------------------- arrays, before any GPU
+# What the build functions upload, as plain numpy: the renderer and the web export
+# (app/export.py) fill their buffers from the same arrays.
+def surface_arrays(surface):
+    """(origin, scale, positions (n, 4) f4, normals (n, 4) f4, faces u4): the surface in the GPU's
+    world frame, world = (surface coordinates - origin) / scale."""
+    origin, scale = surface.center, surface.radius
+    if not (np.isfinite(scale) and scale > 0):
+        raise DecalmapsError(f"the surface has no extent to draw (bounding radius {scale})")
+    pos = np.ones((surface.n_vertices, 4), np.float32)
+    pos[:, :3] = (surface.vertices - origin) / scale
+    nrm = np.zeros((surface.n_vertices, 4), np.float32)
+    nrm[:, :3] = surface.normals
+    return origin, scale, pos, nrm, surface.faces.astype(np.uint32).ravel()
+
+
+def colormap_arrays(desc):
+    """(ColormapParams record, values f4 with NaN as the sentinel, LUT (k, 4) f4)."""
+    values = np.where(np.isnan(desc.values), NAN_SENTINEL, desc.values).astype(np.float32)
+    u = record("ColormapParams")
+    u["range"] = [desc.clim[0], desc.clim[1], desc.opacity, desc.n_colors]
+    u["nan_color"] = desc.nan_color
+    u["flags"] = [int(desc.per_face), int(desc.categorical), len(desc.lut), 0]
+    return u, values, np.asarray(desc.lut, np.float32)
+
+
+def point_arrays(desc, origin, scale):
+    """(PointParams record, Point records) of a point layer."""
+    data = record("Point", len(desc.sizes))
+    data["position_size"][:, :3] = (np.asarray(desc.positions, np.float64) - origin) / scale
+    data["position_size"][:, 3] = desc.sizes
+    data["color"] = desc.colors
+    params = record("PointParams")
+    params["values"] = [1.0, 0, 0, 0]
+    return params, data
+
+
+def decal_arrays(desc, ds, origin, scale):
+    """(DecalParams record, Decal records of ``ds`` in draw order, deformation field (m, 4) f4)
+    of a decal layer's description; per-frame parameters (estimator, zoom) are set per frame."""
+    data = record("Decal", len(ds))
+    data["center_radius"][:, :3] = (np.asarray(ds.center, np.float64) - origin) / scale
+    data["center_radius"][:, 3] = ds.radius / scale
+    data["normal_image"][:, :3] = ds.normal
+    data["normal_image"][:, 3] = ds.decal_index
+    data["tangent_opacity"][:, :3] = ds.tangent_u
+    data["tangent_opacity"][:, 3] = ds.opacity
+    data["tint"] = ds.tint
+    field_values = np.zeros((1 if desc.deform_values is None else len(desc.deform_values), 4), np.float32)
+    if desc.deform_values is not None:  # only directions matter: a unit-sized field keeps float32 range
+        top = float(np.abs(desc.deform_values).max())
+        field_values[:, :3] = desc.deform_values / (top if top > 0 else 1.0)
+    params = record("DecalParams")
+    params["flags"] = [
+        0,
+        int(desc.deform_values is not None),
+        int(desc.deform_per_face),
+        int(desc.max_angle is not None),
+    ]
+    params["values"] = [desc.b, np.cos(np.radians(desc.max_angle or 180.0)), 1.0, 0.0]
+    return params, data, field_values
 
 
 @dataclass
@@ -89,13 +164,7 @@ class SurfaceResources:
     @classmethod
     def build(cls, renderer, surface) -> "SurfaceResources":
         device = renderer.device
-        origin, scale = surface.center, surface.radius
-        if not (np.isfinite(scale) and scale > 0):
-            raise DecalmapsError(f"the surface has no extent to draw (bounding radius {scale})")
-        pos = np.ones((surface.n_vertices, 4), np.float32)
-        pos[:, :3] = (surface.vertices - origin) / scale
-        nrm = np.zeros((surface.n_vertices, 4), np.float32)
-        nrm[:, :3] = surface.normals
+        origin, scale, pos, nrm, faces = surface_arrays(surface)
         res = cls(
             surface,
             origin,
@@ -103,7 +172,7 @@ class SurfaceResources:
             surface.n_faces,
             gpu.storage(device, pos),
             gpu.storage(device, nrm),
-            gpu.storage(device, surface.faces.astype(np.uint32).ravel()),
+            gpu.storage(device, faces),
             gpu.uniform(device, record("SurfaceParams")),
         )
         res.bind_group = renderer.bind_group(
@@ -138,16 +207,8 @@ class ColormapResources:
         if len(desc.lut) < 2 and not desc.categorical:
             raise DecalmapsError("a continuous colour map needs at least 2 colours")
         device = renderer.device
-        values = np.where(np.isnan(desc.values), NAN_SENTINEL, desc.values).astype(np.float32)
-        u = record("ColormapParams")
-        u["range"] = [desc.clim[0], desc.clim[1], desc.opacity, desc.n_colors]
-        u["nan_color"] = desc.nan_color
-        u["flags"] = [int(desc.per_face), int(desc.categorical), len(desc.lut), 0]
-        bufs = (
-            gpu.uniform(device, u),
-            gpu.storage(device, values),
-            gpu.storage(device, np.asarray(desc.lut, np.float32)),
-        )
+        u, values, lut = colormap_arrays(desc)
+        bufs = (gpu.uniform(device, u), gpu.storage(device, values), gpu.storage(device, lut))
         bg = renderer.bind_group(
             "colormap",
             u_cmap=bufs[0],
@@ -178,12 +239,7 @@ class PointResources:
     def build(cls, renderer, desc, sres) -> "PointResources":
         device = renderer.device
         n = len(desc.sizes)
-        data = record("Point", n)
-        data["position_size"][:, :3] = sres.to_gpu(desc.positions)
-        data["position_size"][:, 3] = desc.sizes
-        data["color"] = desc.colors
-        params = record("PointParams")
-        params["values"] = [1.0, 0, 0, 0]
+        params, data = point_arrays(desc, sres.origin, sres.scale)
         uni, buf = gpu.uniform(device, params), gpu.storage(device, data)
         bg = renderer.bind_group("points", u_camera=renderer.camera_buffer, u_points=uni, sb_points=buf)
         res = cls(n, params, uni, buf, bg, data.nbytes)
@@ -230,27 +286,8 @@ class DecalResources:
             raise DecalmapsError(f"decal_index out of range for a map of {desc.decal_map.n_images} images")
         if desc.method == "sublayers":
             ds = ds.take(np.argsort(desc.sublayer, kind="stable"))  # each SM pass draws one contiguous range
-        data = record("Decal", n)
-        data["center_radius"][:, :3] = sres.to_gpu(ds.center)
-        data["center_radius"][:, 3] = ds.radius / sres.scale
-        data["normal_image"][:, :3] = ds.normal
-        data["normal_image"][:, 3] = ds.decal_index
-        data["tangent_opacity"][:, :3] = ds.tangent_u
-        data["tangent_opacity"][:, 3] = ds.opacity
-        data["tint"] = ds.tint
-        field_values = np.zeros((1 if desc.deform_values is None else len(desc.deform_values), 4), np.float32)
-        if desc.deform_values is not None:  # only directions matter: a unit-sized field keeps float32 range
-            top = float(np.abs(desc.deform_values).max())
-            field_values[:, :3] = desc.deform_values / (top if top > 0 else 1.0)
+        params, data, field_values = decal_arrays(desc, ds, sres.origin, sres.scale)
         levels = desc.decal_map.mip_levels()
-        params = record("DecalParams")
-        params["flags"] = [
-            0,
-            int(desc.deform_values is not None),
-            int(desc.deform_per_face),
-            int(desc.max_angle is not None),
-        ]
-        params["values"] = [desc.b, np.cos(np.radians(desc.max_angle or 180.0)), 1.0, 0.0]
         uni = gpu.uniform(device, params)
         decals_buf, field_buf = gpu.storage(device, data), gpu.storage(device, field_values)
         tex = gpu.texture_array(device, levels)
