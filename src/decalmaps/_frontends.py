@@ -27,11 +27,25 @@ def save(scene, path, *, legend=False, **kwargs):
     return save_png(img, path)
 
 
-def show(scene, **kwargs):
+def show(scene, *, backend=None, **kwargs):
+    if backend == "web":
+        from .app.export import show_web
+
+        return show_web(scene, **kwargs)
+    if backend is not None:
+        from .core.errors import DecalmapsError
+
+        raise DecalmapsError(f"backend must be None (the viewer) or 'web' (the page in a notebook), got {backend!r}")
     from .app.viewer import view
 
     return view(scene, **kwargs)
 
 
+def to_html(scene, path, **kwargs):
+    from .app.export import export_html
+
+    return export_html(scene, path, **kwargs)
+
+
 def install(frontends: dict) -> None:
-    frontends.update(render=render, save=save, show=show)
+    frontends.update(render=render, save=save, show=show, to_html=to_html)

@@ -1,4 +1,4 @@
-"""Command line: ``decalmaps demo | render | view | bench | study | data | info``.
+"""Command line: ``decalmaps demo | render | view | export | bench | study | data | info``.
 
 Option names are the Python API's (``--scalars --cmap --clim --opacity``), so what works on the
 command line reads the same in a script. ``render`` and ``view`` turn their options into the same
@@ -404,6 +404,25 @@ def _build_parser() -> argparse.ArgumentParser:
         help="files (e.g. meshes/bumpy.off) or groups (meshes, earth, reservoir); all by default",
     )
 
+    p = sub.add_parser(
+        "export",
+        help="write a web page that draws a mesh file, a spec or the demo with WebGPU (docs/export.md)",
+        description="Write MESH (a scene spec, or 'demo') as a page that renders it in the browser with WebGPU: "
+        "orbit, pan, zoom, picking, legends, layer toggles and time steps. One HTML file, or a folder with "
+        "index.html and scene.bin for large scenes.",
+    )
+    _scene_args(p, demo=True)
+    p.add_argument("-o", "--output", default="out/scene.html", help="page to write (default out/scene.html)")
+    p.add_argument(
+        "--form",
+        choices=["auto", "single", "folder"],
+        default="auto",
+        help="one HTML file, or a folder (index.html + scene.bin); auto: a folder above 24 MB of data",
+    )
+    p.add_argument("--title", default=None, help="the page's title (default: the output's name)")
+    p.add_argument("--no-image", action="store_true", help="do not render and inline the fallback image")
+    _size_args(p)
+
     sub.add_parser("info", help="print the version and the GPU adapter that would be used")
     return parser
 
@@ -481,6 +500,17 @@ def _cmd_view(args):
     v.run()
     if args.screenshot:
         print(f"wrote {args.screenshot} after {v.frames} frames ({v.frame_ms:.0f} ms/frame)")
+
+
+def _cmd_export(args):
+    from .export import export_html
+
+    t0 = time.perf_counter()
+    scene, width, height, _ = _scene_from_args(args)
+    path = export_html(
+        scene, args.output, width=width, height=height, form=args.form, title=args.title, image=not args.no_image
+    )
+    print(f"wrote {path} ({width}x{height}, {time.perf_counter() - t0:.1f} s); open it over http (docs/export.md)")
 
 
 def _cmd_animate(args):
@@ -605,6 +635,7 @@ def main(argv=None) -> int:
             "data": _cmd_data,
             "figures": _cmd_figures,
             "animate": _cmd_animate,
+            "export": _cmd_export,
             "info": _cmd_info,
         }
         commands[args.command](args)

@@ -37,7 +37,7 @@ from ..core.output import atomic_write, check_output
 from ..decals.param import ESTIMATORS
 from ..scene.layers import ColormapLayer, DecalLayer, PointLayer
 
-__all__ = ["export_html", "page_html", "show_web", "INLINE_LIMIT"]
+__all__ = ["export_html", "page_html", "show_web", "WebPage", "legend_html", "INLINE_LIMIT"]
 
 #: data above this many bytes makes a folder (index.html + scene.bin) instead of one file
 INLINE_LIMIT = 24 * 2**20
@@ -639,16 +639,30 @@ def export_html(
     return str(out / "index.html")
 
 
-def show_web(scene, *, size=(960, 768), height=None, **kwargs):
-    """The page as a Jupyter output: an iframe whose ``srcdoc`` is the single-file page."""
-    from IPython.display import HTML
+class WebPage:
+    """The page as a notebook output: Jupyter shows any object with ``_repr_html_``, here an
+    iframe whose ``srcdoc`` is the single-file page (no IPython import needed)."""
 
+    def __init__(self, document: str, height: int):
+        self.document, self.height = document, height
+
+    def _repr_html_(self) -> str:
+        return (
+            f'<iframe srcdoc="{html.escape(self.document, quote=True)}" '
+            f'style="width:100%;height:{self.height}px;border:0"></iframe>'
+        )
+
+    def save(self, path) -> str:
+        """Write the page to an HTML file; returns the path."""
+        with atomic_write(path, "w") as fh:
+            fh.write(self.document)
+        return str(path)
+
+
+def show_web(scene, *, size=(960, 768), height=None, **kwargs) -> WebPage:
+    """``scene.show(backend="web")``: the exported page as a notebook output (let it be the
+    cell's last value)."""
     w, h = size
     manifest, data, png, legend = build_page(scene, width=w, height=h, title="decalmaps", **kwargs)
     manifest["data"] = {"inline": True}
-    doc = page_html(manifest, data=data, image=png, legend=legend)
-    frame_h = height or h + 40
-    return HTML(
-        f'<iframe srcdoc="{html.escape(doc, quote=True)}" style="width:100%;height:{frame_h}px;border:0" '
-        'allow="cross-origin-isolated"></iframe>'
-    )
+    return WebPage(page_html(manifest, data=data, image=png, legend=legend), height or h + 120)

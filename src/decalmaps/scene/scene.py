@@ -140,8 +140,15 @@ class Scene:
         return _frontend("save")(self, path, legend=legend, **kwargs)
 
     def show(self, **kwargs):
-        """Open the interactive viewer (a window, or a widget in Jupyter); see :func:`decalmaps.view`."""
+        """Open the interactive viewer (a window, or a widget in Jupyter); see :func:`decalmaps.view`.
+        ``backend="web"`` returns the exported page as a notebook output instead (drawn by the
+        browser's WebGPU; docs/export.md)."""
         return _frontend("show")(self, **kwargs)
+
+    def to_html(self, path, **kwargs) -> str:
+        """Write the scene as a web page that draws it with WebGPU (orbit, zoom, picking, legends);
+        returns the HTML file written. See :func:`decalmaps.app.export.export_html`."""
+        return _frontend("to_html")(self, path, **kwargs)
 
     def __repr__(self):
         return f"Scene({self.surface!r}, {len(self.layers)} layers)"

@@ -681,6 +681,11 @@ export async function boot(root = document) {
   let rejectReady;
   api.ready = new Promise((res, rej) => ((resolveReady = res), (rejectReady = rej)));
   api.ready.catch(() => {});
+  window.addEventListener("unhandledrejection", (e) => {
+    api.error ??= String(e.reason && e.reason.message ? e.reason.message : e.reason);
+    const status = root.querySelector(".dm-status");
+    if (status) status.textContent = `error: ${api.error}`;
+  });
   const manifest = JSON.parse(root.getElementById("decalmaps-manifest").textContent);
   const box = root.querySelector(".dm-canvas-box");
   const status = root.querySelector(".dm-status");
@@ -689,7 +694,10 @@ export async function boot(root = document) {
     const page = new ScenePage(manifest, blob);
     page.onError = (e) => (status.textContent = `error: ${e.message}`);
     await page.init();
-    const wanted = new URLSearchParams(location.search).get("present") || "auto";
+    let wanted = new URLSearchParams(location.search).get("present") || "auto";
+    // headless Chromium configures a WebGPU canvas but cannot present it, and the failure takes
+    // the device with it: there the page reads frames back from the start
+    if (wanted === "auto" && /HeadlessChrome/.test(navigator.userAgent)) wanted = "offscreen";
     const makeCanvas = () => {
       const c = el("canvas", { class: "dm-canvas", width: manifest.width, height: manifest.height });
       box.querySelector(".dm-canvas")?.remove();
@@ -707,29 +715,39 @@ export async function boot(root = document) {
         if (wanted === "canvas") throw e;
         presenter = null;
       }
+      if (!presenter) {
+        // the failed canvas may have lost the device: start again, reading frames back
+        const url = new URL(location.href);
+        url.searchParams.set("present", "offscreen");
+        location.replace(url.href);
+        return;
+      }
     }
     if (!presenter) {
       presenter = new OffscreenPresenter(page, makeCanvas());
       await presenter.init();
     }
-    api.present = wanted !== "offscreen" && presenter instanceof CanvasPresenter ? "canvas" : "offscreen";
-    // frames on demand: input marks the frame dirty, one render per animation frame
-    let pending = null;
-    const draw = () => {
-      if (!pending) {
-        pending = new Promise((res) =>
-          requestAnimationFrame(async () => {
-            const t0 = performance.now();
-            page.render();
-            await presenter.present();
-            api.frameMs = performance.now() - t0;
-            api.frames = (api.frames || 0) + 1;
-            pending = null;
-            res();
-          }),
-        );
+    api.present = presenter instanceof CanvasPresenter ? "canvas" : "offscreen";
+    // frames on demand: input marks the frame dirty; one frame per animation frame while it
+    // stays dirty, so an event that arrives while a frame is in flight is drawn after it
+    let inflight = null;
+    let dirty = false;
+    const loop = async () => {
+      while (dirty) {
+        dirty = false;
+        await new Promise((res) => requestAnimationFrame(res));
+        const t0 = performance.now();
+        page.render();
+        await presenter.present();
+        api.frameMs = performance.now() - t0;
+        api.frames = (api.frames || 0) + 1;
       }
-      return pending;
+      inflight = null;
+    };
+    const draw = () => {
+      dirty = true;
+      inflight ??= loop();
+      return inflight;
     };
     api.page = page;
     api.draw = draw;
