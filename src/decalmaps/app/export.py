@@ -80,7 +80,11 @@ class _Blob:
         return {"offset": offset, "size": len(data), "dtype": dtype}
 
     def bytes(self) -> bytes:
-        return b"".join(self.parts)
+        """The data gzip-compressed (the page inflates it with the browser's DecompressionStream):
+        records and meshes shrink by half or more, which keeps more scenes in one file."""
+        import gzip
+
+        return gzip.compress(b"".join(self.parts), compresslevel=6, mtime=0)
 
 
 def _camel(d):
@@ -323,12 +327,12 @@ class _Builder:
             "pass": len(passes) - 1,
             "index": None if perm is None else self.blob.add(perm.astype(np.uint32), "u4"),
             "image": self.blob.add(desc.decals.decal_index.astype(np.uint32), "u4"),
-            "center": self.blob.add(np.asarray(desc.decals.center, np.float64), "f8"),
+            "center": self.blob.add(np.asarray(desc.decals.center, np.float32), "f4"),
             "data": {},
         }
         for name, values in desc.decals.data.items():
-            v = np.asarray(values, np.float64)
-            pick["data"][name] = self.blob.add(v, "f8") | {"dims": 1 if v.ndim == 1 else int(v.shape[1])}
+            v = np.asarray(values, np.float32)  # for the tooltip: float32 holds what it prints
+            pick["data"][name] = self.blob.add(v, "f4") | {"dims": 1 if v.ndim == 1 else int(v.shape[1])}
         return passes, pick
 
     # ---------------------------------------------------------------- steps
@@ -405,7 +409,9 @@ class _Builder:
                 "up": cam.up.tolist(),
                 "fov": cam.fov,
             },
-            "layers": [{"label": _layer_label(layer), "visible": bool(layer.visible)} for layer in scene.layers],
+            "layers": [
+                {"label": _layer_label(layer, scene.surface), "visible": bool(layer.visible)} for layer in scene.layers
+            ],
             "textures": self.textures,
             "steps": steps,
             "events": None
@@ -419,14 +425,23 @@ def _law(zoom) -> dict:
     return {"exponent": zoom.exponent, "min_scale": zoom.min_scale, "max_scale": zoom.max_scale}
 
 
-def _layer_label(layer) -> str:
+def _layer_label(layer, surface) -> str:
+    """What the page's layer list says of a layer: its kind and what data drive it."""
     if isinstance(layer, ColormapLayer):
         return f"colour map: {layer.scalars}"
+    n = len(layer.describe(surface).sizes if isinstance(layer, PointLayer) else layer.describe(surface).decals)
     if isinstance(layer, PointLayer):
-        return "points"
-    names = layer.image_names()
-    what = f"{layer.decal_map.n_images} images by {', '.join(names)}" if names else "decals"
-    return f"decals ({what})" + (f", {layer.debug} view" if layer.debug else "")
+        return f"{n:,} points"
+    words = [f"{n:,} {'normal-map ' if layer.normal_map else ''}decals"]
+    if layer.image_names():
+        words.append(f"{layer.decal_map.n_images} images by {' and '.join(layer.image_names())}")
+    for key, what in (("orient", "along"), ("scale", "sized by"), ("opacity", "faded by"), ("tint", "tinted by")):
+        value = getattr(layer, key)
+        if isinstance(value, str) and value != "random" and (key != "tint" or layer.tint_cmap is not None):
+            words.append(f"{what} {value}")
+    if layer.debug:
+        words.append(f"{layer.debug} view")
+    return ", ".join(words)
 
 
 # -------------------------------------------------------------------- legend as HTML
@@ -545,6 +560,7 @@ def page_html(manifest: dict, *, data: bytes | None, image: str | None, legend: 
             f'<h3>Time</h3><input type="range" class="dm-time" min="0" max="{top}" step="1" value="{start}">'
             '<div class="dm-time-label"></div>'
         )
+    credits = f'<p class="dm-credits">Data: {html.escape(m["credits"])}</p>' if m.get("credits") else ""
     fallback = f'<img class="dm-static" hidden alt="the scene rendered at export" src="{image}">' if image else ""
     return string.Template(_web_file("page.html")).substitute(
         title=html.escape(m["title"]),
@@ -552,6 +568,7 @@ def page_html(manifest: dict, *, data: bytes | None, image: str | None, legend: 
         height=m["height"],
         style=_web_file("page.css"),
         layers=layers,
+        credits=credits,
         time=time,
         legend=legend,
         fallback=fallback,
@@ -596,6 +613,7 @@ def export_html(
     title: str | None = None,
     image: bool = True,
     inline_limit: int = INLINE_LIMIT,
+    credits: str | None = None,
 ) -> str:
     """Write ``scene`` as a web page that draws it with WebGPU; returns the HTML file written.
 
@@ -610,6 +628,8 @@ def export_html(
     form : {"auto", "single", "folder"}
     image : bool
         Render the scene here and inline the PNG, shown where a browser has no WebGPU.
+    credits : str, optional
+        The data's credits, shown under the title.
 
     Examples
     --------
@@ -623,6 +643,7 @@ def export_html(
     manifest, data, png, legend = build_page(
         scene, width=width, height=height, title=title or (p.stem if p.suffix else p.name), image=image
     )
+    manifest["credits"] = credits
     folder = form == "folder" or p.suffix.lower() != ".html" or (form == "auto" and len(data) > inline_limit)
     if not folder:
         manifest["data"] = {"inline": True}

@@ -186,11 +186,17 @@ function bytesToBase64(bytes) {
   return btoa(s);
 }
 
+// the data are gzip-compressed at export
+async function inflate(bytes) {
+  const stream = new Blob([bytes]).stream().pipeThrough(new DecompressionStream("gzip"));
+  return new Uint8Array(await new Response(stream).arrayBuffer());
+}
+
 async function loadBlob(manifest) {
-  if (manifest.data.inline) return decodeBase64(document.getElementById("decalmaps-data").textContent);
+  if (manifest.data.inline) return inflate(decodeBase64(document.getElementById("decalmaps-data").textContent));
   const resp = await fetch(manifest.data.url);
   if (!resp.ok) throw new Error(`cannot load ${manifest.data.url} (HTTP ${resp.status}); serve this folder over http`);
-  return new Uint8Array(await resp.arrayBuffer());
+  return inflate(new Uint8Array(await resp.arrayBuffer()));
 }
 
 const TYPED = { f4: Float32Array, u4: Uint32Array, i4: Int32Array, u1: Uint8Array, f8: Float64Array };
@@ -690,10 +696,13 @@ export async function boot(root = document) {
   const box = root.querySelector(".dm-canvas-box");
   const status = root.querySelector(".dm-status");
   try {
+    const timings = (api.timings = { start: performance.now() });
     const blob = await loadBlob(manifest);
+    timings.data = performance.now();
     const page = new ScenePage(manifest, blob);
     page.onError = (e) => (status.textContent = `error: ${e.message}`);
     await page.init();
+    timings.init = performance.now();
     let wanted = new URLSearchParams(location.search).get("present") || "auto";
     // headless Chromium configures a WebGPU canvas but cannot present it, and the failure takes
     // the device with it: there the page reads frames back from the start
@@ -792,6 +801,7 @@ export async function boot(root = document) {
     const t0 = performance.now();
     await draw();
     api.firstFrameMs = performance.now() - t0;
+    timings.frame = performance.now();
     status.textContent = `${manifest.width}x${manifest.height}, ${manifest.stats.decals.toLocaleString()} decals, WebGPU (${api.present})`;
     resolveReady(api);
   } catch (e) {
