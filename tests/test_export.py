@@ -301,6 +301,46 @@ def test_cli_writes_the_page_and_jupyter_shows_it(tmp_path, capsys):
     assert manifest["width"] == 160 and manifest["stats"]["decals"] == 570
     assert "fn fs_main" in manifest["pipelines"]["decal_direct"]["code"]
     assert str(out) in capsys.readouterr().out
+    with pytest.raises(dm.DecalmapsError, match="backend"):
+        demo_scene().show(backend="qt")
+    assert main(["export", "demo", "-o", str(tmp_path / "demo.png")]) == 1
+    assert "NAME.html" in capsys.readouterr().err
     cell = demo_scene().show(backend="web", size=(160, 128), image=False)
     assert cell._repr_html_().startswith("<iframe srcdoc=") and "decalmaps-manifest" in cell._repr_html_()
     assert "decalmaps-manifest" in show_web(demo_scene(), size=(160, 128), image=False).document
+
+
+def test_pick_shader_agrees_with_picking_on_lavapipe(ctx, seed):
+    """decal_pick.wgsl (the page's picking) against render/picking.py, without a browser."""
+    import wgpu
+
+    from decalmaps.render import gpu
+
+    scene = demo_scene()
+    r = Renderer(width=W, height=H, context=ctx)
+    r.render(scene, read=False)
+    tex = ctx.device.create_texture(
+        size=(W, H, 1), format="rgba32uint", usage=gpu.TEX_TARGET | wgpu.TextureUsage.COPY_SRC
+    )
+    ids = {}
+    for li, layer in enumerate(scene.layers):
+        if not isinstance(layer, dm.DecalLayer):
+            continue
+        _, res = r.layer_resources(layer, scene.surface)
+        enc = ctx.device.create_command_encoder()
+        rp = enc.begin_render_pass(
+            color_attachments=[gpu.attachment(tex.create_view())],
+            depth_stencil_attachment={"view": r.targets.views["depth"], "depth_read_only": True},
+        )
+        rp.set_pipeline(r.pipeline("decal_pick"))
+        rp.set_bind_group(0, r.bind_group("decal_pick", **res.bindings))
+        rp.draw(6, res.n)
+        rp.end()
+        ctx.device.queue.submit([enc.finish()])
+        ids[li] = np.frombuffer(gpu.read_texture(ctx.device, tex, W, H, 16), np.uint32).reshape(H, W, 4)[..., 0]
+    picks = _stable_picks(r, scene, np.random.default_rng(seed), 40)
+    assert len(picks) >= 30
+    for x, y, info in picks:
+        want = {d["layer"]: d["decal"] for d in info["decals"]}
+        got = {li: int(a[y, x]) - 1 for li, a in ids.items() if a[y, x] > 0}
+        assert got == want, (x, y)

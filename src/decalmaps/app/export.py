@@ -639,7 +639,9 @@ def export_html(
     if form not in ("auto", "single", "folder"):
         raise DecalmapsError(f"form must be 'auto', 'single' or 'folder', got {form!r}")
     p = Path(path)
-    check_output(p if p.suffix.lower() == ".html" else p / "index.html", what="output page")
+    if p.suffix and p.suffix.lower() != ".html":
+        raise DecalmapsError(f"the page is written as NAME.html (or into a folder NAME/), got {str(p)!r}")
+    check_output(p if p.suffix else p / "index.html", what="output page")
     manifest, data, png, legend = build_page(
         scene, width=width, height=height, title=title or (p.stem if p.suffix else p.name), image=image
     )
