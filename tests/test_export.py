@@ -344,3 +344,33 @@ def test_pick_shader_agrees_with_picking_on_lavapipe(ctx, seed):
         want = {d["layer"]: d["decal"] for d in info["decals"]}
         got = {li: int(a[y, x]) - 1 for li, a in ids.items() if a[y, x] > 0}
         assert got == want, (x, y)
+
+
+@pytest.mark.parametrize("debug", [None, "angle", "sublayer"])
+def test_normal_maps_quads_sublayers_and_debug_views(browser, serve, ctx, debug, tmp_path):
+    s = dm.shapes.icosphere(subdivisions=4)
+    s = s.with_data(point_data={"z": s.vertices[:, 2]})
+    layers = [
+        dm.ColormapLayer("z", cmap="viridis"),
+        dm.DecalLayer("sphere_normal", n_decals=80, radius=0.15, normal_map=True, seed=3),
+        dm.DecalLayer(
+            dm.DecalMap(["disc", "rings"]),
+            image_by="z",
+            n_decals=150,
+            radius=0.2,
+            method="sublayers",
+            seed=4,
+            debug=debug,
+        ),
+        dm.DecalLayer("arrow", n_decals=60, radius=0.12, method="quads", seed=5, tint="red"),
+    ]
+    scene = dm.Scene(s, layers=layers, camera=dm.Camera.fit(s, aspect=W / H))
+    path = export_html(scene, tmp_path / "methods.html", width=W, height=H, image=False)
+    page = open_page(browser, serve, path)
+    # the sub-layer mapping pass composites in float16 and stops at 0.99 opacity; the page draws
+    # the same decals by the direct pass (descending sub-layers): a few levels apart at overlaps
+    tol = 4 if debug is None else 2
+    assert_same_image(
+        pixels(page), Renderer(width=W, height=H, context=ctx).render(scene), tmp_path, "methods", tol=tol
+    )
+    page.close()

@@ -290,8 +290,11 @@ class _Builder:
         desc = layer.describe(surface)
         ds = desc.decals
         perm = None
-        if desc.method == "sublayers":  # drawn by the direct pass, sub-layer 0 last (on top)
-            perm = np.argsort(-desc.sublayer, kind="stable")
+        if desc.method == "sublayers":
+            # drawn by the direct pass with sub-layer 0 last, on top, as the mapping pass shows
+            # it; a debug view keeps the renderer's buffer order (sub-layers ascending), in which
+            # its opaque decals overwrite each other
+            perm = np.argsort(desc.sublayer if layer.debug else -desc.sublayer, kind="stable")
             ds = ds.take(perm)
         times = desc.decals.data.get("_time") if layer.times is not None else None
         if times is not None and perm is not None:
