@@ -104,11 +104,11 @@ def _pipeline(name: str) -> dict:
     p = PIPELINES[name]
     return {
         "code": compose(name),
-        "layout": [_camel(gpu._layout_entry(i, b.kind)) for i, b in enumerate(p.bindings)],
+        "layout": [_camel(gpu.layout_entry(i, b.kind)) for i, b in enumerate(p.bindings)],
         "bindings": list(p.names()),
         "kinds": [b.kind for b in p.bindings],
         "targets": list(p.targets),
-        "blend": p.blend,
+        "blend": _camel(gpu.PREMULTIPLIED_OVER) if p.blend else None,
         "depth": p.depth,
     }
 
@@ -125,7 +125,6 @@ class _Builder:
         self._texture_keys: dict = {}
         self.pipelines: set[str] = {"gbuffer", "shade", "blit"}
         self.max_storage = 0
-        self.surface = scene.surface
         self.origin, self.scale, pos, nrm, faces = surface_arrays(scene.surface)
         self.positions = self.blob.add(pos, "f4")
         self.normals = self.blob.add(nrm, "f4")

@@ -18,13 +18,15 @@ from .shaders import compile_shader
 TEX_TARGET = wgpu.TextureUsage.RENDER_ATTACHMENT | wgpu.TextureUsage.TEXTURE_BINDING
 _VIS = wgpu.ShaderStage.VERTEX | wgpu.ShaderStage.FRAGMENT
 
-_PREMULTIPLIED_OVER = {
+PREMULTIPLIED_OVER = {
     "color": {"src_factor": "one", "dst_factor": "one-minus-src-alpha", "operation": "add"},
     "alpha": {"src_factor": "one", "dst_factor": "one-minus-src-alpha", "operation": "add"},
 }
 
 
-def _layout_entry(i, kind):
+def layout_entry(i, kind):
+    """The bind group layout entry of binding ``i`` of ``kind`` (app/export.py writes the same
+    entries into the web page)."""
     e = {"binding": i, "visibility": _VIS}
     if kind == "uniform":
         e["buffer"] = {"type": "uniform"}
@@ -50,14 +52,14 @@ def _layout_entry(i, kind):
 def build_pipeline(device, name, formats):
     """(pipeline, bind group layout) for ``name`` in :data:`~decalmaps.render.layout.PIPELINES`."""
     spec = PIPELINES[name]
-    bgl = device.create_bind_group_layout(entries=[_layout_entry(i, b.kind) for i, b in enumerate(spec.bindings)])
+    bgl = device.create_bind_group_layout(entries=[layout_entry(i, b.kind) for i, b in enumerate(spec.bindings)])
     layout = device.create_pipeline_layout(bind_group_layouts=[bgl])
     module = compile_shader(device, name)
     targets = []
     for t in spec.targets:
         target = {"format": formats[t]}
         if spec.blend:
-            target["blend"] = _PREMULTIPLIED_OVER
+            target["blend"] = PREMULTIPLIED_OVER
         targets.append(target)
     depth = None
     if spec.depth == "write":

@@ -202,11 +202,6 @@ async function loadBlob(manifest) {
 const TYPED = { f4: Float32Array, u4: Uint32Array, i4: Int32Array, u1: Uint8Array, f8: Float64Array };
 
 // ------------------------------------------------------------------ the renderer
-const BLEND = {
-  color: { srcFactor: "one", dstFactor: "one-minus-src-alpha", operation: "add" },
-  alpha: { srcFactor: "one", dstFactor: "one-minus-src-alpha", operation: "add" },
-};
-
 class ScenePage {
   constructor(manifest, blob) {
     this.m = manifest;
@@ -221,7 +216,6 @@ class ScenePage {
     this.buffers = new Map();
     this.textures = new Map();
     this.groups = new Map();
-    this.fades = new Map();
   }
 
   array(ref) {
@@ -278,7 +272,7 @@ class ScenePage {
     const bgl = d.createBindGroupLayout({ entries: p.layout });
     const targets = p.targets.map((t) => {
       const target = { format: format || this.m.formats[t] };
-      if (p.blend) target.blend = BLEND;
+      if (p.blend) target.blend = p.blend; // gpu.PREMULTIPLIED_OVER
       return target;
     });
     let depthStencil;
