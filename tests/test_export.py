@@ -26,10 +26,11 @@ def open_page(browser, serve, path, query="present=offscreen", timeout=60_000):
     errors = []
     page.on("pageerror", lambda e: errors.append(str(e)))
     page.goto(f"{serve(Path(path).parent)}/{Path(path).name}?{query}")
-    page.wait_for_function(
-        "window.decalmaps && (window.decalmaps.frames > 0 || window.decalmaps.error)", timeout=timeout
-    )
+    page.wait_for_function("window.decalmaps", timeout=timeout)
+    # the test hook: a promise that resolves after the first frame
+    ready = page.evaluate("window.decalmaps.ready.then(() => window.decalmaps.frames, (e) => String(e))")
     err = page.evaluate("window.decalmaps.error || null")
+    assert ready == 1, ready
     assert err is None and not errors, (err, errors)
     return page
 
@@ -280,7 +281,7 @@ def test_fifty_thousand_decals_load_and_draw_in_under_ten_seconds(browser, serve
     page = open_page(browser, serve, path)
     wall = time.perf_counter() - t0
     in_page = page.evaluate("performance.now()")
-    assert page.evaluate("window.decalmaps.page.m.stats.decals") == 50_000
+    assert page.evaluate("window.decalmaps.stats.decals") == 50_000
     t = page.evaluate("window.decalmaps.timings")
     print(
         f"50,000 decals: first frame {in_page / 1e3:.2f} s after navigation ({wall:.2f} s wall): "
@@ -288,6 +289,19 @@ def test_fifty_thousand_decals_load_and_draw_in_under_ten_seconds(browser, serve
         f"WebGPU and pipelines {(t['init'] - t['data']) / 1e3:.2f} s, first frame {(t['frame'] - t['init']) / 1e3:.2f} s"
     )
     assert wall < 10.0
+    page.close()
+
+
+def test_the_notebook_output_draws_in_its_iframe(browser, serve, tmp_path):
+    cell = demo_scene().show(backend="web", size=(160, 128), image=False)
+    (tmp_path / "notebook.html").write_text(f"<!doctype html><body>{cell._repr_html_()}</body>")
+    page = browser.new_page()
+    page.goto(serve(tmp_path) + "/notebook.html")
+    page.wait_for_function("document.querySelector('iframe').contentWindow.decalmaps?.frames > 0")
+    frame = page.frames[1]
+    assert frame.evaluate("window.decalmaps.error || null") is None
+    img = np.frombuffer(base64.b64decode(frame.evaluate("window.decalmaps.pixelsBase64()")), np.uint8)
+    assert img.reshape(128, 160, 4)[..., :3].std() > 10
     page.close()
 
 

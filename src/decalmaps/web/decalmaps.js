@@ -753,6 +753,7 @@ export async function boot(root = document) {
       return inflight;
     };
     api.page = page;
+    api.stats = manifest.stats;
     api.draw = draw;
     api.pixels = () => page.readOutput();
     api.pixelsBase64 = async () => bytesToBase64(await page.readOutput());
@@ -797,7 +798,7 @@ export async function boot(root = document) {
     api.firstFrameMs = performance.now() - t0;
     timings.frame = performance.now();
     status.textContent = `${manifest.width}x${manifest.height}, ${manifest.stats.decals.toLocaleString()} decals, WebGPU (${api.present})`;
-    resolveReady(api);
+    resolveReady();
   } catch (e) {
     console.error(e);
     api.error = String(e && e.message ? e.message : e);
