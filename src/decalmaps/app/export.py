@@ -21,13 +21,7 @@ fallback where a browser has no WebGPU.
 
 from __future__ import annotations
 
-import base64
 import hashlib
-import html
-import io
-import json
-import string
-from importlib import resources as importlib_resources
 from pathlib import Path
 
 import numpy as np
@@ -35,9 +29,11 @@ import numpy as np
 from ..core.errors import DecalmapsError, NoGPUError
 from ..core.output import atomic_write, check_output
 from ..decals.param import ESTIMATORS
+from ..render.layout import STRUCTS
 from ..scene.layers import ColormapLayer, DecalLayer, PointLayer
+from .page import WebPage, legend_html, page_html, png_data_url
 
-__all__ = ["export_html", "page_html", "show_web", "WebPage", "legend_html", "INLINE_LIMIT"]
+__all__ = ["export_html", "build_page", "show_web", "INLINE_LIMIT"]
 
 #: data above this many bytes makes a folder (index.html + scene.bin) instead of one file
 INLINE_LIMIT = 24 * 2**20
@@ -50,11 +46,17 @@ _DEFAULT_LIMITS = {
     "maxTextureArrayLayers": 256,
 }
 
-# byte offsets (in f32 words) of what the page rewrites per frame: DecalParams.values.z (the
-# zoom factor), PointParams.values.x (1 / the zoom factor), the opacity of Decal and Point records
-_DECAL_ZOOM_WORD, _POINT_ZOOM_WORD = 6, 0
-_DECAL_WORDS, _DECAL_OPACITY_WORD = 16, 11
-_POINT_WORDS, _POINT_ALPHA_WORD = 8, 7
+
+def _word(struct: str, field: str, component: int) -> int:
+    """The 32-bit word of ``field[component]`` in a record of ``struct`` (layout.STRUCTS)."""
+    return STRUCTS[struct].fields[field][1] // 4 + component
+
+
+# what the page rewrites per frame: the zoom factor in DecalParams.values.z (PointParams.values.x
+# takes its inverse), and the event fade on the opacity of the Decal and Point records
+_DECAL_ZOOM_WORD, _POINT_ZOOM_WORD = _word("DecalParams", "values", 2), _word("PointParams", "values", 0)
+_DECAL_WORDS, _DECAL_OPACITY_WORD = STRUCTS["Decal"].itemsize // 4, _word("Decal", "tangent_opacity", 3)
+_POINT_WORDS, _POINT_ALPHA_WORD = STRUCTS["Point"].itemsize // 4, _word("Point", "color", 3)
 
 
 class _Blob:
@@ -446,140 +448,6 @@ def _layer_label(layer, surface) -> str:
     return ", ".join(words)
 
 
-# -------------------------------------------------------------------- legend as HTML
-def _png_data_url(rgba) -> str:
-    from PIL import Image
-
-    buf = io.BytesIO()
-    Image.fromarray(np.ascontiguousarray(rgba)).save(buf, format="PNG")
-    return "data:image/png;base64," + base64.b64encode(buf.getvalue()).decode("ascii")
-
-
-def _css_colour(rgba) -> str:
-    r, g, b, a = (float(x) for x in rgba)
-    return f"rgba({round(r * 255)}, {round(g * 255)}, {round(b * 255)}, {a:.3f})"
-
-
-def _colour_bar(lut, lo, hi, label) -> str:
-    bar = np.clip(np.round(np.asarray(lut, np.float64)[None, :, :] * 255), 0, 255).astype(np.uint8)
-    ticks = "".join(f"<span>{v:.4g}</span>" for v in np.linspace(lo, hi, 5))
-    return (
-        f'<div class="dm-key"><div class="dm-key-title">{html.escape(label)}</div>'
-        f'<img class="dm-bar" alt="colour bar of {html.escape(label)}" src="{_png_data_url(np.repeat(bar, 2, 0))}">'
-        f'<div class="dm-ticks">{ticks}</div></div>'
-    )
-
-
-def legend_html(scene) -> str:
-    """The legend of :func:`decalmaps.app.legend.legend_image` as HTML: colour bars, category
-    keys, decal-map keys (each image beside its value range), debug views and point layers."""
-    from ..core.colors import apply_lut
-    from ..scene.layers.debug import DEBUG_VIEWS
-    from ..scene.layers.mapping import single_colour
-    from .legend import legend_bins, legend_panels
-
-    surf = scene.surface
-    out = []
-    for kind, layer in legend_panels(scene, visible_only=False):
-        if kind == "cmap":
-            desc = layer.describe(surf)
-            if desc.categorical:
-                att = surf[layer.scalars]
-                codes = np.unique(desc.values.astype(int))
-                items = "".join(
-                    f'<li><span class="dm-swatch" style="background:{_css_colour(desc.lut[c % len(desc.lut)])}"></span>'
-                    f"{html.escape(att.categories[c] if att.categories else str(c))}</li>"
-                    for c in codes
-                )
-                out.append(
-                    f'<div class="dm-key"><div class="dm-key-title">{html.escape(layer.scalars)}</div><ul>{items}</ul></div>'
-                )
-            else:
-                lut = desc.lut
-                if desc.n_colors:
-                    k = desc.n_colors
-                    lut = apply_lut((np.arange(k) + 0.5) / k, desc.lut)
-                out.append(_colour_bar(lut, desc.clim[0], desc.clim[1], layer.scalars))
-        elif kind == "debug":
-            view = layer.debug_view(surf)
-            if view.name in ("angle", "radius"):
-                lo, hi = (-180.0, 180.0) if view.name == "angle" else (0.0, 1.0)
-                label = "theta (degrees)" if view.name == "angle" else f"r / R ({layer.estimator})"
-                out.append(_colour_bar(view.lut, lo, hi, f"debug view: {label}"))
-            else:
-                out.append(
-                    f'<div class="dm-key"><div class="dm-key-title">debug view: {view.name}</div>'
-                    f"<p>{html.escape(DEBUG_VIEWS[view.name][2])}</p></div>"
-                )
-        elif kind == "decals":
-            ranges, name = legend_bins(layer, surf)
-            cells = []
-            for (lo, hi), img in zip(ranges, layer.decal_map.images):
-                tinted = img.copy()
-                tinted[..., :3] *= single_colour(layer.tint)
-                rgba = np.clip(np.round(np.clip(tinted, 0, 1) * 255), 0, 255).astype(np.uint8)
-                cells.append(
-                    f'<figure><img alt="decal for {lo:.3g} to {hi:.3g}" src="{_png_data_url(rgba)}">'
-                    f"<figcaption>{lo:.3g} to {hi:.3g}</figcaption></figure>"
-                )
-            out.append(
-                f'<div class="dm-key"><div class="dm-key-title">{html.escape(name)} (decals)</div>'
-                f'<div class="dm-decal-key">{"".join(cells)}</div></div>'
-            )
-        else:
-            desc = layer.describe(surf)
-            out.append(
-                f'<div class="dm-key"><span class="dm-swatch dm-dot" style="background:{_css_colour(desc.colors[0])}">'
-                f"</span>points ({len(desc.sizes)})</div>"
-            )
-    return "".join(out)
-
-
-# -------------------------------------------------------------------- the page
-def _web_file(name: str) -> str:
-    return importlib_resources.files("decalmaps").joinpath("web", name).read_text(encoding="utf-8")
-
-
-def _script_json(obj) -> str:
-    # "</" would end the script element early
-    return json.dumps(obj, separators=(",", ":")).replace("</", "<\\/")
-
-
-def page_html(manifest: dict, *, data: bytes | None, image: str | None, legend: str) -> str:
-    """The page: the manifest, the data (inlined when given), the fallback image and the
-    module, from the template ``web/page.html``."""
-    m = manifest
-    layers = "".join(
-        f'<li><label><input type="checkbox" class="dm-layer" data-index="{i}"{" checked" if lay["visible"] else ""}> '
-        f"{i + 1}. {html.escape(lay['label'])}</label></li>"
-        for i, lay in enumerate(m["layers"])
-    )
-    time = ""
-    if len(m["steps"]) > 1 or m["events"]:
-        top = len(m["steps"]) - 1 if len(m["steps"]) > 1 else 99
-        start = 0 if len(m["steps"]) > 1 else top
-        time = (
-            f'<h3>Time</h3><input type="range" class="dm-time" min="0" max="{top}" step="1" value="{start}">'
-            '<div class="dm-time-label"></div>'
-        )
-    credits = f'<p class="dm-credits">Data: {html.escape(m["credits"])}</p>' if m.get("credits") else ""
-    fallback = f'<img class="dm-static" hidden alt="the scene rendered at export" src="{image}">' if image else ""
-    return string.Template(_web_file("page.html")).substitute(
-        title=html.escape(m["title"]),
-        width=m["width"],
-        height=m["height"],
-        style=_web_file("page.css"),
-        layers=layers,
-        credits=credits,
-        time=time,
-        legend=legend,
-        fallback=fallback,
-        manifest=_script_json(m),
-        data=base64.b64encode(data).decode("ascii") if data is not None else "",
-        module=_web_file("decalmaps.js").replace("</script", "<\\/script"),
-    )
-
-
 def _static_image(scene, width, height) -> str | None:
     """The scene rendered here, as a data URL (None where this machine has no GPU either)."""
     try:
@@ -587,7 +455,7 @@ def _static_image(scene, width, height) -> str | None:
 
         r = Renderer(width=width, height=height)
         try:
-            return _png_data_url(r.render(scene))
+            return png_data_url(r.render(scene))
         finally:
             r.release()
     except NoGPUError:
@@ -662,26 +530,6 @@ def export_html(
     with atomic_write(out / "index.html", "w") as fh:
         fh.write(page_html(manifest, data=None, image=png, legend=legend))
     return str(out / "index.html")
-
-
-class WebPage:
-    """The page as a notebook output: Jupyter shows any object with ``_repr_html_``, here an
-    iframe whose ``srcdoc`` is the single-file page (no IPython import needed)."""
-
-    def __init__(self, document: str, height: int):
-        self.document, self.height = document, height
-
-    def _repr_html_(self) -> str:
-        return (
-            f'<iframe srcdoc="{html.escape(self.document, quote=True)}" '
-            f'style="width:100%;height:{self.height}px;border:0"></iframe>'
-        )
-
-    def save(self, path) -> str:
-        """Write the page to an HTML file; returns the path."""
-        with atomic_write(path, "w") as fh:
-            fh.write(self.document)
-        return str(path)
 
 
 def show_web(scene, *, size=(960, 768), height=None, **kwargs) -> WebPage:
