@@ -18,13 +18,15 @@ from .shaders import compile_shader
 TEX_TARGET = wgpu.TextureUsage.RENDER_ATTACHMENT | wgpu.TextureUsage.TEXTURE_BINDING
 _VIS_RENDER = wgpu.ShaderStage.VERTEX | wgpu.ShaderStage.FRAGMENT
 
-_PREMULTIPLIED_OVER = {
+PREMULTIPLIED_OVER = {
     "color": {"src_factor": "one", "dst_factor": "one-minus-src-alpha", "operation": "add"},
     "alpha": {"src_factor": "one", "dst_factor": "one-minus-src-alpha", "operation": "add"},
 }
 
 
-def _layout_entry(i, kind, visibility):
+def layout_entry(i, kind, visibility=_VIS_RENDER):
+    """The bind group layout entry of binding ``i`` of ``kind`` (app/export.py writes the same
+    entries into the web page)."""
     e = {"binding": i, "visibility": visibility}
     if kind == "uniform":
         e["buffer"] = {"type": "uniform"}
@@ -53,7 +55,7 @@ def build_pipeline(device, name, formats):
     """(pipeline, bind group layout) for ``name`` in :data:`~decalmaps.render.layout.PIPELINES`."""
     spec = PIPELINES[name]
     vis = wgpu.ShaderStage.COMPUTE if spec.compute else _VIS_RENDER
-    bgl = device.create_bind_group_layout(entries=[_layout_entry(i, b.kind, vis) for i, b in enumerate(spec.bindings)])
+    bgl = device.create_bind_group_layout(entries=[layout_entry(i, b.kind, vis) for i, b in enumerate(spec.bindings)])
     layout = device.create_pipeline_layout(bind_group_layouts=[bgl])
     module = compile_shader(device, name)
     if spec.compute:
@@ -63,7 +65,7 @@ def build_pipeline(device, name, formats):
     for t in spec.targets:
         target = {"format": formats[t]}
         if spec.blend:
-            target["blend"] = _PREMULTIPLIED_OVER
+            target["blend"] = PREMULTIPLIED_OVER
         targets.append(target)
     depth = None
     if spec.depth == "write":
@@ -135,6 +137,11 @@ def attachment(view, *, load: bool = False, clear=(0.0, 0.0, 0.0, 0.0)):
     }
 
 
+def rgba8(level) -> np.ndarray:
+    """A float mip level in [0, 1] as the rgba8unorm texels uploaded (contiguous uint8)."""
+    return np.ascontiguousarray(np.clip(np.round(level * 255.0), 0, 255).astype(np.uint8))
+
+
 def texture_array(device, levels):
     """An rgba8unorm 2D-array texture from float mip levels, each (n, s, s, 4) in [0, 1]."""
     n, s = levels[0].shape[0], levels[0].shape[1]
@@ -146,7 +153,7 @@ def texture_array(device, levels):
     )
     for level, data in enumerate(levels):
         size = data.shape[1]
-        texels = np.ascontiguousarray(np.clip(np.round(data * 255.0), 0, 255).astype(np.uint8))
+        texels = rgba8(data)
         device.queue.write_texture(
             {"texture": tex, "mip_level": level, "origin": (0, 0, 0)},
             texels,
