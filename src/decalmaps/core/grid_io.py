@@ -1,0 +1,425 @@
+"""Reservoir grid readers: Eclipse EGRID / GRID with INIT and restarts, GRDECL, ROFF.
+
+Through the libraries the field writes these files with (the ``reservoir`` extra): xtgeo reads
+the corner-point geometry of EGRID, GRDECL (ASCII and binary) and ROFF (binary and ASCII) grids
+and the properties of GRDECL and ROFF files; resfo (which xtgeo itself reads Eclipse files
+with) reads the INIT file, the restarts (unified UNRST, or one Xnnnn file per report step, which
+xtgeo's restart reader does not take) and the old GRID format (per-cell CORNERS, which xtgeo does
+not read). docs/reservoir.md says why these and not others.
+
+The format comes from the file's first bytes, so any file name works; a grid's INIT and restart
+files are found beside it by name (CASE.EGRID -> CASE.INIT, CASE.UNRST or CASE.X0000, ...). Every
+property is put in Eclipse cell order with NaN for undefined values (ROFF's -999, xtgeo's 1e33,
+inactive cells). A file that cannot be read gives one :class:`DecalmapsError` naming it.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+from pathlib import Path
+
+import numpy as np
+
+from .errors import DecalmapsError
+from .grid import ReservoirGrid
+
+__all__ = ["read_grid", "is_grid_file", "GRID_SUFFIXES"]
+
+#: suffixes read_mesh hands to read_grid (read_grid itself sniffs the content)
+GRID_SUFFIXES = (".egrid", ".grid", ".grdecl", ".bgrdecl", ".roff", ".roffasc", ".roffbin")
+
+#: Eclipse keywords of the right length that are not cell properties
+_NOT_PROPERTIES = frozenset(
+    "INTEHEAD LOGIHEAD DOUBHEAD SEQNUM TABDIMS TAB IGRP SGRP XGRP ZGRP IWEL SWEL XWEL ZWEL ICON "
+    "SCON XCON DLYTIM HIDDEN REGDIMS REGRPT FIPFAMNA STARTSOL ENDSOL FILEHEAD GRIDHEAD MAPAXES "
+    "MAPUNITS GRIDUNIT COORD ZCORN ACTNUM CORSNUM HOSTNUM SPECGRID COORDS CORNERS DIMENS RADIAL "
+    "ENDGRID NNC1 NNC2 NNCHEAD NNCL NNCG ECHO NOECHO".split()
+)
+#: GRDECL keywords that describe the grid, not a property
+_GRDECL_GRID = frozenset("SPECGRID COORD ZCORN ACTNUM MAPAXES MAPUNITS GRIDUNIT GDORIENT COORDSYS ECHO NOECHO".split())
+_UNIT_SYSTEMS = {1: "METRIC", 2: "FIELD", 3: "LAB", 4: "PVT-M"}
+_UNITS = {  # (METRIC, FIELD, LAB) units of common Eclipse keywords
+    "PRESSURE": ("bar", "psia", "atm"),
+    "PERMX": ("mD", "mD", "mD"),
+    "PERMY": ("mD", "mD", "mD"),
+    "PERMZ": ("mD", "mD", "mD"),
+    "DEPTH": ("m", "ft", "cm"),
+    "TOPS": ("m", "ft", "cm"),
+    "DX": ("m", "ft", "cm"),
+    "DY": ("m", "ft", "cm"),
+    "DZ": ("m", "ft", "cm"),
+    "PORV": ("rm3", "rb", "rcc"),
+    "PORO": ("fraction",) * 3,
+    "NTG": ("fraction",) * 3,
+    "SWAT": ("fraction",) * 3,
+    "SOIL": ("fraction",) * 3,
+    "SGAS": ("fraction",) * 3,
+}
+
+
+def _need(module: str):
+    import importlib
+
+    try:
+        return importlib.import_module(module)
+    except ImportError:
+        raise DecalmapsError(
+            f"reading reservoir grids needs {module}: pip install 'decalmaps[reservoir]' (xtgeo, resfo)"
+        ) from None
+
+
+def is_grid_file(path) -> bool:
+    """Whether ``path`` names a grid by its suffix (EGRID, GRID, GRDECL, BGRDECL, ROFF)."""
+    return Path(os.fspath(path)).suffix.lower() in GRID_SUFFIXES
+
+
+# ---------------------------------------------------------------------- what a file holds
+def _kind(path: Path) -> str:
+    """egrid | grid | bgrdecl | grdecl | roff | init | unrst | restart, from the content."""
+    if not path.exists():
+        raise DecalmapsError(f"grid file not found: {path}")
+    if path.is_dir():
+        raise DecalmapsError(f"{path} is a folder, not a grid file")
+    with open(path, "rb") as fh:
+        head = fh.read(4096)
+    if not head:
+        raise DecalmapsError(f"{path}: the file is empty")
+    if head.startswith((b"roff-bin", b"roff-asc")):
+        return "roff"
+    if head[:4] == b"\x00\x00\x00\x10":  # an unformatted Fortran record of 16 bytes: a keyword header
+        first = head[4:12].decode("ascii", "replace").strip()
+        if first in ("FILEHEAD", "GRIDHEAD"):
+            return "egrid"
+        if first == "SPECGRID":
+            return "bgrdecl"
+        if first == "SEQNUM":
+            return "unrst"
+        keywords = _eclipse_keywords(path)
+        if "CORNERS" in keywords:
+            return "grid"
+        if "INTEHEAD" in keywords:
+            return "restart" if "STARTSOL" in keywords or re.search(r"\.[XF]\d{4}$", path.name, re.I) else "init"
+        raise DecalmapsError(f"{path}: an Eclipse binary file, but neither a grid, an INIT nor a restart")
+    if b"\x00" in head:
+        raise DecalmapsError(f"{path}: not a grid file this reader knows (EGRID, GRID, GRDECL, ROFF, INIT, UNRST)")
+    return "grdecl"
+
+
+def _eclipse_keywords(path: Path, limit: int = 200000) -> set:
+    resfo = _need("resfo")
+    names = set()
+    try:
+        for n, item in enumerate(resfo.lazy_read(str(path))):
+            names.add(item.read_keyword().strip())
+            if n > limit:
+                break
+    except Exception as exc:  # noqa: BLE001 - resfo raises several types; name the file
+        raise DecalmapsError(f"{path}: not a readable Eclipse file ({_say(exc)})") from None
+    return names
+
+
+def _say(exc: BaseException) -> str:
+    text = str(exc).strip().splitlines()[0] if str(exc).strip() else ""
+    return f"{type(exc).__name__}: {text}" if text else type(exc).__name__
+
+
+# ---------------------------------------------------------------------- the public reader
+def read_grid(path, *, properties=(), restart: bool = True) -> ReservoirGrid:
+    """Read a corner-point grid with its properties.
+
+    Parameters
+    ----------
+    path : str or Path
+        EGRID, GRID, GRDECL (ASCII or binary) or ROFF (binary or ASCII) grid; the format is read
+        from the content. A GRDECL or ROFF grid file's properties come with it; an Eclipse grid's
+        INIT and restart (UNRST, or X0000, X0001, ...) are found beside it by name.
+    properties : sequence of paths
+        More property files: INIT, UNRST / Xnnnn restarts, GRDECL, ROFF.
+    restart : bool
+        Read the restart found beside an Eclipse grid (every report step).
+
+    Returns
+    -------
+    ReservoirGrid
+        Static properties, the restart's per-step ones (``step_labels``: the report dates), the
+        length unit of the coordinates and, for Eclipse files, the units of common keywords.
+
+    Examples
+    --------
+    >>> grid = read_grid("BRUGGE_0000.EGRID")  # doctest: +SKIP
+    >>> grid.skin(z_scale=5, step=10).surface["SWAT"]  # doctest: +SKIP
+    """
+    p = Path(os.fspath(path))
+    kind = _kind(p)
+    if kind not in ("egrid", "grid", "grdecl", "bgrdecl", "roff"):
+        raise DecalmapsError(f"{p}: a {kind.upper()} file holds properties, not a grid; give the grid file")
+    geometry = _read_geometry(p, kind)
+    props, steps, labels, discrete, units = {}, {}, None, set(), {}
+    files = [(p, kind)] if kind in ("grdecl", "bgrdecl", "roff") else []
+    if kind in ("egrid", "grid"):
+        files += _beside(p, restart)
+    for extra in properties:
+        e = Path(os.fspath(extra))
+        files.append((e, _kind(e)))
+    for f, k in files:
+        if k in ("unrst", "restart") and steps:
+            continue  # X files beside a grid are read as one sequence below
+        if k in ("init", "grdecl", "bgrdecl", "roff"):
+            got, codes, u = _static(f, k, geometry)
+            props.update(got)
+            discrete |= codes
+            units.update(u)
+        elif k in ("unrst", "restart"):
+            seq = [f] if k == "unrst" else [x for x, kx in files if kx == "restart"]
+            steps, labels, codes, u = _restart(seq, geometry)
+            discrete |= codes
+            units.update(u)
+        else:
+            raise DecalmapsError(f"{f}: a grid file, not a property file")
+    return ReservoirGrid(
+        geometry["corners"],
+        geometry["active"],
+        properties=props,
+        steps=steps,
+        step_labels=labels,
+        discrete=discrete,
+        units=geometry["units"],
+        property_units=units,
+        source=str(p),
+    )
+
+
+def _beside(p: Path, restart: bool) -> list:
+    """An Eclipse grid's INIT and restart files, by the case name (either case of suffix)."""
+    stem, folder = p.stem, p.parent
+    by_upper = {}
+    for f in folder.iterdir() if folder.is_dir() else []:
+        if f.stem == stem and f.is_file():
+            by_upper.setdefault(f.suffix.upper(), f)
+    found = []
+    if ".INIT" in by_upper:
+        found.append((by_upper[".INIT"], "init"))
+    if restart:
+        if ".UNRST" in by_upper:
+            found.append((by_upper[".UNRST"], "unrst"))
+        else:
+            xs = sorted((s, f) for s, f in by_upper.items() if re.fullmatch(r"\.X\d{4}", s))
+            found += [(f, "restart") for _, f in xs]
+    return found
+
+
+# ---------------------------------------------------------------------- geometry
+def _read_geometry(p: Path, kind: str) -> dict:
+    if kind == "grid":
+        return _read_old_grid(p)
+    xtgeo = _need("xtgeo")
+    fformat = {"egrid": "egrid", "grdecl": "grdecl", "bgrdecl": "bgrdecl", "roff": "roff"}[kind]
+    try:
+        g = xtgeo.grid_from_file(str(p), fformat=fformat)
+        corners = np.stack([np.ma.getdata(c.values) for c in g.get_xyz_corners()], axis=-1)
+        active = np.ma.getdata(g.get_actnum().values) > 0
+    except DecalmapsError:
+        raise
+    except (Exception, SystemExit) as exc:  # noqa: BLE001 - xtgeo raises many types; name the file
+        raise DecalmapsError(f"{p}: not a readable {kind.upper()} grid ({_say(exc)})") from None
+    nx, ny, nz = g.dimensions
+    units = getattr(g.units, "name", "") if g.units is not None else ""
+    if kind == "egrid":  # xtgeo's units are the map's (MAPUNITS); the grid's are in GRIDUNIT
+        units = _grid_unit(p) or units
+    return {
+        "corners": corners.reshape(nx, ny, nz, 8, 3),
+        "active": active.reshape(nx, ny, nz),
+        "units": units.lower(),
+        "dims": (nx, ny, nz),
+    }
+
+
+def _grid_unit(p: Path) -> str:
+    """GRIDUNIT of an Eclipse grid (it comes before the geometry)."""
+    resfo = _need("resfo")
+    try:
+        for item in resfo.lazy_read(str(p)):
+            kw = item.read_keyword().strip()
+            if kw == "GRIDUNIT":
+                return {"METRES": "metres", "FEET": "feet", "CM": "cm"}.get(_text(item.read_array()[0]), "")
+            if kw in ("COORD", "ZCORN", "CORNERS"):
+                break
+    except Exception as exc:  # noqa: BLE001
+        raise DecalmapsError(f"{p}: not a readable Eclipse grid ({_say(exc)})") from None
+    return ""
+
+
+def _read_old_grid(p: Path) -> dict:
+    """The old Eclipse GRID: DIMENS, then COORDS (i, j, k, index, active) and CORNERS (the 8
+    corners' x, y, z in corner order) per cell."""
+    resfo = _need("resfo")
+    dims, units, corners, active = None, "", None, None
+    try:
+        coords = None
+        for item in resfo.lazy_read(str(p)):
+            kw = item.read_keyword().strip()
+            if kw == "DIMENS":
+                dims = tuple(int(v) for v in item.read_array()[:3])
+                corners = np.full((*dims, 8, 3), np.nan)
+                active = np.zeros(dims, bool)
+            elif kw == "GRIDUNIT":
+                units = {"METRES": "metres", "FEET": "feet", "CM": "cm"}.get(_text(item.read_array()[0]), "")
+            elif kw == "COORDS":
+                coords = item.read_array()
+            elif kw == "CORNERS":
+                if dims is None or coords is None:
+                    raise DecalmapsError(f"{p}: CORNERS before DIMENS or COORDS")
+                i, j, k = (int(v) - 1 for v in coords[:3])
+                if not (0 <= i < dims[0] and 0 <= j < dims[1] and 0 <= k < dims[2]):
+                    raise DecalmapsError(f"{p}: COORDS names cell ({i + 1}, {j + 1}, {k + 1}) outside {dims}")
+                corners[i, j, k] = np.asarray(item.read_array(), np.float64).reshape(8, 3)
+                active[i, j, k] = len(coords) > 4 and int(coords[4]) > 0
+    except DecalmapsError:
+        raise
+    except Exception as exc:  # noqa: BLE001
+        raise DecalmapsError(f"{p}: not a readable Eclipse GRID file ({_say(exc)})") from None
+    if dims is None:
+        raise DecalmapsError(f"{p}: no DIMENS keyword: not an Eclipse GRID file")
+    return {"corners": corners, "active": active, "units": units, "dims": dims}
+
+
+def _text(value) -> str:
+    return (value.decode("ascii", "replace") if isinstance(value, bytes) else str(value)).strip()
+
+
+# ---------------------------------------------------------------------- properties
+def _eclipse_units(intehead, names) -> dict:
+    system = int(intehead[2]) if len(intehead) > 2 else 1
+    col = {1: 0, 2: 1, 3: 2}.get(system)
+    out = {n: _UNITS[n][col] for n in names if n in _UNITS and col is not None}
+    out["unit system"] = _UNIT_SYSTEMS.get(system, str(system))
+    return out
+
+
+def _check_dims(f: Path, intehead, geometry):
+    nx, ny, nz = geometry["dims"]
+    want = (nx, ny, nz, int(geometry["active"].sum()))
+    got = tuple(int(v) for v in intehead[8:12])
+    if got != want:
+        raise DecalmapsError(
+            f"{f}: written for a {got[0]} x {got[1]} x {got[2]} grid with {got[3]} active cells; "
+            f"the grid is {nx} x {ny} x {nz} with {want[3]} active"
+        )
+
+
+def _cell_items(f: Path, geometry, *, split: bool = False) -> list:
+    """The INTEHEAD and the cell-sized numeric arrays of an Eclipse file, read lazily (a
+    restart's wells and headers are skipped unread); with ``split``, one list per report step
+    (a unified restart starts each at SEQNUM)."""
+    resfo = _need("resfo")
+    n_cells, n_active = int(geometry["active"].size), int(geometry["active"].sum())
+    blocks = []
+    try:
+        for item in resfo.lazy_read(str(f)):
+            kw = item.read_keyword().strip()
+            if not blocks or (split and kw == "SEQNUM"):
+                blocks.append([])
+            if kw == "INTEHEAD":
+                blocks[-1].append((kw, np.asarray(item.read_array())))
+            elif (
+                kw not in _NOT_PROPERTIES
+                and item.read_type() in (b"INTE", b"REAL", b"DOUB")
+                and item.read_length() in (n_cells, n_active)
+            ):
+                blocks[-1].append((kw, np.asarray(item.read_array())))
+    except Exception as exc:  # noqa: BLE001 - resfo raises several types; name the file
+        raise DecalmapsError(f"{f}: not a readable Eclipse file ({_say(exc)})") from None
+    for block in blocks:
+        head = next((a for k, a in block if k == "INTEHEAD"), None)
+        if head is None:
+            raise DecalmapsError(f"{f}: no INTEHEAD: not an Eclipse INIT or restart file")
+        _check_dims(f, head, geometry)
+    if not blocks:
+        raise DecalmapsError(f"{f}: the file holds no keywords")
+    return blocks
+
+
+def _props(block) -> tuple:
+    """(name -> array, discrete names, INTEHEAD) of one block."""
+    props, codes, head = {}, set(), None
+    for kw, arr in block:
+        if kw == "INTEHEAD":
+            head = arr
+        elif kw not in props:
+            props[kw] = arr
+            if arr.dtype.kind in "iu":
+                codes.add(kw)
+    return props, codes, head
+
+
+def _static(f: Path, kind: str, geometry) -> tuple:
+    if kind == "init":
+        props, codes, head = _props(_cell_items(f, geometry)[0])
+        return props, codes, _eclipse_units(head, props)
+    props, codes = _xtgeo_properties(f, kind, geometry)
+    return props, codes, {}
+
+
+def _grdecl_keywords(f: Path) -> list:
+    names = []
+    try:
+        with open(f, encoding="ascii", errors="replace") as fh:
+            for line in fh:
+                word = line.split("--", 1)[0].strip()
+                if re.fullmatch(r"[A-Za-z][A-Za-z0-9_+-]{0,7}", word):
+                    names.append(word.upper())
+    except OSError as exc:
+        raise DecalmapsError(f"{f}: cannot read ({exc})") from None
+    return [n for n in dict.fromkeys(names) if n not in _GRDECL_GRID]
+
+
+def _xtgeo_properties(f: Path, kind: str, geometry) -> dict:
+    xtgeo = _need("xtgeo")
+    nx, ny, nz = geometry["dims"]
+    box = xtgeo.create_box_grid((nx, ny, nz))  # carries the dimensions; the geometry is ours
+    out, codes = {}, set()
+    try:
+        if kind == "roff":
+            props = list(xtgeo.gridproperties_from_file(str(f), fformat="roff", names="all", grid=box))
+        else:
+            props = [
+                xtgeo.gridproperty_from_file(str(f), fformat=kind, name=name, grid=box)
+                for name in (_grdecl_keywords(f) if kind == "grdecl" else _bgrdecl_keywords(f))
+            ]
+    except (Exception, SystemExit) as exc:  # noqa: BLE001 - xtgeo raises many types; name the file
+        raise DecalmapsError(f"{f}: not a readable {kind.upper()} property file ({_say(exc)})") from None
+    for prop in props:
+        values = np.ma.asarray(prop.values)
+        if values.shape != (nx, ny, nz):
+            raise DecalmapsError(f"{f}: property {prop.name} is {values.shape}, the grid {(nx, ny, nz)}")
+        data = np.ma.filled(values.astype(np.float64), np.nan)
+        if kind == "roff":
+            data[data == -999] = np.nan  # ROFF's undefined value, whether or not the reader masked it
+        out[prop.name] = data
+        if prop.isdiscrete:
+            codes.add(prop.name)
+    return out, codes
+
+
+def _bgrdecl_keywords(f: Path) -> list:
+    return [k for k in _eclipse_keywords(f) if k not in _GRDECL_GRID]
+
+
+def _restart(files, geometry) -> tuple:
+    """Every report step of a unified restart (one file) or of X files (one step each):
+    (name -> per-step arrays, date labels, discrete names, units)."""
+    per_step, labels, codes, head = [], [], set(), None
+    for f in files:
+        for block in _cell_items(f, geometry, split=True):
+            props, c, head = _props(block)
+            codes |= c
+            if "SWAT" in props and "SOIL" not in props:  # oil fills what water and gas leave
+                props["SOIL"] = 1.0 - props["SWAT"] - props.get("SGAS", 0.0)
+            per_step.append(props)
+            day, month, year = (int(v) for v in head[64:67])
+            labels.append(f"{year:04d}-{month:02d}-{day:02d}")
+    names = list(dict.fromkeys(n for props in per_step for n in props))
+    missing = np.full(int(geometry["active"].size), np.nan)  # a keyword some steps lack (SGAS)
+    steps = {n: [props.get(n, missing) for props in per_step] for n in names}
+    return steps, labels, codes, _eclipse_units(head, names)
