@@ -101,11 +101,12 @@ def test_cell_order_is_eclipse_i_fastest(seed):
     assert np.allclose(grid.corners, corners)
     i, j, k = np.meshgrid(range(nx), range(ny), range(nz), indexing="ij")
     index = i + nx * (j + ny * k)
-    assert np.array_equal(grid.values("ALL"), index)
-    assert np.array_equal(grid.cell_index(i, j, k), index)
-    assert all(np.array_equal(a, b) for a, b in zip(grid.cell_ijk(index), (i, j, k)))
     act = grid.active
     assert np.array_equal(act, actnum.reshape(nz, ny, nx).transpose(2, 1, 0) > 0)
+    assert np.array_equal(grid.values("ALL")[act], index[act])
+    assert np.isnan(grid.values("ALL")[~act]).all()  # an inactive cell has no value
+    assert np.array_equal(grid.cell_index(i, j, k), index)
+    assert all(np.array_equal(a, b) for a, b in zip(grid.cell_ijk(index), (i, j, k)))
     assert np.array_equal(grid.values("ACT")[act], index[act]) and np.isnan(grid.values("ACT")[~act]).all()
     skin = grid.skin()
     s = skin.surface

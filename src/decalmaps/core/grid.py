@@ -7,7 +7,8 @@ Conventions, fixed here once (docs/reservoir.md):
   file's values in this order, whatever the file's own (ROFF stores k fastest).
 * Coordinates are the file's: x, y in its length unit (``units``), depth positive down. The skin
   is drawn z up: ``z = -depth * z_scale``.
-* An undefined value is NaN, never a fill value (-999 in ROFF, 1e33 in xtgeo, inactive cells):
+* An undefined value is NaN, never a fill value (-999 in ROFF, 1e33 in xtgeo, the 0 GRDECL
+  writers put in inactive cells; every inactive cell is undefined):
   a colour map draws it in its ``nan_color``. Discrete properties (codes such as SATNUM) stay
   integer categories on the skin when every shown cell has a code, else they become floats
   with NaN.
@@ -201,7 +202,8 @@ class ReservoirGrid:
                 f"{self.source}: property {name} has shape {data.shape}; expected {self.dims}, "
                 f"{self.n_cells} values (every cell) or {self.n_active} (the active cells)"
             )
-        out[~np.isfinite(out) | (np.abs(out) >= UNDEF_LIMIT)] = np.nan
+        # inactive cells have no values (GRDECL writers fill them with 0)
+        out[~np.isfinite(out) | (np.abs(out) >= UNDEF_LIMIT) | ~self.active] = np.nan
         return out
 
     @property

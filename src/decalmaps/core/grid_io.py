@@ -15,8 +15,12 @@ inactive cells). A file that cannot be read gives one :class:`DecalmapsError` na
 
 from __future__ import annotations
 
+import contextlib
+import gc
 import os
 import re
+import tempfile
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -38,6 +42,9 @@ _NOT_PROPERTIES = frozenset(
 )
 #: GRDECL keywords that describe the grid, not a property
 _GRDECL_GRID = frozenset("SPECGRID COORD ZCORN ACTNUM MAPAXES MAPUNITS GRIDUNIT GDORIENT COORDSYS ECHO NOECHO".split())
+_LENGTH_UNITS = {"METRES": "metres", "FEET": "feet", "CM": "cm"}
+#: GRDECL keywords without a record
+_NO_RECORD = frozenset("ECHO NOECHO".split())
 _UNIT_SYSTEMS = {1: "METRIC", 2: "FIELD", 3: "LAB", 4: "PVT-M"}
 _UNITS = {  # (METRIC, FIELD, LAB) units of common Eclipse keywords
     "PRESSURE": ("bar", "psia", "atm"),
@@ -100,7 +107,7 @@ def _kind(path: Path) -> str:
             return "grid"
         if "INTEHEAD" in keywords:
             return "restart" if "STARTSOL" in keywords or re.search(r"\.[XF]\d{4}$", path.name, re.I) else "init"
-        raise DecalmapsError(f"{path}: an Eclipse binary file, but neither a grid, an INIT nor a restart")
+        return "bgrdecl"  # bare keyword records: binary GRDECL properties
     if b"\x00" in head:
         raise DecalmapsError(f"{path}: not a grid file this reader knows (EGRID, GRID, GRDECL, ROFF, INIT, UNRST)")
     return "grdecl"
@@ -108,15 +115,32 @@ def _kind(path: Path) -> str:
 
 def _eclipse_keywords(path: Path, limit: int = 200000) -> set:
     resfo = _need("resfo")
-    names = set()
-    try:
+
+    def read():
+        names = set()
         for n, item in enumerate(resfo.lazy_read(str(path))):
             names.add(item.read_keyword().strip())
             if n > limit:
                 break
-    except Exception as exc:  # noqa: BLE001 - resfo raises several types; name the file
-        raise DecalmapsError(f"{path}: not a readable Eclipse file ({_say(exc)})") from None
-    return names
+        return names
+
+    return _parse(path, "Eclipse file", read)
+
+
+def _parse(p: Path, what: str, read):
+    """``read()``, with whatever the parsing library raises on a bad or truncated file as one
+    :class:`DecalmapsError` naming it. A failing parser may leave its file open; the handle is
+    closed with the dropped traceback, inside this filter, so no ResourceWarning escapes."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ResourceWarning)
+        try:
+            return read()
+        except DecalmapsError:
+            raise
+        except (Exception, SystemExit) as exc:  # noqa: BLE001 - the libraries raise many types (even exits)
+            message = f"{p}: not a readable {what} ({_say(exc)})"
+        gc.collect()
+    raise DecalmapsError(message)
 
 
 def _say(exc: BaseException) -> str:
@@ -215,14 +239,14 @@ def _read_geometry(p: Path, kind: str) -> dict:
         return _read_old_grid(p)
     xtgeo = _need("xtgeo")
     fformat = {"egrid": "egrid", "grdecl": "grdecl", "bgrdecl": "bgrdecl", "roff": "roff"}[kind]
-    try:
-        g = xtgeo.grid_from_file(str(p), fformat=fformat)
+
+    def read():
+        with _readable(p, kind) as src:
+            g = xtgeo.grid_from_file(str(src), fformat=fformat)
         corners = np.stack([np.ma.getdata(c.values) for c in g.get_xyz_corners()], axis=-1)
-        active = np.ma.getdata(g.get_actnum().values) > 0
-    except DecalmapsError:
-        raise
-    except (Exception, SystemExit) as exc:  # noqa: BLE001 - xtgeo raises many types; name the file
-        raise DecalmapsError(f"{p}: not a readable {kind.upper()} grid ({_say(exc)})") from None
+        return g, corners, np.ma.getdata(g.get_actnum().values) > 0
+
+    g, corners, active = _parse(p, f"{kind.upper()} grid", read)
     nx, ny, nz = g.dimensions
     units = getattr(g.units, "name", "") if g.units is not None else ""
     if kind == "egrid":  # xtgeo's units are the map's (MAPUNITS); the grid's are in GRIDUNIT
@@ -235,28 +259,49 @@ def _read_geometry(p: Path, kind: str) -> dict:
     }
 
 
+@contextlib.contextmanager
+def _readable(p: Path, kind: str):
+    """The file, or for an ASCII ROFF file with bool arrays spelt True / False (as roffio 1.1
+    writes them, for xtgeo's ``roff_ascii`` grids, yet cannot read back) a copy with 1 / 0."""
+    if kind == "roff":
+        with open(p, "rb") as fh:
+            ascii_roff = fh.read(8) == b"roff-asc"
+        if ascii_roff:
+            text = p.read_text(encoding="ascii", errors="replace")
+            if re.search(r"^(True|False)\s*$", text, flags=re.M):
+                fixed = re.sub(r"^True\s*$", "1", text, flags=re.M)
+                fixed = re.sub(r"^False\s*$", "0", fixed, flags=re.M)
+                with tempfile.TemporaryDirectory(prefix="decalmaps-roff-") as folder:
+                    copy = Path(folder) / p.name
+                    copy.write_text(fixed, encoding="ascii")
+                    yield copy
+                return
+    yield p
+
+
 def _grid_unit(p: Path) -> str:
     """GRIDUNIT of an Eclipse grid (it comes before the geometry)."""
     resfo = _need("resfo")
-    try:
+
+    def read():
         for item in resfo.lazy_read(str(p)):
             kw = item.read_keyword().strip()
             if kw == "GRIDUNIT":
-                return {"METRES": "metres", "FEET": "feet", "CM": "cm"}.get(_text(item.read_array()[0]), "")
+                return _LENGTH_UNITS.get(_text(item.read_array()[0]), "")
             if kw in ("COORD", "ZCORN", "CORNERS"):
                 break
-    except Exception as exc:  # noqa: BLE001
-        raise DecalmapsError(f"{p}: not a readable Eclipse grid ({_say(exc)})") from None
-    return ""
+        return ""
+
+    return _parse(p, "Eclipse grid", read)
 
 
 def _read_old_grid(p: Path) -> dict:
     """The old Eclipse GRID: DIMENS, then COORDS (i, j, k, index, active) and CORNERS (the 8
     corners' x, y, z in corner order) per cell."""
     resfo = _need("resfo")
-    dims, units, corners, active = None, "", None, None
-    try:
-        coords = None
+
+    def read():
+        dims, units, corners, active, coords = None, "", None, None, None
         for item in resfo.lazy_read(str(p)):
             kw = item.read_keyword().strip()
             if kw == "DIMENS":
@@ -264,7 +309,7 @@ def _read_old_grid(p: Path) -> dict:
                 corners = np.full((*dims, 8, 3), np.nan)
                 active = np.zeros(dims, bool)
             elif kw == "GRIDUNIT":
-                units = {"METRES": "metres", "FEET": "feet", "CM": "cm"}.get(_text(item.read_array()[0]), "")
+                units = _LENGTH_UNITS.get(_text(item.read_array()[0]), "")
             elif kw == "COORDS":
                 coords = item.read_array()
             elif kw == "CORNERS":
@@ -275,10 +320,9 @@ def _read_old_grid(p: Path) -> dict:
                     raise DecalmapsError(f"{p}: COORDS names cell ({i + 1}, {j + 1}, {k + 1}) outside {dims}")
                 corners[i, j, k] = np.asarray(item.read_array(), np.float64).reshape(8, 3)
                 active[i, j, k] = len(coords) > 4 and int(coords[4]) > 0
-    except DecalmapsError:
-        raise
-    except Exception as exc:  # noqa: BLE001
-        raise DecalmapsError(f"{p}: not a readable Eclipse GRID file ({_say(exc)})") from None
+        return dims, units, corners, active
+
+    dims, units, corners, active = _parse(p, "Eclipse GRID file", read)
     if dims is None:
         raise DecalmapsError(f"{p}: no DIMENS keyword: not an Eclipse GRID file")
     return {"corners": corners, "active": active, "units": units, "dims": dims}
@@ -314,8 +358,9 @@ def _cell_items(f: Path, geometry, *, split: bool = False) -> list:
     (a unified restart starts each at SEQNUM)."""
     resfo = _need("resfo")
     n_cells, n_active = int(geometry["active"].size), int(geometry["active"].sum())
-    blocks = []
-    try:
+
+    def read():
+        blocks = []
         for item in resfo.lazy_read(str(f)):
             kw = item.read_keyword().strip()
             if not blocks or (split and kw == "SEQNUM"):
@@ -328,8 +373,9 @@ def _cell_items(f: Path, geometry, *, split: bool = False) -> list:
                 and item.read_length() in (n_cells, n_active)
             ):
                 blocks[-1].append((kw, np.asarray(item.read_array())))
-    except Exception as exc:  # noqa: BLE001 - resfo raises several types; name the file
-        raise DecalmapsError(f"{f}: not a readable Eclipse file ({_say(exc)})") from None
+        return blocks
+
+    blocks = _parse(f, "Eclipse file", read)
     for block in blocks:
         head = next((a for k, a in block if k == "INTEHEAD"), None)
         if head is None:
@@ -362,13 +408,23 @@ def _static(f: Path, kind: str, geometry) -> tuple:
 
 
 def _grdecl_keywords(f: Path) -> list:
-    names = []
+    """The property keywords of a GRDECL deck: a keyword heads a record that a '/' ends (a few,
+    such as ECHO, stand alone); the grid's own keywords are left out."""
+    names, in_record = [], False
     try:
         with open(f, encoding="ascii", errors="replace") as fh:
             for line in fh:
-                word = line.split("--", 1)[0].strip()
-                if re.fullmatch(r"[A-Za-z][A-Za-z0-9_+-]{0,7}", word):
-                    names.append(word.upper())
+                text = line.split("--", 1)[0].strip()
+                if not text:
+                    continue
+                if not in_record:
+                    word = text.split()[0]
+                    if re.fullmatch(r"[A-Za-z][A-Za-z0-9_+-]{0,7}", word):
+                        names.append(word.upper())
+                        in_record = word.upper() not in _NO_RECORD
+                        text = text[len(word) :]
+                if in_record and "/" in text:
+                    in_record = False
     except OSError as exc:
         raise DecalmapsError(f"{f}: cannot read ({exc})") from None
     return [n for n in dict.fromkeys(names) if n not in _GRDECL_GRID]
@@ -379,16 +435,15 @@ def _xtgeo_properties(f: Path, kind: str, geometry) -> dict:
     nx, ny, nz = geometry["dims"]
     box = xtgeo.create_box_grid((nx, ny, nz))  # carries the dimensions; the geometry is ours
     out, codes = {}, set()
-    try:
+    names = None if kind == "roff" else (_grdecl_keywords(f) if kind == "grdecl" else _bgrdecl_keywords(f))
+
+    def read():
         if kind == "roff":
-            props = list(xtgeo.gridproperties_from_file(str(f), fformat="roff", names="all", grid=box))
-        else:
-            props = [
-                xtgeo.gridproperty_from_file(str(f), fformat=kind, name=name, grid=box)
-                for name in (_grdecl_keywords(f) if kind == "grdecl" else _bgrdecl_keywords(f))
-            ]
-    except (Exception, SystemExit) as exc:  # noqa: BLE001 - xtgeo raises many types; name the file
-        raise DecalmapsError(f"{f}: not a readable {kind.upper()} property file ({_say(exc)})") from None
+            with _readable(f, kind) as src:
+                return list(xtgeo.gridproperties_from_file(str(src), fformat="roff", names="all", grid=box))
+        return [xtgeo.gridproperty_from_file(str(f), fformat=kind, name=name, grid=box) for name in names]
+
+    props = _parse(f, f"{kind.upper()} property file", read)
     for prop in props:
         values = np.ma.asarray(prop.values)
         if values.shape != (nx, ny, nz):
@@ -397,7 +452,9 @@ def _xtgeo_properties(f: Path, kind: str, geometry) -> dict:
         if kind == "roff":
             data[data == -999] = np.nan  # ROFF's undefined value, whether or not the reader masked it
         out[prop.name] = data
-        if prop.isdiscrete:
+        # GRDECL has no types: Eclipse's region keywords (SATNUM, FIPNUM, ...) are codes
+        whole = np.isfinite(data).any() and np.all(np.mod(data[np.isfinite(data)], 1) == 0)
+        if prop.isdiscrete or (kind != "roff" and prop.name.upper().endswith("NUM") and whole):
             codes.add(prop.name)
     return out, codes
 

@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import DecalmapsError
+from .grid_io import GRID_SUFFIXES, read_grid
 from .surface import Surface
 
 __all__ = ["read_mesh", "as_surface"]
@@ -33,7 +34,10 @@ def read_mesh(path, *, progress: bool = False) -> Surface:
     Parameters
     ----------
     path : str or Path
-        ``.obj`` and ``.vtp`` are read natively, every other extension through meshio.
+        ``.obj`` and ``.vtp`` are read natively; reservoir grids (``.egrid``, ``.grid``,
+        ``.grdecl``, ``.bgrdecl``, ``.roff``) become their closed skin with every property as
+        cell data (:func:`decalmaps.core.grid_io.read_grid` for steps, cut-aways and depth
+        exaggeration); every other extension goes through meshio.
     progress : bool
         Print what is being read (useful for big meshes).
 
@@ -69,6 +73,8 @@ def _read(p: Path, progress: bool) -> Surface:
                 return _read_obj(p)
             if suffix == ".vtp":
                 return _read_vtp(p)
+            if suffix in GRID_SUFFIXES:  # a reservoir grid: its closed skin, every property as cell data
+                return read_grid(p).skin().surface
         except _MALFORMED as exc:
             if isinstance(exc, DecalmapsError):
                 raise
