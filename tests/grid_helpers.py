@@ -120,3 +120,44 @@ def write_grdecl(path, corners, active, properties=()):
     with open(path, "w") as fh:
         fh.write(text)
     return path
+
+
+def ray_crossings(points, direction, tris):
+    """How many triangles the ray from each point along ``direction`` crosses (Moller-Trumbore);
+    odd means inside a closed surface."""
+    T = np.asarray(tris, np.float64)
+    e1, e2 = T[:, 1] - T[:, 0], T[:, 2] - T[:, 0]
+    d = np.asarray(direction, np.float64)
+    p = np.cross(d, e2)
+    det = np.einsum("ij,ij->i", e1, p)
+    ok = np.abs(det) > 1e-12 * np.linalg.norm(e1, axis=1) * np.linalg.norm(e2, axis=1)
+    inv = np.where(ok, 1.0 / np.where(ok, det, 1.0), 0.0)
+    s = np.asarray(points, np.float64)[:, None, :] - T[None, :, 0]  # (n, m, 3)
+    u = np.einsum("nmj,mj->nm", s, p) * inv
+    q = np.cross(s, e1[None])
+    v = (q @ d) * inv
+    t = np.einsum("nmj,mj->nm", q, e2) * inv
+    return np.sum(ok & (u >= 0) & (v >= 0) & (u + v <= 1) & (t > 0), axis=1)
+
+
+def inside_cells(points, corners, shown, dx, dy):
+    """Whether each point (x, y, z = -depth) lies in a shown cell of a grid with vertical pillars
+    on a dx x dy lattice, the top and bottom faces split as the skin splits them."""
+    nx, ny, nz = shown.shape
+    x, y, depth = points[:, 0], points[:, 1], -points[:, 2]
+    i, j = np.floor(x / dx).astype(int), np.floor(y / dy).astype(int)
+    ok = (i >= 0) & (i < nx) & (j >= 0) & (j < ny)
+    i, j = np.clip(i, 0, nx - 1), np.clip(j, 0, ny - 1)
+    u, v = x / dx - i, y / dy - j
+
+    def level(z):  # z: (n, 4) at corners (0, 0), (1, 0), (0, 1), (1, 1); faces split along 0-3
+        lower = z[:, 0] + u * (z[:, 1] - z[:, 0]) + v * (z[:, 3] - z[:, 1])
+        upper = z[:, 0] + u * (z[:, 3] - z[:, 2]) + v * (z[:, 2] - z[:, 0])
+        return np.where(u >= v, lower, upper)
+
+    inside = np.zeros(len(points), bool)
+    for k in range(nz):
+        c = corners[i, j, k, :, 2]
+        top, bot = level(c[:, :4]), level(c[:, 4:])
+        inside |= ok & shown[i, j, k] & (depth > top) & (depth < bot)
+    return inside

@@ -11,7 +11,9 @@ from grid_helpers import (
     cells_volume,
     eclipse_arrays,
     faulted_corners,
+    inside_cells,
     random_columns,
+    ray_crossings,
     signed_volume,
     total_area,
     wall_area_analytic,
@@ -70,6 +72,33 @@ def test_skin_closed_when_every_pillar_face_is_faulted(seed):
         assert skin.fault.any()
         walls_off = skin.triangles[~skin.fault]
         assert closure(walls_off) > 1e-4  # the check can fail: without the walls the skin leaks
+
+
+@pytest.mark.parametrize("kind", ["faulted, inactive cells", "every pillar face faulted"])
+def test_skin_encloses_exactly_the_shown_cells(kind, seed):
+    """A point is inside the skin (odd ray crossings) exactly when it is inside a shown cell:
+    no gap, no overlap, in any plane (the divergence checks above are blind to gaps within a
+    face's plane)."""
+    rng = np.random.default_rng(seed)
+    if kind.startswith("faulted"):
+        dx, dy = 100.0, 80.0
+        corners = faulted_corners(6, 4, 3, dx=dx, dy=dy, throw=tuple(rng.uniform(-40, 40, 2)))
+    else:
+        dx, dy = 50.0, 40.0
+        corners = random_columns(rng, dx=dx, dy=dy)
+    grid = ReservoirGrid(corners, rng.random(corners.shape[:3]) > 0.3)
+    sel = {"k_range": (1, 2), "cut": True} if rng.random() < 0.3 else {}
+    shown = grid.select(**sel)
+    skin = grid.skin(**sel)
+    lo, hi = skin.triangles.reshape(-1, 3).min(axis=0), skin.triangles.reshape(-1, 3).max(axis=0)
+    points = rng.uniform(lo - 5, hi + 5, (400, 3))
+    direction = rng.normal(size=3)
+    want = inside_cells(points, corners, shown, dx, dy)
+    assert 40 < want.sum() < 360
+    got = ray_crossings(points, direction, skin.triangles) % 2 == 1
+    assert np.array_equal(got, want), f"{int((got != want).sum())} points misjudged (seed {seed})"
+    leaky = ray_crossings(points, direction, skin.triangles[~skin.fault]) % 2 == 1
+    assert not np.array_equal(leaky, want)  # the test can fail: without the walls it does
 
 
 def test_every_face_points_out_of_its_cell(seed):

@@ -35,7 +35,8 @@ FACE_CORNERS = {
 }
 
 # the side of a column pair's shared pillar face, per axis: corner ids of (P0 top, P1 top, P0
-# bottom, P1 bottom) on the low column (A, its high side) and on the high column (B, its low side)
+# bottom, P1 bottom) on the low column (A, its high side) and on the high column (B, its low
+# side); the order of the depth lines, not a cycle (FACE_CORNERS holds the cycles)
 _SHARED = {0: ((1, 3, 5, 7), (0, 2, 4, 6)), 1: ((2, 3, 6, 7), (0, 1, 4, 5))}
 
 
@@ -135,10 +136,10 @@ def _side_faces(corners, shown, axis, tol, out):
     sa, sb = shown[lo_sl], shown[hi_sl]
     offset = np.zeros(3, np.int64)
     offset[axis] = 1
-    for mine, other, corner_ids, shift, side in ((sa, sb, ca, 0, 1), (sb, sa, cb, 1, 0)):
+    for mine, other, shift, side in ((sa, sb, 0, 1), (sb, sa, 1, 0)):
         ii, jj, kk = np.nonzero(mine & ~other & conform[..., None])
         ii, jj, kk = ii + shift * offset[0], jj + shift * offset[1], kk + shift * offset[2]
-        out.add(corners[ii, jj, kk][:, list(corner_ids)], _flat(ii, jj, kk, dims), axis, side, False)
+        out.add(corners[ii, jj, kk][:, list(FACE_CORNERS[(axis, side)])], _flat(ii, jj, kk, dims), axis, side, False)
     # faulted pillar faces: the slab decomposition, column pair by column pair
     for p, q in zip(*np.nonzero(~conform & (sa.any(axis=2) | sb.any(axis=2)))):
         lo = [p, q]
