@@ -161,3 +161,36 @@ def inside_cells(points, corners, shown, dx, dy):
         top, bot = level(c[:, :4]), level(c[:, 4:])
         inside |= ok & shown[i, j, k] & (depth > top) & (depth < bot)
     return inside
+
+
+def ecl_write(path, items):
+    """resfo wants keywords of exactly eight characters."""
+    import resfo
+
+    resfo.write(str(path), [(kw.ljust(8), arr) for kw, arr in items])
+
+
+def write_init(path, dims, active, props, unit=2, date=(1, 1, 2000)):
+    head = np.zeros(95, np.int32)
+    head[2] = unit
+    head[8:12] = (*dims, int(active.sum()))
+    head[64:67] = date
+    flat = active.transpose(2, 1, 0).ravel()
+    items = [("INTEHEAD", head)]
+    items += [(name, np.asarray(v).transpose(2, 1, 0).ravel()[flat]) for name, v in props.items()]
+    ecl_write(path, items)
+
+
+def restart_block(dims, active, swat, date, seqnum=None):
+    head = np.zeros(95, np.int32)
+    head[2] = 1
+    head[8:12] = (*dims, int(active.sum()))
+    head[64:67] = date
+    flat = active.transpose(2, 1, 0).ravel()
+    block = [] if seqnum is None else [("SEQNUM", np.array([seqnum], np.int32))]
+    import resfo
+
+    block += [("INTEHEAD", head), ("STARTSOL", resfo.MESS)]
+    block += [("PRESSURE", np.full(flat.sum(), 200.0 + seqnum if seqnum else 200.0, np.float32))]
+    block += [("SWAT", swat.transpose(2, 1, 0).ravel()[flat].astype(np.float32)), ("ENDSOL", resfo.MESS)]
+    return block

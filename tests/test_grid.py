@@ -212,3 +212,31 @@ def test_steps_and_bad_shapes():
         ReservoirGrid(corners, act, properties={"P": np.zeros(5)})
     with pytest.raises(DecalmapsError, match="no property 'Q'"):
         grid.values("Q")
+
+
+@pytest.mark.parametrize(
+    "selection", [{}, {"k_range": (1, 4), "i_range": (40, 139), "cut": True}], ids=["whole", "cut away"]
+)
+def test_brugge_skin_every_line_crosses_it_evenly(need, selection, seed):
+    """A closed surface is crossed an even number of times by every line; lines through points
+    of the fault walls (where the old skin had its cracks), in random directions."""
+    pytest.importorskip("xtgeo")
+    from decalmaps.core.grid_io import read_grid
+
+    egrid = need("reservoir/brugge/BRUGGE_0000.EGRID")
+    skin = read_grid(egrid, restart=False).skin(z_scale=5.0, **selection)
+    rng = np.random.default_rng(seed)
+    walls = skin.triangles[skin.fault]
+    pick = walls[rng.integers(len(walls), size=120)]
+    w = rng.dirichlet((1, 1, 1), size=120)
+    targets = np.einsum("nk,nkj->nj", w, pick)
+    size = np.ptp(skin.triangles.reshape(-1, 3), axis=0).max()
+    odd, odd_without = 0, 0
+    for chunk in np.array_split(np.arange(120), 4):
+        d = rng.normal(size=3)
+        d /= np.linalg.norm(d)
+        start = targets[chunk] - 2 * size * d
+        odd += int((ray_crossings(start, d, skin.triangles) % 2).sum())
+        odd_without += int((ray_crossings(start, d, skin.triangles[~skin.fault]) % 2).sum())
+    assert odd == 0, f"{odd} of 120 lines cross the skin an odd number of times (seed {seed})"
+    assert odd_without > 30  # the test can fail: without the walls most of these lines leak

@@ -7,7 +7,7 @@ import pytest
 from decalmaps.core.errors import DecalmapsError
 from decalmaps.core.grid_io import read_grid
 from decalmaps.core.io import read_mesh
-from grid_helpers import faulted_corners, write_grdecl
+from grid_helpers import ecl_write, faulted_corners, restart_block, write_grdecl, write_init
 
 xtgeo = pytest.importorskip("xtgeo")
 resfo = pytest.importorskip("resfo")
@@ -81,35 +81,6 @@ def test_round_trip_through_xtgeo(model, tmp_path, fformat, suffix):
         assert "FACIES" in grid.discrete
         skin = grid.skin()
         assert np.isnan(skin.surface["PORO"].values).any() or not undefined[grid.active].any()
-
-
-def ecl_write(path, items):
-    """resfo wants keywords of exactly eight characters."""
-    resfo.write(str(path), [(kw.ljust(8), arr) for kw, arr in items])
-
-
-def write_init(path, dims, active, props, unit=2, date=(1, 1, 2000)):
-    head = np.zeros(95, np.int32)
-    head[2] = unit
-    head[8:12] = (*dims, int(active.sum()))
-    head[64:67] = date
-    flat = active.transpose(2, 1, 0).ravel()
-    items = [("INTEHEAD", head)]
-    items += [(name, np.asarray(v).transpose(2, 1, 0).ravel()[flat]) for name, v in props.items()]
-    ecl_write(path, items)
-
-
-def restart_block(dims, active, swat, date, seqnum=None):
-    head = np.zeros(95, np.int32)
-    head[2] = 1
-    head[8:12] = (*dims, int(active.sum()))
-    head[64:67] = date
-    flat = active.transpose(2, 1, 0).ravel()
-    block = [] if seqnum is None else [("SEQNUM", np.array([seqnum], np.int32))]
-    block += [("INTEHEAD", head), ("STARTSOL", resfo.MESS)]
-    block += [("PRESSURE", np.full(flat.sum(), 200.0 + seqnum if seqnum else 200.0, np.float32))]
-    block += [("SWAT", swat.transpose(2, 1, 0).ravel()[flat].astype(np.float32)), ("ENDSOL", resfo.MESS)]
-    return block
 
 
 @pytest.mark.parametrize("unified", [True, False])

@@ -36,7 +36,7 @@ def _size_args(p):
 def _scene_args(p, demo=False):
     p.add_argument(
         "mesh",
-        help="mesh file (OBJ, PLY, STL, OFF, VTK, VTU, VTP, ...) or a scene spec (.toml, "
+        help="mesh file (OBJ, PLY, STL, OFF, VTK, VTU, VTP, ...), reservoir grid (EGRID, GRID, GRDECL, ROFF) or a scene spec (.toml, "
         "see docs/spec.md; then the layer options come from the spec)"
         + (" or 'demo' for the embedded demo (then the layer options are ignored)" if demo else ""),
     )
@@ -56,6 +56,26 @@ def _scene_args(p, demo=False):
         help="add a per-face attribute from FILE.npy or FILE.csv[:COLUMN]",
     )
     g.add_argument("--up", default=None, help="the surface's up axis x,y,z (default: +y for OBJ/PLY/OFF, else +z)")
+    g = p.add_argument_group("reservoir grid (EGRID, GRID, GRDECL, ROFF; docs/reservoir.md)")
+    g.add_argument(
+        "--property",
+        action="append",
+        default=[],
+        metavar="FILE",
+        help="a property file of the grid (INIT, UNRST, GRDECL, ROFF); an EGRID's INIT and restart are found by name",
+    )
+    g.add_argument("--step", type=int, default=None, help="report step of the per-step properties (0-based)")
+    g.add_argument("--z-scale", type=float, default=None, help="vertical exaggeration (default 1)")
+    for axis in "ijk":
+        g.add_argument(
+            f"--{axis}-range",
+            nargs=2,
+            type=int,
+            metavar=("FIRST", "LAST"),
+            help=f"only cells {axis.upper()} FIRST..LAST (1-based)",
+        )
+    g.add_argument("--box", nargs=6, type=float, metavar="V", help="only cells centred in X0 Y0 DEPTH0 X1 Y1 DEPTH1")
+    g.add_argument("--cut", action="store_true", help="cut the range / box away instead of keeping it")
     g = p.add_argument_group("colour-map layer")
     g.add_argument("--scalars", help="attribute to colour by; 'x', 'y' or 'z' colour by a coordinate")
     g.add_argument("--cmap", default=None, help="matplotlib colour map or palette (default viridis / tab10)")
@@ -190,6 +210,18 @@ def spec_from_args(args) -> dict:
     surface = {"file": args.mesh, "point_data": point_data, "cell_data": _sources(args.cell_data, "--cell-data")}
     if args.up:
         surface["up"] = _vec(args.up, "--up")
+    grid = {
+        "properties": args.property or None,
+        "step": args.step,
+        "z_scale": args.z_scale,
+        "i_range": args.i_range,
+        "j_range": args.j_range,
+        "k_range": args.k_range,
+        "box": [args.box[:3], args.box[3:]] if args.box else None,
+        "cut": args.cut or None,
+    }
+    if any(v is not None for v in grid.values()):
+        surface["grid"] = {k: v for k, v in grid.items() if v is not None}
     layers = []
     if args.scalars:
         layers.append(
@@ -282,6 +314,8 @@ def _option_words(message: str, data: dict) -> str:
             return "--" + field.replace("_", "-") + rest
         if parts[0] in ("camera", "render") and len(parts) > 1:
             return "--" + parts[1].replace("_", "-") + rest
+        if parts[:2] == ["surface", "grid"] and len(parts) > 2:
+            return ("--property" if parts[2] == "properties" else "--" + parts[2].replace("_", "-")) + rest
         if parts[0] == "surface" and len(parts) > 1:
             return "--" + parts[1].replace("_", "-") + ("" if len(parts) < 3 else f" {parts[2]}") + rest
         return m.group(0)

@@ -13,6 +13,7 @@ import numpy as np
 
 from ..core import shapes
 from ..core.errors import DecalmapsError
+from ..core.grid_io import is_grid_file, read_grid
 from ..core.io import read_mesh
 from ..decals.decalmap import DecalMap
 from ..decals.placement import STRATEGIES
@@ -20,7 +21,7 @@ from .camera import Camera
 from .interaction import ZoomLaw
 from .layers import ColormapLayer, DecalLayer, Halo, PointLayer
 from .scene import Lighting, Scene
-from .spec import ColormapSpec, DecalSpec, LatLonSpec, SceneSpec, ZoomSpec
+from .spec import ColormapSpec, DecalSpec, GridSpec, LatLonSpec, SceneSpec, ZoomSpec
 
 __all__ = ["build", "read_array"]
 
@@ -84,11 +85,29 @@ def _is_number(text: str) -> bool:
     return True
 
 
+def _grid_surface(path: Path, g: GridSpec, root: Path):
+    """A reservoir grid's skin and its per-step properties ({name: (T, n)}, labels), if any."""
+    files = [Path(f) if Path(f).is_absolute() else root / f for f in g.properties]
+    grid = read_grid(path, properties=files, restart=g.restart)
+    kw = g.model_dump(include={"i_range", "j_range", "k_range", "box", "cut"})
+    try:
+        skin = grid.skin(z_scale=g.z_scale, step=g.step, **kw)
+    except DecalmapsError as exc:
+        raise DecalmapsError(f"surface.grid: {exc}") from None
+    return skin.surface, (skin.step_data(), grid.step_labels) if grid.n_steps else None
+
+
 def _surface(spec: SceneSpec, root: Path):
+    """The surface and, for a grid with per-step properties, its timeline."""
     s = spec.surface
+    steps = None
     if s.file is not None:
         f = Path(s.file)
-        surf = read_mesh(f if f.is_absolute() else root / f, progress=True)
+        path = f if f.is_absolute() else root / f
+        if s.grid is not None or is_grid_file(path):
+            surf, steps = _grid_surface(path, s.grid or GridSpec(), root)
+        else:
+            surf = read_mesh(path, progress=True)
     elif s.shape == "bumpy_sphere":
         surf = shapes.bumpy_sphere()[0]
     elif s.shape == "icosphere":
@@ -104,7 +123,11 @@ def _surface(spec: SceneSpec, root: Path):
             raise DecalmapsError(f"surface: {exc}") from None
     if s.up is not None:
         surf = surf.with_up(s.up)
-    return surf
+    if steps is None:
+        return surf, None
+    from .timeline import Timeline
+
+    return surf, Timeline(surf, cell_data=steps[0], labels=steps[1])
 
 
 def _zoom(z):
@@ -167,7 +190,7 @@ def _point_layer(L, root: Path, surf, field: str) -> PointLayer:
 
 def build(spec: SceneSpec, root: Path, *, source: str = "spec") -> Scene:
     """The scene of ``spec``, arrays and files relative to ``root``."""
-    surf = _surface(spec, root)
+    surf, timeline = _surface(spec, root)
     layers = []
     for i, L in enumerate(spec.layers):
         field = f"layers.{i}"
@@ -194,6 +217,14 @@ def build(spec: SceneSpec, root: Path, *, source: str = "spec") -> Scene:
     except DecalmapsError as exc:
         raise DecalmapsError(f"{source}: camera: {exc}") from None
     lighting = r.lighting if isinstance(r.lighting, bool) else Lighting(**r.lighting.model_dump())
-    return Scene(
-        surf, layers=layers, camera=cam, lighting=lighting, background=r.background, surface_color=r.surface_color
+    scene = Scene(
+        surf,
+        layers=layers,
+        camera=cam,
+        lighting=lighting,
+        background=r.background,
+        surface_color=r.surface_color,
+        timeline=timeline,
     )
+    step = spec.surface.grid.step if spec.surface.grid is not None else None
+    return scene.at_step(step) if timeline is not None and step else scene

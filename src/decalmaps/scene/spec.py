@@ -7,6 +7,8 @@ the Python API has a field here, with the same name::
     [surface]
     file = "bunny.obj"                 # or: shape = "bumpy_sphere" | "icosphere" | "plane"
     point_data = { height = "z", speed = "speed.npy", t = "table.csv:temperature" }
+    # a reservoir grid (file = "CASE.EGRID", .grdecl, .roff) takes [surface.grid]:
+    # properties = ["poro.roff"], step = 3, z_scale = 5, k_range = [1, 4], cut = true
 
     [[layers]]
     type = "colormap"
@@ -64,8 +66,23 @@ class _Strict(BaseModel):
     model_config = ConfigDict(extra="forbid")
 
 
+class GridSpec(_Strict):
+    """A reservoir grid's options (docs/reservoir.md): the surface is its closed skin."""
+
+    properties: list[str] = Field(default_factory=list)
+    step: Optional[int] = Field(None, ge=0)
+    z_scale: float = Field(1.0, gt=0)
+    i_range: Optional[tuple[int, int]] = None
+    j_range: Optional[tuple[int, int]] = None
+    k_range: Optional[tuple[int, int]] = None
+    box: Optional[tuple[Vec3, Vec3]] = None
+    cut: bool = False
+    restart: bool = True
+
+
 class SurfaceSpec(_Strict):
     file: Optional[str] = None
+    grid: Optional[GridSpec] = None
     shape: Optional[Literal["bumpy_sphere", "icosphere", "plane"]] = None
     point_data: dict[str, ArraySource] = Field(default_factory=dict)
     cell_data: dict[str, ArraySource] = Field(default_factory=dict)
@@ -212,6 +229,9 @@ _TAGS = (
     "HaloSpec",
     "bool",
     "LightingSpec",
+    "GridSpec",
+    "tuple[int, int]",
+    "tuple[tuple[float, float, float], tuple[float, float, float]]",
 )
 
 
@@ -241,6 +261,8 @@ def parse_spec(data: dict, *, source: str = "spec") -> SceneSpec:
         raise DecalmapsError(_explain(exc, source)) from None
     if (spec.surface.file is None) == (spec.surface.shape is None):
         raise DecalmapsError(f"{source}: surface: give exactly one of file or shape")
+    if spec.surface.grid is not None and spec.surface.file is None:
+        raise DecalmapsError(f"{source}: surface.grid: needs a grid file (surface.file)")
     return spec
 
 
