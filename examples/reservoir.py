@@ -6,12 +6,13 @@ water flow as red and blue arrows at the triangle centres of each cell face (oil
 triangle of a quad, water on the second, so the layers do not pile up), oriented by the phase
 velocity, sized and faded by its magnitude, with a soft halo. Velocities are derived from the
 pressure gradient, permeability and Corey relative permeabilities (see decalmaps.research.reservoir).
-Depth is exaggerated 5x. Most of the model is aquifer (water saturation 1), so oil moves only
-under the crest of the dome.
+Depth is exaggerated 5x. The surface is the grid's closed skin: where a fault offsets the
+layers, its walls close what used to be a see-through crack. Most of the model is aquifer
+(water saturation 1), so oil moves only under the crest of the dome.
 
 Data: reservoir/brugge/BRUGGE_0000.EGRID, reservoir/brugge/BRUGGE_0000.INIT,
-reservoir/brugge/BRUGGE_0000.X0010 (OPM/ResInsight test model, Brugge benchmark by TNO)
-and resfo (pip install resfo).
+reservoir/brugge/BRUGGE_0000.X0000 ... X0010 (OPM/ResInsight test model, Brugge benchmark by TNO)
+and the reservoir extra (pip install 'decalmaps[reservoir]': xtgeo, resfo).
 Run: python examples/reservoir.py [OUTPUT.png]
 """
 

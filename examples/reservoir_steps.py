@@ -1,13 +1,14 @@
 """The Brugge model through its 11 restart steps (1 Jan - 28 Oct 1997): water saturation as the
 colour map, oil and water flow as arrows (paper Fig. 1e, in time).
 
-Every step's properties go into one Timeline over the same grid skin, so the arrows sit on the
-same cell faces at every step and only their direction, size and opacity follow the flow. Writes
+Every step's properties go into one Timeline over the same closed grid skin (fault walls
+included), so the arrows sit on the same cell faces at every step and only their direction,
+size and opacity follow the flow. Writes
 a contact sheet of the 11 steps (and, with a second argument, the movie: .gif, .mp4 or a folder).
 
 Data: reservoir/brugge/BRUGGE_0000.EGRID, reservoir/brugge/BRUGGE_0000.INIT, the restart files
 reservoir/brugge/BRUGGE_0000.X0000 ... X0010 (OPM/ResInsight test model, Brugge benchmark by TNO)
-and resfo (pip install resfo).
+and the reservoir extra (pip install 'decalmaps[reservoir]': xtgeo, resfo).
 Run: python examples/reservoir_steps.py [SHEET.png [MOVIE.gif]]
 """
 
@@ -17,6 +18,7 @@ import numpy as np
 
 import decalmaps as dm
 from decalmaps.app.movie import write_movie
+from decalmaps.core.grid_io import read_grid
 from decalmaps.research import reservoir
 from decalmaps.research.case_studies import CREDITS, reservoir_scene
 from decalmaps.research.datasets import data_path
@@ -24,7 +26,8 @@ from decalmaps.research.datasets import data_path
 files = [
     data_path(f"reservoir/brugge/BRUGGE_0000.{ext}") for ext in ["EGRID", "INIT"] + [f"X{k:04d}" for k in range(11)]
 ]
-steps = [reservoir.brugge(files[0].parent, step=k) for k in range(11)]
+grid = read_grid(files[0])  # the grid, its INIT and all 11 restart steps, read once
+steps = [reservoir.brugge(files[0].parent, step=k, grid=grid) for k in range(11)]
 names = ("swat", "oil", "water", "oil_speed", "water_speed")
 per_step = {n: np.stack([s[n].values for s in steps]) for n in names}
 per_step["oil_log"] = np.log10(1 + per_step["oil_speed"])

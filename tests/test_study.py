@@ -123,7 +123,7 @@ def test_figures_quick_writes_one_image_per_figure(ctx, need, tmp_path):
         "earth/MODIS_C6_1_Global_7d.csv",
     ):
         need(name)
-    pytest.importorskip("resfo")
+    pytest.importorskip("xtgeo")  # the reservoir figures read the grid through it
     from decalmaps.app.cli import main
     from decalmaps.research.figures import FIGURES
 

@@ -303,6 +303,8 @@ class GridSkin:
         True on the pieces of faulted pillar faces (the fault walls).
     axis : (m,) int8
         0, 1, 2: the face is an i, j or k side of its cell.
+    half : (m,) int32
+        0 or 1: the first or second triangle of its quad (a face or a piece of a fault wall).
     surface : Surface
         z up, every property at ``step`` as cell data, and ``I``, ``J``, ``K`` (1-based).
     """
@@ -321,6 +323,7 @@ class GridSkin:
         tris[inward] = tris[inward][:, [0, 2, 1]]
         self.triangles = tris[keep]
         self.cells, self.fault, self.axis = raw["cells"][keep], raw["fault"][keep], raw["axis"][keep]
+        self.half = (np.arange(len(tris)) % 2)[keep].astype(np.int32)  # which triangle of its quad
         self._geometry = Surface(self.triangles.reshape(-1, 3), np.arange(3 * len(self.triangles)).reshape(-1, 3))
         self.surface = self.surface_at(step)
 

@@ -110,7 +110,9 @@ def reservoir_scene(*, step: int = 10, close: bool = True) -> Scene:
     halos. ``close``: the camera on the crest of the dome, where the oil moves."""
     from . import reservoir
 
-    files = [data_path(f"reservoir/brugge/BRUGGE_0000.{ext}") for ext in ("EGRID", "INIT", f"X{step:04d}")]
+    files = [
+        data_path(f"reservoir/brugge/BRUGGE_0000.{ext}") for ext in ["EGRID", "INIT"] + [f"X{k:04d}" for k in range(11)]
+    ]
     field = reservoir.brugge(files[0].parent, step=step)
     field = field.with_data(
         cell_data={
@@ -120,7 +122,8 @@ def reservoir_scene(*, step: int = 10, close: bool = True) -> Scene:
     )
     cell = 400.0  # the grid's cell size, about 400 ft
     tri = placement.face_centers(field)
-    first, second = (Samples(tri.points[k::2], tri.faces[k::2], tri.bary[k::2]) for k in (0, 1))
+    half = field.triangle_values("quad_half")[tri.faces]
+    first, second = (Samples(tri.points[half == k], tri.faces[half == k], tri.bary[half == k]) for k in (0, 1))
     arrow, oil_tint, water_tint = reservoir_maps()
     flow = dict(
         radius=0.75 * cell,

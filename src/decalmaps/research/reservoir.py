@@ -1,10 +1,10 @@
-"""The geological case study (paper Sec. 5.2): a corner-point reservoir grid as a surface.
+"""The geological case study (paper Sec. 5.2): the Brugge field's skin and its flow.
 
-Reads Eclipse binary output with the pure-Python ``resfo`` (an optional dependency: ``pip install
-resfo``): the grid (GRIDHEAD, COORD, ZCORN, ACTNUM), static properties from INIT (PORO, PERMX,
-PERMY, SATNUM) and a restart step (PRESSURE, SWAT). The surface is the boundary of the active
-cells - every cell face whose neighbour is inactive or outside the grid - as quads (two
-triangles each), with the cell's properties as cell data.
+The grid and its properties come through :func:`decalmaps.core.grid_io.read_grid` (xtgeo and
+resfo): the corner-point geometry, the INIT's PORO, PERMX, PERMY and SATNUM, and every restart
+step's PRESSURE and SWAT. The surface is the grid's closed skin (:class:`~decalmaps.core.grid.GridSkin`:
+the outer faces of the active cells and the fault walls), each triangle carrying its cell's
+values.
 
 Flow model (the files store no velocities): per cell, the Darcy velocity of each phase
 ``v = -(k kr / mu) grad P`` in the layer's plane, with
@@ -15,8 +15,8 @@ Flow model (the files store no velocities): per cell, the Darcy velocity of each
   ``s = (S_w - S_wc) / (1 - S_wc - S_or)``, ``S_wc = S_or = 0.2``: ``kr_w = s^2``, ``kr_o = (1 - s)^2``;
 * viscosities ``mu_w = 0.5 cP``, ``mu_o = 2 cP``, and ``k`` = PERMX along i, PERMY along j.
 
-Units are the files' (metres, bar, mD); velocities are relative and used for direction, size
-and opacity only.
+Units are the files' (Brugge: feet, psia, mD); velocities are relative and used for direction,
+size and opacity only.
 """
 
 from __future__ import annotations
@@ -24,95 +24,12 @@ from __future__ import annotations
 import numpy as np
 
 from ..core.errors import DecalmapsError
+from ..core.grid_io import read_grid
 from ..core.surface import Surface
 
-__all__ = ["read_grid", "boundary_surface", "brugge"]
+__all__ = ["brugge"]
 
 SWC, SOR, MU_W, MU_O = 0.2, 0.2, 0.5, 2.0
-
-
-def _read(path) -> dict:
-    try:
-        import resfo
-    except ImportError:
-        raise DecalmapsError("reading Eclipse files needs resfo: pip install resfo") from None
-    out = {}
-    for kw, arr in resfo.read(str(path)):
-        key = kw.strip() if isinstance(kw, str) else kw
-        if key not in out:  # the first occurrence (restart files repeat some headers)
-            out[key] = arr
-    return out
-
-
-def read_grid(egrid) -> dict:
-    """Corner points of every cell, (nx, ny, nz, 8, 3) with corner = a + 2 b + 4 t (a: +i,
-    b: +j, t: bottom), and ACTNUM (nx, ny, nz)."""
-    g = _read(egrid)
-    nx, ny, nz = (int(v) for v in g["GRIDHEAD"][1:4])
-    coord = np.asarray(g["COORD"], np.float64).reshape(ny + 1, nx + 1, 6)
-    zcorn = np.asarray(g["ZCORN"], np.float64).reshape(nz, 2, ny, 2, nx, 2)
-    act = np.asarray(g["ACTNUM"]).reshape(nz, ny, nx).transpose(2, 1, 0) > 0
-    corners = np.empty((nx, ny, nz, 8, 3))
-    for t in (0, 1):
-        for b in (0, 1):
-            for a in (0, 1):
-                z = zcorn[:, t, :, b, :, a].transpose(2, 1, 0)  # (nx, ny, nz)
-                pil = coord[b : b + ny, a : a + nx].transpose(1, 0, 2)  # (nx, ny, 6): top and bottom points
-                top, bot = pil[..., None, 0:3], pil[..., None, 3:6]
-                dz = np.where(np.abs(bot[..., 2] - top[..., 2]) > 1e-12, bot[..., 2] - top[..., 2], 1.0)
-                f = (z - top[..., 2]) / dz
-                xy = top[..., :2] + f[..., None] * (bot[..., :2] - top[..., :2])
-                corners[..., a + 2 * b + 4 * t, :2] = xy
-                corners[..., a + 2 * b + 4 * t, 2] = z
-    return {"dims": (nx, ny, nz), "corners": corners, "active": act}
-
-
-# the six faces as corner indices, counter-clockwise seen from outside (z down in Eclipse:
-# the right-hand rule is flipped when the surface is drawn with z up)
-_FACES = {
-    (-1, 0, 0): (0, 4, 6, 2),
-    (1, 0, 0): (1, 3, 7, 5),
-    (0, -1, 0): (0, 1, 5, 4),
-    (0, 1, 0): (2, 6, 7, 3),
-    (0, 0, -1): (0, 2, 3, 1),
-    (0, 0, 1): (4, 5, 7, 6),
-}
-
-
-def boundary_surface(grid: dict, cell_values: dict, *, z_scale: float = 1.0) -> Surface:
-    """The boundary of the active cells as a surface (z up, depths times ``z_scale``), each
-    quad carrying its cell's values (``cell_values``: name -> (nx, ny, nz[, 3]) arrays)."""
-    act, corners = grid["active"], grid["corners"]
-    nx, ny, nz = grid["dims"]
-    padded = np.zeros((nx + 2, ny + 2, nz + 2), bool)
-    padded[1:-1, 1:-1, 1:-1] = act
-    verts, quads, cells = [], [], []
-    for (di, dj, dk), idx in _FACES.items():
-        neighbour = padded[1 + di : 1 + di + nx, 1 + dj : 1 + dj + ny, 1 + dk : 1 + dk + nz]
-        ii, jj, kk = np.nonzero(act & ~neighbour)
-        c = corners[ii, jj, kk][:, list(idx)]  # (m, 4, 3)
-        base = sum(len(v) for v in verts)
-        verts.append(c.reshape(-1, 3))
-        quads.append(base + np.arange(4 * len(ii)).reshape(-1, 4))
-        cells.append(np.column_stack([ii, jj, kk]))
-    if not quads:
-        raise DecalmapsError("the grid has no active cells")
-    v = np.concatenate(verts)
-    v = np.column_stack([v[:, 0], v[:, 1], -v[:, 2] * z_scale])
-    q = np.concatenate(quads)[:, ::-1]  # z flipped: reverse the winding to keep normals outward
-    ijk = np.concatenate(cells)
-    data = {name: vals[ijk[:, 0], ijk[:, 1], ijk[:, 2]] for name, vals in cell_values.items()}
-    v = v - np.array([v[:, 0].mean(), v[:, 1].mean(), 0.0])  # centre the field (metres) for the camera
-    return Surface(v, q, cell_data=data)
-
-
-def _scatter(active, values):
-    """Active-cell values (Eclipse order: i fastest, then j, then k) to an (nx, ny, nz) array,
-    NaN where inactive."""
-    nx, ny, nz = active.shape
-    flat = np.full(nx * ny * nz, np.nan)
-    flat[active.transpose(2, 1, 0).ravel()] = np.asarray(values, np.float64)
-    return flat.reshape(nz, ny, nx).transpose(2, 1, 0)
 
 
 def _gradient(field, centres, axis):
@@ -140,28 +57,22 @@ def _gradient(field, centres, axis):
     return np.nan_to_num(g)[..., None] * d
 
 
-def brugge(root, *, step: int = 10, z_scale: float = 5.0) -> Surface:
-    """The Brugge field's active-cell boundary with ``rock`` (SATNUM), ``porosity``, ``permx``,
-    ``swat``, ``pressure`` and the phase velocities ``oil`` and ``water`` (vectors) and their
-    magnitudes ``oil_speed`` and ``water_speed``, per face."""
+def brugge(root, *, step: int = 10, z_scale: float = 5.0, grid=None) -> Surface:
+    """The Brugge field's closed skin with ``rock`` (SATNUM), ``porosity``, ``permx``, ``swat``,
+    ``pressure``, the phase velocities ``oil`` and ``water`` (vectors) and their magnitudes
+    ``oil_speed`` and ``water_speed`` per face, besides every property of the files; and
+    ``quad_half`` (0 or 1: which triangle of its face piece a triangle is). ``grid``: the
+    :class:`~decalmaps.core.grid.ReservoirGrid` already read (for many steps)."""
     from pathlib import Path
 
-    root = Path(root)
-    grid = read_grid(root / "BRUGGE_0000.EGRID")
-    init = _read(root / "BRUGGE_0000.INIT")
-    rst = _read(root / f"BRUGGE_0000.X{step:04d}")
-    act = grid["active"]
-    n_act = int(act.sum())
-    for name, arr in (("PORO", init), ("PERMX", init), ("SATNUM", init), ("PRESSURE", rst), ("SWAT", rst)):
-        if name not in arr or len(arr[name]) != n_act:
-            raise DecalmapsError(f"{root}: {name} missing or not one value per active cell ({n_act})")
-    poro = _scatter(act, init["PORO"])
-    permx = _scatter(act, init["PERMX"])
-    permy = _scatter(act, init["PERMY"])
-    rock = _scatter(act, init["SATNUM"])
-    pressure = _scatter(act, rst["PRESSURE"])
-    swat = _scatter(act, rst["SWAT"])
-    centres = grid["corners"].mean(axis=3)
+    if grid is None:
+        grid = read_grid(Path(root) / "BRUGGE_0000.EGRID")
+    missing = [n for n in ("PORO", "PERMX", "PERMY", "SATNUM", "PRESSURE", "SWAT") if n not in grid.names]
+    if missing:
+        raise DecalmapsError(f"{grid.source}: {', '.join(missing)} missing (the INIT and restart files beside it?)")
+    poro, permx, permy = grid.values("PORO"), grid.values("PERMX"), grid.values("PERMY")
+    pressure, swat = grid.values("PRESSURE", step), grid.values("SWAT", step)
+    centres = grid.centres()
     gx = _gradient(pressure, centres, 0)
     gy = _gradient(pressure, centres, 1)
     s = np.clip((np.nan_to_num(swat) - SWC) / (1 - SWC - SOR), 0.0, 1.0)
@@ -172,7 +83,7 @@ def brugge(root, *, step: int = 10, z_scale: float = 5.0) -> Surface:
     water[..., 2] *= -z_scale
     oil[..., 2] *= -z_scale
     values = {
-        "rock": np.nan_to_num(rock).astype(np.int32),
+        "rock": np.nan_to_num(grid.values("SATNUM")).astype(np.int32),
         "porosity": np.nan_to_num(poro),
         "permx": np.nan_to_num(permx),
         "swat": np.nan_to_num(swat),
@@ -182,4 +93,7 @@ def brugge(root, *, step: int = 10, z_scale: float = 5.0) -> Surface:
         "oil_speed": np.linalg.norm(oil, axis=-1),
         "water_speed": np.linalg.norm(water, axis=-1),
     }
-    return boundary_surface(grid, values, z_scale=z_scale)
+    skin = grid.skin(z_scale=z_scale, step=step)
+    data = {name: skin.cell_values(v) for name, v in values.items()}
+    data["quad_half"] = skin.half
+    return skin.surface.with_data(cell_data=data)
