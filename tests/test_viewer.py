@@ -350,3 +350,25 @@ def test_viewer_plays_and_steps_a_timeline(ctx, xvfb):
     v.key(" ")
     assert not v.playing
     v.close()
+
+
+def test_view_opens_a_reservoir_grid(ctx, xvfb, tmp_path):
+    """`decalmaps view GRID --scalars NAME` opens the grid's skin directly (here a GRDECL deck)."""
+    pytest.importorskip("xtgeo")
+    from grid_helpers import faulted_corners, write_grdecl
+
+    corners = faulted_corners(6, 4, 3, fault_at=3, throw=(8.0, 20.0))
+    rng = np.random.default_rng(0)
+    deck = write_grdecl(tmp_path / "field.grdecl", corners, np.ones((6, 4, 3), bool), {"PORO": rng.random((6, 4, 3))})
+    out = tmp_path / "grid.png"
+    args = ["view", str(deck), "--scalars", "PORO", "--z-scale", "10", "--screenshot", str(out), "--exit-after", "2"]
+    res = subprocess.run(
+        [sys.executable, "-m", "decalmaps.app.cli", *args, "--width", "240", "--height", "180"],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        env={**os.environ, "DISPLAY": xvfb},
+    )
+    assert res.returncode == 0, res.stderr[-2000:]
+    img = _image_array(out)[..., :3].astype(int)
+    assert (np.abs(img - img[0, 0]).sum(-1) > 30).mean() > 0.1  # the skin fills part of the window
