@@ -71,9 +71,15 @@ def test_ssaa_keeps_point_sizes_and_picking_in_output_pixels(ctx, seed):
         dots = np.abs(r.render(scene).astype(int) - r.render(bare).astype(int)).max(-1) > 40
         area[s] = dots.sum()
         r.render(scene)
-        picks[s] = [(p or {}).get("triangle") for p in (r.pick(scene, x, y) for x, y in xy)]
+        picks[s] = [None if p is None else p["point"] for p in (r.pick(scene, x + 0.5, y + 0.5) for x, y in xy)]
     assert area[1] > 50 and abs(area[2] / area[1] - 1) < 0.25, area
-    assert np.mean([a == b for a, b in zip(picks[1], picks[2])]) >= 0.9
+    # the same surface point, up to the quarter pixel between the centre and its nearest subsample
+    pixel = 2 * np.linalg.norm(scene.camera.position) * np.tan(np.radians(scene.camera.fov) / 2) / 128
+    same = [
+        (a is None and b is None) or (a is not None and b is not None and np.linalg.norm(a - b) < pixel)
+        for a, b in zip(picks[1], picks[2])
+    ]
+    assert np.mean(same) >= 0.95
 
 
 def test_ssaa_from_api_spec_and_cli(ctx, tmp_path):

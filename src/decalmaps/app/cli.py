@@ -41,12 +41,19 @@ def _ssaa_arg(p, default=None):
         metavar="S",
         help="supersample: draw at S times the size and average down (1 to 4; default 1, or the spec's)",
     )
+    p.add_argument(
+        "--no-edge-aa",
+        dest="edge_aa",
+        action="store_false",
+        default=None,
+        help="no edge anti-aliasing (exact colours at silhouettes and creases)",
+    )
 
 
 def _scene_args(p, demo=False):
     p.add_argument(
         "mesh",
-        help="mesh file (OBJ, PLY, STL, OFF, VTK, VTU, VTP, ...) or a scene spec (.toml, "
+        help="mesh file (OBJ, PLY, STL, OFF, VTK, VTU, VTP, ...), reservoir grid (EGRID, GRID, GRDECL, ROFF) or a scene spec (.toml, "
         "see docs/spec.md; then the layer options come from the spec)"
         + (" or 'demo' for the embedded demo (then the layer options are ignored)" if demo else ""),
     )
@@ -66,6 +73,26 @@ def _scene_args(p, demo=False):
         help="add a per-face attribute from FILE.npy or FILE.csv[:COLUMN]",
     )
     g.add_argument("--up", default=None, help="the surface's up axis x,y,z (default: +y for OBJ/PLY/OFF, else +z)")
+    g = p.add_argument_group("reservoir grid (EGRID, GRID, GRDECL, ROFF; docs/reservoir.md)")
+    g.add_argument(
+        "--property",
+        action="append",
+        default=[],
+        metavar="FILE",
+        help="a property file of the grid (INIT, UNRST, GRDECL, ROFF); an EGRID's INIT and restart are found by name",
+    )
+    g.add_argument("--step", type=int, default=None, help="report step of the per-step properties (0-based)")
+    g.add_argument("--z-scale", type=float, default=None, help="vertical exaggeration (default 1)")
+    for axis in "ijk":
+        g.add_argument(
+            f"--{axis}-range",
+            nargs=2,
+            type=int,
+            metavar=("FIRST", "LAST"),
+            help=f"only cells {axis.upper()} FIRST..LAST (1-based)",
+        )
+    g.add_argument("--box", nargs=6, type=float, metavar="V", help="only cells centred in X0 Y0 DEPTH0 X1 Y1 DEPTH1")
+    g.add_argument("--cut", action="store_true", help="cut the range / box away instead of keeping it")
     g = p.add_argument_group("colour-map layer")
     g.add_argument("--scalars", help="attribute to colour by; 'x', 'y' or 'z' colour by a coordinate")
     g.add_argument("--cmap", default=None, help="matplotlib colour map or palette (default viridis / tab10)")
@@ -200,6 +227,18 @@ def spec_from_args(args) -> dict:
     surface = {"file": args.mesh, "point_data": point_data, "cell_data": _sources(args.cell_data, "--cell-data")}
     if args.up:
         surface["up"] = _vec(args.up, "--up")
+    grid = {
+        "properties": args.property or None,
+        "step": args.step,
+        "z_scale": args.z_scale,
+        "i_range": args.i_range,
+        "j_range": args.j_range,
+        "k_range": args.k_range,
+        "box": [args.box[:3], args.box[3:]] if args.box else None,
+        "cut": args.cut or None,
+    }
+    if any(v is not None for v in grid.values()):
+        surface["grid"] = {k: v for k, v in grid.items() if v is not None}
     layers = []
     if args.scalars:
         layers.append(
@@ -292,6 +331,8 @@ def _option_words(message: str, data: dict) -> str:
             return "--" + field.replace("_", "-") + rest
         if parts[0] in ("camera", "render") and len(parts) > 1:
             return "--" + parts[1].replace("_", "-") + rest
+        if parts[:2] == ["surface", "grid"] and len(parts) > 2:
+            return ("--property" if parts[2] == "properties" else "--" + parts[2].replace("_", "-")) + rest
         if parts[0] == "surface" and len(parts) > 1:
             return "--" + parts[1].replace("_", "-") + ("" if len(parts) < 3 else f" {parts[2]}") + rest
         return m.group(0)
@@ -448,7 +489,7 @@ def _cmd_demo(args):
     check_image_path(args.output, what="--output")
     t0 = time.perf_counter()
     scene = demo_scene()
-    r = Renderer(width=args.width, height=args.height, ssaa=args.ssaa)
+    r = Renderer(width=args.width, height=args.height, ssaa=args.ssaa, edge_aa=args.edge_aa is not False)
     img = r.render(scene)
     if args.legend:
         from .legend import with_legend
@@ -459,7 +500,8 @@ def _cmd_demo(args):
 
 
 def _scene_from_args(args):
-    """(scene, width, height, legend, ssaa) from the command line: a spec file, the demo, or options."""
+    """(scene, width, height, legend, anti-aliasing keywords of the Renderer) from the command line:
+    a spec file, the demo, or options."""
     import os
 
     from ..scene.spec import build_scene, load_spec, parse_spec
@@ -467,15 +509,13 @@ def _scene_from_args(args):
     if args.mesh == "demo" and not os.path.exists("demo"):
         from .demo import demo_scene
 
-        ssaa = getattr(args, "ssaa", None) or 1
-        return demo_scene(), args.width or 1280, args.height or 1024, getattr(args, "legend", False), ssaa
+        aa = dict(ssaa=getattr(args, "ssaa", None) or 1, edge_aa=getattr(args, "edge_aa", None) is not False)
+        return demo_scene(), args.width or 1280, args.height or 1024, getattr(args, "legend", False), aa
     if args.mesh.lower().endswith(".toml"):
         spec, root = load_spec(args.mesh)
         if args.width or args.height:
             spec.render.width = args.width or spec.render.width
             spec.render.height = args.height or spec.render.height
-        if getattr(args, "ssaa", None):
-            spec.render.ssaa = args.ssaa
         source = args.mesh
     else:
         data = spec_from_args(args)
@@ -484,9 +524,14 @@ def _scene_from_args(args):
         except DecalmapsError as exc:
             raise DecalmapsError(_option_words(str(exc), data)) from None
         root, source = ".", "command line"
+    if getattr(args, "ssaa", None):  # the options override a spec's [render] table
+        spec.render.ssaa = args.ssaa
+    if getattr(args, "edge_aa", None) is False:
+        spec.render.edge_aa = False
     scene = build_scene(spec, root, source=source)
     legend = getattr(args, "legend", False) or spec.render.legend
-    return scene, spec.render.width, spec.render.height, legend, spec.render.ssaa
+    aa = dict(ssaa=spec.render.ssaa, edge_aa=spec.render.edge_aa)
+    return scene, spec.render.width, spec.render.height, legend, aa
 
 
 def _cmd_render(args):
@@ -494,8 +539,8 @@ def _cmd_render(args):
     from .image import check_image_path, save_png
 
     check_image_path(args.output, what="--output")
-    scene, width, height, legend, ssaa = _scene_from_args(args)
-    r = Renderer(width=width, height=height, ssaa=ssaa)
+    scene, width, height, legend, aa = _scene_from_args(args)
+    r = Renderer(width=width, height=height, **aa)
     img = r.render(scene)
     if legend:
         from .legend import with_legend

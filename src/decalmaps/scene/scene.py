@@ -135,11 +135,15 @@ class Scene:
         camera: Camera | None = None,
         renderer=None,
         ssaa: int = 1,
+        edge_aa: bool = True,
     ) -> np.ndarray:
         """Render offscreen; returns an (height, width, 4) uint8 RGBA array (``ssaa=2``: drawn at
-        twice the size and averaged down, for smooth silhouettes). For repeated frames hold a
+        twice the size and averaged down, for smooth silhouettes; ``edge_aa=False``: exact colours at
+        silhouettes and creases). For repeated frames hold a
         :class:`~decalmaps.Renderer` (this makes a GPU device per call when none is given)."""
-        return _frontend("render")(self, width=width, height=height, camera=camera, renderer=renderer, ssaa=ssaa)
+        return _frontend("render")(
+            self, width=width, height=height, camera=camera, renderer=renderer, ssaa=ssaa, edge_aa=edge_aa
+        )
 
     def save(self, path, *, legend: bool = False, **kwargs) -> str:
         """Render and write a PNG (with ``legend=True``, the layers' legend to the right);
