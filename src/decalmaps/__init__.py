@@ -23,7 +23,7 @@ from .decals.decalmap import DecalMap
 from .decals.decalset import DecalSet, Samples
 from .scene.camera import Camera
 from .scene.interaction import OrbitController, ZoomLaw
-from .scene.layers import ColormapLayer, DecalLayer, Halo, PointLayer
+from .scene.layers import ColormapLayer, DecalLayer, Halo, ImageLayer, PointLayer
 from .scene.scene import FRONTENDS as _FRONTENDS
 from .scene.scene import Lighting, Scene
 from .scene.spec import SceneSpec, build_scene, load_spec
@@ -42,6 +42,7 @@ __all__ = [
     "DecalSet",
     "DecalmapsError",
     "Halo",
+    "ImageLayer",
     "Lighting",
     "NoGPUError",
     "OrbitController",

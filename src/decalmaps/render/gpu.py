@@ -32,6 +32,8 @@ def _layout_entry(i, kind):
         e["buffer"] = {"type": "read-only-storage"}
     elif kind == "tex_f":
         e["texture"] = {"sample_type": "unfilterable-float", "view_dimension": "2d"}
+    elif kind == "tex_filter":
+        e["texture"] = {"sample_type": "float", "view_dimension": "2d"}
     elif kind == "tex_u":
         e["texture"] = {"sample_type": "uint", "view_dimension": "2d"}
     elif kind == "tex_depth":
@@ -150,14 +152,35 @@ def texture_array(device, levels):
     return tex
 
 
-def linear_sampler(device):
+def linear_sampler(device, *, wrap_u: bool = False):
+    """Trilinear, clamped at the edges (``wrap_u``: repeating in u, for longitude)."""
     return device.create_sampler(
         mag_filter="linear",
         min_filter="linear",
         mipmap_filter="linear",
-        address_mode_u="clamp-to-edge",
+        address_mode_u="repeat" if wrap_u else "clamp-to-edge",
         address_mode_v="clamp-to-edge",
     )
+
+
+def texture_2d(device, levels):
+    """An rgba8unorm 2D texture from uint8 mip levels, each (h, w, 4), level 0 first."""
+    h, w = levels[0].shape[:2]
+    tex = device.create_texture(
+        size=(w, h, 1),
+        format="rgba8unorm",
+        mip_level_count=len(levels),
+        usage=wgpu.TextureUsage.TEXTURE_BINDING | wgpu.TextureUsage.COPY_DST,
+    )
+    for level, data in enumerate(levels):
+        lh, lw = data.shape[:2]
+        device.queue.write_texture(
+            {"texture": tex, "mip_level": level, "origin": (0, 0, 0)},
+            np.ascontiguousarray(data, np.uint8),
+            {"offset": 0, "bytes_per_row": lw * 4, "rows_per_image": lh},
+            (lw, lh, 1),
+        )
+    return tex
 
 
 def read_texture(device, tex, width, height, bytes_per_texel) -> bytes:

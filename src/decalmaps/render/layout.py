@@ -38,6 +38,7 @@ STRUCTS: dict[str, np.dtype] = {
     "BlitParams": np.dtype([("flags", _VEC4U)]),
     "Chunk": np.dtype([("count", _VEC4U)]),
     "ViewParams": np.dtype([("flags", _VEC4U)]),  # debug view: mode, LUT size
+    "ImageParams": np.dtype([("center_opacity", _VEC4F), ("flags", _VEC4U)]),  # globe centre (world), opacity; mode
 }
 
 _WGSL_FIELD = {((4,), "f"): "vec4<f32>", ((4,), "u"): "vec4<u32>", ((4, 4), "f"): "mat4x4<f32>"}
@@ -93,6 +94,7 @@ class Binding:
 
     name: str
     type: str
+    filterable: bool = False  # a float texture sampled with filtering (not read by textureLoad)
 
     @property
     def kind(self) -> str:
@@ -102,6 +104,8 @@ class Binding:
             return "storage"
         if self.name.startswith("smp_"):
             return "sampler"
+        if self.filterable:
+            return "tex_filter"
         return {
             "texture_2d<f32>": "tex_f",
             "texture_2d<u32>": "tex_u",
@@ -194,6 +198,19 @@ PIPELINES: dict[str, Pipeline] = {
     "composite": Pipeline((B("t_src", "texture_2d<f32>"),), ("albedo",), blend=True),
     "points": Pipeline(
         (_CAMERA, B("u_points", "PointParams"), B("sb_points", "array<Point>")), ("albedo",), blend=True, depth="test"
+    ),
+    "image": Pipeline(
+        (
+            B("u_image", "ImageParams"),
+            B("t_face", "texture_2d<u32>"),
+            B("t_position", "texture_2d<f32>"),
+            B("sb_faces", "array<u32>"),
+            B("sb_uv", "array<vec2<f32>>"),
+            B("t_image", "texture_2d<f32>", filterable=True),
+            B("smp_image", "sampler"),
+        ),
+        ("albedo",),
+        blend=True,
     ),
     "blit": Pipeline(
         (B("t_frame", "texture_2d<f32>"), B("t_overlay", "texture_2d<f32>"), B("u_blit", "BlitParams")), ("present",)

@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..scene.camera import Camera
-from ..scene.layers import ColormapLayer, DecalLayer, PointLayer
+from ..scene.layers import ColormapLayer, DecalLayer, ImageLayer, PointLayer
 from . import gpu
 
 __all__ = ["encode_gbuffer", "encode_shade", "LAYER_PASSES", "zoom_scale"]
@@ -148,12 +148,23 @@ def _encode_decals(r, enc, layer, desc, res, cam, scene) -> None:
         encode_direct(r, enc, res)
 
 
-#: layer class -> (resource class name, pass function)
+#: layer class -> (resource class or its name in resources.py, pass function); the most derived
+#: class of a layer's type that is listed here draws it
 LAYER_PASSES = {
     ColormapLayer: ("ColormapResources", _encode_colormap),
     PointLayer: ("PointResources", _encode_points),
     DecalLayer: ("DecalResources", _encode_decals),
 }
+
+
+def _register_new_kinds() -> None:
+    # the kinds kept in modules of their own (they use _pass / _draw above)
+    from .image_pass import ImageResources, encode_image
+
+    LAYER_PASSES[ImageLayer] = (ImageResources, encode_image)
+
+
+_register_new_kinds()
 
 
 def shade_record(scene) -> np.ndarray:

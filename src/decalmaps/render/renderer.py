@@ -169,7 +169,8 @@ class Renderer:
         if entry is not None:
             entry.res.release()
         kind = next(passes.LAYER_PASSES[c] for c in type(layer).__mro__ if c in passes.LAYER_PASSES)
-        res = getattr(resources, kind[0]).build(self, desc, self._surface_resources(surface))
+        res_class = getattr(resources, kind[0]) if isinstance(kind[0], str) else kind[0]
+        res = res_class.build(self, desc, self._surface_resources(surface))
         self._layers[key] = _LayerEntry(layer, desc, res)
         return desc, res
 

@@ -16,7 +16,7 @@ from ..core.colors import to_rgba
 from ..core.errors import DecalmapsError
 from ..core.io import as_surface
 from .camera import Camera
-from .layers import ColormapLayer, DecalLayer, PointLayer
+from .layers import ColormapLayer, DecalLayer, ImageLayer, PointLayer
 
 __all__ = ["Lighting", "Scene", "FRONTENDS"]
 
@@ -94,9 +94,9 @@ class Scene:
         self.surface = as_surface(surface)
         self.layers = list(layers)
         for i, layer in enumerate(self.layers):
-            if not isinstance(layer, (ColormapLayer, DecalLayer, PointLayer)):
+            if not isinstance(layer, (ColormapLayer, DecalLayer, PointLayer, ImageLayer)):
                 raise DecalmapsError(
-                    f"layers[{i}] is a {type(layer).__name__}, not a ColormapLayer, DecalLayer or PointLayer"
+                    f"layers[{i}] is a {type(layer).__name__}, not a ColormapLayer, DecalLayer, PointLayer or ImageLayer"
                 )
         self.camera = camera if camera is not None else Camera.fit(self.surface)
         if isinstance(lighting, bool):

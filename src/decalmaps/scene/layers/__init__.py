@@ -10,6 +10,7 @@ from .base import Layer
 from .colormap import ColormapDescription, ColormapLayer
 from .decal import DecalDescription, DecalLayer
 from .halo import Halo
+from .image import ImageDescription, ImageLayer
 from .points import PointDescription, PointLayer
 
 __all__ = [
@@ -17,8 +18,10 @@ __all__ = [
     "ColormapLayer",
     "DecalLayer",
     "PointLayer",
+    "ImageLayer",
     "Halo",
     "ColormapDescription",
     "DecalDescription",
     "PointDescription",
+    "ImageDescription",
 ]
