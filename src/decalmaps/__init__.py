@@ -25,7 +25,7 @@ from .scene.camera import Camera
 from .scene.interaction import OrbitController, ZoomLaw
 from .scene.layers import ColormapLayer, DecalLayer, Halo, ImageLayer, PointLayer
 from .scene.scene import FRONTENDS as _FRONTENDS
-from .scene.scene import Lighting, Scene
+from .scene.scene import Lighting, Part, Scene
 from .scene.spec import SceneSpec, build_scene, load_spec
 from .scene.timeline import Timeline
 
@@ -46,6 +46,7 @@ __all__ = [
     "Lighting",
     "NoGPUError",
     "OrbitController",
+    "Part",
     "PointLayer",
     "RenderContext",
     "Renderer",

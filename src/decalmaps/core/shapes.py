@@ -11,7 +11,7 @@ import numpy as np
 from .errors import DecalmapsError
 from .surface import Surface
 
-__all__ = ["plane", "icosphere", "paraboloid", "bumpy_sphere", "grid_faces"]
+__all__ = ["plane", "icosphere", "paraboloid", "bumpy_sphere", "grid_faces", "tube"]
 
 
 def grid_faces(nu: int, nv: int) -> np.ndarray:
@@ -130,3 +130,75 @@ def bumpy_sphere(
     cosang = u @ centres.T
     r = 1.0 + height * (sign * np.exp(-(1 - cosang) / (width**2 / 2))).sum(axis=1)
     return Surface(u * r[:, None], f), u
+
+
+def tube(path, *, radius=0.05, sides: int = 16, caps: bool = True, point_data=None) -> Surface:
+    """A tube of ``radius`` (a number or one per path point) around a polyline ``path`` (n, 3):
+    a well path, a vessel's centreline. Rings follow parallel-transported frames, so the tube
+    never twists; ``caps`` closes both ends. Every ring vertex carries its path point's values of
+    ``point_data`` (one value per path point) and ``arc_length``, the distance along the path.
+
+    Examples
+    --------
+    >>> t = tube([[0, 0, 0], [0, 0, 1], [1, 0, 2]], radius=0.1, sides=8)
+    >>> t.n_vertices, "arc_length" in t
+    (26, True)
+    """
+    p = np.asarray(path, dtype=np.float64)
+    if p.ndim != 2 or p.shape[1] != 3 or len(p) < 2 or not np.isfinite(p).all():
+        raise DecalmapsError(f"tube: path must be a finite (n >= 2, 3) array, got shape {p.shape}")
+    seg = np.diff(p, axis=0)
+    keep = np.concatenate([[True], np.linalg.norm(seg, axis=1) > 1e-12 * max(np.ptp(p, axis=0).max(), 1e-300)])
+    if keep.sum() < 2:
+        raise DecalmapsError("tube: the path has no length")
+    p = p[keep]
+    r = np.broadcast_to(np.asarray(radius, np.float64), (len(keep),))[keep]
+    if not (np.isfinite(r).all() and (r > 0).all()):
+        raise DecalmapsError(f"tube: radius must be > 0, got {radius!r}")
+    if not isinstance(sides, (int, np.integer)) or sides < 3:
+        raise DecalmapsError(f"tube: sides must be an integer >= 3, got {sides!r}")
+    seg = np.diff(p, axis=0)
+    seg /= np.linalg.norm(seg, axis=1, keepdims=True)
+    tangent = np.vstack([seg[:1], seg[:-1] + seg[1:], seg[-1:]])
+    tangent /= np.maximum(np.linalg.norm(tangent, axis=1, keepdims=True), 1e-300)
+    # parallel transport of one normal along the path
+    ref = np.eye(3)[int(np.argmin(np.abs(tangent[0])))]
+    normal = np.empty_like(p)
+    normal[0] = np.cross(tangent[0], np.cross(ref, tangent[0]))
+    for i in range(1, len(p)):
+        n = normal[i - 1] - normal[i - 1].dot(tangent[i]) * tangent[i]
+        length = np.linalg.norm(n)
+        normal[i] = n / length if length > 1e-12 else normal[i - 1]
+    normal /= np.linalg.norm(normal, axis=1, keepdims=True)
+    binormal = np.cross(tangent, normal)
+    ang = 2 * np.pi * np.arange(sides) / sides
+    ring = np.cos(ang)[None, :, None] * normal[:, None] + np.sin(ang)[None, :, None] * binormal[:, None]
+    verts = (p[:, None] + r[:, None, None] * ring).reshape(-1, 3)
+    normals = ring.reshape(-1, 3)
+    i, j = np.meshgrid(np.arange(len(p) - 1), np.arange(sides), indexing="ij")
+    a, b = i * sides + j, i * sides + (j + 1) % sides
+    faces = np.concatenate(
+        [
+            np.column_stack([a.ravel(), b.ravel(), (b + sides).ravel()]),
+            np.column_stack([a.ravel(), (b + sides).ravel(), (a + sides).ravel()]),
+        ]
+    )
+    arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(p, axis=0), axis=1))])
+    per_point = {"arc_length": arc}
+    for name, values in (point_data or {}).items():
+        v = np.asarray(values)
+        if len(v) != len(keep):
+            raise DecalmapsError(f"tube: point_data[{name!r}] has {len(v)} values for {len(keep)} path points")
+        per_point[str(name)] = v[keep]
+    data = {k: np.repeat(v, sides, axis=0) for k, v in per_point.items()}
+    if caps:
+        n0 = len(verts)
+        verts = np.vstack([verts, p[0], p[-1]])
+        normals = np.vstack([normals, -tangent[0], tangent[-1]])
+        jj = np.arange(sides)
+        start = np.column_stack([np.full(sides, n0), (jj + 1) % sides, jj])
+        last = (len(p) - 1) * sides
+        end = np.column_stack([np.full(sides, n0 + 1), last + jj, last + (jj + 1) % sides])
+        faces = np.concatenate([faces, start, end])
+        data = {k: np.concatenate([v, v[:1], v[-1:]], axis=0) for k, v in data.items()}
+    return Surface(verts, faces, normals=normals, point_data=data)

@@ -30,23 +30,26 @@ def _draw(rp, pipeline, bind_group, vertices, instances=1):
     rp.end()
 
 
-def encode_gbuffer(r, enc, sres) -> None:
+def encode_gbuffer(r, enc, sres, *, load_depth: bool = False, front: bool = False) -> None:
+    """The surface into the G-buffer. Several parts: first each part's depth (``load_depth``
+    after the first), then each part with ``front``, which keeps the depth and draws only where
+    the part's depth equals it, i.e. where the part is in front of every other."""
     v = r.targets.views
+    depth = {"view": v["depth"], "depth_clear_value": 1.0, "depth_load_op": "clear", "depth_store_op": "store"}
+    if load_depth or front:
+        depth["depth_load_op"] = "load"
     rp = enc.begin_render_pass(
         color_attachments=[gpu.attachment(v[k]) for k in ("position", "normal", "face", "albedo", "shading")],
-        depth_stencil_attachment={
-            "view": v["depth"],
-            "depth_clear_value": 1.0,
-            "depth_load_op": "clear",
-            "depth_store_op": "store",
-        },
+        depth_stencil_attachment=depth,
     )
-    _draw(rp, r.pipeline("gbuffer"), sres.bind_group, 3 * sres.n_faces)
+    _draw(rp, r.pipeline("gbuffer_front" if front else "gbuffer"), sres.bind_group, 3 * sres.n_faces)
 
 
-def encode_shade(r, enc) -> None:
-    rp = enc.begin_render_pass(color_attachments=[gpu.attachment(r.targets.views["output"])])
-    _draw(rp, r.pipeline("shade"), r.shade_bind_group, 3)
+def encode_shade(r, enc, *, over: bool = False, target: str = "output") -> None:
+    """Light the albedo into ``target``; ``over`` keeps the target where no surface is drawn."""
+    view = r.targets.views[target] if target in r.targets.views else r._lens.view
+    rp = enc.begin_render_pass(color_attachments=[gpu.attachment(view, load=over)])
+    _draw(rp, r.pipeline("shade"), r.shade_over_bind_group if over else r.shade_bind_group, 3)
 
 
 def zoom_scale(r, layer, cam, scene) -> float:
@@ -167,12 +170,12 @@ def _register_new_kinds() -> None:
 _register_new_kinds()
 
 
-def shade_record(scene) -> np.ndarray:
+def shade_record(scene, *, over: bool = False) -> np.ndarray:
     from .layout import record
 
     u = record("ShadeParams")
     lt = scene.lighting
     u["light"] = [lt.ambient, lt.diffuse, lt.specular, lt.shininess]
     u["background"] = scene.background
-    u["flags"] = [int(lt.enabled), 0, 0, 0]
+    u["flags"] = [int(lt.enabled), int(over), 0, 0]
     return u

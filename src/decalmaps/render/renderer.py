@@ -23,6 +23,7 @@ from ..core.errors import DecalmapsError
 from ..core.limits import check_memory
 from ..scene.camera import look_at
 from ..scene.layers import DecalLayer
+from ..scene.scene import part_scene
 from . import gpu, passes, resources
 from .context import RenderContext
 from .layout import record
@@ -35,6 +36,7 @@ class _LayerEntry:
     layer: object
     desc: object
     res: object
+    sres: object = None  # the surface resources it was built on
 
 
 def _synchronized(method):
@@ -82,9 +84,12 @@ class Renderer:
         self.sublayer_budget = int(sublayer_budget_mb * 2**20)
         self.camera_buffer = gpu.uniform(self.device, record("Camera"))
         self.shade_buffer = gpu.uniform(self.device, record("ShadeParams"))
+        self.shade_over_buffer = gpu.uniform(self.device, record("ShadeParams"))  # later parts, lenses
         self.sampler = gpu.linear_sampler(self.device)
         self.targets = None
         self._surface: resources.SurfaceResources | None = None
+        self._parts: dict = {}  # id(surface) -> SurfaceResources of a scene's other parts
+        self._lens = None  # lens_pass.LensTargets, made for the first lens
         self._layers: dict = {}
         self._last = None  # (surface, SurfaceResources, {layer id: DecalResources}) of the last frame
         self._debug_texture = None
@@ -120,15 +125,21 @@ class Renderer:
                 f"the GPU could not allocate a {width}x{height} frame ({str(exc).splitlines()[0]}); render smaller"
             ) from None
         v = self.targets.views
-        self.shade_bind_group = self.bind_group(
-            "shade",
-            u_camera=self.camera_buffer,
-            u_shade=self.shade_buffer,
-            t_albedo=v["albedo"],
-            t_position=v["position"],
-            t_shading=v["shading"],
-            t_face=v["face"],
+        self.shade_bind_group, self.shade_over_bind_group = (
+            self.bind_group(
+                "shade",
+                u_camera=self.camera_buffer,
+                u_shade=buffer,
+                t_albedo=v["albedo"],
+                t_position=v["position"],
+                t_shading=v["shading"],
+                t_face=v["face"],
+            )
+            for buffer in (self.shade_buffer, self.shade_over_buffer)
         )
+        if self._lens is not None:
+            self._lens.release()
+            self._lens = None
         self._release_layers()  # their bind groups hold views of the old targets
         if self._debug_texture is not None:
             self._debug_texture.destroy()
@@ -149,13 +160,36 @@ class Renderer:
         return gpu.bind_group(self.device, self._pipeline_and_layout(name)[1], name, resources_by_binding)
 
     # ------------------------------------------------------------------ resources
-    def _surface_resources(self, surface) -> resources.SurfaceResources:
-        if self._surface is None or self._surface.surface is not surface:
+    def _surface_resources(self, surface, frame=None) -> resources.SurfaceResources:
+        """The resources of the scene's first surface (``frame``: the scene's GPU world frame,
+        (origin, scale), when it has several parts; the surface's own otherwise)."""
+        if self._surface is None or self._surface.surface is not surface or not self._surface.in_frame(frame):
             self._release_layers()
             if self._surface is not None:
                 self._surface.release()
-            self._surface = resources.SurfaceResources.build(self, surface)
+            self._surface = resources.SurfaceResources.build(self, surface, frame=frame)
         return self._surface
+
+    def _part_resources(self, surfaces, frame) -> list:
+        """Resources of the scene's other parts, in one frame; those of parts gone are freed."""
+        keep = {}
+        for surface in surfaces:
+            sres = self._parts.pop(id(surface), None) or keep.get(id(surface))
+            if sres is None or sres.surface is not surface or not sres.in_frame(frame):
+                if sres is not None:
+                    sres.release()
+                sres = resources.SurfaceResources.build(self, surface, frame=frame)
+            keep[id(surface)] = sres
+        for sres in self._parts.values():
+            sres.release()
+        self._parts = keep
+        return [keep[id(s)] for s in surfaces]
+
+    def _resources_of(self, surface) -> resources.SurfaceResources:
+        if self._surface is not None and self._surface.surface is surface:
+            return self._surface
+        part = self._parts.get(id(surface))
+        return part if part is not None and part.surface is surface else self._surface_resources(surface)
 
     def layer_resources(self, layer, surface, *, part: str = "main"):
         """(description, resources) of a layer (``part="halo"``: its halo), built on first use."""
@@ -163,15 +197,16 @@ class Renderer:
             self.check_decal_count(layer.expected_count(surface))
         desc = layer.describe(surface) if part == "main" else layer.halo_description(surface)
         key = (id(layer), part)
+        sres = self._resources_of(surface)
         entry = self._layers.get(key)
-        if entry is not None and entry.layer is layer and entry.desc is desc:
+        if entry is not None and entry.layer is layer and entry.desc is desc and entry.sres is sres:
             return desc, entry.res
         if entry is not None:
             entry.res.release()
         kind = next(passes.LAYER_PASSES[c] for c in type(layer).__mro__ if c in passes.LAYER_PASSES)
         res_class = getattr(resources, kind[0]) if isinstance(kind[0], str) else kind[0]
-        res = res_class.build(self, desc, self._surface_resources(surface))
-        self._layers[key] = _LayerEntry(layer, desc, res)
+        res = res_class.build(self, desc, sres)
+        self._layers[key] = _LayerEntry(layer, desc, res, sres)
         return desc, res
 
     def check_decal_count(self, n) -> None:
@@ -209,13 +244,20 @@ class Renderer:
         if self._surface is not None:
             self._surface.release()
             self._surface = None
+        for sres in self._parts.values():
+            sres.release()
+        self._parts = {}
+        if self._lens is not None:
+            self._lens.release()
+            self._lens = None
         self.targets.release()
 
     # ------------------------------------------------------------------ frame
     def _camera_record(self, scene, cam, sres) -> np.ndarray:
         eye, target = sres.to_gpu(cam.position), sres.to_gpu(cam.target)
         view = look_at(eye, target, cam.up)
-        near, far = (d / sres.scale for d in cam.near_far(scene.surface.center, scene.surface.radius))
+        extent = scene.extent
+        near, far = (d / sres.scale for d in cam.near_far(extent.center, extent.radius))
         proj = cam.projection_matrix(self.width / self.height, near, far)
         u = record("Camera")
         u["view_proj"], u["view"], u["proj"] = (proj @ view).T, view.T, proj.T  # WGSL matrices are column-major
@@ -227,24 +269,33 @@ class Renderer:
     def render(self, scene, *, camera=None, read: bool = True):
         """Draw ``scene`` (from ``camera`` or the scene's) and return (h, w, 4) uint8 RGBA."""
         cam = camera or scene.camera
-        sres = self._surface_resources(scene.surface)
+        # several parts share one GPU world frame (their union's); one surface keeps its own
+        frame = (scene.extent.center, scene.extent.radius) if scene.parts else None
+        sres = self._surface_resources(scene.surface, frame)
+        parts = [
+            (part_scene(scene, p), r)
+            for p, r in zip(scene.parts, self._part_resources([p.surface for p in scene.parts], frame))
+        ]
         gpu.write(self.device, self.camera_buffer, self._camera_record(scene, cam, sres))
-        surface_params = record("SurfaceParams")
-        surface_params["color"] = scene.surface_color
-        gpu.write(self.device, sres.params, surface_params)
+        for view, r in [*parts, (scene, sres)]:
+            surface_params = record("SurfaceParams")
+            surface_params["color"] = view.surface_color
+            gpu.write(self.device, r.params, surface_params)
         gpu.write(self.device, self.shade_buffer, passes.shade_record(scene))
+        gpu.write(self.device, self.shade_over_buffer, passes.shade_record(scene, over=True))
 
-        drawn = []
-        for layer in scene.layers:
-            if getattr(layer, "visible", True):
-                desc, res = self.layer_resources(layer, scene.surface)
-                draw = next(passes.LAYER_PASSES[c][1] for c in type(layer).__mro__ if c in passes.LAYER_PASSES)
-                drawn.append((draw, layer, desc, res))
+        drawn = self._drawn(scene, scene.layers)
         enc = self.device.create_command_encoder()
-        passes.encode_gbuffer(self, enc, sres)
-        for draw, layer, desc, res in drawn:
-            draw(self, enc, layer, desc, res, cam, scene)
-        passes.encode_shade(self, enc)
+        if parts:  # every part's depth first, then each part where it is in front
+            for k, (_, r) in enumerate([*parts, (scene, sres)]):
+                passes.encode_gbuffer(self, enc, r, load_depth=k > 0)
+        for k, (view, r) in enumerate(parts):
+            self.encode_surface(enc, view, r, self._drawn(view, view.layers), cam, front=True, over=k > 0)
+        self.encode_surface(enc, scene, sres, drawn, cam, front=bool(parts), over=bool(parts))
+        if any(lens.visible for lens in scene.lenses):
+            from .lens_pass import encode_lenses
+
+            encode_lenses(self, enc, scene, sres, cam, front=bool(parts))
         self.device.queue.submit([enc.finish()])
         self._last = (
             scene.surface,
@@ -252,6 +303,25 @@ class Renderer:
             {id(layer): res for _, layer, _, res in drawn if isinstance(layer, DecalLayer)},
         )
         return self.read_output() if read else None
+
+    def _drawn(self, scene, layers) -> list:
+        """(pass function, layer, description, resources) of the visible layers, built now."""
+        drawn = []
+        for layer in layers:
+            if getattr(layer, "visible", True):
+                desc, res = self.layer_resources(layer, scene.surface)
+                draw = next(passes.LAYER_PASSES[c][1] for c in type(layer).__mro__ if c in passes.LAYER_PASSES)
+                drawn.append((draw, layer, desc, res))
+        return drawn
+
+    def encode_surface(self, enc, scene, sres, drawn, cam, *, front=False, over=False, target="output") -> None:
+        """One surface's G-buffer, its layers, and its lit colour into ``target``. ``front``: only
+        where it is in front of the depth already drawn (several parts); ``over``: keep what
+        ``target`` holds where this surface is not (later parts, lenses)."""
+        passes.encode_gbuffer(self, enc, sres, front=front)
+        for draw, layer, desc, res in drawn:
+            draw(self, enc, layer, desc, res, cam, scene)
+        passes.encode_shade(self, enc, over=over, target=target)
 
     @_synchronized
     def radius_scale(self, layer) -> float:

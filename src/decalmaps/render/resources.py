@@ -87,9 +87,11 @@ class SurfaceResources:
     bind_group: object = None
 
     @classmethod
-    def build(cls, renderer, surface) -> "SurfaceResources":
+    def build(cls, renderer, surface, *, frame=None) -> "SurfaceResources":
+        """``frame``: (origin, scale) of the GPU world shared by a scene's parts; the surface's own
+        centre and bounding radius by default."""
         device = renderer.device
-        origin, scale = surface.center, surface.radius
+        origin, scale = (surface.center, surface.radius) if frame is None else (np.asarray(frame[0]), float(frame[1]))
         if not (np.isfinite(scale) and scale > 0):
             raise DecalmapsError(f"the surface has no extent to draw (bounding radius {scale})")
         pos = np.ones((surface.n_vertices, 4), np.float32)
@@ -115,6 +117,11 @@ class SurfaceResources:
             sb_faces=res.faces,
         )
         return res
+
+    def in_frame(self, frame) -> bool:
+        """Whether these resources use ``frame`` (None: the surface's own)."""
+        origin, scale = (self.surface.center, self.surface.radius) if frame is None else frame
+        return bool(np.array_equal(self.origin, origin) and self.scale == scale)
 
     def to_gpu(self, points) -> np.ndarray:
         """Surface coordinates -> the GPU's world frame."""

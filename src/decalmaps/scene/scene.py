@@ -18,7 +18,7 @@ from ..core.io import as_surface
 from .camera import Camera
 from .layers import ColormapLayer, DecalLayer, ImageLayer, PointLayer
 
-__all__ = ["Lighting", "Scene", "FRONTENDS"]
+__all__ = ["Lighting", "Scene", "Part", "Extent", "union_extent", "part_scene", "FRONTENDS"]
 
 #: what ``Scene.render`` / ``save`` / ``show`` call: installed by the package's top level (the one
 #: place that knows every layer), so this module names no GPU or application module
@@ -52,6 +52,76 @@ class Lighting:
                 raise DecalmapsError(f"Lighting.{name} must be >= 0, got {v}")
 
 
+def _check_layers(layers, where: str) -> list:
+    layers = list(layers)
+    for i, layer in enumerate(layers):
+        if not isinstance(layer, (ColormapLayer, DecalLayer, PointLayer, ImageLayer)):
+            raise DecalmapsError(
+                f"{where}[{i}] is a {type(layer).__name__}, not a ColormapLayer, DecalLayer, PointLayer or ImageLayer"
+            )
+    return layers
+
+
+class Part:
+    """One more surface in a scene, with layers of its own (a well path as a tube beside a
+    reservoir's skin, an artery's centreline inside its wall). Every part is drawn into one
+    depth buffer, so parts hide each other correctly; each part's layers colour that part only.
+
+    Parameters
+    ----------
+    surface : Surface, path, meshio or PyVista mesh
+    layers : list of layers
+        Drawn on this part only, in order.
+    surface_color : colour
+        Colour under the part's first layer.
+
+    Examples
+    --------
+    >>> from decalmaps.core import shapes
+    >>> tube = Part(shapes.tube([[0, 0, 0], [0, 0, 1]], radius=0.05), surface_color="black")
+    >>> tube.layers
+    []
+    """
+
+    def __init__(self, surface, *, layers=(), surface_color="lightgray"):
+        self.surface = as_surface(surface)
+        self.layers = _check_layers(layers, "Part.layers")
+        self.surface_color = to_rgba(surface_color, name="Part.surface_color")
+
+    def __repr__(self):
+        return f"Part({self.surface!r}, {len(self.layers)} layers)"
+
+
+def part_scene(scene, part):
+    """The scene as one part sees it: the same camera, lighting and look, the part's surface,
+    layers and colour (what the renderer hands a part's layer passes)."""
+    new = Scene.__new__(Scene)
+    new.__dict__.update(scene.__dict__)
+    new.surface, new.layers, new.surface_color = part.surface, part.layers, part.surface_color
+    new.parts, new.lenses = [], []
+    return new
+
+
+@dataclass(frozen=True)
+class Extent:
+    """A bounding sphere and an up direction: what cameras fit (a surface is one, so is a scene's
+    union of parts)."""
+
+    center: np.ndarray
+    radius: float
+    up: np.ndarray
+
+
+def union_extent(surfaces) -> Extent:
+    """The bounding sphere of several surfaces as :attr:`Surface.center` / :attr:`Surface.radius`
+    define it for one (the box centre, the farthest vertex), with the first surface's up."""
+    lo = np.min([s.bounds[0] for s in surfaces], axis=0)
+    hi = np.max([s.bounds[1] for s in surfaces], axis=0)
+    center = 0.5 * (lo + hi)
+    radius = max(float(np.linalg.norm(s.vertices - center, axis=1).max()) for s in surfaces)
+    return Extent(center, radius, surfaces[0].up)
+
+
 class Scene:
     """A surface with layers.
 
@@ -65,6 +135,11 @@ class Scene:
     background : colour
     surface_color : colour
         Colour under the first layer.
+    parts : list of Part, optional
+        More surfaces, each with its own layers, drawn depth-correct with the first; the default
+        camera frames them all.
+    lenses : list of Lens, optional
+        Screen-space circles inside which other layers are shown (:class:`~decalmaps.Lens`).
 
     Examples
     --------
@@ -82,6 +157,8 @@ class Scene:
         background="white",
         surface_color="lightgray",
         timeline=None,
+        parts=(),
+        lenses=(),
     ):
         self.timeline = timeline
         self.step = 0
@@ -92,18 +169,31 @@ class Scene:
                 raise DecalmapsError(f"timeline must be a Timeline, got {type(timeline).__name__}")
             surface = timeline.surface_at(0)
         self.surface = as_surface(surface)
-        self.layers = list(layers)
-        for i, layer in enumerate(self.layers):
-            if not isinstance(layer, (ColormapLayer, DecalLayer, PointLayer, ImageLayer)):
-                raise DecalmapsError(
-                    f"layers[{i}] is a {type(layer).__name__}, not a ColormapLayer, DecalLayer, PointLayer or ImageLayer"
-                )
-        self.camera = camera if camera is not None else Camera.fit(self.surface)
+        self.layers = _check_layers(layers, "layers")
+        self.parts = list(parts)
+        for i, part in enumerate(self.parts):
+            if not isinstance(part, Part):
+                raise DecalmapsError(f"parts[{i}] is a {type(part).__name__}, not a Part")
+        from .lens import Lens
+
+        self.lenses = list(lenses)
+        for i, lens in enumerate(self.lenses):
+            if not isinstance(lens, Lens):
+                raise DecalmapsError(f"lenses[{i}] is a {type(lens).__name__}, not a Lens")
+        self.camera = camera if camera is not None else Camera.fit(self.extent)
         if isinstance(lighting, bool):
             lighting = Lighting(enabled=lighting)
         self.lighting = lighting
         self.background = to_rgba(background, name="background")
         self.surface_color = to_rgba(surface_color, name="surface_color")
+
+    @property
+    def extent(self):
+        """What the camera frames and the depth range encloses: the surface, or with parts the
+        bounding sphere of them all."""
+        if not self.parts:
+            return self.surface
+        return union_extent([self.surface] + [p.surface for p in self.parts])
 
     @property
     def n_steps(self) -> int:

@@ -4,7 +4,7 @@
 // #include common.wgsl
 
 struct VertexOut {
-    @builtin(position) clip: vec4<f32>,
+    @builtin(position) @invariant clip: vec4<f32>,  // the same depth in "gbuffer" and "gbuffer_front"
     @location(0) world: vec3<f32>,
     @location(1) normal: vec3<f32>,
     @location(2) bary: vec2<f32>,  // weights of corners 1 and 2

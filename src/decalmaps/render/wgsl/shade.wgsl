@@ -7,6 +7,9 @@
 fn fs_main(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
     let px = vec2<i32>(frag.xy);
     if (textureLoad(t_face, px, 0).x == 0u) {
+        if (u_shade.flags.y == 1u) {
+            discard;  // a later part or a lens: keep what is there
+        }
         return u_shade.background;
     }
     let albedo = textureLoad(t_albedo, px, 0);
