@@ -24,6 +24,7 @@ from .decals.decalset import DecalSet, Samples
 from .scene.camera import Camera
 from .scene.interaction import OrbitController, ZoomLaw
 from .scene.layers import ColormapLayer, DecalLayer, Halo, ImageLayer, PointLayer
+from .scene.lens import Lens
 from .scene.scene import FRONTENDS as _FRONTENDS
 from .scene.scene import Lighting, Part, Scene
 from .scene.spec import SceneSpec, build_scene, load_spec
@@ -43,6 +44,7 @@ __all__ = [
     "DecalmapsError",
     "Halo",
     "ImageLayer",
+    "Lens",
     "Lighting",
     "NoGPUError",
     "OrbitController",

@@ -38,6 +38,7 @@ STRUCTS: dict[str, np.dtype] = {
     "BlitParams": np.dtype([("flags", _VEC4U)]),
     "Chunk": np.dtype([("count", _VEC4U)]),
     "ViewParams": np.dtype([("flags", _VEC4U)]),  # debug view: mode, LUT size
+    "LensParams": np.dtype([("circle", _VEC4F), ("outline", _VEC4F), ("values", _VEC4F)]),  # cx, cy, r, border
     "ImageParams": np.dtype([("center_opacity", _VEC4F), ("flags", _VEC4U)]),  # globe centre (world), opacity; mode
 }
 
@@ -225,6 +226,7 @@ PIPELINES: dict[str, Pipeline] = {
         ("albedo",),
         blend=True,
     ),
+    "lens": Pipeline((B("u_lens", "LensParams"), B("t_lens", "texture_2d<f32>")), ("output",), blend=True),
     "blit": Pipeline(
         (B("t_frame", "texture_2d<f32>"), B("t_overlay", "texture_2d<f32>"), B("u_blit", "BlitParams")), ("present",)
     ),

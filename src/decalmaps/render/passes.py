@@ -17,10 +17,13 @@ __all__ = ["encode_gbuffer", "encode_shade", "LAYER_PASSES", "zoom_scale"]
 
 
 def _pass(r, enc, target: str, *, depth: bool = False):
-    return enc.begin_render_pass(
+    rp = enc.begin_render_pass(
         color_attachments=[gpu.attachment(r.targets.views[target], load=True)],
         depth_stencil_attachment={"view": r.targets.views["depth"], "depth_read_only": True} if depth else None,
     )
+    if r.scissor is not None:  # a lens draws its layers only where it shows them
+        rp.set_scissor_rect(*r.scissor)
+    return rp
 
 
 def _draw(rp, pipeline, bind_group, vertices, instances=1):
@@ -45,11 +48,12 @@ def encode_gbuffer(r, enc, sres, *, load_depth: bool = False, front: bool = Fals
     _draw(rp, r.pipeline("gbuffer_front" if front else "gbuffer"), sres.bind_group, 3 * sres.n_faces)
 
 
-def encode_shade(r, enc, *, over: bool = False, target: str = "output") -> None:
-    """Light the albedo into ``target``; ``over`` keeps the target where no surface is drawn."""
-    view = r.targets.views[target] if target in r.targets.views else r._lens.view
-    rp = enc.begin_render_pass(color_attachments=[gpu.attachment(view, load=over)])
-    _draw(rp, r.pipeline("shade"), r.shade_over_bind_group if over else r.shade_bind_group, 3)
+def encode_shade(r, enc, *, over: bool = False, view=None) -> None:
+    """Light the albedo into the output; ``over`` keeps the output where no surface is drawn
+    (later parts). Into another ``view`` (a lens's): cleared transparent, then the surface only."""
+    load = over and view is None
+    rp = enc.begin_render_pass(color_attachments=[gpu.attachment(view or r.targets.views["output"], load=load)])
+    _draw(rp, r.pipeline("shade"), r.shade_over_bind_group if over or view is not None else r.shade_bind_group, 3)
 
 
 def zoom_scale(r, layer, cam, scene) -> float:

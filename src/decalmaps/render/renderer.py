@@ -90,6 +90,7 @@ class Renderer:
         self._surface: resources.SurfaceResources | None = None
         self._parts: dict = {}  # id(surface) -> SurfaceResources of a scene's other parts
         self._lens = None  # lens_pass.LensTargets, made for the first lens
+        self.scissor = None  # (x, y, w, h) the layer passes are clipped to (a lens's box)
         self._layers: dict = {}
         self._last = None  # (surface, SurfaceResources, {layer id: DecalResources}) of the last frame
         self._debug_texture = None
@@ -314,14 +315,14 @@ class Renderer:
                 drawn.append((draw, layer, desc, res))
         return drawn
 
-    def encode_surface(self, enc, scene, sres, drawn, cam, *, front=False, over=False, target="output") -> None:
-        """One surface's G-buffer, its layers, and its lit colour into ``target``. ``front``: only
-        where it is in front of the depth already drawn (several parts); ``over``: keep what
-        ``target`` holds where this surface is not (later parts, lenses)."""
+    def encode_surface(self, enc, scene, sres, drawn, cam, *, front=False, over=False, view=None) -> None:
+        """One surface's G-buffer, its layers, and its lit colour into the output (or ``view``).
+        ``front``: only where it is in front of the depth already drawn (several parts);
+        ``over``: keep the output where this surface is not (later parts)."""
         passes.encode_gbuffer(self, enc, sres, front=front)
         for draw, layer, desc, res in drawn:
             draw(self, enc, layer, desc, res, cam, scene)
-        passes.encode_shade(self, enc, over=over, target=target)
+        passes.encode_shade(self, enc, over=over, view=view)
 
     @_synchronized
     def radius_scale(self, layer) -> float:

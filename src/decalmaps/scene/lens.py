@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..core.colors import to_rgba
 from ..core.errors import DecalmapsError
 from .layers.base import number
 
@@ -42,6 +43,10 @@ class Lens:
         What the scene's first surface shows inside the lens, instead of the scene's layers.
     border : float
         Width in pixels of the soft edge (0: a hard edge).
+    outline : colour or None
+        A ring just inside the radius that shows where the lens is.
+    outline_width : float
+        Its width in pixels.
 
     Examples
     --------
@@ -50,8 +55,19 @@ class Lens:
     (True, False)
     """
 
-    def __init__(self, center, radius, *, layers=(), border: float = 3.0, visible: bool = True):
+    def __init__(
+        self,
+        center,
+        radius,
+        *,
+        layers=(),
+        border: float = 3.0,
+        outline="white",
+        outline_width: float = 1.5,
+        visible: bool = True,
+    ):
         self.center, self.radius, self.layers, self.border, self.visible = center, radius, layers, border, visible
+        self.outline, self.outline_width = outline, outline_width
 
     def __setattr__(self, name, value):
         check = getattr(type(self), f"_check_{name}", None)
@@ -82,6 +98,17 @@ class Lens:
         from .scene import _check_layers
 
         return _check_layers(value, "Lens layers")
+
+    def _check_outline(self, value):
+        if value is not None:
+            to_rgba(value, name="Lens outline")
+        return value
+
+    def _check_outline_width(self, value):
+        v = number("Lens outline_width", value)
+        if not (np.isfinite(v) and v >= 0):
+            raise DecalmapsError(f"Lens outline_width must be >= 0 pixels, got {value}")
+        return v
 
     def _check_visible(self, value):
         return bool(value)
