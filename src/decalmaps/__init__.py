@@ -23,7 +23,7 @@ from .decals.decalmap import DecalMap
 from .decals.decalset import DecalSet, Samples
 from .scene.camera import Camera
 from .scene.interaction import OrbitController, ZoomLaw
-from .scene.layers import ColormapLayer, DecalLayer, Halo, ImageLayer, PointLayer
+from .scene.layers import ColormapLayer, DecalLayer, Halo, ImageLayer, LabelLayer, PointLayer
 from .scene.lens import Lens
 from .scene.scene import FRONTENDS as _FRONTENDS
 from .scene.scene import Lighting, Part, Scene
@@ -44,6 +44,7 @@ __all__ = [
     "DecalmapsError",
     "Halo",
     "ImageLayer",
+    "LabelLayer",
     "Lens",
     "Lighting",
     "NoGPUError",

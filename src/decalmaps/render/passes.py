@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..scene.camera import Camera
-from ..scene.layers import ColormapLayer, DecalLayer, ImageLayer, PointLayer
+from ..scene.layers import ColormapLayer, DecalLayer, ImageLayer, LabelLayer, PointLayer
 from . import gpu
 
 __all__ = ["encode_gbuffer", "encode_shade", "LAYER_PASSES", "zoom_scale"]
@@ -109,8 +109,9 @@ def update_decal_params(r, layer, res, cam, scene) -> None:
         gpu.write(r.device, res.uniform, params)
 
 
-def encode_direct(r, enc, res, *, pipeline="decal_direct", target="albedo") -> None:
-    _draw(_pass(r, enc, target, depth=True), r.pipeline(pipeline), res.bind_group, 6, res.n)
+def encode_direct(r, enc, res, *, pipeline="decal_direct", target="albedo", count=None) -> None:
+    """``count``: draw the first ``count`` decals of the buffer (labels upload the visible ones)."""
+    _draw(_pass(r, enc, target, depth=True), r.pipeline(pipeline), res.bind_group, 6, res.n if count is None else count)
 
 
 def _encode_debug_view(r, enc, layer, desc, res, scene) -> None:
@@ -167,8 +168,10 @@ LAYER_PASSES = {
 def _register_new_kinds() -> None:
     # the kinds kept in modules of their own (they use _pass / _draw above)
     from .image_pass import ImageResources, encode_image
+    from .label_pass import LabelResources, encode_labels
 
     LAYER_PASSES[ImageLayer] = (ImageResources, encode_image)
+    LAYER_PASSES[LabelLayer] = (LabelResources, encode_labels)
 
 
 _register_new_kinds()

@@ -16,7 +16,7 @@ from ..core.colors import to_rgba
 from ..core.errors import DecalmapsError
 from ..core.io import as_surface
 from .camera import Camera
-from .layers import ColormapLayer, DecalLayer, ImageLayer, PointLayer
+from .layers import ColormapLayer, DecalLayer, ImageLayer, LabelLayer, PointLayer
 
 __all__ = ["Lighting", "Scene", "Part", "Extent", "union_extent", "part_scene", "FRONTENDS"]
 
@@ -55,9 +55,10 @@ class Lighting:
 def _check_layers(layers, where: str) -> list:
     layers = list(layers)
     for i, layer in enumerate(layers):
-        if not isinstance(layer, (ColormapLayer, DecalLayer, PointLayer, ImageLayer)):
+        if not isinstance(layer, (ColormapLayer, DecalLayer, PointLayer, ImageLayer, LabelLayer)):
             raise DecalmapsError(
-                f"{where}[{i}] is a {type(layer).__name__}, not a ColormapLayer, DecalLayer, PointLayer or ImageLayer"
+                f"{where}[{i}] is a {type(layer).__name__}, not a ColormapLayer, DecalLayer, PointLayer, "
+                "ImageLayer or LabelLayer"
             )
     return layers
 

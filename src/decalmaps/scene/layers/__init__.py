@@ -11,6 +11,7 @@ from .colormap import ColormapDescription, ColormapLayer
 from .decal import DecalDescription, DecalLayer
 from .halo import Halo
 from .image import ImageDescription, ImageLayer
+from .labels import LabelDescription, LabelLayer
 from .points import PointDescription, PointLayer
 
 __all__ = [
@@ -19,9 +20,11 @@ __all__ = [
     "DecalLayer",
     "PointLayer",
     "ImageLayer",
+    "LabelLayer",
     "Halo",
     "ColormapDescription",
     "DecalDescription",
     "PointDescription",
     "ImageDescription",
+    "LabelDescription",
 ]

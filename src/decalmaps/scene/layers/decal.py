@@ -52,6 +52,25 @@ class DecalDescription:
         return 0 if self.sublayer is None or len(self.sublayer) == 0 else int(self.sublayer.max()) + 1
 
 
+def halo_of(desc: DecalDescription, h: Halo) -> DecalDescription:
+    """A layer's halo as decals of its own: the same centres and frames, radii grown by
+    ``h.width``, the halo's colour, images of the blurred decal alpha."""
+    ds = desc.decals.take(np.arange(len(desc.decals)))
+    ds.radius = ds.radius * (1.0 + h.width)
+    rgba = np.array(to_rgba(h.color, name="Halo.color"))
+    ds.tint = np.tile(np.append(rgba[:3], rgba[3] * h.opacity), (len(ds), 1))
+    return DecalDescription(
+        ds,
+        h.decal_map(desc.decal_map),
+        desc.estimator,
+        desc.b,
+        desc.deform_values,
+        desc.deform_per_face,
+        desc.max_angle,
+        "direct",
+    )
+
+
 def _unit_interval(name, value):
     if isinstance(value, str):
         return value
@@ -525,22 +544,8 @@ class DecalLayer(Layer):
         cached = self.__dict__.get("_halo_desc")
         if cached is not None and cached[0] is desc and cached[1] == self.halo:
             return cached[2]
-        h = self.halo
-        ds = desc.decals.take(np.arange(len(desc.decals)))
-        ds.radius = ds.radius * (1.0 + h.width)
-        rgba = np.array(to_rgba(h.color, name="Halo.color"))
-        ds.tint = np.tile(np.append(rgba[:3], rgba[3] * h.opacity), (len(ds), 1))
-        halo = DecalDescription(
-            ds,
-            h.decal_map(desc.decal_map),
-            desc.estimator,
-            desc.b,
-            desc.deform_values,
-            desc.deform_per_face,
-            desc.max_angle,
-            "direct",
-        )
-        object.__setattr__(self, "_halo_desc", (desc, h, halo))
+        halo = halo_of(desc, self.halo)
+        object.__setattr__(self, "_halo_desc", (desc, self.halo, halo))
         return halo
 
     def set_estimator(self, estimator: str) -> None:
