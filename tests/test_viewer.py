@@ -350,3 +350,40 @@ def test_viewer_plays_and_steps_a_timeline(ctx, xvfb):
     v.key(" ")
     assert not v.playing
     v.close()
+
+
+def test_viewer_drags_a_lens_and_shows_the_legend(ctx, xvfb):
+    from rendercanvas.glfw import RenderCanvas
+
+    from decalmaps.app.viewer import Viewer
+
+    s = dm.shapes.icosphere(subdivisions=3)
+    s = s.with_data(point_data={"t": s.vertices[:, 0]})
+    lens = dm.Lens((100, 100), 40, layers=[dm.ColormapLayer("t", cmap="gray")])
+    scene = dm.Scene(s, layers=[dm.ColormapLayer("t")], lenses=[lens])
+    canvas = RenderCanvas(size=(320, 256), title="decalmaps test", update_mode="ondemand")
+    v = Viewer(scene, canvas=canvas, context=ctx)
+    canvas._process_events()
+    canvas.force_draw()
+    before = v.renderer.read_output()
+    ratio = canvas.get_pixel_ratio()
+    cam = scene.camera.position.copy()
+    for e in (
+        _pointer("pointer_down", 100 / ratio, 100 / ratio),
+        _pointer("pointer_move", 160 / ratio, 130 / ratio),
+        _pointer("pointer_up", 160 / ratio, 130 / ratio),
+    ):
+        canvas.submit_event(e)
+    canvas._process_events()
+    canvas.force_draw()
+    assert lens.center == pytest.approx((160, 130))  # moved, and the camera did not orbit
+    assert np.array_equal(scene.camera.position, cam)
+    after = v.renderer.read_output()
+    assert np.abs(after.astype(int) - before.astype(int)).max() > 50
+    v.key("g")
+    assert v.show_legend
+    canvas.force_draw()
+    legend = v.legend()
+    assert legend.shape[1] <= 260 and legend.shape[0] > 100
+    v.close()
+    canvas._process_events()

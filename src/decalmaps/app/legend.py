@@ -1,10 +1,13 @@
 """Legends a scientist can publish: colour bars, category keys and decal-map keys.
 
-:func:`legend_image` draws, with matplotlib (Agg, no display), one panel per layer that maps
-data: a colour bar for a continuous colour map (with ``clim`` and bands), a key of patches for
-categories, and for a decal layer whose images are picked by data, each image beside the value
-range of its bin (the decal map read as a legend, like the paper's Figs. 11 and 14).
-:func:`with_legend` puts the legend beside a rendered image.
+:func:`legend_entries` lists every channel of the scene that data drives - a colour map's
+colours, a decal layer's images, sizes, opacities and tints, a point layer's colours - and
+:func:`legend_image` draws, with matplotlib (Agg, no display), one panel per entry: a colour bar
+for a continuous colour map or tint (with ``clim`` and bands), a key of patches for categories,
+for images picked by data each image beside the value range of its bin (the decal map read as a
+legend, like the paper's Figs. 11 and 14), for sizes and opacities the layer's image at four
+values of the attribute. :func:`with_legend` puts the legend beside a rendered image; the viewer
+shows the same panel over the live view (key G).
 """
 
 from __future__ import annotations
@@ -14,7 +17,7 @@ import numpy as np
 from ..scene.layers import ColormapLayer, DecalLayer, PointLayer
 from ..scene.layers.mapping import single_colour, value_range
 
-__all__ = ["legend_image", "with_legend"]
+__all__ = ["legend_entries", "legend_image", "with_legend"]
 
 
 def _bins(layer, surface):
@@ -30,8 +33,82 @@ def _bins(layer, surface):
     return [(edges[i], edges[i + 1]) for i in range(k)], names[0]
 
 
+def legend_entries(scene) -> list[tuple[str, object, str | None]]:
+    """(channel, layer, attribute) of every data-driven channel of the scene's visible layers,
+    in layer order: ``cmap``, ``debug``, ``decals`` (images by data), ``size``, ``opacity``,
+    ``tint``, ``points`` (a point layer; its attribute when its colour follows one)."""
+    surf = scene.surface
+    entries = []
+    for layer in scene.layers:
+        if not getattr(layer, "visible", True):
+            continue
+        if isinstance(layer, ColormapLayer):
+            entries.append(("cmap", layer, layer.scalars))
+        elif isinstance(layer, DecalLayer) and layer.debug is not None:
+            entries.append(("debug", layer, None))
+        elif isinstance(layer, DecalLayer):
+            if layer.image_by is not None and _bins(layer, surf):
+                entries.append(("decals", layer, _bins(layer, surf)[1]))
+            if isinstance(layer.scale, str):
+                entries.append(("size", layer, layer.scale))
+            if isinstance(layer.opacity, str):
+                entries.append(("opacity", layer, layer.opacity))
+            if isinstance(layer.tint, str) and layer.tint in surf:
+                entries.append(("tint", layer, layer.tint))
+        elif isinstance(layer, PointLayer):
+            entries.append(
+                ("points", layer, layer.color if isinstance(layer.color, str) and layer.color in surf else None)
+            )
+    return entries
+
+
+def _ramp(layer, surf, attribute, value_range_, out_range, k=4):
+    """``k`` attribute values over the layer's mapping range and the factor each maps to."""
+    att = surf[attribute]
+    full = att.values if att.kind != "vector" else np.linalg.norm(att.values, axis=1)
+    lo, hi = value_range(full, value_range_, attribute)
+    values = np.linspace(lo, hi, k)
+    return values, np.linspace(out_range[0], out_range[1], k)
+
+
+def _image_row(fig, top, slot, width, height, layer, values, factors, *, by):
+    """The layer's first image at ``k`` sizes (``by="size"``) or opacities, each over its value,
+    on a grey ground so white glyphs show."""
+    img = layer.decal_map.images[0].copy()
+    img[..., :3] *= single_colour(layer.tint)
+    k = len(values)
+    cell = min(0.9 / k, slot * 0.55 * height / width)
+    cell_h = cell * width / height
+    bottom = top - slot * 0.2 - cell_h
+    for j, (v, f) in enumerate(zip(values, factors)):
+        s = cell * (f / max(factors.max(), 1e-9) if by == "size" else 1.0)
+        left = 0.05 + j * (0.9 / k)
+        ax = fig.add_axes([left + 0.5 * (cell - s), bottom + 0.5 * (cell - s) * width / height, s, s * width / height])
+        shown = img.copy()
+        if by == "opacity":
+            shown[..., 3] *= f
+        ax.set_facecolor((0.72, 0.72, 0.72))
+        ax.imshow(np.clip(shown, 0, 1))
+        ax.set_xticks([])
+        ax.set_yticks([])
+        for sp in ax.spines.values():
+            sp.set_visible(False)
+        fig.text(left + 0.5 * cell, bottom - 0.01, f"{v:.3g}", fontsize=7, ha="center", va="top")
+
+
+def _colorbar(fig, plt, top, slot, lut, clim, label):
+    from matplotlib.colors import ListedColormap, Normalize
+
+    ax = fig.add_axes([0.12, top - slot * 0.55, 0.76, min(0.035, slot * 0.12)])
+    cb = fig.colorbar(
+        plt.cm.ScalarMappable(norm=Normalize(*clim), cmap=ListedColormap(lut)), cax=ax, orientation="horizontal"
+    )
+    cb.set_label(label, fontsize=10)
+    cb.ax.tick_params(labelsize=8)
+
+
 def legend_image(scene, *, height: int = 1024, width: int = 320, dpi: int = 100) -> np.ndarray:
-    """An (height, width, 4) uint8 legend for the scene's visible data-mapping layers."""
+    """An (height, width, 4) uint8 legend of :func:`legend_entries`: one panel per channel."""
     import matplotlib
 
     matplotlib.use("Agg", force=False)
@@ -40,25 +117,52 @@ def legend_image(scene, *, height: int = 1024, width: int = 320, dpi: int = 100)
     from matplotlib.patches import Patch
 
     surf = scene.surface
-    panels = []
-    for layer in scene.layers:
-        if not getattr(layer, "visible", True):
-            continue
-        if isinstance(layer, ColormapLayer):
-            panels.append(("cmap", layer))
-        elif isinstance(layer, DecalLayer) and layer.debug is not None:
-            panels.append(("debug", layer))
-        elif isinstance(layer, DecalLayer) and layer.image_by is not None and _bins(layer, surf):
-            panels.append(("decals", layer))
-        elif isinstance(layer, PointLayer):
-            panels.append(("points", layer))
+    panels = legend_entries(scene)
     fig = plt.figure(figsize=(width / dpi, height / dpi), dpi=dpi)
     fig.patch.set_facecolor(scene.background[:3])
     n = max(len(panels), 1)
     slot = 1.0 / n
-    for i, (kind, layer) in enumerate(panels):
+    for i, (kind, layer, attribute) in enumerate(panels):
         top = 1.0 - i * slot
-        if kind == "cmap":
+        if kind in ("size", "opacity"):
+            out = layer.factor if kind == "size" else layer.opacity_factor
+            rng = layer.scale_range if kind == "size" else layer.opacity_range
+            values, factors = _ramp(layer, surf, attribute, rng, out)
+            fig.text(
+                0.05,
+                top - slot * 0.08,
+                f"{attribute} ({'decal size' if kind == 'size' else 'decal opacity'})",
+                fontsize=10,
+                va="top",
+            )
+            _image_row(fig, top, slot, width, height, layer, values, factors, by=kind)
+        elif kind == "tint":
+            from ..core.colors import colormap_lut
+
+            att = surf[attribute]
+            full = att.values if att.kind != "vector" else np.linalg.norm(att.values, axis=1)
+            _colorbar(
+                fig,
+                plt,
+                top,
+                slot,
+                colormap_lut(layer.tint_cmap or "viridis"),
+                value_range(full, layer.tint_clim, attribute),
+                f"{attribute} (decal colour)",
+            )
+        elif kind == "points" and attribute is not None:
+            from ..core.colors import colormap_lut
+
+            _colorbar(
+                fig,
+                plt,
+                top,
+                slot,
+                colormap_lut(layer.cmap or "viridis"),
+                value_range(surf[attribute].values, layer.clim, attribute),
+                f"{attribute} (points)",
+            )
+        elif kind == "cmap":
             desc = layer.describe(surf)
             if desc.categorical:
                 att = surf[layer.scalars]
@@ -126,6 +230,7 @@ def legend_image(scene, *, height: int = 1024, width: int = 320, dpi: int = 100)
                 )
                 tinted = img.copy()
                 tinted[..., :3] *= single_colour(layer.tint)
+                ax.set_facecolor((0.72, 0.72, 0.72))  # white glyphs show
                 ax.imshow(np.clip(tinted, 0, 1))
                 ax.set_xticks([])
                 ax.set_yticks([])

@@ -5,9 +5,10 @@ Each frame renders the scene offscreen and copies the RGBA8 result into the wind
 texture (``blit.wgsl``), so what a user sees is exactly what ``Scene.render`` writes to a PNG.
 Frames are drawn only on demand - after an input event or a resize - never in a busy loop.
 
-Controls: left drag orbit, right or middle drag pan, wheel zoom, click pick; keys R reset,
-F fit, 1-9 toggle layer, E cycle the radial estimator, D cycle the debug views, L lighting, H help, S screenshot,
-Q or Esc quit. The window title shows the frame time and the number of decals drawn.
+Controls: left drag orbit, right or middle drag pan, wheel zoom, click pick; a left drag inside
+a lens moves it, on its rim resizes it; keys R reset, F fit, 1-9 toggle layer, E cycle the radial
+estimator, D cycle the debug views, G legend, L lighting, H help, S screenshot, Q or Esc quit.
+The window title shows the frame time and the number of decals drawn.
 """
 
 from __future__ import annotations
@@ -22,6 +23,7 @@ from ..core.errors import DecalmapsError
 from ..decals.param import ESTIMATORS
 from ..scene.interaction import OrbitController
 from ..scene.layers import DecalLayer
+from ..scene.lens import LensDrag
 
 __all__ = ["Viewer", "view", "HELP"]
 
@@ -29,7 +31,8 @@ HELP = """decalmaps viewer
   left drag    orbit          right/middle drag  pan
   wheel        zoom           click              pick (point, face, decal)
   R reset view   F fit   1-9 toggle layer   E next radial estimator
-  D debug view (mask, angle, radius, sub-layer)   L lighting
+  D debug view (mask, angle, radius, sub-layer)   L lighting   G legend
+  drag inside a lens: move it; drag its rim: resize it
   Space play / pause time   Left / Right previous / next step
   S screenshot   H this help   Q / Esc quit"""
 
@@ -45,6 +48,23 @@ def _text_image(text: str, width: int) -> np.ndarray:
     for i, line in enumerate(lines):
         d.text((8, 6 + 14 * i), line, fill=(255, 255, 255, 255))
     return np.asarray(img)
+
+
+def _overlay(text: str, legend, width: int, height: int) -> np.ndarray:
+    """What the blit lays over the frame: the text panel at the top left, the legend at the top
+    right; (1, 1, 4) when there is neither."""
+    if not text and legend is None:
+        return np.zeros((1, 1, 4), np.uint8)
+    panel = _text_image(text, min(width, 560)) if text else None
+    h = max(0 if panel is None else panel.shape[0], 0 if legend is None else legend.shape[0])
+    out = np.zeros((min(h, height), width, 4), np.uint8)
+    if legend is not None:
+        lh, lw = min(legend.shape[0], height), min(legend.shape[1], width)
+        out[:lh, width - lw :] = legend[:lh, :lw]
+    if panel is not None:
+        ph, pw = min(panel.shape[0], height), min(panel.shape[1], width)
+        out[:ph, :pw] = panel[:ph, :pw]
+    return out
 
 
 class Viewer:
@@ -103,6 +123,9 @@ class Viewer:
         self.frame_ms = 0.0
         self.screenshot, self.exit_after = screenshot, exit_after
         self.overlay_text = ""
+        self.show_legend = False
+        self.lens_drag = LensDrag(scene.lenses)
+        self._legend = None  # (key, legend image)
         self.last_pick = None
         self.playing = False
         self.step = 0  # the timeline step, or the frame of the event clock
@@ -124,13 +147,10 @@ class Viewer:
             self.ctx.pipelines[key] = gpu.build_pipeline(self.ctx.device, "blit", {"present": self.format})
         pipeline, layout = self.ctx.pipelines[key]
         r = self.renderer
-        sig = (r.width, r.height, self.overlay_text)
+        legend = self.legend() if self.show_legend else None
+        sig = (r.width, r.height, self.overlay_text, id(legend))
         if self._blit is None or self._blit[0] != sig:
-            overlay = (
-                _text_image(self.overlay_text, min(r.width, 560))
-                if self.overlay_text
-                else np.zeros((1, 1, 4), np.uint8)
-            )
+            overlay = _overlay(self.overlay_text, legend, r.width, r.height)
             tex = self.ctx.device.create_texture(
                 size=(overlay.shape[1], overlay.shape[0], 1),
                 format="rgba8unorm",
@@ -143,7 +163,7 @@ class Viewer:
                 (overlay.shape[1], overlay.shape[0], 1),
             )
             flags = record("BlitParams")
-            flags["flags"] = [int(self.format.endswith("srgb")), int(bool(self.overlay_text)), 0, 0]
+            flags["flags"] = [int(self.format.endswith("srgb")), int(overlay.shape[0] > 1), 0, 0]
             uni = gpu.uniform(self.ctx.device, flags)
             bg = gpu.bind_group(
                 self.ctx.device,
@@ -206,11 +226,29 @@ class Viewer:
     def request(self):
         self.canvas.request_draw()
 
+    def legend(self) -> np.ndarray:
+        """The legend panel of the scene as shown now (rebuilt when a layer is toggled)."""
+        from .legend import legend_image
+
+        h = self.renderer.height
+        key = (h, tuple(getattr(layer, "visible", True) for layer in self.scene.layers))
+        if self._legend is None or self._legend[0] != key:
+            self._legend = (key, legend_image(self.scene, height=min(h, 640), width=min(260, self.renderer.width)))
+        return self._legend[1]
+
     # ------------------------------------------------------------------ events
     def _on_event(self, event):
         kind = event["event_type"]
+        ratio = self.canvas.get_pixel_ratio()
         if kind == "pointer_down":
+            if event.get("button", 1) == 1 and self.lens_drag.press(event["x"] * ratio, event["y"] * ratio):
+                return  # the lens takes the drag
             self._drag = (event["x"], event["y"], event.get("button", 1), event["x"], event["y"])
+        elif kind == "pointer_move" and self.lens_drag.active is not None:
+            if self.lens_drag.move(event["x"] * ratio, event["y"] * ratio):
+                self.request()
+        elif kind == "pointer_up" and self.lens_drag.active is not None:
+            self.lens_drag.release()
         elif kind == "pointer_move" and self._drag is not None:
             x0, y0, button, sx, sy = self._drag
             dx, dy = event["x"] - x0, event["y"] - y0
@@ -307,6 +345,8 @@ class Viewer:
                 self.overlay_text = f"debug view: {nxt or 'off (the decals)'}"
         elif k == "l":
             self.scene.lighting.enabled = not self.scene.lighting.enabled
+        elif k == "g":
+            self.show_legend = not self.show_legend
         elif k == "h":
             self.overlay_text = "" if self.overlay_text == HELP else HELP
         elif k == "s":
