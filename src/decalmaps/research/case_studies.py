@@ -14,7 +14,8 @@ from ..decals.decalmap import DecalMap
 from ..decals.decalset import Samples
 from ..scene.camera import Camera
 from ..scene.interaction import ZoomLaw
-from ..scene.layers import ColormapLayer, DecalLayer, Halo, PointLayer
+from ..scene.layers import ColormapLayer, DecalLayer, Halo, ImageLayer, LabelLayer, PointLayer
+from ..scene.lens import Lens
 from ..scene.scene import Lighting, Scene
 from .datasets import data_path
 
@@ -31,7 +32,8 @@ __all__ = [
 ]
 
 CREDITS = {
-    "earth": "GPWv4 (CIESIN/SEDAC, CC BY 4.0); USGS earthquakes; GeoNuclearData (ODbL); NASA FIRMS MODIS",
+    "earth": "GPWv4 (CIESIN/SEDAC, CC BY 4.0); USGS earthquakes; GeoNuclearData (ODbL); NASA FIRMS MODIS; "
+    "NASA Blue Marble",
     "reservoir": "Brugge benchmark (TNO), OPM/ResInsight test model",
     "bunny": "Stanford bunny: Stanford Computer Graphics Laboratory",
     "aneurysm": "AneuRisk project (case C0015), via KVSlab/VaMPy",
@@ -50,9 +52,40 @@ def earth_maps():
     return quake, plant
 
 
-def earth_scene(*, subdivisions: int = 7, fires: bool = True) -> Scene:
+def _fading(name: str):
+    """A matplotlib colour map whose opacity grows from 0 over its lower half: sparse values
+    leave the image beneath visible."""
+    from matplotlib import colormaps
+    from matplotlib.colors import ListedColormap
+
+    rgba = colormaps[name](np.linspace(0, 1, 256))
+    rgba[:, 3] = 0.8 * np.clip(np.linspace(0, 2, 256), 0, 1)
+    return ListedColormap(rgba, name=f"{name}_fading")
+
+
+def plant_labels(plants) -> LabelLayer:
+    """Nuclear plant names (the unit number dropped), the plants with most reactors first where
+    labels would overlap; white with a dark halo, to read on the Blue Marble."""
+    import re
+
+    names = [re.sub(r"[\s-]*(\d+|[IVX]+|[A-D])$", "", re.sub(r"\s*\(.*\)", "", n)).strip() or n for n in plants["name"]]
+    return LabelLayer(
+        names,
+        at={"lat": np.maximum(plants["lat"] - 1.7, -90.0), "lon": plants["lon"]},  # under the plant's decal
+        size=0.024,
+        color="white",
+        priority=plants["reactors"] + 1e-3 * np.arange(len(names))[::-1],
+        halo=Halo(color="#101010", opacity=0.9, width=0.3, blur=0.06),
+    )
+
+
+def earth_scene(
+    *, subdivisions: int = 7, fires: bool = True, drape: bool = False, labels: bool = False, lens=None
+) -> Scene:
     """Population density, fires as dots, earthquakes by magnitude, nuclear plants by reactors,
-    radii tied to the zoom (details on demand)."""
+    radii tied to the zoom (details on demand). ``drape``: the Blue Marble under a translucent
+    population map; ``labels``: the plants' names; ``lens``: ((x, y), radius) in pixels of a
+    1280 x 1024 view, a lens that shows only the fires (on the Blue Marble when draped)."""
     from . import earth
 
     surf = earth.globe(subdivisions=subdivisions)
@@ -64,25 +97,45 @@ def earth_scene(*, subdivisions: int = 7, fires: bool = True) -> Scene:
     p_samples, kept_p = placement.geographic(surf, plants["lat"], plants["lon"])
     plant_set = placement.decal_set(surf, p_samples, decal_index=np.clip(plants["reactors"][kept_p] - 1, 0, 4))
     zoom = ZoomLaw(exponent=1.0, min_scale=0.15, max_scale=2.0)
-    layers = [ColormapLayer("log_density", cmap="Oranges", clim=(0, 3.5), nan_color="#dfe9f2")]
-    if fires:
+    marble = ImageLayer(data_path("earth/blue-marble-bmng.jpg")) if drape else None
+    if drape:  # the image shows through where few people live and at sea
+        layers = [
+            marble,
+            ColormapLayer("log_density", cmap=_fading("YlOrRd"), clim=(0.5, 3.5), nan_color=(0, 0, 0, 0)),
+        ]
+    else:
+        layers = [ColormapLayer("log_density", cmap="Oranges", clim=(0, 3.5), nan_color="#dfe9f2")]
+    fire_layer = None
+    if fires or lens is not None:
         fire = earth.fires(min_confidence=80)
-        layers.append(
-            PointLayer(
-                {"lat": fire["lat"], "lon": fire["lon"]},
-                size=2.5,
-                color="#d50000",
-                opacity=0.8,
-                zoom=ZoomLaw(exponent=0.3, min_scale=0.3, max_scale=2.0),
-            )
+        fire_layer = PointLayer(
+            {"lat": fire["lat"], "lon": fire["lon"]},
+            size=2.5,
+            color="#ff1a1a" if drape else "#d50000",
+            opacity=0.8,
+            zoom=ZoomLaw(exponent=0.3, min_scale=0.3, max_scale=2.0),
         )
+    if fires:
+        layers.append(fire_layer)
     layers += [
         DecalLayer(quake_map, centers=quake_set, radius=0.013, estimator="cosine", zoom=zoom, opacity=0.9),
         DecalLayer(plant_map, centers=plant_set, radius=0.03, estimator="cosine", zoom=zoom, halo=Halo(opacity=0.4)),
     ]
+    if labels:
+        layers.append(
+            plant_labels(
+                {k: np.asarray(v)[kept_p] if k != "name" else [v[i] for i in kept_p] for k, v in plants.items()}
+            )
+        )
+    lenses = []
+    if lens is not None:
+        # inside: the fires alone, larger (another mapping of the same detections)
+        focus = PointLayer(fire_layer.points, size=4.0, color="#ff1a1a", zoom=fire_layer.zoom)
+        lenses.append(Lens(lens[0], lens[1], layers=[x for x in (marble, focus) if x is not None], border=4))
     scene = Scene(
         surf,
         layers=layers,
+        lenses=lenses,
         camera=Camera.fit(surf, azimuth=75, elevation=12, fov=28),
         background="black",
         lighting=Lighting(ambient=0.35, diffuse=0.65, specular=0.06),
