@@ -149,6 +149,18 @@ def _scene_args(p, demo=False):
         choices=["mask", "angle", "radius", "sublayer"],
         help="draw the decals as a debug view: sphere mask, angular or radial coordinate, sub-layer",
     )
+    g = p.add_argument_group("image layer and lenses")
+    g.add_argument("--image", default=None, metavar="FILE", help="drape an image under the other layers")
+    g.add_argument("--image-uv", default="latlon", metavar="latlon|FILE.npy", help="how: lat/lon, or per-vertex uv")
+    g.add_argument("--image-opacity", type=float, default=1.0, help="image layer opacity in [0, 1]")
+    g.add_argument(
+        "--lens",
+        action="append",
+        default=[],
+        metavar="X,Y,R[:LAYERS]",
+        help="a lens at pixel (X, Y) of radius R showing only LAYERS (comma-separated: image, colormap, "
+        "decals; default none: the bare surface); repeatable",
+    )
     g = p.add_argument_group("camera and look")
     g.add_argument("--azimuth", type=float, default=30.0, help="camera azimuth in degrees about the up axis")
     g.add_argument("--elevation", type=float, default=20.0, help="camera elevation in degrees")
@@ -191,6 +203,8 @@ def spec_from_args(args) -> dict:
     if args.up:
         surface["up"] = _vec(args.up, "--up")
     layers = []
+    if getattr(args, "image", None):
+        layers.append({"type": "image", "image": args.image, "uv": args.image_uv, "opacity": args.image_opacity})
     if args.scalars:
         layers.append(
             {
@@ -246,6 +260,7 @@ def spec_from_args(args) -> dict:
         if args.orient:
             d["orient"] = _vec(args.orient, "--orient") if "," in args.orient else args.orient
         layers.append(d)
+    lenses = [_lens(text, layers) for text in getattr(args, "lens", [])]
     camera = {"azimuth": args.azimuth, "elevation": args.elevation, "fov": args.fov, "zoom": args.zoom}
     if args.position:
         camera["position"] = _vec(args.position, "--position")
@@ -260,7 +275,33 @@ def spec_from_args(args) -> dict:
         "legend": bool(getattr(args, "legend", False)),
     }
     strip = lambda m: {k: v for k, v in m.items() if v is not None}  # noqa: E731 - None means "the default"
-    return {"surface": surface, "layers": [strip(L) for L in layers], "camera": camera, "render": render}
+    out = {"surface": surface, "layers": [strip(L) for L in layers], "camera": camera, "render": render}
+    if lenses:
+        out["lenses"] = lenses
+    return out
+
+
+_LENS_KINDS = {"image": "image", "colormap": "colormap", "decals": "decals"}
+
+
+def _lens(text: str, layers: list) -> dict:
+    """``--lens X,Y,R[:KINDS]`` as a lens spec showing the layers of those kinds."""
+    where, _, kinds = text.partition(":")
+    try:
+        x, y, r = (float(v) for v in where.split(","))
+    except ValueError:
+        raise DecalmapsError(f"--lens: expected X,Y,R[:LAYERS], got {text!r}") from None
+    shown = []
+    for kind in filter(None, kinds.split(",")):
+        if kind not in _LENS_KINDS:
+            raise DecalmapsError(f"--lens: unknown layer {kind!r} (one of {', '.join(_LENS_KINDS)})")
+        idx = [i for i, L in enumerate(layers) if L["type"] == _LENS_KINDS[kind]]
+        if not idx:
+            raise DecalmapsError(
+                f"--lens: no {kind} layer to show (give --{'scalars' if kind == 'colormap' else kind})"
+            )
+        shown += idx
+    return {"center": [x, y], "radius": r, "layers": shown}
 
 
 #: spec fields whose option is not --<field>

@@ -18,9 +18,10 @@ from ..decals.decalmap import DecalMap
 from ..decals.placement import STRATEGIES
 from .camera import Camera
 from .interaction import ZoomLaw
-from .layers import ColormapLayer, DecalLayer, Halo, PointLayer
-from .scene import Lighting, Scene
-from .spec import ColormapSpec, DecalSpec, LatLonSpec, SceneSpec, ZoomSpec
+from .layers import ColormapLayer, DecalLayer, Halo, ImageLayer, LabelLayer, PointLayer
+from .lens import Lens
+from .scene import Lighting, Part, Scene, union_extent
+from .spec import ColormapSpec, DecalSpec, ImageSpec, LabelSpec, LatLonSpec, PointSpec, SceneSpec, ZoomSpec
 
 __all__ = ["build", "read_array"]
 
@@ -84,8 +85,31 @@ def _is_number(text: str) -> bool:
     return True
 
 
+def read_strings(source, root: Path, *, field: str = "texts") -> list[str]:
+    """Strings from a spec value: an inline list, or ``FILE.csv:COLUMN`` relative to ``root``."""
+    if not isinstance(source, str):
+        return list(source)
+    import csv
+
+    name, _, column = source.partition(":")
+    path = Path(name) if Path(name).is_absolute() else root / name
+    if path.suffix.lower() != ".csv" or not column:
+        raise DecalmapsError(f"{field}: give a list of strings or FILE.csv:COLUMN, got {source!r}")
+    try:
+        with open(path, newline="", encoding="utf-8") as fh:
+            rows = list(csv.DictReader(fh))
+    except (OSError, UnicodeDecodeError, csv.Error) as exc:
+        raise DecalmapsError(f"{field}: cannot read {path} as UTF-8 CSV ({exc})") from None
+    if not rows or column not in rows[0]:
+        raise DecalmapsError(f"{field}: {path} has no column {column!r}")
+    return [r[column] for r in rows]
+
+
 def _surface(spec: SceneSpec, root: Path):
-    s = spec.surface
+    return _surface_of(spec.surface, root, "surface")
+
+
+def _surface_of(s, root: Path, where: str):
     if s.file is not None:
         f = Path(s.file)
         surf = read_mesh(f if f.is_absolute() else root / f, progress=True)
@@ -95,13 +119,13 @@ def _surface(spec: SceneSpec, root: Path):
         surf = shapes.icosphere(subdivisions=5)
     else:
         surf = shapes.plane()
-    pd = {k: read_array(v, root, surface=surf, field=f"surface.point_data.{k}") for k, v in s.point_data.items()}
-    cd = {k: read_array(v, root, surface=surf, field=f"surface.cell_data.{k}") for k, v in s.cell_data.items()}
+    pd = {k: read_array(v, root, surface=surf, field=f"{where}.point_data.{k}") for k, v in s.point_data.items()}
+    cd = {k: read_array(v, root, surface=surf, field=f"{where}.cell_data.{k}") for k, v in s.cell_data.items()}
     if pd or cd:
         try:
             surf = surf.with_data(point_data=pd or None, cell_data=cd or None)
         except DecalmapsError as exc:
-            raise DecalmapsError(f"surface: {exc}") from None
+            raise DecalmapsError(f"{where}: {exc}") from None
     if s.up is not None:
         surf = surf.with_up(s.up)
     return surf
@@ -165,24 +189,109 @@ def _point_layer(L, root: Path, surf, field: str) -> PointLayer:
     return PointLayer(where, zoom=_zoom(L.zoom), times=times, **kw)
 
 
+def _image_layer(L: ImageSpec, root: Path, surf, field: str) -> ImageLayer:
+    image = L.image if Path(L.image).is_absolute() else str(root / L.image)
+    uv = L.uv if L.uv == "latlon" else read_array(L.uv, root, field=f"{field}.uv")
+    return ImageLayer(image, uv=uv, center=L.center, opacity=L.opacity, visible=L.visible)
+
+
+def _label_layer(L: LabelSpec, root: Path, surf, field: str) -> LabelLayer:
+    if L.points is not None:
+        at = read_array(L.points, root, field=f"{field}.points")
+    elif L.lat is not None and L.lon is not None:
+        at = {
+            "lat": read_array(L.lat, root, field=f"{field}.lat"),
+            "lon": read_array(L.lon, root, field=f"{field}.lon"),
+        }
+    else:
+        raise DecalmapsError("give points, or lat and lon")
+    halo = (True if L.halo else None) if isinstance(L.halo, bool) else Halo(**L.halo.model_dump())
+    priority = None if L.priority is None else read_array(L.priority, root, field=f"{field}.priority")
+    kw = L.model_dump(exclude={"type", "texts", "points", "lat", "lon", "halo", "zoom", "priority"})
+    return LabelLayer(
+        read_strings(L.texts, root, field=f"{field}.texts"),
+        at=at,
+        halo=halo,
+        zoom=_zoom(L.zoom),
+        priority=priority,
+        **kw,
+    )
+
+
+def _layer(L, root: Path, surf, field: str):
+    if isinstance(L, ColormapSpec):
+        return ColormapLayer(**L.model_dump(exclude={"type"}))
+    if isinstance(L, DecalSpec):
+        return _decal_layer(L, root, surf, field)
+    if isinstance(L, PointSpec):
+        return _point_layer(L, root, surf, field)
+    if isinstance(L, ImageSpec):
+        return _image_layer(L, root, surf, field)
+    return _label_layer(L, root, surf, field)
+
+
+def _layers(specs, root: Path, surf, where: str, source: str) -> list:
+    layers = []
+    for i, L in enumerate(specs):
+        field = f"{where}.{i}"
+        try:
+            layers.append(_layer(L, root, surf, field))
+        except DecalmapsError as exc:
+            raise DecalmapsError(f"{source}: {field}: {exc}") from None
+    return layers
+
+
+def _parts(spec: SceneSpec, root: Path, source: str) -> list:
+    from ..core.shapes import tube
+
+    parts = []
+    for i, P in enumerate(spec.parts):
+        where = f"parts.{i}"
+        try:
+            if P.tube is not None:
+                path = read_array(P.tube.path, root, field=f"{where}.tube.path")
+                surf = tube(path, radius=P.tube.radius, sides=P.tube.sides)
+            else:
+                surf = _surface_of(P.surface, root, f"{where}.surface")
+        except DecalmapsError as exc:
+            raise DecalmapsError(f"{source}: {exc}") from None
+        layers = _layers(P.layers, root, surf, f"{where}.layers", source)
+        parts.append(Part(surf, layers=layers, surface_color=P.surface_color))
+    return parts
+
+
+def _lenses(spec: SceneSpec, root: Path, surf, layers: list, source: str) -> list:
+    lenses = []
+    for i, S in enumerate(spec.lenses):
+        shown = []
+        for j, L in enumerate(S.layers):
+            if isinstance(L, int):
+                shown.append(layers[L])
+            else:
+                shown += _layers([L], root, surf, f"lenses.{i}.layers.{j}", source)
+        try:
+            lenses.append(
+                Lens(
+                    S.center, S.radius, layers=shown, border=S.border, outline=S.outline, outline_width=S.outline_width
+                )
+            )
+        except DecalmapsError as exc:
+            raise DecalmapsError(f"{source}: lenses.{i}: {exc}") from None
+    return lenses
+
+
 def build(spec: SceneSpec, root: Path, *, source: str = "spec") -> Scene:
     """The scene of ``spec``, arrays and files relative to ``root``."""
     surf = _surface(spec, root)
-    layers = []
-    for i, L in enumerate(spec.layers):
-        field = f"layers.{i}"
-        try:
-            if isinstance(L, ColormapSpec):
-                layers.append(ColormapLayer(**L.model_dump(exclude={"type"})))
-            elif isinstance(L, DecalSpec):
-                layers.append(_decal_layer(L, root, surf, field))
-            else:
-                layers.append(_point_layer(L, root, surf, field))
-        except DecalmapsError as exc:
-            raise DecalmapsError(f"{source}: {field}: {exc}") from None
+    layers = _layers(spec.layers, root, surf, "layers", source)
+    parts = _parts(spec, root, source)
+    lenses = _lenses(spec, root, surf, layers, source)
     r, c = spec.render, spec.camera
+    extent = union_extent([surf] + [p.surface for p in parts]) if parts else surf
     try:
-        cam = Camera.fit(surf, azimuth=c.azimuth, elevation=c.elevation, fov=c.fov, up=c.up, aspect=r.width / r.height)
+        cam = Camera.fit(
+            extent, azimuth=c.azimuth, elevation=c.elevation, fov=c.fov, up=c.up, aspect=r.width / r.height
+        )
         if c.position is not None or c.target is not None:
             cam = Camera(
                 position=cam.position if c.position is None else c.position,
@@ -195,5 +304,12 @@ def build(spec: SceneSpec, root: Path, *, source: str = "spec") -> Scene:
         raise DecalmapsError(f"{source}: camera: {exc}") from None
     lighting = r.lighting if isinstance(r.lighting, bool) else Lighting(**r.lighting.model_dump())
     return Scene(
-        surf, layers=layers, camera=cam, lighting=lighting, background=r.background, surface_color=r.surface_color
+        surf,
+        layers=layers,
+        parts=parts,
+        lenses=lenses,
+        camera=cam,
+        lighting=lighting,
+        background=r.background,
+        surface_color=r.surface_color,
     )

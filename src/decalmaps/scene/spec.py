@@ -161,6 +161,39 @@ class PointSpec(_Strict):
     visible: bool = True
 
 
+class ImageSpec(_Strict):
+    type: Literal["image"]
+    image: str
+    uv: str = "latlon"  # "latlon", or an (n_vertices, 2) array source (FILE.npy)
+    center: Vec3 = (0.0, 0.0, 0.0)
+    opacity: float = Field(1.0, ge=0, le=1)
+    visible: bool = True
+
+
+class LabelSpec(_Strict):
+    type: Literal["labels"]
+    texts: Union[list[str], str]  # inline, or "FILE.csv:COLUMN"
+    points: Optional[ArraySource] = None
+    lat: Optional[ArraySource] = None
+    lon: Optional[ArraySource] = None
+    size: Optional[float] = Field(None, gt=0)
+    color: str = "black"
+    opacity: float = Field(1.0, ge=0, le=1)
+    priority: Optional[ArraySource] = None
+    declutter: bool = True
+    halo: Union[bool, HaloSpec] = True
+    zoom: Optional[Union[float, ZoomSpec]] = 1.0
+    max_distance: Optional[float] = Field(None, gt=0)
+    glyph_size: int = Field(64, ge=8, le=512)
+    visible: bool = True
+
+
+class TubeSpec(_Strict):
+    path: ArraySource  # (n, 3) points
+    radius: float = Field(gt=0)
+    sides: int = Field(16, ge=3)
+
+
 class CameraSpec(_Strict):
     azimuth: float = 30.0
     elevation: float = Field(20.0, ge=-89, le=89)
@@ -188,7 +221,26 @@ class RenderSpec(_Strict):
     legend: bool = False
 
 
-LayerSpec = Annotated[Union[ColormapSpec, DecalSpec, PointSpec], Field(discriminator="type")]
+LayerSpec = Annotated[Union[ColormapSpec, DecalSpec, PointSpec, ImageSpec, LabelSpec], Field(discriminator="type")]
+
+
+class PartSpec(_Strict):
+    """One more surface: a mesh or shape (``surface``) or a tube around a path (``tube``)."""
+
+    surface: Optional[SurfaceSpec] = None
+    tube: Optional[TubeSpec] = None
+    layers: list[LayerSpec] = Field(default_factory=list)
+    surface_color: str = "lightgray"
+
+
+class LensSpec(_Strict):
+    center: Pair
+    radius: float = Field(gt=0)
+    border: float = Field(3.0, ge=0)
+    outline: Optional[str] = "white"
+    outline_width: float = Field(1.5, ge=0)
+    # what the lens shows: indices of the scene's layers (the same layers), or layers of its own
+    layers: list[Union[int, LayerSpec]] = Field(default_factory=list)
 
 
 class SceneSpec(_Strict):
@@ -196,6 +248,8 @@ class SceneSpec(_Strict):
 
     surface: SurfaceSpec
     layers: list[LayerSpec] = Field(default_factory=list)
+    parts: list[PartSpec] = Field(default_factory=list)
+    lenses: list[LensSpec] = Field(default_factory=list)
     camera: CameraSpec = Field(default_factory=CameraSpec)
     render: RenderSpec = Field(default_factory=RenderSpec)
 
@@ -212,6 +266,8 @@ _TAGS = (
     "HaloSpec",
     "bool",
     "LightingSpec",
+    "int",
+    "list[str]",
 )
 
 
@@ -219,8 +275,11 @@ def _explain(exc: ValidationError, source: str) -> str:
     lines = []
     for err in exc.errors():
         raw = list(err["loc"])
-        if len(raw) > 2 and raw[0] == "layers" and raw[2] in ("colormap", "decals", "points"):
-            del raw[2]  # the discriminator's tag, not a field (a field may share its name: decals)
+        tags = ("colormap", "decals", "points", "image", "labels")
+        for i in range(len(raw) - 2):  # the discriminator's tag, not a field (a field may share its name: decals)
+            if raw[i] == "layers" and isinstance(raw[i + 1], int) and raw[i + 2] in tags:
+                del raw[i + 2]
+                break
         err = dict(err, loc=tuple(raw))
         loc = [
             str(x)
@@ -241,6 +300,17 @@ def parse_spec(data: dict, *, source: str = "spec") -> SceneSpec:
         raise DecalmapsError(_explain(exc, source)) from None
     if (spec.surface.file is None) == (spec.surface.shape is None):
         raise DecalmapsError(f"{source}: surface: give exactly one of file or shape")
+    for i, part in enumerate(spec.parts):
+        if (part.surface is None) == (part.tube is None):
+            raise DecalmapsError(f"{source}: parts.{i}: give exactly one of surface or tube")
+        if part.surface is not None and (part.surface.file is None) == (part.surface.shape is None):
+            raise DecalmapsError(f"{source}: parts.{i}.surface: give exactly one of file or shape")
+    for i, lens in enumerate(spec.lenses):
+        for j, L in enumerate(lens.layers):
+            if isinstance(L, int) and not 0 <= L < len(spec.layers):
+                raise DecalmapsError(
+                    f"{source}: lenses.{i}.layers.{j}: layer index {L} is not one of the scene's {len(spec.layers)} layers"
+                )
     return spec
 
 
