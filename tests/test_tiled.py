@@ -113,3 +113,14 @@ def test_direct_picks_its_form_by_overdraw(ctx, seed):
         assert res.form == form, (n, radius, res.overdraw)
         want = r.render(_scene(seed, "isophotic", False, form, n=n, radius=radius)).astype(int)
         assert np.array_equal(got, want)
+
+
+def test_a_layer_drawn_twice_in_a_frame_fills_its_lists_twice_alike(ctx, seed):
+    """The same tiled layer outside and inside a lens: both draws equal the raster form's."""
+    r = Renderer(width=160, height=128, context=ctx, edge_aa=False)
+    images = {}
+    for m in ("raster", "tiled"):
+        scene = _scene(seed, "euclidean", False, m, n=300)
+        scene.lenses = [dm.Lens((80, 64), 40, layers=[scene.layers[1]])]
+        images[m] = r.render(scene).astype(int)
+    assert np.abs(images["raster"] - images["tiled"]).max() <= 2

@@ -23,9 +23,10 @@ from .decals.decalmap import DecalMap
 from .decals.decalset import DecalSet, Samples
 from .scene.camera import Camera
 from .scene.interaction import OrbitController, ZoomLaw
-from .scene.layers import ColormapLayer, DecalLayer, Halo, PointLayer
+from .scene.layers import ColormapLayer, DecalLayer, Halo, ImageLayer, LabelLayer, PointLayer
+from .scene.lens import Lens
 from .scene.scene import FRONTENDS as _FRONTENDS
-from .scene.scene import Lighting, Scene
+from .scene.scene import Lighting, Part, Scene
 from .scene.spec import SceneSpec, build_scene, load_spec
 from .scene.timeline import Timeline
 
@@ -42,9 +43,13 @@ __all__ = [
     "DecalSet",
     "DecalmapsError",
     "Halo",
+    "ImageLayer",
+    "LabelLayer",
+    "Lens",
     "Lighting",
     "NoGPUError",
     "OrbitController",
+    "Part",
     "PointLayer",
     "RenderContext",
     "Renderer",

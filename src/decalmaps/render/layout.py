@@ -52,6 +52,8 @@ STRUCTS: dict[str, np.dtype] = {
     # tiled direct method: grid = tiles across, tiles down, tile size (pixels), decals;
     # size = width, height, entry capacity, tiles
     "Bins": np.dtype([("grid", _VEC4U), ("size", _VEC4U)]),
+    "LensParams": np.dtype([("circle", _VEC4F), ("outline", _VEC4F), ("values", _VEC4F)]),  # cx, cy, r, border
+    "ImageParams": np.dtype([("center_opacity", _VEC4F), ("flags", _VEC4U)]),  # globe centre (world), opacity; mode
 }
 
 _WGSL_FIELD = {((4,), "f"): "vec4<f32>", ((4,), "u"): "vec4<u32>", ((4, 4), "f"): "mat4x4<f32>"}
@@ -113,6 +115,7 @@ class Binding:
 
     name: str
     type: str
+    filterable: bool = False  # a float texture sampled with filtering (not read by textureLoad)
 
     @property
     def kind(self) -> str:
@@ -124,6 +127,8 @@ class Binding:
             return "storage_rw"
         if self.name.startswith("smp_"):
             return "sampler"
+        if self.filterable:
+            return "tex_filter"
         return {
             "texture_2d<f32>": "tex_f",
             "texture_2d<u32>": "tex_u",
@@ -195,6 +200,19 @@ PIPELINES: dict[str, Pipeline] = {
         ("position", "normal", "face", "albedo", "shading"),
         depth="write",
     ),
+    # a part of a scene of several, drawn where its depth equals the depth of all parts
+    "gbuffer_front": Pipeline(
+        (
+            _CAMERA,
+            B("u_surface", "SurfaceParams"),
+            B("sb_positions", "array<vec4<f32>>"),
+            B("sb_normals", "array<vec4<f32>>"),
+            B("sb_faces", "array<u32>"),
+        ),
+        ("position", "normal", "face", "albedo", "shading"),
+        depth="test",
+        shader="gbuffer.wgsl",
+    ),
     "colormap": Pipeline(
         (
             B("u_cmap", "ColormapParams"),
@@ -211,7 +229,7 @@ PIPELINES: dict[str, Pipeline] = {
     "decal_floor": Pipeline(_DECAL, ("albedo",), blend=True, depth="test"),  # benchmarks: the raster floor
     **{
         f"bin_{step}": Pipeline(_BINS, shader="decal_bin.wgsl", compute=f"{step}_main")
-        for step in ("count", "scan", "fill", "sort")
+        for step in ("count", "scan", "reset", "fill", "sort")
     },
     "decal_tiled": Pipeline(
         _DECAL + (B("u_bins", "Bins"), B("sb_offsets", "array<u32>"), B("sb_entries", "array<u32>")),
@@ -245,6 +263,20 @@ PIPELINES: dict[str, Pipeline] = {
     "points": Pipeline(
         (_CAMERA, B("u_points", "PointParams"), B("sb_points", "array<Point>")), ("albedo",), blend=True, depth="test"
     ),
+    "image": Pipeline(
+        (
+            B("u_image", "ImageParams"),
+            B("t_face", "texture_2d<u32>"),
+            B("t_position", "texture_2d<f32>"),
+            B("sb_faces", "array<u32>"),
+            B("sb_uv", "array<vec2<f32>>"),
+            B("t_image", "texture_2d<f32>", filterable=True),
+            B("smp_image", "sampler"),
+        ),
+        ("albedo",),
+        blend=True,
+    ),
+    "lens": Pipeline((B("u_lens", "LensParams"), B("t_lens", "texture_2d<f32>")), ("output",), blend=True),
     "blit": Pipeline(
         (B("t_frame", "texture_2d<f32>"), B("t_overlay", "texture_2d<f32>"), B("u_blit", "BlitParams")), ("present",)
     ),

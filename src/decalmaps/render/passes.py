@@ -10,17 +10,20 @@ from __future__ import annotations
 import numpy as np
 
 from ..scene.camera import Camera
-from ..scene.layers import ColormapLayer, DecalLayer, PointLayer
+from ..scene.layers import ColormapLayer, DecalLayer, ImageLayer, LabelLayer, PointLayer
 from . import gpu
 
 __all__ = ["encode_gbuffer", "encode_shade", "LAYER_PASSES", "zoom_scale", "direct_form"]
 
 
 def _pass(r, enc, target: str, *, depth: bool = False):
-    return enc.begin_render_pass(
+    rp = enc.begin_render_pass(
         color_attachments=[gpu.attachment(r.targets.views[target], load=True)],
         depth_stencil_attachment={"view": r.targets.views["depth"], "depth_read_only": True} if depth else None,
     )
+    if r.scissor is not None:  # a lens draws its layers only where it shows them
+        rp.set_scissor_rect(*r.scissor)
+    return rp
 
 
 def _draw(rp, pipeline, bind_group, vertices, instances=1):
@@ -30,25 +33,38 @@ def _draw(rp, pipeline, bind_group, vertices, instances=1):
     rp.end()
 
 
-def encode_gbuffer(r, enc, sres) -> None:
+def encode_gbuffer(r, enc, sres, *, load_depth: bool = False, front: bool = False) -> None:
+    """The surface into the G-buffer. Several parts: first each part's depth (``load_depth``
+    after the first), then each part with ``front``, which keeps the depth and draws only where
+    the part's depth equals it, i.e. where the part is in front of every other."""
     v = r.targets.views
+    depth = {"view": v["depth"], "depth_clear_value": 1.0, "depth_load_op": "clear", "depth_store_op": "store"}
+    if load_depth or front:
+        depth["depth_load_op"] = "load"
     rp = enc.begin_render_pass(
         color_attachments=[gpu.attachment(v[k]) for k in ("position", "normal", "face", "albedo", "shading")],
-        depth_stencil_attachment={
-            "view": v["depth"],
-            "depth_clear_value": 1.0,
-            "depth_load_op": "clear",
-            "depth_store_op": "store",
-        },
+        depth_stencil_attachment=depth,
     )
-    _draw(rp, r.pipeline("gbuffer"), sres.bind_group, 3 * sres.n_faces)
+    _draw(rp, r.pipeline("gbuffer_front" if front else "gbuffer"), sres.bind_group, 3 * sres.n_faces)
 
 
-def encode_shade(r, enc) -> None:
-    """Light the albedo into ``lit``, then anti-alias its geometric edges into ``output``
-    (a copy where ``Renderer.edge_aa`` is off)."""
-    rp = enc.begin_render_pass(color_attachments=[gpu.attachment(r.targets.views["lit"])])
-    _draw(rp, r.pipeline("shade"), r.shade_bind_group, 3)
+def encode_shade(r, enc, *, over: bool = False, view=None) -> None:
+    """Light the albedo into the output; ``over`` keeps the output where no surface is drawn
+    (later parts). Into another ``view`` (a lens's): cleared transparent, then the surface only."""
+    load = over and view is None
+    rp = enc.begin_render_pass(color_attachments=[gpu.attachment(view or r.targets.views["output"], load=load)])
+    _draw(rp, r.pipeline("shade"), r.shade_over_bind_group if over or view is not None else r.shade_bind_group, 3)
+
+
+def encode_edge_aa(r, enc) -> None:
+    """Anti-alias the frame's geometric edges (``Renderer.edge_aa``): the output, as every part
+    and lens left it, is copied to ``lit`` and filtered back into the output at the silhouettes
+    and creases of the G-buffer's surface (the scene's own, drawn last)."""
+    if not r.edge_aa:
+        return
+    t = r.targets.textures
+    size = (r.targets.width, r.targets.height, 1)
+    enc.copy_texture_to_texture({"texture": t["output"]}, {"texture": t["lit"]}, size)
     rp = enc.begin_render_pass(color_attachments=[gpu.attachment(r.targets.views["output"])])
     _draw(rp, r.pipeline("edge_aa"), r.edge_bind_group, 3)
 
@@ -106,8 +122,9 @@ def update_decal_params(r, layer, res, cam, scene) -> None:
         gpu.write(r.device, res.uniform, params)
 
 
-def encode_direct(r, enc, res, *, pipeline="decal_direct", target="albedo") -> None:
-    _draw(_pass(r, enc, target, depth=True), r.pipeline(pipeline), res.bind_group, 6, res.n)
+def encode_direct(r, enc, res, *, pipeline="decal_direct", target="albedo", count=None) -> None:
+    """``count``: draw the first ``count`` decals of the buffer (labels upload the visible ones)."""
+    _draw(_pass(r, enc, target, depth=True), r.pipeline(pipeline), res.bind_group, 6, res.n if count is None else count)
 
 
 def _encode_debug_view(r, enc, layer, desc, res, scene) -> None:
@@ -184,7 +201,8 @@ def _encode_decals(r, enc, layer, desc, res, cam, scene) -> None:
         _encode_direct_form(r, enc, layer, res, cam, scene)
 
 
-#: layer class -> (resource class name, pass function)
+#: layer class -> (resource class or its name in resources.py, pass function); the most derived
+#: class of a layer's type that is listed here draws it
 LAYER_PASSES = {
     ColormapLayer: ("ColormapResources", _encode_colormap),
     PointLayer: ("PointResources", _encode_points),
@@ -192,12 +210,24 @@ LAYER_PASSES = {
 }
 
 
-def shade_record(scene) -> np.ndarray:
+def _register_new_kinds() -> None:
+    # the kinds kept in modules of their own (they use _pass / _draw above)
+    from .image_pass import ImageResources, encode_image
+    from .label_pass import LabelResources, encode_labels
+
+    LAYER_PASSES[ImageLayer] = (ImageResources, encode_image)
+    LAYER_PASSES[LabelLayer] = (LabelResources, encode_labels)
+
+
+_register_new_kinds()
+
+
+def shade_record(scene, *, over: bool = False) -> np.ndarray:
     from .layout import record
 
     u = record("ShadeParams")
     lt = scene.lighting
     u["light"] = [lt.ambient, lt.diffuse, lt.specular, lt.shininess]
     u["background"] = scene.background
-    u["flags"] = [int(lt.enabled), 0, 0, 0]
+    u["flags"] = [int(lt.enabled), int(over), 0, 0]
     return u

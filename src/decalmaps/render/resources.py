@@ -60,10 +60,11 @@ def _destroy(*objs):
 # ---------------------------------------------------------------------- arrays, before any GPU
 # What the build functions upload, as plain numpy: the renderer and the web export
 # (app/export.py) fill their buffers from the same arrays.
-def surface_arrays(surface):
+def surface_arrays(surface, frame=None):
     """(origin, scale, positions (n, 4) f4, normals (n, 4) f4, faces u4): the surface in the GPU's
-    world frame, world = (surface coordinates - origin) / scale."""
-    origin, scale = surface.center, surface.radius
+    world frame, world = (surface coordinates - origin) / scale; ``frame`` (origin, scale) is
+    shared by several surfaces in one scene, else the surface's own centre and radius."""
+    origin, scale = (surface.center, surface.radius) if frame is None else (np.asarray(frame[0]), float(frame[1]))
     if not (np.isfinite(scale) and scale > 0):
         raise DecalmapsError(f"the surface has no extent to draw (bounding radius {scale})")
     pos = np.ones((surface.n_vertices, 4), np.float32)
@@ -138,7 +139,9 @@ class Targets:
             name: device.create_texture(
                 size=(width, height, 1),
                 format=FORMATS[name],
-                usage=gpu.TEX_TARGET | (0 if name in ("shading", "depth") else copy),
+                usage=gpu.TEX_TARGET
+                | (0 if name in ("shading", "depth") else copy)
+                | (wgpu.TextureUsage.COPY_DST if name == "lit" else 0),  # the edge AA's copy of the frame
             )
             for name in ("position", "normal", "face", "albedo", "shading", "depth", "lit", "output")
         }
@@ -163,9 +166,11 @@ class SurfaceResources:
     bind_group: object = None
 
     @classmethod
-    def build(cls, renderer, surface) -> "SurfaceResources":
+    def build(cls, renderer, surface, *, frame=None) -> "SurfaceResources":
+        """``frame``: (origin, scale) of the GPU world shared by a scene's parts; the surface's own
+        centre and bounding radius by default."""
         device = renderer.device
-        origin, scale, pos, nrm, faces = surface_arrays(surface)
+        origin, scale, pos, nrm, faces = surface_arrays(surface, frame)
         res = cls(
             surface,
             origin,
@@ -185,6 +190,11 @@ class SurfaceResources:
             sb_faces=res.faces,
         )
         return res
+
+    def in_frame(self, frame) -> bool:
+        """Whether these resources use ``frame`` (None: the surface's own)."""
+        origin, scale = (self.surface.center, self.surface.radius) if frame is None else frame
+        return bool(np.array_equal(self.origin, origin) and self.scale == scale)
 
     def to_gpu(self, points) -> np.ndarray:
         """Surface coordinates -> the GPU's world frame."""

@@ -7,7 +7,7 @@ tiled form does what game engines' clustered decals do:
 1. ``bin_count`` / ``bin_scan`` (compute): per tile of ``TILE`` x ``TILE`` pixels, how many decals'
    screen bounds touch it, and each tile's offset in one entry list. The total is read back
    (4 bytes) to size that list before it is filled;
-2. ``bin_fill`` / ``bin_sort`` (compute): the decal ids of each tile, sorted front-most first in
+2. ``bin_reset`` / ``bin_fill`` / ``bin_sort`` (compute, in the frame's command buffer): the decal ids of each tile, sorted front-most first in
    draw order (descending id; the CPU has sorted the records by ``order``);
 3. ``decal_tiled`` (one full-screen pass): each pixel walks its tile's list, tests the exact
    sphere mask, evaluates the decals that hold, and stops once covered
@@ -113,6 +113,8 @@ class TileBins:
     def encode(self, renderer, enc, res, target_view) -> None:
         cp = enc.begin_compute_pass()
         cp.set_bind_group(0, self.bin_group)
+        cp.set_pipeline(renderer.pipeline("bin_reset"))
+        cp.dispatch_workgroups(*_groups(-(-self.n_tiles // _WG)))
         cp.set_pipeline(renderer.pipeline("bin_fill"))
         cp.dispatch_workgroups(*_groups(-(-res.n // _WG)))
         cp.set_pipeline(renderer.pipeline("bin_sort"))

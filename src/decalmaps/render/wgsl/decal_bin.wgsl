@@ -3,6 +3,8 @@
 // count_main - each decal adds 1 to the counter of every tile its sphere's screen bounds touch;
 // scan_main  - one workgroup turns the counts into each tile's offset in the entry list (and
 //              the total, read back by the CPU to size that list);
+// reset_main - each tile's write cursor to its offset, in the frame's own command buffer (so a
+//              layer drawn twice in one frame, e.g. inside a lens too, fills its lists twice alike);
 // fill_main  - each decal writes its id into each of its tiles' ranges (in no fixed order);
 // sort_main  - one workgroup per tile sorts its range into descending id, i.e. front-most first
 //              in draw order, so the resolve pass can stop once a pixel is covered.
@@ -91,8 +93,15 @@ fn scan_main(@builtin(local_invocation_index) l: u32) {
     var run = wg_sums[l];
     for (var t = first; t < end; t = t + 1u) {
         rw_offsets[t] = run;
-        atomicStore(&rw_cursor[t], run);
         run = run + atomicLoad(&rw_counts[t]);
+    }
+}
+
+@compute @workgroup_size(64)
+fn reset_main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
+    let t = flat_id(gid, groups);
+    if (t < u_bins.size.w) {
+        atomicStore(&rw_cursor[t], rw_offsets[t]);
     }
 }
 

@@ -10,6 +10,8 @@ from .base import Layer
 from .colormap import ColormapDescription, ColormapLayer
 from .decal import DecalDescription, DecalLayer
 from .halo import Halo
+from .image import ImageDescription, ImageLayer
+from .labels import LabelDescription, LabelLayer
 from .points import PointDescription, PointLayer
 
 __all__ = [
@@ -17,8 +19,12 @@ __all__ = [
     "ColormapLayer",
     "DecalLayer",
     "PointLayer",
+    "ImageLayer",
+    "LabelLayer",
     "Halo",
     "ColormapDescription",
     "DecalDescription",
     "PointDescription",
+    "ImageDescription",
+    "LabelDescription",
 ]
