@@ -389,3 +389,11 @@ def test_normal_maps_quads_sublayers_and_debug_views(browser, serve, ctx, debug,
         pixels(page), Renderer(width=W, height=H, context=ctx).render(scene), tmp_path, "methods", tol=tol
     )
     page.close()
+
+
+def test_what_the_page_cannot_draw_is_refused_by_name(tmp_path):
+    scene = demo_scene()
+    scene.lenses = [dm.Lens((40, 40), 20)]
+    with pytest.raises(dm.DecalmapsError, match="lenses"):
+        export_html(scene, tmp_path / "x.html", width=64, height=48)
+    assert not (tmp_path / "x.html").exists()

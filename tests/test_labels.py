@@ -11,7 +11,8 @@ from gpu_helpers import POISON_SURFACE, poisoned_scene
 
 @pytest.fixture(scope="module")
 def renderer(ctx):
-    return dm.Renderer(width=256, height=128, context=ctx)
+    # exact per-pixel checks: no edge anti-aliasing (a post pass that blends silhouette pixels)
+    return dm.Renderer(width=256, height=128, context=ctx, edge_aa=False)
 
 
 def sample(texels, uv):

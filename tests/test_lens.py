@@ -10,7 +10,8 @@ from decalmaps.scene.lens import LensDrag, lens_mask
 
 @pytest.fixture(scope="module")
 def renderer(ctx):
-    return dm.Renderer(width=160, height=128, context=ctx)
+    # exact comparisons: no edge anti-aliasing (lens insides are composited after it)
+    return dm.Renderer(width=160, height=128, context=ctx, edge_aa=False)
 
 
 def globe(rng):
@@ -90,3 +91,20 @@ def test_lens_input_checks():
         dm.Lens((0, 0), 10, layers=["t"])
     with pytest.raises(dm.DecalmapsError, match="lenses\\[0\\]"):
         dm.Scene(shapes.plane(n=3), lenses=[(0, 0, 10)])
+
+
+def test_a_lens_keeps_its_place_when_supersampled(ctx, seed):
+    """Lens centre and radius are output pixels: with ssaa=2 the lens covers the same pixels."""
+    rng = np.random.default_rng(seed)
+    surf = globe(rng)
+    outside, inside = [dm.ColormapLayer("t")], [dm.ColormapLayer("t", cmap="magma")]
+    lens = dm.Lens((80.0, 64.0), 35.0, layers=inside, border=3.0, outline=None)
+    imgs = {}
+    for s in (1, 2):
+        r = dm.Renderer(width=160, height=128, context=ctx, ssaa=s, edge_aa=False)
+        imgs[s] = render(r, surf, outside, [lens])
+    y, x = np.mgrid[0:128, 0:160]
+    inner = lens_mask(x + 0.5, y + 0.5, lens.center, lens.radius - 2, 0.0) == 1
+    outer = lens_mask(x + 0.5, y + 0.5, lens.center, lens.radius + 5, 0.0) == 0
+    for region in (inner, outer):
+        assert np.median(np.abs(imgs[1] - imgs[2])[region]) <= 2

@@ -10,7 +10,8 @@ from gpu_helpers import POISON_BACKGROUND, poisoned_scene
 
 @pytest.fixture(scope="module")
 def renderer(ctx):
-    return dm.Renderer(width=160, height=128, context=ctx)
+    # exact per-pixel checks: no edge anti-aliasing (a post pass that blends silhouette pixels)
+    return dm.Renderer(width=160, height=128, context=ctx, edge_aa=False)
 
 
 def two_spheres(rng):

@@ -493,6 +493,10 @@ def build_page(scene, *, width=1280, height=1024, title="decalmaps", image=True)
     for name, v in (("width", width), ("height", height)):
         if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
             raise DecalmapsError(f"{name} must be a positive integer, got {v!r}")
+    # the page replays one surface's passes; refuse what it would silently leave out
+    for what, present in (("several surfaces (parts)", scene.parts), ("lenses", scene.lenses)):
+        if present:
+            raise DecalmapsError(f"a scene with {what} cannot be exported to a page yet (docs/export.md)")
     b = _Builder(scene, int(width), int(height))
     manifest = b.manifest(title)
     data = b.blob.bytes()

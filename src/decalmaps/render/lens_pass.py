@@ -27,7 +27,8 @@ class LensTargets:
 
     @classmethod
     def build(cls, r) -> "LensTargets":
-        tex = r.device.create_texture(size=(r.width, r.height, 1), format=FORMATS["output"], usage=gpu.TEX_TARGET)
+        size = (r.targets.width, r.targets.height, 1)  # supersampled with the frame
+        tex = r.device.create_texture(size=size, format=FORMATS["output"], usage=gpu.TEX_TARGET)
         return cls(tex, tex.create_view())
 
     def slot(self, r, i):
@@ -42,12 +43,13 @@ class LensTargets:
             buf.destroy()
 
 
-def lens_record(lens) -> np.ndarray:
+def lens_record(lens, s: int = 1) -> np.ndarray:
+    """The lens's uniform, in the pixels of a frame supersampled ``s`` times."""
     u = record("LensParams")
-    u["circle"] = [lens.center[0], lens.center[1], lens.radius, lens.border]
+    u["circle"] = [s * lens.center[0], s * lens.center[1], s * lens.radius, s * lens.border]
     if lens.outline is not None:
         u["outline"] = to_rgba(lens.outline, name="Lens outline")
-        u["values"][0] = lens.outline_width
+        u["values"][0] = s * lens.outline_width
     return u
 
 
@@ -59,6 +61,7 @@ def encode_lenses(r, enc, scene, sres, cam, *, front: bool) -> None:
         box = lens.bounds(r.width, r.height) if lens.visible else None
         if box is None:
             continue
+        box = tuple(r.ssaa * v for v in box)  # output pixels -> the frame's
         drawn = r._drawn(scene, lens.layers)
         r.scissor = box
         try:
@@ -67,7 +70,7 @@ def encode_lenses(r, enc, scene, sres, cam, *, front: bool) -> None:
             r.scissor = None
         buf, group = r._lens.slot(r, k)
         k += 1
-        gpu.write(r.device, buf, lens_record(lens))
+        gpu.write(r.device, buf, lens_record(lens, r.ssaa))
         rp = enc.begin_render_pass(color_attachments=[gpu.attachment(r.targets.views["output"], load=True)])
         rp.set_scissor_rect(*box)
         rp.set_pipeline(r.pipeline("lens"))

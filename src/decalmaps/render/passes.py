@@ -58,8 +58,8 @@ def encode_shade(r, enc, *, over: bool = False, view=None) -> None:
 
 def encode_edge_aa(r, enc) -> None:
     """Anti-alias the frame's geometric edges (``Renderer.edge_aa``): the output, as every part
-    and lens left it, is copied to ``lit`` and filtered back into the output at the silhouettes
-    and creases of the G-buffer's surface (the scene's own, drawn last)."""
+    left it, is copied to ``lit`` and filtered back into the output at the silhouettes and creases
+    of the G-buffer's surface (the scene's own, drawn last)."""
     if not r.edge_aa:
         return
     t = r.targets.textures
@@ -163,7 +163,7 @@ def direct_form(r, layer, res, cam, scene) -> str:
         return "raster"
     from .tiled_pass import overdraw
 
-    sres = r._surface_resources(scene.surface)
+    sres = r._resources_of(scene.surface)  # the frame the layer's records were built in
     eye, target = sres.to_gpu(cam.position), sres.to_gpu(cam.target)
     forward = (target - eye) / np.linalg.norm(target - eye)
     w, h = r.targets.width, r.targets.height

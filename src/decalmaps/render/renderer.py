@@ -352,11 +352,13 @@ class Renderer:
         for k, (view, r) in enumerate(parts):
             self.encode_surface(enc, view, r, self._drawn(view, view.layers), cam, front=True, over=k > 0)
         self.encode_surface(enc, scene, sres, drawn, cam, front=bool(parts), over=bool(parts))
+        # edge AA on the main frame, while the G-buffer is its own (a lens redraws it); the
+        # lenses' insides are composited after it, not anti-aliased
+        passes.encode_edge_aa(self, enc)
         if any(lens.visible for lens in scene.lenses):
             from .lens_pass import encode_lenses
 
             encode_lenses(self, enc, scene, sres, cam, front=bool(parts))
-        passes.encode_edge_aa(self, enc)
         self.device.queue.submit([enc.finish()])
         self._last = (
             scene.surface,
