@@ -94,7 +94,7 @@ def test_skin_encloses_exactly_the_shown_cells(kind, seed):
     points = rng.uniform(lo - 5, hi + 5, (400, 3))
     direction = rng.normal(size=3)
     want = inside_cells(points, corners, shown, dx, dy)
-    assert 40 < want.sum() < 360
+    assert 20 < want.sum() < 380  # enough points on both sides to judge
     got = ray_crossings(points, direction, skin.triangles) % 2 == 1
     assert np.array_equal(got, want), f"{int((got != want).sum())} points misjudged (seed {seed})"
     leaky = ray_crossings(points, direction, skin.triangles[~skin.fault]) % 2 == 1

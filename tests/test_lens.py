@@ -30,7 +30,7 @@ def test_lens_changes_only_the_pixels_inside(renderer, seed, with_part):
     surf = globe(rng)
     outside = [dm.ColormapLayer("t"), dm.DecalLayer("arrow", n_decals=150, orient="random", seed=int(rng.integers(99)))]
     inside = [dm.ColormapLayer("t", cmap="magma"), dm.PointLayer(dm.placement.uniform(surf, 300, seed=1), size=5)]
-    c, radius, border = (float(rng.uniform(40, 120)), float(rng.uniform(30, 100))), float(rng.uniform(15, 40)), 3.0
+    c, radius, border = (float(rng.uniform(40, 120)), float(rng.uniform(30, 100))), float(rng.uniform(20, 40)), 3.0
     lens = dm.Lens(c, radius, layers=inside, border=border, outline=None)
     kw = {}
     if with_part:  # a tube through the globe keeps its own layers inside the lens

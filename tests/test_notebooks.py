@@ -66,7 +66,14 @@ def execute(path, workdir, **env):
     # the kernel's own runtime folder keeps the Vulkan loader's Wayland probe quiet on headless machines
     runtime = workdir / "xdg"
     runtime.mkdir(mode=0o700, exist_ok=True)
-    client.execute(env={**os.environ, "XDG_RUNTIME_DIR": str(runtime), **env})
+    try:
+        client.execute(env={**os.environ, "XDG_RUNTIME_DIR": str(runtime), **env})
+    finally:
+        # jupyter_core keeps the asyncio loop it ran the client on and made it this thread's
+        # current loop; unset it, or the viewer tests' event loop (rendercanvas) finds it later
+        import asyncio
+
+        asyncio.set_event_loop(None)
     return nb
 
 
