@@ -208,7 +208,10 @@ def reservoir_scene(*, step: int = 10, close: bool = True) -> Scene:
                 arrow, centers=second, orient="water", tint=water_tint, scale="water_log", opacity="water_log", **flow
             ),
         ],
-        camera=Camera.fit(field, azimuth=-75, elevation=50, fov=30, margin=0.62),
+        # from the side where the upthrown block hides the fault's gap: where the throw exceeds
+        # the reservoir's thickness the two blocks do not touch, and from the other side one
+        # looks through that (real) gap as if through a crack (docs/reservoir.md)
+        camera=Camera.fit(field, azimuth=105, elevation=50, fov=30, margin=0.62),
         lighting=Lighting(ambient=0.35, diffuse=0.65, specular=0.15),
     )
     if close:
