@@ -115,6 +115,20 @@ def _pipeline(name: str) -> dict:
     }
 
 
+def _fullscreen(pass_id, pipeline, target, bindings) -> dict:
+    """A full-screen pass of the page's pass list (three vertices, no depth, target cleared)."""
+    return {
+        "id": pass_id,
+        "pipeline": pipeline,
+        "targets": [target],
+        "clear": True,
+        "depth": None,
+        "vertices": 3,
+        "instances": 1,
+        "bindings": bindings,
+    }
+
+
 class _Builder:
     """Turns a scene (every step of its timeline) into the manifest and the blob."""
 
@@ -170,15 +184,11 @@ class _Builder:
                 "sb_faces": {"buffer": self.faces},
             },
         }
-        shade = {
-            "id": f"{tag}:shade",
-            "pipeline": "shade",
-            "targets": ["lit"],
-            "clear": True,
-            "depth": None,
-            "vertices": 3,
-            "instances": 1,
-            "bindings": {
+        shade = _fullscreen(
+            f"{tag}:shade",
+            "shade",
+            "lit",
+            {
                 "u_camera": {"camera": True},
                 "u_shade": {"buffer": self.blob.add(shade_record(scene))},
                 "t_albedo": {"target": "albedo"},
@@ -186,18 +196,14 @@ class _Builder:
                 "t_shading": {"target": "shading"},
                 "t_face": {"target": "face"},
             },
-        }
+        )
         aa = record("EdgeParams")
         aa["flags"][0] = 1
-        edge = {
-            "id": f"{tag}:edge_aa",
-            "pipeline": "edge_aa",
-            "targets": ["output"],
-            "clear": True,
-            "depth": None,
-            "vertices": 3,
-            "instances": 1,
-            "bindings": {
+        edge = _fullscreen(
+            f"{tag}:edge_aa",
+            "edge_aa",
+            "output",
+            {
                 "u_camera": {"camera": True},
                 "u_aa": {"buffer": self.blob.add(aa)},
                 "t_lit": {"target": "lit"},
@@ -205,7 +211,7 @@ class _Builder:
                 "t_normal": {"target": "normal"},
                 "t_face": {"target": "face"},
             },
-        }
+        )
         return gbuffer, shade, edge
 
     def colormap(self, layer, surface, tag):

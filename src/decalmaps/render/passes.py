@@ -56,17 +56,40 @@ def encode_shade(r, enc, *, over: bool = False, view=None) -> None:
     _draw(rp, r.pipeline("shade"), r.shade_over_bind_group if over or view is not None else r.shade_bind_group, 3)
 
 
-def encode_edge_aa(r, enc) -> None:
-    """Anti-alias the frame's geometric edges (``Renderer.edge_aa``): the output, as every part
-    left it, is copied to ``lit`` and filtered back into the output at the silhouettes and creases
-    of the G-buffer's surface (the scene's own, drawn last)."""
-    if not r.edge_aa:
+def screen_rect(r, sres, camera_record) -> tuple[int, int, int, int] | None:
+    """The pixel rectangle (x, y, w, h) of the frame that a surface's bounding box covers (with a
+    margin of two pixels), or None where it covers none."""
+    if sres.bbox is None:
+        v = sres.surface.vertices
+        sres.bbox = sres.to_gpu(np.array([v.min(axis=0), v.max(axis=0)]))
+    lo, hi = sres.bbox
+    corners = np.array([[x, y, z, 1.0] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
+    clip = corners @ camera_record["view_proj"]  # the record holds the transpose
+    w, h = r.targets.width, r.targets.height
+    if np.any(clip[:, 3] <= 1e-9):
+        return 0, 0, w, h  # the box reaches behind the eye
+    ndc = clip[:, :2] / clip[:, 3:]
+    x0, x1 = (np.array([ndc[:, 0].min(), ndc[:, 0].max()]) + 1) * 0.5 * w
+    y0, y1 = (1 - np.array([ndc[:, 1].max(), ndc[:, 1].min()])) * 0.5 * h
+    x0, y0 = max(int(np.floor(x0)) - 2, 0), max(int(np.floor(y0)) - 2, 0)
+    x1, y1 = min(int(np.ceil(x1)) + 2, w), min(int(np.ceil(y1)) + 2, h)
+    return (x0, y0, x1 - x0, y1 - y0) if x1 > x0 and y1 > y0 else None
+
+
+def encode_edge_aa(r, enc, rect) -> None:
+    """Anti-alias the frame's geometric edges (``Renderer.edge_aa``) inside ``rect`` (the main
+    surface's screen rectangle, where its G-buffer can have edges): the output, as every part
+    left it, filtered into ``lit`` there, and copied back."""
+    if not r.edge_aa or rect is None:
         return
-    t = r.targets.textures
-    size = (r.targets.width, r.targets.height, 1)
-    enc.copy_texture_to_texture({"texture": t["output"]}, {"texture": t["lit"]}, size)
-    rp = enc.begin_render_pass(color_attachments=[gpu.attachment(r.targets.views["output"])])
+    rp = enc.begin_render_pass(color_attachments=[gpu.attachment(r.targets.views["lit"])])
+    rp.set_scissor_rect(*rect)
     _draw(rp, r.pipeline("edge_aa"), r.edge_bind_group, 3)
+    x, y, w, h = rect
+    t = r.targets.textures
+    enc.copy_texture_to_texture(
+        {"texture": t["lit"], "origin": (x, y, 0)}, {"texture": t["output"], "origin": (x, y, 0)}, (w, h, 1)
+    )
 
 
 def zoom_scale(r, layer, cam, scene) -> float:

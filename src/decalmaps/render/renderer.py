@@ -163,7 +163,7 @@ class Renderer:
             "edge_aa",
             u_camera=self.camera_buffer,
             u_aa=self.edge_buffer,
-            t_lit=v["lit"],
+            t_lit=v["output"],
             t_position=v["position"],
             t_normal=v["normal"],
             t_face=v["face"],
@@ -336,7 +336,8 @@ class Renderer:
             (part_scene(scene, p), r)
             for p, r in zip(scene.parts, self._part_resources([p.surface for p in scene.parts], frame))
         ]
-        gpu.write(self.device, self.camera_buffer, self._camera_record(scene, cam, sres))
+        camera_record = self._camera_record(scene, cam, sres)
+        gpu.write(self.device, self.camera_buffer, camera_record)
         for view, r in [*parts, (scene, sres)]:
             surface_params = record("SurfaceParams")
             surface_params["color"] = view.surface_color
@@ -354,7 +355,8 @@ class Renderer:
         self.encode_surface(enc, scene, sres, drawn, cam, front=bool(parts), over=bool(parts))
         # edge AA on the main frame, while the G-buffer is its own (a lens redraws it); the
         # lenses' insides are composited after it, not anti-aliased
-        passes.encode_edge_aa(self, enc)
+        if self.edge_aa:
+            passes.encode_edge_aa(self, enc, passes.screen_rect(self, sres, camera_record))
         if any(lens.visible for lens in scene.lenses):
             from .lens_pass import encode_lenses
 

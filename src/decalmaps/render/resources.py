@@ -37,7 +37,7 @@ FORMATS = {
     "shading": "rgba16float",
     "depth": "depth32float",
     "output": "rgba8unorm",
-    "lit": "rgba8unorm",  # the shaded frame before edge anti-aliasing
+    "lit": "rgba8unorm",  # the edge AA's result, copied back into the output
     "sm": "r32uint",
     "acc": "rgba16float",
     "debug": "rgba32float",
@@ -141,7 +141,7 @@ class Targets:
                 format=FORMATS[name],
                 usage=gpu.TEX_TARGET
                 | (0 if name in ("shading", "depth") else copy)
-                | (wgpu.TextureUsage.COPY_DST if name == "lit" else 0),  # the edge AA's copy of the frame
+                | (wgpu.TextureUsage.COPY_DST if name == "output" else 0),  # the edge AA copies back
             )
             for name in ("position", "normal", "face", "albedo", "shading", "depth", "lit", "output")
         }
@@ -164,6 +164,7 @@ class SurfaceResources:
     faces: object
     params: object  # SurfaceParams uniform
     bind_group: object = None
+    bbox: np.ndarray = None  # (2, 3) GPU-world bounding box, made on first use (edge AA)
 
     @classmethod
     def build(cls, renderer, surface, *, frame=None) -> "SurfaceResources":

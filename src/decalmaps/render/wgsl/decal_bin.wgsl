@@ -52,17 +52,29 @@ fn tile_rect(id: u32) -> vec4<u32> {
     return vec4<u32>(t0, t1);
 }
 
-@compute @workgroup_size(64)
-fn count_main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
-    let id = flat_id(gid, groups);
-    if (id >= u_bins.grid.w) {
-        return;
-    }
+// Decal `id` into the counter (count) or the list (fill) of every tile its bounds touch.
+fn bin_decal(id: u32, fill: bool) {
     let t = tile_rect(id);
     for (var y = t.y; y <= t.w && t.x <= t.z; y = y + 1u) {
         for (var x = t.x; x <= t.z; x = x + 1u) {
-            atomicAdd(&rw_counts[y * u_bins.grid.x + x], 1u);
+            let tile = y * u_bins.grid.x + x;
+            if (!fill) {
+                atomicAdd(&rw_counts[tile], 1u);
+                continue;
+            }
+            let at = atomicAdd(&rw_cursor[tile], 1u);
+            if (at < u_bins.size.z) {
+                rw_entries[at] = id;
+            }
         }
+    }
+}
+
+@compute @workgroup_size(64)
+fn count_main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
+    let id = flat_id(gid, groups);
+    if (id < u_bins.grid.w) {
+        bin_decal(id, false);
     }
 }
 
@@ -108,17 +120,8 @@ fn reset_main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgr
 @compute @workgroup_size(64)
 fn fill_main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
     let id = flat_id(gid, groups);
-    if (id >= u_bins.grid.w) {
-        return;
-    }
-    let t = tile_rect(id);
-    for (var y = t.y; y <= t.w && t.x <= t.z; y = y + 1u) {
-        for (var x = t.x; x <= t.z; x = x + 1u) {
-            let at = atomicAdd(&rw_cursor[y * u_bins.grid.x + x], 1u);
-            if (at < u_bins.size.z) {
-                rw_entries[at] = id;
-            }
-        }
+    if (id < u_bins.grid.w) {
+        bin_decal(id, true);
     }
 }
 

@@ -7,7 +7,9 @@
 // staircase step implies), as post-process anti-aliasing does (FXAA / MLAA family).
 // #include fullscreen.wgsl
 
-const SEARCH: i32 = 12;  // pixels searched along the edge each way
+// the pixels searched along the edge each way: close ones one by one, far ones sparser (the
+// search runs for every lane of a SIMD group that holds an edge pixel; its cost is the pass's)
+const STEPS: array<i32, 6> = array<i32, 6>(1, 2, 3, 5, 8, 12);
 
 fn lit_at(px: vec2<i32>) -> vec4<f32> {
     let size = vec2<i32>(textureDimensions(t_lit));
@@ -18,19 +20,21 @@ fn luma(c: vec4<f32>) -> f32 {
     return dot(c.rgb, vec3<f32>(0.299, 0.587, 0.114));
 }
 
-fn surface_at(px: vec2<i32>) -> bool {
+fn face_at(px: vec2<i32>) -> u32 {
     let size = vec2<i32>(textureDimensions(t_face));
-    return textureLoad(t_face, clamp(px, vec2<i32>(0), size - 1), 0).x != 0u;
+    return textureLoad(t_face, clamp(px, vec2<i32>(0), size - 1), 0).x;
 }
 
-// Whether the pixel and its neighbour at `o` lie across a geometric edge.
-fn across_edge(px: vec2<i32>, o: vec2<i32>, p: vec3<f32>, n: vec3<f32>, d: f32) -> bool {
+// Whether the pixel (triangle `f`, point at distance `d`, normal `n`) and its neighbour at `o`
+// lie across a geometric edge: surface against background, or two triangles with a depth jump
+// or a crease between them (pixels of one triangle never are).
+fn across_edge(px: vec2<i32>, o: vec2<i32>, f: u32, n: vec3<f32>, d: f32) -> bool {
     let q = clamp(px + o, vec2<i32>(0), vec2<i32>(textureDimensions(t_face)) - 1);
-    let here = surface_at(px);
-    if (here != surface_at(q)) {
+    let fq = textureLoad(t_face, q, 0).x;
+    if ((f == 0u) != (fq == 0u)) {
         return true;
     }
-    if (!here) {
+    if (f == 0u || fq == f) {
         return false;
     }
     let dq = distance(textureLoad(t_position, q, 0).xyz, u_camera.eye.xyz);
@@ -39,11 +43,15 @@ fn across_edge(px: vec2<i32>, o: vec2<i32>, p: vec3<f32>, n: vec3<f32>, d: f32) 
 }
 
 fn geometric_edge(px: vec2<i32>) -> bool {
-    let p = textureLoad(t_position, px, 0).xyz;
-    let n = textureLoad(t_normal, px, 0).xyz;
-    let d = distance(p, u_camera.eye.xyz);
-    return across_edge(px, vec2<i32>(1, 0), p, n, d) || across_edge(px, vec2<i32>(-1, 0), p, n, d)
-        || across_edge(px, vec2<i32>(0, 1), p, n, d) || across_edge(px, vec2<i32>(0, -1), p, n, d);
+    let f = face_at(px);
+    var n = vec3<f32>(0.0);
+    var d = 0.0;
+    if (f != 0u) {
+        n = textureLoad(t_normal, px, 0).xyz;
+        d = distance(textureLoad(t_position, px, 0).xyz, u_camera.eye.xyz);
+    }
+    return across_edge(px, vec2<i32>(1, 0), f, n, d) || across_edge(px, vec2<i32>(-1, 0), f, n, d)
+        || across_edge(px, vec2<i32>(0, 1), f, n, d) || across_edge(px, vec2<i32>(0, -1), f, n, d);
 }
 
 @fragment
@@ -74,11 +82,12 @@ fn fs_main(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
     let edge = 0.5 * (l + l_side);
     let threshold = 0.25 * abs(l_side - l);
     // walk both ways along the edge, on the line between the pixel's row and its neighbour's
-    var ends = vec2<f32>(f32(SEARCH) + 1.0);
+    var ends = vec2<f32>(f32(STEPS[5]) + 1.0);
     var end_luma = vec2<f32>(edge);
     for (var k = 0; k < 2; k = k + 1) {
         let dir = select(-along, along, k == 1);
-        for (var i = 1; i <= SEARCH; i = i + 1) {
+        for (var j = 0; j < 6; j = j + 1) {
+            let i = STEPS[j];
             let q = px + i * dir;
             let m = 0.5 * (luma(lit_at(q)) + luma(lit_at(q + across)));
             if (abs(m - edge) >= threshold) {
