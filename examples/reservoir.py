@@ -8,7 +8,9 @@ velocity, sized and faded by its magnitude, with a soft halo. Velocities are der
 pressure gradient, permeability and Corey relative permeabilities (see decalmaps.research.reservoir).
 Depth is exaggerated 5x. The surface is the grid's closed skin: where a fault offsets the
 layers, its walls close what used to be a see-through crack. Most of the model is aquifer
-(water saturation 1), so oil moves only under the crest of the dome.
+(water saturation 1), so oil moves only under the crest of the dome. The wells of the restart
+step are tubes through their connection cells (producers dark grey, water injectors blue), their
+names on the skin beside each tube's foot.
 
 Data: reservoir/brugge/BRUGGE_0000.EGRID, reservoir/brugge/BRUGGE_0000.INIT,
 reservoir/brugge/BRUGGE_0000.X0000 ... X0010 (OPM/ResInsight test model, Brugge benchmark by TNO)
@@ -21,7 +23,7 @@ import sys
 import decalmaps as dm
 from decalmaps.research.case_studies import CREDITS, reservoir_scene
 
-scene = reservoir_scene(step=10, close=True)  # the crest of the dome, where the oil moves
+scene = reservoir_scene(step=10, close=True, wells=True)  # the crest of the dome, where the oil moves
 out = sys.argv[1] if len(sys.argv) > 1 else "out/reservoir.png"
 img = dm.Renderer(width=1280, height=1024).render(scene)
 print("wrote", dm.save_png(img, out, metadata={"Credits": CREDITS["reservoir"]}))

@@ -24,6 +24,7 @@ __all__ = [
     "earth_maps",
     "reservoir_scene",
     "reservoir_maps",
+    "reservoir_wells",
     "bunny_flow_scene",
     "aneurysm_scene",
     "aneurysm_map",
@@ -160,16 +161,72 @@ def reservoir_maps():
     return arrow, "#c62828", "#1565c0"
 
 
-def reservoir_scene(*, step: int = 10, close: bool = True) -> Scene:
+def _hidden(point, eye, triangles) -> bool:
+    """Whether the segment from ``point`` to ``eye`` crosses one of ``triangles`` (Moller-Trumbore)."""
+    d = eye - point
+    e1, e2 = triangles[:, 1] - triangles[:, 0], triangles[:, 2] - triangles[:, 0]
+    p = np.cross(d, e2)
+    det = np.einsum("ij,ij->i", e1, p)
+    ok = np.abs(det) > 1e-12
+    inv = np.where(ok, 1.0 / np.where(ok, det, 1.0), 0.0)
+    s = point - triangles[:, 0]
+    u = np.einsum("ij,ij->i", s, p) * inv
+    q = np.cross(s, e1)
+    v = (q @ d) * inv
+    t = np.einsum("ij,ij->i", q, e2) * inv
+    return bool(np.any(ok & (u >= 0) & (v >= 0) & (u + v <= 1) & (t > 1e-6) & (t < 1)))
+
+
+def reservoir_wells(grid, restart, skin, camera, *, z_scale: float, cell: float):
+    """The wells of ``restart`` as tube parts (producers dark, injectors blue) from 3 cells over
+    the reservoir's top down through their connection cells, and a label layer for ``skin``
+    with their names at the heads: on the skin's upward face nearest (across the map) to the
+    point 2 cells from the head towards the ``camera`` (so the name sits in front of its tube's
+    foot), or else to its right, left or behind it, the first the camera sees (at a fault the
+    upthrown block hides the downthrown one's faces)."""
+    from ..core import shapes
+    from ..scene.scene import Part
+    from .wells import read_wells, well_path
+
+    wells = read_wells(restart)
+    paths = [well_path(grid, w, z_scale=z_scale, above=3 * cell) for w in wells]
+    colors = {"producer": "#303030"}
+    parts = [
+        Part(shapes.tube(p, radius=0.3 * cell, sides=12), surface_color=colors.get(w.kind, "#1e88e5"))
+        for w, p in zip(wells, paths)
+    ]
+    toward = (camera.position - camera.target)[:2]
+    toward = toward / max(np.linalg.norm(toward), 1e-300)
+    right = np.array([toward[1], -toward[0]])
+    up = np.flatnonzero(skin.face_normals[:, 2] > 0.5)
+    centroids = skin.vertices[skin.faces[up]].mean(axis=1)
+    triangles = skin.vertices[skin.faces]
+    anchors = []
+    for path in paths:
+        for side in (toward, right, -right, -toward):
+            want = path[0, :2] + 2.0 * cell * side
+            anchor = centroids[np.argmin(np.linalg.norm(centroids[:, :2] - want, axis=1))]
+            if not _hidden(anchor + [0.0, 0.0, 1e-3 * cell], camera.position, triangles):
+                break
+        anchors.append(anchor)
+    labels = LabelLayer([w.name for w in wells], at=np.array(anchors), size=4.5 * cell)
+    return parts, labels
+
+
+def reservoir_scene(*, step: int = 10, close: bool = True, wells: bool = False) -> Scene:
     """Rock type (pastel categories), porosity as normal-map grains placed by importance, oil and
     water flow as arrows on the two triangles of each quad face, sized and faded by speed, with
-    halos. ``close``: the camera on the crest of the dome, where the oil moves."""
+    halos. ``close``: the camera on the crest of the dome, where the oil moves. ``wells``: the
+    step's wells as tubes through their connection cells, named at their heads."""
+    from ..core.grid_io import read_grid
     from . import reservoir
 
     files = [
         data_path(f"reservoir/brugge/BRUGGE_0000.{ext}") for ext in ["EGRID", "INIT"] + [f"X{k:04d}" for k in range(11)]
     ]
-    field = reservoir.brugge(files[0].parent, step=step)
+    grid = read_grid(files[0])
+    z_scale = 5.0
+    field = reservoir.brugge(files[0].parent, step=step, z_scale=z_scale, grid=grid)
     field = field.with_data(
         cell_data={
             "oil_log": np.log10(1 + field["oil_speed"].values),
@@ -189,6 +246,19 @@ def reservoir_scene(*, step: int = 10, close: bool = True) -> Scene:
         factor=(0.55, 1.0),
         opacity_factor=(0.25, 1.0),
     )
+    # from the side where the upthrown block hides the fault's gap: where the throw exceeds
+    # the reservoir's thickness the two blocks do not touch, and from the other side one
+    # looks through that (real) gap as if through a crack (docs/reservoir.md)
+    camera = Camera.fit(field, azimuth=105, elevation=50, fov=30, margin=0.62)
+    if close:
+        oily = field.triangle_values("oil_speed") > 0.5
+        crest = field.vertices[field.faces[oily]].mean(axis=(0, 1))
+        camera.position, camera.target = camera.position + (crest - camera.target), crest
+        camera.zoom(2.6)
+    parts, labels = [], []
+    if wells:
+        parts, label_layer = reservoir_wells(grid, files[2 + step], field, camera, z_scale=z_scale, cell=cell)
+        labels = [label_layer]
     scene = Scene(
         field,
         layers=[
@@ -207,19 +277,12 @@ def reservoir_scene(*, step: int = 10, close: bool = True) -> Scene:
             DecalLayer(
                 arrow, centers=second, orient="water", tint=water_tint, scale="water_log", opacity="water_log", **flow
             ),
+            *labels,
         ],
-        # from the side where the upthrown block hides the fault's gap: where the throw exceeds
-        # the reservoir's thickness the two blocks do not touch, and from the other side one
-        # looks through that (real) gap as if through a crack (docs/reservoir.md)
-        camera=Camera.fit(field, azimuth=105, elevation=50, fov=30, margin=0.62),
+        camera=camera,
+        parts=parts,
         lighting=Lighting(ambient=0.35, diffuse=0.65, specular=0.15),
     )
-    if close:
-        oily = field.triangle_values("oil_speed") > 0.5
-        crest = field.vertices[field.faces[oily]].mean(axis=(0, 1))
-        cam = scene.camera
-        cam.position, cam.target = cam.position + (crest - cam.target), crest
-        cam.zoom(2.6)
     return scene
 
 
