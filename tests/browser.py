@@ -29,9 +29,11 @@ def chromium_path():
     return shutil.which("chromium") or shutil.which("chromium-browser")
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="module")
 def browser():
-    """One headless Chromium for the session; closed at its end."""
+    """One headless Chromium per test module, closed at its end: Playwright's sync API keeps an
+    asyncio loop running in this thread while it is open, and a window test after it would find
+    that loop (rendercanvas then never runs its own, and the window's loop returns at once)."""
     exe = chromium_path()
     if exe is None:
         pytest.skip("chromium not installed (tools/ensure-chromium.sh installs it as root on Debian)")

@@ -93,6 +93,22 @@ def test_bench_table1_quick(ctx, need, tmp_path):
     assert "| 50,000 |" in (tmp_path / "table1.md").read_text()
 
 
+def test_bench_gpu_quick_writes_its_table_with_the_floor(ctx, need, tmp_path):
+    """`make bench-gpu`'s command in its quick form: every method and the floor, timed in one
+    run, plus the extra case at another size (the million decals' stand-in)."""
+    need("meshes/stanford-bunny.obj")
+    import json
+
+    res = run("bench", "gpu", "--quick", "--out", str(tmp_path))
+    assert res.returncode == 0, res.stderr[-2000:]
+    result = json.loads((tmp_path / "table1-gpu.json").read_text())
+    assert [(r["decals"], r["resolution"]) for r in result["rows"]] == [(50_000, [320, 256]), (20_000, [384, 216])]
+    for r in result["rows"]:
+        assert 0 < r["floor_ms"] and 0 < r["ms_direct"] and 0 < r["ms_raster"] and 0 < r["ms_sublayers"]
+        assert r["direct_over_floor"] == round(r["ms_direct"] / r["floor_ms"], 2)
+    assert "| 20,000 | 0.003 | 384x216 |" in (tmp_path / "table1-gpu.md").read_text()
+
+
 def test_legend_beside_the_image(ctx, tmp_path):
     p = tmp_path / "demo.png"
     res = run("demo", "-o", str(p), "--width", "320", "--height", "256", "--legend")
