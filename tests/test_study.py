@@ -133,3 +133,15 @@ def test_figures_quick_writes_one_image_per_figure(ctx, need, tmp_path):
         w, h = _image_size(tmp_path / f"fig{f.number}.png")
         assert w > 150 and h > 60  # fig. 11 is a row of decal images, the others rendered panels
         assert f"## Fig. {f.number}" in md and f"](fig{f.number}.png)" in md
+
+
+def test_figures_only_refreshes_its_images_and_keeps_the_page(ctx, tmp_path):
+    """`figures --only N` redraws figure N; the page, which describes every figure, is left alone."""
+    from decalmaps.research.figures import make_figures
+
+    page = tmp_path / "docs" / "paper-figures.md"
+    page.parent.mkdir()
+    page.write_text("every figure\n")
+    (entry,) = make_figures(out_dir=tmp_path / "docs" / "figures", quick=True, only=[2], log=lambda *a: None)
+    assert entry["number"] == 2 and entry["path"].exists()
+    assert page.read_text() == "every figure\n"

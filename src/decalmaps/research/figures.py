@@ -453,6 +453,9 @@ def make_figures(*, out_dir="docs/figures", quick: bool = False, only=None, log=
         save_image(_montage(panels), path, metadata={"Source": f"decalmaps figures: paper Fig. {fig.number}"})
         entries.append({"number": fig.number, "path": path, "panels": [p[0] for p in panels]})
         log(f"figures: Fig. {fig.number} ({len(panels)} panels, {time.perf_counter() - t0:.0f} s)")
+    if only:  # the page describes every figure: a partial run refreshes only its images
+        log("figures: images only (a run without --only rewrites paper-figures.md)")
+        return entries
     md = (
         out.parent / "paper-figures.md" if out.resolve().parts[-2:] == ("docs", "figures") else out / "paper-figures.md"
     )
