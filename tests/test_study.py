@@ -142,6 +142,6 @@ def test_figures_only_refreshes_its_images_and_keeps_the_page(ctx, tmp_path):
     page = tmp_path / "docs" / "paper-figures.md"
     page.parent.mkdir()
     page.write_text("every figure\n")
-    (entry,) = make_figures(out_dir=tmp_path / "docs" / "figures", quick=True, only=[2], log=lambda *a: None)
-    assert entry["number"] == 2 and entry["path"].exists()
+    (entry,) = make_figures(out_dir=tmp_path / "docs" / "figures", quick=True, only=["2"], log=lambda *a: None)
+    assert entry["number"] == "2" and entry["path"].exists()
     assert page.read_text() == "every figure\n"
