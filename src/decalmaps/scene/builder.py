@@ -207,16 +207,20 @@ def _decal_layer(L: DecalSpec, root: Path, surf, field: str) -> DecalLayer:
     )
 
 
-def _point_layer(L, root: Path, surf, field: str) -> PointLayer:
+def _where(L, root: Path, field: str):
+    """A point or label layer's places: its ``points`` array, or ``lat`` and ``lon``."""
     if L.points is not None:
-        where = read_array(L.points, root, field=f"{field}.points")
-    elif L.lat is not None and L.lon is not None:
-        where = {
+        return read_array(L.points, root, field=f"{field}.points")
+    if L.lat is not None and L.lon is not None:
+        return {
             "lat": read_array(L.lat, root, field=f"{field}.lat"),
             "lon": read_array(L.lon, root, field=f"{field}.lon"),
         }
-    else:
-        raise DecalmapsError("give points, or lat and lon")
+    raise DecalmapsError("give points, or lat and lon")
+
+
+def _point_layer(L, root: Path, surf, field: str) -> PointLayer:
+    where = _where(L, root, field)
     kw = L.model_dump(exclude={"type", "points", "lat", "lon", "zoom", "times"})
     times = None if L.times is None else read_array(L.times, root, field=f"{field}.times")
     return PointLayer(where, zoom=_zoom(L.zoom), times=times, **kw)
@@ -229,15 +233,7 @@ def _image_layer(L: ImageSpec, root: Path, surf, field: str) -> ImageLayer:
 
 
 def _label_layer(L: LabelSpec, root: Path, surf, field: str) -> LabelLayer:
-    if L.points is not None:
-        at = read_array(L.points, root, field=f"{field}.points")
-    elif L.lat is not None and L.lon is not None:
-        at = {
-            "lat": read_array(L.lat, root, field=f"{field}.lat"),
-            "lon": read_array(L.lon, root, field=f"{field}.lon"),
-        }
-    else:
-        raise DecalmapsError("give points, or lat and lon")
+    at = _where(L, root, field)
     halo = (True if L.halo else None) if isinstance(L.halo, bool) else Halo(**L.halo.model_dump())
     priority = None if L.priority is None else read_array(L.priority, root, field=f"{field}.priority")
     kw = L.model_dump(exclude={"type", "texts", "points", "lat", "lon", "halo", "zoom", "priority"})
