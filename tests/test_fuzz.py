@@ -152,14 +152,16 @@ def test_mesh_readers_survive_broken_files(tmp_path, seed, suffix):
     text = _valid_files()[suffix]
     rng = np.random.default_rng(seed)
     ok = 0
-    for case in range(200):
+    # about 2% of mutated VTP files stay readable XML (0 of 200 for one seed in 30): more cases
+    cases = 600 if suffix == ".vtp" else 200
+    for case in range(cases):
         path = tmp_path / f"m{case}{suffix}"
         path.write_bytes(_mutate(text, rng))
         result = survive(lambda: dm.read_mesh(path), f"{path.name} (seed {seed})")
         if result is not None:
             ok += 1
             assert np.isfinite(result.vertices).all() and result.n_faces > 0
-    assert 0 < ok < 200  # the mutations produce both readable and broken files
+    assert 0 < ok < cases  # the mutations produce both readable and broken files
 
 
 # ---------------------------------------------------------------------- scene specs
