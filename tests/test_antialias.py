@@ -65,21 +65,27 @@ def test_ssaa_keeps_point_sizes_and_picking_in_output_pixels(ctx, seed):
     bare = _scene(seed)
     area, picks = {}, {}
     rng = np.random.default_rng(seed)
-    xy = rng.integers([0, 0], [160, 128], size=(40, 2))
+    xy = None
     for s in (1, 2):
         r = Renderer(width=160, height=128, ssaa=s, edge_aa=False, context=ctx)
         dots = np.abs(r.render(scene).astype(int) - r.render(bare).astype(int)).max(-1) > 40
         area[s] = dots.sum()
         r.render(scene)
-        picks[s] = [None if p is None else p["point"] for p in (r.pick(scene, x + 0.5, y + 0.5) for x, y in xy)]
+        if xy is None:  # pixels whose 3x3 neighbourhood is all surface: away from silhouettes
+            on = r.read_gbuffer()["face"] >= 0
+            inner = on[1:-1, 1:-1].copy()
+            for dy in (0, 1, 2):
+                for dx in (0, 1, 2):
+                    inner &= on[dy : dy + on.shape[0] - 2, dx : dx + on.shape[1] - 2]
+            ys, xs = np.nonzero(inner)
+            pick = rng.choice(len(ys), size=40, replace=False)
+            xy = np.column_stack([xs[pick] + 1, ys[pick] + 1])
+        picks[s] = [r.pick(scene, x + 0.5, y + 0.5) for x, y in xy]
     assert area[1] > 50 and abs(area[2] / area[1] - 1) < 0.25, area
     # the same surface point, up to the quarter pixel between the centre and its nearest subsample
     pixel = 2 * np.linalg.norm(scene.camera.position) * np.tan(np.radians(scene.camera.fov) / 2) / 128
-    same = [
-        (a is None and b is None) or (a is not None and b is not None and np.linalg.norm(a - b) < pixel)
-        for a, b in zip(picks[1], picks[2])
-    ]
-    assert np.mean(same) >= 0.95
+    gap = [np.linalg.norm(a["point"] - b["point"]) for a, b in zip(picks[1], picks[2])]
+    assert np.mean(np.array(gap) < pixel) >= 0.95, gap
 
 
 def test_ssaa_from_api_spec_and_cli(ctx, tmp_path):
