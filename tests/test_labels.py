@@ -31,7 +31,8 @@ def test_label_on_a_plane_is_the_atlas_glyphs(renderer, seed):
     rng = np.random.default_rng(seed)
     plane = shapes.plane(size=2.0, n=9)
     word = "".join(rng.choice(list("AbgHkMqWxyz0?&"), 4))
-    color = tuple(rng.uniform(0.1, 0.9, 3))
+    # a colour well away from the poison magenta (green at least 0.6), so the ink shows
+    color = (float(rng.uniform(0.1, 0.9)), float(rng.uniform(0.6, 0.95)), float(rng.uniform(0.1, 0.9)))
     opacity = float(rng.uniform(0.6, 1.0))
     at = np.array([[rng.uniform(-0.2, 0.2), rng.uniform(-0.1, 0.1), 0.0]])
     layer = dm.LabelLayer([word], at=at, size=0.5, color=color, opacity=opacity, halo=None, zoom=None, glyph_size=32)

@@ -49,7 +49,11 @@ def test_two_parts_occlude_each_other_like_one_merged_surface(renderer, seed, li
     ref_scene.lighting = dm.Lighting(enabled=lighting)
     ref = renderer.render(ref_scene).astype(int)
     diff = np.abs(got - ref).max(axis=2)
-    assert (ref[..., 2] > 200).sum() > 300 and (ref[..., 0] > 200).sum() > 300  # both parts in view
+    # both parts in view: red-dominant and blue-dominant pixels (lit or not; the cyan background
+    # has green)
+    reddish = (ref[..., 0] > ref[..., 2] + 50) & (ref[..., 1] < 100)
+    bluish = (ref[..., 2] > ref[..., 0] + 50) & (ref[..., 1] < 100)
+    assert reddish.sum() > 300 and bluish.sum() > 300
     # identical but where the two spheres meet (both depths within a rounding of each other)
     assert (diff > 1).mean() < 0.002, f"{(diff > 1).sum()} pixels differ"
     assert not np.all(got[..., :3] == np.array(POISON_BACKGROUND[:3]) * 255)
