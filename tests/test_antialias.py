@@ -82,10 +82,12 @@ def test_ssaa_keeps_point_sizes_and_picking_in_output_pixels(ctx, seed):
             xy = np.column_stack([xs[pick] + 1, ys[pick] + 1])
         picks[s] = [r.pick(scene, x + 0.5, y + 0.5) for x, y in xy]
     assert area[1] > 50 and abs(area[2] / area[1] - 1) < 0.25, area
-    # the same surface point, up to the quarter pixel between the centre and its nearest subsample
+    # the same surface point, up to the quarter pixel between the centre and its nearest
+    # subsample (longer where the surface is seen obliquely); a pick at the wrong scale would be
+    # tens of pixels off
     pixel = 2 * np.linalg.norm(scene.camera.position) * np.tan(np.radians(scene.camera.fov) / 2) / 128
-    gap = [np.linalg.norm(a["point"] - b["point"]) for a, b in zip(picks[1], picks[2])]
-    assert np.mean(np.array(gap) < pixel) >= 0.95, gap
+    gap = np.array([np.linalg.norm(a["point"] - b["point"]) for a, b in zip(picks[1], picks[2])])
+    assert np.median(gap) < 0.5 * pixel and np.mean(gap < 3 * pixel) >= 0.95, gap / pixel
 
 
 def test_ssaa_from_api_spec_and_cli(ctx, tmp_path):
