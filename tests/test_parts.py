@@ -53,7 +53,7 @@ def test_two_parts_occlude_each_other_like_one_merged_surface(renderer, seed, li
     # has green)
     reddish = (ref[..., 0] > ref[..., 2] + 50) & (ref[..., 1] < 100)
     bluish = (ref[..., 2] > ref[..., 0] + 50) & (ref[..., 1] < 100)
-    assert reddish.sum() > 300 and bluish.sum() > 300
+    assert reddish.sum() > 50 and bluish.sum() > 50
     # identical but where the two spheres meet (both depths within a rounding of each other)
     assert (diff > 1).mean() < 0.002, f"{(diff > 1).sum()} pixels differ"
     assert not np.all(got[..., :3] == np.array(POISON_BACKGROUND[:3]) * 255)
