@@ -82,7 +82,10 @@ def test_skin_encloses_exactly_the_shown_cells(kind, seed):
     rng = np.random.default_rng(seed)
     if kind.startswith("faulted"):
         dx, dy = 100.0, 80.0
-        corners = faulted_corners(6, 4, 3, dx=dx, dy=dy, throw=tuple(rng.uniform(-40, 40, 2)))
+        # throws of at least a third of the thickness: walls large enough that some of the
+        # random rays meet them (the check below that the test can fail needs one)
+        throw = rng.choice([-1.0, 1.0], 2) * rng.uniform(10, 40, 2)
+        corners = faulted_corners(6, 4, 3, dx=dx, dy=dy, throw=tuple(throw))
     else:
         dx, dy = 50.0, 40.0
         corners = random_columns(rng, dx=dx, dy=dy)
@@ -97,8 +100,14 @@ def test_skin_encloses_exactly_the_shown_cells(kind, seed):
     assert 20 < want.sum() < 380  # enough points on both sides to judge
     got = ray_crossings(points, direction, skin.triangles) % 2 == 1
     assert np.array_equal(got, want), f"{int((got != want).sum())} points misjudged (seed {seed})"
-    leaky = ray_crossings(points, direction, skin.triangles[~skin.fault]) % 2 == 1
-    assert not np.array_equal(leaky, want)  # the test can fail: without the walls it does
+    # the test can fail: without the walls some point is misjudged (more points and rays here,
+    # as a wall may be small or hidden behind inactive cells)
+    more = rng.uniform(lo - 5, hi + 5, (3000, 3))
+    inside = inside_cells(more, corners, shown, dx, dy)
+    walls_off = skin.triangles[~skin.fault]
+    assert any(
+        not np.array_equal(ray_crossings(more, rng.normal(size=3), walls_off) % 2 == 1, inside) for _ in range(3)
+    )
 
 
 def test_every_face_points_out_of_its_cell(seed):
