@@ -43,7 +43,7 @@ def antialias_bench(*, out_dir="benchmarks/results", quick: bool = False, frames
     ``crops`` names a folder)."""
     from ..app.demo import demo_scene
     from ..app.image import save_png
-    from ..render import Renderer
+    from ..render import RenderContext, Renderer
 
     w, h = (320, 256) if quick else (1280, 1024)
     scenes = {"demo": demo_scene()}
@@ -61,10 +61,11 @@ def antialias_bench(*, out_dir="benchmarks/results", quick: bool = False, frames
         scenes[f"bunny, {n:,} decals"] = Scene(surf, layers=[layer], camera=cam)
     except Exception as exc:  # the bunny is optional: the demo needs no data
         log(f"antialias: bunny skipped ({exc})")
+    ctx = RenderContext()  # one device for every renderer of the run (and the same pipelines)
     rows = []
     for name, scene in scenes.items():
         # edge AA off and on alternate frame by frame on one renderer, so both see the same load
-        r = Renderer(width=w, height=h)
+        r = Renderer(width=w, height=h, context=ctx)
         times, img = {"off": [], "edge_aa": []}, {}
         r.render(scene)
         for _ in range(frames):
@@ -75,12 +76,12 @@ def antialias_bench(*, out_dir="benchmarks/results", quick: bool = False, frames
                 times[mode].append((time.perf_counter() - t0) * 1e3)
         r.release()
         ms = {m: float(np.median(v)) for m, v in times.items()}
-        r = Renderer(width=w, height=h, ssaa=2, edge_aa=False)
+        r = Renderer(width=w, height=h, ssaa=2, edge_aa=False, context=ctx)
         ms["ssaa2"], _ = _median_ms(r, scene, frames)
         img["ssaa2"] = r.read_output()
         r.release()
         log(f"antialias: {name}: " + ", ".join(f"{m} {v:.1f} ms/frame" for m, v in ms.items()))
-        ref_r = Renderer(width=w, height=h, ssaa=4, edge_aa=False)
+        ref_r = Renderer(width=w, height=h, ssaa=4, edge_aa=False, context=ctx)
         ref_r.render(scene)
         ref = ref_r.read_output()
         face = ref_r.read_gbuffer()["face"] >= 0
@@ -110,7 +111,7 @@ def antialias_bench(*, out_dir="benchmarks/results", quick: bool = False, frames
             stem = name.split(",")[0]
             save_png(strip, Path(crops) / f"antialias-{stem}.png")
     result = {
-        "device": Renderer(width=8, height=8).ctx.device_name,
+        "device": ctx.device_name,
         "resolution": [w, h],
         "frame": f"G-buffer + layers + shade (+ edge AA) + RGBA8 read-back; median of {frames} frames",
         "rows": rows,
