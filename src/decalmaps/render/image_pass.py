@@ -9,6 +9,7 @@ import numpy as np
 
 from ..core.errors import DecalmapsError
 from . import gpu
+from .draw import begin_pass, draw
 from .layout import record
 
 __all__ = ["ImageResources", "encode_image"]
@@ -58,6 +59,4 @@ class ImageResources:
 
 
 def encode_image(r, enc, layer, desc, res, cam, scene) -> None:
-    from .passes import _draw, _pass
-
-    _draw(_pass(r, enc, "albedo"), r.pipeline("image"), res.bind_group, 3)
+    draw(begin_pass(r, enc, "albedo"), r.pipeline("image"), res.bind_group, 3)

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import gpu
+from .draw import encode_direct, update_decal_params, zoom_scale
 from .resources import DecalResources
 
 __all__ = ["LabelResources", "encode_labels"]
@@ -45,8 +46,6 @@ class LabelResources:
 
 
 def encode_labels(r, enc, layer, desc, res, cam, scene) -> None:
-    from .passes import encode_direct, update_decal_params, zoom_scale
-
     scale = zoom_scale(r, layer, cam, scene)
     key = (tuple(cam.position), tuple(cam.target), tuple(cam.up), cam.fov, r.width, r.height, scale)
     if key != res.view_key:

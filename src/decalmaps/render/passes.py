@@ -9,28 +9,15 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..scene.camera import Camera
 from ..scene.layers import ColormapLayer, DecalLayer, ImageLayer, LabelLayer, PointLayer
 from . import gpu
+from .draw import apply_fade, begin_pass, draw, encode_direct, update_decal_params, zoom_scale
+from .image_pass import ImageResources, encode_image
+from .label_pass import LabelResources, encode_labels
+from .layout import record
+from .tiled_pass import encode_tiled, overdraw
 
-__all__ = ["encode_gbuffer", "encode_shade", "LAYER_PASSES", "zoom_scale", "direct_form"]
-
-
-def _pass(r, enc, target: str, *, depth: bool = False):
-    rp = enc.begin_render_pass(
-        color_attachments=[gpu.attachment(r.targets.views[target], load=True)],
-        depth_stencil_attachment={"view": r.targets.views["depth"], "depth_read_only": True} if depth else None,
-    )
-    if r.scissor is not None:  # a lens draws its layers only where it shows them
-        rp.set_scissor_rect(*r.scissor)
-    return rp
-
-
-def _draw(rp, pipeline, bind_group, vertices, instances=1):
-    rp.set_pipeline(pipeline)
-    rp.set_bind_group(0, bind_group)
-    rp.draw(vertices, instances)
-    rp.end()
+__all__ = ["encode_gbuffer", "encode_shade", "LAYER_PASSES", "direct_form"]
 
 
 def encode_gbuffer(r, enc, sres, *, load_depth: bool = False, front: bool = False) -> None:
@@ -45,7 +32,7 @@ def encode_gbuffer(r, enc, sres, *, load_depth: bool = False, front: bool = Fals
         color_attachments=[gpu.attachment(v[k]) for k in ("position", "normal", "face", "albedo", "shading")],
         depth_stencil_attachment=depth,
     )
-    _draw(rp, r.pipeline("gbuffer_front" if front else "gbuffer"), sres.bind_group, 3 * sres.n_faces)
+    draw(rp, r.pipeline("gbuffer_front" if front else "gbuffer"), sres.bind_group, 3 * sres.n_faces)
 
 
 def encode_shade(r, enc, *, over: bool = False, view=None) -> None:
@@ -53,7 +40,7 @@ def encode_shade(r, enc, *, over: bool = False, view=None) -> None:
     (later parts). Into another ``view`` (a lens's): cleared transparent, then the surface only."""
     load = over and view is None
     rp = enc.begin_render_pass(color_attachments=[gpu.attachment(view or r.targets.views["output"], load=load)])
-    _draw(rp, r.pipeline("shade"), r.shade_over_bind_group if over or view is not None else r.shade_bind_group, 3)
+    draw(rp, r.pipeline("shade"), r.shade_over_bind_group if over or view is not None else r.shade_bind_group, 3)
 
 
 def screen_rect(r, sres, camera_record) -> tuple[int, int, int, int] | None:
@@ -84,7 +71,7 @@ def encode_edge_aa(r, enc, rect) -> None:
         return
     rp = enc.begin_render_pass(color_attachments=[gpu.attachment(r.targets.views["lit"])])
     rp.set_scissor_rect(*rect)
-    _draw(rp, r.pipeline("edge_aa"), r.edge_bind_group, 3)
+    draw(rp, r.pipeline("edge_aa"), r.edge_bind_group, 3)
     x, y, w, h = rect
     t = r.targets.textures
     enc.copy_texture_to_texture(
@@ -92,72 +79,23 @@ def encode_edge_aa(r, enc, rect) -> None:
     )
 
 
-def zoom_scale(r, layer, cam, scene) -> float:
-    """The zoom law's radius factor of ``layer`` for this frame (1 without a law)."""
-    if layer.zoom is None:
-        return 1.0
-    fit = Camera.fit_distance(scene.surface.radius, cam.fov, r.width / r.height)
-    return layer.zoom.scale(cam.distance, fit)
-
-
 def _encode_colormap(r, enc, layer, desc, res, cam, scene) -> None:
-    _draw(_pass(r, enc, "albedo"), r.pipeline("colormap"), res.bind_group, 3)
-
-
-def _apply_fade(r, res, times, layer, column, base, buffer) -> None:
-    """Events: the records' opacity times each event's fade at the layer's clock (uploaded only
-    when it changed)."""
-    if times is None:
-        return
-    from ..scene.timeline import event_fade
-
-    fade = event_fade(times, layer.time, layer.window)
-    if res.fade is not None and np.array_equal(fade, res.fade):
-        return
-    res.fade = fade
-    column[:] = base * fade
-    gpu.write(r.device, buffer, res.records)
+    draw(begin_pass(r, enc, "albedo"), r.pipeline("colormap"), res.bind_group, 3)
 
 
 def _encode_points(r, enc, layer, desc, res, cam, scene) -> None:
-    _apply_fade(r, res, desc.times, layer, res.records["color"][:, 3], res.base_alpha, res.points)
+    apply_fade(r, res, desc.times, layer, res.records["color"][:, 3], res.base_alpha, res.points)
     scale = r.ssaa / zoom_scale(r, layer, cam, scene)  # sizes in output pixels
     if res.params["values"][0] != scale:
         res.params["values"][0] = scale
         gpu.write(r.device, res.uniform, res.params)
-    _draw(_pass(r, enc, "albedo", depth=True), r.pipeline("points"), res.bind_group, 6, res.n)
-
-
-def update_decal_params(r, layer, res, cam, scene) -> None:
-    """Per-frame layer state (estimator, isophotic b, zoom factor, quad lift) into the uniform;
-    the factor is kept in ``res`` (never written into the user's layer)."""
-    from ..decals.param import ESTIMATORS
-
-    res.radius_scale = zoom_scale(r, layer, cam, scene)
-    desc = layer.describe(scene.surface)
-    times = desc.decals.data.get("_time") if getattr(layer, "times", None) is not None else None
-    _apply_fade(r, res, times, layer, res.records["tangent_opacity"][:, 3], res.base_opacity, res.decals)
-    params = res.params.copy()
-    params["flags"][0] = ESTIMATORS.index(layer.estimator)
-    params["values"][0], params["values"][2], params["values"][3] = layer.b, res.radius_scale, layer.quad_offset
-    if params.tobytes() != res.params.tobytes():
-        res.params = params
-        gpu.write(r.device, res.uniform, params)
-
-
-def encode_direct(r, enc, res, *, pipeline="decal_direct", target="albedo", count=None) -> None:
-    """``count``: draw the first ``count`` decals of the buffer (labels upload the visible ones)."""
-    _draw(_pass(r, enc, target, depth=True), r.pipeline(pipeline), res.bind_group, 6, res.n if count is None else count)
+    draw(begin_pass(r, enc, "albedo", depth=True), r.pipeline("points"), res.bind_group, 6, res.n)
 
 
 def _encode_debug_view(r, enc, layer, desc, res, scene) -> None:
     view = layer.debug_view(scene.surface)
     group = res.view_groups.get(view.name)
     if group is None or group[0] is not view:
-        import numpy as np
-
-        from .layout import record
-
         labels = view.labels
         if res.sublayers is not None:  # that buffer holds the decals grouped by sub-layer
             labels = labels[np.argsort(desc.sublayer, kind="stable")]
@@ -169,7 +107,7 @@ def _encode_debug_view(r, enc, layer, desc, res, scene) -> None:
             for b in group[2]:
                 b.destroy()
         group = res.view_groups[view.name] = (view, bind, bufs)
-    _draw(_pass(r, enc, "albedo", depth=True), r.pipeline("decal_view"), group[1], 6, res.n)
+    draw(begin_pass(r, enc, "albedo", depth=True), r.pipeline("decal_view"), group[1], 6, res.n)
 
 
 #: above this many decals per frame pixel (estimated) ``method="direct"`` takes the tiled form;
@@ -184,8 +122,6 @@ def direct_form(r, layer, res, cam, scene) -> str:
         return layer.method
     if layer.normal_map:
         return "raster"
-    from .tiled_pass import overdraw
-
     sres = r._resources_of(scene.surface)  # the frame the layer's records were built in
     eye, target = sres.to_gpu(cam.position), sres.to_gpu(cam.target)
     forward = (target - eye) / np.linalg.norm(target - eye)
@@ -195,8 +131,6 @@ def direct_form(r, layer, res, cam, scene) -> str:
 
 
 def _encode_direct_form(r, enc, layer, res, cam, scene) -> None:
-    from .tiled_pass import encode_tiled
-
     res.form = direct_form(r, layer, res, cam, scene)
     if res.form == "tiled" and encode_tiled(r, enc, res):
         return
@@ -230,24 +164,12 @@ LAYER_PASSES = {
     ColormapLayer: ("ColormapResources", _encode_colormap),
     PointLayer: ("PointResources", _encode_points),
     DecalLayer: ("DecalResources", _encode_decals),
+    ImageLayer: (ImageResources, encode_image),
+    LabelLayer: (LabelResources, encode_labels),
 }
 
 
-def _register_new_kinds() -> None:
-    # the kinds kept in modules of their own (they use _pass / _draw above)
-    from .image_pass import ImageResources, encode_image
-    from .label_pass import LabelResources, encode_labels
-
-    LAYER_PASSES[ImageLayer] = (ImageResources, encode_image)
-    LAYER_PASSES[LabelLayer] = (LabelResources, encode_labels)
-
-
-_register_new_kinds()
-
-
 def shade_record(scene, *, over: bool = False) -> np.ndarray:
-    from .layout import record
-
     u = record("ShadeParams")
     lt = scene.lighting
     u["light"] = [lt.ambient, lt.diffuse, lt.specular, lt.shininess]
