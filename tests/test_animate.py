@@ -113,3 +113,59 @@ def test_bench_animate_quick_writes_its_results(ctx, tmp_path):
     assert set(result["runs"]) == {"serial", "dask, 1 worker", "dask, 2 workers"}
     assert all(r["fps"] > 0 for r in result["runs"].values())
     assert "| dask, 2 workers |" in (tmp_path / "animate.md").read_text()
+
+
+def _boxes(data: bytes) -> list:
+    """The top-level box types of an MP4 file, in file order."""
+    out, i = [], 0
+    while i + 8 <= len(data):
+        size = int.from_bytes(data[i : i + 4], "big")
+        out.append(data[i + 4 : i + 8].decode("latin-1"))
+        if size == 1:  # a 64-bit size follows the type
+            size = int.from_bytes(data[i + 8 : i + 16], "big")
+        if size < 8:
+            break
+        i += size
+    return out
+
+
+def _frames(n, rng):
+    return [rng.integers(0, 256, (32, 48, 3), dtype=np.uint8) for _ in range(n)]
+
+
+def test_mp4_has_its_index_before_the_frames(tmp_path):
+    pytest.importorskip("imageio_ffmpeg")
+    from decalmaps.app.movie import write_movie
+
+    path = write_movie(_frames(5, np.random.default_rng()), tmp_path / "m.mp4", fps=12)
+    boxes = _boxes(Path(path).read_bytes())
+    assert boxes[0] == "ftyp" and "moov" in boxes and "mdat" in boxes, boxes
+    assert boxes.index("moov") < boxes.index("mdat"), boxes
+
+
+@pytest.mark.parametrize("fps", [10.0, 25.0, 30.0, 24.0, 7.0, 60.0])
+def test_gif_delays_keep_the_asked_rate(tmp_path, fps):
+    from PIL import Image
+
+    from decalmaps.app.movie import write_movie
+
+    n = int(np.random.default_rng().integers(6, 14))
+    notes = []
+    write_movie(_frames(n, np.random.default_rng()), tmp_path / "m.gif", fps=fps, note=notes.append)
+    with Image.open(tmp_path / "m.gif") as im:
+        assert im.n_frames == n
+        ms = []
+        for k in range(n):
+            im.seek(k)
+            ms.append(im.info["duration"])
+    rate = min(fps, 50.0)
+    # every frame starts within half a hundredth of where the asked rate puts it
+    starts = np.concatenate([[0], np.cumsum(ms)])
+    assert np.all(np.abs(starts - 1000.0 * np.arange(n + 1) / rate) <= 5.0 + 1e-9), (ms, fps)
+    assert all(m % 10 == 0 and m >= 20 for m in ms)
+    exact = 100.0 / rate == round(100.0 / rate)
+    assert (notes == []) == (exact and rate == fps), notes
+    if fps > 50:
+        assert "writing 50 fps" in notes[0]
+    elif not exact:
+        assert f"{fps:g} fps is not a whole number of 1/100 s" in notes[0]

@@ -636,7 +636,7 @@ def _cmd_animate(args):
         scheduler=args.scheduler,
         progress=Progress("animate"),
     )
-    path = write_movie(frames, args.output, fps=args.fps)
+    path = write_movie(frames, args.output, fps=args.fps, note=print)
     print(f"wrote {path} ({args.frames} frames, {kind})")
 
 

@@ -1,7 +1,15 @@
 """Movie output: an .mp4 (ffmpeg from imageio-ffmpeg), an animated .gif, or a folder of numbered
 PNG frames, written as atomically as images are: a movie is encoded into a temporary file beside
 the target and renamed over it when complete; each PNG frame is written atomically, and a frame
-folder is only filled once every frame has rendered without error in a temporary folder."""
+folder is only filled once every frame has rendered without error in a temporary folder.
+
+An .mp4 has its index (the 'moov' box) before the frames ('mdat', ffmpeg's ``+faststart``), so a
+browser or a slide deck starts playing it before the whole file has arrived. A GIF counts its
+frame delays in hundredths of a second, so most frame rates (30 fps: 3.33/100 s) have no exact
+delay; the delays then alternate between the two nearest hundredths so that frame n starts at
+round(100 n / fps) / 100 s: the movie keeps the asked rate on average, exactly over every period,
+and its length is that of the asked rate (a constant 3/100 s would play 30 fps at 33.3 fps).
+Browsers slow delays under 2/100 s to 10/100 s, so a GIF runs at 50 fps at most."""
 
 from __future__ import annotations
 
@@ -17,7 +25,10 @@ from ..core.errors import DecalmapsError
 from ..core.output import check_output
 from .batch import movie_kind
 
-__all__ = ["write_movie", "check_movie_path"]
+__all__ = ["write_movie", "check_movie_path", "gif_delays"]
+
+#: the fastest GIF frame rate browsers honour (delays below 2/100 s are shown at 10/100 s)
+GIF_MAX_FPS = 50.0
 
 
 @contextlib.contextmanager
@@ -52,8 +63,32 @@ def check_movie_path(out):
     return kind
 
 
-def write_movie(frames, out, *, fps: float = 24.0) -> str:
-    """Write an iterable of (h, w, 3|4) uint8 frames to ``out``; returns the path."""
+def gif_delays(n: int, fps: float) -> tuple[list[int], str]:
+    """The delays of ``n`` GIF frames in hundredths of a second for ``fps``, and a note (empty
+    when the rate is exact): frame k starts at round(100 k / fps) / 100 s.
+
+    >>> gif_delays(6, 30.0)[0]
+    [3, 4, 3, 3, 4, 3]
+    >>> gif_delays(4, 25.0)
+    ([4, 4, 4, 4], '')
+    """
+    rate = min(float(fps), GIF_MAX_FPS)
+    starts = np.round(100.0 * np.arange(n + 1) / rate).astype(np.int64)
+    delays = np.diff(starts).tolist()
+    if rate < fps:
+        return delays, f"gif: {fps:g} fps is faster than browsers play a GIF; writing {rate:g} fps (2/100 s per frame)"
+    if len(set(delays)) > 1 or abs(100.0 / rate - round(100.0 / rate)) > 1e-9:
+        lo, hi = int(np.floor(100.0 / rate)), int(np.ceil(100.0 / rate))
+        return delays, (
+            f"gif: {fps:g} fps is not a whole number of 1/100 s per frame; delays alternate "
+            f"{lo} and {hi}/100 s, {fps:g} fps on average"
+        )
+    return delays, ""
+
+
+def write_movie(frames, out, *, fps: float = 24.0, note=None) -> str:
+    """Write an iterable of (h, w, 3|4) uint8 frames to ``out``; returns the path. ``note``, a
+    callable, hears what differs from the asked (a GIF's frame delays, see :func:`gif_delays`)."""
     kind = check_movie_path(out)
     p = Path(out)
     try:
@@ -95,7 +130,13 @@ def write_movie(frames, out, *, fps: float = 24.0) -> str:
                     if w % 2 or h % 2:
                         raise DecalmapsError(f"an .mp4 needs an even width and height, got {w}x{h}")
                     writer = imageio_ffmpeg.write_frames(
-                        str(target), (w, h), fps=fps, quality=8, macro_block_size=2, ffmpeg_log_level="error"
+                        str(target),
+                        (w, h),
+                        fps=fps,
+                        quality=8,
+                        macro_block_size=2,
+                        ffmpeg_log_level="error",
+                        output_params=["-movflags", "+faststart"],
                     )
                     writer.send(None)
                 writer.send(rgb)
@@ -108,7 +149,18 @@ def write_movie(frames, out, *, fps: float = 24.0) -> str:
             images = [Image.fromarray(np.ascontiguousarray(np.asarray(f)[..., :3])) for f in frames]
             if not images:
                 raise DecalmapsError("no frames to write")
-            images[0].save(target, save_all=True, append_images=images[1:], duration=int(round(1000 / fps)), loop=0)
+            delays, message = gif_delays(len(images), fps)
+            if message and note is not None:
+                note(message)
+            # Pillow takes milliseconds and stores hundredths (it merges identical neighbours,
+            # adding their delays, so the timing holds either way)
+            images[0].save(
+                target,
+                save_all=True,
+                append_images=images[1:],
+                duration=[10 * d for d in delays],
+                loop=0,
+            )
         with open(target, "rb") as fh:
             os.fsync(fh.fileno())
         os.replace(target, p)
