@@ -25,7 +25,7 @@ except ImportError:  # pragma: no cover - a source tree without the launcher ins
         pass
 
 
-__all__ = ["main", "spec_from_args"]
+__all__ = ["main", "spec_from_args", "parse_args", "merge_args", "check_dependencies", "resolve_spec"]
 
 
 def _size_args(p):
@@ -54,7 +54,7 @@ def _scene_args(p, demo=False):
     p.add_argument(
         "mesh",
         help="mesh file (OBJ, PLY, STL, OFF, VTK, VTU, VTP, ...), reservoir grid (EGRID, GRID, GRDECL, ROFF) or a scene spec (.toml, "
-        "see docs/spec.md; then the layer options come from the spec)"
+        "see docs/spec.md; options given then override the spec's fields)"
         + (" or 'demo' for the embedded demo (then the layer options are ignored)" if demo else ""),
     )
     g = p.add_argument_group("surface")
@@ -330,6 +330,344 @@ def spec_from_args(args) -> dict:
     return out
 
 
+# ------------------------------------------------------------------ options given with a spec
+# Precedence: an option given on the command line > the spec file > the defaults. Which options
+# were given is found by parsing the command line a second time with every default replaced by a
+# marker (argparse itself cannot tell `--azimuth 30` from no --azimuth). Each scene option writes
+# one field of the spec: a layer's field goes to the spec's first layer of that type.
+
+
+class _Unset(list):
+    """The default of every option in the probe parse: an option still holding an empty one was
+    not given (a list, so that repeatable options can append to their copy)."""
+
+
+def parse_args(argv=None, parser=None) -> argparse.Namespace:
+    """The parsed command line, with ``given``: the destinations of the options actually typed."""
+    argv = sys.argv[1:] if argv is None else list(argv)
+    args = (parser or _build_parser()).parse_args(argv)
+    probe, optional = _build_parser(), set()
+    for sub in _parsers(probe):
+        for action in sub._actions:
+            if not isinstance(action, (argparse._SubParsersAction, argparse._HelpAction)) and action.option_strings:
+                action.default = _Unset()
+                optional.add(action.dest)
+    ns = probe.parse_args(argv)
+    args.given = {k for k, v in vars(ns).items() if k in optional and not (isinstance(v, _Unset) and not v)}
+    return args
+
+
+def _parsers(parser):
+    out = [parser]
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            for sub in action.choices.values():
+                out += _parsers(sub)
+    return out
+
+
+#: the spec field each scene option sets: "section.field", a layer's as "TYPE.field"
+SPEC_FIELDS = {
+    "point_data": "surface.point_data",
+    "cell_data": "surface.cell_data",
+    "up": "surface.up",
+    "property": "grid.properties",
+    "step": "grid.step",
+    "z_scale": "grid.z_scale",
+    "i_range": "grid.i_range",
+    "j_range": "grid.j_range",
+    "k_range": "grid.k_range",
+    "box": "grid.box",
+    "cut": "grid.cut",
+    **{k: f"colormap.{k}" for k in ("scalars", "cmap", "clim", "opacity", "n_colors", "categorical")},
+    **{
+        k: f"decals.{k}"
+        for k in (
+            "decals",
+            "image_by",
+            "grid",
+            "centers",
+            "n_decals",
+            "spacing",
+            "importance",
+            "radius",
+            "scale",
+            "scale_range",
+            "factor",
+            "opacity_range",
+            "opacity_factor",
+            "tint",
+            "tint_cmap",
+            "orient",
+            "deform",
+            "estimator",
+            "b",
+            "max_angle",
+            "method",
+            "halo",
+            "normal_map",
+            "seed",
+            "debug",
+        )
+    },  # fmt: skip
+    "image_clim": "decals.clim",
+    "decal_opacity": "decals.opacity",
+    "zoom_decals": "decals.zoom",
+    "image": "image.image",
+    "image_uv": "image.uv",
+    "image_opacity": "image.opacity",
+    **{k: f"camera.{k}" for k in ("azimuth", "elevation", "fov", "zoom", "position", "target")},
+    **{k: f"render.{k}" for k in ("width", "height", "background", "surface_color", "legend", "ssaa", "edge_aa")},
+    "no_lighting": "render.lighting",
+    "lens": "lenses",
+}
+
+#: options of a command, not of the scene: they act the same with or without a spec
+COMMAND_OPTIONS = {"output", "screenshot", "exit_after", "form", "title", "no_image"}
+
+#: the option whose layer another layer option belongs to
+_LAYER_OPTION = {"colormap": "--scalars", "decals": "--decals", "image": "--image"}
+
+#: (option, what it needs in its layer, the option that gives it): a field-level dependency
+_NEEDS = (
+    ("scale_range", lambda L: L.get("scale") is not None, "--scale"),
+    ("factor", lambda L: L.get("scale") is not None, "--scale"),
+    ("opacity_range", lambda L: isinstance(L.get("opacity"), str), "--decal-opacity NAME (an attribute)"),
+    ("opacity_factor", lambda L: isinstance(L.get("opacity"), str), "--decal-opacity NAME (an attribute)"),
+    ("tint_cmap", lambda L: L.get("tint", "white") != "white", "--tint NAME (an attribute)"),
+    ("deform", lambda L: L.get("orient") is not None, "--orient NAME (a vector attribute)"),
+    ("image_clim", lambda L: L.get("image_by") is not None, "--image-by"),
+    ("grid", lambda L: L.get("image_by") is not None, "--image-by NAME,NAME"),
+    ("spacing", lambda L: L.get("centers", "uniform") in ("poisson", "importance"), "--centers poisson|importance"),
+    ("importance", lambda L: L.get("centers", "uniform") == "importance", "--centers importance"),
+    ("b", lambda L: L.get("estimator", "euclidean") == "isophotic", "--estimator isophotic"),
+    ("n_decals", lambda L: L.get("centers", "uniform") in STRATEGIES, "--centers " + "|".join(STRATEGIES)),
+)
+
+
+def _flag(dest: str) -> str:
+    return {"lens": "--lens", "property": "--property", "no_lighting": "--no-lighting"}.get(
+        dest, "--" + dest.replace("_", "-")
+    )
+
+
+def _abs_source(text):
+    """A file source of the command line (relative to the working folder) made absolute, so that
+    it means the same inside a spec (whose paths are relative to the spec's folder)."""
+    import os
+
+    if not isinstance(text, str) or text in ("x", "y", "z") or text in STRATEGIES or text == "latlon":
+        return text
+    name, colon, column = text.partition(":") if ".csv:" in text.lower() else (text, "", "")
+    if not os.path.splitext(name)[1]:  # a glyph, colour or attribute name, not a file
+        return text
+    return os.path.abspath(name) + colon + column
+
+
+def _full_spec(args, **changes) -> dict:
+    """:func:`spec_from_args` with placeholder layers, so that every layer option has a layer to
+    land in, and no lenses (they are resolved against the merged layers)."""
+    ns = argparse.Namespace(**{**vars(args), **changes})
+    for dest in ("scalars", "decals", "image"):
+        if getattr(ns, dest, None) is None:
+            setattr(ns, dest, "_")
+    ns.lens = []
+    return spec_from_args(ns)
+
+
+def _field(path: tuple, full: dict) -> str:
+    """A path of :func:`spec_from_args`'s dict as a "section.field" of :data:`SPEC_FIELDS`."""
+    if path[0] == "layers":
+        return f"{full['layers'][path[1]]['type']}.{path[2]}"
+    if path[:2] == ("surface", "grid"):
+        return f"grid.{path[2]}"
+    return f"{path[0]}.{path[1]}"
+
+
+def _fields_of(dest: str, args, full: dict) -> list:
+    """The spec fields an option writes: from :data:`SPEC_FIELDS`, else (an option this table
+    does not know yet) those that change in :func:`spec_from_args` when the option is taken away.
+    """
+    if dest in SPEC_FIELDS:
+        return [SPEC_FIELDS[dest]]
+    out = []
+    for probe in (None, []):
+        try:
+            without = _full_spec(args, **{dest: probe})
+        except (TypeError, AttributeError, ValueError, DecalmapsError):
+            continue
+        a, b = dict(_leaf_paths(full)), dict(_leaf_paths(without))
+        missing = object()
+        out = sorted({_field(p, full) for p in a.keys() | b.keys() if a.get(p, missing) != b.get(p, missing)})
+        break
+    if not out:
+        raise DecalmapsError(f"{_flag(dest)} cannot be combined with a spec file yet; set it in the spec")
+    return out
+
+
+def _leaf_paths(d, path=()):
+    if isinstance(d, dict):
+        for k, v in d.items():
+            yield from _leaf_paths(v, (*path, k))
+    elif isinstance(d, list) and path == ("layers",):
+        for i, v in enumerate(d):
+            yield from _leaf_paths(v, (*path, i))
+    elif len(path) >= 2:
+        yield path[: 3 if path[0] == "layers" or path[:2] == ("surface", "grid") else 2], d
+
+
+def _cli_values(args) -> list:
+    """(dest, "section.field", value) of every given scene option, as the spec field holds it:
+    the command line's own translation (:func:`spec_from_args`), file paths made absolute."""
+    full = _full_spec(args)
+    layers = {L["type"]: L for L in full["layers"]}
+    out = []
+    for dest in sorted(args.given):
+        if dest in COMMAND_OPTIONS or dest in ("ssaa", "edge_aa", "width", "height", "lens"):
+            continue
+        for where in _fields_of(dest, args, full):
+            section, _, field = where.partition(".")
+            if section in layers:
+                value = layers[section].get(field)
+            elif section == "grid":
+                value = full["surface"].get("grid", {}).get(field)
+            else:
+                value = full[section].get(field)
+            if dest in ("decals", "image", "image_uv", "centers", "property"):
+                value = [_abs_source(v) for v in value] if isinstance(value, list) else _abs_source(value)
+            elif dest in ("point_data", "cell_data"):
+                value = {k: _abs_source(v) for k, v in value.items()}
+            out.append((dest, where, value))
+    return out
+
+
+def check_dependencies(args, data: dict, *, spec: str | None = None) -> None:
+    """Fail in one line when a given option needs another that is neither given nor (with a spec)
+    in the spec: a layer option without its layer, a range without what it ranges over, a grid
+    option on a mesh."""
+    import os
+
+    from ..core.grid_io import is_grid_file
+
+    given = getattr(args, "given", set())
+    types = {L.get("type") for L in data.get("layers", [])}
+    where = f", neither given nor in {spec}" if spec else ""
+    for dest in sorted(given):
+        section = SPEC_FIELDS.get(dest, "").partition(".")[0]
+        if section in _LAYER_OPTION and section not in types:
+            raise DecalmapsError(f"{_flag(dest)} needs {_LAYER_OPTION[section]}{where} (it sets the {section} layer)")
+    decal = next((L for L in data.get("layers", []) if L.get("type") == "decals"), None)
+    for dest, ok, needed in _NEEDS:
+        if dest in given and decal is not None and not ok(decal):
+            raise DecalmapsError(f"{_flag(dest)} needs {needed}{where}")
+    grid_opts = sorted(d for d in given if SPEC_FIELDS.get(d, "").startswith("grid."))
+    surface_file = data["surface"].get("file")
+    if grid_opts and (surface_file is None or not is_grid_file(surface_file)):
+        raise DecalmapsError(
+            f"{_flag(grid_opts[0])} needs a reservoir grid file (EGRID, GRID, GRDECL, ROFF); "
+            f"{os.path.basename(str(surface_file or data['surface'].get('shape')))} is not one"
+        )
+    grid = data["surface"].get("grid") or {}
+    if "cut" in given and not any(grid.get(k) is not None for k in ("i_range", "j_range", "k_range", "box")):
+        raise DecalmapsError(f"--cut needs --i-range, --j-range, --k-range or --box{where}")
+
+
+def _insert_layer(data: dict, layer: dict) -> None:
+    """A command line's layer added to a spec that has none of its type: images first, colour
+    maps over them, decals on top; lenses' layer indices follow."""
+    layers = data.setdefault("layers", [])
+    kind = layer["type"]
+    if kind == "image":
+        pos = 0
+    elif kind == "colormap":
+        pos = max((i + 1 for i, L in enumerate(layers) if L.get("type") == "image"), default=0)
+    else:
+        pos = len(layers)
+    layers.insert(pos, layer)
+    for lens in data.get("lenses", []):
+        lens["layers"] = [i + 1 if isinstance(i, int) and i >= pos else i for i in lens.get("layers", [])]
+
+
+def merge_args(args, data: dict, *, spec: str) -> dict:
+    """The spec ``data`` (a dict, as the TOML file holds it) with every given command-line
+    option written over it: CLI > spec > defaults. A layer option sets the spec's first layer of
+    its type; ``--scalars`` / ``--decals`` / ``--image`` add that layer when the spec has none;
+    ``--point-data``, ``--cell-data`` and ``--property`` add to the spec's (a same-named attribute
+    replaced); ``--lens`` replaces the spec's lenses. An option that cannot apply fails, naming
+    it and why."""
+    import copy
+
+    data = copy.deepcopy(data)
+    given = getattr(args, "given", set())
+    values = _cli_values(args)
+    cli_layers = {L["type"]: L for L in spec_from_args(argparse.Namespace(**{**vars(args), "lens": []}))["layers"]}
+    by_dest = {dest: value for dest, _, value in values}
+    for dest, kind in (("image", "image"), ("scalars", "colormap"), ("decals", "decals")):
+        if dest in given and not any(L.get("type") == kind for L in data.get("layers", [])):
+            _insert_layer(data, {k: _abs_source(v) if k in ("image", "uv") else v for k, v in cli_layers[kind].items()})
+            if kind == "decals":
+                data["layers"][-1]["decals"] = by_dest["decals"]
+                if "centers" in by_dest:
+                    data["layers"][-1]["centers"] = by_dest["centers"]
+    surface = data.setdefault("surface", {})
+    given_fields = {
+        kind: {w.partition(".")[2] for _, w, _ in values if w.startswith(kind + ".")} for kind in _LAYER_OPTION
+    }
+    for dest, where, value in values:
+        section, _, field = where.partition(".")
+        if section in _LAYER_OPTION:
+            layer = next((L for L in data.get("layers", []) if L.get("type") == section), None)
+            if layer is None:
+                raise DecalmapsError(
+                    f"{_flag(dest)}: {spec} has no {section} layer to apply it to; give {_LAYER_OPTION[section]} too"
+                )
+            if field == "halo" and isinstance(layer.get("halo"), dict):
+                continue  # the spec's halo table already turns the halo on, with its settings
+            if layer.get(field) != value:
+                for stale in _RESETS.get((section, field), ()):
+                    if stale not in given_fields[section]:
+                        layer.pop(stale, None)
+            layer[field] = value
+        elif section == "surface" and field in ("point_data", "cell_data"):
+            other = "cell_data" if field == "point_data" else "point_data"
+            for name in value:
+                surface.get(other, {}).pop(name, None)
+            surface.setdefault(field, {}).update(value)
+        elif section == "grid":
+            grid = surface.setdefault("grid", {})
+            grid[field] = [*grid.get(field, []), *value] if field == "properties" else value
+        elif section == "surface":
+            surface[field] = value
+        else:
+            data.setdefault(section, {})[field] = value
+    if args.scalars in ("x", "y", "z") and "scalars" in given:
+        surface.setdefault("point_data", {}).setdefault(args.scalars, args.scalars)
+    render = data.setdefault("render", {})
+    for dest in ("width", "height", "ssaa"):
+        if dest in given:
+            render[dest] = getattr(args, dest)
+    if "edge_aa" in given:
+        render["edge_aa"] = False
+    if "no_lighting" in given and isinstance(render.get("lighting"), dict):
+        render["lighting"] = {**render["lighting"], "enabled": False}
+    if "lens" in given:
+        data["lenses"] = [_lens(text, data.get("layers", [])) for text in args.lens]
+    return data
+
+
+#: fields of a spec's layer that describe the attribute an option replaces: a spec's colour range
+#: is of its own attribute, so a new --scalars draws its own range unless --clim is given too
+_RESETS = {
+    ("colormap", "scalars"): ("clim", "categorical", "n_colors"),
+    ("decals", "scale"): ("scale_range",),
+    ("decals", "opacity"): ("opacity_range",),
+    ("decals", "image_by"): ("clim",),
+    ("decals", "tint"): ("tint_clim",),
+}
+
+_DEMO_OPTIONS = {"width", "height", "ssaa", "edge_aa", "legend"}
+
+
 _LENS_KINDS = {"image": "image", "colormap": "colormap", "decals": "decals"}
 
 
@@ -381,8 +719,26 @@ def _option_words(message: str, data: dict) -> str:
     return re.sub(r"^  ([\w.]+)(:.*)$", lambda m: "  " + option(m), message, flags=re.M)
 
 
+class _Parser(argparse.ArgumentParser):
+    """No prefix matching of option names: ``--surface FILE`` must not quietly become
+    ``--surface-color FILE``. Sub-commands' parsers are of the same class."""
+
+    def __init__(self, *args, **kwargs):
+        kwargs.setdefault("allow_abbrev", False)
+        super().__init__(*args, **kwargs)
+
+
+_PRECEDENCE = (
+    "With a spec file (.toml), every option given overrides the spec: command line > spec > defaults. "
+    "A layer option sets the spec's first layer of its type (--scalars, --decals, --image add that layer "
+    "when the spec has none); --point-data, --cell-data and --property add to the spec's; --lens replaces "
+    "its lenses. An option that needs another (--n-decals needs --decals) fails naming both. "
+    "Option names are never abbreviated."
+)
+
+
 def _build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="decalmaps", description="Layered decals and colour maps on 3D surfaces (multivariate visualization)."
     )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
@@ -404,6 +760,7 @@ def _build_parser() -> argparse.ArgumentParser:
         "render",
         help="render a mesh file with a colour map and optional decals",
         description="Render MESH coloured by an attribute, with an optional decal layer.",
+        epilog=_PRECEDENCE,
     )
     _scene_args(p)
     p.add_argument("-o", "--output", default="out/render.png", help="PNG to write (default out/render.png)")
@@ -417,6 +774,7 @@ def _build_parser() -> argparse.ArgumentParser:
         description="Open MESH (or 'demo') in an interactive window. Mouse: left drag orbit, "
         "right/middle drag pan, wheel zoom, click pick. Keys: R reset, F fit, 1-9 "
         "toggle layer, E estimator, L lighting, H help, S screenshot, Q/Esc quit.",
+        epilog=_PRECEDENCE,
     )
     _scene_args(p, demo=True)  # (with 'demo', the scene options are the demo's own)
     p.add_argument("--screenshot", default=None, help="save the last frame drawn to this PNG")
@@ -470,8 +828,12 @@ def _build_parser() -> argparse.ArgumentParser:
     p.add_argument("--frames", type=int, default=48, help="number of frames (default 48)")
     p.add_argument("--fps", type=float, default=24.0, help="frames per second (default 24)")
     p.add_argument("--orbit", type=float, default=360.0, metavar="DEGREES", help="turn of the camera (default 360)")
-    p.add_argument("--width", type=int, default=640, help="frame width in pixels (default 640)")
-    p.add_argument("--height", type=int, default=512, help="frame height in pixels (default 512)")
+    p.add_argument(
+        "--width", type=int, default=None, help="frame width in pixels (default: the spec's [render], else 640)"
+    )
+    p.add_argument(
+        "--height", type=int, default=None, help="frame height in pixels (default: the spec's [render], else 512)"
+    )
     p.add_argument("--workers", type=int, default=1, help="local worker processes on a Dask LocalCluster")
     p.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT", help="an existing Dask scheduler")
 
@@ -505,6 +867,7 @@ def _build_parser() -> argparse.ArgumentParser:
         description="Write MESH (a scene spec, or 'demo') as a page that renders it in the browser with WebGPU: "
         "orbit, pan, zoom, picking, legends, layer toggles and time steps. One HTML file, or a folder with "
         "index.html and scene.bin for large scenes.",
+        epilog=_PRECEDENCE,
     )
     _scene_args(p, demo=True)
     p.add_argument("-o", "--output", default="out/scene.html", help="page to write (default out/scene.html)")
@@ -540,35 +903,50 @@ def _cmd_demo(args):
     print(f"wrote {path} ({args.width}x{args.height}, {time.perf_counter() - t0:.1f} s on {r.ctx.device_name})")
 
 
+def resolve_spec(args):
+    """(SceneSpec, root folder of its paths, source name) of a render / view / export command
+    line: a spec file with the given options written over it (:func:`merge_args`), or the
+    options alone (:func:`spec_from_args`); either way every given option is checked to apply."""
+    from ..scene.spec import load_spec, parse_spec
+
+    if args.mesh.lower().endswith(".toml"):
+        spec, root = load_spec(args.mesh)
+        if getattr(args, "given", None):  # the options override the spec: CLI > spec > defaults
+            merged = merge_args(args, spec.model_dump(exclude_unset=True), spec=args.mesh)
+            check_dependencies(args, merged, spec=args.mesh)
+            spec = parse_spec(merged, source=f"{args.mesh} with the command line's options")
+        return spec, root, args.mesh
+    data = spec_from_args(args)
+    check_dependencies(args, data)
+    try:
+        spec = parse_spec(data, source="command line")
+    except DecalmapsError as exc:
+        raise DecalmapsError(_option_words(str(exc), data)) from None
+    if getattr(args, "ssaa", None):
+        spec.render.ssaa = args.ssaa
+    if getattr(args, "edge_aa", None) is False:
+        spec.render.edge_aa = False
+    return spec, ".", "command line"
+
+
 def _scene_from_args(args):
     """(scene, width, height, legend, anti-aliasing keywords of the Renderer) from the command line:
     a spec file, the demo, or options."""
     import os
 
-    from ..scene.spec import build_scene, load_spec, parse_spec
+    from ..scene.spec import build_scene
 
     if args.mesh == "demo" and not os.path.exists("demo"):
         from .demo import demo_scene
 
+        scene_opts = sorted(getattr(args, "given", set()) - _DEMO_OPTIONS - COMMAND_OPTIONS)
+        if scene_opts:
+            raise DecalmapsError(
+                f"{_flag(scene_opts[0])}: the demo's layers and camera are its own; give a mesh file or a spec to use it"
+            )
         aa = dict(ssaa=getattr(args, "ssaa", None) or 1, edge_aa=getattr(args, "edge_aa", None) is not False)
         return demo_scene(), args.width or 1280, args.height or 1024, getattr(args, "legend", False), aa
-    if args.mesh.lower().endswith(".toml"):
-        spec, root = load_spec(args.mesh)
-        if args.width or args.height:
-            spec.render.width = args.width or spec.render.width
-            spec.render.height = args.height or spec.render.height
-        source = args.mesh
-    else:
-        data = spec_from_args(args)
-        try:
-            spec = parse_spec(data, source="command line")
-        except DecalmapsError as exc:
-            raise DecalmapsError(_option_words(str(exc), data)) from None
-        root, source = ".", "command line"
-    if getattr(args, "ssaa", None):  # the options override a spec's [render] table
-        spec.render.ssaa = args.ssaa
-    if getattr(args, "edge_aa", None) is False:
-        spec.render.edge_aa = False
+    spec, root, source = resolve_spec(args)
     scene = build_scene(spec, root, source=source)
     legend = getattr(args, "legend", False) or spec.render.legend
     aa = dict(ssaa=spec.render.ssaa, edge_aa=spec.render.edge_aa)
@@ -622,6 +1000,7 @@ def _cmd_animate(args):
     from .movie import check_movie_path, write_movie
 
     kind = check_movie_path(args.output)
+    args.width, args.height = _movie_size(args)
     if args.frames < 1 or args.fps <= 0 or args.workers < 1:
         raise DecalmapsError("--frames and --workers must be >= 1 and --fps > 0")
     if kind == "mp4" and (args.width % 2 or args.height % 2):
@@ -638,6 +1017,19 @@ def _cmd_animate(args):
     )
     path = write_movie(frames, args.output, fps=args.fps, note=print)
     print(f"wrote {path} ({args.frames} frames, {kind})")
+
+
+def _movie_size(args) -> tuple:
+    """A movie's frame size: the options, else the size the spec's [render] table sets, else
+    640 x 512 (a movie's default is smaller than a still's)."""
+    width, height = args.width, args.height
+    if str(args.scene).lower().endswith(".toml") and (width is None or height is None):
+        from ..scene.spec import load_spec
+
+        render = load_spec(args.scene)[0].render
+        width = width or (render.width if "width" in render.model_fields_set else None)
+        height = height or (render.height if "height" in render.model_fields_set else None)
+    return width or 640, height or 512
 
 
 def _cmd_figures(args):
@@ -725,7 +1117,7 @@ def _quiet_wayland_probe() -> None:
 
 def main(argv=None) -> int:
     parser = _build_parser()
-    args = parser.parse_args(argv)
+    args = parse_args(argv, parser)
     for name in ("width", "height"):
         value = getattr(args, name, None)
         if value is not None and value < 1:

@@ -1,0 +1,367 @@
+"""The command line never ignores an option: with a spec every option overrides it (or fails
+naming why), options that need another fail in one line, names are never abbreviated, and a
+missing companion file (INIT, restart) is named with the fix. Cases come from the parser itself,
+so an option added later cannot escape."""
+
+import argparse
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from decalmaps.app import cli
+from decalmaps.core.errors import DecalmapsError
+
+#: a value for each option whose type alone does not say what to give (a string); numbers,
+#: flags and choices are generated. An option missing here fails the test: give it a value.
+SAMPLES = {
+    "point_data": ["extra=x"],
+    "cell_data": ["cells=CELLS.npy"],
+    "up": ["0,1,0"],
+    "property": ["PERMX.GRDECL"],
+    "scalars": ["across"],
+    "cmap": ["magma"],
+    "decals": ["arrow,disc"],
+    "image_by": ["across"],
+    "centers": ["poisson"],
+    "spacing": ["0.05"],
+    "importance": ["height"],
+    "scale": ["height"],
+    "decal_opacity": ["height"],
+    "tint": ["height"],
+    "tint_cmap": ["plasma"],
+    "orient": ["1,0,0"],
+    "image": ["OTHER.png"],
+    "image_uv": ["UV.npy"],
+    "lens": ["10,20,30:colormap"],
+    "position": ["1,2,9"],
+    "target": ["0.5,0,0"],
+    "background": ["black"],
+    "surface_color": ["red"],
+    "scheduler": ["tcp://nowhere:8786"],
+    "title": ["T"],
+    "screenshot": ["shot.png"],
+    "output": ["out.png"],
+    "fov": ["45"],
+    "out": ["elsewhere"],
+    "only": ["1"],
+}
+
+#: options that need another one, given in the same case (the rest of the option's meaning)
+COMPANIONS = {
+    "b": ["--estimator", "isophotic"],
+    "importance": ["--centers", "importance"],
+    "spacing": ["--centers", "poisson"],
+    "opacity_range": ["--decal-opacity", "height"],
+    "opacity_factor": ["--decal-opacity", "height"],
+    "tint_cmap": ["--tint", "height"],
+    "cut": ["--k-range", "1", "2"],
+    "grid": ["--image-by", "across,height"],
+    "image_clim": ["--image-by", "across"],
+}
+
+SPEC = """
+[surface]
+{surface}
+point_data = {{ height = "z", across = "x" }}
+
+[[layers]]
+type = "image"
+image = "IMAGE.png"
+opacity = 0.8
+
+[[layers]]
+type = "colormap"
+scalars = "height"
+cmap = "YlGnBu"
+clim = [-1.4, 1.4]
+
+[[layers]]
+type = "decals"
+decals = ["rings"]
+centers = "uniform"
+n_decals = 150
+radius = 0.1
+scale = "across"
+orient = "across"
+tint = "orange"
+estimator = "cosine"
+seed = 4
+
+[camera]
+azimuth = 10
+elevation = 15
+
+[render]
+width = 200
+height = 160
+"""
+
+
+@pytest.fixture
+def specs(tmp_path):
+    mesh = tmp_path / "mesh.toml"
+    mesh.write_text(SPEC.format(surface='shape = "bumpy_sphere"'))
+    grid = tmp_path / "grid.toml"
+    grid.write_text(SPEC.format(surface='file = "MODEL.GRDECL"\ngrid = { z_scale = 2 }').replace("point_data", "# "))
+    return {"mesh": mesh, "grid": grid}
+
+
+def _subparsers():
+    parser = cli._build_parser()
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    return sub.choices
+
+
+def _options(command):
+    return [a for a in _subparsers()[command]._actions if a.option_strings and not isinstance(a, argparse._HelpAction)]
+
+
+def _value(action) -> list:
+    """Arguments of one use of ``action`` that differ from its default and from the test spec."""
+    flag = max(action.option_strings, key=len)
+    if action.nargs == 0:
+        return [flag]
+    if action.dest in SAMPLES:
+        return [flag, *SAMPLES[action.dest]]
+    if action.choices:
+        return [flag, [c for c in action.choices if c != action.default][-1]]
+    n = action.nargs if isinstance(action.nargs, int) else 1
+    if action.type is int:
+        return [flag, *[str(k + 2) for k in range(n)]]
+    if action.type is float:
+        return [flag, *[f"{0.37 + 0.11 * k:g}" for k in range(n)]]
+    pytest.fail(f"{flag}: give tests/test_cli_strict.py SAMPLES a value for it")
+
+
+def _resolve(argv):
+    return cli.resolve_spec(cli.parse_args(argv))[0].model_dump()
+
+
+def _leaves(d, path=()):
+    if isinstance(d, dict):
+        for k, v in d.items():
+            yield from _leaves(v, (*path, k))
+    elif isinstance(d, list) and d and all(isinstance(x, dict) for x in d):
+        for i, v in enumerate(d):
+            yield from _leaves(v, (*path, i))
+    else:
+        yield path, d
+
+
+SCENE_COMMANDS = ("render", "view", "export")
+
+
+@pytest.mark.parametrize("command", SCENE_COMMANDS)
+def test_every_option_given_with_a_spec_overrides_it_or_names_the_conflict(specs, command):
+    checked, refused = 0, []
+    for action in _options(command):
+        if action.dest in cli.COMMAND_OPTIONS:
+            continue  # checked below: they act on the command, the same with or without a spec
+        spec = specs["grid" if cli.SPEC_FIELDS.get(action.dest, "").startswith("grid.") else "mesh"]
+        base = _resolve([command, str(spec)])
+        argv = [command, str(spec), *COMPANIONS.get(action.dest, []), *_value(action)]
+        flag = max(action.option_strings, key=len)
+        try:
+            got = _resolve(argv)
+        except DecalmapsError as exc:
+            # a refusal names the option, in one line; the options the CLI knows all apply here
+            assert flag in str(exc) and "\n" not in str(exc), (flag, str(exc))
+            assert action.dest not in cli.SPEC_FIELDS, f"{flag} refused: {exc}"
+            refused.append(flag)
+            continue
+        changed = {p for p, v in _leaves(got) if dict(_leaves(base)).get(p, "<absent>") != v}
+        changed |= {p for p, _ in _leaves(base) if p not in dict(_leaves(got))}
+        assert changed, f"{flag} given with a spec changed nothing in the scene spec"
+        if action.dest not in cli.SPEC_FIELDS:
+            checked += 1
+            continue  # an option the table does not know yet: found by what it changes
+        section, _, name = cli.SPEC_FIELDS[action.dest].partition(".")
+        if section in ("colormap", "decals", "image"):
+            layer = next(i for i, L in enumerate(got["layers"]) if L["type"] == section)
+            assert any(p[:3] == ("layers", layer, name) for p in changed), (flag, changed)
+        elif section == "grid":
+            assert any(p[:3] == ("surface", "grid", name) for p in changed), (flag, changed)
+        elif section != "lenses":
+            assert any(p[:2] == (section, name) for p in changed), (flag, changed)
+        checked += 1
+    assert checked >= 40, refused
+
+
+def test_the_image_layer_options_need_an_image_layer(specs, tmp_path):
+    spec = tmp_path / "no_image.toml"
+    text = specs["mesh"].read_text()
+    spec.write_text(text.replace('type = "image"\nimage = "IMAGE.png"\nopacity = 0.8\n\n[[layers]]\n', ""))
+    with pytest.raises(DecalmapsError, match=r"^--image-opacity: .*no image layer.*give --image too$"):
+        _resolve(["render", str(spec), "--image-opacity", "0.3"])
+    got = _resolve(["render", str(spec), "--image", "pic.png", "--image-opacity", "0.3"])
+    assert got["layers"][0]["type"] == "image" and got["layers"][0]["opacity"] == 0.3
+    assert got["layers"][0]["image"] == str(Path("pic.png").resolve())  # the working folder's file
+
+
+def test_given_values_land_exactly(specs):
+    got = _resolve(["render", str(specs["mesh"]), "--scalars", "across", "--cmap", "magma", "--azimuth", "10"])
+    cmap = got["layers"][1]
+    assert (cmap["scalars"], cmap["cmap"]) == ("across", "magma")
+    assert cmap["clim"] is None  # the spec's range was the old attribute's
+    assert got["camera"]["azimuth"] == 10 and got["camera"]["elevation"] == 15  # explicit default kept
+    got = _resolve(["render", str(specs["mesh"]), "--width", "1280", "--no-edge-aa", "--ssaa", "2"])
+    assert (got["render"]["width"], got["render"]["height"]) == (1280, 160)
+    assert got["render"]["edge_aa"] is False and got["render"]["ssaa"] == 2
+    got = _resolve(["render", str(specs["mesh"]), "--point-data", "extra=y", "--lens", "1,2,3:decals"])
+    assert got["surface"]["point_data"] == {"height": "z", "across": "x", "extra": "y"}
+    assert got["lenses"][0]["layers"] == [2]
+
+
+def test_a_spec_without_colormap_gets_the_command_lines_under_its_decals(specs, tmp_path):
+    spec = tmp_path / "decals_only.toml"
+    text = specs["mesh"].read_text().replace('type = "colormap"\nscalars = "height"\ncmap = "YlGnBu"\n', "")
+    spec.write_text(text.replace("clim = [-1.4, 1.4]\n\n[[layers]]\n", ""))
+    got = _resolve(["render", str(spec), "--scalars", "height", "--cmap", "magma"])
+    assert [L["type"] for L in got["layers"]] == ["image", "colormap", "decals"]
+    assert got["layers"][1]["cmap"] == "magma"
+
+
+def test_command_options_are_the_documented_few():
+    """Every option of a scene command is a scene option (in the table of spec fields) or one of
+    the few that act on the command itself (output, screenshot, ...)."""
+    typed = {a.dest for c in SCENE_COMMANDS for a in _options(c)}
+    assert typed - set(cli.SPEC_FIELDS) == cli.COMMAND_OPTIONS
+
+
+def test_animate_options_apply_to_a_spec(specs, tmp_path):
+    parser = cli._build_parser()
+    for argv, size in (([], (200, 160)), (["--width", "64"], (64, 160)), (["--height", "48"], (200, 48))):
+        args = parser.parse_args(["animate", str(specs["mesh"]), "-o", str(tmp_path / "m.gif"), *argv])
+        assert cli._movie_size(args) == size
+    args = parser.parse_args(["animate", "demo", "-o", str(tmp_path / "m.gif")])
+    assert cli._movie_size(args) == (640, 512)
+    # every animate option reaches the command: none is left at a silent default
+    for action in _options("animate"):
+        args = cli.parse_args(["animate", "demo", "-o", "m.gif", *_value(action)])
+        assert action.dest in args.given
+
+
+@pytest.mark.parametrize("command", [*SCENE_COMMANDS, "animate", "demo", "bench", "study", "figures", "data"])
+def test_option_names_are_never_abbreviated(command, capsys):
+    positional = {"animate": ["demo", "-o", "m.gif"], "bench": ["table1"], "study": ["geodesic"], "data": ["list"]}
+    head = [command, *positional.get(command, ["demo"] if command in SCENE_COMMANDS else [])]
+    options = {s for a in _subparsers()[command]._actions for s in a.option_strings}
+    tried, long = 0, 0
+    for name in sorted(options):
+        if not name.startswith("--") or len(name) < 5:
+            continue
+        long += 1
+        prefix = name[:-1]
+        if prefix in options:
+            continue
+        action = next(a for a in _subparsers()[command]._actions if name in a.option_strings)
+        value = _value(action)[1:]
+        with pytest.raises(SystemExit) as exc:
+            cli._build_parser().parse_args([*head, prefix, *value])
+        assert exc.value.code == 2, name
+        tried += 1
+    assert tried >= min(long, 2)
+    assert "unrecognized arguments" in capsys.readouterr().err
+
+
+def test_surface_is_not_surface_color(capsys):
+    with pytest.raises(SystemExit):
+        cli.parse_args(["render", "m.obj", "--surface", "other.obj"])
+    assert "--surface other.obj" in capsys.readouterr().err
+
+
+def _dependency_cases():
+    """(option arguments, the option at fault, the option named as needed) for each layer option
+    without its layer, each field-level dependency and each grid option on a mesh: from the
+    tables the CLI checks, so a new entry is tested too."""
+    actions = {a.dest: a for a in _options("render")}
+    cases = []
+    for dest, where in cli.SPEC_FIELDS.items():
+        section = where.partition(".")[0]
+        if dest not in actions:
+            continue
+        flag = _value(actions[dest])[0]
+        if section in cli._LAYER_OPTION and cli._LAYER_OPTION[section] != flag:
+            cases.append((_value(actions[dest]), flag, cli._LAYER_OPTION[section]))
+        if section == "grid":
+            cases.append((_value(actions[dest]), flag, "a reservoir grid file"))
+    for dest, _, needed in cli._NEEDS:
+        if dest == "n_decals":
+            continue  # a bare decal layer places uniformly, where a count is meaningful (below)
+        cases.append((["--decals", "arrow", *_value(actions[dest])], _value(actions[dest])[0], needed.split(" (")[0]))
+    cases.append((["--decals", "arrow", "--n-decals", "9", "--centers", "pts.npy"], "--n-decals", "--centers uniform"))
+    return cases
+
+
+def test_options_that_need_another_fail_in_one_line_naming_both():
+    cases = _dependency_cases()
+    assert len(cases) > 40
+    for argv, flag, needed in cases:
+        with pytest.raises(DecalmapsError) as exc:
+            _resolve(["render", "mesh.obj", *argv])
+        msg = str(exc.value)
+        assert "\n" not in msg and flag in msg and needed in msg, (argv, msg)
+    with pytest.raises(DecalmapsError, match=r"^--cut needs --i-range, --j-range, --k-range or --box$"):
+        _resolve(["render", "model.grdecl", "--cut"])
+    with pytest.raises(DecalmapsError, match=r"^--cmap: the demo's layers"):
+        cli._scene_from_args(cli.parse_args(["render", "demo", "--cmap", "magma"]))
+
+
+def test_the_command_line_overrides_a_spec_in_the_image(ctx, tmp_path):
+    """`render spec --scalars across --cmap magma` draws what a spec saying so draws."""
+    spec = tmp_path / "s.toml"
+    spec.write_text(
+        '[surface]\nshape = "bumpy_sphere"\npoint_data = { height = "z", across = "x" }\n'
+        '[[layers]]\ntype = "colormap"\nscalars = "height"\n[render]\nwidth = 96\nheight = 80\n'
+    )
+    want = tmp_path / "w.toml"
+    want.write_text(spec.read_text().replace('scalars = "height"', 'scalars = "across"\ncmap = "magma"'))
+    outs = []
+    for s, extra in ((spec, ["--scalars", "across", "--cmap", "magma"]), (want, []), (spec, [])):
+        out = tmp_path / f"{len(outs)}.png"
+        res = subprocess.run(
+            [sys.executable, "-m", "decalmaps", "render", str(s), *extra, "-o", str(out)],
+            capture_output=True,
+            text=True,
+            timeout=300,
+        )
+        assert res.returncode == 0, res.stderr
+        from PIL import Image
+
+        outs.append(np.asarray(Image.open(out)))
+    assert np.array_equal(outs[0], outs[1]) and not np.array_equal(outs[0], outs[2])
+
+
+# ------------------------------------------------------------------ companion files
+
+
+@pytest.fixture
+def brugge_egrid(tmp_path, need):
+    src = need("reservoir/brugge/BRUGGE_0000.EGRID")
+    dst = tmp_path / Path(src).name
+    shutil.copy(src, dst)
+    return dst
+
+
+def test_an_egrid_without_its_init_names_the_file_and_the_fix(brugge_egrid):
+    import decalmaps as dm
+    from decalmaps.core.grid_io import read_grid
+
+    grid = read_grid(brugge_egrid)
+    surf = grid.skin().surface
+    init = brugge_egrid.with_suffix(".INIT")
+    with pytest.raises(DecalmapsError) as exc:
+        surf["PORO"]
+    msg = str(exc.value)
+    assert "'PORO'" in msg and str(init) in msg and "--property" in msg and "\n" not in msg, msg
+    with pytest.raises(DecalmapsError, match="PORO") as exc:
+        dm.Scene(surf, layers=[dm.ColormapLayer("PORO")]).render(width=8, height=8)
+    assert str(init) in str(exc.value)
+    with pytest.raises(DecalmapsError) as exc:
+        grid.skin(step=3)
+    msg = str(exc.value)
+    assert "step 3" in msg and ".UNRST" in msg and "X0003" in msg and "\n" not in msg, msg
