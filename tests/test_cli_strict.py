@@ -347,8 +347,7 @@ def brugge_egrid(tmp_path, need):
     return dst
 
 
-def test_an_egrid_without_its_init_names_the_file_and_the_fix(brugge_egrid):
-    import decalmaps as dm
+def test_an_egrid_without_its_init_names_the_file_and_the_fix(brugge_egrid, capsys):
     from decalmaps.core.grid_io import read_grid
 
     grid = read_grid(brugge_egrid)
@@ -357,11 +356,27 @@ def test_an_egrid_without_its_init_names_the_file_and_the_fix(brugge_egrid):
     with pytest.raises(DecalmapsError) as exc:
         surf["PORO"]
     msg = str(exc.value)
-    assert "'PORO'" in msg and str(init) in msg and "--property" in msg and "\n" not in msg, msg
-    with pytest.raises(DecalmapsError, match="PORO") as exc:
-        dm.Scene(surf, layers=[dm.ColormapLayer("PORO")]).render(width=8, height=8)
-    assert str(init) in str(exc.value)
+    assert "'PORO'" in msg and str(init) in msg and "--property FILE" in msg and "\n" not in msg, msg
+    assert f"put {init.name} beside the grid" in msg
+    # the command line's words, in one line
+    assert cli.main(["render", str(brugge_egrid), "--scalars", "PORO", "-o", str(brugge_egrid.parent / "x.png")]) == 1
+    err = capsys.readouterr().err.strip()
+    assert "\n" not in err and "'PORO'" in err and str(init) in err, err
     with pytest.raises(DecalmapsError) as exc:
         grid.skin(step=3)
     msg = str(exc.value)
-    assert "step 3" in msg and ".UNRST" in msg and "X0003" in msg and "\n" not in msg, msg
+    assert "step 3" in msg and str(brugge_egrid.with_suffix(".UNRST")) in msg and ".X0000" in msg, msg
+    assert "--property FILE" in msg and "\n" not in msg
+    # with the INIT beside it the hint is gone and PORO is there
+    shutil.copy(Path(need_path(brugge_egrid, ".INIT")), init)
+    surf = read_grid(brugge_egrid, restart=False).skin().surface
+    assert "PORO" in surf
+    with pytest.raises(DecalmapsError) as exc:
+        surf["NOPE"]
+    assert "INIT" not in str(exc.value)
+
+
+def need_path(copy: Path, suffix: str) -> Path:
+    from decalmaps.research.datasets import available
+
+    return Path(available(f"reservoir/brugge/{copy.stem}{suffix}"))

@@ -135,6 +135,9 @@ class ReservoirGrid:
         for name, per_step in (steps or {}).items():
             per_step = list(per_step)
             self.steps[str(name)] = np.stack([self._cells(v, f"{name}[{t}]") for t, v in enumerate(per_step)])
+        #: companion files a reader looked for and did not find: {"init" | "restart": the words
+        #: of the error, with the fix}; named in the errors of what they would have held
+        self.missing: dict = {}
         n_steps = {len(v) for v in self.steps.values()}
         if len(n_steps) > 1:
             raise DecalmapsError(f"{self.source}: per-step properties have different step counts {sorted(n_steps)}")
@@ -218,13 +221,17 @@ class ReservoirGrid:
             return self.properties[name]
         if name in self.steps:
             return self.steps[name][self._step(step)]
-        raise DecalmapsError(f"{self.source}: no property {name!r} (properties: {', '.join(self.names) or 'none'})")
+        hint = "".join(f"; {m}" for m in self.missing.values())
+        raise DecalmapsError(
+            f"{self.source}: no property {name!r} (properties: {', '.join(self.names) or 'none'}){hint}"
+        )
 
     def _step(self, step):
         if step is None:
             return 0
         if not self.n_steps:
-            raise DecalmapsError(f"{self.source}: step {step} asked for, but the grid has no per-step properties")
+            hint = f"; {self.missing['restart']}" if "restart" in self.missing else ""
+            raise DecalmapsError(f"{self.source}: step {step} asked for, but the grid has no per-step properties{hint}")
         k = int(step)
         if not 0 <= k < self.n_steps:
             raise DecalmapsError(f"{self.source}: step {step} outside 0..{self.n_steps - 1}")
@@ -351,7 +358,9 @@ class GridSkin:
             data.update({name: self._face_data(name, vals[k]) for name, vals in g.steps.items()})
         for axis, name in enumerate("IJK"):
             data.setdefault(name, g.cell_ijk(self.cells)[axis].astype(np.float64) + 1)
-        return self._geometry.with_data(cell_data=data)
+        surface = self._geometry.with_data(cell_data=data)
+        hint = "; ".join(g.missing.values())
+        return surface.with_missing_hint(hint) if hint else surface
 
     def step_data(self, names=None) -> dict:
         """Per-step properties on the faces, ``{name: (T, m)}``, for a

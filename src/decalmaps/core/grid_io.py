@@ -201,7 +201,7 @@ def read_grid(path, *, properties=(), restart: bool = True) -> ReservoirGrid:
             units.update(u)
         else:
             raise DecalmapsError(f"{f}: a grid file, not a property file")
-    return ReservoirGrid(
+    grid = ReservoirGrid(
         geometry["corners"],
         geometry["active"],
         properties=props,
@@ -212,6 +212,26 @@ def read_grid(path, *, properties=(), restart: bool = True) -> ReservoirGrid:
         property_units=units,
         source=str(p),
     )
+    if kind in ("egrid", "grid"):
+        grid.missing = _missing_companions(p, {k for _, k in files}, restart)
+    return grid
+
+
+def _missing_companions(p: Path, kinds: set, restart: bool) -> dict:
+    """What an Eclipse grid's reader looked for beside it and did not find, with the fix, for
+    the errors that follow (an attribute or a step asked for that such a file would hold)."""
+    out = {}
+    if "init" not in kinds:
+        out["init"] = (
+            f"no INIT file was found for {p.name} (looked for {p.with_suffix('.INIT')}): give it with "
+            f"--property FILE, or put {p.stem}.INIT beside the grid"
+        )
+    if restart and not kinds & {"unrst", "restart"}:
+        out["restart"] = (
+            f"no restart was found for {p.name} (looked for {p.with_suffix('.UNRST')} and "
+            f"{p.stem}.X0000, .X0001, ...): give it with --property FILE, or put it beside the grid"
+        )
+    return out
 
 
 def _beside(p: Path, restart: bool) -> list:

@@ -266,6 +266,14 @@ class Surface:
         new._up = u / np.linalg.norm(u)
         return new
 
+    def with_missing_hint(self, hint: str) -> "Surface":
+        """The same surface (sharing the arrays), whose "no attribute" errors add ``hint``: what
+        its reader looked for and did not find (a grid's INIT file), and the fix."""
+        new = Surface.__new__(Surface)
+        new.__dict__.update(self.__dict__)
+        new._missing_hint = str(hint)
+        return new
+
     @property
     def n_vertices(self) -> int:
         return self._vertices.shape[0]
@@ -284,7 +292,10 @@ class Surface:
             return self._attributes[name]
         except KeyError:
             known = ", ".join(sorted(self._attributes)) or "none"
-            raise DecalmapsError(f"the surface has no attribute {name!r} (known: {known})") from None
+            hint = getattr(self, "_missing_hint", "")
+            raise DecalmapsError(
+                f"the surface has no attribute {name!r} (known: {known}){'; ' + hint if hint else ''}"
+            ) from None
 
     def __contains__(self, name: str) -> bool:
         return name in self._attributes
