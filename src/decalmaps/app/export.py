@@ -30,6 +30,7 @@ from ..core.errors import DecalmapsError, NoGPUError
 from ..core.output import atomic_write, check_output
 from ..decals.param import ESTIMATORS
 from ..render.layout import STRUCTS
+from ..scene.interaction import whole_valued
 from ..scene.layers import ColormapLayer, DecalLayer, PointLayer
 from .page import WebPage, legend_html, page_html, png_data_url
 
@@ -391,6 +392,9 @@ class _Builder:
                     "kind": att.kind,
                     "dims": 1 if v.ndim == 1 else int(v.shape[1]),
                     "values": self.blob.add(v, "f4"),
+                    # for the tooltip (scene/interaction.format_pick): printed as integers, names
+                    "whole": whole_valued(att),
+                    "categories": [str(c) for c in att.categories],
                 }
             )
         return {
@@ -438,6 +442,12 @@ class _Builder:
                 "radius": float(scene.surface.radius),
                 "faces": self.faces,
                 "face_origin": face_origin,
+                # world -> the data's own coordinates, for the tooltip (core/coords.DataCoords)
+                "coords": {
+                    "matrix": scene.surface.data_coords.matrix.tolist(),
+                    "axes": list(scene.surface.data_coords.axes),
+                    "units": scene.surface.data_coords.units,
+                },
             },
             "camera": {
                 "position": cam.position.tolist(),

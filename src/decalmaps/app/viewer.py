@@ -436,15 +436,10 @@ def check_display() -> None:
 
 
 def format_pick(info, scene) -> str:
-    if info is None:
-        return "pick: background"
-    fmt = lambda v: np.array2string(np.asarray(v), precision=4, separator=", ") if np.ndim(v) else f"{float(v):.4g}"
-    lines = [f"pick: point {fmt(info['point'])}, face {info['face']} (triangle {info['triangle']})"]
-    lines += [f"  {k} = {fmt(v)}" for k, v in info["values"].items()]
-    for d in info["decals"]:
-        data = ", ".join(f"{k}={fmt(v)}" for k, v in d["data"].items())
-        lines.append(f"  layer {d['layer'] + 1}: decal {d['decal']} (image {d['image']}) {data}")
-    return "\n".join(lines)
+    """The viewer's report of a pick (:func:`decalmaps.scene.interaction.format_pick`)."""
+    from ..scene.interaction import format_pick as words
+
+    return words(info, scene.surface)
 
 
 def view(scene, *, size=(1280, 1024), **kwargs):

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .coords import DataCoords
 from .errors import DecalmapsError
 from .grid_skin import FACE_CORNERS, skin_triangles
 from .limits import MAX_CATEGORIES
@@ -358,7 +359,10 @@ class GridSkin:
             data.update({name: self._face_data(name, vals[k]) for name, vals in g.steps.items()})
         for axis, name in enumerate("IJK"):
             data.setdefault(name, g.cell_ijk(self.cells)[axis].astype(np.float64) + 1)
-        surface = self._geometry.with_data(cell_data=data)
+        # a picked point maps back to the file's East, North, depth (before the exaggeration)
+        surface = self._geometry.with_data(cell_data=data).with_data_coords(
+            DataCoords.grid(z_scale=self.z_scale, units=g.units)
+        )
         hint = "; ".join(g.missing.values())
         return surface.with_missing_hint(hint) if hint else surface
 

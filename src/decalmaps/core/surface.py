@@ -266,6 +266,26 @@ class Surface:
         new._up = u / np.linalg.norm(u)
         return new
 
+    @property
+    def data_coords(self):
+        """The world -> data map of the surface's coordinates (:class:`~decalmaps.core.coords.
+        DataCoords`): what a picked point is in the file's own coordinates and unit."""
+        from .coords import DataCoords
+
+        return getattr(self, "_data_coords", None) or DataCoords()
+
+    def with_data_coords(self, coords) -> "Surface":
+        """The same surface (sharing the arrays) whose world coordinates map to the data's by
+        ``coords`` (a :class:`~decalmaps.core.coords.DataCoords`)."""
+        from .coords import DataCoords
+
+        if not isinstance(coords, DataCoords):
+            raise DecalmapsError(f"data_coords must be a DataCoords, got {type(coords).__name__}")
+        new = Surface.__new__(Surface)
+        new.__dict__.update(self.__dict__)
+        new._data_coords = coords
+        return new
+
     def with_missing_hint(self, hint: str) -> "Surface":
         """The same surface (sharing the arrays), whose "no attribute" errors add ``hint``: what
         its reader looked for and did not find (a grid's INIT file), and the fix."""

@@ -50,8 +50,10 @@ def _top_decal(layer, desc, scale, surf, point, tri, bary):
 
 def pick(renderer, scene, x: float, y: float) -> dict | None:
     """What the last frame of ``scene`` shows at pixel (x, y): None on the background, else the
-    surface point, the user's face and its attributes there, and for each visible decal layer
-    (top first) the decal covering the point, with its data."""
+    surface point (``point`` in world coordinates, ``coords`` in the data's own: their
+    ``values``, ``axes`` and ``units``, see :class:`~decalmaps.core.coords.DataCoords`), the
+    user's face and its attributes there, and for each visible decal layer (top first) the decal
+    covering the point, with its data. :func:`~decalmaps.scene.interaction.format_pick` words it."""
     if renderer._last is None or renderer._last[0] is not scene.surface:
         raise DecalmapsError("pick() needs the scene rendered by this renderer first")
     xi, yi = int(x), int(y)
@@ -91,9 +93,12 @@ def pick(renderer, scene, x: float, y: float) -> dict | None:
                     "data": {n: v[k] for n, v in ds.data.items()},
                 }
             )
+    coords = surf.data_coords
     return {
         "pixel": (xi, yi),
         "point": point,
+        # the point in the data's own coordinates (a grid's East, North, depth before z_scale)
+        "coords": {"values": coords.to_data(point), "axes": coords.axes, "units": coords.units},
         "triangle": tri,
         "face": int(surf.face_origin[tri]),
         "bary": bary,

@@ -1,20 +1,29 @@
-"""Interaction without a window: the orbit controller and the zoom law of decal radii.
+"""Interaction without a window: the orbit controller, the zoom law of decal radii, and the
+words of a pick (details on demand).
 
 Kept apart from the viewer (and from the GPU) so that every rule a user feels - how a drag
-turns the camera, how far a wheel step zooms, how decals grow and shrink with zoom - is plain
-arithmetic that tests can check.
+turns the camera, how far a wheel step zooms, how decals grow and shrink with zoom, what a click
+reports - is plain arithmetic that tests can check. The exported page's script words a pick by
+the same rules (web/decalmaps.js ``formatPick``), and a test holds the two to the same text.
+
+A pick is reported in the data's own coordinates (``East 463,512.3 m, North ..., depth 1,626.4
+m`` for a grid, before any exaggeration; ``x, y, z`` for a mesh), with the unit where the file
+gives one; numbers with seven significant digits at most, thousands grouped, trailing zeros
+dropped; attributes whose values are all whole numbers (a grid's I, J, K, codes) as integers,
+categories with their names.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from decimal import ROUND_HALF_UP, Decimal
 
 import numpy as np
 
 from ..core.errors import DecalmapsError
 from .camera import Camera
 
-__all__ = ["OrbitController", "ZoomLaw"]
+__all__ = ["OrbitController", "ZoomLaw", "format_number", "format_pick", "whole_valued"]
 
 
 @dataclass(frozen=True)
@@ -97,3 +106,82 @@ class OrbitController:
             self.surface, azimuth=az, elevation=el, fov=self.camera.fov, up=self.camera.up, aspect=self.aspect
         )
         self.camera.position, self.camera.target = fitted.position, fitted.target
+
+
+#: short forms of the length units readers report
+_UNIT_ABBREV = {"metres": "m", "meters": "m", "feet": "ft", "cm": "cm", "km": "km"}
+
+
+def format_number(v, digits: int = 7) -> str:
+    """A number as a person reads it: at most ``digits`` significant digits, thousands grouped,
+    no trailing zeros (``463512.3125`` -> ``463,512.3``, ``0.25`` -> ``0.25``, ``32.0`` -> ``32``);
+    very small or very large magnitudes in scientific notation.
+
+    >>> format_number(463512.3125), format_number(32.0), format_number(-8130.0), format_number(2.5e-7)
+    ('463,512.3', '32', '-8,130', '2.5e-07')
+    """
+    v = float(v)
+    if not np.isfinite(v):
+        return "NaN" if np.isnan(v) else ("inf" if v > 0 else "-inf")
+    if v == 0:
+        return "0"
+    a = abs(v)
+    if a >= 1e15 or a < 1e-4:
+        mant, _, exp = f"{v:.{digits - 1}e}".partition("e")
+        mant = mant.rstrip("0").rstrip(".") if "." in mant else mant
+        return f"{mant}e{exp}"
+    decimals = max(0, digits - (int(np.floor(np.log10(a))) + 1))
+    # half away from zero on the exact binary value, as the page's toFixed rounds (Python's own
+    # formatting rounds half to even: 463512.25 would read .2 here and .3 there)
+    exact = Decimal(v).quantize(Decimal(1).scaleb(-decimals), rounding=ROUND_HALF_UP)
+    text = f"{exact:,f}"
+    if "." in text:
+        text = text.rstrip("0").rstrip(".")
+    return "0" if text in ("-0", "") else text
+
+
+def whole_valued(att) -> bool:
+    """Whether an attribute prints as integers: categorical, or every finite value whole."""
+    if att.kind == "categorical":
+        return True
+    v = np.asarray(att.values, np.float64)
+    v = v[np.isfinite(v)]
+    return bool(v.size) and bool(np.all(v == np.round(v))) and bool(np.all(np.abs(v) < 2**53))
+
+
+def format_value(value, att=None) -> str:
+    """One attribute value for a tooltip: a category's name (and code), an integer, a number or a
+    vector."""
+    if np.ndim(value):
+        return "(" + ", ".join(format_number(x) for x in np.ravel(value)) + ")"
+    if att is not None and att.kind == "categorical" and np.isfinite(float(value)):
+        code = int(round(float(value)))
+        names = tuple(att.categories or ())
+        return f"{names[code]} ({code})" if 0 <= code < len(names) else str(code)
+    if att is not None and whole_valued(att) and np.isfinite(float(value)):
+        return str(int(round(float(value))))
+    return format_number(value)
+
+
+def format_pick(info, surface=None) -> str:
+    """The words of a :func:`~decalmaps.render.picking.pick`: the point in the data's own
+    coordinates (with the unit), a grid cell's I, J, K (1-based, as reservoir engineers count),
+    the attributes there, and the decals over the point."""
+    if info is None:
+        return "pick: background"
+    atts = surface.attributes if surface is not None else {}
+    coords = info.get("coords") or {"values": info["point"], "axes": ("x", "y", "z"), "units": ""}
+    unit = _UNIT_ABBREV.get(coords["units"], coords["units"])
+    where = ", ".join(
+        f"{axis} {format_number(v)}{' ' + unit if unit else ''}" for axis, v in zip(coords["axes"], coords["values"])
+    )
+    lines = [f"pick: point {where}; face {info['face']}"]
+    values = dict(info["values"])
+    if all(k in values for k in "IJK") and all(np.isfinite(float(values[k])) for k in "IJK"):
+        ijk = "  ".join(f"{k} {int(round(float(values.pop(k))))}" for k in "IJK")
+        lines.append(f"  cell {ijk} (1-based)")
+    lines += [f"  {k} = {format_value(v, atts.get(k))}" for k, v in values.items()]
+    for d in info["decals"]:
+        data = ", ".join(f"{k} = {format_value(v, atts.get(k))}" for k, v in d["data"].items())
+        lines.append(f"  layer {d['layer'] + 1}: decal {d['decal']} (image {d['image']}){' ' + data if data else ''}")
+    return "\n".join(lines)

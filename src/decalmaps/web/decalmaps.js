@@ -541,7 +541,14 @@ class ScenePage {
         data,
       });
     }
-    return { pixel: [xi, yi], point, triangle: tri, face: this.faceOrigin[tri], bary, values, decals };
+    // core/coords.DataCoords: the point in the data's own coordinates (a grid's East, North, depth)
+    const c = s.coords;
+    const coords = {
+      values: [0, 1, 2].map((r) => c.matrix[r][0] * point[0] + c.matrix[r][1] * point[1] + c.matrix[r][2] * point[2] + c.matrix[r][3]),
+      axes: c.axes,
+      units: c.units,
+    };
+    return { pixel: [xi, yi], point, coords, triangle: tri, face: this.faceOrigin[tri], bary, values, decals };
   }
 
   // decals/decalset.interpolate
@@ -652,16 +659,59 @@ function el(tag, attrs = {}, ...children) {
   return e;
 }
 
-const fmt = (v) => (Array.isArray(v) ? `[${v.map((x) => Number(x).toPrecision(4)).join(", ")}]` : Number(v).toPrecision(4));
+// scene/interaction.format_number: at most 7 significant digits, thousands grouped, no trailing
+// zeros; rounded half away from zero on the exact value (toFixed), as the Python side does
+export function formatNumber(v, digits = 7) {
+  v = Number(v);
+  if (!Number.isFinite(v)) return Number.isNaN(v) ? "NaN" : v > 0 ? "inf" : "-inf";
+  if (v === 0) return "0";
+  const a = Math.abs(v);
+  if (a >= 1e15 || a < 1e-4) {
+    let [mant, exp] = v.toExponential(digits - 1).split("e");
+    if (mant.includes(".")) mant = mant.replace(/0+$/, "").replace(/\.$/, "");
+    const e = Number(exp); // Python writes a sign and at least two digits
+    return `${mant}e${e < 0 ? "-" : "+"}${String(Math.abs(e)).padStart(2, "0")}`;
+  }
+  const decimals = Math.max(0, digits - (Math.floor(Math.log10(a)) + 1));
+  let [whole, frac] = a.toFixed(decimals).split(".");
+  whole = whole.replace(/\B(?=(\d{3})+(?!\d))/g, ",");
+  frac = (frac || "").replace(/0+$/, "");
+  const text = (v < 0 ? "-" : "") + whole + (frac ? `.${frac}` : "");
+  return text === "-0" ? "0" : text;
+}
 
-// app/viewer.format_pick
-export function formatPick(info) {
+const UNIT_ABBREV = { metres: "m", meters: "m", feet: "ft", cm: "cm", km: "km" };
+
+// scene/interaction.format_value
+function formatValue(v, att) {
+  if (Array.isArray(v)) return `(${v.map((x) => formatNumber(x)).join(", ")})`;
+  if (att && att.kind === "categorical" && Number.isFinite(v)) {
+    const code = Math.round(v);
+    const names = att.categories || [];
+    return code >= 0 && code < names.length ? `${names[code]} (${code})` : String(code);
+  }
+  if (att && att.whole && Number.isFinite(v)) return String(Math.round(v));
+  return formatNumber(v);
+}
+
+// scene/interaction.format_pick (the same words; a test holds the two to the same text)
+export function formatPick(info, attributes = []) {
   if (info === null) return "pick: background";
-  const lines = [`pick: point ${fmt(info.point)}, face ${info.face} (triangle ${info.triangle})`];
-  for (const [k, v] of Object.entries(info.values)) lines.push(`  ${k} = ${fmt(v)}`);
+  const atts = Object.fromEntries(attributes.map((a) => [a.name, a]));
+  const c = info.coords || { values: info.point, axes: ["x", "y", "z"], units: "" };
+  const unit = UNIT_ABBREV[c.units] ?? c.units;
+  const where = c.axes.map((axis, k) => `${axis} ${formatNumber(c.values[k])}${unit ? " " + unit : ""}`).join(", ");
+  const lines = [`pick: point ${where}; face ${info.face}`];
+  const values = { ...info.values };
+  if (["I", "J", "K"].every((k) => k in values && Number.isFinite(values[k]))) {
+    const ijk = ["I", "J", "K"].map((k) => `${k} ${Math.round(values[k])}`).join("  ");
+    for (const k of ["I", "J", "K"]) delete values[k];
+    lines.push(`  cell ${ijk} (1-based)`);
+  }
+  for (const [k, v] of Object.entries(values)) lines.push(`  ${k} = ${formatValue(v, atts[k])}`);
   for (const d of info.decals) {
-    const data = Object.entries(d.data).map(([k, v]) => `${k}=${fmt(v)}`).join(", ");
-    lines.push(`  layer ${d.layer + 1}: decal ${d.decal} (image ${d.image}) ${data}`);
+    const data = Object.entries(d.data).map(([k, v]) => `${k} = ${formatValue(v, atts[k])}`).join(", ");
+    lines.push(`  layer ${d.layer + 1}: decal ${d.decal} (image ${d.image})${data ? " " + data : ""}`);
   }
   return lines.join("\n");
 }
@@ -769,7 +819,8 @@ export async function boot(root = document) {
     api.camera = () => ({ position: page.camera.position, target: page.camera.target, up: page.camera.up, fov: page.camera.fov });
     api.cameraRecord = () => Array.from(page.cameraRecord());
     api.pick = (x, y) => page.pick(x, y);
-    api.formatPick = formatPick;
+    api.formatPick = (info, attributes = page.stepData.attributes) => formatPick(info, attributes);
+    api.formatNumber = formatNumber;
     api.setVisible = (i, on) => {
       page.visible[i] = !!on;
       const cb = root.querySelector(`.dm-layer[data-index="${i}"]`);
@@ -843,7 +894,7 @@ function wireControls(root, page, draw, api) {
       const [x, y] = frameXY(e);
       const info = await page.pick(x, y);
       api.lastPick = info;
-      tip.textContent = formatPick(info);
+      tip.textContent = formatPick(info, page.stepData.attributes);
       const r = canvasBox.getBoundingClientRect();
       tip.style.left = `${e.clientX - r.left + 12}px`;
       tip.style.top = `${e.clientY - r.top + 12}px`;
