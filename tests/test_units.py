@@ -182,3 +182,61 @@ def test_the_page_formats_numbers_as_the_viewer_does(seed):
         ]
     ).tolist()
     assert _node_format(values) == [format_number(v) for v in values]
+
+
+def test_the_page_words_a_pick_as_the_viewer_does(seed):
+    """The page's formatPick on a pick (the page's own record of it) against format_pick."""
+    from decalmaps.scene.interaction import whole_valued
+
+    rng = np.random.default_rng(seed)
+    n = 6
+    surf = dm.Surface(
+        rng.normal(size=(3 * n, 3)),
+        np.arange(3 * n).reshape(n, 3),
+        cell_data={
+            "FACIES": np.array(["SHALE", "FINESAND", "SHALE", "COARSESAND", "SHALE", "SHALE"]),
+            "I": rng.integers(1, 140, n).astype(np.float64),
+            "J": rng.integers(1, 48, n).astype(np.float64),
+            "K": rng.integers(1, 9, n).astype(np.float64),
+            "PORO": rng.uniform(0, 0.3, n),
+            "flow": rng.normal(size=(n, 3)),
+        },
+    )
+    f = int(rng.integers(n))
+    info = {
+        "point": rng.normal(size=3).tolist(),
+        "coords": {
+            "values": [float(np.float32(rng.uniform(4e5, 5e5))), float(rng.uniform(6e6, 7e6)), 1626.25],
+            "axes": ["East", "North", "depth"],
+            "units": "metres",
+        },
+        "face": f,
+        "triangle": f,
+        "values": {k: (a.values[f].tolist()) for k, a in surf.attributes.items()},
+        "decals": [{"layer": 1, "decal": 17, "image": 2, "data": {"PORO": float(surf["PORO"].values[f]), "I": 3.0}}],
+    }
+    attributes = [
+        {"name": k, "kind": a.kind, "whole": whole_valued(a), "categories": list(a.categories)}
+        for k, a in surf.attributes.items()
+    ]
+    want = format_pick(info, surf)
+    assert "East " in want and " m, North" in want and "depth 1,626.25 m" in want
+    assert "FACIES = " in want and "(1-based)" in want and "\n  I = " not in want and "I = 3" in want
+    node = shutil.which("node")
+    if node is None:
+        pytest.skip("node not installed")
+    src = Path(dm.__file__).parent / "web" / "decalmaps.js"
+    script = (
+        "globalThis.document = { getElementById: () => null };"
+        f"const m = await import({json.dumps(src.as_uri())});"
+        "const [info, atts] = JSON.parse(process.argv[1]);"
+        "console.log(JSON.stringify(m.formatPick(info, atts)));"
+    )
+    res = subprocess.run(
+        [node, "--input-type=module", "-e", script, json.dumps([info, attributes])],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert res.returncode == 0, res.stderr
+    assert json.loads(res.stdout) == want
