@@ -28,7 +28,7 @@ def median_ms(fn, frames):
 
 
 def main(argv=None):
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0], allow_abbrev=False)
     p.add_argument("--labels", type=int, default=10_000)
     p.add_argument("--width", type=int, default=1280)
     p.add_argument("--height", type=int, default=1024)

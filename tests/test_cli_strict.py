@@ -5,8 +5,6 @@ so an option added later cannot escape."""
 
 import argparse
 import shutil
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -158,11 +156,12 @@ SCENE_COMMANDS = ("render", "view", "export")
 @pytest.mark.parametrize("command", SCENE_COMMANDS)
 def test_every_option_given_with_a_spec_overrides_it_or_names_the_conflict(specs, command):
     checked, refused = 0, []
+    bases = {name: _resolve([command, str(path)]) for name, path in specs.items()}
     for action in _options(command):
         if action.dest in cli.COMMAND_OPTIONS:
             continue  # checked below: they act on the command, the same with or without a spec
-        spec = specs["grid" if cli.SPEC_FIELDS.get(action.dest, "").startswith("grid.") else "mesh"]
-        base = _resolve([command, str(spec)])
+        which = "grid" if cli.SPEC_FIELDS.get(action.dest, "").startswith("grid.") else "mesh"
+        spec, base = specs[which], bases[which]
         argv = [command, str(spec), *COMPANIONS.get(action.dest, []), *_value(action)]
         flag = max(action.option_strings, key=len)
         try:
@@ -313,27 +312,21 @@ def test_options_that_need_another_fail_in_one_line_naming_both():
 
 def test_the_command_line_overrides_a_spec_in_the_image(ctx, tmp_path):
     """`render spec --scalars across --cmap magma` draws what a spec saying so draws."""
+    import decalmaps as dm
+    from decalmaps.scene.spec import build_scene
+
     spec = tmp_path / "s.toml"
     spec.write_text(
         '[surface]\nshape = "bumpy_sphere"\npoint_data = { height = "z", across = "x" }\n'
-        '[[layers]]\ntype = "colormap"\nscalars = "height"\n[render]\nwidth = 96\nheight = 80\n'
+        '[[layers]]\ntype = "colormap"\nscalars = "height"\n[render]\nwidth = 64\nheight = 48\n'
     )
     want = tmp_path / "w.toml"
     want.write_text(spec.read_text().replace('scalars = "height"', 'scalars = "across"\ncmap = "magma"'))
-    outs = []
+    images = []
     for s, extra in ((spec, ["--scalars", "across", "--cmap", "magma"]), (want, []), (spec, [])):
-        out = tmp_path / f"{len(outs)}.png"
-        res = subprocess.run(
-            [sys.executable, "-m", "decalmaps", "render", str(s), *extra, "-o", str(out)],
-            capture_output=True,
-            text=True,
-            timeout=300,
-        )
-        assert res.returncode == 0, res.stderr
-        from PIL import Image
-
-        outs.append(np.asarray(Image.open(out)))
-    assert np.array_equal(outs[0], outs[1]) and not np.array_equal(outs[0], outs[2])
+        resolved, root, _ = cli.resolve_spec(cli.parse_args(["render", str(s), *extra]))
+        images.append(dm.Renderer(width=64, height=48, context=ctx).render(build_scene(resolved, root)))
+    assert np.array_equal(images[0], images[1]) and not np.array_equal(images[0], images[2])
 
 
 # ------------------------------------------------------------------ companion files
@@ -350,30 +343,25 @@ def brugge_egrid(tmp_path, need):
 def test_an_egrid_without_its_init_names_the_file_and_the_fix(brugge_egrid, capsys):
     from decalmaps.core.grid_io import read_grid
 
-    grid = read_grid(brugge_egrid)
-    surf = grid.skin().surface
     init = brugge_egrid.with_suffix(".INIT")
-    with pytest.raises(DecalmapsError) as exc:
-        surf["PORO"]
-    msg = str(exc.value)
-    assert "'PORO'" in msg and str(init) in msg and "--property FILE" in msg and "\n" not in msg, msg
-    assert f"put {init.name} beside the grid" in msg
     # the command line's words, in one line
     assert cli.main(["render", str(brugge_egrid), "--scalars", "PORO", "-o", str(brugge_egrid.parent / "x.png")]) == 1
     err = capsys.readouterr().err.strip()
-    assert "\n" not in err and "'PORO'" in err and str(init) in err, err
+    assert "\n" not in err and "'PORO'" in err and str(init) in err and "--property FILE" in err, err
+    assert f"put {init.name} beside the grid" in err
+    grid = read_grid(brugge_egrid)
+    with pytest.raises(DecalmapsError) as exc:
+        grid.values("PORO")
+    assert str(init) in str(exc.value)
     with pytest.raises(DecalmapsError) as exc:
         grid.skin(step=3)
     msg = str(exc.value)
     assert "step 3" in msg and str(brugge_egrid.with_suffix(".UNRST")) in msg and ".X0000" in msg, msg
     assert "--property FILE" in msg and "\n" not in msg
-    # with the INIT beside it the hint is gone and PORO is there
+    # with the INIT beside it, PORO is there and nothing is said missing
     shutil.copy(Path(need_path(brugge_egrid, ".INIT")), init)
-    surf = read_grid(brugge_egrid, restart=False).skin().surface
-    assert "PORO" in surf
-    with pytest.raises(DecalmapsError) as exc:
-        surf["NOPE"]
-    assert "INIT" not in str(exc.value)
+    grid = read_grid(brugge_egrid, restart=False)
+    assert "PORO" in grid.names and grid.missing == {}
 
 
 def need_path(copy: Path, suffix: str) -> Path:

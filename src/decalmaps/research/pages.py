@@ -56,7 +56,9 @@ def export_pages(names=None, *, out="docs/pages") -> list[str]:
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m decalmaps.research.pages", description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(
+        prog="python -m decalmaps.research.pages", description=__doc__.splitlines()[0], allow_abbrev=False
+    )
     parser.add_argument("names", nargs="*", metavar="NAME", help=f"pages to write: {', '.join(PAGES)} (default all)")
     parser.add_argument("--out", default="docs/pages", help="output folder (default docs/pages)")
     args = parser.parse_args(argv)
