@@ -547,8 +547,6 @@ def check_dependencies(args, data: dict, *, spec: str | None = None) -> None:
     option on a mesh."""
     import os
 
-    from ..core.grid_io import is_grid_file
-
     given = getattr(args, "given", set())
     types = {L.get("type") for L in data.get("layers", [])}
     where = f", neither given nor in {spec}" if spec else ""
@@ -562,7 +560,7 @@ def check_dependencies(args, data: dict, *, spec: str | None = None) -> None:
             raise DecalmapsError(f"{_flag(dest)} needs {needed}{where}")
     grid_opts = sorted(d for d in given if SPEC_FIELDS.get(d, "").startswith("grid."))
     surface_file = data["surface"].get("file")
-    if grid_opts and (surface_file is None or not is_grid_file(surface_file)):
+    if grid_opts and (surface_file is None or _is_mesh_file(surface_file)):
         raise DecalmapsError(
             f"{_flag(grid_opts[0])} needs a reservoir grid file (EGRID, GRID, GRDECL, ROFF); "
             f"{os.path.basename(str(surface_file or data['surface'].get('shape')))} is not one"
@@ -570,6 +568,25 @@ def check_dependencies(args, data: dict, *, spec: str | None = None) -> None:
     grid = data["surface"].get("grid") or {}
     if "cut" in given and not any(grid.get(k) is not None for k in ("i_range", "j_range", "k_range", "box")):
         raise DecalmapsError(f"--cut needs --i-range, --j-range, --k-range or --box{where}")
+
+
+def _is_mesh_file(name) -> bool:
+    """Whether a file is a mesh by its name (a grid's format is read from its content, so any
+    other name may hold one)."""
+    import os
+
+    from ..core.grid_io import is_grid_file
+
+    if is_grid_file(name):
+        return False
+    suffix = os.path.splitext(str(name))[1].lower()
+    try:
+        import meshio
+
+        known = set(meshio.extension_to_filetypes)
+    except ImportError:  # pragma: no cover - meshio is a dependency
+        known = set()
+    return suffix in known | {".obj", ".vtp", ".ply", ".stl", ".off", ".vtk", ".vtu"}
 
 
 def _insert_layer(data: dict, layer: dict) -> None:
