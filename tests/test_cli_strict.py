@@ -206,7 +206,10 @@ def test_given_values_land_exactly(specs):
     cmap = got["layers"][1]
     assert (cmap["scalars"], cmap["cmap"]) == ("across", "magma")
     assert cmap["clim"] is None  # the spec's range was the old attribute's
-    assert got["camera"]["azimuth"] == 10 and got["camera"]["elevation"] == 15  # explicit default kept
+    assert got["camera"]["azimuth"] == 10 and got["camera"]["elevation"] == 15
+    # an option given at its default value still overrides (the spec says 15, the default is 20)
+    assert _resolve(["render", str(specs["mesh"]), "--elevation", "20"])["camera"]["elevation"] == 20
+    assert _resolve(["render", str(specs["mesh"]), "--estimator", "euclidean"])["layers"][2]["estimator"] == "euclidean"
     got = _resolve(["render", str(specs["mesh"]), "--width", "1280", "--no-edge-aa", "--ssaa", "2"])
     assert (got["render"]["width"], got["render"]["height"]) == (1280, 160)
     assert got["render"]["edge_aa"] is False and got["render"]["ssaa"] == 2
