@@ -9,6 +9,7 @@ command line, its spec file and the same scene built in Python give the same ima
 from __future__ import annotations
 
 import argparse
+import functools
 import signal
 import sys
 import time
@@ -409,7 +410,7 @@ SPEC_FIELDS = {
             "seed",
             "debug",
         )
-    },  # fmt: skip
+    },
     "image_clim": "decals.clim",
     "decal_opacity": "decals.opacity",
     "zoom_decals": "decals.zoom",
@@ -446,9 +447,18 @@ _NEEDS = (
 
 
 def _flag(dest: str) -> str:
-    return {"lens": "--lens", "property": "--property", "no_lighting": "--no-lighting"}.get(
-        dest, "--" + dest.replace("_", "-")
-    )
+    """The option's name on the command line (``edge_aa`` -> ``--no-edge-aa``)."""
+    return _flags().get(dest, "--" + dest.replace("_", "-"))
+
+
+@functools.lru_cache(maxsize=1)
+def _flags() -> dict:
+    return {
+        a.dest: max(a.option_strings, key=len)
+        for sub in _parsers(_build_parser())
+        for a in sub._actions
+        if a.option_strings and not isinstance(a, argparse._HelpAction)
+    }
 
 
 def _abs_source(text):
