@@ -685,7 +685,7 @@ def merge_args(args, data: dict, *, spec: str) -> dict:
 #: fields of a spec's layer that describe the attribute an option replaces: a spec's colour range
 #: is of its own attribute, so a new --scalars draws its own range unless --clim is given too
 _RESETS = {
-    ("colormap", "scalars"): ("clim", "categorical", "n_colors"),
+    ("colormap", "scalars"): ("clim", "categorical"),
     ("decals", "scale"): ("scale_range",),
     ("decals", "opacity"): ("opacity_range",),
     ("decals", "image_by"): ("clim",),
