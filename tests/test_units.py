@@ -240,3 +240,34 @@ def test_the_page_words_a_pick_as_the_viewer_does(seed):
     )
     assert res.returncode == 0, res.stderr
     assert json.loads(res.stdout) == want
+
+
+def test_brugge_picks_read_in_feet_in_their_cell(ctx, need, seed):
+    """The real grid (feet, GRIDUNIT) at z-scale 5: each pick lies in its cell's corners from the
+    file, near the INIT's own DEPTH of that cell, and the words carry the unit."""
+    from decalmaps.core.grid_io import read_grid
+
+    egrid = need("reservoir/brugge/BRUGGE_0000.EGRID")
+    grid = read_grid(egrid, restart=False)
+    skin = grid.skin(z_scale=5)
+    scene = dm.Scene(skin.surface, layers=[dm.ColormapLayer("PORO")])
+    scene.camera.zoom(3)
+    r = dm.Renderer(width=SIZE, height=SIZE, context=ctx)
+    img = r.render(scene)
+    ys, xs = np.nonzero(np.any(img[..., :3] != img[0, 0, :3], axis=2))  # not the background
+    rng = np.random.default_rng(seed)
+    hits = 0
+    for n in rng.choice(len(xs), 25):
+        info = r.pick(scene, xs[n] + 0.5, ys[n] + 0.5)
+        if info is None:
+            continue
+        hits += 1
+        i, j, k = (int(v) for v in grid.cell_ijk(int(skin.cells[info["triangle"]])))
+        assert [info["values"][a] for a in "IJK"] == [i + 1, j + 1, k + 1]
+        p = np.asarray(info["coords"]["values"])
+        c = grid.corners[i, j, k]
+        assert np.all(p >= c.min(axis=0) - 0.05) and np.all(p <= c.max(axis=0) + 0.05), (p, c.min(0), c.max(0))
+        assert abs(p[2] - grid.values("DEPTH")[i, j, k]) <= np.ptp(c[:, 2]) + 0.05
+        text = format_pick(info, scene.surface)
+        assert text.startswith("pick: point East ") and " ft, North " in text and f"K {k + 1} (1-based)" in text
+    assert hits >= 15
