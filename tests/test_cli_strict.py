@@ -228,10 +228,15 @@ def test_a_spec_without_colormap_gets_the_command_lines_under_its_decals(specs, 
 
 
 def test_command_options_are_the_documented_few():
-    """Every option of a scene command is a scene option (in the table of spec fields) or one of
-    the few that act on the command itself (output, screenshot, ...)."""
-    typed = {a.dest for c in SCENE_COMMANDS for a in _options(c)}
-    assert typed - set(cli.SPEC_FIELDS) == cli.COMMAND_OPTIONS
+    """Every option of a scene command is a scene option (in the table of spec fields, or found
+    by the field it changes) or one of the few that act on the command itself (output, ...)."""
+    for command in SCENE_COMMANDS:
+        for action in _options(command):
+            if action.dest in cli.SPEC_FIELDS or action.dest in cli.COMMAND_OPTIONS:
+                continue
+            args = cli.parse_args([command, "mesh.obj", *COMPANIONS.get(action.dest, []), *_value(action)])
+            assert cli._fields_of(action.dest, args, cli._full_spec(args)), action.dest
+    assert cli.COMMAND_OPTIONS <= {a.dest for c in SCENE_COMMANDS for a in _options(c)}
 
 
 def test_animate_options_apply_to_a_spec(specs, tmp_path):
@@ -371,3 +376,17 @@ def need_path(copy: Path, suffix: str) -> Path:
     from decalmaps.research.datasets import available
 
     return Path(available(f"reservoir/brugge/{copy.stem}{suffix}"))
+
+
+def test_an_option_the_table_does_not_know_is_found_by_what_it_changes(specs, monkeypatch):
+    """An option added to the parser and to spec_from_args, but not (yet) to SPEC_FIELDS, still
+    overrides a spec and still needs its layer."""
+    for dest in ("cmap", "z_scale", "azimuth"):
+        monkeypatch.delitem(cli.SPEC_FIELDS, dest)
+    got = _resolve(["render", str(specs["mesh"]), "--cmap", "magma", "--azimuth", "30"])
+    assert got["layers"][1]["cmap"] == "magma" and got["camera"]["azimuth"] == 30
+    assert _resolve(["render", str(specs["grid"]), "--z-scale", "7"])["surface"]["grid"]["z_scale"] == 7
+    with pytest.raises(DecalmapsError, match=r"^--cmap needs --scalars"):
+        _resolve(["render", "m.obj", "--cmap", "magma"])
+    with pytest.raises(DecalmapsError, match=r"^--z-scale needs a reservoir grid file"):
+        _resolve(["render", "m.obj", "--z-scale", "3"])

@@ -560,15 +560,24 @@ def check_dependencies(args, data: dict, *, spec: str | None = None) -> None:
     given = getattr(args, "given", set())
     types = {L.get("type") for L in data.get("layers", [])}
     where = f", neither given nor in {spec}" if spec else ""
-    for dest in sorted(given):
-        section = SPEC_FIELDS.get(dest, "").partition(".")[0]
+    sections, full = {}, None
+    for dest in sorted(given - COMMAND_OPTIONS):
+        if dest in SPEC_FIELDS:
+            sections[dest] = SPEC_FIELDS[dest].partition(".")[0]
+            continue
+        full = full or _full_spec(args)  # an option the table does not know yet: from what it changes
+        try:
+            sections[dest] = _fields_of(dest, args, full)[0].partition(".")[0]
+        except DecalmapsError:
+            pass
+    for dest, section in sections.items():
         if section in _LAYER_OPTION and section not in types:
             raise DecalmapsError(f"{_flag(dest)} needs {_LAYER_OPTION[section]}{where} (it sets the {section} layer)")
     decal = next((L for L in data.get("layers", []) if L.get("type") == "decals"), None)
     for dest, ok, needed in _NEEDS:
         if dest in given and decal is not None and not ok(decal):
             raise DecalmapsError(f"{_flag(dest)} needs {needed}{where}")
-    grid_opts = sorted(d for d in given if SPEC_FIELDS.get(d, "").startswith("grid."))
+    grid_opts = [d for d, section in sections.items() if section == "grid"]
     surface_file = data["surface"].get("file")
     if grid_opts and (surface_file is None or _is_mesh_file(surface_file)):
         raise DecalmapsError(
