@@ -267,6 +267,34 @@ class Surface:
         return new
 
     @property
+    def data_coords(self):
+        """The world -> data map of the surface's coordinates (:class:`~decalmaps.core.coords.
+        DataCoords`): what a picked point is in the file's own coordinates and unit."""
+        from .coords import DataCoords
+
+        return getattr(self, "_data_coords", None) or DataCoords()
+
+    def with_data_coords(self, coords) -> "Surface":
+        """The same surface (sharing the arrays) whose world coordinates map to the data's by
+        ``coords`` (a :class:`~decalmaps.core.coords.DataCoords`)."""
+        from .coords import DataCoords
+
+        if not isinstance(coords, DataCoords):
+            raise DecalmapsError(f"data_coords must be a DataCoords, got {type(coords).__name__}")
+        new = Surface.__new__(Surface)
+        new.__dict__.update(self.__dict__)
+        new._data_coords = coords
+        return new
+
+    def with_missing_hint(self, hint: str) -> "Surface":
+        """The same surface (sharing the arrays), whose "no attribute" errors add ``hint``: what
+        its reader looked for and did not find (a grid's INIT file), and the fix."""
+        new = Surface.__new__(Surface)
+        new.__dict__.update(self.__dict__)
+        new._missing_hint = str(hint)
+        return new
+
+    @property
     def n_vertices(self) -> int:
         return self._vertices.shape[0]
 
@@ -284,7 +312,10 @@ class Surface:
             return self._attributes[name]
         except KeyError:
             known = ", ".join(sorted(self._attributes)) or "none"
-            raise DecalmapsError(f"the surface has no attribute {name!r} (known: {known})") from None
+            hint = getattr(self, "_missing_hint", "")
+            raise DecalmapsError(
+                f"the surface has no attribute {name!r} (known: {known}){'; ' + hint if hint else ''}"
+            ) from None
 
     def __contains__(self, name: str) -> bool:
         return name in self._attributes
