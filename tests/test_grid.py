@@ -173,7 +173,10 @@ def test_undefined_values_never_reach_the_data():
     assert np.nanmax(grid.values("NTG")) == 0.3
     s = grid.skin().surface
     assert s["ROCK"].kind == "categorical"  # codes everywhere: categories
-    assert s["ZONE"].kind == "scalar" and np.isnan(s["ZONE"].values).any()  # a code missing: NaN, not -999
+    # a code missing: the category's undefined entry (code -1), not -999 and not a float
+    zone = s["ZONE"]
+    assert zone.kind == "categorical" and zone.undefined.any() and set(zone.codes) == {1}
+    assert np.array_equal(zone.undefined, grid.skin().cell_values(np.isnan(holes)))
 
 
 def test_cut_away_and_ranges():

@@ -54,7 +54,7 @@ def test_layer_assignments_are_checked_and_take_effect():
         dm.DecalLayer("disc", method="sublayers", zoom=dm.ZoomLaw())
 
 
-def test_negative_categories_and_nan_tints_are_rejected():
+def test_negative_categories_are_rejected_and_nan_tints_gray():
     s = shapes.plane(n=3)
     for bad in (-1, 3_000_000_000, 2**32 + 1, 10**8):  # negative, past int32, past uint32, a huge LUT
         with pytest.raises(dm.DecalmapsError, match=f"category code {bad} is outside 0..65535"):
@@ -66,9 +66,10 @@ def test_negative_categories_and_nan_tints_are_rejected():
     s2 = s.with_data(cell_data={"rock": np.array([-1.0, 0, 1, 2, 0, 1, 2, 0])})
     with pytest.raises(dm.DecalmapsError, match="negative codes"):
         dm.ColormapLayer("rock", categorical=True).describe(s2)
-    s = s.with_data(point_data={"t": np.where(np.arange(9) == 4, np.nan, 1.0)})
-    with pytest.raises(dm.DecalmapsError, match="is NaN"):
-        dm.DecalLayer("disc", centers=np.array([[0.0, 0.0, 0.0]]), tint="t").describe(s)
+    # an undefined value is drawn, never an error: a NaN tint is the undefined colour
+    s = s.with_data(point_data={"t": np.where(np.arange(9) == 4, np.nan, np.arange(9.0))})
+    tint = dm.DecalLayer("disc", centers=np.array([[0.0, 0.0, 0.0]]), tint="t").describe(s).decals.tint
+    np.testing.assert_allclose(tint[0], dm.colors.to_rgba("gray"))
 
 
 def test_pick_follows_the_deformation(ctx):

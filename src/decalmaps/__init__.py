@@ -17,7 +17,8 @@ from .app.image import save_png
 from .core import colors, shapes
 from .core.errors import DecalmapsError, NoGPUError
 from .core.io import as_surface, read_mesh
-from .core.surface import Attribute, Surface
+from .core.scales import Norm
+from .core.surface import Attribute, Categorical, Surface
 from .decals import glyphs, param, placement
 from .decals.decalmap import DecalMap
 from .decals.decalset import DecalSet, Samples
@@ -37,6 +38,7 @@ __version__ = "0.2.0.dev0"
 __all__ = [
     "Attribute",
     "Camera",
+    "Categorical",
     "ColormapLayer",
     "DecalLayer",
     "DecalMap",
@@ -48,6 +50,7 @@ __all__ = [
     "Lens",
     "Lighting",
     "NoGPUError",
+    "Norm",
     "OrbitController",
     "Part",
     "PointLayer",

@@ -99,6 +99,14 @@ def _scene_args(p, demo=False):
     g.add_argument("--clim", nargs=2, type=float, metavar=("LO", "HI"), help="colour range (default: data range)")
     g.add_argument("--opacity", type=float, default=1.0, help="colour-map layer opacity in [0, 1]")
     g.add_argument("--n-colors", type=int, default=None, help="quantise the colour map into N bands")
+    g.add_argument("--norm", default=None, metavar=_NORMS, help="scale of the colour map (default linear)")
+    g.add_argument("--nan-color", default=None, help="colour of undefined values (NaN, undefined codes); gray")
+    g.add_argument(
+        "--log",
+        action="store_true",
+        help="log scale on every continuous mapping named here (colour, size, opacity, tint, image pick) "
+        "whose own --*-norm is not given; categorical attributes keep their codes",
+    )
     g.add_argument("--categorical", action="store_true", default=None, help="treat the scalars as categories")
     g = p.add_argument_group("decal layer")
     g.add_argument(
@@ -116,6 +124,12 @@ def _scene_args(p, demo=False):
     g.add_argument("--grid", nargs=2, type=int, metavar=("ROWS", "COLS"), help="the images form a 2D decal map")
     g.add_argument("--image-clim", nargs=2, type=float, metavar=("LO", "HI"), help="value range of --image-by")
     g.add_argument(
+        "--image-norm",
+        default=None,
+        metavar=_NORMS + "[,...]",
+        help="scale of the image pick's bins (two, comma-separated, for a 2D map)",
+    )
+    g.add_argument(
         "--centers", default="uniform", help=f"placement: {', '.join(STRATEGIES)}, or points from FILE.npy / FILE.csv"
     )
     g.add_argument("--n-decals", type=int, default=None, help="number of decals (default 1000)")
@@ -129,6 +143,7 @@ def _scene_args(p, demo=False):
     )
     g.add_argument("--scale", default=None, metavar="NAME", help="size decals by this attribute")
     g.add_argument("--scale-range", nargs=2, type=float, metavar=("LO", "HI"), help="value range of --scale")
+    g.add_argument("--scale-norm", default=None, metavar=_NORMS, help="scale of --scale (default linear)")
     g.add_argument(
         "--factor",
         nargs=2,
@@ -144,6 +159,7 @@ def _scene_args(p, demo=False):
         help="decal opacity in [0, 1], or an attribute to fade them by",
     )
     g.add_argument("--opacity-range", nargs=2, type=float, metavar=("LO", "HI"), help="value range of opacity")
+    g.add_argument("--opacity-norm", default=None, metavar=_NORMS, help="scale of an attribute --decal-opacity")
     g.add_argument(
         "--opacity-factor",
         nargs=2,
@@ -154,6 +170,7 @@ def _scene_args(p, demo=False):
     )
     g.add_argument("--tint", default="white", help="decal colour multiplier (name, #rrggbb) or an attribute")
     g.add_argument("--tint-cmap", default=None, help="colour map of an attribute --tint")
+    g.add_argument("--tint-norm", default=None, metavar=_NORMS, help="scale of an attribute --tint")
     g.add_argument("--orient", default=None, help="orientation: 'random', a vector attribute name, or x,y,z")
     g.add_argument("--deform", action="store_true", help="deform decals by the --orient vector field")
     g.add_argument(
@@ -264,6 +281,8 @@ def spec_from_args(args) -> dict:
                 "opacity": args.opacity,
                 "n_colors": args.n_colors,
                 "categorical": args.categorical,
+                "norm": args.norm,
+                "nan_color": args.nan_color,
             }
         )
     if args.decals:
@@ -291,7 +310,13 @@ def spec_from_args(args) -> dict:
             "zoom": args.zoom_decals,
             "grid": args.grid,
             "clim": args.image_clim,
+            "scale_norm": args.scale_norm,
+            "opacity_norm": args.opacity_norm,
+            "tint_norm": args.tint_norm,
         }
+        if args.image_norm:
+            norms = args.image_norm.split(",")
+            d["image_norm"] = norms[0] if len(norms) == 1 else norms
         try:
             d["opacity"] = float(args.decal_opacity)
         except ValueError:
@@ -540,6 +565,41 @@ def _cmd_demo(args):
     print(f"wrote {path} ({args.width}x{args.height}, {time.perf_counter() - t0:.1f} s on {r.ctx.device_name})")
 
 
+#: the scales an option such as --norm takes
+_NORMS = "linear|log|symlog[:T]|power[:G]"
+
+
+def _apply_log(scene, args) -> None:
+    """``--log``: a log scale on every continuous attribute mapping of the scene's layers whose
+    scale is still linear and was not given (``--norm``, ``--scale-norm``, ...); categorical
+    attributes keep their codes. Done on the built scene, where the attributes' kinds are known."""
+    if not getattr(args, "log", False):
+        return
+    from ..scene.layers import ColormapLayer, DecalLayer, PointLayer
+
+    for part in [scene, *scene.parts]:
+        surf = part.surface
+
+        def continuous(name):
+            return isinstance(name, str) and name in surf and surf[name].kind != "categorical"
+
+        for layer in part.layers:
+            if isinstance(layer, ColormapLayer) and args.norm is None and layer.norm.is_linear:
+                if continuous(layer.scalars) and not layer.categorical:
+                    layer.norm = "log"
+            elif isinstance(layer, PointLayer) and layer.norm.is_linear and continuous(layer.color):
+                layer.norm = "log"
+            elif isinstance(layer, DecalLayer):
+                for attr, option in (("scale", "scale_norm"), ("opacity", "opacity_norm"), ("tint", "tint_norm")):
+                    if getattr(args, option, None) is None and getattr(layer, option).is_linear:
+                        if continuous(getattr(layer, attr)):
+                            setattr(layer, option, "log")
+                names = layer.image_names()
+                if names and getattr(args, "image_norm", None) is None and any(map(continuous, names)):
+                    norms = tuple("log" if continuous(n) else "linear" for n in names)
+                    layer.image_norm = norms[0] if len(norms) == 1 else norms
+
+
 def _scene_from_args(args):
     """(scene, width, height, legend, anti-aliasing keywords of the Renderer) from the command line:
     a spec file, the demo, or options."""
@@ -570,6 +630,7 @@ def _scene_from_args(args):
     if getattr(args, "edge_aa", None) is False:
         spec.render.edge_aa = False
     scene = build_scene(spec, root, source=source)
+    _apply_log(scene, args)
     legend = getattr(args, "legend", False) or spec.render.legend
     aa = dict(ssaa=spec.render.ssaa, edge_aa=spec.render.edge_aa)
     return scene, spec.render.width, spec.render.height, legend, aa

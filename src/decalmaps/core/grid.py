@@ -10,8 +10,8 @@ Conventions, fixed here once (docs/reservoir.md):
 * An undefined value is NaN, never a fill value (-999 in ROFF, 1e33 in xtgeo, the 0 GRDECL
   writers put in inactive cells; every inactive cell is undefined):
   a colour map draws it in its ``nan_color``. Discrete properties (codes such as SATNUM) stay
-  integer categories on the skin when every shown cell has a code, else they become floats
-  with NaN.
+  integer categories on the skin, with the names of their codes where the file has them
+  (``code_names``); an undefined cell is the category's undefined entry.
 * Cut-away ranges are 1-based and inclusive, like Eclipse's BOX keyword.
 """
 
@@ -22,7 +22,7 @@ import numpy as np
 from .errors import DecalmapsError
 from .grid_skin import FACE_CORNERS, skin_triangles
 from .limits import MAX_CATEGORIES
-from .surface import Surface
+from .surface import Categorical, Surface
 
 __all__ = ["ReservoirGrid", "GridSkin", "corners_from_coord_zcorn"]
 
@@ -85,6 +85,8 @@ class ReservoirGrid:
         A label per step (the report date).
     discrete : iterable of str
         The names of code properties (SATNUM, FACIES, ...).
+    code_names : mapping of str to {code: name}, optional
+        The names of the codes of discrete properties (``{"FACIES": {0: "SHALE", ...}}``).
     units : str
         The length unit of the coordinates ("metres", "feet").
     property_units : mapping of name to str
@@ -112,6 +114,7 @@ class ReservoirGrid:
         steps=None,
         step_labels=None,
         discrete=(),
+        code_names=None,
         units: str = "",
         property_units=None,
         source: str = "grid",
@@ -130,6 +133,7 @@ class ReservoirGrid:
         self.units = units
         self.property_units = dict(property_units or {})
         self.discrete = frozenset(discrete)
+        self.code_names = {str(k): dict(v) for k, v in (code_names or {}).items()}
         self.properties = {str(k): self._cells(v, str(k)) for k, v in (properties or {}).items()}
         self.steps: dict[str, np.ndarray] = {}
         for name, per_step in (steps or {}).items():
@@ -338,8 +342,10 @@ class GridSkin:
 
     def _face_data(self, name, values):
         v = self.cell_values(values)
-        if name in self.grid.discrete and np.isfinite(v).all() and v.min() >= 0 and v.max() < MAX_CATEGORIES:
-            return v.astype(np.int32)
+        if name in self.grid.discrete:
+            ok = v[np.isfinite(v)]
+            if np.all(ok == np.round(ok)) and (ok.size == 0 or (ok.min() >= 0 and ok.max() < MAX_CATEGORIES)):
+                return Categorical(v, self.grid.code_names.get(name))
         return v
 
     def surface_at(self, step: int) -> Surface:
@@ -360,9 +366,17 @@ class GridSkin:
         missing = [n for n in names if n not in self.grid.steps]
         if missing:
             raise DecalmapsError(f"{self.grid.source}: {', '.join(missing)} not per-step properties")
-        return {n: np.stack([self._face_data(n, v) for v in self.grid.steps[n]]) for n in names}
+        return {n: np.stack([_plain(self._face_data(n, v)) for v in self.grid.steps[n]]) for n in names}
 
     def wall_area(self) -> float:
         """The area of the fault walls (in the skin's coordinates, depth exaggerated)."""
         t = self.triangles[self.fault]
         return float(0.5 * np.linalg.norm(np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0]), axis=1).sum())
+
+
+def _plain(values):
+    """Per-step arrays are stacked: codes as int32, or floats with NaN where some are undefined."""
+    if not isinstance(values, Categorical):
+        return values
+    c = values.codes
+    return c if (c >= 0).all() else np.where(c < 0, np.nan, c.astype(np.float64))

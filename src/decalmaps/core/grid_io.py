@@ -10,7 +10,10 @@ not read). docs/reservoir.md says why these and not others.
 The format comes from the file's first bytes, so any file name works; a grid's INIT and restart
 files are found beside it by name (CASE.EGRID -> CASE.INIT, CASE.UNRST or CASE.X0000, ...). Every
 property is put in Eclipse cell order with NaN for undefined values (ROFF's -999, xtgeo's 1e33,
-inactive cells). A file that cannot be read gives one :class:`DecalmapsError` naming it.
+inactive cells). Discrete properties (ROFF's int and byte arrays, Eclipse integer keywords,
+GRDECL's ``*NUM``) stay codes, with the names of their codes where the file has them (ROFF's
+code names, which xtgeo reads as ``GridProperty.codes``); Eclipse and GRDECL files carry none.
+A file that cannot be read gives one :class:`DecalmapsError` naming it.
 """
 
 from __future__ import annotations
@@ -179,7 +182,7 @@ def read_grid(path, *, properties=(), restart: bool = True) -> ReservoirGrid:
     if kind not in ("egrid", "grid", "grdecl", "bgrdecl", "roff"):
         raise DecalmapsError(f"{p}: a {kind.upper()} file holds properties, not a grid; give the grid file")
     geometry = _read_geometry(p, kind)
-    props, steps, labels, discrete, units = {}, {}, None, set(), {}
+    props, steps, labels, discrete, units, names = {}, {}, None, set(), {}, {}
     files = [(p, kind)] if kind in ("grdecl", "bgrdecl", "roff") else []
     if kind in ("egrid", "grid"):
         files += _beside(p, restart)
@@ -190,10 +193,11 @@ def read_grid(path, *, properties=(), restart: bool = True) -> ReservoirGrid:
         if k in ("unrst", "restart") and steps:
             continue  # X files beside a grid are read as one sequence below
         if k in ("init", "grdecl", "bgrdecl", "roff"):
-            got, codes, u = _static(f, k, geometry)
+            got, codes, u, code_names = _static(f, k, geometry)
             props.update(got)
             discrete |= codes
             units.update(u)
+            names.update(code_names)
         elif k in ("unrst", "restart"):
             seq = [f] if k == "unrst" else [x for x, kx in files if kx == "restart"]
             steps, labels, codes, u = _restart(seq, geometry)
@@ -208,6 +212,7 @@ def read_grid(path, *, properties=(), restart: bool = True) -> ReservoirGrid:
         steps=steps,
         step_labels=labels,
         discrete=discrete,
+        code_names=names,
         units=geometry["units"],
         property_units=units,
         source=str(p),
@@ -400,11 +405,12 @@ def _props(block) -> tuple:
 
 
 def _static(f: Path, kind: str, geometry) -> tuple:
+    """(name -> values, discrete names, units, name -> {code: code name}) of a property file."""
     if kind == "init":
         props, codes, head = _props(_cell_items(f, geometry)[0])
-        return props, codes, _eclipse_units(head, props)
-    props, codes = _xtgeo_properties(f, kind, geometry)
-    return props, codes, {}
+        return props, codes, _eclipse_units(head, props), {}
+    props, codes, names = _xtgeo_properties(f, kind, geometry)
+    return props, codes, {}, names
 
 
 def _grdecl_keywords(f: Path) -> list:
@@ -434,7 +440,7 @@ def _xtgeo_properties(f: Path, kind: str, geometry) -> dict:
     xtgeo = _need("xtgeo")
     nx, ny, nz = geometry["dims"]
     box = xtgeo.create_box_grid((nx, ny, nz))  # carries the dimensions; the geometry is ours
-    out, codes = {}, set()
+    out, codes, code_names = {}, set(), {}
     names = None if kind == "roff" else (_grdecl_keywords(f) if kind == "grdecl" else _bgrdecl_keywords(f))
 
     def read():
@@ -456,7 +462,11 @@ def _xtgeo_properties(f: Path, kind: str, geometry) -> dict:
         whole = np.isfinite(data).any() and np.all(np.mod(data[np.isfinite(data)], 1) == 0)
         if prop.isdiscrete or (kind != "roff" and prop.name.upper().endswith("NUM") and whole):
             codes.add(prop.name)
-    return out, codes
+            named = {int(c): str(n).strip() for c, n in (getattr(prop, "codes", None) or {}).items()}
+            named = {c: n for c, n in named.items() if n and c >= 0}  # unnamed codes print as numbers
+            if named:
+                code_names[prop.name] = named
+    return out, codes, code_names
 
 
 def _bgrdecl_keywords(f: Path) -> list:

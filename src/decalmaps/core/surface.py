@@ -13,6 +13,12 @@ Design decisions:
 * Attributes are classified once: float arrays of shape (n,) are ``scalar``, (n, 3) are
   ``vector``, integer / bool / string arrays are ``categorical`` (strings become integer codes
   with the labels kept in ``categories``).
+* Categories are integer codes, never interpolated; a name per code is optional (given as
+  strings, with :class:`Categorical`, or read from a grid file). Undefined values (NaN, masked
+  entries, codes marked undefined) are code :data:`UNDEFINED` (-1): a category of their own,
+  drawn in the layer's ``nan_color`` and named "undefined", never an error. Codes stay the
+  user's (non-contiguous codes keep their numbers), so a colour, a legend entry and a tooltip
+  all speak of the code the file or the user gave.
 """
 
 from __future__ import annotations
@@ -26,7 +32,10 @@ import numpy as np
 from .errors import DecalmapsError
 from .limits import MAX_CATEGORIES
 
-__all__ = ["Attribute", "Surface"]
+__all__ = ["Attribute", "Categorical", "Surface", "UNDEFINED"]
+
+#: the code of undefined values in a categorical attribute
+UNDEFINED = -1
 
 
 @dataclass(frozen=True)
@@ -41,7 +50,9 @@ class Attribute:
         Per vertex or per (user) face.
     kind : {"scalar", "vector", "categorical"}
     categories : tuple of str, optional
-        Labels of the integer codes of a categorical attribute given as strings.
+        The name of each code of a categorical attribute, indexed by code (``""`` for a code
+        without a name); empty when no code has a name. Undefined entries have the code
+        :data:`UNDEFINED` (-1) in ``values`` and no slot here: :meth:`label` names them.
     """
 
     values: np.ndarray
@@ -49,8 +60,110 @@ class Attribute:
     kind: str
     categories: tuple = field(default=())
 
+    @property
+    def undefined(self) -> np.ndarray:
+        """(n,) bool: the undefined entries (code -1 of a categorical, NaN of a scalar)."""
+        if self.kind == "categorical":
+            return self.values == UNDEFINED
+        v = self.values if self.values.ndim == 1 else self.values[:, 0]
+        return np.isnan(v)
+
+    @property
+    def codes(self) -> tuple:
+        """The defined codes of a categorical attribute: those in the data and those named, sorted."""
+        if self.kind != "categorical":
+            return ()
+        present = np.unique(self.values[self.values != UNDEFINED])
+        named = [c for c, name in enumerate(self.categories) if name]
+        return tuple(int(c) for c in np.union1d(present, np.asarray(named, dtype=np.int64)))
+
+    def label(self, code) -> str:
+        """What a legend or tooltip prints for ``code``: its name, the code, or "undefined".
+
+        >>> Attribute(np.array([0, 2, -1], np.int32), "cell", "categorical", ("SHALE", "", "SAND")).label(2)
+        'SAND'
+        """
+        c = int(code)
+        if c == UNDEFINED:
+            return "undefined"
+        name = self.categories[c] if 0 <= c < len(self.categories) else ""
+        return name or str(c)
+
+
+class Categorical:
+    """Integer codes with optional names, for ``point_data`` / ``cell_data``.
+
+    Parameters
+    ----------
+    codes : array_like
+        Whole numbers >= 0 (any integer or float dtype). NaN, masked entries of a masked array
+        and the codes in ``undefined`` become undefined (code -1).
+    names : mapping of int to str, or sequence of str, optional
+        A name per code (``{0: "SHALE", 5: "SAND"}``; a sequence is indexed by code). Codes may
+        be non-contiguous; a code without a name prints as its number.
+    undefined : int or sequence of int
+        Codes that mean "no value" (e.g. -999); they become undefined whatever ``names`` says.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> c = Categorical([0, 2, -999], {0: "SHALE", 2: "SAND"}, undefined=-999)
+    >>> c.codes.tolist(), c.names
+    ([0, 2, -1], ('SHALE', '', 'SAND'))
+    """
+
+    def __init__(self, codes, names=None, *, undefined=()):
+        mask = np.ma.getmaskarray(codes) if np.ma.isMaskedArray(codes) else None
+        arr = np.asarray(np.ma.getdata(codes) if mask is not None else codes)
+        if arr.ndim != 1 or arr.dtype.kind not in "iubf":
+            raise DecalmapsError(f"Categorical codes must be a 1-D array of whole numbers, got {arr.dtype} {arr.shape}")
+        v = arr.astype(np.float64)
+        bad = np.isnan(v) if mask is None else (mask | np.isnan(v))
+        bad |= np.isin(v, np.atleast_1d(np.asarray(undefined, dtype=np.float64)))
+        ok = v[~bad]
+        if ok.size and not np.all(ok == np.round(ok)):
+            raise DecalmapsError("Categorical codes must be whole numbers (or NaN for undefined)")
+        if ok.size and (ok.min() < 0 or ok.max() >= MAX_CATEGORIES):
+            worst = ok.min() if ok.min() < 0 else ok.max()
+            raise DecalmapsError(
+                f"Categorical code {worst:g} is outside 0..{MAX_CATEGORIES - 1}; mark fill codes with undefined="
+            )
+        self.codes = np.where(bad, UNDEFINED, np.nan_to_num(v)).astype(np.int32)
+        self.names = _names_by_code(names)
+
+
+def _names_by_code(names) -> tuple:
+    """``names`` (mapping code -> name, or a sequence by code) as a tuple indexed by code."""
+    if names is None:
+        return ()
+    if isinstance(names, Mapping):
+        items = {}
+        for code, name in names.items():
+            if isinstance(code, bool) or not isinstance(code, (int, np.integer)) or not 0 <= code < MAX_CATEGORIES:
+                raise DecalmapsError(f"category names: code {code!r} must be an integer in 0..{MAX_CATEGORIES - 1}")
+            items[int(code)] = "" if name is None else str(name)
+        out = [""] * (max(items) + 1 if items else 0)
+        for code, name in items.items():
+            out[code] = name
+    elif isinstance(names, (str, bytes)):
+        raise DecalmapsError(f"category names must be a mapping code -> name or a sequence, got {names!r}")
+    else:
+        out = ["" if n is None else str(n) for n in names]
+    return tuple(out) if any(out) else ()
+
 
 def _classify(name: str, values, n_expected: int, association: str) -> Attribute:
+    if isinstance(values, Attribute):  # kept as it is (with_data passes the others through)
+        if values.association != association or len(values.values) != n_expected:
+            raise DecalmapsError(f"{association}_data[{name!r}]: an Attribute of another surface")
+        return values
+    if isinstance(values, Categorical):
+        if len(values.codes) != n_expected:
+            what = "vertices" if association == "point" else "faces"
+            raise DecalmapsError(
+                f"{association}_data[{name!r}] has length {len(values.codes)}, but the surface has {n_expected} {what}"
+            )
+        return Attribute(values.codes.copy(), association, "categorical", values.names)
     arr = np.asarray(values)
     if arr.ndim == 0 or arr.shape[0] != n_expected:
         what = "vertices" if association == "point" else "faces"
@@ -69,7 +182,8 @@ def _classify(name: str, values, n_expected: int, association: str) -> Attribute
             bad = int(arr.min()) if int(arr.min()) < 0 else int(arr.max())
             raise DecalmapsError(
                 f"{association}_data[{name!r}]: category code {bad} is outside 0..{MAX_CATEGORIES - 1}; "
-                "use codes 0, 1, 2, ... (or pass the labels as strings)"
+                "use codes 0, 1, 2, ... (pass the labels as strings, or Categorical(codes, names, "
+                "undefined=...) for fill codes)"
             )
         return Attribute(arr.astype(np.int32), association, "categorical", categories)
     if arr.dtype.kind != "f":
@@ -327,11 +441,8 @@ class Surface:
 
     def with_data(self, *, point_data: Mapping | None = None, cell_data: Mapping | None = None) -> "Surface":
         """A new surface with the same geometry and these attributes added (or replaced)."""
-        pd = {k: a.values for k, a in self._attributes.items() if a.association == "point"}
-        cd = {k: a.values for k, a in self._attributes.items() if a.association == "cell"}
-        for k, a in self._attributes.items():
-            if a.categories:
-                (pd if a.association == "point" else cd)[k] = np.asarray(a.categories)[a.values]
+        pd = {k: a for k, a in self._attributes.items() if a.association == "point"}
+        cd = {k: a for k, a in self._attributes.items() if a.association == "cell"}
         for k in point_data or {}:
             cd.pop(k, None)  # an attribute replaced by one of the other association
         for k in cell_data or {}:

@@ -8,6 +8,9 @@ v = 0, and a full mip chain by 2x2 box filtering.
 Picking (quantised bins): for a 1D map of k images and a value s with range [lo, hi],
 ``index = clip(floor((s - lo) / (hi - lo) * k), 0, k - 1)``; a 2D map of shape (rows, cols)
 picks the row from the first attribute and the column from the second, ``index = i * cols + j``.
+Under a scale (:class:`~decalmaps.core.scales.Norm`, one per attribute) the bins are equal in
+the scaled space: ``index = clip(floor(t * k), 0, k - 1)`` with ``t = norm.normalize(s, lo, hi)``,
+so a log scale gives each decade the same number of images.
 """
 
 from __future__ import annotations
@@ -20,6 +23,7 @@ import numpy as np
 
 from ..core.errors import DecalmapsError
 from ..core.limits import MAX_IMAGE_PIXELS
+from ..core.scales import Norm
 from .glyphs import glyph
 
 __all__ = ["DecalMap", "quantize"]
@@ -155,25 +159,29 @@ class DecalMap:
             levels.append(0.25 * (a[:, 0::2, 0::2] + a[:, 1::2, 0::2] + a[:, 0::2, 1::2] + a[:, 1::2, 1::2]))
         return levels
 
-    def pick(self, *values, ranges) -> np.ndarray:
-        """Image index per decal from one (1D map) or two (2D map) value arrays."""
+    def pick(self, *values, ranges, norms=None) -> np.ndarray:
+        """Image index per decal from one (1D map) or two (2D map) value arrays, binned over
+        ``ranges`` in the space of ``norms`` (one Norm per array; linear by default)."""
         if len(values) != self.ndim:
             raise DecalmapsError(
                 f"a {self.ndim}D decal map needs {self.ndim} attributes to pick images, got {len(values)}"
             )
-        idx = [quantize(v, n, rng) for v, n, rng in zip(values, self.shape, ranges)]
+        norms = (None,) * self.ndim if norms is None else tuple(norms)
+        idx = [quantize(v, n, rng, norm) for v, n, rng, norm in zip(values, self.shape, ranges, norms)]
         return idx[0] if self.ndim == 1 else idx[0] * self.shape[1] + idx[1]
 
     def __repr__(self) -> str:
         return f"DecalMap(shape={self.shape}, size={self.size})"
 
 
-def quantize(values, n_bins: int, value_range) -> np.ndarray:
-    """Bin index in ``[0, n_bins)`` of each value over ``value_range = (lo, hi)``."""
+def quantize(values, n_bins: int, value_range, norm: Norm | None = None) -> np.ndarray:
+    """Bin index in ``[0, n_bins)`` of each value over ``value_range = (lo, hi)``, the bins
+    equal in the space of ``norm`` (linear by default)."""
     v = np.asarray(values, dtype=np.float64)
     if np.isnan(v).any():
         raise DecalmapsError(f"cannot pick decal images: {int(np.isnan(v).sum())} values are NaN")
     lo, hi = float(value_range[0]), float(value_range[1])
     if hi <= lo:
         return np.zeros(v.shape, dtype=np.int64)
-    return np.clip(np.floor((v - lo) / (hi - lo) * n_bins), 0, n_bins - 1).astype(np.int64)
+    t = (Norm() if norm is None else norm).normalize(v, lo, hi)
+    return np.clip(np.floor(t * n_bins), 0, n_bins - 1).astype(np.int64)

@@ -75,10 +75,12 @@ def surface_arrays(surface, frame=None):
 
 
 def colormap_arrays(desc):
-    """(ColormapParams record, values f4 with NaN as the sentinel, LUT (k, 4) f4)."""
-    values = np.where(np.isnan(desc.values), NAN_SENTINEL, desc.values).astype(np.float32)
+    """(ColormapParams record, values f4 with NaN as the sentinel, LUT (k, 4) f4); the values
+    and range are the description's shader ones (scaled positions under a non-linear norm)."""
+    shader_values = desc.shader_values
+    values = np.where(np.isnan(shader_values), NAN_SENTINEL, shader_values).astype(np.float32)
     u = record("ColormapParams")
-    u["range"] = [desc.clim[0], desc.clim[1], desc.opacity, desc.n_colors]
+    u["range"] = [desc.shader_clim[0], desc.shader_clim[1], desc.opacity, desc.n_colors]
     u["nan_color"] = desc.nan_color
     u["flags"] = [int(desc.per_face), int(desc.categorical), len(desc.lut), 0]
     return u, values, np.asarray(desc.lut, np.float32)

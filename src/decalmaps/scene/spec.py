@@ -43,9 +43,10 @@ import sys
 from pathlib import Path
 from typing import Annotated, Any, Literal, Optional, Union
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field, ValidationError
 
 from ..core.errors import DecalmapsError
+from ..core.scales import Norm
 from ..decals.param import ESTIMATORS
 from ..decals.placement import STRATEGIES
 
@@ -60,6 +61,17 @@ Vec3 = tuple[float, float, float]
 Pair = tuple[float, float]
 #: an array: a source string (coordinate, .npy, .csv[:column]) or inline values
 ArraySource = Union[str, list[float], list[Vec3]]
+
+
+def _norm_text(value: str) -> str:
+    try:
+        return Norm.parse(value).spec()
+    except DecalmapsError as exc:
+        raise ValueError(str(exc)) from None
+
+
+#: a scale: "linear", "log", "symlog", "symlog:T", "power:G" (docs/layers.md, "Scales")
+NormText = Annotated[str, AfterValidator(_norm_text)]
 
 
 class _Strict(BaseModel):
@@ -94,6 +106,7 @@ class ColormapSpec(_Strict):
     scalars: str
     cmap: Optional[str] = None
     clim: Optional[Pair] = None
+    norm: NormText = "linear"
     opacity: float = Field(1.0, ge=0, le=1)
     nan_color: str = "gray"
     n_colors: Optional[int] = Field(None, ge=1)
@@ -125,6 +138,7 @@ class DecalSpec(_Strict):
     grid: Optional[tuple[int, int]] = None
     image_by: Optional[Union[str, tuple[str, str]]] = None
     clim: Optional[Union[Pair, tuple[Pair, Pair]]] = None
+    image_norm: Union[NormText, tuple[NormText, NormText]] = "linear"
     centers: Union[Literal[STRATEGIES], list[Vec3], LatLonSpec, str] = "uniform"
     n_decals: Optional[int] = Field(None, ge=1)
     spacing: Optional[Union[float, Pair]] = None
@@ -134,14 +148,17 @@ class DecalSpec(_Strict):
     radius: Optional[float] = Field(None, gt=0)
     scale: Optional[str] = None
     scale_range: Optional[Pair] = None
+    scale_norm: NormText = "linear"
     factor: Pair = (0.3, 1.0)
     zoom: Optional[Union[float, ZoomSpec]] = None
     opacity: Union[float, str] = 1.0
     opacity_range: Optional[Pair] = None
+    opacity_norm: NormText = "linear"
     opacity_factor: Pair = (0.2, 1.0)
     tint: str = "white"
     tint_cmap: Optional[str] = None
     tint_clim: Optional[Pair] = None
+    tint_norm: NormText = "linear"
     halo: Union[bool, HaloSpec] = False
     orient: Optional[Union[str, Vec3]] = None
     deform: bool = False
@@ -169,6 +186,7 @@ class PointSpec(_Strict):
     color: str = "red"
     cmap: Optional[str] = None
     clim: Optional[Pair] = None
+    norm: NormText = "linear"
     opacity: float = Field(1.0, ge=0, le=1)
     max_distance: Optional[float] = Field(None, gt=0)
     zoom: Optional[Union[float, ZoomSpec]] = None

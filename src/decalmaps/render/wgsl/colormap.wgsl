@@ -31,11 +31,13 @@ fn fs_main(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
         let s0 = sb_values[sb_faces[3u * face]];
         let s1 = sb_values[sb_faces[3u * face + 1u]];
         let s2 = sb_values[sb_faces[3u * face + 2u]];
-        is_nan = max(s0, max(s1, s2)) >= NAN_SENTINEL;
         if (u_cmap.flags.y == 1u) {
-            // nearest corner; ties go to the lower corner, as numpy's argmax does
+            // nearest corner; ties go to the lower corner, as numpy's argmax does. Only that
+            // corner's category (undefined included) shows, so only it can be undefined.
             s = select(select(s2, s1, bary.y >= bary.z), s0, bary.x >= bary.y && bary.x >= bary.z);
+            is_nan = s >= NAN_SENTINEL;
         } else {
+            is_nan = max(s0, max(s1, s2)) >= NAN_SENTINEL;
             s = bary.x * s0 + bary.y * s1 + bary.z * s2;
         }
     }

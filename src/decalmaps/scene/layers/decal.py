@@ -3,9 +3,9 @@ deformed by data (paper Secs. 3-5).
 
 The keywords group as: *which images* (``decals``, ``image_by``, ``clim``); *where*
 (``centers``, ``n_decals``, ``spacing``, ``importance``, ``max_distance``, ``seed``); *how big*
-(``radius``, ``scale``, ``scale_range``, ``factor``, ``zoom``); *how opaque and what colour*
-(``opacity``, ``opacity_range``, ``opacity_factor``, ``tint``, ``tint_cmap``, ``tint_clim``,
-``halo``); *which way* (``orient``, ``deform``); *the parametrization* (``estimator``, ``b``,
+(``radius``, ``scale``, ``scale_range``, ``scale_norm``, ``factor``, ``zoom``); *how opaque and
+what colour* (``opacity``, ``opacity_range``, ``opacity_norm``, ``opacity_factor``, ``tint``,
+``tint_cmap``, ``tint_clim``, ``tint_norm``, ``halo``); the image pick's scale ``image_norm``; *which way* (``orient``, ``deform``); *the parametrization* (``estimator``, ``b``,
 ``max_angle``); *how it is drawn* (``method``, ``criterion``, ``order``, ``normal_map``,
 ``quad_offset``). Every one is checked by one ``_check_<name>``, at construction and on
 assignment.
@@ -27,7 +27,7 @@ from ...decals.decalset import DecalSet, Samples
 from ...decals.sublayers import CRITERIA, split
 from .base import Layer, attribute_name, clim_value, cmap_value, float_array, number
 from .halo import Halo
-from .mapping import magnitude, per_decal, tints, value_range
+from .mapping import magnitude, norm_value, per_decal, tints, value_range
 
 __all__ = ["DecalLayer", "DecalDescription", "METHODS", "DIRECT_FORMS"]
 
@@ -48,6 +48,9 @@ class DecalDescription:
     method: str
     sublayer: np.ndarray | None = None  # (n,) sub-layer of each decal (method "sublayers")
     criterion: str = "overlap"
+    #: the value range of each data mapping, in data units: "scale", "opacity", "tint" (when an
+    #: attribute drives it) and "image" (a list, one range per attribute of the decal map)
+    ranges: dict | None = None
 
     @property
     def n_sublayers(self) -> int:
@@ -121,14 +124,20 @@ class DecalLayer(Layer):
     radius : float, optional
         Sphere radius in the surface's units. By default derived from the surface's area and the
         decal count (:func:`decalmaps.placement.auto_radius`: an average point under one decal).
-    scale, scale_range, factor
-        Size by an attribute: radius x a factor in ``factor`` mapped linearly over ``scale_range``.
-    opacity : float, (n,) array or str; opacity_range, opacity_factor
+    scale, scale_range, scale_norm, factor
+        Size by an attribute: radius x a factor in ``factor`` mapped over ``scale_range`` (the
+        attribute's range by default) through the scale ``scale_norm`` ("linear", "log",
+        "symlog[:T]", "power[:G]", or a :class:`~decalmaps.core.scales.Norm`).
+    opacity : float, (n,) array or str; opacity_range, opacity_norm, opacity_factor
         Opacity, or by an attribute like ``scale``.
-    tint : colour, (n, 3|4) array or str; tint_cmap, tint_clim
-        Colour multiplier, or an attribute through a colour map.
-    image_by : str or (str, str), optional
-        Attribute(s) that pick the image of a 1D (2D) decal map, over ``clim``.
+    tint : colour, (n, 3|4) array or str; tint_cmap, tint_clim, tint_norm
+        Colour multiplier, or an attribute through a colour map (over ``tint_clim`` through
+        ``tint_norm``; a categorical attribute through its palette, undefined codes in gray).
+    image_by : str or (str, str), optional; image_norm
+        Attribute(s) that pick the image of a 1D (2D) decal map, over ``clim``: the range is cut
+        into equal bins in the space of ``image_norm`` (one norm, or one per attribute of a 2D
+        map). Decals on undefined values (NaN, an undefined code) are hidden (opacity 0). The
+        scale options read back as Norms; the ranges used are in ``describe(surface).ranges``.
     orient : None, "random", str or (x, y, z)
         Tangent direction: default frame, seeded random, a vector attribute, or a direction.
     deform : bool
@@ -182,15 +191,19 @@ class DecalLayer(Layer):
         radius: float | None = None,
         scale: str | None = None,
         scale_range=None,
+        scale_norm="linear",
         factor=(0.3, 1.0),
         opacity=1.0,
         opacity_range=None,
+        opacity_norm="linear",
         opacity_factor=(0.2, 1.0),
         tint="white",
         tint_cmap=None,
         tint_clim=None,
+        tint_norm="linear",
         image_by=None,
         clim=None,
+        image_norm="linear",
         orient=None,
         deform: bool = False,
         estimator: str = "euclidean",
@@ -218,6 +231,8 @@ class DecalLayer(Layer):
         self.opacity, self.opacity_range, self.opacity_factor = opacity, opacity_range, opacity_factor
         self.tint, self.tint_cmap, self.tint_clim = tint, tint_cmap, tint_clim
         self.image_by, self.clim = image_by, clim
+        self.scale_norm, self.opacity_norm, self.tint_norm = scale_norm, opacity_norm, tint_norm
+        self.image_norm = image_norm
         self.orient, self.deform = orient, deform
         self.estimator, self.b, self.max_angle = estimator, b, max_angle
         self.method, self.criterion, self.order = method, criterion, order
@@ -386,6 +401,22 @@ class DecalLayer(Layer):
     def _check_tint_clim(self, value):
         return clim_value("tint_clim", value)
 
+    def _check_scale_norm(self, value):
+        return norm_value("scale_norm", value)
+
+    def _check_opacity_norm(self, value):
+        return norm_value("opacity_norm", value)
+
+    def _check_tint_norm(self, value):
+        return norm_value("tint_norm", value)
+
+    def _check_image_norm(self, value):
+        if isinstance(value, (list, tuple)):  # one per attribute of a 2D map
+            if len(value) != 2:
+                raise DecalmapsError(f"image_norm must be one scale or two (for a 2D map), got {value!r}")
+            return tuple(norm_value("image_norm", v) for v in value)
+        return norm_value("image_norm", value)
+
     def _check_halo(self, value):
         if value is True:
             return Halo()
@@ -489,7 +520,7 @@ class DecalLayer(Layer):
                 raise DecalmapsError(f"times has {len(self.times)} values for {len(ds)} decals (give one per centre)")
             ds.data["_time"] = np.asarray(self.times, np.float64)
         size = (
-            per_decal(self.scale, ds, surface, "scale", self.scale_range, self.factor)
+            per_decal(self.scale, ds, surface, "scale", self.scale_range, self.factor, self.scale_norm)
             if self.scale is not None
             else np.ones(len(ds))
         )
@@ -503,8 +534,10 @@ class DecalLayer(Layer):
                 "mesh's units; leave it out for a radius from the area and the count)",
                 stacklevel=3,
             )
-        ds.opacity = per_decal(self.opacity, ds, surface, "opacity", self.opacity_range, self.opacity_factor)
-        ds.tint = tints(self.tint, self.tint_cmap, self.tint_clim, ds, surface)
+        ds.opacity = per_decal(
+            self.opacity, ds, surface, "opacity", self.opacity_range, self.opacity_factor, self.opacity_norm
+        )
+        ds.tint = tints(self.tint, self.tint_cmap, self.tint_clim, ds, surface, self.tint_norm)
         ds.tangent_u = self._orientation(surface, ds)
         if given_images is None or self.image_by is not None:
             ds.decal_index = self._images(surface, ds)
@@ -540,7 +573,40 @@ class DecalLayer(Layer):
             self.method,
             labels,
             self.criterion,
+            self.mapping_ranges(surface),
         )
+
+    def mapping_ranges(self, surface) -> dict:
+        """The value range of each attribute mapping in data units (what the legend labels):
+        ``{"scale": (lo, hi), "opacity": ..., "tint": ..., "image": [(lo, hi), ...]}``, only
+        the channels an attribute drives (a categorical tint has no range)."""
+        out = {}
+        for key, name, clim, norm in (
+            ("scale", self.scale, self.scale_range, self.scale_norm),
+            ("opacity", self.opacity, self.opacity_range, self.opacity_norm),
+            ("tint", self.tint, self.tint_clim, self.tint_norm),
+        ):
+            if isinstance(name, str) and name in surface and surface[name].kind != "categorical":
+                att = surface[name]
+                out[key] = value_range(magnitude(att, att.values), clim, name, norm)
+        names = self.image_names()
+        if names:
+            out["image"] = [
+                value_range(magnitude(surface[n], surface[n].values), c, n, m)
+                for n, c, m in zip(names, self._image_clims(names), self._image_norms(names))
+            ]
+        return out
+
+    def _image_clims(self, names):
+        return self.clim if (self.clim is not None and len(names) > 1) else [self.clim] * len(names)
+
+    def _image_norms(self, names):
+        n = self.image_norm
+        if isinstance(n, tuple):
+            if len(names) != 2:
+                raise DecalmapsError("image_norm: two scales need two image_by attributes (a 2D map)")
+            return n
+        return (n,) * len(names)
 
     def halo_description(self, surface) -> DecalDescription | None:
         """The layer's halo as decals of its own: the same centres and frames, radii grown by
@@ -602,12 +668,22 @@ class DecalLayer(Layer):
         if not names:
             return np.zeros(len(ds), np.int64)
         values, ranges = [], []
-        clims = self.clim if (self.clim is not None and len(names) > 1) else [self.clim] * len(names)
-        for name, clim in zip(names, clims):
+        norms = self._image_norms(names)
+        for name, clim, norm in zip(names, self._image_clims(names), norms):
             att = surface[name]  # raises a clear error for an unknown name
-            values.append(magnitude(att, ds.data[name]))
-            ranges.append(value_range(magnitude(att, att.values), clim, name))
-        return self.decal_map.pick(*values, ranges=ranges)
+            if att.kind == "categorical" and not norm.is_linear:
+                raise DecalmapsError(
+                    f"image_norm: attribute {name!r} is categorical: a {norm.kind} scale does not apply"
+                )
+            values.append(np.asarray(magnitude(att, ds.data[name]), np.float64))
+            ranges.append(value_range(magnitude(att, att.values), clim, name, norm))
+        # a decal on an undefined value (NaN, an undefined code) has no image to show: hidden
+        undefined = np.zeros(len(ds), bool)
+        for v in values:
+            undefined |= np.isnan(v)
+        ds.opacity = np.where(undefined, 0.0, ds.opacity)
+        values = [np.where(undefined, lo, v) for v, (lo, _) in zip(values, ranges)]
+        return self.decal_map.pick(*values, ranges=ranges, norms=norms)
 
     def __repr__(self):
         return f"DecalLayer({self.decal_map!r}, estimator={self.estimator!r})"

@@ -11,7 +11,7 @@ from ...core.errors import DecalmapsError
 from ...decals import placement
 from ...decals.decalset import DecalSet, Samples
 from .base import Layer, float_array
-from .mapping import tints
+from .mapping import norm_value, tints
 
 __all__ = ["PointLayer", "PointDescription"]
 
@@ -34,7 +34,9 @@ class PointLayer(Layer):
     size : float or (n,) array
         Diameter in pixels.
     color : colour, (n, 3|4) array, or str
-        One colour, one per point, or a surface attribute mapped through ``cmap`` over ``clim``.
+        One colour, one per point, or a surface attribute mapped through ``cmap`` over ``clim``
+        through the scale ``norm`` ("linear", "log", "symlog[:T]", "power[:G]"; read back as a
+        :class:`~decalmaps.core.scales.Norm`).
     opacity : float
     max_distance : float, optional
         Drop points farther than this from the surface (instead of refusing them).
@@ -59,6 +61,7 @@ class PointLayer(Layer):
         color="red",
         cmap=None,
         clim=None,
+        norm="linear",
         opacity: float = 1.0,
         max_distance: float | None = None,
         zoom=None,
@@ -69,6 +72,7 @@ class PointLayer(Layer):
     ):
         self.points, self.size, self.color, self.cmap, self.clim = points, size, color, cmap, clim
         self.opacity, self.max_distance, self.zoom, self.visible = opacity, max_distance, zoom, visible
+        self.norm = norm
         self.times, self.window, self.time = times, window, time
         self._finish_init()
 
@@ -79,6 +83,9 @@ class PointLayer(Layer):
         if not np.isfinite(sz).all() or (sz <= 0).any():
             raise DecalmapsError(f"size must be > 0 pixels, got {value}")
         return sz
+
+    def _check_norm(self, value):
+        return norm_value("norm", value)
 
     def _check_color(self, value):
         if not isinstance(value, (str, np.ndarray)):
@@ -119,7 +126,7 @@ class PointLayer(Layer):
             samples.faces,
             {k: placement.interpolate(surface, k, samples) for k in surface.attributes},
         )
-        colors = tints(self.color, self.cmap, self.clim, at, surface)
+        colors = tints(self.color, self.cmap, self.clim, at, surface, self.norm)
         colors[:, 3] *= self.opacity
         if self.size.ndim and len(self.size) != n:
             raise DecalmapsError(f"size has {len(self.size)} values for {n} points")
