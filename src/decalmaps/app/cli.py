@@ -575,14 +575,15 @@ def _apply_log(scene, args) -> None:
     attributes keep their codes. Done on the built scene, where the attributes' kinds are known."""
     if not getattr(args, "log", False):
         return
+    import functools
+
     from ..scene.layers import ColormapLayer, DecalLayer, PointLayer
 
+    def is_continuous(surf, name):
+        return isinstance(name, str) and name in surf and surf[name].kind != "categorical"
+
     for part in [scene, *scene.parts]:
-        surf = part.surface
-
-        def continuous(name):
-            return isinstance(name, str) and name in surf and surf[name].kind != "categorical"
-
+        continuous = functools.partial(is_continuous, part.surface)
         for layer in part.layers:
             if isinstance(layer, ColormapLayer) and args.norm is None and layer.norm.is_linear:
                 if continuous(layer.scalars) and not layer.categorical:
