@@ -212,3 +212,24 @@ def test_colormap_pixels_are_the_lut_at_the_scaled_position(ctx, seed, norm, whe
     )
     if where == "point":  # the check can fail: a linear lookup is far off
         assert np.abs(got - linear).max() > 40
+
+
+def test_exported_page_draws_scaled_and_categorical_maps_as_the_renderer(browser, serve, ctx, seed, tmp_path):
+    """The page runs the same WGSL on the same buffers: a log colour map and a categorical
+    one with undefined faces look the same in the browser as in the renderer."""
+    import decalmaps as dm
+    from decalmaps.app.export import export_html
+    from test_export import H, W, assert_same_image, open_page, pixels
+
+    rng = np.random.default_rng(seed)
+    s = _plane_with(rng, n=33)
+    codes = rng.choice([0, 2, 5, -9], s.n_faces)
+    s = s.with_data(cell_data={"F": dm.Categorical(codes, {0: "a", 5: "b"}, undefined=-9)})
+    cam = dm.Camera(position=(0.4, -2.2, 2.6), target=(0, 0, 0), up=(0, 0, 1))
+    for name, layer in (("log", dm.ColormapLayer("P", norm="log")), ("cats", dm.ColormapLayer("F", nan_color="red"))):
+        scene = dm.Scene(s, layers=[layer], camera=cam, background="#202830")
+        path = export_html(scene, tmp_path / f"{name}.html", width=W, height=H, image=False)
+        page = open_page(browser, serve, path)
+        ref = dm.Renderer(width=W, height=H, context=ctx).render(scene)
+        assert_same_image(pixels(page), ref, tmp_path, name)
+        page.close()

@@ -58,11 +58,13 @@ def legend_html(scene) -> str:
             desc = layer.describe(surf)
             if desc.categorical:
                 att = surf[layer.scalars]
-                codes = np.unique(desc.values.astype(int))
+                swatches = [(desc.lut[c % len(desc.lut)], att.label(c)) for c in desc.codes]
+                if desc.has_undefined:  # undefined values are an entry of their own
+                    swatches.append((desc.nan_color, "undefined"))
                 items = "".join(
-                    f'<li><span class="dm-swatch" style="background:{_css_colour(desc.lut[c % len(desc.lut)])}"></span>'
-                    f"{html.escape(att.categories[c] if att.categories else str(c))}</li>"
-                    for c in codes
+                    f'<li><span class="dm-swatch" style="background:{_css_colour(colour)}"></span>'
+                    f"{html.escape(label)}</li>"
+                    for colour, label in swatches
                 )
                 out.append(
                     f'<div class="dm-key"><div class="dm-key-title">{html.escape(layer.scalars)}</div><ul>{items}</ul></div>'
