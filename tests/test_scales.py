@@ -233,3 +233,31 @@ def test_exported_page_draws_scaled_and_categorical_maps_as_the_renderer(browser
         ref = dm.Renderer(width=W, height=H, context=ctx).render(scene)
         assert_same_image(pixels(page), ref, tmp_path, name)
         page.close()
+
+
+def test_spec_takes_scales_by_name_and_names_a_bad_one(tmp_path):
+    import decalmaps as dm
+    from decalmaps.scene.spec import build_scene, parse_spec
+
+    np.save(tmp_path / "p.npy", 10 ** np.linspace(-1, 3, 65 * 65))
+    data = {
+        "surface": {"shape": "plane", "point_data": {"P": "p.npy"}},
+        "layers": [
+            {"type": "colormap", "scalars": "P", "norm": "log"},
+            {"type": "decals", "decals": ["disc", "rings"], "n_decals": 20, "scale": "P", "scale_norm": "symlog:0.5"},
+            {
+                "type": "decals",
+                "decals": ["disc"] * 4,
+                "grid": [2, 2],
+                "image_by": ["P", "P"],
+                "image_norm": ["log", "power:2"],
+            },
+        ],
+    }
+    scene = build_scene(parse_spec(data), tmp_path)
+    cmap, sized, picked = scene.layers
+    assert cmap.norm == dm.Norm("log") and sized.scale_norm == dm.Norm("symlog", linthresh=0.5)
+    assert picked.image_norm == (dm.Norm("log"), dm.Norm("power", gamma=2))
+    data["layers"][1]["scale_norm"] = "logarithmic"
+    with pytest.raises(DecalmapsError, match=r"layers\.1\.scale_norm"):
+        parse_spec(data)
