@@ -261,3 +261,18 @@ def test_spec_takes_scales_by_name_and_names_a_bad_one(tmp_path):
     data["layers"][1]["scale_norm"] = "logarithmic"
     with pytest.raises(DecalmapsError, match=r"layers\.1\.scale_norm"):
         parse_spec(data)
+
+
+def test_point_colours_follow_their_scale(seed):
+    import decalmaps as dm
+    from decalmaps.core.colors import apply_lut, colormap_lut
+
+    rng = np.random.default_rng(seed)
+    s = _plane_with(rng)
+    at = s.vertices[rng.choice(s.n_vertices, 30, replace=False)]
+    layer = dm.PointLayer(at, color="P", norm="log", cmap="magma")
+    p = s["P"].values.astype(np.float64)
+    # the points sit on vertices: their value is the vertex's
+    idx = [int(np.argmin(np.linalg.norm(s.vertices - q, axis=1))) for q in at]
+    want = apply_lut(_log_t(p[idx], p.min(), p.max()), colormap_lut("magma"))
+    np.testing.assert_allclose(layer.describe(s).colors, want, atol=1e-5)
