@@ -162,3 +162,18 @@ def test_drogon_zone_categories_render_with_names(ctx, need):
     pal = dm.colors.palette("tab10")
     want = np.where((code < 0)[:, None], as_u8(dm.colors.to_rgba("gray")), as_u8(pal[np.maximum(code, 0)]))
     assert on.sum() > 1000 and np.abs(img[on][:, :3].astype(int) - want).max() <= 1
+
+
+def test_one_image_per_category_for_non_contiguous_codes(seed):
+    rng = np.random.default_rng(seed)
+    s = dm.shapes.plane(n=9)
+    codes = rng.choice([1, 2, 7], s.n_faces)
+    s = s.with_data(cell_data={"F": codes})
+    layer = dm.DecalLayer(dm.DecalMap(["disc", "rings", "arrow"]), n_decals=150, radius=0.03, image_by="F")
+    ds = layer.describe(s).decals
+    rank = {1: 0, 2: 1, 7: 2}
+    np.testing.assert_array_equal(ds.decal_index, [rank[c] for c in ds.data["F"]])
+    assert layer.images_of(s, np.array([7, 1, 2])).tolist() == [2, 0, 1]  # what a legend asks
+    # bins over the span would have put codes 1 and 2 in one bin; a given range still bins
+    layer.clim = (1, 7)
+    assert layer.images_of(s, np.array([1, 2, 7])).tolist() == [0, 0, 2]

@@ -136,7 +136,8 @@ class DecalLayer(Layer):
     image_by : str or (str, str), optional; image_norm
         Attribute(s) that pick the image of a 1D (2D) decal map, over ``clim``: the range is cut
         into equal bins in the space of ``image_norm`` (one norm, or one per attribute of a 2D
-        map). Decals on undefined values (NaN, an undefined code) are hidden (opacity 0). The
+        map). A categorical attribute with as many codes as images picks one image per code, in
+        code order. Decals on undefined values (NaN, an undefined code) are hidden (opacity 0). The
         scale options read back as Norms; the ranges used are in ``describe(surface).ranges``.
     orient : None, "random", str or (x, y, z)
         Tangent direction: default frame, seeded random, a vector attribute, or a direction.
@@ -667,23 +668,41 @@ class DecalLayer(Layer):
         names = self.image_names()
         if not names:
             return np.zeros(len(ds), np.int64)
-        values, ranges = [], []
+        values = [ds.data[name] for name in names]
+        undefined = np.zeros(len(ds), bool)
+        for name, v in zip(names, values):
+            undefined |= np.isnan(np.asarray(magnitude(surface[name], v), np.float64))
+        # a decal on an undefined value (NaN, an undefined code) has no image to show: hidden
+        ds.opacity = np.where(undefined, 0.0, ds.opacity)
+        return self.images_of(surface, *values)
+
+    def images_of(self, surface, *values) -> np.ndarray:
+        """The image index this layer picks for attribute values (one array per ``image_by``
+        attribute, as the surface holds them: codes for a categorical one); what a legend asks
+        to show the image of a category or a bin. Undefined values get image 0."""
+        names = self.image_names()
+        if len(values) != len(names):
+            raise DecalmapsError(f"images_of: {len(names)} value arrays needed (image_by), got {len(values)}")
+        picked, ranges = [], []
         norms = self._image_norms(names)
-        for name, clim, norm in zip(names, self._image_clims(names), norms):
+        for axis, (name, clim, norm, raw) in enumerate(zip(names, self._image_clims(names), norms, values)):
             att = surface[name]  # raises a clear error for an unknown name
             if att.kind == "categorical" and not norm.is_linear:
                 raise DecalmapsError(
                     f"image_norm: attribute {name!r} is categorical: a {norm.kind} scale does not apply"
                 )
-            values.append(np.asarray(magnitude(att, ds.data[name]), np.float64))
-            ranges.append(value_range(magnitude(att, att.values), clim, name, norm))
-        # a decal on an undefined value (NaN, an undefined code) has no image to show: hidden
-        undefined = np.zeros(len(ds), bool)
-        for v in values:
-            undefined |= np.isnan(v)
-        ds.opacity = np.where(undefined, 0.0, ds.opacity)
-        values = [np.where(undefined, lo, v) for v, (lo, _) in zip(values, ranges)]
-        return self.decal_map.pick(*values, ranges=ranges, norms=norms)
+            v = np.asarray(magnitude(att, np.asarray(raw)), np.float64)
+            codes = att.codes
+            if att.kind == "categorical" and clim is None and len(codes) == self.decal_map.shape[axis] > 1:
+                # one image per category, in code order: bins over the codes' span would put two
+                # non-contiguous codes (1, 2, 7) in one bin; for codes 0..k-1 this is the same pick
+                v = np.where(np.isnan(v), np.nan, np.searchsorted(codes, np.nan_to_num(v)))
+                lo_hi = (0.0, float(len(codes) - 1))
+            else:
+                lo_hi = value_range(magnitude(att, att.values), clim, name, norm)
+            picked.append(np.where(np.isnan(v), lo_hi[0], v))
+            ranges.append(lo_hi)
+        return self.decal_map.pick(*picked, ranges=ranges, norms=norms)
 
     def __repr__(self):
         return f"DecalLayer({self.decal_map!r}, estimator={self.estimator!r})"
