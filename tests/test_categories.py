@@ -126,11 +126,12 @@ def test_cli_log_sizes_decals_and_keeps_facies_categorical(roff_case):
     paths, *_ = roff_case
     argv = ["render", str(paths["GRID"]), "--property", str(paths["FACIES"]), "--property", str(paths["PERMX"])]
     argv += ["--scalars", "PERMX", "--decals", "disc,rings,arrow", "--image-by", "FACIES", "--scale", "PERMX"]
-    argv += ["--n-decals", "60", "--radius", "20", "--log", "-o", "x.png"]
+    argv += ["--n-decals", "60", "--radius", "20", "--decal-opacity", "PERMX", "--tint", "FACIES"]
+    argv += ["--log", "-o", "x.png"]
     scene = _scene_from_args(_build_parser().parse_args(argv))[0]
     cmap, decals = scene.layers
-    assert cmap.norm.kind == "log" and decals.scale_norm.kind == "log"
-    assert decals.image_norm.is_linear  # FACIES is categorical: no scale
+    assert cmap.norm.kind == "log" and decals.scale_norm.kind == "log" and decals.opacity_norm.kind == "log"
+    assert decals.image_norm.is_linear and decals.tint_norm.is_linear  # FACIES is categorical: no scale
     s = scene.surface
     ds = decals.describe(s).decals
     p = s["PERMX"].values.astype(np.float64)
