@@ -178,3 +178,23 @@ def test_one_image_per_category_for_non_contiguous_codes(seed):
     # bins over the span would have put codes 1 and 2 in one bin; a given range still bins
     layer.clim = (1, 7)
     assert layer.images_of(s, np.array([1, 2, 7])).tolist() == [0, 0, 2]
+
+
+def test_per_vertex_categories_undefined_only_where_the_nearest_corner_is(ctx, seed):
+    rng = np.random.default_rng(seed)
+    s = dm.shapes.plane(n=17)
+    codes = rng.choice([0, 3, 4, -1], s.n_vertices, p=[0.3, 0.3, 0.2, 0.2]).astype(np.float64)
+    codes[codes < 0] = np.nan
+    s = s.with_data(point_data={"F": dm.Categorical(codes, {3: "x"})})
+    layer = dm.ColormapLayer("F", nan_color="black", cmap="Set2")
+    r = dm.Renderer(width=160, height=160, context=ctx, edge_aa=False)
+    img = r.render(poisoned_scene(s, [layer], dm.Camera(position=(0, 0, 4), target=(0, 0, 0), up=(0, 1, 0))))
+    g = r.read_gbuffer()
+    on = g["face"] >= 0
+    corner = s.faces[g["face"][on], np.argmax(g["bary"][on], axis=1)]
+    code = s["F"].values[corner]
+    pal = dm.colors.palette("Set2")
+    want = np.where((code < 0)[:, None], 0, as_u8(pal[np.maximum(code, 0)]))
+    got = img[on][:, :3].astype(int)
+    assert on.sum() > 15000 and (code < 0).mean() > 0.1
+    assert np.abs(got - want).max() <= 1
