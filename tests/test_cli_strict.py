@@ -46,6 +46,12 @@ SAMPLES = {
     "fov": ["45"],
     "out": ["elsewhere"],
     "only": ["1"],
+    "norm": ["log"],
+    "scale_norm": ["symlog:0.5"],
+    "opacity_norm": ["power:0.5"],
+    "tint_norm": ["log"],
+    "image_norm": ["log"],
+    "nan_color": ["magenta"],
 }
 
 #: options that need another one, given in the same case (the rest of the option's meaning)
@@ -158,8 +164,8 @@ def test_every_option_given_with_a_spec_overrides_it_or_names_the_conflict(specs
     checked, refused = 0, []
     bases = {name: _resolve([command, str(path)]) for name, path in specs.items()}
     for action in _options(command):
-        if action.dest in cli.COMMAND_OPTIONS:
-            continue  # checked below: they act on the command, the same with or without a spec
+        if action.dest in cli.COMMAND_OPTIONS | cli.BUILT_SCENE_OPTIONS:
+            continue  # checked below: they act on the command or the built scene, with or without a spec
         which = "grid" if cli.SPEC_FIELDS.get(action.dest, "").startswith("grid.") else "mesh"
         spec, base = specs[which], bases[which]
         argv = [command, str(spec), *COMPANIONS.get(action.dest, []), *_value(action)]
@@ -232,11 +238,28 @@ def test_command_options_are_the_documented_few():
     by the field it changes) or one of the few that act on the command itself (output, ...)."""
     for command in SCENE_COMMANDS:
         for action in _options(command):
-            if action.dest in cli.SPEC_FIELDS or action.dest in cli.COMMAND_OPTIONS:
+            if action.dest in cli.SPEC_FIELDS or action.dest in cli.COMMAND_OPTIONS | cli.BUILT_SCENE_OPTIONS:
                 continue
             args = cli.parse_args([command, "mesh.obj", *COMPANIONS.get(action.dest, []), *_value(action)])
             assert cli._fields_of(action.dest, args, cli._full_spec(args)), action.dest
     assert cli.COMMAND_OPTIONS <= {a.dest for c in SCENE_COMMANDS for a in _options(c)}
+
+
+def test_log_applies_to_a_spec_scene(specs):
+    """--log acts on the built scene: with a spec, its continuous mappings take a log scale and
+    its categorical ones keep theirs; the spec's own clim makes the sphere's negative heights
+    drawable (they clip to its low end) rather than an error."""
+    from PIL import Image
+
+    Image.new("RGB", (4, 4), "gray").save(specs["mesh"].parent / "IMAGE.png")
+    args = cli.parse_args(["render", str(specs["mesh"]), "--log", "-o", "x.png"])
+    scene = cli._scene_from_args(args)[0]
+    kinds = {type(L).__name__: L for L in scene.layers}
+    assert kinds["DecalLayer"].scale_norm.kind == "log"  # across
+    assert kinds["ColormapLayer"].norm.kind == "log"
+    assert kinds["ImageLayer"] is not None  # an image drape maps no data: untouched
+    plain = cli._scene_from_args(cli.parse_args(["render", str(specs["mesh"]), "-o", "x.png"]))[0]
+    assert all(getattr(L, "norm", None) is None or L.norm.is_linear for L in plain.layers)
 
 
 def test_animate_options_apply_to_a_spec(specs, tmp_path):

@@ -451,6 +451,9 @@ SPEC_FIELDS = {
 #: options of a command, not of the scene: they act the same with or without a spec
 COMMAND_OPTIONS = {"output", "screenshot", "exit_after", "form", "title", "no_image"}
 
+#: options applied to the built scene (they need the attributes' kinds), with a spec too
+BUILT_SCENE_OPTIONS = {"log"}
+
 #: the option whose layer another layer option belongs to
 _LAYER_OPTION = {"colormap": "--scalars", "decals": "--decals", "image": "--image"}
 
@@ -558,7 +561,7 @@ def _cli_values(args) -> list:
     layers = {L["type"]: L for L in full["layers"]}
     out = []
     for dest in sorted(args.given):
-        if dest in COMMAND_OPTIONS or dest in ("ssaa", "edge_aa", "width", "height", "lens"):
+        if dest in COMMAND_OPTIONS | BUILT_SCENE_OPTIONS or dest in ("ssaa", "edge_aa", "width", "height", "lens"):
             continue
         for where in _fields_of(dest, args, full):
             section, _, field = where.partition(".")
@@ -586,7 +589,7 @@ def check_dependencies(args, data: dict, *, spec: str | None = None) -> None:
     types = {L.get("type") for L in data.get("layers", [])}
     where = f", neither given nor in {spec}" if spec else ""
     sections, full = {}, None
-    for dest in sorted(given - COMMAND_OPTIONS):
+    for dest in sorted(given - COMMAND_OPTIONS - BUILT_SCENE_OPTIONS):
         if dest in SPEC_FIELDS:
             sections[dest] = SPEC_FIELDS[dest].partition(".")[0]
             continue
