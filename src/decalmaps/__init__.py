@@ -13,7 +13,7 @@ viewer are imported on first use, so ``import decalmaps`` is fast and works with
 """
 
 from . import _frontends
-from .app.image import save_png
+from .app.image import save_figure, save_png
 from .core import colors, shapes
 from .core.errors import DecalmapsError, NoGPUError
 from .core.io import as_surface, read_mesh
@@ -70,6 +70,7 @@ __all__ = [
     "read_mesh",
     "render",
     "save_png",
+    "save_figure",
     "shapes",
     "view",
 ]

@@ -17,14 +17,9 @@ def render(scene, *, width, height, camera=None, renderer=None, ssaa=1, edge_aa=
 
 
 def save(scene, path, *, legend=False, **kwargs):
-    from .app.image import save_png
+    from .app.image import save_figure
 
-    img = render(scene, width=kwargs.pop("width", 1280), height=kwargs.pop("height", 1024), **kwargs)
-    if legend:
-        from .app.legend import with_legend
-
-        img = with_legend(img, scene)
-    return save_png(img, path)
+    return save_figure(scene, path, legend=legend, **kwargs)
 
 
 def show(scene, *, backend=None, **kwargs):

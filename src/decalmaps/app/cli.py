@@ -381,6 +381,43 @@ def _option_words(message: str, data: dict) -> str:
     return re.sub(r"^  ([\w.]+)(:.*)$", lambda m: "  " + option(m), message, flags=re.M)
 
 
+def _legend_args(p, *, movie: bool = False) -> None:
+    from .legend import LEGEND_LOCS
+
+    where = "each frame" if movie else "the image"
+    p.add_argument(
+        "--legend", action="store_true", help=f"draw the layers' legend inside {where} (its size stays as asked)"
+    )
+    p.add_argument(
+        "--legend-loc",
+        default=None,
+        metavar="WHERE",
+        help="where the legend goes (implies --legend): best (the corner over the least surface, the default), "
+        + ", ".join(repr(x) for x in LEGEND_LOCS[1:])
+        + " (beside the render, which gets the width that remains)",
+    )
+
+
+def _legend_of(args, spec_legend=False):
+    """The legend place the options ask for, or None for no legend."""
+    from .legend import check_loc
+
+    loc = getattr(args, "legend_loc", None)
+    if loc is not None:
+        try:
+            return check_loc(loc)
+        except DecalmapsError as exc:
+            raise DecalmapsError(f"--legend-loc: {exc}") from None
+    return "best" if getattr(args, "legend", False) or spec_legend else None
+
+
+def _say_if_no_legend(scene, loc) -> None:
+    from .legend import legend_items
+
+    if loc is not None and not legend_items(scene):
+        print("decalmaps: --legend: no layer maps data (colour, image, size, opacity), so there is no legend to draw")
+
+
 def _build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="decalmaps", description="Layered decals and colour maps on 3D surfaces (multivariate visualization)."
@@ -395,7 +432,7 @@ def _build_parser() -> argparse.ArgumentParser:
         "by a second scalar.",
     )
     p.add_argument("-o", "--output", default="out/demo.png", help="PNG to write (default out/demo.png)")
-    p.add_argument("--legend", action="store_true", help="add the layers' legend to the right of the image")
+    _legend_args(p)
     p.add_argument("--width", type=int, default=1280, help="image width in pixels (default 1280)")
     p.add_argument("--height", type=int, default=1024, help="image height in pixels (default 1024)")
     _ssaa_arg(p, default=1)
@@ -406,8 +443,13 @@ def _build_parser() -> argparse.ArgumentParser:
         description="Render MESH coloured by an attribute, with an optional decal layer.",
     )
     _scene_args(p)
-    p.add_argument("-o", "--output", default="out/render.png", help="PNG to write (default out/render.png)")
-    p.add_argument("--legend", action="store_true", help="add the layers' legend to the right of the image")
+    p.add_argument(
+        "-o",
+        "--output",
+        default="out/render.png",
+        help="image to write (default out/render.png); .svg or .pdf: a figure with the legend as vector text",
+    )
+    _legend_args(p)
     _size_args(p)
     _ssaa_arg(p)
 
@@ -525,18 +567,21 @@ def _build_parser() -> argparse.ArgumentParser:
 def _cmd_demo(args):
     from ..render import Renderer
     from .demo import demo_scene
-    from .image import check_image_path, save_png
+    from .image import check_figure_path, save_figure
 
-    check_image_path(args.output, what="--output")
+    check_figure_path(args.output, what="--output")
     t0 = time.perf_counter()
     scene = demo_scene()
     r = Renderer(width=args.width, height=args.height, ssaa=args.ssaa, edge_aa=args.edge_aa is not False)
-    img = r.render(scene)
-    if args.legend:
-        from .legend import with_legend
-
-        img = with_legend(img, scene)
-    path = save_png(img, args.output, metadata={"Device": r.ctx.device_name})
+    path = save_figure(
+        scene,
+        args.output,
+        width=args.width,
+        height=args.height,
+        legend=_legend_of(args) or False,
+        renderer=r,
+        metadata={"Device": r.ctx.device_name},
+    )
     print(f"wrote {path} ({args.width}x{args.height}, {time.perf_counter() - t0:.1f} s on {r.ctx.device_name})")
 
 
@@ -577,17 +622,16 @@ def _scene_from_args(args):
 
 def _cmd_render(args):
     from ..render import Renderer
-    from .image import check_image_path, save_png
+    from .image import check_figure_path, save_figure
 
-    check_image_path(args.output, what="--output")
+    check_figure_path(args.output, what="--output")
     scene, width, height, legend, aa = _scene_from_args(args)
+    loc = _legend_of(args, legend)
+    _say_if_no_legend(scene, loc)
     r = Renderer(width=width, height=height, **aa)
-    img = r.render(scene)
-    if legend:
-        from .legend import with_legend
-
-        img = with_legend(img, scene)
-    path = save_png(img, args.output, metadata={"Source": args.mesh})
+    path = save_figure(
+        scene, args.output, width=width, height=height, legend=loc or False, renderer=r, metadata={"Source": args.mesh}
+    )
     print(f"wrote {path}")
 
 

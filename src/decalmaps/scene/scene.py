@@ -236,9 +236,11 @@ class Scene:
             self, width=width, height=height, camera=camera, renderer=renderer, ssaa=ssaa, edge_aa=edge_aa
         )
 
-    def save(self, path, *, legend: bool = False, **kwargs) -> str:
-        """Render and write a PNG (with ``legend=True``, the layers' legend to the right);
-        returns the path."""
+    def save(self, path, *, legend=False, **kwargs) -> str:
+        """Render and write an image, or an SVG / PDF figure (the legend as vector text), at
+        exactly ``width`` x ``height``; ``legend=True`` or a place (``"upper left"``,
+        ``"outside right"``) adds the legend without changing the size
+        (:func:`decalmaps.save_figure`). Returns the path."""
         return _frontend("save")(self, path, legend=legend, **kwargs)
 
     def show(self, **kwargs):
