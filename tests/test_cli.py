@@ -109,14 +109,24 @@ def test_bench_gpu_quick_writes_its_table_with_the_floor(ctx, need, tmp_path):
     assert "| 20,000 | 0.003 | 384x216 |" in (tmp_path / "table1-gpu.md").read_text()
 
 
-def test_legend_beside_the_image(ctx, tmp_path):
-    p = tmp_path / "demo.png"
-    res = run("demo", "-o", str(p), "--width", "320", "--height", "256", "--legend")
+def test_legend_keeps_the_size_asked_for(ctx, tmp_path):
+    inside, beside = tmp_path / "demo.png", tmp_path / "beside.png"
+    res = run("demo", "-o", str(inside), "--width", "320", "--height", "256", "--legend")
     assert res.returncode == 0, res.stderr
-    img = _image_array(p)
-    assert img.shape[0] == 256 and img.shape[1] > 320 + 100
-    panel = img[:, 330:, :3].astype(int)
-    assert (np.abs(panel - 255).sum(-1) > 60).mean() > 0.02  # the colour bar and the decal key are drawn
+    res = run("demo", "-o", str(beside), "--width", "320", "--height", "256", "--legend-loc", "outside right")
+    assert res.returncode == 0, res.stderr
+    a, b = _image_array(inside), _image_array(beside)
+    assert a.shape[:2] == b.shape[:2] == (256, 320)
+    from decalmaps.app.demo import demo_scene
+    from decalmaps.app.legend import legend_items, render_size
+
+    wr = render_size(legend_items(demo_scene()), 320, 256, "outside right")[0]
+    assert 160 < wr < 320 - 40
+    panel = np.abs(b[:, wr:, :3].astype(int) - 255).sum(-1) > 60
+    assert 0.01 < panel.mean() < 0.5  # the legend's text and keys on the background
+    assert np.abs(a[:, wr:].astype(int) - b[:, wr:].astype(int)).max() > 60  # not the full-width render
+    res = run("demo", "-o", str(tmp_path / "x.png"), "--legend-loc", "middle")
+    assert res.returncode != 0 and "--legend-loc" in res.stderr and "outside right" in res.stderr
 
 
 def test_render_a_spec_file(ctx, tmp_path):
@@ -127,7 +137,7 @@ def test_render_a_spec_file(ctx, tmp_path):
     res = run("render", str(spec), "-o", str(out))
     assert res.returncode == 0, res.stderr[-2000:]
     img = _image_array(out)
-    assert img.shape[0] == 640 and img.shape[1] > 800  # the spec's size, plus its legend
+    assert img.shape[:2] == (640, 800)  # the spec's size, its legend inside
 
 
 def test_spec_errors_name_the_field(tmp_path):

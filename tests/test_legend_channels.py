@@ -41,13 +41,20 @@ def test_legend_lists_every_data_driven_channel():
 
 
 def test_legend_image_draws_a_panel_per_channel(out_dir):
+    from decalmaps.app.legend import legend_items, legend_layout
+
     scene = scene_with_every_channel()
     img = legend_image(scene, height=900, width=300)
     assert img.shape == (900, 300, 4)
     from PIL import Image
 
     Image.fromarray(img).save(out_dir / "legend_channels.png")
-    ink = np.abs(img[..., :3].astype(int) - 255).max(axis=2) > 60
+    items = legend_items(scene)
+    assert len(items) == 8  # a colour bar, three decal keys, a tint bar, a size key, two point keys
+    lay = legend_layout(items, 300, 900, font_px=900 / 46, max_width=300)
+    ink = (np.abs(img[..., :3].astype(int) - 255).max(axis=2) > 60) & (img[..., 3] > 0)
     rows = ink.any(axis=1)
-    # something is drawn in each of the eight slots
-    assert all(rows[int(i * 900 / 8) : int((i + 1) * 900 / 8)].any() for i in range(8))
+    # something is drawn in each item's rows of the box
+    for _item, top, height, _cell in lay.rows:
+        a, b = int(top * lay.font_px), int((top + height) * lay.font_px)
+        assert rows[a:b].any()

@@ -399,7 +399,7 @@ def test_view_opens_a_reservoir_grid(ctx, xvfb, tmp_path):
     assert (np.abs(img - img[0, 0]).sum(-1) > 30).mean() > 0.1  # the skin fills part of the window
 
 
-def test_viewer_drags_a_lens_and_shows_the_legend(ctx, xvfb):
+def test_viewer_drags_a_lens_and_shows_the_legend(ctx, xvfb, tmp_path):
     from rendercanvas.glfw import RenderCanvas
 
     from decalmaps.app.viewer import Viewer
@@ -430,7 +430,13 @@ def test_viewer_drags_a_lens_and_shows_the_legend(ctx, xvfb):
     v.key("g")
     assert v.show_legend
     canvas.force_draw()
-    legend = v.legend()
-    assert legend.shape[1] <= 260 and legend.shape[0] > 100
+    legend = v.legend()  # the box with its margin from the top right, as screenshots place it
+    assert 40 < legend.shape[0] < 256 and 40 < legend.shape[1] <= 0.45 * 320 + 10
+    shot = _image_array(v.save_screenshot(tmp_path / "shot.png"))
+    assert shot.shape[:2] == (256, 320)  # the legend never changes the size
+    frame = v.renderer.read_output()
+    changed = np.abs(shot.astype(int) - frame.astype(int)).max(-1) > 30
+    ys, xs = np.nonzero(changed)
+    assert changed.any() and xs.min() >= 320 - legend.shape[1] and ys.max() < legend.shape[0]
     v.close()
     canvas._process_events()

@@ -58,9 +58,19 @@ def _camera(state):
 
 
 def render_frames(
-    ref: str, cameras, *, size=(1280, 1024), workers: int = 1, scheduler: str | None = None, progress=None
+    ref: str, cameras, *, size=(1280, 1024), workers: int = 1, scheduler: str | None = None, progress=None, legend=None
 ):
-    """Yield the frames (uint8 RGBA) of ``cameras`` in order; ``progress(done, total)`` after each."""
+    """Yield the frames (uint8 RGBA) of ``cameras`` in order; ``progress(done, total)`` after each.
+    ``legend`` (True or a place, app/legend.py): the scene's legend in every frame, the frames
+    still ``size``."""
+    if legend not in (None, False):
+        from .legend import legend_frames
+
+        def frames_at(w, h):
+            return render_frames(ref, cameras, size=(w, h), workers=workers, scheduler=scheduler, progress=progress)
+
+        yield from legend_frames(scene_from_ref(str(ref)), frames_at, *size, loc=legend)
+        return
     states = [camera_state(c) for c in cameras]
     total = len(states)
     size = (int(size[0]), int(size[1]))

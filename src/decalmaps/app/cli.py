@@ -516,6 +516,7 @@ def _build_parser() -> argparse.ArgumentParser:
     p.add_argument("--height", type=int, default=512, help="frame height in pixels (default 512)")
     p.add_argument("--workers", type=int, default=1, help="local worker processes on a Dask LocalCluster")
     p.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT", help="an existing Dask scheduler")
+    _legend_args(p, movie=True)
 
     p = sub.add_parser(
         "figures",
@@ -679,6 +680,7 @@ def _cmd_animate(args):
         workers=args.workers,
         scheduler=args.scheduler,
         progress=Progress("animate"),
+        legend=_legend_of(args),
     )
     path = write_movie(frames, args.output, fps=args.fps)
     print(f"wrote {path} ({args.frames} frames, {kind})")

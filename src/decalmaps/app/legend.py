@@ -16,6 +16,7 @@ so it stays readable at 400 px) and sits on a semi-opaque box so it reads over t
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -40,6 +41,9 @@ __all__ = [
     "legend_image",
     "corner_coverage",
     "compose",
+    "legend_frames",
+    "legend_margin",
+    "render_size",
     "with_legend",
 ]
 
@@ -317,13 +321,19 @@ class LegendLayout:
     rows: list = field(default_factory=list)  # (item, top em, height em, cell width em)
 
 
+@functools.lru_cache(maxsize=4096)
 def _text_width_px(text: str, font_px: float, bold: bool = False) -> float:
     from matplotlib.backends.backend_agg import RendererAgg
     from matplotlib.font_manager import FontProperties
 
     prop = FontProperties(size=font_px, weight="bold" if bold else "normal")
-    w, _, _ = RendererAgg(1, 1, 72).get_text_width_height_descent(text, prop, ismath=False)
+    w, _, _ = _measurer(RendererAgg).get_text_width_height_descent(text, prop, ismath=False)
     return float(w)
+
+
+@functools.lru_cache(maxsize=1)
+def _measurer(renderer_class):
+    return renderer_class(1, 1, 72)
 
 
 def _item_size_em(item, em_of) -> tuple[float, float, float]:
@@ -380,8 +390,10 @@ def draw_legend(fig, layout: LegendLayout, x0: float, y0: float, *, background=(
     """Draw the legend into the matplotlib figure ``fig`` with its top left at pixel ``(x0, y0)``
     (from the figure's top left): text as text, bars and keys as patches and images, so the
     same drawing serves a raster (Agg) and a vector (SVG, PDF) figure."""
+    from matplotlib.image import BboxImage
     from matplotlib.lines import Line2D
     from matplotlib.patches import Rectangle
+    from matplotlib.transforms import Bbox, TransformedBbox
 
     W, H = fig.get_size_inches() * fig.dpi
     em = layout.font_px
@@ -402,12 +414,11 @@ def draw_legend(fig, layout: LegendLayout, x0: float, y0: float, *, background=(
             t.set_fontfeatures(["-liga", "-clig"])
 
     def image(img, x, y, w, h, alpha=1.0):
-        # above the box's patches (figure artists draw in zorder, axes at 0)
-        ax = fig.add_axes([fx(x), fy(y + h), w * em / W, h * em / H], zorder=3)
-        ax.set_axis_off()
-        ax.imshow(img, aspect="auto", interpolation="nearest", alpha=alpha, extent=(0, 1, 0, 1))
-        ax.set_xlim(0, 1)
-        ax.set_ylim(0, 1)
+        # an image artist on the figure itself (an axes per image would cost 0.1 s each)
+        where = TransformedBbox(Bbox.from_bounds(fx(x), fy(y + h), w * em / W, h * em / H), fig.transFigure)
+        art = BboxImage(where, interpolation="nearest", alpha=alpha, zorder=3)
+        art.set_data(np.asarray(img, np.float64))
+        fig.add_artist(art)
 
     def box(x, y, w, h, **kw):
         fig.add_artist(Rectangle((fx(x), fy(y + h)), w * em / W, h * em / H, transform=fig.transFigure, **kw))
@@ -549,7 +560,11 @@ def corner_coverage(coverage, box, margin: int | None = None) -> dict:
 
 
 def _margin(W, H) -> int:
+    """The gap between a corner legend and the frame's edges, in pixels."""
     return int(round(_MARGIN_OF_SIDE * min(W, H)))
+
+
+legend_margin = _margin
 
 
 def check_loc(loc) -> str:
@@ -574,6 +589,7 @@ class Composition:
     legend_xy: tuple | None = None
     loc: str | None = None
     frame: bool = True
+    box: np.ndarray | None = None  # the legend drawn, kept for the next frame of a movie
 
     def raster(self) -> np.ndarray:
         """(h, w, 4) uint8: the render with the legend composited over (or beside) it."""
@@ -587,7 +603,9 @@ class Composition:
             out[y : y + self.image.shape[0], x : x + self.image.shape[1]] = self.image
         if self.layout is None:
             return out
-        box = legend_box(self.layout, background=self.background, frame=self.frame)
+        if self.box is None:
+            self.box = legend_box(self.layout, background=self.background, frame=self.frame)
+        box = self.box
         x, y = self.legend_xy
         h, w = min(box.shape[0], H - y), min(box.shape[1], W - x)
         a = box[:h, :w, 3:4].astype(np.float64) / 255.0
@@ -610,6 +628,23 @@ class Composition:
         if self.layout is not None:
             draw_legend(fig, self.layout, *self.legend_xy, background=self.background, frame=self.frame)
         return fig
+
+
+def _beside(items, width, height):
+    """(layout, panel width, margin) of a legend beside the render."""
+    lay = legend_layout(items, width, height, max_width=0.4 * width)
+    margin = _margin(width, height)
+    panel = lay.width + 2 * margin
+    if width - panel < 1:
+        raise DecalmapsError(f"legend outside: a {width} px wide figure leaves no room for the render")
+    return lay, panel, margin
+
+
+def render_size(items, width: int, height: int, loc="best") -> tuple[int, int]:
+    """The size the render gets in a ``width`` x ``height`` figure with the legend at ``loc``."""
+    if items and check_loc(loc).startswith("outside"):
+        return int(width) - _beside(items, int(width), int(height))[1], int(height)
+    return int(width), int(height)
 
 
 def compose(scene, width: int, height: int, render, *, loc="best", items=None, corner=None) -> Composition:
@@ -635,11 +670,7 @@ def compose(scene, width: int, height: int, render, *, loc="best", items=None, c
         img, _ = rendered(width, height)
         return Composition((width, height), img, (0, 0), bg)
     if loc.startswith("outside"):
-        lay = legend_layout(items, width, height, max_width=0.4 * width)
-        margin = _margin(width, height)
-        panel = lay.width + 2 * margin
-        if width - panel < 1:
-            raise DecalmapsError(f"legend outside: a {width} px wide figure leaves no room for the render")
+        lay, panel, margin = _beside(items, width, height)
         img, _ = rendered(width - panel, height)
         right = loc == "outside right"
         offset = (0, 0) if right else (panel, 0)
@@ -673,3 +704,36 @@ def with_legend(image: np.ndarray, scene, *, loc="best") -> np.ndarray:
         raise DecalmapsError(f"legend {loc!r} needs the scene rendered narrower: use compose() or save_figure()")
     img = np.asarray(image)
     return compose(scene, img.shape[1], img.shape[0], lambda w, h: img, loc=loc).raster()
+
+
+def legend_frames(scene, frames_at, width: int, height: int, *, loc="best"):
+    """The frames of a movie with the scene's legend, each ``width`` x ``height``.
+
+    ``frames_at(w, h)`` yields the rendered frames at the size the legend leaves (the full size
+    for a corner, narrower beside it). The legend is drawn once and keeps one place for the whole
+    movie: with ``"best"`` the corner over the least surface in the first frame (a legend that
+    jumped between corners as the camera moved would distract from the data).
+    """
+    loc = check_loc(loc)
+    items = legend_items(scene)
+    if not items:
+        yield from frames_at(int(width), int(height))
+        return
+    first = None
+    for frame in frames_at(*render_size(items, width, height, loc)):
+        if first is None:
+            first = compose(scene, width, height, lambda w, h, f=frame: f, loc=loc, items=items)
+            yield first.raster()
+            continue
+        comp = Composition(
+            first.size,
+            np.asarray(frame),
+            first.offset,
+            first.background,
+            first.layout,
+            first.legend_xy,
+            first.loc,
+            first.frame,
+            first.box,
+        )
+        yield comp.raster()

@@ -1,6 +1,6 @@
 """The exported page's HTML: the template ``web/page.html`` filled with the manifest, the data,
-the module ``web/decalmaps.js``, the fallback image, and the legend as HTML (the panels
-:mod:`decalmaps.app.legend` chooses, drawn as colour bars, keys and decal-map keys).
+the module ``web/decalmaps.js``, the fallback image, and the legend as HTML (the items of
+:func:`decalmaps.app.legend.legend_items`, the model every picture's legend is drawn from).
 """
 
 from __future__ import annotations
@@ -33,79 +33,62 @@ def _css_colour(rgba) -> str:
     return f"rgba({round(r * 255)}, {round(g * 255)}, {round(b * 255)}, {a:.3f})"
 
 
-def _colour_bar(lut, lo, hi, label) -> str:
-    bar = np.clip(np.round(np.asarray(lut, np.float64)[None, :, :] * 255), 0, 255).astype(np.uint8)
-    ticks = "".join(f"<span>{v:.4g}</span>" for v in np.linspace(lo, hi, 5))
+def _rgba8(img) -> np.ndarray:
+    return np.clip(np.round(np.clip(np.asarray(img, np.float64), 0, 1) * 255), 0, 255).astype(np.uint8)
+
+
+def _colour_bar(item) -> str:
+    bar = _rgba8(np.asarray(item.colors)[None, :, :])
+    # each tick at the position its value is drawn with (the norm's), not evenly spread
+    ticks = "".join(
+        f'<span style="left:{100.0 * float(p):.3f}%">{html.escape(label)}</span>'
+        for p, label in zip(item.positions, item.labels)
+    )
+    title = html.escape(item.title)
     return (
-        f'<div class="dm-key"><div class="dm-key-title">{html.escape(label)}</div>'
-        f'<img class="dm-bar" alt="colour bar of {html.escape(label)}" src="{png_data_url(np.repeat(bar, 2, 0))}">'
+        f'<div class="dm-key"><div class="dm-key-title">{title}</div>'
+        f'<img class="dm-bar" alt="colour bar of {title}" src="{png_data_url(np.repeat(bar, 2, 0))}">'
         f'<div class="dm-ticks">{ticks}</div></div>'
     )
 
 
-def legend_html(scene) -> str:
-    """The legend of :func:`decalmaps.app.legend.legend_image` as HTML: colour bars, category
-    keys, decal-map keys (each image beside its value range), debug views and point layers."""
-    from ..core.colors import apply_lut
-    from ..scene.layers.debug import DEBUG_VIEWS
-    from ..scene.layers.mapping import single_colour
-    from .legend import legend_bins, legend_panels
+def _item_html(item) -> str:
+    from .legend import CategoryKey, ColorBar, ImageKey
 
-    surf = scene.surface
-    out = []
-    for kind, layer in legend_panels(scene, visible_only=False):
-        if kind == "cmap":
-            desc = layer.describe(surf)
-            if desc.categorical:
-                att = surf[layer.scalars]
-                codes = np.unique(desc.values.astype(int))
-                items = "".join(
-                    f'<li><span class="dm-swatch" style="background:{_css_colour(desc.lut[c % len(desc.lut)])}"></span>'
-                    f"{html.escape(att.categories[c] if att.categories else str(c))}</li>"
-                    for c in codes
-                )
-                out.append(
-                    f'<div class="dm-key"><div class="dm-key-title">{html.escape(layer.scalars)}</div><ul>{items}</ul></div>'
-                )
-            else:
-                lut = desc.lut
-                if desc.n_colors:
-                    k = desc.n_colors
-                    lut = apply_lut((np.arange(k) + 0.5) / k, desc.lut)
-                out.append(_colour_bar(lut, desc.clim[0], desc.clim[1], layer.scalars))
-        elif kind == "debug":
-            view = layer.debug_view(surf)
-            if view.name in ("angle", "radius"):
-                lo, hi = (-180.0, 180.0) if view.name == "angle" else (0.0, 1.0)
-                label = "theta (degrees)" if view.name == "angle" else f"r / R ({layer.estimator})"
-                out.append(_colour_bar(view.lut, lo, hi, f"debug view: {label}"))
-            else:
-                out.append(
-                    f'<div class="dm-key"><div class="dm-key-title">debug view: {view.name}</div>'
-                    f"<p>{html.escape(DEBUG_VIEWS[view.name][2])}</p></div>"
-                )
-        elif kind == "decals":
-            ranges, name = legend_bins(layer, surf)
-            cells = []
-            for (lo, hi), img in zip(ranges, layer.decal_map.images):
-                tinted = img.copy()
-                tinted[..., :3] *= single_colour(layer.tint)
-                rgba = np.clip(np.round(np.clip(tinted, 0, 1) * 255), 0, 255).astype(np.uint8)
-                cells.append(
-                    f'<figure><img alt="decal for {lo:.3g} to {hi:.3g}" src="{png_data_url(rgba)}">'
-                    f"<figcaption>{lo:.3g} to {hi:.3g}</figcaption></figure>"
-                )
-            out.append(
-                f'<div class="dm-key"><div class="dm-key-title">{html.escape(name)} (decals)</div>'
-                f'<div class="dm-decal-key">{"".join(cells)}</div></div>'
+    if isinstance(item, ColorBar):
+        return _colour_bar(item)
+    if isinstance(item, CategoryKey):
+        dot = " dm-dot" if item.dot else ""
+        rows = "".join(
+            f'<li><span class="dm-swatch{dot}" style="background:{_css_colour(c)}"></span>{html.escape(n)}</li>'
+            for n, c in zip(item.names, item.colors)
+        )
+        return f'<div class="dm-key"><div class="dm-key-title">{html.escape(item.title)}</div><ul>{rows}</ul></div>'
+    if isinstance(item, ImageKey):
+        cells = []
+        for j, (img, label) in enumerate(zip(item.images, item.labels)):
+            style = f' style="width:{100.0 * item.size(j):.1f}%;opacity:{item.alpha(j):.3f}"'
+            alt = html.escape(f"{item.title}: {label}")
+            cells.append(
+                f'<figure><div class="dm-decal-cell"><img alt="{alt}"{style} src="{png_data_url(_rgba8(img))}"></div>'
+                f"<figcaption>{html.escape(label)}</figcaption></figure>"
             )
-        else:
-            desc = layer.describe(surf)
-            out.append(
-                f'<div class="dm-key"><span class="dm-swatch dm-dot" style="background:{_css_colour(desc.colors[0])}">'
-                f"</span>points ({len(desc.sizes)})</div>"
-            )
-    return "".join(out)
+        kind = " dm-decal-list" if item.listed else ""
+        return (
+            f'<div class="dm-key"><div class="dm-key-title">{html.escape(item.title)}</div>'
+            f'<div class="dm-decal-key{kind}">{"".join(cells)}</div></div>'
+        )
+    return f'<p class="dm-note">{html.escape(item.text)}</p>'
+
+
+def legend_html(scene) -> str:
+    """The scene's legend as HTML, from the same model as every picture's
+    (:func:`decalmaps.app.legend.legend_items`, every layer, shown or not: the page toggles
+    them): colour bars with the norm's ticks, category keys with names, decal-map keys, decal
+    size and opacity keys, notes."""
+    from .legend import legend_items
+
+    return "".join(_item_html(item) for item in legend_items(scene, visible_only=False))
 
 
 # -------------------------------------------------------------------- the page

@@ -251,13 +251,21 @@ class Viewer:
         self.canvas.request_draw()
 
     def legend(self) -> np.ndarray:
-        """The legend panel of the scene as shown now (rebuilt when a layer is toggled)."""
-        from .legend import legend_image
+        """The legend of the scene as shown now, with its margin from the top right corner, where
+        screenshots put it too (rebuilt when a layer is toggled or the window resized)."""
+        from .legend import legend_box, legend_items, legend_layout, legend_margin
 
-        h = self.renderer.height
-        key = (h, tuple(getattr(layer, "visible", True) for layer in self.scene.layers))
+        w, h = self.renderer.width, self.renderer.height
+        key = (w, h, tuple(getattr(layer, "visible", True) for layer in self.scene.layers))
         if self._legend is None or self._legend[0] != key:
-            self._legend = (key, legend_image(self.scene, height=min(h, 640), width=min(260, self.renderer.width)))
+            items = legend_items(self.scene)
+            m = legend_margin(w, h)
+            out = np.zeros((1, 1, 4), np.uint8)
+            if items:
+                box = legend_box(legend_layout(items, w, h), background=self.scene.background)
+                out = np.zeros((box.shape[0] + m, box.shape[1] + m, 4), np.uint8)
+                out[m:, : box.shape[1]] = box
+            self._legend = (key, out)
         return self._legend[1]
 
     # ------------------------------------------------------------------ events
@@ -392,9 +400,15 @@ class Viewer:
         return info
 
     def save_screenshot(self, path) -> str:
+        """The frame as shown, at the window's size; with the legend (key G) where it is shown."""
         from .image import save_png
 
-        return save_png(self.renderer.read_output(), path)
+        img = self.renderer.read_output()
+        if self.show_legend:
+            from .legend import with_legend
+
+            img = with_legend(img, self.scene, loc="upper right")
+        return save_png(img, path)
 
     def _repr_mimebundle_(self, **kwargs):
         """In a notebook the viewer is shown as its widget (the cell's value)."""

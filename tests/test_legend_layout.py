@@ -1,0 +1,323 @@
+"""Legends never change the size asked for: inside the frame (the corner over the least surface,
+or the one named) or beside a narrower render; ticks from the layer's norm; the same model in
+PNG, movie frames, SVG / PDF and the page."""
+
+import base64
+import io
+import re
+import xml.etree.ElementTree as ET
+import zlib
+
+import numpy as np
+import pytest
+from PIL import Image
+
+import decalmaps as dm
+from decalmaps.app.legend import (
+    CategoryKey,
+    ColorBar,
+    ImageKey,
+    Note,
+    compose,
+    corner_coverage,
+    coverage_of,
+    legend_frames,
+    legend_items,
+    legend_layout,
+    legend_margin,
+    render_size,
+)
+from decalmaps.core import shapes
+from decalmaps.core.errors import DecalmapsError
+
+SIZES = [(400, 300), (1280, 1024), (300, 900)]
+
+
+def scene_with_keys(seed=0):
+    """A colour map on a log range (0.15..10000), decals picked, sized and faded by data."""
+    rng = np.random.default_rng(seed)
+    s = shapes.icosphere(subdivisions=2)
+    n = len(s.vertices)
+    perm = np.geomspace(0.15, 10000.0, n)[rng.permutation(n)]
+    s = s.with_data(point_data={"perm": perm, "speed": rng.uniform(0, 2, n), "depth": rng.uniform(1, 3, n)})
+    cmap = dm.ColormapLayer("perm")
+    cmap.norm = "log"  # the layers' norm option (read with getattr until it is everywhere)
+    decals = dm.DecalLayer(
+        dm.DecalMap(["arrow", "rings"]), n_decals=20, image_by="speed", scale="speed", opacity="depth"
+    )
+    return dm.Scene(s, layers=[cmap, decals])
+
+
+def fake_render(seed, background=(255, 255, 255)):
+    """A render stand-in: random blobs of 'surface' on the background, at any size asked."""
+
+    def render(w, h):
+        rng = np.random.default_rng([seed, w, h])
+        img = np.empty((h, w, 4), np.uint8)
+        img[:] = (*background, 255)
+        yy, xx = np.ogrid[:h, :w]
+        for _ in range(4):
+            cx, cy, r = rng.uniform(0, w), rng.uniform(0, h), rng.uniform(0.1, 0.45) * min(w, h)
+            img[(xx - cx) ** 2 + (yy - cy) ** 2 < r * r, :3] = rng.integers(0, 200, 3)
+        return img
+
+    return render
+
+
+@pytest.mark.parametrize(
+    "loc, sizes", [("best", SIZES), ("outside right", SIZES), ("lower right", SIZES[:1]), ("outside left", SIZES[2:])]
+)
+def test_the_figure_is_the_size_asked_for(loc, sizes):
+    scene = scene_with_keys()
+    for w, h in sizes:
+        asked = []
+
+        def render(rw, rh, asked=asked):
+            asked.append((rw, rh))
+            return fake_render(1)(rw, rh)
+
+        comp = compose(scene, w, h, render, loc=loc)
+        img = comp.raster()
+        assert img.shape == (h, w, 4)
+        if loc.startswith("outside"):  # the render gets the width the legend leaves
+            assert asked == [render_size(legend_items(scene), w, h, loc)] and asked[0][0] < w
+            x0 = comp.offset[0]
+            assert np.array_equal(img[:, x0 : x0 + asked[0][0]], fake_render(1)(*asked[0]))
+        else:
+            assert asked == [(w, h)]
+
+
+def test_the_legend_scales_with_the_image_and_stays_readable():
+    items = legend_items(scene_with_keys())
+    small, big, huge = (legend_layout(items, w, h) for w, h in ((400, 300), (1280, 1024), (4000, 4000)))
+    assert small.font_px >= 9.5  # the floor (10 px) or near it where the frame is full
+    assert big.font_px == pytest.approx(1024 / 46, rel=1e-6)
+    assert huge.font_px == pytest.approx(4000 / 46, rel=1e-6)
+    # the box grows with its text: the same proportions at any size
+    assert huge.width / big.width == pytest.approx(huge.font_px / big.font_px, rel=0.02)
+    for lay, (w, h) in zip((small, big, huge), ((400, 300), (1280, 1024), (4000, 4000))):
+        assert lay.width <= 0.45 * w + 1 and lay.height <= h
+
+
+@pytest.mark.parametrize("seed", [1, 2, 3, 4, 5])
+def test_the_automatic_corner_covers_the_fewest_surface_pixels(seed):
+    scene = scene_with_keys()
+    w, h = 400, 300
+    plain = fake_render(seed)(w, h)
+    comp = compose(scene, w, h, fake_render(seed))
+    bw, bh = comp.layout.width, comp.layout.height
+    m = legend_margin(w, h)
+    # every corner's count by hand, from the render without a legend
+    cov = np.abs(plain[..., :3].astype(int) - 255).max(-1) > 3
+    by_hand = {
+        "upper right": cov[m : m + bh, w - m - bw : w - m].sum(),
+        "upper left": cov[m : m + bh, m : m + bw].sum(),
+        "lower left": cov[h - m - bh : h - m, m : m + bw].sum(),
+        "lower right": cov[h - m - bh : h - m, w - m - bw : w - m].sum(),
+    }
+    assert corner_coverage(coverage_of(plain, scene.background), (bw, bh)) == by_hand
+    assert by_hand[comp.loc] == min(by_hand.values())
+    # the legend is drawn there and nowhere else
+    changed = np.abs(comp.raster().astype(int) - plain.astype(int)).max(-1) > 0
+    ys, xs = np.nonzero(changed)
+    x, y = comp.legend_xy
+    assert changed.sum() > 0.05 * bw * bh  # its text and keys (white on white shows no box)
+    assert x <= xs.min() and xs.max() < x + bw and y <= ys.min() and ys.max() < y + bh
+
+
+def test_a_named_corner_is_used_and_a_bad_one_refused():
+    scene = scene_with_keys()
+    comp = compose(scene, 400, 300, fake_render(1), loc="lower-left")
+    m = legend_margin(400, 300)
+    assert comp.loc == "lower left" and comp.legend_xy == (m, 300 - m - comp.layout.height)
+    with pytest.raises(DecalmapsError, match="outside right"):
+        compose(scene, 400, 300, fake_render(1), loc="middle")
+
+
+def test_log_colour_bar_ticks_come_from_the_norm_and_sit_where_their_values_are_drawn(tmp_path):
+    scene = scene_with_keys()
+    bar = legend_items(scene)[0]
+    assert isinstance(bar, ColorBar) and (bar.lo, bar.hi) == pytest.approx((0.15, 10000.0))
+    assert bar.labels == ("1", "10", "100", "1k", "10k")
+    expect = (np.log10([1, 10, 100, 1e3, 1e4]) - np.log10(0.15)) / (4 - np.log10(0.15))
+    assert np.allclose(bar.positions, expect)
+    # drawn: in the SVG the tick labels' x follow the same positions along the bar
+    path = tmp_path / "f.svg"
+    dm.save_figure(scene, path, width=400, height=300, legend="upper left", renderer=_FakeRenderer())
+    texts = list(ET.parse(path).iter("{http://www.w3.org/2000/svg}text"))
+    first = [t.text for t in texts].index("perm") + 1  # the bar's tick labels follow its title
+    assert [t.text for t in texts[first : first + 5]] == list(bar.labels)
+    x = np.array([float(t.get("x")) for t in texts[first : first + 5]])
+    assert np.allclose((x - x[0]) / (x[-1] - x[0]), (expect - expect[0]) / (expect[-1] - expect[0]), atol=1e-4)
+
+
+def test_size_and_opacity_keys_follow_their_norms():
+    scene = scene_with_keys()
+    layer = scene.layers[1]
+    layer.scale = "perm"
+    layer.scale_norm = "log"
+    keys = {it.title: it for it in legend_items(scene) if isinstance(it, ImageKey)}
+    size = keys["perm (decal size)"]
+    assert size.labels == ("1", "100", "10k")  # decades, every other one to keep four at most
+    values = np.array([float(v.replace("k", "e3")) for v in size.labels])
+    t = (np.log10(values) - np.log10(0.15)) / (4 - np.log10(0.15))
+    f = layer.factor[0] + (layer.factor[1] - layer.factor[0]) * t
+    assert np.allclose(size.sizes, f / f.max())
+    opacity = keys["depth (decal opacity)"]
+    v = np.array([float(x) for x in opacity.labels])
+    lo, hi = scene.surface["depth"].values.min(), scene.surface["depth"].values.max()
+    of = layer.opacity_factor
+    assert np.allclose(opacity.alphas, of[0] + (of[1] - of[0]) * (v - lo) / (hi - lo), atol=1e-6)
+    # the decal-map bins: equal steps of the image norm, named by their value ranges
+    bins = keys["speed (decal image)"]
+    sp = scene.surface["speed"].values
+    assert bins.labels[0].startswith(dm.core.scales.format_value(sp.min())) and len(bins.images) == 2
+
+
+def test_categories_show_names_integers_and_undefined():
+    s = shapes.icosphere(subdivisions=1)
+    n = len(s.vertices)
+    codes = np.arange(n) % 3
+    named = s.with_data(point_data={"facies": np.array(["SHALE", "FINESAND", "COARSESAND"])[codes]})
+    key = legend_items(dm.Scene(named, layers=[dm.ColormapLayer("facies")]))[0]
+    assert isinstance(key, CategoryKey) and sorted(key.names) == ["COARSESAND", "FINESAND", "SHALE"]
+    plain = s.with_data(point_data={"zone": codes.astype(np.int32) + 4})
+    key = legend_items(dm.Scene(plain, layers=[dm.ColormapLayer("zone")]))[0]
+    assert key.names == ("4", "5", "6")  # integers, not 4.0
+    undefined = s.with_data(point_data={"zone": np.where(codes == 0, np.nan, codes)})
+    key = legend_items(dm.Scene(undefined, layers=[dm.ColormapLayer("zone", categorical=True)]))[0]
+    assert key.names == ("1", "2", "undefined")
+
+
+def test_a_vertical_exaggeration_is_stated():
+    scene = scene_with_keys()
+    scene.vertical_exaggeration = 5.0
+    assert legend_items(scene)[-1] == Note("vertical exaggeration \u00d75")
+    scene.vertical_exaggeration = 1.0
+    assert not any(isinstance(it, Note) for it in legend_items(scene))
+
+
+class _FakeRenderer:
+    """A Renderer stand-in for the figure writers (no GPU): fake_render's image, no surface."""
+
+    def __init__(self):
+        self.width, self.height = 8, 8
+
+    def resize(self, w, h):
+        self.width, self.height = w, h
+
+    def render(self, scene, camera=None):
+        return fake_render(7)(self.width, self.height)
+
+    def read_gbuffer(self):
+        return {"face": np.where(coverage_of(self.render(None), (1, 1, 1, 1)), 1, -1)}
+
+
+def _svg_images(text):
+    """The embedded images as shown ((h, w, 4) arrays): matplotlib stores them upside down
+    under a ``scale(1 -1)`` transform."""
+    out = []
+    for m in re.finditer(r'<image xlink:href="data:image/png;base64,\s*([A-Za-z0-9+/=\s]+)"([^>]*)>', text):
+        with Image.open(io.BytesIO(base64.b64decode(m.group(1)))) as im:
+            arr = np.asarray(im.convert("RGBA")).copy()
+        out.append(arr[::-1] if "scale(1 -1)" in m.group(2) else arr)
+    return out
+
+
+def _pdf_text(data: bytes) -> str:
+    """The text a PDF's content streams show (Type 42 fonts: UTF-16 strings in TJ arrays)."""
+    out = []
+    for raw in re.findall(rb"stream\r?\n(.*?)endstream", data, re.S):
+        try:
+            content = zlib.decompressobj().decompress(raw)
+        except zlib.error:
+            continue
+        for arr in re.findall(rb"\[(.*?)\]\s*TJ", content, re.S):
+            frags = re.findall(rb"\(((?:\\.|[^\\)])*)\)", arr)
+            unesc = [re.sub(rb"\\([0-7]{1,3}|.)", _unescape, f) for f in frags]
+            out.append(b"".join(unesc).decode("utf-16-be", "replace"))
+    return "\n".join(out)
+
+
+def _unescape(m):
+    c = m.group(1)
+    if c[:1].isdigit():
+        return bytes([int(c, 8)])
+    return {b"n": b"\n", b"r": b"\r", b"t": b"\t", b"b": b"\b", b"f": b"\f"}.get(c, c)
+
+
+@pytest.mark.parametrize("size", SIZES)
+def test_svg_and_pdf_keep_the_render_at_its_pixel_size_and_the_legend_as_text(tmp_path, size):
+    scene = scene_with_keys()
+    w, h = size
+    labels = ["perm", "1k", "10k", "speed (decal size)", "depth (decal opacity)"]
+    svg = tmp_path / "f.svg"
+    dm.save_figure(scene, svg, width=w, height=h, renderer=_FakeRenderer())
+    text = svg.read_text()
+    root = ET.fromstring(text)
+    assert root.get("width") == f"{w * 0.72:g}pt" and root.get("height") == f"{h * 0.72:g}pt"
+    shown = {t.text for t in root.iter("{http://www.w3.org/2000/svg}text")}
+    assert set(labels) <= shown
+    render = _svg_images(text)[0]  # the first image is the render, pixel for pixel
+    assert np.array_equal(render, fake_render(7)(w, h))
+    pdf = tmp_path / "f.pdf"
+    dm.save_figure(scene, pdf, width=w, height=h, legend="outside right", renderer=_FakeRenderer())
+    data = pdf.read_bytes()
+    box = re.search(rb"/MediaBox \[ 0 0 ([\d.]+) ([\d.]+) \]", data)
+    assert (float(box.group(1)), float(box.group(2))) == pytest.approx((w * 0.72, h * 0.72))
+    found = _pdf_text(data)
+    assert all(label in found for label in labels), found
+    sizes = [tuple(map(int, m)) for m in re.findall(rb"/Width (\d+) /Height (\d+)", data)]
+    assert render_size(legend_items(scene), w, h, "outside right") in sizes
+
+
+def test_movie_frames_keep_their_size_and_one_legend_place():
+    scene = scene_with_keys()
+    moved = False
+    for loc, (w, h) in [("best", (400, 300)), ("best", (300, 900)), ("outside left", (1280, 1024))]:
+        seen = []
+
+        def frames_at(rw, rh, seen=seen):
+            seen.append((rw, rh))
+            for k in range(3):
+                yield fake_render(k)(rw, rh)
+
+        frames = list(legend_frames(scene, frames_at, w, h, loc=loc))
+        assert [f.shape for f in frames] == [(h, w, 4)] * 3
+        assert seen == [render_size(legend_items(scene), w, h, loc)]
+        if loc == "best":  # the corner chosen on the first frame holds for all
+            first = compose(scene, w, h, fake_render(0))
+            assert np.array_equal(frames[0], first.raster())
+            for k, f in enumerate(frames[1:], 1):
+                own = compose(scene, w, h, fake_render(k))  # what the frame alone would choose
+                fixed = compose(scene, w, h, fake_render(k), corner=first.loc)
+                assert np.array_equal(f, fixed.raster())
+                moved = own.loc != first.loc or moved
+    assert moved  # some frame alone would have put it elsewhere: the test can tell
+
+
+def test_page_legend_has_the_size_and_opacity_keys():
+    from decalmaps.app.page import legend_html
+
+    scene = scene_with_keys()
+    doc = legend_html(scene)
+    items = legend_items(scene, visible_only=False)
+    for title in ("perm", "speed (decal image)", "speed (decal size)", "depth (decal opacity)"):
+        assert f'<div class="dm-key-title">{title}</div>' in doc
+    size = next(it for it in items if it.title == "speed (decal size)")
+    opacity = next(it for it in items if it.title == "depth (decal opacity)")
+    widths = [float(x) for x in re.findall(r'alt="speed \(decal size\): [^"]*" style="width:([\d.]+)%', doc)]
+    alphas = [float(x) for x in re.findall(r'alt="depth \(decal opacity\): [^"]*" style="[^"]*opacity:([\d.]+)', doc)]
+    assert np.allclose(widths, 100 * np.array(size.sizes), atol=0.05)
+    assert np.allclose(alphas, opacity.alphas, atol=5e-4)
+    # the colour bar's ticks at the norm's positions, not spread evenly
+    lefts = [float(x) for x in re.findall(r'<span style="left:([\d.]+)%">', doc)]
+    assert np.allclose(lefts, 100 * legend_items(scene)[0].positions, atol=1e-3)
+
+
+def test_a_scene_without_data_mappings_has_no_legend_and_the_image_is_untouched():
+    s = shapes.icosphere(subdivisions=1)
+    scene = dm.Scene(s, layers=[dm.DecalLayer("arrow", n_decals=5)])
+    assert legend_items(scene) == []
+    comp = compose(scene, 200, 100, fake_render(3))
+    assert np.array_equal(comp.raster(), fake_render(3)(200, 100))
