@@ -321,3 +321,32 @@ def test_a_scene_without_data_mappings_has_no_legend_and_the_image_is_untouched(
     assert legend_items(scene) == []
     comp = compose(scene, 200, 100, fake_render(3))
     assert np.array_equal(comp.raster(), fake_render(3)(200, 100))
+
+
+@pytest.mark.parametrize("shift", [(0.55, 0.4), (-0.6, -0.35)])
+def test_a_real_render_takes_the_corner_over_the_least_surface(ctx, tmp_path, out_dir, shift):
+    from decalmaps.render import Renderer
+    from decalmaps.scene.camera import Camera
+
+    scene = scene_with_keys()
+    # look past the sphere so that it sits off centre and the corners differ
+    scene.camera = Camera(position=(shift[0], -4.0, shift[1]), target=(shift[0], 0.0, shift[1]), up=(0, 0, 1))
+    w, h = 256, 192
+    r = Renderer(width=w, height=h, context=ctx)
+    plain = r.render(scene)
+    covered = r.read_gbuffer()["face"] >= 0
+    path = dm.save_figure(scene, tmp_path / "f.png", width=w, height=h, renderer=r)
+    Image.open(path).save(out_dir / f"legend_corner_{shift[0]:+.2f}.png")
+    with Image.open(path) as im:
+        out = np.asarray(im).copy()
+    assert out.shape == (h, w, 4)
+    lay = legend_layout(legend_items(scene), w, h)
+    counts = corner_coverage(covered, (lay.width, lay.height))
+    best = min(counts, key=counts.get)
+    assert sorted(counts.values())[1] > counts[best]  # a clear winner, so the test can tell
+    changed = np.abs(out.astype(int) - plain.astype(int)).max(-1) > 0
+    ys, xs = np.nonzero(changed)
+    m = legend_margin(w, h)
+    x = m if best.endswith("left") else w - m - lay.width
+    y = m if best.startswith("upper") else h - m - lay.height
+    assert x <= xs.min() and xs.max() < x + lay.width and y <= ys.min() and ys.max() < y + lay.height
