@@ -187,6 +187,13 @@ def test_categories_show_names_integers_and_undefined():
     undefined = s.with_data(point_data={"zone": np.where(codes == 0, np.nan, codes)})
     key = legend_items(dm.Scene(undefined, layers=[dm.ColormapLayer("zone", categorical=True)]))[0]
     assert key.names == ("1", "2", "undefined")
+    if hasattr(dm, "Categorical"):  # codes with names, some undefined (grid files give them so)
+        cat = dm.Categorical(np.array([0, 2, 5, -9])[codes], {0: "SHALE", 5: "SAND"}, undefined=-9)
+        key = legend_items(dm.Scene(s.with_data(point_data={"f": cat}), layers=[dm.ColormapLayer("f")]))[0]
+        assert key.names == ("SHALE", "2", "SAND") and key.colors[0] != key.colors[1]
+        cat = dm.Categorical(np.array([0, 2, -9])[codes], {0: "SHALE"}, undefined=-9)
+        key = legend_items(dm.Scene(s.with_data(point_data={"f": cat}), layers=[dm.ColormapLayer("f")]))[0]
+        assert key.names == ("SHALE", "2", "undefined")
 
 
 def test_a_vertical_exaggeration_is_stated():

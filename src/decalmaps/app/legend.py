@@ -110,8 +110,11 @@ class Note:
 
 
 def _norm(layer, name):
-    # the layers' norm options are being added alongside; until they are, a layer has none (linear)
-    return Norm.parse(getattr(layer, name, None), field=name)
+    # read defensively: a layer kind without this option maps linearly
+    value = getattr(layer, name, None)
+    if isinstance(value, tuple):  # a 1D pick of a layer that could take a 2D one
+        value = value[0] if value else None
+    return Norm.parse(value, field=name)
 
 
 def _full(att):
@@ -119,7 +122,8 @@ def _full(att):
 
 
 def _range(norm, values, clim, name):
-    return norm.data_range(values, clim, name) if clim is None else value_range(values, clim, name)
+    # the range the mapping itself takes (a log one refuses values <= 0 without a clim, as it does)
+    return value_range(values, clim, name, norm)
 
 
 def legend_bins(layer, surface):
@@ -178,28 +182,35 @@ def _bar(title, lut, lo, hi, norm, n_colors=0) -> ColorBar:
     return ColorBar(title, lut, float(lo), float(hi), norm, tuple(float(t) for t in ticks), tuple(labels))
 
 
-def _category_names(att, codes) -> list[str]:
+def _label(att, code) -> str:
+    """A category's name, else its code as an integer."""
+    if hasattr(att, "label"):
+        return att.label(code)
     cats = tuple(getattr(att, "categories", ()) or ())
-    return [str(cats[c]) if 0 <= c < len(cats) else str(int(c)) for c in codes]
+    return str(cats[code]) if 0 <= code < len(cats) and cats[code] else str(int(code))
 
 
 def _categories(layer, surf) -> CategoryKey:
-    from ..core.colors import palette, to_rgba
-
+    """The colour map's categories by name, in code order, and "undefined" where some are."""
+    desc = layer.describe(surf)
     att = surf[layer.scalars]
-    v = np.asarray(att.values, np.float64)
-    undefined = np.isnan(v)
-    codes = np.unique(v[~undefined]).astype(np.int64)
-    try:
-        lut = layer.describe(surf).lut
-    except DecalmapsError:  # undefined cells (NaN): the palette the layer would use
-        lut = palette(layer.cmap or "tab10", int(codes.max()) + 1 if codes.size else 1)
-    names = _category_names(att, codes)
-    colors = [tuple(float(x) for x in lut[c % len(lut)]) for c in codes]
-    if undefined.any() and "undefined" not in names:
+    codes = desc.codes or tuple(int(c) for c in np.unique(desc.values[np.isfinite(desc.values)]))
+    names = [_label(att, c) for c in codes]
+    colors = [tuple(float(x) for x in desc.lut[c % len(desc.lut)]) for c in codes]
+    if getattr(desc, "has_undefined", False):
         names.append("undefined")
-        colors.append(tuple(float(x) for x in to_rgba(layer.nan_color)))
+        colors.append(tuple(float(x) for x in desc.nan_color))
     return CategoryKey(layer.scalars, tuple(names), tuple(colors))
+
+
+def _attribute_categories(title, att, cmap, *, dot=False) -> CategoryKey:
+    """Decal tints or point colours by a categorical attribute: its palette indexed by code."""
+    from ..core.colors import palette
+
+    codes = tuple(getattr(att, "codes", ())) or tuple(int(c) for c in np.unique(att.values) if c >= 0)
+    lut = palette(cmap or "tab10", max(codes) + 1 if codes else 1)
+    names = tuple(_label(att, c) for c in codes)
+    return CategoryKey(title, names, tuple(tuple(float(x) for x in lut[c]) for c in codes), dot=dot)
 
 
 def _decal_image(layer, k=0) -> np.ndarray:
@@ -229,7 +240,7 @@ def _ramp(layer, surf, attribute, norm_name, value_range_, out_range):
 def legend_items(scene, *, visible_only: bool = True) -> list:
     """The scene's legend as a list of items, in layer order, and a :class:`Note` for a
     vertical exaggeration the scene carries: what every drawer (raster, vector, HTML) draws."""
-    from ..core.colors import colormap_lut, palette
+    from ..core.colors import colormap_lut
 
     surf = scene.surface
     items = []
@@ -241,15 +252,12 @@ def legend_items(scene, *, visible_only: bool = True) -> list:
                 items.append(_categories(layer, surf))
                 continue
             desc = layer.describe(surf)
-            norm = _norm(layer, "norm")
+            norm = getattr(desc, "norm", None) or _norm(layer, "norm")
             items.append(_bar(layer.scalars, desc.lut, *desc.clim, norm, desc.n_colors))
         elif kind == "tint":
             att = surf[attribute]
             if att.kind == "categorical":
-                codes = np.unique(np.asarray(att.values, np.int64))
-                lut = palette(layer.tint_cmap or "tab10", int(codes.max()) + 1)
-                cols = tuple(tuple(float(x) for x in lut[c]) for c in codes)
-                items.append(CategoryKey(f"{attribute} (decal colour)", tuple(_category_names(att, codes)), cols))
+                items.append(_attribute_categories(f"{attribute} (decal colour)", att, layer.tint_cmap))
                 continue
             norm = _norm(layer, "tint_norm")
             lo, hi = _range(norm, _full(att), layer.tint_clim, attribute)
@@ -262,10 +270,7 @@ def legend_items(scene, *, visible_only: bool = True) -> list:
                 continue
             att = surf[attribute]
             if att.kind == "categorical":
-                codes = np.unique(np.asarray(att.values, np.int64))
-                lut = palette(layer.cmap or "tab10", int(codes.max()) + 1)
-                cols = tuple(tuple(float(x) for x in lut[c]) for c in codes)
-                items.append(CategoryKey(f"{attribute} (points)", tuple(_category_names(att, codes)), cols, dot=True))
+                items.append(_attribute_categories(f"{attribute} (points)", att, layer.cmap, dot=True))
                 continue
             norm = _norm(layer, "norm")
             lo, hi = _range(norm, att.values, layer.clim, attribute)
