@@ -357,3 +357,17 @@ def test_a_real_render_takes_the_corner_over_the_least_surface(ctx, tmp_path, ou
     x = m if best.endswith("left") else w - m - lay.width
     y = m if best.startswith("upper") else h - m - lay.height
     assert x <= xs.min() and xs.max() < x + lay.width and y <= ys.min() and ys.max() < y + lay.height
+
+
+@pytest.mark.parametrize("lo, hi, norm", [(0.001, 5000.0, "log"), (-1.2, 1.43, "linear"), (0.0, 3300.0, "linear")])
+def test_colour_bar_tick_labels_never_overlap(lo, hi, norm):
+    from matplotlib.textpath import TextPath
+
+    from decalmaps.app.legend import _BAR_W, _bar
+    from decalmaps.core.scales import Norm
+
+    bar = _bar("x", np.zeros((2, 4)), lo, hi, Norm(norm))
+    assert len(bar.labels) >= 3
+    widths = np.array([TextPath((0, 0), s, size=0.85).get_extents().width for s in bar.labels])  # in ems
+    centres = bar.positions * _BAR_W
+    assert np.all(np.diff(centres) - 0.5 * (widths[:-1] + widths[1:]) > 0.1)

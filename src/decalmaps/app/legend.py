@@ -178,8 +178,19 @@ def _bar(title, lut, lo, hi, norm, n_colors=0) -> ColorBar:
     lut = np.asarray(lut, np.float64)
     if n_colors:
         lut = apply_lut((np.arange(n_colors) + 0.5) / n_colors, lut).astype(np.float64)
-    ticks, labels = norm.ticks(lo, hi)
+    for most in range(6, 1, -1):  # fewer ticks until no two labels touch on the narrowest bar
+        ticks, labels = norm.ticks(lo, hi, max_ticks=most)
+        if _labels_fit(norm.normalize(np.asarray(ticks, np.float64), lo, hi), labels):
+            break
     return ColorBar(title, lut, float(lo), float(hi), norm, tuple(float(t) for t in ticks), tuple(labels))
+
+
+def _labels_fit(positions, labels) -> bool:
+    """Whether centred tick labels (at 0.85 em, as drawn) keep a third of an em apart on a bar of the
+    least width a legend gives it."""
+    half = [0.5 * 0.85 * _text_width_px(s, 64.0) / 64.0 for s in labels]
+    gaps = np.diff(np.asarray(positions, np.float64)) * _BAR_W
+    return bool(np.all(gaps >= np.add(half[:-1], half[1:]) + 0.35))
 
 
 def _label(att, code) -> str:
