@@ -371,3 +371,43 @@ def test_colour_bar_tick_labels_never_overlap(lo, hi, norm):
     widths = np.array([TextPath((0, 0), s, size=0.85).get_extents().width for s in bar.labels])  # in ems
     centres = bar.positions * _BAR_W
     assert np.all(np.diff(centres) - 0.5 * (widths[:-1] + widths[1:]) > 0.1)
+
+
+@pytest.mark.parametrize("size", [(320, 256), (200, 300)])
+def test_viewer_screenshots_keep_the_window_size_with_the_legend_where_it_shows(ctx, tmp_path, size):
+    from rendercanvas.offscreen import RenderCanvas
+
+    from decalmaps.app.viewer import Viewer
+
+    scene = scene_with_keys()
+    canvas = RenderCanvas(size=size)
+    v = Viewer(scene, canvas=canvas, context=ctx)
+    canvas.force_draw()
+    v.key("g")  # the legend on
+    canvas.force_draw()
+    with Image.open(v.save_screenshot(tmp_path / "shot.png")) as im:
+        shot = np.asarray(im).copy()
+    w, h = size
+    assert shot.shape == (h, w, 4)
+    shown = v.legend()  # the overlay's legend: the box and its margin, at the top right
+    changed = np.abs(shot.astype(int) - v.renderer.read_output().astype(int)).max(-1) > 0
+    ys, xs = np.nonzero(changed)
+    m = legend_margin(w, h)
+    assert changed.sum() > 100
+    assert xs.min() >= w - shown.shape[1] and xs.max() < w - m and ys.min() >= m and ys.max() < shown.shape[0]
+    v.close()
+
+
+def test_rendered_movie_frames_have_the_legend_at_the_size_asked_for(ctx):
+    from decalmaps.app.batch import render_frames, scene_from_ref
+    from decalmaps.scene.camera_path import orbit
+
+    scene = scene_from_ref("demo")
+    cams = orbit(scene.camera, 2, degrees=90)
+    plain = list(render_frames("demo", cams, size=(200, 160)))
+    for loc in ("best", "outside right"):
+        frames = list(render_frames("demo", cams, size=(200, 160), legend=loc))
+        assert [f.shape for f in frames] == [(160, 200, 4)] * 2
+        if loc == "best":  # the render is the plain one outside the legend's box
+            same = (frames[0] == plain[0]).all(-1)
+            assert 0.5 < same.mean() < 0.99
