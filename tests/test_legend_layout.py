@@ -410,3 +410,19 @@ def test_rendered_movie_frames_have_the_legend_at_the_size_asked_for(ctx):
         # the legend's ink in the frame: dark text on the light box
         ink = (frames[0][..., :3].astype(int).sum(-1) < 100).mean()
         assert ink > 0.002
+
+
+def test_images_picked_by_categories_are_keyed_by_name():
+    s = shapes.icosphere(subdivisions=1)
+    n = len(s.vertices)
+    names = np.array(["SHALE", "FINESAND", "COARSESAND", "MUD"])
+    s = s.with_data(point_data={"facies": names[np.arange(n) % 4]})
+    layer = dm.DecalLayer(dm.DecalMap(["disc", "rings", "arrow"]), n_decals=10, image_by="facies")
+    key = legend_items(dm.Scene(s, layers=[layer]))[0]
+    att = s["facies"]
+    codes = np.array(att.codes)
+    # the layer's binning of codes 0..3 into three images, by hand
+    k = np.clip(np.floor((codes - codes.min()) / (codes.max() - codes.min()) * 3), 0, 2).astype(int)
+    expect = [", ".join(att.label(c) for c in codes[k == j]) for j in range(3)]
+    assert isinstance(key, ImageKey) and key.labels == tuple(expect)
+    assert sorted(", ".join(key.labels).split(", ")) == sorted(names)

@@ -224,6 +224,23 @@ def _attribute_categories(title, att, cmap, *, dot=False) -> CategoryKey:
     return CategoryKey(title, names, tuple(tuple(float(x) for x in lut[c]) for c in codes), dot=dot)
 
 
+def _category_images(layer, surf, name) -> ImageKey:
+    """The images a categorical attribute picks, each with the names of the codes that pick it
+    (the layer's own binning of the codes, so the key says what the picture shows)."""
+    att = surf[name]
+    norm = _norm(layer, "image_norm")
+    lo, hi = _range(norm, _full(att), layer.clim, name)
+    codes = tuple(getattr(att, "codes", ())) or tuple(int(c) for c in np.unique(att.values) if c >= 0)
+    picked = layer.decal_map.pick(np.asarray(codes, np.float64), ranges=[(lo, hi)], norms=[norm])
+    images, labels = [], []
+    for j in range(layer.decal_map.n_images):
+        names = [_label(att, c) for c, i in zip(codes, picked) if i == j]
+        if names:
+            images.append(_decal_image(layer, j))
+            labels.append(", ".join(names))
+    return ImageKey(f"{name} (decal image)", tuple(images), tuple(labels), listed=True)
+
+
 def _decal_image(layer, k=0) -> np.ndarray:
     img = np.array(layer.decal_map.images[k], dtype=np.float64)
     img[..., :3] *= single_colour(layer.tint)
@@ -298,6 +315,8 @@ def legend_items(scene, *, visible_only: bool = True) -> list:
                 n = int(view.labels.max()) + 1 if len(view.labels) else 0
                 what = "decals" if view.name == "mask" else "sub-layers"
                 items.append(Note(f"debug view: {view.name} ({DEBUG_VIEWS[view.name][2]}; {n} {what})"))
+        elif kind == "decals" and surf[attribute].kind == "categorical":
+            items.append(_category_images(layer, surf, attribute))
         elif kind == "decals":
             ranges, name = legend_bins(layer, surf)
             imgs = tuple(_decal_image(layer, j) for j in range(len(ranges)))
