@@ -198,9 +198,9 @@ def test_categories_show_names_integers_and_undefined():
 
 def test_a_vertical_exaggeration_is_stated():
     scene = scene_with_keys()
-    scene.vertical_exaggeration = 5.0
+    scene.z_scale = 5.0  # Scene.z_scale: the exaggeration the surface is drawn with
     assert legend_items(scene)[-1] == Note("vertical exaggeration \u00d75")
-    scene.vertical_exaggeration = 1.0
+    scene.z_scale = 1.0
     assert not any(isinstance(it, Note) for it in legend_items(scene))
 
 

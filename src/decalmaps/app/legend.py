@@ -34,6 +34,7 @@ __all__ = [
     "Note",
     "legend_entries",
     "legend_items",
+    "legend_notes",
     "legend_bins",
     "legend_layout",
     "draw_legend",
@@ -333,10 +334,19 @@ def legend_items(scene, *, visible_only: bool = True) -> list:
             items.append(ImageKey(f"{attribute} (decal {kind})", tuple(img for _ in labels), tuple(labels), **extra))
         elif kind == "orient":
             items.append(ImageKey("decal direction", (_decal_image(layer),), (f"along {attribute}",), listed=True))
-    ve = getattr(scene, "vertical_exaggeration", None)
-    if isinstance(ve, (int, float, np.number)) and np.isfinite(ve) and float(ve) != 1.0:
-        items.append(Note(f"vertical exaggeration \u00d7{format_value(float(ve))}"))
+    items += [Note(text) for text in legend_notes(scene)]
     return items
+
+
+def legend_notes(scene) -> list[str]:
+    """Lines a legend states about the view itself: the vertical exaggeration the surface is
+    drawn with (``Scene.z_scale``), when it is not 1."""
+    z = getattr(scene, "z_scale", None)
+    if z is None:
+        z = getattr(scene, "vertical_exaggeration", None)
+    if isinstance(z, (int, float, np.number)) and np.isfinite(z) and float(z) != 1.0:
+        return [f"vertical exaggeration \u00d7{format_value(float(z))}"]
+    return []
 
 
 # ---------------------------------------------------------------------------- layout
