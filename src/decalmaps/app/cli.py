@@ -433,6 +433,11 @@ def _legend_of(args, spec_legend=False):
             return check_loc(loc)
         except DecalmapsError as exc:
             raise DecalmapsError(f"--legend-loc: {exc}") from None
+    if isinstance(spec_legend, str):  # the spec's place; --legend alone does not move it
+        try:
+            return check_loc(spec_legend)
+        except DecalmapsError as exc:
+            raise DecalmapsError(f"[render] legend: {exc}") from None
     return "best" if getattr(args, "legend", False) or spec_legend else None
 
 

@@ -253,7 +253,7 @@ class RenderSpec(_Strict):
     background: str = "white"
     surface_color: str = "lightgray"
     lighting: Union[bool, LightingSpec] = True
-    legend: bool = False
+    legend: Union[bool, str] = False  # True, or where: "upper left", "outside right" (checked where drawn)
     ssaa: int = Field(1, ge=1, le=4)  # supersampling factor per direction
     edge_aa: bool = True  # anti-alias silhouettes and creases
 
