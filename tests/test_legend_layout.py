@@ -426,3 +426,19 @@ def test_images_picked_by_categories_are_keyed_by_name():
     expect = [", ".join(att.label(c) for c in codes[k == j]) for j in range(3)]
     assert isinstance(key, ImageKey) and key.labels == tuple(expect)
     assert sorted(", ".join(key.labels).split(", ")) == sorted(names)
+
+
+def test_the_legend_place_from_options_and_spec():
+    from decalmaps.app.cli import _build_parser, _legend_of
+    from decalmaps.scene.spec import parse_spec
+
+    def place(argv, spec=False):
+        return _legend_of(_build_parser().parse_args(["render", "x.obj", *argv]), spec)
+
+    assert place([]) is None and place(["--legend"]) == "best"
+    assert place(["--legend-loc", "Outside-Right"]) == "outside right"  # implies --legend
+    spec = parse_spec({"surface": {"shape": "icosphere"}, "render": {"legend": "lower left"}})
+    assert place([], spec.render.legend) == "lower left" == place(["--legend"], spec.render.legend)
+    assert place(["--legend-loc", "upper left"], spec.render.legend) == "upper left"
+    with pytest.raises(DecalmapsError, match=r"\[render\] legend: .*'outside right'"):
+        place([], "middle")

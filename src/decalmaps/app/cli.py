@@ -683,7 +683,7 @@ def _scene_from_args(args):
         spec.render.edge_aa = False
     scene = build_scene(spec, root, source=source)
     _apply_log(scene, args)
-    legend = getattr(args, "legend", False) or spec.render.legend
+    legend = spec.render.legend or getattr(args, "legend", False)  # a spec's place is kept
     aa = dict(ssaa=spec.render.ssaa, edge_aa=spec.render.edge_aa)
     return scene, spec.render.width, spec.render.height, legend, aa
 
