@@ -393,7 +393,7 @@ def _item_size_em(item, em_of) -> tuple[float, float, float]:
         return max(title_w, _ICON + 0.5 + max(em_of(s) for s in item.labels)), _TITLE + _ROW * len(item.labels), 0.0
     if isinstance(item, ImageKey):
         cell = max(_CELL, 0.4 + max(em_of(s) for s in item.labels))
-        return max(title_w, cell * len(item.labels)), _TITLE + 2.3 + 0.2 + _LINE, cell
+        return max(title_w, cell * len(item.labels)), _TITLE + 2.3 + 0.3 + _LINE, cell
     return em_of(item.text), _LINE, 0.0
 
 
@@ -416,8 +416,7 @@ def legend_layout(items, width: int, height: int, *, font_px: float | None = Non
     fits = min(max_w / w_em, max_h / h_em)
     if fits < _FONT_FLOOR_PX and max_width is None:  # a narrow frame: rather more width than tiny text
         fits = min(max(max_w, min(0.6 * width, _FONT_FLOOR_PX * w_em)) / w_em, max_h / h_em)
-    if font_px > fits:  # legible beats fitting, down to the floor; below it, fitting wins
-        font_px = max(fits, min(_FONT_FLOOR_PX, font_px)) if fits >= _FONT_FLOOR_PX else fits
+    font_px = min(font_px, fits)  # a legend that does not fit the frame helps no one
     rows, top = [], _PAD
     for it, (_, h, cell) in zip(items, sizes):
         rows.append((it, top, h, cell))
@@ -530,7 +529,7 @@ def draw_legend(fig, layout: LegendLayout, x0: float, y0: float, *, background=(
                 box(cx - side / 2, y, side, side, facecolor=(0.72, 0.72, 0.72), edgecolor="none")  # white glyphs show
                 s = side * item.size(j)
                 image(img, cx - s / 2, y + (side - s) / 2, s, s, alpha=item.alpha(j))
-                text(cx, y + side + 0.2, label, size=0.85, ha="center")
+                text(cx, y + side + 0.3, label, size=0.85, ha="center")
 
 
 def _figure(width: int, height: int, dpi: float = 100.0):
