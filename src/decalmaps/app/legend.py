@@ -471,7 +471,17 @@ def draw_legend(fig, layout: LegendLayout, x0: float, y0: float, *, background=(
     if frame:
         ground = tuple(background[:3])
         box(0, 0, width_em, layout.height / em, facecolor=ground, alpha=0.82, edgecolor="none", zorder=-1)
-        box(0, 0, width_em, layout.height / em, facecolor="none", edgecolor=muted, linewidth=max(0.5, pt / 14))
+        lw = max(0.5, pt / 14)  # in points; the outline inset by its width so no edge is clipped
+        inset = lw / 72.0 * fig.dpi / em
+        box(
+            inset,
+            inset,
+            width_em - 2 * inset,
+            layout.height / em - 2 * inset,
+            facecolor="none",
+            edgecolor=muted,
+            linewidth=lw,
+        )
     inner = width_em - 2 * _PAD
     for item, top, _h, cell in layout.rows:
         x = _PAD
