@@ -33,6 +33,7 @@ __all__ = [
     "ImageKey",
     "Note",
     "legend_entries",
+    "legend_panels",
     "legend_items",
     "legend_notes",
     "legend_bins",
@@ -171,6 +172,14 @@ def legend_entries(scene, *, visible_only: bool = True) -> list[tuple[str, objec
                 ("points", layer, layer.color if isinstance(layer.color, str) and layer.color in surf else None)
             )
     return entries
+
+
+def legend_panels(scene, *, visible_only: bool = True) -> list[tuple[str, object]]:
+    """(kind, layer) of the colour maps, debug views, decal maps picked by data and point layers,
+    one per layer (kept for callers of the panel-per-layer legend; new code reads
+    :func:`legend_items`)."""
+    kinds = ("cmap", "debug", "decals", "points")
+    return [(k, layer) for k, layer, _ in legend_entries(scene, visible_only=visible_only) if k in kinds]
 
 
 def _bar(title, lut, lo, hi, norm, n_colors=0) -> ColorBar:
