@@ -52,6 +52,7 @@ SAMPLES = {
     "tint_norm": ["log"],
     "image_norm": ["log"],
     "nan_color": ["magenta"],
+    "legend_loc": ["lower left"],
 }
 
 #: options that need another one, given in the same case (the rest of the option's meaning)

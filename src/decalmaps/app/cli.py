@@ -347,7 +347,7 @@ def spec_from_args(args) -> dict:
         "background": args.background,
         "surface_color": args.surface_color,
         "lighting": not args.no_lighting,
-        "legend": bool(getattr(args, "legend", False)),
+        "legend": getattr(args, "legend_loc", None) or bool(getattr(args, "legend", False)),
     }
     strip = lambda m: {k: v for k, v in m.items() if v is not None}  # noqa: E731 - None means "the default"
     out = {"surface": surface, "layers": [strip(L) for L in layers], "camera": camera, "render": render}
@@ -444,6 +444,7 @@ SPEC_FIELDS = {
     "image_opacity": "image.opacity",
     **{k: f"camera.{k}" for k in ("azimuth", "elevation", "fov", "zoom", "position", "target")},
     **{k: f"render.{k}" for k in ("width", "height", "background", "surface_color", "legend", "ssaa", "edge_aa")},
+    "legend_loc": "render.legend",
     "no_lighting": "render.lighting",
     "lens": "lenses",
 }
@@ -729,7 +730,7 @@ _RESETS = {
     ("decals", "tint"): ("tint_clim",),
 }
 
-_DEMO_OPTIONS = {"width", "height", "ssaa", "edge_aa", "legend"}
+_DEMO_OPTIONS = {"width", "height", "ssaa", "edge_aa", "legend", "legend_loc"}
 
 
 _LENS_KINDS = {"image": "image", "colormap": "colormap", "decals": "decals"}
