@@ -8,7 +8,21 @@ import os
 
 from .errors import DecalmapsError
 
-__all__ = ["available_memory", "check_memory", "MAX_CATEGORIES", "MAX_IMAGE_PIXELS", "BYTES_PER_DECAL"]
+__all__ = [
+    "available_memory",
+    "check_memory",
+    "check_workers",
+    "cpu_count",
+    "MAX_CATEGORIES",
+    "MAX_IMAGE_PIXELS",
+    "BYTES_PER_DECAL",
+    "MAX_LENGTH",
+    "MAX_PIXELS",
+    "MAX_DECALS",
+    "MAX_TUBE_SIDES",
+    "MAX_FRAMES",
+    "MAX_CAMERA_DISTANCE",
+]
 
 #: category codes a colour map or tint may use: its lookup table holds one colour per code
 MAX_CATEGORIES = 1 << 16
@@ -41,3 +55,60 @@ def check_memory(nbytes: float, what: str, *, fraction: float = 0.5) -> None:
             f"{what} needs {nbytes / 2**30:.1f} GiB; this machine has {budget / 2**30:.1f} GiB "
             f"to spare ({fraction:.0%} of what is available)"
         )
+
+
+def _limit(name: str, default):
+    """A limit, raised (or lowered) by the environment variable ``DECALMAPS_<name>``."""
+    text = os.environ.get(f"DECALMAPS_{name}")
+    if text is None:
+        return default
+    try:
+        value = type(default)(float(text))
+    except ValueError:
+        raise DecalmapsError(f"DECALMAPS_{name} must be a number, got {text!r}") from None
+    if not value > 0 or value != value or value == float("inf"):
+        raise DecalmapsError(f"DECALMAPS_{name} must be a finite number > 0, got {text!r}")
+    return value
+
+
+# Ranges of the options (core/options.py reads these when it checks, so a program may raise one
+# by assigning it, and a user by the environment variable of the same name: docs/limits.md).
+#: world lengths and coordinates (radii, sizes, camera position): beyond this a scene is in the
+#: wrong units; the GPU draws in a unit frame, so any finite value would render as nothing
+MAX_LENGTH = _limit("MAX_LENGTH", 1e15)
+#: screen sizes in pixels (lens radius and centre, point size): four times the largest texture
+MAX_PIXELS = _limit("MAX_PIXELS", 65536.0)
+#: decals in one layer (the memory check of n_decals usually refuses sooner)
+MAX_DECALS = _limit("MAX_DECALS", 100_000_000)
+#: sides of a tube's cross-section (a smooth circle needs 64 at most)
+MAX_TUBE_SIDES = _limit("MAX_TUBE_SIDES", 1024)
+#: frames of one animation
+MAX_FRAMES = _limit("MAX_FRAMES", 1_000_000)
+#: local Dask worker processes per CPU core (each holds a GPU device and a scene)
+WORKERS_PER_CORE = _limit("WORKERS_PER_CORE", 2)
+#: host memory one local render worker needs besides its frames (interpreter, Dask, the device)
+BYTES_PER_WORKER = _limit("BYTES_PER_WORKER", 400 * 2**20)
+#: the farthest a camera may be from the scene, in scene radii: farther, the scene is under a
+#: pixel and the depth range between near and far planes vanishes in float precision
+MAX_CAMERA_DISTANCE = _limit("MAX_CAMERA_DISTANCE", 1e6)
+
+
+def cpu_count() -> int:
+    """CPU cores this process may use (its affinity mask where the OS has one)."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):  # pragma: no cover - macOS, Windows
+        return os.cpu_count() or 1
+
+
+def check_workers(workers: int, frame_bytes: int = 0) -> None:
+    """Refuse more local worker processes than the machine's cores and memory can run."""
+    cores = cpu_count()
+    most = max(1, int(cores * WORKERS_PER_CORE))
+    if workers > most:
+        raise DecalmapsError(
+            f"--workers {workers}: this machine has {cores} CPU core{'s' * (cores != 1)}, so at most {most} "
+            f"local workers ({WORKERS_PER_CORE:g} per core; DECALMAPS_WORKERS_PER_CORE raises it); for more "
+            "use a cluster (--scheduler)"
+        )
+    check_memory(workers * (BYTES_PER_WORKER + frame_bytes), f"--workers {workers}")

@@ -153,9 +153,21 @@ class Camera:
 
     def near_far(self, center, radius) -> tuple[float, float]:
         """Planes that enclose the bounding sphere (center, radius) seen from here."""
+        from ..core.limits import MAX_CAMERA_DISTANCE
+
         view_z = -(self.view_matrix() @ np.append(center, 1.0))[2]
+        distance = float(np.linalg.norm(self.position - np.asarray(center, np.float64)))
+        # farther than this the scene is under a pixel and near and far round to one number
+        if not distance <= MAX_CAMERA_DISTANCE * max(float(radius), np.finfo(np.float64).tiny):
+            raise DecalmapsError(
+                f"the camera at {self.position.tolist()} is {distance:.3g} from the scene's centre, more than "
+                f"{MAX_CAMERA_DISTANCE:g} times the scene's radius ({radius:.3g}): the scene would be under a "
+                "pixel; move the camera closer (--position, camera.position)"
+            )
         far = view_z + radius * 1.01
         near = max(view_z - radius * 1.01, far * 1e-4)
+        if not far > near > 0:  # the scene is wholly behind the camera: any valid planes draw nothing
+            near, far = max(radius, 1e-30) * 1e-4, max(radius, 1e-30) * 2.02
         return float(near), float(far)
 
     def projection_matrix(self, aspect, near, far) -> np.ndarray:

@@ -13,9 +13,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..core import options
 from ..core.colors import to_rgba
 from ..core.errors import DecalmapsError
-from .layers.base import number
 
 __all__ = ["Lens", "LensDrag", "lens_mask"]
 
@@ -80,19 +80,13 @@ class Lens:
             raise DecalmapsError(f"Lens center must be (x, y) pixels, got {value!r}") from None
         if c.shape != (2,) or not np.isfinite(c).all():
             raise DecalmapsError(f"Lens center must be finite (x, y) pixels, got {value!r}")
-        return (float(c[0]), float(c[1]))
+        return tuple(options.check("Lens", "center", x, f"Lens center {axis}") for x, axis in zip(c, "xy"))
 
     def _check_radius(self, value):
-        v = number("Lens radius", value)
-        if not (np.isfinite(v) and v > 0):
-            raise DecalmapsError(f"Lens radius must be > 0 pixels, got {value}")
-        return v
+        return options.check("Lens", "radius", value)
 
     def _check_border(self, value):
-        v = number("Lens border", value)
-        if not (np.isfinite(v) and v >= 0):
-            raise DecalmapsError(f"Lens border must be >= 0 pixels, got {value}")
-        return v
+        return options.check("Lens", "border", value)
 
     def _check_layers(self, value):
         from .scene import _check_layers
@@ -105,10 +99,7 @@ class Lens:
         return value
 
     def _check_outline_width(self, value):
-        v = number("Lens outline_width", value)
-        if not (np.isfinite(v) and v >= 0):
-            raise DecalmapsError(f"Lens outline_width must be >= 0 pixels, got {value}")
-        return v
+        return options.check("Lens", "outline_width", value)
 
     def _check_visible(self, value):
         return bool(value)

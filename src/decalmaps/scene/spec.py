@@ -41,10 +41,11 @@ from __future__ import annotations
 
 import sys
 from pathlib import Path
-from typing import Annotated, Any, Literal, Optional, Union
+from typing import Annotated, Any, ClassVar, Literal, Optional, Union
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import BaseModel, ConfigDict, Field, StrictInt, ValidationError, model_validator
 
+from ..core import options
 from ..core.errors import DecalmapsError
 from ..decals.param import ESTIMATORS
 from ..decals.placement import STRATEGIES
@@ -64,6 +65,34 @@ ArraySource = Union[str, list[float], list[Vec3]]
 
 class _Strict(BaseModel):
     model_config = ConfigDict(extra="forbid")
+    #: the owner of this table's numeric options in core/options.py (their ranges are checked
+    #: there, on the values as the file gives them: True is no number, NaN and 1e30 no radius)
+    _OPTIONS: ClassVar[str] = ""
+    _VECTORS: ClassVar[dict] = {}  # field -> the option each of its numbers is checked by
+
+    @model_validator(mode="before")
+    @classmethod
+    def _declared_ranges(cls, data):
+        if cls._OPTIONS and isinstance(data, dict):
+            declared = options.OPTIONS[cls._OPTIONS]
+            for name, value in data.items():
+                opt = declared.get(cls._VECTORS.get(name, name))
+                if opt is None or value is None:
+                    continue
+                try:
+                    if name in cls._VECTORS:
+                        if isinstance(value, (list, tuple)):
+                            for k, x in enumerate(value):
+                                opt.check(x, f"{name}.{k}")
+                    elif not isinstance(value, dict):  # a table (zoom, halo) has its own model
+                        opt.check(value, name)
+                except DecalmapsError as exc:
+                    raise _OutOfRange(str(exc)) from None
+        return data
+
+
+class _OutOfRange(ValueError):
+    """A declared option out of its range: its message starts with the field's name."""
 
 
 class GridSpec(_Strict):
@@ -90,6 +119,7 @@ class SurfaceSpec(_Strict):
 
 
 class ColormapSpec(_Strict):
+    _OPTIONS: ClassVar[str] = "ColormapLayer"
     type: Literal["colormap"]
     scalars: str
     cmap: Optional[str] = None
@@ -120,6 +150,7 @@ class LatLonSpec(_Strict):
 
 
 class DecalSpec(_Strict):
+    _OPTIONS: ClassVar[str] = "DecalLayer"
     type: Literal["decals"]
     decals: list[str] = Field(min_length=1)
     grid: Optional[tuple[int, int]] = None
@@ -161,6 +192,7 @@ class DecalSpec(_Strict):
 
 
 class PointSpec(_Strict):
+    _OPTIONS: ClassVar[str] = "PointLayer"
     type: Literal["points"]
     points: Optional[ArraySource] = None
     lat: Optional[ArraySource] = None
@@ -179,6 +211,7 @@ class PointSpec(_Strict):
 
 
 class ImageSpec(_Strict):
+    _OPTIONS: ClassVar[str] = "ImageLayer"
     type: Literal["image"]
     image: str
     uv: str = "latlon"  # "latlon", or an (n_vertices, 2) array source (FILE.npy)
@@ -188,6 +221,7 @@ class ImageSpec(_Strict):
 
 
 class LabelSpec(_Strict):
+    _OPTIONS: ClassVar[str] = "LabelLayer"
     type: Literal["labels"]
     texts: Union[list[str], str]  # inline, or "FILE.csv:COLUMN"
     points: Optional[ArraySource] = None
@@ -206,12 +240,15 @@ class LabelSpec(_Strict):
 
 
 class TubeSpec(_Strict):
+    _OPTIONS: ClassVar[str] = "Part"
     path: ArraySource  # (n, 3) points
     radius: float = Field(gt=0)
     sides: int = Field(16, ge=3)
 
 
 class CameraSpec(_Strict):
+    _OPTIONS: ClassVar[str] = "camera"
+    _VECTORS: ClassVar[dict] = {"position": "coordinate", "target": "coordinate"}
     azimuth: float = 30.0
     elevation: float = Field(20.0, ge=-89, le=89)
     fov: float = Field(30.0, ge=1, le=170)
@@ -230,6 +267,7 @@ class LightingSpec(_Strict):
 
 
 class RenderSpec(_Strict):
+    _OPTIONS: ClassVar[str] = "render"
     width: int = Field(1280, ge=1, le=16384)
     height: int = Field(1024, ge=1, le=16384)
     background: str = "white"
@@ -253,13 +291,15 @@ class PartSpec(_Strict):
 
 
 class LensSpec(_Strict):
+    _OPTIONS: ClassVar[str] = "Lens"
+    _VECTORS: ClassVar[dict] = {"center": "center"}
     center: Pair
     radius: float = Field(gt=0)
     border: float = Field(3.0, ge=0)
     outline: Optional[str] = "white"
     outline_width: float = Field(1.5, ge=0)
     # what the lens shows: indices of the scene's layers (the same layers), or layers of its own
-    layers: list[Union[int, LayerSpec]] = Field(default_factory=list)
+    layers: list[Union[StrictInt, LayerSpec]] = Field(default_factory=list)  # true is no index
 
 
 class SceneSpec(_Strict):
@@ -308,6 +348,9 @@ def _explain(exc: ValidationError, source: str) -> str:
             for x in err["loc"]
             if str(x) not in _TAGS and not str(x).startswith(("literal[", "tuple[", "function-"))
         ]
+        if isinstance(err.get("ctx", {}).get("error"), _OutOfRange):
+            lines.append(".".join([*loc, str(err["ctx"]["error"])]))
+            continue
         lines.append(f"{'.'.join(loc)}: {err['msg']}")
     return f"{source}: invalid scene spec\n  " + "\n  ".join(dict.fromkeys(lines))
 

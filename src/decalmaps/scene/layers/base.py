@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ...core import options
 from ...core.errors import DecalmapsError
 from ..interaction import ZoomLaw
 
@@ -65,6 +66,8 @@ class Layer:
     """Base of :class:`ColormapLayer`, :class:`DecalLayer` and :class:`PointLayer`."""
 
     _PER_FRAME: frozenset = frozenset({"visible"})
+    #: the owner of this kind's numeric options in :data:`decalmaps.core.options.OPTIONS`
+    _OPTIONS: str = ""
 
     def __setattr__(self, name, value):
         if not name.startswith("_"):
@@ -88,12 +91,13 @@ class Layer:
     def _check_visible(self, value):
         return bool(value)
 
+    def _option(self, name: str, value):
+        """``value`` checked against the declaration of this kind's option ``name``."""
+        return options.check(self._OPTIONS, name, value)
+
     # checks of attributes several kinds share (a kind without the attribute never calls them)
     def _check_opacity(self, value):
-        v = number("opacity", value)
-        if not 0.0 <= v <= 1.0:
-            raise DecalmapsError(f"opacity must be in [0, 1], got {value}")
-        return v
+        return self._option("opacity", value)
 
     def _check_cmap(self, value):
         return cmap_value("cmap", value)
@@ -102,12 +106,7 @@ class Layer:
         return clim_value("clim", value)
 
     def _check_max_distance(self, value):
-        if value is None:
-            return None
-        v = number("max_distance", value)
-        if not (np.isfinite(v) and v > 0):
-            raise DecalmapsError(f"max_distance must be > 0, got {value}")
-        return v
+        return self._option("max_distance", value)
 
     def _check_times(self, value):  # events (decal and point layers)
         if value is None:
@@ -118,18 +117,10 @@ class Layer:
         return arr.copy()
 
     def _check_window(self, value):
-        v = number("window", value)
-        if not (np.isfinite(v) and v > 0):
-            raise DecalmapsError(f"window must be > 0, got {value}")
-        return v
+        return self._option("window", value)
 
     def _check_time(self, value):
-        if value is None:
-            return None
-        v = number("time", value)
-        if not np.isfinite(v):
-            raise DecalmapsError(f"time must be finite (or None to show every event), got {value}")
-        return v
+        return self._option("time", value)
 
     def _check_zoom(self, value):
         if value is not None and not isinstance(value, ZoomLaw):

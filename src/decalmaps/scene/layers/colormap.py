@@ -83,6 +83,8 @@ class ColormapLayer(Layer):
     (0.0, 40.0)
     """
 
+    _OPTIONS = "ColormapLayer"
+
     def __init__(
         self,
         scalars: str,

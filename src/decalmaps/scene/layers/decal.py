@@ -171,6 +171,8 @@ class DecalLayer(Layer):
 
     _PER_FRAME = frozenset({"visible", "estimator", "b", "zoom", "quad_offset", "debug", "time", "window"})
 
+    _OPTIONS = "DecalLayer"
+
     def __init__(
         self,
         decals,
@@ -256,29 +258,18 @@ class DecalLayer(Layer):
         return arr
 
     def _check_n_decals(self, value):
-        if value is None:
-            return None
-        try:
-            whole = float(value).is_integer()
-        except (TypeError, ValueError):
-            whole = False
-        if isinstance(value, bool) or not whole or value < 1:
-            raise DecalmapsError(f"n_decals must be a whole number >= 1, got {value!r}")
-        check_memory(int(value) * BYTES_PER_DECAL, f"n_decals = {int(value):,}")
-        return int(value)
+        n = self._option("n_decals", value)
+        if n is not None:
+            check_memory(n * BYTES_PER_DECAL, f"n_decals = {n:,}")
+        return n
 
     def _check_seed(self, value):
-        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 0:
+        if isinstance(value, (float, np.floating)):  # a seed of 1.5 is not a seed
             raise DecalmapsError(f"seed must be an integer >= 0, got {value!r}")
-        return int(value)
+        return self._option("seed", value)
 
     def _check_radius(self, value):
-        if value is None:
-            return None
-        arr = float_array("radius", value, "a number, one per decal, or None")
-        if arr.ndim > 1 or not (np.isfinite(arr).all() and (arr > 0).all()):
-            raise DecalmapsError(f"radius must be > 0 (or None for the automatic radius), got {value}")
-        return float(arr) if arr.ndim == 0 else arr.copy()
+        return self._option("radius", value)
 
     def _check_factor(self, value):
         return _pair("factor", value)
@@ -307,18 +298,10 @@ class DecalLayer(Layer):
         return param.check_estimator(value)
 
     def _check_b(self, value):
-        v = number("b", value)
-        if not (np.isfinite(v) and v >= 0):
-            raise DecalmapsError(f"b (the isophotic exponent) must be finite and >= 0, got {value}")
-        return v
+        return self._option("b", value)
 
     def _check_max_angle(self, value):
-        if value is None:
-            return None
-        v = number("max_angle", value)
-        if not 0 < v <= 180:
-            raise DecalmapsError(f"max_angle must be in (0, 180] degrees, got {value}")
-        return v
+        return self._option("max_angle", value)
 
     def _check_method(self, value):
         if value not in METHODS:
@@ -399,10 +382,7 @@ class DecalLayer(Layer):
         return bool(value)
 
     def _check_quad_offset(self, value):
-        v = number("quad_offset", value)
-        if not (np.isfinite(v) and v >= 0):
-            raise DecalmapsError(f"quad_offset must be >= 0, got {value}")
-        return v
+        return self._option("quad_offset", value)
 
     def _check_debug(self, value):
         from .debug import DEBUG_VIEWS

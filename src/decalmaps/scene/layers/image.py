@@ -131,6 +131,8 @@ class ImageLayer(Layer):
     ((4, 8, 4), 0.5)
     """
 
+    _OPTIONS = "ImageLayer"
+
     def __init__(self, image, *, uv="latlon", center=(0.0, 0.0, 0.0), opacity: float = 1.0, visible: bool = True):
         self.image, self.uv, self.center = image, uv, center
         self.opacity, self.visible = opacity, visible

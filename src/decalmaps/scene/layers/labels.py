@@ -23,7 +23,7 @@ from ...decals import placement, text
 from ...decals.decalset import DecalSet, Samples
 from ...decals.param import default_tangent
 from ..interaction import ZoomLaw
-from .base import Layer, float_array, number
+from .base import Layer, float_array
 from .decal import DecalDescription, halo_of
 from .halo import Halo
 
@@ -128,6 +128,8 @@ class LabelLayer(Layer):
     # what the decal passes read from a decal layer: glyphs use the plain Euclidean map
     estimator, b, quad_offset, times = "euclidean", 5.0, 0.0, None
 
+    _OPTIONS = "LabelLayer"
+
     def __init__(
         self,
         texts,
@@ -167,12 +169,7 @@ class LabelLayer(Layer):
         return arr.copy()
 
     def _check_size(self, value):
-        if value is None:
-            return None
-        v = number("size", value)
-        if not (np.isfinite(v) and v > 0):
-            raise DecalmapsError(f"size must be > 0 (or None for the default), got {value}")
-        return v
+        return self._option("size", value)
 
     def _check_color(self, value):
         to_rgba(value, name="color")
@@ -199,10 +196,7 @@ class LabelLayer(Layer):
         return value
 
     def _check_glyph_size(self, value):
-        v = number("glyph_size", value, integer=True)
-        if not 8 <= v <= 512:
-            raise DecalmapsError(f"glyph_size must be in 8..512 texels, got {value}")
-        return v
+        return self._option("glyph_size", value)
 
     def _check_combination(self):
         n = len(self.at) if not isinstance(self.at, dict) else len(self.at["lat"])

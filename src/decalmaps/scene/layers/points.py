@@ -51,6 +51,8 @@ class PointLayer(Layer):
 
     _PER_FRAME = frozenset({"visible", "zoom", "time", "window"})
 
+    _OPTIONS = "PointLayer"
+
     def __init__(
         self,
         points,
@@ -73,12 +75,7 @@ class PointLayer(Layer):
         self._finish_init()
 
     def _check_size(self, value):
-        sz = float_array("size", value, "a number of pixels, or one per point")
-        if sz.ndim > 1 or sz.size == 0:
-            raise DecalmapsError(f"size must be a number of pixels, or one per point, got {value!r:.80}")
-        if not np.isfinite(sz).all() or (sz <= 0).any():
-            raise DecalmapsError(f"size must be > 0 pixels, got {value}")
-        return sz
+        return np.asarray(self._option("size", value), np.float64)
 
     def _check_color(self, value):
         if not isinstance(value, (str, np.ndarray)):
