@@ -15,9 +15,11 @@ from pathlib import Path
 
 import numpy as np
 
+from ..core import options
 from ..core.errors import DecalmapsError
+from ..core.limits import check_memory
 
-__all__ = ["scene_from_ref", "render_frames", "camera_state"]
+__all__ = ["scene_from_ref", "render_frames", "camera_state", "check_batch_args", "check_movie_memory"]
 
 _WORKER = {}  # per process: (ref, size) -> (scene, renderer)
 
@@ -61,6 +63,7 @@ def render_frames(
     ref: str, cameras, *, size=(1280, 1024), workers: int = 1, scheduler: str | None = None, progress=None
 ):
     """Yield the frames (uint8 RGBA) of ``cameras`` in order; ``progress(done, total)`` after each."""
+    check_batch_args(workers, scheduler)
     states = [camera_state(c) for c in cameras]
     total = len(states)
     size = (int(size[0]), int(size[1]))
@@ -83,10 +86,14 @@ def render_frames(
 
     cluster = None
     if scheduler is None:
+        from ..core.limits import check_workers
+        from ..render.resources import BYTES_PER_PIXEL
+
+        check_workers(int(workers), size[0] * size[1] * (BYTES_PER_PIXEL + 8))
         cluster = LocalCluster(n_workers=int(workers), threads_per_worker=1, processes=True, dashboard_address=None)
     try:
         client = Client(cluster if cluster is not None else scheduler, timeout=30)
-    except (OSError, TimeoutError) as exc:
+    except (OSError, TimeoutError, ValueError) as exc:
         if cluster is not None:
             cluster.close()
         raise DecalmapsError(f"cannot reach the Dask scheduler {scheduler or 'of the local cluster'} ({exc})") from None
@@ -108,6 +115,35 @@ def render_frames(
         client.close()
         if cluster is not None:
             cluster.close()
+
+
+#: the address schemes of Dask's comms (distributed.comm.registry)
+_SCHEMES = ("tcp", "tls", "ucx", "ws", "wss", "inproc")
+
+
+def check_batch_args(workers, scheduler) -> None:
+    """``workers`` a whole number the machine can run (cores, memory: core/limits.py) and
+    ``scheduler`` a Dask address, before any scene is built or worker started."""
+    from ..core.limits import check_workers
+
+    n = options.check("animate", "workers", workers, "workers")
+    if scheduler is not None:
+        scheme, sep, rest = str(scheduler).partition("://")
+        host, _, port = rest.rpartition(":")
+        if not sep or scheme not in _SCHEMES or not (host or scheme == "inproc") or not port:
+            raise DecalmapsError(
+                f"--scheduler {scheduler!r} is not a Dask scheduler address; give SCHEME://HOST:PORT "
+                f"(SCHEME one of {', '.join(_SCHEMES)}), e.g. tcp://10.0.0.5:8786"
+            )
+    elif n > 1:
+        check_workers(n)
+
+
+def check_movie_memory(kind: str, frames: int, width: int, height: int) -> None:
+    """A GIF is encoded from every frame at once (Pillow): refuse one that cannot fit before
+    rendering, naming the bytes (an .mp4 or a folder of PNGs holds one frame at a time)."""
+    if kind == "gif":
+        check_memory(frames * width * height * 4, f"a GIF of {frames:,} frames of {width}x{height}")
 
 
 class Progress:

@@ -626,6 +626,10 @@ def _cmd_animate(args):
         raise DecalmapsError("--frames and --workers must be >= 1 and --fps > 0")
     if kind == "mp4" and (args.width % 2 or args.height % 2):
         raise DecalmapsError(f"an .mp4 needs an even --width and --height, got {args.width}x{args.height}")
+    from .batch import check_batch_args, check_movie_memory
+
+    check_batch_args(args.workers, args.scheduler)
+    check_movie_memory(kind, args.frames, args.width, args.height)
     scene = scene_from_ref(args.scene)  # validated here, before any worker starts
     cams = orbit(scene.camera, args.frames, degrees=args.orbit)
     frames = render_frames(
@@ -733,6 +737,7 @@ def main(argv=None) -> int:
     if args.command is None:
         parser.print_help()
         return 2
+    _check_numbers(parser, args)
     _quiet_wayland_probe()
     previous = signal.signal(signal.SIGTERM, _on_sigterm)
     try:
@@ -761,6 +766,15 @@ def main(argv=None) -> int:
     finally:
         signal.signal(signal.SIGTERM, previous)
     return 0
+
+
+def _check_numbers(parser, args) -> None:
+    """Every declared numeric option finite and in its range (core/options.py), before any work."""
+    from ..core.options import cli_errors
+
+    errors = cli_errors(args.command, args)
+    if errors:
+        parser.error("; ".join(errors))
 
 
 def _on_sigterm(signum, frame):

@@ -15,6 +15,7 @@ written into the user's scene or layers.
 from __future__ import annotations
 
 import threading
+import weakref
 from dataclasses import dataclass
 
 import numpy as np
@@ -46,10 +47,20 @@ def downsample(img: np.ndarray, s: int) -> np.ndarray:
 
 @dataclass
 class _LayerEntry:
-    layer: object
+    """The GPU resources built for one layer. The layer is held by weak reference: a layer the
+    program has dropped frees its resources at the next frame (a loop that builds new layers
+    each frame runs in constant memory), and an id reused by a new object never matches it."""
+
+    ref: weakref.ref
     desc: object
     res: object
     sres: object = None  # the surface resources it was built on
+    finalizer: object = None  # notes the layer's death in the renderer's list of dead keys
+
+    def release(self) -> None:
+        if self.finalizer is not None:
+            self.finalizer.detach()
+        self.res.release()
 
 
 def _synchronized(method):
@@ -120,7 +131,8 @@ class Renderer:
         self._parts: dict = {}  # id(surface) -> SurfaceResources of a scene's other parts
         self._lens = None  # lens_pass.LensTargets, made for the first lens
         self.scissor = None  # (x, y, w, h) the layer passes are clipped to (a lens's box)
-        self._layers: dict = {}
+        self._layers: dict = {}  # (id(layer), part) -> _LayerEntry
+        self._dead: list = []  # keys of layers that died; their resources are freed next frame
         self._last = None  # (surface, SurfaceResources, {layer id: DecalResources}) of the last frame
         self._debug_texture = None
         self.resize(width, height)
@@ -255,18 +267,33 @@ class Renderer:
         if part == "main" and isinstance(layer, DecalLayer):
             self.check_decal_count(layer.expected_count(surface))
         desc = layer.describe(surface) if part == "main" else layer.halo_description(surface)
+        self._free_dead_layers()
         key = (id(layer), part)
         sres = self._resources_of(surface)
         entry = self._layers.get(key)
-        if entry is not None and entry.layer is layer and entry.desc is desc and entry.sres is sres:
+        if entry is not None and entry.ref() is layer and entry.desc is desc and entry.sres is sres:
             return desc, entry.res
         if entry is not None:
-            entry.res.release()
+            del self._layers[key]
+            entry.release()
         kind = next(passes.LAYER_PASSES[c] for c in type(layer).__mro__ if c in passes.LAYER_PASSES)
         res_class = getattr(resources, kind[0]) if isinstance(kind[0], str) else kind[0]
         res = res_class.build(self, desc, sres)
-        self._layers[key] = _LayerEntry(layer, desc, res, sres)
+        # the finalizer holds the list, not the renderer: a dropped renderer is not kept alive
+        entry = _LayerEntry(weakref.ref(layer), desc, res, sres, weakref.finalize(layer, self._dead.append, key))
+        entry.finalizer.atexit = False
+        self._layers[key] = entry
         return desc, res
+
+    def _free_dead_layers(self) -> None:
+        """Free the resources of layers that died since the last call (a finalizer only notes
+        the key: it may run in any thread, at any time, and GPU calls belong under the lock)."""
+        while self._dead:
+            key = self._dead.pop()
+            entry = self._layers.get(key)
+            if entry is not None and entry.ref() is None:
+                del self._layers[key]
+                entry.release()
 
     def check_decal_count(self, n) -> None:
         """Refuse, before placing anything, a decal count the device cannot hold in one buffer."""
@@ -280,8 +307,9 @@ class Renderer:
 
     def _release_layers(self) -> None:
         for entry in self._layers.values():
-            entry.res.release()
+            entry.release()
         self._layers.clear()
+        self._dead.clear()
 
     @_synchronized
     def release_layer(self, layer) -> None:
@@ -289,12 +317,12 @@ class Renderer:
         for part in ("main", "halo"):
             entry = self._layers.pop((id(layer), part), None)
             if entry is not None:
-                entry.res.release()
+                entry.release()
 
     @_synchronized
     def layer_memory(self, layer) -> int:
         """Bytes of GPU memory this renderer allocated for a layer (after a render)."""
-        return sum(e.res.nbytes for k, e in self._layers.items() if k[0] == id(layer))
+        return sum(e.res.nbytes for k, e in self._layers.items() if k[0] == id(layer) and e.ref() is layer)
 
     @_synchronized
     def release(self) -> None:
