@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from ..core.errors import DecalmapsError
-from ..core.output import check_output
+from ..core.output import OutputError, check_output, part_prefix, remove_stale_parts, write_error
 from .batch import movie_kind
 
 __all__ = ["write_movie", "check_movie_path"]
@@ -58,60 +58,67 @@ def write_movie(frames, out, *, fps: float = 24.0) -> str:
     p = Path(out)
     try:
         p.parent.mkdir(parents=True, exist_ok=True)
-        tmp = Path(tempfile.mkdtemp(prefix=f".{p.name[:40]}.", suffix=".part", dir=p.parent))
+        remove_stale_parts(p)  # a run killed with SIGKILL left its temporary folder
+        tmp = Path(tempfile.mkdtemp(prefix=part_prefix(p), suffix=".part", dir=p.parent))
     except OSError as exc:
         raise DecalmapsError(f"-o {p}: cannot write there ({exc.strerror})") from None
     try:
-        if kind == "frames":
-            from .image import save_image
-
-            n = 0
-            for n, frame in enumerate(frames, 1):
-                save_image(frame, tmp / f"frame_{n - 1:05d}.png")
-            if n == 0:
-                raise DecalmapsError("no frames to write")
-            p.mkdir(parents=True, exist_ok=True)
-            with _signals_deferred():  # the renames are quick; an interrupt must not leave two runs mixed
-                for f in sorted(tmp.iterdir()):
-                    os.replace(f, p / f.name)
-                for stale in p.glob("frame_*.png"):  # a longer earlier run's frames would play on after ours
-                    if stale.stem[6:].isdigit() and int(stale.stem[6:]) >= n:
-                        stale.unlink()
-            return str(p)
-        target = tmp / f"movie.{kind}"
-        if kind == "mp4":
-            try:
-                import imageio_ffmpeg
-            except ImportError:
-                raise DecalmapsError(
-                    "an .mp4 needs imageio-ffmpeg: pip install 'decalmaps[movie]' (or write a .gif or a folder of PNGs)"
-                ) from None
-
-            writer = None
-            for frame in frames:
-                rgb = np.ascontiguousarray(np.asarray(frame)[..., :3])
-                if writer is None:
-                    h, w = rgb.shape[:2]
-                    if w % 2 or h % 2:
-                        raise DecalmapsError(f"an .mp4 needs an even width and height, got {w}x{h}")
-                    writer = imageio_ffmpeg.write_frames(
-                        str(target), (w, h), fps=fps, quality=8, macro_block_size=2, ffmpeg_log_level="error"
-                    )
-                    writer.send(None)
-                writer.send(rgb)
-            if writer is None:
-                raise DecalmapsError("no frames to write")
-            writer.close()
-        else:
-            from PIL import Image
-
-            images = [Image.fromarray(np.ascontiguousarray(np.asarray(f)[..., :3])) for f in frames]
-            if not images:
-                raise DecalmapsError("no frames to write")
-            images[0].save(target, save_all=True, append_images=images[1:], duration=int(round(1000 / fps)), loop=0)
-        with open(target, "rb") as fh:
-            os.fsync(fh.fileno())
-        os.replace(target, p)
-        return str(p)
+        return _write_into(frames, p, tmp, kind, fps)
+    except (OSError, OutputError) as exc:  # a full disk while encoding or moving: one line, the old output intact
+        raise write_error(p, exc) from None
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
+
+
+def _write_into(frames, p: Path, tmp: Path, kind: str, fps: float) -> str:
+    if kind == "frames":
+        from .image import save_image
+
+        n = 0
+        for n, frame in enumerate(frames, 1):
+            save_image(frame, tmp / f"frame_{n - 1:05d}.png")
+        if n == 0:
+            raise DecalmapsError("no frames to write")
+        p.mkdir(parents=True, exist_ok=True)
+        with _signals_deferred():  # the renames are quick; an interrupt must not leave two runs mixed
+            for f in sorted(tmp.iterdir()):
+                os.replace(f, p / f.name)
+            for stale in p.glob("frame_*.png"):  # a longer earlier run's frames would play on after ours
+                if stale.stem[6:].isdigit() and int(stale.stem[6:]) >= n:
+                    stale.unlink()
+        return str(p)
+    target = tmp / f"movie.{kind}"
+    if kind == "mp4":
+        try:
+            import imageio_ffmpeg
+        except ImportError:
+            raise DecalmapsError(
+                "an .mp4 needs imageio-ffmpeg: pip install 'decalmaps[movie]' (or write a .gif or a folder of PNGs)"
+            ) from None
+
+        writer = None
+        for frame in frames:
+            rgb = np.ascontiguousarray(np.asarray(frame)[..., :3])
+            if writer is None:
+                h, w = rgb.shape[:2]
+                if w % 2 or h % 2:
+                    raise DecalmapsError(f"an .mp4 needs an even width and height, got {w}x{h}")
+                writer = imageio_ffmpeg.write_frames(
+                    str(target), (w, h), fps=fps, quality=8, macro_block_size=2, ffmpeg_log_level="error"
+                )
+                writer.send(None)
+            writer.send(rgb)
+        if writer is None:
+            raise DecalmapsError("no frames to write")
+        writer.close()
+    else:
+        from PIL import Image
+
+        images = [Image.fromarray(np.ascontiguousarray(np.asarray(f)[..., :3])) for f in frames]
+        if not images:
+            raise DecalmapsError("no frames to write")
+        images[0].save(target, save_all=True, append_images=images[1:], duration=int(round(1000 / fps)), loop=0)
+    with open(target, "rb") as fh:
+        os.fsync(fh.fileno())
+    os.replace(target, p)
+    return str(p)

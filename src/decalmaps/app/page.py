@@ -113,9 +113,24 @@ def _web_file(name: str) -> str:
     return importlib_resources.files("decalmaps").joinpath("web", name).read_text(encoding="utf-8")
 
 
-def _script_json(obj) -> str:
-    # "</" would end the script element early
-    return json.dumps(obj, separators=(",", ":")).replace("</", "<\\/")
+#: characters JSON may hold that HTML's script-data parser reads: "</script" ends the element,
+#: "<!--" then "<script" puts the parser in its double-escaped state (the element then ends at
+#: the page's last "</script>", and the player never runs), "&" and ">" are escaped for good
+#: measure (the page may be pasted into an attribute), U+2028/9 end lines in older JavaScript
+_HTML_UNSAFE = str.maketrans({"<": "\\u003c", ">": "\\u003e", "&": "\\u0026", "\u2028": "\\u2028", "\u2029": "\\u2029"})
+
+
+def script_json(obj) -> str:
+    """``obj`` as JSON safe inside an HTML ``<script>`` element: every ``<``, ``>``, ``&``,
+    U+2028 and U+2029 as a ``\\u`` escape, so no string can end or re-state the element;
+    ``JSON.parse`` (and ``json.loads``) read back the same value.
+
+    Examples
+    --------
+    >>> script_json({"title": "<!--<script>&"})
+    '{"title":"\\\\u003c!--\\\\u003cscript\\\\u003e\\\\u0026"}'
+    """
+    return json.dumps(obj, separators=(",", ":")).translate(_HTML_UNSAFE)
 
 
 def page_html(manifest: dict, *, data: bytes | None, image: str | None, legend: str) -> str:
@@ -147,7 +162,7 @@ def page_html(manifest: dict, *, data: bytes | None, image: str | None, legend: 
         time=time,
         legend=legend,
         fallback=fallback,
-        manifest=_script_json(m),
+        manifest=script_json(m),
         data=base64.b64encode(data).decode("ascii") if data is not None else "",
         module=_web_file("decalmaps.js").replace("</script", "<\\/script"),
     )
