@@ -26,8 +26,12 @@ from .surface import Surface
 
 __all__ = ["ReservoirGrid", "GridSkin", "corners_from_coord_zcorn"]
 
-#: values at or beyond this magnitude are fill values, not data (xtgeo's UNDEF is 1e33)
-UNDEF_LIMIT = 9.9e32
+#: xtgeo's fill value for undefined cells; a value within UNDEF_TOLERANCE of it (relative, so
+#: float32 storage still matches) is no data. Other large finite values, +-1e38 included, are data
+UNDEF = 1e33
+UNDEF_TOLERANCE = 1e-3
+#: kept for readers of the old rule: the magnitude from which a value may be a fill value
+UNDEF_LIMIT = UNDEF * (1 - UNDEF_TOLERANCE)
 
 
 def corners_from_coord_zcorn(coord, zcorn, dims) -> np.ndarray:
@@ -203,7 +207,9 @@ class ReservoirGrid:
                 f"{self.n_cells} values (every cell) or {self.n_active} (the active cells)"
             )
         # inactive cells have no values (GRDECL writers fill them with 0)
-        out[~np.isfinite(out) | (np.abs(out) >= UNDEF_LIMIT) | ~self.active] = np.nan
+        with np.errstate(invalid="ignore"):
+            fill = np.abs(np.abs(out) / UNDEF - 1.0) <= UNDEF_TOLERANCE
+        out[~np.isfinite(out) | fill | ~self.active] = np.nan
         return out
 
     @property

@@ -82,6 +82,8 @@ MAX_PIXELS = _limit("MAX_PIXELS", 65536.0)
 MAX_DECALS = _limit("MAX_DECALS", 100_000_000)
 #: sides of a tube's cross-section (a smooth circle needs 64 at most)
 MAX_TUBE_SIDES = _limit("MAX_TUBE_SIDES", 1024)
+#: peak host bytes per vertex of a tube (positions, normals, data, faces, the surface's copies)
+BYTES_PER_TUBE_VERTEX = 400
 #: frames of one animation
 MAX_FRAMES = _limit("MAX_FRAMES", 1_000_000)
 #: local Dask worker processes per CPU core (each holds a GPU device and a scene)

@@ -202,7 +202,7 @@ OPTIONS: dict[str, dict[str, Option]] = {
         Option("center", float, None, "-MAX_PIXELS", "MAX_PIXELS", unit="pixels", label="Lens center"),
     ),
     "Part": _opts(  # a tube around a path
-        Option("radius", float, None, 0, "MAX_LENGTH", lo_open=True, label="tube radius"),
+        Option("radius", float, None, 0, "MAX_LENGTH", lo_open=True, per_item=True, label="tube radius"),
         Option("sides", int, 16, 3, "MAX_TUBE_SIDES", label="tube sides"),
     ),
     "camera": _opts(

@@ -8,7 +8,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from . import options
 from .errors import DecalmapsError
+from .limits import BYTES_PER_TUBE_VERTEX, check_memory
 from .surface import Surface
 
 __all__ = ["plane", "icosphere", "paraboloid", "bumpy_sphere", "grid_faces", "tube"]
@@ -155,8 +157,12 @@ def tube(path, *, radius=0.05, sides: int = 16, caps: bool = True, point_data=No
     r = np.broadcast_to(np.asarray(radius, np.float64), (len(keep),))[keep]
     if not (np.isfinite(r).all() and (r > 0).all()):
         raise DecalmapsError(f"tube: radius must be > 0, got {radius!r}")
-    if not isinstance(sides, (int, np.integer)) or sides < 3:
+    options.check("Part", "radius", r, "tube: radius")
+    if not isinstance(sides, (int, np.integer)) or isinstance(sides, bool):
         raise DecalmapsError(f"tube: sides must be an integer >= 3, got {sides!r}")
+    sides = options.check("Part", "sides", sides, "tube: sides")
+    # vertices, normals, per-vertex data and two triangles per quad, before any is made
+    check_memory(len(p) * sides * BYTES_PER_TUBE_VERTEX, f"a tube of {len(p):,} points x {sides:,} sides")
     seg = np.diff(p, axis=0)
     seg /= np.linalg.norm(seg, axis=1, keepdims=True)
     tangent = np.vstack([seg[:1], seg[:-1] + seg[1:], seg[-1:]])

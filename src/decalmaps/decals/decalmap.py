@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from ..core.errors import DecalmapsError
-from ..core.limits import MAX_IMAGE_PIXELS
+from ..core.limits import MAX_IMAGE_PIXELS, check_memory
 from .glyphs import glyph
 
 __all__ = ["DecalMap", "quantize"]
@@ -120,6 +120,8 @@ class DecalMap:
             raise DecalmapsError("a DecalMap needs at least one image")
         if isinstance(size, bool) or not isinstance(size, (int, np.integer)) or size < 4 or size > 4096:
             raise DecalmapsError(f"size must be in [4, 4096], got {size}")
+        # float32 RGBA images, their stack and the mip chain (a third more), before any is made
+        check_memory(len(images) * size * size * 16 * 3, f"a decal map of {len(images):,} images of {size}x{size}")
         loaded = []
         for k, item in enumerate(images):
             if isinstance(item, str) and not Path(item).suffix:

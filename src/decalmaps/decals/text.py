@@ -22,6 +22,7 @@ import numba
 import numpy as np
 
 from ..core.errors import DecalmapsError
+from ..core.limits import check_memory
 from .decalmap import DecalMap
 
 __all__ = ["font_path", "GlyphAtlas", "glyph_atlas", "TextLayout", "layout", "declutter"]
@@ -65,6 +66,7 @@ def glyph_atlas(chars: str, size: int = 64) -> GlyphAtlas:
     glyphs = "".join(sorted({c for c in chars if not c.isspace()}))
     if not glyphs:
         raise DecalmapsError("labels have no characters to draw (only spaces)")
+    check_memory(len(glyphs) * size * size * 16 * 4, f"a glyph atlas of {len(glyphs):,} characters at {size}x{size}")
     images, advance = [], {" ": font.getlength(" ") / size}
     for ch in glyphs:
         width = font.getlength(ch)

@@ -20,6 +20,35 @@ _HINT = (
     "`sudo apt-get install mesa-vulkan-drivers`; elsewhere install your GPU's Vulkan, Metal or "
     "DX12 driver."
 )
+#: backends whose adapters cannot hold the G-buffer (wgpu's OpenGL is "downlevel": no float
+#: render targets); wgpu falls back to one when no Vulkan driver is installed
+_DOWNLEVEL_BACKENDS = ("OpenGL", "OpenGLES", "GL", "GLES")
+
+
+def no_vulkan_message(info) -> str:
+    """What to say when the only adapter is an OpenGL one (``info``: the adapter's info)."""
+    return (
+        f"no Vulkan, Metal or DX12 GPU adapter was found, only {info.get('device', '?')} through "
+        f"{info.get('backend_type', 'OpenGL')}, which cannot hold the decalmaps G-buffer: no Vulkan "
+        "driver is installed. On Debian/Ubuntu without a GPU install the software one: "
+        "`sudo apt-get install mesa-vulkan-drivers`; elsewhere install your GPU's Vulkan driver"
+    )
+
+
+def target_error(exc: Exception, width: int, height: int, info) -> Exception:
+    """The error to raise when the frame's render targets cannot be made: no proper driver
+    (an OpenGL fallback, "downlevel" restrictions), out of memory, or another refusal, in words
+    (wgpu reports all three as a bare "Validation Error" on its first line)."""
+    from ..core.errors import DecalmapsError
+
+    text = str(exc)
+    if info.get("backend_type") in _DOWNLEVEL_BACKENDS or "downlevel" in text.lower():
+        return NoGPUError(no_vulkan_message(info))
+    lines = [ln.strip() for ln in text.splitlines() if ln.strip()]
+    cause = lines[-1] if lines else type(exc).__name__
+    if "memory" in text.lower():
+        return DecalmapsError(f"the GPU could not allocate a {width}x{height} frame ({cause}); render smaller")
+    return DecalmapsError(f"the GPU device ({info.get('device', '?')}) refused a {width}x{height} frame: {cause}")
 
 
 class RenderContext:
@@ -39,6 +68,8 @@ class RenderContext:
             raise NoGPUError(f"{_HINT} ({exc})") from exc
         if adapter is None:
             raise NoGPUError(_HINT)
+        if adapter.info.get("backend_type") in _DOWNLEVEL_BACKENDS:
+            raise NoGPUError(no_vulkan_message(adapter.info))
         limits = adapter.limits
         wanted = {
             "max-storage-buffer-binding-size": limits["max-storage-buffer-binding-size"],

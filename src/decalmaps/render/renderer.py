@@ -166,10 +166,10 @@ class Renderer:
         try:
             self.targets = resources.Targets.build(self.device, int(width) * s, int(height) * s)
             self._size = (int(width), int(height))
-        except Exception as exc:  # wgpu reports out-of-memory as a generic error
-            raise DecalmapsError(
-                f"the GPU could not allocate a {width}x{height} frame ({str(exc).splitlines()[0]}); render smaller"
-            ) from None
+        except Exception as exc:  # wgpu reports out-of-memory and a missing driver alike
+            from .context import target_error
+
+            raise target_error(exc, width, height, self.ctx.adapter.info) from None
         v = self.targets.views
         self.edge_bind_group = self.bind_group(
             "edge_aa",

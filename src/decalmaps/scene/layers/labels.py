@@ -19,6 +19,7 @@ import numpy as np
 
 from ...core.colors import to_rgba
 from ...core.errors import DecalmapsError
+from ...core.limits import BYTES_PER_DECAL, check_memory
 from ...decals import placement, text
 from ...decals.decalset import DecalSet, Samples
 from ...decals.param import default_tangent
@@ -154,6 +155,8 @@ class LabelLayer(Layer):
     def _check_texts(self, value):
         if isinstance(value, str) or not all(isinstance(t, str) for t in value) or len(value) == 0:
             raise DecalmapsError("texts must be a non-empty list of strings")
+        chars = sum(len(t) for t in value)  # one decal per character
+        check_memory(chars * BYTES_PER_DECAL, f"labels of {chars:,} characters")
         return tuple(value)
 
     def _check_at(self, value):
