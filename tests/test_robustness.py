@@ -1,6 +1,7 @@
 """Nothing lost, nothing hung, no traceback: every case of the robustness review, each with the
 behaviour it has now (a one-line error naming the value, or a correct picture)."""
 
+import re
 import signal
 import subprocess
 import sys
@@ -93,7 +94,7 @@ def test_failed_write_leaves_the_old_file(tmp_path, monkeypatch):
         raise OSError("disk full")
 
     monkeypatch.setattr(PIL.Image.Image, "save", boom)
-    with pytest.raises(OSError, match="disk full"):
+    with pytest.raises(dm.DecalmapsError, match=f"cannot write {re.escape(str(out))} \\(disk full\\)"):
         save_image(np.full((4, 4, 4), 255, np.uint8), out)
     assert out.read_bytes() == before and [p.name for p in tmp_path.iterdir()] == ["a.png"]
 

@@ -737,7 +737,10 @@ def main(argv=None) -> int:
     if args.command is None:
         parser.print_help()
         return 2
-    _check_numbers(parser, args)
+    errors = _number_errors(args)
+    if errors:
+        print(f"decalmaps: error: {'; '.join(errors)}", file=sys.stderr)
+        return 1
     _quiet_wayland_probe()
     previous = signal.signal(signal.SIGTERM, _on_sigterm)
     try:
@@ -768,13 +771,11 @@ def main(argv=None) -> int:
     return 0
 
 
-def _check_numbers(parser, args) -> None:
+def _number_errors(args) -> list:
     """Every declared numeric option finite and in its range (core/options.py), before any work."""
     from ..core.options import cli_errors
 
-    errors = cli_errors(args.command, args)
-    if errors:
-        parser.error("; ".join(errors))
+    return cli_errors(args.command, args)
 
 
 def _on_sigterm(signum, frame):

@@ -63,12 +63,12 @@ def _limit(name: str, default):
     if text is None:
         return default
     try:
-        value = type(default)(float(text))
+        number = float(text)
     except ValueError:
         raise DecalmapsError(f"DECALMAPS_{name} must be a number, got {text!r}") from None
-    if not value > 0 or value != value or value == float("inf"):
+    if not (number > 0 and number != float("inf")):
         raise DecalmapsError(f"DECALMAPS_{name} must be a finite number > 0, got {text!r}")
-    return value
+    return type(default)(number)
 
 
 # Ranges of the options (core/options.py reads these when it checks, so a program may raise one
@@ -78,8 +78,8 @@ def _limit(name: str, default):
 MAX_LENGTH = _limit("MAX_LENGTH", 1e15)
 #: screen sizes in pixels (lens radius and centre, point size): four times the largest texture
 MAX_PIXELS = _limit("MAX_PIXELS", 65536.0)
-#: decals in one layer (the memory check of n_decals usually refuses sooner)
-MAX_DECALS = _limit("MAX_DECALS", 100_000_000)
+#: decals in one layer: indices are 32-bit on the GPU (the memory check usually refuses sooner)
+MAX_DECALS = _limit("MAX_DECALS", 2**31 - 1)
 #: sides of a tube's cross-section (a smooth circle needs 64 at most)
 MAX_TUBE_SIDES = _limit("MAX_TUBE_SIDES", 1024)
 #: peak host bytes per vertex of a tube (positions, normals, data, faces, the surface's copies)

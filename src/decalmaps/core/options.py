@@ -18,7 +18,7 @@ Examples
 >>> check("Lens", "radius", 1e30)
 Traceback (most recent call last):
 ...
-decalmaps.core.errors.DecalmapsError: Lens radius must be in (0, 65536] pixels, got 1e+30
+decalmaps.core.errors.DecalmapsError: Lens radius must be > 0 and <= 65536 pixels (DECALMAPS_MAX_PIXELS raises it), got 1e+30
 """
 
 from __future__ import annotations
@@ -74,6 +74,13 @@ class Option:
 
     def range_text(self) -> str:
         lo, hi = self.low, self.high
+        unit = f" {self.unit}" if self.unit else ""
+        if lo is not None and isinstance(self.hi, str) and not isinstance(self.lo, str):
+            # a machine limit above a natural lower bound: the bound first, then how to raise the limit
+            return (
+                f"{'>' if self.lo_open else '>='} {lo:g} and {'<' if self.hi_open else '<='} {hi:g}{unit} "
+                f"(DECALMAPS_{self.hi} raises it)"
+            )
         if lo is not None and hi is not None:
             text = f"{'(' if self.lo_open else '['}{lo:g}, {hi:g}{')' if self.hi_open else ']'}"
             return f"in {text}" + (f" {self.unit}" if self.unit else "")
@@ -175,7 +182,16 @@ OPTIONS: dict[str, dict[str, Option]] = {
             help="sphere radius in the surface's units",
             unit="",
         ),
-        Option("b", float, 5.0, 0, 64, group="parametrization", help="isophotic exponent"),
+        Option(
+            "b",
+            float,
+            5.0,
+            0,
+            64,
+            group="parametrization",
+            help="isophotic exponent",
+            label="b (the isophotic exponent)",
+        ),
         Option("max_angle", float, None, 0, 180, lo_open=True, optional=True, group="parametrization", unit="degrees"),
         Option("quad_offset", float, 0.01, 0, 10, group="method", help="lift of the quads", unit="radii"),
         _MAX_DISTANCE,
@@ -265,7 +281,8 @@ CLI = {
 
 def cli_errors(command: str, args) -> list[str]:
     """One message per declared option of ``command`` whose parsed value is out of range,
-    naming the flag (``--fps must be in [0.1, 1000], got nan``)."""
+    naming the flag (``--fps must be in [0.1, 1000], got nan``); the command line prints them
+    as one error line and exits 1, like any other value it refuses."""
     out = []
     for (cmd, dest), (owner, name) in CLI.items():
         value = getattr(args, dest, None) if cmd == command else None

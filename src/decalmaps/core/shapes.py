@@ -154,10 +154,8 @@ def tube(path, *, radius=0.05, sides: int = 16, caps: bool = True, point_data=No
     if keep.sum() < 2:
         raise DecalmapsError("tube: the path has no length")
     p = p[keep]
+    options.check("Part", "radius", radius, "tube: radius")  # as given: numpy reads "1" and True as numbers
     r = np.broadcast_to(np.asarray(radius, np.float64), (len(keep),))[keep]
-    if not (np.isfinite(r).all() and (r > 0).all()):
-        raise DecalmapsError(f"tube: radius must be > 0, got {radius!r}")
-    options.check("Part", "radius", r, "tube: radius")
     if not isinstance(sides, (int, np.integer)) or isinstance(sides, bool):
         raise DecalmapsError(f"tube: sides must be an integer >= 3, got {sides!r}")
     sides = options.check("Part", "sides", sides, "tube: sides")

@@ -78,9 +78,11 @@ class Lens:
             c = np.asarray(value, np.float64)
         except (TypeError, ValueError):
             raise DecalmapsError(f"Lens center must be (x, y) pixels, got {value!r}") from None
-        if c.shape != (2,) or not np.isfinite(c).all():
+        if c.shape != (2,):
             raise DecalmapsError(f"Lens center must be finite (x, y) pixels, got {value!r}")
-        return tuple(options.check("Lens", "center", x, f"Lens center {axis}") for x, axis in zip(c, "xy"))
+        # each coordinate as given (numpy reads "1" and True as numbers)
+        raw = value if isinstance(value, (list, tuple)) else c
+        return tuple(options.check("Lens", "center", x, f"Lens center {axis}") for x, axis in zip(raw, "xy"))
 
     def _check_radius(self, value):
         return options.check("Lens", "radius", value)
