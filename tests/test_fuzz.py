@@ -13,6 +13,7 @@ import pytest
 
 import decalmaps as dm
 from decalmaps.core import shapes
+from decalmaps.core.options import OPTIONS
 
 SECONDS_PER_CASE = 60  # generous: the first poisson case also compiles its numba kernels
 
@@ -369,3 +370,159 @@ def test_output_paths_never_damage_existing_files(tmp_path, seed):
         assert p.read_bytes() == data, f"{p} damaged"
     assert not [p for p in tmp_path.rglob("*.part")], "a temporary file was left behind"
     assert math.isfinite(len(names))
+
+
+# ---------------------------------------------------------------------- declared options (issue 23)
+def _declared_value(rng, opt):
+    """A value for a declared option: inside its range half the time, else one of the ways to
+    leave it (below, above, NaN, infinity, a bool, a string, a huge or tiny magnitude)."""
+    lo, hi = opt.low, opt.high
+    r = int(rng.integers(0, 14))
+    if r == 0:
+        return float("nan")
+    if r == 1:
+        return float(rng.choice([np.inf, -np.inf]))
+    if r == 2:
+        return bool(rng.integers(0, 2))
+    if r == 3:
+        return "7"
+    if r == 4 and lo is not None:
+        return float(lo - abs(rng.normal()) * max(1.0, abs(lo)))
+    if r == 5 and hi is not None:
+        return float(hi * (1 + rng.random()) + 1)
+    if r == 6:
+        return float(rng.choice([-1, 1]) * 10.0 ** rng.uniform(-300, 300))
+    a = lo if lo is not None else -100.0
+    b = min(hi if hi is not None else 100.0, a + 50.0)  # inside, and small enough to build quickly
+    v = float(rng.uniform(a, b)) if b > a else float(a)
+    if opt.lo_open and v <= a:
+        v = a + (b - a) / 2
+    return int(np.ceil(v)) if opt.type is int else v
+
+
+def _fill(rng, table, owner, keys):
+    declared = OPTIONS[owner]
+    for name in rng.permutation(keys)[: int(rng.integers(1, len(keys) + 1))]:
+        table[str(name)] = _declared_value(rng, declared[str(name)])
+    return table
+
+
+def _spec_with_declared_options(rng, image):
+    spec = {"surface": {"shape": "icosphere", "point_data": {"h": "z"}}, "layers": []}
+    r = int(rng.integers(0, 6))
+    if r == 0:  # a lens on the scene's layer, or with a layer of its own
+        spec["layers"].append({"type": "colormap", "scalars": "h"})
+        lens = {"center": [_declared_value(rng, OPTIONS["Lens"]["center"]) for _ in range(2)], "radius": 20.0}
+        lens["layers"] = [[0], [True], [{"type": "colormap", "scalars": "h"}], [1.0]][int(rng.integers(0, 4))]
+        spec["lenses"] = [_fill(rng, lens, "Lens", ["radius", "border", "outline_width"])]
+    elif r == 1:
+        spec["layers"].append(
+            _fill(rng, {"type": "labels", "texts": ["a", "b"], "points": [[0, 0, 1.0], [1.0, 0, 0]]}, "LabelLayer", ["size", "glyph_size", "opacity", "max_distance"])
+        )  # fmt: skip
+    elif r == 2:
+        spec["layers"].append(_fill(rng, {"type": "image", "image": str(image)}, "ImageLayer", ["opacity"]))
+    elif r == 3:
+        tube = {"path": [[0, 0, 1.2], [0, 0, 2.0]], "radius": 0.05}
+        spec["parts"] = [{"tube": _fill(rng, tube, "Part", ["radius", "sides"])}]
+    elif r == 4:  # events: decal and point layers with times, a window and a clock
+        kind = ["decals", "points"][int(rng.integers(0, 2))]
+        layer = {"type": "decals", "decals": ["disc"], "n_decals": 20} if kind == "decals" else {"type": "points", "points": [[0, 0, 1.0]] * 3}  # fmt: skip
+        layer["times"] = [float(x) for x in rng.uniform(0, 10, 20 if kind == "decals" else 3)]
+        spec["layers"].append(_fill(rng, layer, "DecalLayer" if kind == "decals" else "PointLayer", ["window", "time"]))
+    else:
+        camera = _fill(rng, {}, "camera", ["azimuth", "elevation", "fov", "zoom"])
+        if rng.random() < 0.5:
+            camera["position"] = [_declared_value(rng, OPTIONS["camera"]["coordinate"]) for _ in range(3)]
+        spec["camera"] = camera
+    return spec
+
+
+def _declared_in_range(spec):
+    """Every declared option the spec holds is inside its declared range: nothing is accepted
+    that the table refuses (the table's check raises otherwise)."""
+    tables = [(layer, {"labels": "LabelLayer", "image": "ImageLayer", "decals": "DecalLayer", "points": "PointLayer", "colormap": "ColormapLayer"}[layer["type"]]) for layer in spec["layers"]]  # fmt: skip
+    tables += [(lens, "Lens") for lens in spec.get("lenses", [])]
+    tables += [(p["tube"], "Part") for p in spec.get("parts", [])]
+    tables += [(spec["camera"], "camera")] if "camera" in spec else []
+    for table, owner in tables:
+        for name, opt in OPTIONS[owner].items():
+            if table.get(name) is not None and not isinstance(table[name], list):  # vectors below
+                opt.check(table[name])
+    for lens in spec.get("lenses", []):
+        for x in lens["center"]:
+            OPTIONS["Lens"]["center"].check(x)
+        assert all(not isinstance(L, bool) for L in lens["layers"])
+    for x in spec.get("camera", {}).get("position", []):
+        OPTIONS["camera"]["coordinate"].check(x)
+
+
+def test_specs_with_declared_options_refuse_nonsense_and_build_the_rest(tmp_path, seed, monkeypatch):
+    from PIL import Image
+
+    from decalmaps.scene.spec import build_scene, parse_spec
+
+    monkeypatch.setattr(dm.core.shapes, "icosphere", _small_icosphere)
+    image = tmp_path / "i.png"
+    Image.new("RGBA", (8, 4), (200, 10, 10, 255)).save(image)
+    rng = np.random.default_rng(seed)
+    accepted = refused = 0
+    for case in range(300):
+        spec = _spec_with_declared_options(rng, image)
+        parsed = survive(lambda: parse_spec(spec), f"spec {spec} (seed {seed})")
+        if parsed is None:
+            refused += 1
+            continue
+        _declared_in_range(spec)  # 0 nonsense accepted
+        accepted += 1
+        scene = survive(lambda: build_scene(parsed, tmp_path), f"build {spec} (seed {seed})")
+        if scene is not None:
+            for layer in scene.layers:
+                survive(lambda: layer.describe(scene.surface), f"describe {layer} of {spec} (seed {seed})")
+    assert accepted > 30 and refused > 30, (accepted, refused)
+
+
+def test_animate_options_refuse_nonsense_and_never_damage_the_target(tmp_path, seed, monkeypatch, capsys):
+    """Random values of every declared animate option on the command line; the frames are
+    stand-ins (no GPU), so each case is the checks, the writer and the target file."""
+    from PIL import Image
+
+    from decalmaps.app import batch
+    from decalmaps.app.cli import main
+
+    def frames(ref, cams, *, size, workers=1, scheduler=None, progress=None):
+        for _ in cams[:3]:
+            yield np.full((min(size[1], 8), min(size[0], 8), 4), 200, np.uint8)
+
+    monkeypatch.setattr(batch, "render_frames", frames)
+    monkeypatch.setattr(batch, "scene_from_ref", lambda ref: dm.Scene(_small_icosphere(subdivisions=1)))
+    rng = np.random.default_rng(seed)
+    target = tmp_path / "a.gif"
+    Image.new("RGB", (4, 4)).save(target)
+    names = list(OPTIONS["animate"])
+    codes = {0: 0, 1: 0, 2: 0}
+    for case in range(120):
+        before = target.read_bytes()
+        argv = ["animate", "demo", "-o", str(target)]
+        values = {}
+        for name in rng.permutation(names)[: int(rng.integers(1, 4))]:
+            values[str(name)] = v = _declared_value(rng, OPTIONS["animate"][str(name)])
+            argv += [f"--{name}", str(v)]
+
+        def run():
+            try:
+                return main(argv)
+            except SystemExit as exc:  # argparse: not a number at all
+                return exc.code
+
+        code = survive(run, f"{argv} (seed {seed})")
+        capsys.readouterr()
+        codes[code] += 1
+        if code == 0:  # accepted: every value in range, the new GIF whole
+            for name, v in values.items():
+                OPTIONS["animate"][name].check(OPTIONS["animate"][name].type(float(v)))
+            with Image.open(target) as im:
+                assert im.n_frames >= 1
+        else:
+            assert target.read_bytes() == before, argv
+        assert sorted(p.name for p in tmp_path.iterdir()) == ["a.gif"], argv  # no temporary left
+    assert codes[0] > 5 and codes[1] > 5, codes
