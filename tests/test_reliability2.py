@@ -410,3 +410,15 @@ def test_an_opengl_only_adapter_is_named_with_the_install_line(monkeypatch):
     assert "render smaller" in str(target_error(oom, 8192, 8192, vulkan))
     other = target_error(Exception("Validation Error\n\nCaused by:\n  something else"), 64, 64, vulkan)
     assert "something else" in str(other) and "render smaller" not in str(other)
+
+
+def test_a_gif_from_an_endless_iterable_stops_before_memory_runs_out(tmp_path, monkeypatch):
+    from decalmaps.app import movie
+
+    monkeypatch.setattr(movie, "available_memory", lambda: 2 * 2**20)  # 1 MiB to spare
+    frames = (np.zeros((64, 64, 4), np.uint8) for _ in range(10**9))
+    with pytest.raises(dm.DecalmapsError, match="GIF holds every frame in memory"):
+        movie.write_movie(frames, tmp_path / "a.gif")
+    with pytest.raises(dm.DecalmapsError, match="fps"):
+        movie.write_movie([np.zeros((8, 8, 4), np.uint8)], tmp_path / "b.mp4", fps=1e-9)
+    assert sorted(p.name for p in tmp_path.iterdir()) == []

@@ -13,7 +13,9 @@ from pathlib import Path
 
 import numpy as np
 
+from ..core import options
 from ..core.errors import DecalmapsError
+from ..core.limits import available_memory
 from ..core.output import OutputError, check_output, part_prefix, remove_stale_parts, write_error
 from .batch import movie_kind
 
@@ -54,6 +56,7 @@ def check_movie_path(out):
 
 def write_movie(frames, out, *, fps: float = 24.0) -> str:
     """Write an iterable of (h, w, 3|4) uint8 frames to ``out``; returns the path."""
+    fps = options.check("animate", "fps", fps, "fps")
     kind = check_movie_path(out)
     p = Path(out)
     try:
@@ -114,7 +117,15 @@ def _write_into(frames, p: Path, tmp: Path, kind: str, fps: float) -> str:
     else:
         from PIL import Image
 
-        images = [Image.fromarray(np.ascontiguousarray(np.asarray(f)[..., :3])) for f in frames]
+        images, held, budget = [], 0, available_memory() * 0.5
+        for f in frames:  # Pillow encodes a GIF from every frame at once: stop before memory runs out
+            images.append(Image.fromarray(np.ascontiguousarray(np.asarray(f)[..., :3])))
+            held += images[-1].width * images[-1].height * 4
+            if held > budget:
+                raise DecalmapsError(
+                    f"-o {p}: a GIF holds every frame in memory, and {len(images)} frames already take "
+                    f"{held / 2**30:.1f} GiB of the {budget / 2**30:.1f} GiB to spare; write an .mp4 or a folder"
+                )
         if not images:
             raise DecalmapsError("no frames to write")
         images[0].save(target, save_all=True, append_images=images[1:], duration=int(round(1000 / fps)), loop=0)
