@@ -223,7 +223,7 @@ def test_the_command_line_refuses_what_the_table_refuses(capsys, tmp_path, cmd, 
     try:
         code = main(argv)  # a number out of its range: one error line, exit 1
     except SystemExit as exit_:  # not a number at all: argparse's usage line, exit 2
-        code = exit_.value.code
+        code = exit_.code
     assert code in (1, 2)
     err = capsys.readouterr().err.strip().splitlines()[-1]
     assert f"--{dest.replace('_', '-')}" in err and "Traceback" not in err, err

@@ -43,7 +43,7 @@ import sys
 from pathlib import Path
 from typing import Annotated, Any, ClassVar, Literal, Optional, Union
 
-from pydantic import BaseModel, ConfigDict, Field, StrictInt, ValidationError, model_validator
+from pydantic import BaseModel, ConfigDict, Field, StrictInt, ValidationError, field_validator
 
 from ..core import options
 from ..core.errors import DecalmapsError
@@ -63,6 +63,10 @@ Pair = tuple[float, float]
 ArraySource = Union[str, list[float], list[Vec3]]
 
 
+#: the spec fields that may hold a declared option (the discriminator ``type`` never does)
+_DECLARED_FIELDS = sorted({n for table in options.OPTIONS.values() for n in table} | {"position", "target"})
+
+
 class _Strict(BaseModel):
     model_config = ConfigDict(extra="forbid")
     #: the owner of this table's numeric options in core/options.py (their ranges are checked
@@ -70,29 +74,35 @@ class _Strict(BaseModel):
     _OPTIONS: ClassVar[str] = ""
     _VECTORS: ClassVar[dict] = {}  # field -> the option each of its numbers is checked by
 
-    @model_validator(mode="before")
+    @field_validator(*_DECLARED_FIELDS, mode="before", check_fields=False)
     @classmethod
-    def _declared_ranges(cls, data):
-        if cls._OPTIONS and isinstance(data, dict):
-            declared = options.OPTIONS[cls._OPTIONS]
-            for name, value in data.items():
-                opt = declared.get(cls._VECTORS.get(name, name))
-                if opt is None or value is None:
-                    continue
-                try:
-                    if name in cls._VECTORS:
-                        if isinstance(value, (list, tuple)):
-                            for k, x in enumerate(value):
-                                opt.check(x, f"{name}.{k}")
-                    elif not isinstance(value, dict):  # a table (zoom, halo) has its own model
-                        opt.check(value, name)
-                except DecalmapsError as exc:
-                    raise _OutOfRange(str(exc)) from None
-        return data
+    def _declared_range(cls, value, info):
+        declared = options.OPTIONS.get(cls._OPTIONS, {})
+        name = info.field_name
+        opt = declared.get(cls._VECTORS.get(name, name))
+        if opt is None or value is None:
+            return value
+        label = name
+        try:
+            if name in cls._VECTORS:
+                if isinstance(value, (list, tuple)):
+                    for k, x in enumerate(value):
+                        label = f"{name}.{k}"
+                        opt.check(x, label)
+            elif not isinstance(value, dict):  # a table (zoom, halo) has its own model
+                opt.check(value, label)
+        except DecalmapsError as exc:
+            raise _OutOfRange(label, str(exc).removeprefix(f"{label} ")) from None
+        return value
 
 
 class _OutOfRange(ValueError):
-    """A declared option out of its range: its message starts with the field's name."""
+    """A declared option out of its range: ``where`` is the field (``center.1`` for a vector's
+    number), the message what is wrong with it."""
+
+    def __init__(self, where: str, message: str):
+        super().__init__(message)
+        self.where = where
 
 
 class GridSpec(_Strict):
@@ -348,8 +358,9 @@ def _explain(exc: ValidationError, source: str) -> str:
             for x in err["loc"]
             if str(x) not in _TAGS and not str(x).startswith(("literal[", "tuple[", "function-"))
         ]
-        if isinstance(err.get("ctx", {}).get("error"), _OutOfRange):
-            lines.append(".".join([*loc, str(err["ctx"]["error"])]))
+        exc = err.get("ctx", {}).get("error")
+        if isinstance(exc, _OutOfRange):  # the field's own words, its vector index included
+            lines.append(f"{'.'.join([*loc[:-1], exc.where])}: {exc}")
             continue
         lines.append(f"{'.'.join(loc)}: {err['msg']}")
     return f"{source}: invalid scene spec\n  " + "\n  ".join(dict.fromkeys(lines))
