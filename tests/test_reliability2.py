@@ -161,6 +161,26 @@ def test_hostile_strings_in_a_page_stay_data(tmp_path):
     assert page.count("<script") == 3 and page.count("</script>") == 3
 
 
+def test_a_page_with_hostile_strings_draws_in_the_browser(browser, serve, tmp_path):
+    """Headless Chromium (skipped where it is absent): the player runs and draws its first
+    frame, and the title comes back as the text it was."""
+    from decalmaps.app.export import export_html
+
+    s = shapes.icosphere(subdivisions=2)
+    s = s.with_data(point_data={HOSTILE[0]: s.vertices[:, 2].copy()})
+    scene = dm.Scene(s, layers=[dm.ColormapLayer(HOSTILE[0])])
+    title = "<!--<script x"  # no "-->" after it: the old page never left the script's escape state
+    path = export_html(scene, tmp_path / "p.html", width=64, height=48, title=title, image=False)
+    page = browser.new_page()
+    errors = []
+    page.on("pageerror", lambda e: errors.append(str(e)))
+    page.goto(f"{serve(Path(path).parent)}/{Path(path).name}?present=offscreen")
+    page.wait_for_function("window.decalmaps", timeout=30_000)
+    assert page.evaluate("window.decalmaps.ready.then(() => window.decalmaps.frames, (e) => String(e))") == 1
+    assert not errors and page.title() == title
+    page.close()
+
+
 # ---------------------------------------------------------------------- 4. a full disk
 def _enospc(*args, **kwargs):
     raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
