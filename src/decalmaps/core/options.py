@@ -31,7 +31,7 @@ import numpy as np
 from . import limits
 from .errors import DecalmapsError
 
-__all__ = ["Option", "OPTIONS", "option", "check", "check_all", "CLI", "cli_errors"]
+__all__ = ["Option", "OPTIONS", "option", "check", "CLI", "cli_errors"]
 
 
 def _bound(b):  # a bound "NAME" is read from core/limits.py when checked, "-NAME" negated
@@ -180,7 +180,6 @@ OPTIONS: dict[str, dict[str, Option]] = {
             per_item=True,
             group="size",
             help="sphere radius in the surface's units",
-            unit="",
         ),
         Option(
             "b",
@@ -253,13 +252,6 @@ def option(owner: str, name: str) -> Option:
 def check(owner: str, name: str, value, label: str | None = None):
     """``value`` checked against the declaration of ``owner``'s option ``name``."""
     return OPTIONS[owner][name].check(value, label)
-
-
-def check_all(owner: str, values: dict, prefix: str = "") -> None:
-    """Check every declared option of ``owner`` present in ``values`` (a spec table)."""
-    for name, opt in OPTIONS[owner].items():
-        if name in values and values[name] is not None:
-            opt.check(values[name], f"{prefix}{name}")
 
 
 #: the command line's options with a declaration: (command, argparse dest) -> (owner, option)
