@@ -1157,6 +1157,10 @@ def _cmd_animate(args):
         raise DecalmapsError("--frames and --workers must be >= 1 and --fps > 0")
     if kind == "mp4" and (args.width % 2 or args.height % 2):
         raise DecalmapsError(f"an .mp4 needs an even --width and --height, got {args.width}x{args.height}")
+    from .batch import check_batch_args, check_movie_memory
+
+    check_batch_args(args.workers, args.scheduler)
+    check_movie_memory(kind, args.frames, args.width, args.height)
     scene = scene_from_ref(args.scene)  # validated here, before any worker starts
     cams = orbit(scene.camera, args.frames, degrees=args.orbit)
     frames = render_frames(
@@ -1278,6 +1282,10 @@ def main(argv=None) -> int:
     if args.command is None:
         parser.print_help()
         return 2
+    errors = _number_errors(args)
+    if errors:
+        print(f"decalmaps: error: {'; '.join(errors)}", file=sys.stderr)
+        return 1
     _quiet_wayland_probe()
     previous = signal.signal(signal.SIGTERM, _on_sigterm)
     try:
@@ -1306,6 +1314,13 @@ def main(argv=None) -> int:
     finally:
         signal.signal(signal.SIGTERM, previous)
     return 0
+
+
+def _number_errors(args) -> list:
+    """Every declared numeric option finite and in its range (core/options.py), before any work."""
+    from ..core.options import cli_errors
+
+    return cli_errors(args.command, args)
 
 
 def _on_sigterm(signum, frame):

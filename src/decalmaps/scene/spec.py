@@ -41,10 +41,11 @@ from __future__ import annotations
 
 import sys
 from pathlib import Path
-from typing import Annotated, Any, Literal, Optional, Union
+from typing import Annotated, Any, ClassVar, Literal, Optional, Union
 
-from pydantic import AfterValidator, BaseModel, ConfigDict, Field, ValidationError
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field, StrictInt, ValidationError, field_validator
 
+from ..core import options
 from ..core.errors import DecalmapsError
 from ..core.scales import Norm
 from ..decals.param import ESTIMATORS
@@ -73,9 +74,46 @@ def _norm_text(value: str) -> str:
 #: a scale: "linear", "log", "symlog", "symlog:T", "power:G" (docs/layers.md, "Scales")
 NormText = Annotated[str, AfterValidator(_norm_text)]
 
+#: the spec fields that may hold a declared option (the discriminator ``type`` never does)
+_DECLARED_FIELDS = sorted({n for table in options.OPTIONS.values() for n in table} | {"position", "target"})
+
 
 class _Strict(BaseModel):
     model_config = ConfigDict(extra="forbid")
+    #: the owner of this table's numeric options in core/options.py (their ranges are checked
+    #: there, on the values as the file gives them: True is no number, NaN and 1e30 no radius)
+    _OPTIONS: ClassVar[str] = ""
+    _VECTORS: ClassVar[dict] = {}  # field -> the option each of its numbers is checked by
+
+    @field_validator(*_DECLARED_FIELDS, mode="before", check_fields=False)
+    @classmethod
+    def _declared_range(cls, value, info):
+        declared = options.OPTIONS.get(cls._OPTIONS, {})
+        name = info.field_name
+        opt = declared.get(cls._VECTORS.get(name, name))
+        if opt is None or value is None:
+            return value
+        label = name
+        try:
+            if name in cls._VECTORS:
+                if isinstance(value, (list, tuple)):
+                    for k, x in enumerate(value):
+                        label = f"{name}.{k}"
+                        opt.check(x, label)
+            elif not isinstance(value, dict):  # a table (zoom, halo) has its own model
+                opt.check(value, label)
+        except DecalmapsError as exc:
+            raise _OutOfRange(label, str(exc).removeprefix(f"{label} ")) from None
+        return value
+
+
+class _OutOfRange(ValueError):
+    """A declared option out of its range: ``where`` is the field (``center.1`` for a vector's
+    number), the message what is wrong with it."""
+
+    def __init__(self, where: str, message: str):
+        super().__init__(message)
+        self.where = where
 
 
 class GridSpec(_Strict):
@@ -102,6 +140,7 @@ class SurfaceSpec(_Strict):
 
 
 class ColormapSpec(_Strict):
+    _OPTIONS: ClassVar[str] = "ColormapLayer"
     type: Literal["colormap"]
     scalars: str
     cmap: Optional[str] = None
@@ -133,6 +172,7 @@ class LatLonSpec(_Strict):
 
 
 class DecalSpec(_Strict):
+    _OPTIONS: ClassVar[str] = "DecalLayer"
     type: Literal["decals"]
     decals: list[str] = Field(min_length=1)
     grid: Optional[tuple[int, int]] = None
@@ -178,6 +218,7 @@ class DecalSpec(_Strict):
 
 
 class PointSpec(_Strict):
+    _OPTIONS: ClassVar[str] = "PointLayer"
     type: Literal["points"]
     points: Optional[ArraySource] = None
     lat: Optional[ArraySource] = None
@@ -197,6 +238,7 @@ class PointSpec(_Strict):
 
 
 class ImageSpec(_Strict):
+    _OPTIONS: ClassVar[str] = "ImageLayer"
     type: Literal["image"]
     image: str
     uv: str = "latlon"  # "latlon", or an (n_vertices, 2) array source (FILE.npy)
@@ -206,6 +248,7 @@ class ImageSpec(_Strict):
 
 
 class LabelSpec(_Strict):
+    _OPTIONS: ClassVar[str] = "LabelLayer"
     type: Literal["labels"]
     texts: Union[list[str], str]  # inline, or "FILE.csv:COLUMN"
     points: Optional[ArraySource] = None
@@ -224,12 +267,15 @@ class LabelSpec(_Strict):
 
 
 class TubeSpec(_Strict):
+    _OPTIONS: ClassVar[str] = "Part"
     path: ArraySource  # (n, 3) points
     radius: float = Field(gt=0)
     sides: int = Field(16, ge=3)
 
 
 class CameraSpec(_Strict):
+    _OPTIONS: ClassVar[str] = "camera"
+    _VECTORS: ClassVar[dict] = {"position": "coordinate", "target": "coordinate"}
     azimuth: float = 30.0
     elevation: float = Field(20.0, ge=-89, le=89)
     fov: float = Field(30.0, ge=1, le=170)
@@ -248,6 +294,7 @@ class LightingSpec(_Strict):
 
 
 class RenderSpec(_Strict):
+    _OPTIONS: ClassVar[str] = "render"
     width: int = Field(1280, ge=1, le=16384)
     height: int = Field(1024, ge=1, le=16384)
     background: str = "white"
@@ -271,13 +318,15 @@ class PartSpec(_Strict):
 
 
 class LensSpec(_Strict):
+    _OPTIONS: ClassVar[str] = "Lens"
+    _VECTORS: ClassVar[dict] = {"center": "center"}
     center: Pair
     radius: float = Field(gt=0)
     border: float = Field(3.0, ge=0)
     outline: Optional[str] = "white"
     outline_width: float = Field(1.5, ge=0)
     # what the lens shows: indices of the scene's layers (the same layers), or layers of its own
-    layers: list[Union[int, LayerSpec]] = Field(default_factory=list)
+    layers: list[Union[StrictInt, LayerSpec]] = Field(default_factory=list)  # true is no index
 
 
 class SceneSpec(_Strict):
@@ -326,6 +375,10 @@ def _explain(exc: ValidationError, source: str) -> str:
             for x in err["loc"]
             if str(x) not in _TAGS and not str(x).startswith(("literal[", "tuple[", "function-"))
         ]
+        exc = err.get("ctx", {}).get("error")
+        if isinstance(exc, _OutOfRange):  # the field's own words, its vector index included
+            lines.append(f"{'.'.join([*loc[:-1], exc.where])}: {exc}")
+            continue
         lines.append(f"{'.'.join(loc)}: {err['msg']}")
     return f"{source}: invalid scene spec\n  " + "\n  ".join(dict.fromkeys(lines))
 

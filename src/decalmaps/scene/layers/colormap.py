@@ -120,6 +120,8 @@ class ColormapLayer(Layer):
     Norm('log')
     """
 
+    _OPTIONS = "ColormapLayer"
+
     def __init__(
         self,
         scalars: str,
