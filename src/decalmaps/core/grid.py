@@ -20,6 +20,7 @@ from __future__ import annotations
 import numpy as np
 
 from .errors import DecalmapsError
+from .filters import code_mask, where_mask
 from .grid_skin import FACE_CORNERS, skin_triangles
 from .limits import MAX_CATEGORIES
 from .surface import Surface
@@ -234,10 +235,25 @@ class ReservoirGrid:
         """(nx, ny, nz, 3) cell centres (the mean of the corners; x, y, depth)."""
         return self.corners.mean(axis=3)
 
-    def select(self, *, i_range=None, j_range=None, k_range=None, box=None, cut: bool = False) -> np.ndarray:
+    def select(
+        self,
+        *,
+        i_range=None,
+        j_range=None,
+        k_range=None,
+        box=None,
+        cut: bool = False,
+        where=None,
+        zones=None,
+        regions=None,
+        code_names=None,
+    ) -> np.ndarray:
         """The cells a skin encloses: the active cells inside the I / J / K ranges (1-based,
         inclusive) whose centre lies in ``box`` ((x0, y0, depth0), (x1, y1, depth1)), or with
-        ``cut`` the active cells outside that selection (a cut-away)."""
+        ``cut`` the active cells outside that selection (a cut-away); of those, the cells where
+        ``where`` holds (``"PORO > 0.2 and ..."``) and whose Zone / Region is one of ``zones`` /
+        ``regions`` (names or codes; :mod:`decalmaps.core.filters`). ``cut`` inverts the ranges
+        and the box only, never the filters."""
         inside = np.zeros(self.dims, bool)
         (i0, i1), (j0, j1), (k0, k1) = (
             _range(r, n, name)
@@ -254,6 +270,13 @@ class ReservoirGrid:
         elif cut and all(r is None for r in (i_range, j_range, k_range)):
             raise DecalmapsError("cut: give the cells to cut away (i_range, j_range, k_range or box)")
         shown = self.active & (~inside if cut else inside)
+        if where is not None or zones is not None or regions is not None:
+            if where is not None:
+                shown &= where_mask(self, where)
+            if zones is not None:
+                shown &= code_mask(self, zones, kind="zone", code_names=code_names)
+            if regions is not None:
+                shown &= code_mask(self, regions, kind="region", code_names=code_names)
         if not shown.any():
             raise DecalmapsError(f"{self.source}: the selection leaves no active cell to draw")
         return shown
@@ -288,6 +311,19 @@ def _outward(grid, raw, z_scale):
         lo = c[rows][:, list(FACE_CORNERS[(axis, 0)])].mean(axis=1)
         hi = c[rows][:, list(FACE_CORNERS[(axis, 1)])].mean(axis=1)
         out[rows] = hi - lo
+    # a cell pinched to zero thickness (Drogon has active ones) has no axis of its own: its top
+    # and bottom faces coincide, and both point along its column, down for the bottom face
+    k_rows = np.flatnonzero(raw["axis"] == 2)
+    size = np.linalg.norm(c[k_rows, 1] - c[k_rows, 0], axis=1) + np.linalg.norm(c[k_rows, 2] - c[k_rows, 0], axis=1)
+    flat = k_rows[np.linalg.norm(out[k_rows], axis=1) <= 1e-9 * np.maximum(size, 1e-300)]
+    if len(flat):
+        pillar = grid.corners[i[flat], j[flat], -1, 4:8].mean(axis=1) - grid.corners[i[flat], j[flat], 0, 0:4].mean(
+            axis=1
+        )
+        pillar *= np.array([1.0, 1.0, -z_scale])
+        none = np.linalg.norm(pillar, axis=1) <= 0
+        pillar[none] = (0.0, 0.0, -1.0)
+        out[flat] = pillar
     return out * np.where(raw["side"] == 1, 1.0, -1.0)[:, None]
 
 

@@ -48,6 +48,24 @@ def _gh(repo, commit, path, sha, licence):
 _BUNNY = "Stanford 3D Scanning Repository (credit the Stanford Computer Graphics Laboratory)"
 _ATLAS = "https://registry.npmjs.org/world-atlas/-/world-atlas-2.0.2.tgz"
 _BRUGGE = ("OPM/ResInsight", "09309f3051d7977a9da52c0f6714d31f9886e93a", "TestModels/Case_with_10_timesteps/Real0/")
+_DROGON = "equinor/xtgeo-testdata", "c96e6f7d87a1df19b6e3cfee3141c3b81eb1087d"
+#: Drogon's files: (path in xtgeo-testdata, SHA-256)
+_DROGON_FILES = {
+    "simgrid_with_region_zone_attr.roff": (
+        "3dgrids/drogon/4/",
+        "b1d65177bdefa4b1867a78694391344e394bdf4c0ab87eb9e2d1bbc14cba691b",
+    ),
+    "01_topvolantis.gri": ("surfaces/drogon/1/", "f096995a2dee410ed6d0ece7600a526adaf5cdc81e12fb57f0ea49a523ee54e7"),
+    "02_toptherys.gri": ("surfaces/drogon/1/", "edca5d21d028d68b3f32632bab411779301ee13ecafce9332876f09325927d31"),
+    "03_topvolon.gri": ("surfaces/drogon/1/", "aba9df8934189423cd604850c81a71b438b5b3672d34b095a3c4d1496ecafff0"),
+    "04_basevolantis.gri": ("surfaces/drogon/1/", "245fbb025fec4c9716c569385f1ac873e7fb99dcb05bf25ccda1ba82dd8122ea"),
+    "55_33-1.rmswell": ("wells/drogon/1/", "bf1fda448a2ebe79aa0589e5e7537248a04ba409920e358ea3787e493a65275a"),
+    "55_33-A-1.rmswell": ("wells/drogon/1/", "d2e598dcc73006480b979e99515fca99287bdd89286a3b717a72e66dbfd5261c"),
+    "55_33-A-2.rmswell": ("wells/drogon/1/", "970e1f74e124a781300cdb093bb0aadd96015ee341b8a9cee4715127890db9ca"),
+    "55_33-A-3.rmswell": ("wells/drogon/1/", "77eff528263fd5db8c8dbb318c298dc6cced44a74dacd3a4f8a4ae2aef04c1ad"),
+    "F5.ts": ("surfaces/drogon/3/", "f9e5c4776c542e33be60492509fa47405e2c27191b5b7900c540d49c4b79df8b"),
+    "drogon_boundary.pol": ("polygons/drogon/2/", "8e8fe66b78c7e4160f4d63aa14564e3b22267b636fedba66d7b081dcdf1e2879"),
+}
 _BRUGGE_SHA = {
     "EGRID": "30e8e1cf7190c84ed74279cca744f93cc5da908de19e1f3ab8463e536d0fc8f2",
     "INIT": "8d45e35f9bd08983241319d5e242a296ba6b0fedb9c7c942b2a65afab57192c1",
@@ -149,6 +167,12 @@ REGISTRY: dict[str, Dataset] = {
             "GPL-3 repository; Brugge, a TNO benchmark model",
         )
         for ext, sha in _BRUGGE_SHA.items()
+    },
+    **{
+        f"reservoir/drogon/{name}": _gh(
+            *_DROGON, folder + name, sha, "LGPL-3.0 repository; Drogon, Equinor's synthetic field (xtgeo test data)"
+        )
+        for name, (folder, sha) in _DROGON_FILES.items()
     },
 }
 

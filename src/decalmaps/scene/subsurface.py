@@ -1,0 +1,180 @@
+"""Wells, horizons, faults and outlines as scene parts, in a grid skin's world coordinates.
+
+Each object of a reservoir scene is a :class:`~decalmaps.scene.scene.Part` with its own layers,
+placed by the skin's one transform (:func:`decalmaps.core.surface_io.to_world`: depth down times
+``z_scale`` becomes z up), so wells pass through the cells the skin draws and horizons lie on
+the layers they bound.
+
+A well is a tube around its trajectory. Coloured by a log, the tube has a ring at every log
+sample of the logged interval (where the log is defined) and carries the log as point data: a
+continuous log is interpolated between rings exactly as between samples (:func:`log_at`), a
+discrete one takes the nearest ring's code name. The hole above the logged interval is a plain
+tube of its own (``hole_color``), so an undefined stretch is never drawn in a colour of the map.
+A log scale (permeability) is drawn as ``log10(NAME)`` beside the raw log ``NAME``, so between
+samples it is interpolated geometrically.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..core import shapes
+from ..core.errors import DecalmapsError
+from ..core.surface import Surface
+from ..core.surface_io import drape, horizon_surface, read_polygons, read_tsurf, to_world
+from ..core.well_io import WellLog, read_well
+from .layers import ColormapLayer, LabelLayer
+from .scene import Part
+
+__all__ = ["well_parts", "well_tube", "well_label_layer", "horizon_part", "fault_part", "polygon_parts", "NORMS"]
+
+NORMS = ("linear", "log")
+
+
+def _as_well(well) -> WellLog:
+    return well if isinstance(well, WellLog) else read_well(well)
+
+
+def _interval(well: WellLog, log: str | None, top: float | None):
+    """Sample indices of the coloured interval (the log's defined run) and of the hole above."""
+    start = 0 if top is None else int(np.searchsorted(well.tvd, float(top)))
+    if top is not None and start >= well.n_samples - 1:
+        raise DecalmapsError(f"well {well.name}: no trajectory below TVD {top:g}")
+    if log is None:
+        return None, np.arange(start, well.n_samples)
+    defined = np.flatnonzero(np.isfinite(well.log(log)))
+    if not len(defined):
+        raise DecalmapsError(f"well {well.name}: log {log!r} has no defined sample")
+    lo, hi = max(int(defined[0]), start), int(defined[-1])
+    if hi - lo < 1:
+        raise DecalmapsError(f"well {well.name}: log {log!r} is defined at fewer than two samples below TVD {top:g}")
+    return np.arange(lo, hi + 1), np.arange(start, lo + 1)
+
+
+def well_tube(
+    well,
+    *,
+    log: str | None = None,
+    z_scale: float = 1.0,
+    radius: float = 10.0,
+    sides: int = 12,
+    norm="linear",
+    top: float | None = None,
+):
+    """The tube of a well below TVD ``top`` over the interval where ``log`` is defined, as a Surface with point
+    data ``md``, ``tvd`` and the log (its code names for a discrete log; ``log10(NAME)`` too for
+    ``norm="log"``). ``radius`` is in world units (the skin's)."""
+    w = _as_well(well)
+    if norm not in NORMS:
+        raise DecalmapsError(f"norm must be one of {', '.join(NORMS)}, got {norm!r}")
+    rows, hole = _interval(w, log, top)
+    rows = hole if rows is None else rows
+    path = to_world(w.points()[rows], z_scale=z_scale)
+    data = {"md": w.md[rows], "tvd": w.tvd[rows]}
+    if log is not None:
+        v = w.log(log)[rows]
+        if w.is_discrete(log):
+            names = w.codes[log]
+            data[log] = np.array(
+                [names.get(int(c), str(int(c))) if np.isfinite(c) else "undefined" for c in v], dtype=object
+            )
+        else:
+            data[log] = v
+            if norm == "log":
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    data[f"log10({log})"] = np.where(v > 0, np.log10(np.where(v > 0, v, 1.0)), np.nan)
+    return shapes.tube(path, radius=radius, sides=sides, point_data=data)
+
+
+def well_parts(
+    well,
+    *,
+    log: str | None = None,
+    z_scale: float = 1.0,
+    radius: float = 10.0,
+    sides: int = 12,
+    top: float | None = None,
+    cmap=None,
+    clim=None,
+    norm="linear",
+    color="#303030",
+    hole_color="#606060",
+) -> list:
+    """A well as parts: the tube over the interval where ``log`` is defined, coloured by the log
+    (``cmap``, ``clim``; ``norm="log"`` for permeability), and the hole above it from TVD
+    ``top`` (default: the well's first sample) in ``hole_color``. Without ``log`` one tube from
+    ``top`` to the end in ``color``.
+
+    Examples
+    --------
+    >>> parts = well_parts("55_33-A-1.rmswell", log="KLOGH", norm="log", z_scale=5, top=1500)  # doctest: +SKIP
+    >>> [p.surface.n_vertices > 0 for p in parts]  # doctest: +SKIP
+    [True, True]
+    """
+    w = _as_well(well)
+    rows, hole = _interval(w, log, top)
+    parts = []
+    if len(hole) >= 2:
+        path = to_world(w.points()[hole], z_scale=z_scale)
+        if np.ptp(path, axis=0).max() > 0:
+            tube = shapes.tube(path, radius=radius, sides=sides, point_data={"md": w.md[hole], "tvd": w.tvd[hole]})
+            parts.append(Part(tube, surface_color=hole_color if log is not None else color))
+    if log is not None:
+        tube = well_tube(w, log=log, z_scale=z_scale, radius=radius, sides=sides, norm=norm, top=top)
+        scalars = f"log10({log})" if norm == "log" and not w.is_discrete(log) else log
+        if clim is not None and norm == "log" and not w.is_discrete(log):
+            lo, hi = (float(c) for c in clim)
+            if not (lo > 0 and hi > lo):
+                raise DecalmapsError(f"clim of a log scale must be 0 < lo < hi, got {clim!r}")
+            clim = (np.log10(lo), np.log10(hi))
+        layer = ColormapLayer(scalars, cmap=cmap, clim=clim, nan_color="#bdbdbd")
+        parts.append(Part(tube, layers=[layer], surface_color=color))
+    return parts
+
+
+def well_label_layer(wells, on: Surface, *, z_scale: float = 1.0, size: float, offset=(0.0, 0.0), depth=None, **kw):
+    """The wells' names as a label layer on the surface ``on`` (a horizon, the skin): each at the
+    point of ``on`` nearest to where the well reaches TVD ``depth`` (default: the surface's
+    shallowest depth), moved by ``offset`` (x, y, world units)."""
+    ws = [_as_well(w) for w in wells]
+    if depth is None:
+        depth = -float(on.vertices[:, 2].max()) / float(z_scale)
+    at = []
+    for w in ws:
+        md = np.interp(float(depth), w.tvd, w.md) if w.tvd[0] <= depth <= w.tvd[-1] else w.md[-1]
+        p = np.array([np.interp(md, w.md, w.x) + offset[0], np.interp(md, w.md, w.y) + offset[1], depth])
+        at.append(to_world(p[None], z_scale=z_scale)[0])
+    return LabelLayer([w.name for w in ws], at=np.array(at), size=size, **kw)
+
+
+def horizon_part(horizon, *, z_scale: float = 1.0, cmap="viridis_r", clim=None, color=None, opacity: float = 1.0):
+    """A horizon (Irap / ZMAP file or xtgeo RegularSurface) as a part coloured by depth
+    (``cmap``; reversed by default, so shallow is bright), or plain ``color``."""
+    surf = horizon_surface(horizon, z_scale=z_scale)
+    if color is not None:
+        return Part(surf, surface_color=color)
+    return Part(surf, layers=[ColormapLayer("depth", cmap=cmap, clim=clim, opacity=opacity)])
+
+
+def fault_part(path, *, z_scale: float = 1.0, color="#c62828"):
+    """A GOCAD TSurf fault face as a part in its own colour (point data ``depth``)."""
+    v, t, _ = read_tsurf(path)
+    surf = Surface(to_world(v, z_scale=z_scale), t, point_data={"depth": v[:, 2]})
+    return Part(surf.with_up((0.0, 0.0, 1.0)), surface_color=color)
+
+
+def polygon_parts(path, *, z_scale: float = 1.0, radius: float = 10.0, color="black", horizon=None) -> list:
+    """Each polyline of a polygon file as a thin tube part; ``horizon``: drape it on that
+    horizon first (outlines are often written at z = 0), pieces off the horizon left out."""
+    parts = []
+    for line in read_polygons(path):
+        pts = drape(line, horizon) if horizon is not None else line
+        ok = np.isfinite(pts).all(axis=1)
+        # a run of defined points is one tube (a gap where the horizon has no value splits it)
+        for run in np.split(np.arange(len(pts)), np.flatnonzero(np.diff(ok.astype(int)) != 0) + 1):
+            if ok[run[0]] and len(run) >= 2:
+                tube = shapes.tube(to_world(pts[run], z_scale=z_scale), radius=radius, sides=8, caps=False)
+                parts.append(Part(tube, surface_color=color))
+    if not parts:
+        raise DecalmapsError(f"{path}: no polyline with two or more defined points")
+    return parts

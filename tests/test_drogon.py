@@ -1,0 +1,323 @@
+"""Drogon (Equinor's synthetic field): wells with logs through the grid, horizons, a fault face,
+the outline, and the property and zone filters, against what xtgeo says of the same files."""
+
+import numpy as np
+import pytest
+
+from decalmaps.core.errors import DecalmapsError
+from grid_helpers import area_vector, cells_volume, ray_crossings, signed_volume, total_area
+
+xtgeo = pytest.importorskip("xtgeo")
+
+D = "reservoir/drogon/"
+GRID = D + "simgrid_with_region_zone_attr.roff"
+WELLS = [D + f"55_33-{n}.rmswell" for n in ("1", "A-1", "A-2", "A-3")]
+TOPS = [D + f for f in ("01_topvolantis.gri", "02_toptherys.gri", "03_topvolon.gri", "04_basevolantis.gri")]
+
+
+@pytest.fixture(scope="module")
+def grid(need):
+    from decalmaps.core.grid_io import read_grid
+
+    return read_grid(need(GRID))
+
+
+@pytest.fixture(scope="module")
+def xgrid(need):
+    return xtgeo.grid_from_file(str(need(GRID)))
+
+
+def _xwell(path):
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return xtgeo.well_from_file(str(path), mdlogname="MDepth")
+
+
+def test_well_reader_keeps_logs_codes_and_undefined(need):
+    from decalmaps.core.well_io import log_at, read_well
+
+    path = need(WELLS[1])
+    w = read_well(path)
+    df = _xwell(path).get_dataframe()
+    assert w.name == "55_33-A-1" and w.n_samples == len(df)
+    assert np.array_equal(w.md, df["MDepth"].to_numpy())
+    assert np.array_equal(w.tvd, df["Z_TVDSS"].to_numpy()) and w.tvd[0] == -49.0  # TVD down, RKB above
+    assert w.codes["Zone"] == {0: "Above", 1: "Valysar", 2: "Therys", 3: "Volon", 4: "Below"}
+    assert w.codes["Facies"][1] == "Channel" and "PHIT" not in w.codes
+    phit = w.log("PHIT")
+    assert np.isnan(phit[0]) and np.nanmax(phit) < 1  # -999 is undefined, not a porosity
+    assert np.array_equal(np.isnan(phit), df["PHIT"].isna().to_numpy())
+    # between samples: linear for a continuous log, the nearer sample's code for a discrete one
+    i = int(np.flatnonzero(np.isfinite(phit))[10])
+    mid = 0.5 * (w.md[i] + w.md[i + 1])
+    assert log_at(w, "PHIT", [mid])[0] == pytest.approx(0.5 * (phit[i] + phit[i + 1]))
+    z = w.log("Zone")
+    j = int(np.flatnonzero(np.diff(z) != 0)[0])
+    near = w.md[j] + 0.25 * (w.md[j + 1] - w.md[j])
+    assert log_at(w, "Zone", [near])[0] == z[j]
+    with pytest.raises(DecalmapsError, match="no log 'PORO'.*PHIT"):
+        w.log("PORO")
+
+
+@pytest.mark.parametrize("well", WELLS, ids=lambda p: p.split("/")[-1])
+def test_well_cells_are_xtgeos(need, grid, xgrid, well):
+    """The cells each well passes through, in order, equal xtgeo's ray tracer's (its
+    get_cell_intersections), and the entry and exit MDs agree to 0.2 m (xtgeo takes cell faces
+    as planes, we as bilinear patches; Drogon's cells are 1.5 to 2 m thick)."""
+    from decalmaps.core.well_io import read_well, well_cells
+
+    path = need(well)
+    cells = well_cells(grid, read_well(path))
+    ref = _xwell(path).get_cell_intersections(xgrid, active_only=True)
+    assert len(ref) > 15
+    got = np.column_stack([cells["I"], cells["J"], cells["K"]])
+    assert np.array_equal(got, ref[["I", "J", "K"]].to_numpy())
+    assert np.abs(cells["md_in"] - ref["ENTRY_MD"].to_numpy()).max() < 0.2
+    assert np.abs(cells["md_out"] - ref["EXIT_MD"].to_numpy()).max() < 0.2
+    assert np.array_equal(cells["cell"], grid.cell_index(got[:, 0] - 1, got[:, 1] - 1, got[:, 2] - 1))
+
+
+def test_tube_passes_through_the_listed_cells(need, grid, xgrid):
+    """Points on the tube's axis (its ring centres) at each traversal's middle MD, mapped back
+    from world to file coordinates, lie in the listed cell by xtgeo's own point location."""
+    from decalmaps.core.surface_io import from_world
+    from decalmaps.core.well_io import read_well, well_cells
+    from decalmaps.scene.subsurface import well_tube
+
+    z_scale, sides = 5.0, 12
+    w = read_well(need(WELLS[2]))
+    cells = well_cells(grid, w)
+    tube = well_tube(w, log="PHIT", z_scale=z_scale, radius=20.0, sides=sides)
+    n_rings = (tube.n_vertices - 2) // sides  # two cap centres at the end
+    ring = tube.vertices[: n_rings * sides].reshape(n_rings, sides, 3).mean(axis=1)
+    md = tube["md"].values[: n_rings * sides : sides].astype(np.float64)
+    inside = (cells["md_in"] >= md[0]) & (cells["md_out"] <= md[-1])
+    assert inside.sum() > 15
+    mid = 0.5 * (cells["md_in"] + cells["md_out"])[inside]
+    axis = np.column_stack([np.interp(mid, md, ring[:, a]) for a in range(3)])
+    pts = from_world(axis, z_scale=z_scale)
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        ijk = xgrid.get_ijk_from_points(xtgeo.Points(pts), dataframe=False, includepoints=False)
+    assert np.array_equal(np.array(ijk), np.column_stack([cells[k][inside] for k in "IJK"]))
+
+
+@pytest.mark.parametrize("log", ["KLOGH", "PHIT", "Zone"])
+def test_tube_colour_follows_the_log_along_md(need, log, seed):
+    """At random MDs of the logged interval, the tube's colour (the colour-map layer's numpy
+    twin at a point of the tube's wall) is the colour of the log's value there: linear between
+    samples for PHIT, on the log scale for KLOGH (geometric between samples), the nearer
+    sample's code name's palette colour for Zone."""
+    from decalmaps.core.colors import apply_lut
+    from decalmaps.core.well_io import log_at, read_well
+    from decalmaps.scene.subsurface import well_parts
+
+    rng = np.random.default_rng(seed)
+    w = read_well(need(WELLS[1]))
+    norm = "log" if log == "KLOGH" else "linear"
+    parts = well_parts(w, log=log, norm=norm, z_scale=5.0, radius=20.0, sides=12, top=1500.0)
+    tube = parts[-1]
+    surf, layer = tube.surface, tube.layers[0]
+    desc = layer.describe(surf)
+    sides = 12
+    n_rings = (surf.n_vertices - 2) // sides  # the two cap centres come last
+    md_ring = surf["md"].values[: n_rings * sides : sides].astype(np.float64)
+    # each ring is a log sample: which one, by its (float32) MD
+    sample = np.abs(w.md[None, :] - md_ring[:, None]).argmin(axis=1)
+    assert np.all(np.abs(w.md[sample] - md_ring) < 1e-3)
+    r = rng.integers(0, n_rings - 1, 200)
+    f = rng.uniform(0.02, 0.98, 200)
+    # the wall triangle (a, b, b + sides) of ring r's first segment: from a (ring r) to
+    # b + sides (ring r + 1) at fraction f
+    face = r * sides
+    bary = np.column_stack([1 - f, np.zeros(200), f])
+    tri = surf.faces
+    assert np.all(tri[face, 0] == r * sides) and np.all(tri[face, 2] == r * sides + sides + 1)
+    got = desc.colors_at(tri, face, bary)
+    s0, s1 = sample[r], sample[r + 1]
+    v = w.log(log)
+    md = (1 - f) * w.md[s0] + f * w.md[s1]
+    if log == "Zone":  # the nearer sample's code name
+        code = np.where(f < 0.5, v[s0], v[s1])
+        labels = surf["Zone"].categories
+        want = desc.lut[[labels.index(w.codes["Zone"][int(c)]) for c in code]]
+        ok = np.ones(200, bool)
+    else:
+        lo, hi = desc.clim
+        if norm == "log":  # on the log scale: geometric between samples
+            t = (1 - f) * np.log10(v[s0]) + f * np.log10(v[s1])
+            assert (lo, hi) == pytest.approx((np.log10(np.nanmin(v)), np.log10(np.nanmax(v))))
+        else:
+            t = log_at(w, log, md)
+        ok = np.isfinite(t)
+        want = apply_lut(np.nan_to_num((t - lo) / (hi - lo)), desc.lut)
+    assert ok.sum() > 150
+    assert np.abs(got[ok, :3] - want[ok, :3]).max() < 1e-4
+    value = log_at(w, log, md)
+    # it can fail: the colour a few metres off is another colour
+    off = log_at(w, log, md + 3.0)
+    assert np.nanmax(np.abs(off - value)) > 0
+
+
+@pytest.mark.parametrize("top", TOPS, ids=lambda p: p.split("/")[-1])
+def test_horizon_lies_at_the_gri_depths(need, top, seed):
+    """Every vertex, mapped from world to file coordinates, is a node of the .gri at its depth;
+    random points on the triangles are within the grid cell's bilinear twist of xtgeo's value
+    at their x, y."""
+    import warnings
+
+    from decalmaps.core.surface_io import from_world, horizon_surface
+
+    z_scale = 5.0
+    path = need(top)
+    surf = horizon_surface(path, z_scale=z_scale)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        rs = xtgeo.surface_from_file(str(path))
+        xs, ys = rs.get_xy_values()
+    nodes = np.column_stack([np.ravel(xs), np.ravel(ys), np.ma.filled(rs.values, np.nan).ravel()])
+    nodes = nodes[np.isfinite(nodes).all(axis=1)]
+    data = from_world(surf.vertices, z_scale=z_scale)
+    assert len(data) == len(nodes)
+    order = np.lexsort(data.T[::-1]), np.lexsort(nodes.T[::-1])
+    assert np.allclose(data[order[0]], nodes[order[1]], rtol=0, atol=1e-3)  # float32 vertices of 6e6 m
+    assert np.allclose(surf["depth"].values, data[:, 2], atol=1e-3)
+    rng = np.random.default_rng(seed)
+    face = rng.integers(0, surf.n_faces, 60)
+    b = rng.dirichlet((1, 1, 1), 60)
+    pts = np.einsum("nk,nkj->nj", b, data[surf.faces[face]])
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        ref = np.array([rs.get_value_from_xy((x, y)) for x, y in pts[:, :2]], np.float64)
+    twist = np.ptp(data[surf.faces[face], 2], axis=1)  # the cell's depth range bounds the difference
+    ok = np.isfinite(ref)
+    assert ok.sum() > 50
+    assert np.all(np.abs(pts[ok, 2] - ref[ok]) <= twist[ok] + 1e-3)
+
+
+def test_fault_and_outline(need, tmp_path):
+    from decalmaps.core.surface_io import drape, read_polygons, read_tsurf
+    from decalmaps.scene.subsurface import fault_part, polygon_parts
+
+    v, t, name = read_tsurf(need(D + "F5.ts"))
+    text = need(D + "F5.ts").read_text()
+    assert name == "F5" and len(v) == text.count("\nVRTX ") and len(t) == text.count("\nTRGL ")
+    assert 1400 < v[:, 2].min() < v[:, 2].max() < 1900  # depths, down
+    part = fault_part(need(D + "F5.ts"), z_scale=5.0, color="red")
+    assert np.allclose(part.surface.vertices[:, 2], -5.0 * v[:, 2], rtol=1e-6)
+    # an elevation file is turned into depths
+    flipped = tmp_path / "up.ts"
+    flipped.write_text(text.replace("ZPOSITIVE Depth", "ZPOSITIVE Elevation"))
+    assert np.allclose(read_tsurf(flipped)[0][:, 2], -v[:, 2])
+    lines = read_polygons(need(D + "drogon_boundary.pol"))
+    assert len(lines) == 1 and lines[0].shape == (1437, 3) and np.all(lines[0][:, 2] == 0)
+    top = need(TOPS[0])
+    draped = drape(lines[0][:50], top)
+    assert np.nanmin(draped[:, 2]) > 1500
+    parts = polygon_parts(need(D + "drogon_boundary.pol"), z_scale=5.0, radius=15.0, horizon=top)
+    assert parts and all(p.surface.vertices[:, 2].max() < -5 * 1500 for p in parts)
+    bad = tmp_path / "bad.ts"
+    bad.write_text("GOCAD TSurf 1\nVRTX 1 0 0 0\nTRGL 1 2 3\n")
+    with pytest.raises(DecalmapsError, match="bad.ts: line 3"):
+        read_tsurf(bad)
+
+
+def test_where_is_parsed_not_evaluated():
+    from decalmaps.core.filters import parse_where
+
+    assert parse_where("PORO>0.2 and NTG >= .5 AND K != -1e2") == [
+        ("PORO", ">", 0.2),
+        ("NTG", ">=", 0.5),
+        ("K", "!=", -100.0),
+    ]
+    for bad in ("__import__('os').system('true')", "PORO > 0.2 or NTG > 1", "PORO >", "0.2 < PORO", ""):
+        with pytest.raises(DecalmapsError, match="where"):
+            parse_where(bad)
+
+
+def test_zones_by_name_and_where(need, grid):
+    from decalmaps.core.surface_io import read_code_names
+
+    names = read_code_names(need(GRID))
+    assert names == {"Zone": {1: "Valysar", 2: "Therys", 3: "Volon"}}  # Region's names are empty
+    zone = grid.values("Zone")
+    sel = grid.select(zones=["valysar", "Volon"], code_names=names)
+    assert np.array_equal(sel, grid.active & np.isin(zone, [1, 3]))
+    assert np.array_equal(grid.select(regions="2,5"), grid.active & np.isin(grid.values("Region"), [2, 5]))
+    attr = grid.values("MyAttr")
+    with np.errstate(invalid="ignore"):
+        want = grid.active & (attr > 0.0) & (attr <= 0.02) & (zone == 2)
+    got = grid.select(where="MyAttr > 0 and MyAttr <= 0.02", zones=["Therys"], code_names=names)
+    assert want.sum() > 1000 and np.array_equal(got, want)
+    with pytest.raises(DecalmapsError, match="no Zone named 'Garn'.*Valysar \\(1\\)"):
+        grid.select(zones=["Garn"], code_names=names)
+    with pytest.raises(DecalmapsError, match="where: no property 'PORO'.*MyAttr"):
+        grid.select(where="PORO > 0.2")
+
+
+@pytest.mark.parametrize(
+    "selection",
+    [
+        {"zones": ["Therys"]},
+        {"where": "MyAttr > 0.005"},
+        {"where": "MyAttr > 0", "zones": ["Valysar"], "k_range": (1, 8)},
+    ],
+    ids=["zone", "where", "both and a range"],
+)
+def test_filtered_skin_is_closed_and_holds_the_selected_cells(need, grid, selection, seed):
+    """The skin of a filtered selection: its k faces are exactly the selected cells' top and
+    bottom faces with no selected cell across; every face belongs to a selected cell; its volume
+    is the cells' volume (closed, divergence theorem); lines through its fault walls cross it an
+    even number of times, and without the walls they leak (the test can fail)."""
+    from decalmaps.core.surface_io import read_code_names
+
+    names = read_code_names(need(GRID))
+    z_scale = 5.0
+    shown = grid.select(code_names=names, **selection)
+    skin = grid.skin(z_scale=z_scale, code_names=names, **selection)
+    assert 100 < shown.sum() < grid.n_active
+    faces_cells = np.unique(skin.cells)
+    assert shown.ravel(order="F")[faces_cells].all()
+    # k faces: a selected cell's top (bottom) is outer exactly when the cell above (below) is
+    # not selected: the same cells, and the same area as those faces split as the skin splits them
+    pad = np.pad(shown, ((0, 0), (0, 0), (1, 1)))
+    want_cells, want_area = [], 0.0
+    c = grid.corners * np.array([1.0, 1.0, -z_scale])
+    for ids, dk in (((0, 1, 3, 2), -1), ((4, 5, 7, 6), 1)):
+        i, j, k = np.nonzero(shown & ~pad[:, :, 1 + dk : 1 + dk + shown.shape[2]])
+        q = c[i, j, k][:, list(ids)]
+        area = total_area(q[:, [0, 1, 2]]) + total_area(q[:, [0, 2, 3]])
+        want_area += area
+        want_cells.append(grid.cell_index(i, j, k))
+    rows = skin.axis == 2
+    assert np.array_equal(np.unique(skin.cells[rows]), np.unique(np.concatenate(want_cells)))
+    assert total_area(skin.triangles[rows]) == pytest.approx(want_area, rel=1e-9)
+    # closed: the area vectors cancel, and it holds the cells' volume (cells pinched to zero
+    # thickness, 41 active ones in Drogon, hold none; the helper cannot orient their faces); to
+    # 1e-4, as Drogon's pillars are not parallel (docs/reservoir.md, the skin's limits)
+    t = skin.triangles
+    assert np.linalg.norm(area_vector(t)) < 1e-5 * total_area(t)
+    c = grid.corners
+    flat = np.all(c[..., 4:, 2] - c[..., :4, 2] <= 0, axis=-1)
+    assert signed_volume(t) == pytest.approx(cells_volume(c, shown & ~flat, z_scale), rel=1e-4)
+    rng = np.random.default_rng(seed)
+    walls = skin.triangles[skin.fault]
+    assert len(walls) > 50
+    pick = walls[rng.integers(len(walls), size=80)]
+    targets = np.einsum("nk,nkj->nj", rng.dirichlet((1, 1, 1), 80), pick)
+    size = np.ptp(skin.triangles.reshape(-1, 3), axis=0).max()
+    odd = odd_without = 0
+    for chunk in np.array_split(np.arange(80), 4):
+        d = rng.normal(size=3)
+        d /= np.linalg.norm(d)
+        start = targets[chunk] - 2 * size * d
+        odd += int((ray_crossings(start, d, skin.triangles) % 2).sum())
+        odd_without += int((ray_crossings(start, d, skin.triangles[~skin.fault]) % 2).sum())
+    # a line may graze an edge shared by coincident faces (pinched cells); a crack would be
+    # crossed oddly by many lines through it
+    assert odd <= 3, f"{odd} of 80 lines cross the filtered skin an odd number of times (seed {seed})"
+    assert odd_without > 20
