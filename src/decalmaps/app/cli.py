@@ -93,6 +93,17 @@ def _scene_args(p, demo=False):
         )
     g.add_argument("--box", nargs=6, type=float, metavar="V", help="only cells centred in X0 Y0 DEPTH0 X1 Y1 DEPTH1")
     g.add_argument("--cut", action="store_true", help="cut the range / box away instead of keeping it")
+    g.add_argument("--where", default=None, metavar="EXPR", help="only cells where EXPR holds: 'PORO > 0.2 and ...'")
+    g.add_argument("--zones", default=None, metavar="NAME,...", help="only cells of these zones (names or codes)")
+    g.add_argument("--regions", default=None, metavar="NAME,...", help="only cells of these regions (names or codes)")
+    for flag, what in (
+        ("--well", "an RMS ASCII well drawn as a tube, coloured by LOG (NORM: linear or log)"),
+        ("--horizon", "a horizon (Irap, ZMAP) drawn with the grid, coloured by depth"),
+        ("--fault", "a fault surface (GOCAD TSurf) drawn with the grid"),
+        ("--outline", "polygons (RMS / Irap ASCII) drawn as lines, draped on the first --horizon"),
+    ):
+        meta = "FILE[:LOG[:NORM]]" if flag == "--well" else "FILE"
+        g.add_argument(flag, action="append", default=[], metavar=meta, help=what + " (repeatable)")
     g = p.add_argument_group("colour-map layer")
     g.add_argument("--scalars", help="attribute to colour by; 'x', 'y' or 'z' colour by a coordinate")
     g.add_argument("--cmap", default=None, help="matplotlib colour map or palette (default viridis / tab10)")
@@ -248,6 +259,13 @@ def spec_from_args(args) -> dict:
         "k_range": args.k_range,
         "box": [args.box[:3], args.box[3:]] if args.box else None,
         "cut": args.cut or None,
+        "where": args.where,
+        "zones": [z.strip() for z in args.zones.split(",") if z.strip()] if args.zones else None,
+        "regions": [r.strip() for r in args.regions.split(",") if r.strip()] if args.regions else None,
+        "wells": args.well or None,
+        "horizons": args.horizon or None,
+        "faults": args.fault or None,
+        "outlines": args.outline or None,
     }
     if any(v is not None for v in grid.values()):
         surface["grid"] = {k: v for k, v in grid.items() if v is not None}
@@ -373,7 +391,9 @@ def _option_words(message: str, data: dict) -> str:
         if parts[0] in ("camera", "render") and len(parts) > 1:
             return "--" + parts[1].replace("_", "-") + rest
         if parts[:2] == ["surface", "grid"] and len(parts) > 2:
-            return ("--property" if parts[2] == "properties" else "--" + parts[2].replace("_", "-")) + rest
+            plural = {"properties": "--property", "wells": "--well", "horizons": "--horizon", "faults": "--fault"}
+            plural["outlines"] = "--outline"
+            return plural.get(parts[2], "--" + parts[2].replace("_", "-")) + rest
         if parts[0] == "surface" and len(parts) > 1:
             return "--" + parts[1].replace("_", "-") + ("" if len(parts) < 3 else f" {parts[2]}") + rest
         return m.group(0)

@@ -79,12 +79,14 @@ def read_horizon(path):
         raise DecalmapsError(f"{p}: not a readable horizon grid (Irap, ZMAP) ({type(exc).__name__}: {exc})") from None
 
 
-def horizon_surface(horizon, *, z_scale: float = 1.0) -> Surface:
+def horizon_surface(horizon, *, z_scale: float = 1.0, inside=None) -> Surface:
     """A horizon as a triangulated :class:`Surface` in world coordinates, point data ``depth``.
 
     ``horizon``: a path (read with :func:`read_horizon`) or an xtgeo ``RegularSurface``. Each
     grid cell with four defined nodes gives two triangles; with three, one; undefined nodes and
-    the vertices only they used are dropped.
+    the vertices only they used are dropped. ``inside``: an (n, 2) polygon (x, y), or a function
+    of the nodes' (n, 3) x, y, depth returning a bool per node; only the triangles whose nodes
+    all lie inside are kept (a horizon shown in a cut-away).
 
     >>> s = horizon_surface("01_topvolantis.gri", z_scale=5)  # doctest: +SKIP
     >>> float(s["depth"].values.min())  # doctest: +SKIP
@@ -103,6 +105,18 @@ def horizon_surface(horizon, *, z_scale: float = 1.0) -> Surface:
     c, d = idx[:-1, 1:].ravel(), idx[1:, 1:].ravel()
     tris = np.concatenate([np.column_stack([a, b, d]), np.column_stack([a, d, c])])
     good = ok.ravel()
+    if callable(inside):
+        sel = np.zeros(good.shape, bool)
+        nodes = np.column_stack([x.ravel(), y.ravel(), z.ravel()])[good]
+        sel[good] = np.asarray(inside(nodes), bool).reshape(-1)
+        good = good & sel
+    elif inside is not None:
+        from matplotlib.path import Path as Polygon
+
+        poly = np.asarray(inside, np.float64)
+        if poly.ndim != 2 or poly.shape[1] != 2 or len(poly) < 3:
+            raise DecalmapsError(f"inside: expected an (n >= 3, 2) polygon or a function, got shape {poly.shape}")
+        good = good & Polygon(poly).contains_points(np.column_stack([x.ravel(), y.ravel()]))
     tris = tris[good[tris].all(axis=1)]
     if not len(tris):
         raise DecalmapsError(f"{getattr(rs, 'filesrc', 'horizon')}: no cell of the horizon has defined nodes")

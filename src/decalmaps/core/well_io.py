@@ -23,7 +23,7 @@ import numpy as np
 
 from .errors import DecalmapsError
 
-__all__ = ["WellLog", "read_well", "well_cells", "log_at"]
+__all__ = ["WellLog", "read_well", "well_cells", "log_at", "locate_cells"]
 
 
 @dataclass(frozen=True)
@@ -175,6 +175,8 @@ class _Locator:
         self.tree = cKDTree(mid[:, :2])
         self.ny = c.shape[1]
         self.k_near = min(9, len(mid))
+        flat = c.reshape(-1, 3)
+        self.lo, self.hi = flat.min(axis=0), flat.max(axis=0)
 
     def _quad(self, col, z):
         """(n, 4, 2) the pillar quads of columns ``col`` at depths ``z``."""
@@ -206,11 +208,17 @@ class _Locator:
         return u, v
 
     def locate(self, pts: np.ndarray) -> np.ndarray:
-        """The Eclipse index of the cell holding each point (x, y, depth), -1 outside the grid."""
+        """The Eclipse index of the cell holding each point (x, y, depth), -1 outside the grid;
+        points outside the grid's bounding box are not searched."""
+        out = np.full(len(pts), -1, np.int64)
+        near = np.flatnonzero(np.all((pts >= self.lo) & (pts <= self.hi), axis=1))
+        if len(near):
+            out[near] = self._locate(pts[near])
+        return out
+
+    def _locate(self, pts: np.ndarray) -> np.ndarray:
         n = len(pts)
         out = np.full(n, -1, np.int64)
-        if n == 0:
-            return out
         _, cand = self.tree.query(pts[:, :2], k=self.k_near)
         cand = cand.reshape(n, -1)
         col = np.full(n, -1, np.int64)
@@ -240,6 +248,17 @@ class _Locator:
         nx = self.grid.dims[0]
         out[found[hit]] = (i + nx * (j + self.ny * k))[hit]
         return out
+
+
+def locate_cells(grid, points) -> np.ndarray:
+    """The Eclipse index of the cell holding each (x, y, depth) point, -1 outside the grid
+    (inactive cells included: test ``grid.active`` for them).
+
+    >>> grid.cell_ijk(locate_cells(grid, [[462588.5, 5934081.0, 1700.0]]))  # doctest: +SKIP
+    (array([31]), array([32]), array([28]))
+    """
+    pts = np.asarray(points, np.float64).reshape(-1, 3)
+    return _Locator(grid).locate(pts)
 
 
 def well_cells(grid, well: WellLog, *, step: float = 0.1, active_only: bool = True, tol: float = 1e-4) -> dict:

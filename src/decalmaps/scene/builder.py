@@ -33,6 +33,7 @@ from .spec import (
     SceneSpec,
     ZoomSpec,
 )
+from .subsurface import grid_code_names, grid_extras
 
 __all__ = ["build", "read_array"]
 
@@ -100,7 +101,9 @@ def _grid_surface(path: Path, g: GridSpec, root: Path):
     """A reservoir grid's skin and its per-step properties ({name: (T, n)}, labels), if any."""
     files = [Path(f) if Path(f).is_absolute() else root / f for f in g.properties]
     grid = read_grid(path, properties=files, restart=g.restart)
-    kw = g.model_dump(include={"i_range", "j_range", "k_range", "box", "cut"})
+    kw = g.model_dump(include={"i_range", "j_range", "k_range", "box", "cut", "where", "zones", "regions"})
+    if g.zones is not None or g.regions is not None:
+        kw["code_names"] = grid_code_names(grid, path)
     try:
         skin = grid.skin(z_scale=g.z_scale, step=g.step, **kw)
     except DecalmapsError as exc:
@@ -314,6 +317,12 @@ def build(spec: SceneSpec, root: Path, *, source: str = "spec") -> Scene:
     surf, timeline = _surface(spec, root)
     layers = _layers(spec.layers, root, surf, "layers", source)
     parts = _parts(spec, root, source)
+    if spec.surface.grid is not None:  # wells, horizons, faults, outlines drawn with the grid
+        try:
+            extra_parts, extra_layers = grid_extras(spec.surface.grid, root, surf)
+        except DecalmapsError as exc:
+            raise DecalmapsError(f"{source}: {exc}") from None
+        parts, layers = parts + extra_parts, layers + extra_layers
     lenses = _lenses(spec, root, surf, layers, source)
     r, c = spec.render, spec.camera
     extent = union_extent([surf] + [p.surface for p in parts]) if parts else surf

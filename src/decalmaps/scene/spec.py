@@ -78,6 +78,29 @@ class GridSpec(_Strict):
     box: Optional[tuple[Vec3, Vec3]] = None
     cut: bool = False
     restart: bool = True
+    # filters and what is drawn with the grid (docs/reservoir.md, "Wells, horizons, filters")
+    where: Optional[str] = None  # "PORO > 0.2 and ..."
+    zones: Optional[list[Union[str, int]]] = None
+    regions: Optional[list[Union[str, int]]] = None
+    wells: list[Union[str, "WellSpec"]] = Field(default_factory=list)  # "FILE[:LOG[:NORM]]"
+    horizons: list[str] = Field(default_factory=list)
+    faults: list[str] = Field(default_factory=list)
+    outlines: list[str] = Field(default_factory=list)
+
+
+class WellSpec(_Strict):
+    """A well drawn with the grid: its file (RMS ASCII), the log its tube is coloured by."""
+
+    file: str
+    log: Optional[str] = None
+    norm: Literal["linear", "log"] = "linear"
+    cmap: Optional[str] = None
+    clim: Optional[Pair] = None
+    radius: Optional[float] = Field(None, gt=0)
+    top: Optional[float] = None  # TVD where the tube starts (default: the well's first sample)
+
+
+GridSpec.model_rebuild()
 
 
 class SurfaceSpec(_Strict):
@@ -290,6 +313,8 @@ _TAGS = (
     "tuple[tuple[float, float, float], tuple[float, float, float]]",
     "int",
     "list[str]",
+    "WellSpec",
+    "list[union[str,int]]",
 )
 
 

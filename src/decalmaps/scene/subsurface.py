@@ -147,10 +147,13 @@ def well_label_layer(wells, on: Surface, *, z_scale: float = 1.0, size: float, o
     return LabelLayer([w.name for w in ws], at=np.array(at), size=size, **kw)
 
 
-def horizon_part(horizon, *, z_scale: float = 1.0, cmap="viridis_r", clim=None, color=None, opacity: float = 1.0):
+def horizon_part(
+    horizon, *, z_scale: float = 1.0, cmap="viridis_r", clim=None, color=None, opacity: float = 1.0, inside=None
+):
     """A horizon (Irap / ZMAP file or xtgeo RegularSurface) as a part coloured by depth
-    (``cmap``; reversed by default, so shallow is bright), or plain ``color``."""
-    surf = horizon_surface(horizon, z_scale=z_scale)
+    (``cmap``; reversed by default, so shallow is bright), or plain ``color``; ``inside``: only
+    within this (n, 2) x, y polygon."""
+    surf = horizon_surface(horizon, z_scale=z_scale, inside=inside)
     if color is not None:
         return Part(surf, surface_color=color)
     return Part(surf, layers=[ColormapLayer("depth", cmap=cmap, clim=clim, opacity=opacity)])
@@ -178,3 +181,74 @@ def polygon_parts(path, *, z_scale: float = 1.0, radius: float = 10.0, color="bl
     if not parts:
         raise DecalmapsError(f"{path}: no polyline with two or more defined points")
     return parts
+
+
+def grid_code_names(grid, path) -> dict:
+    """The code names the zone and region filters look names up in: the grid's own
+    (``grid.code_names``) where its reader kept them, else a ROFF file's read with xtgeo."""
+    from pathlib import Path
+
+    from ..core.surface_io import read_code_names
+
+    own = getattr(grid, "code_names", None)
+    if own:
+        return own
+    with open(Path(path), "rb") as fh:
+        roff = fh.read(8) in (b"roff-bin", b"roff-asc")
+    return read_code_names(path) if roff else {}
+
+
+def _well_spec(item):
+    """A spec's well: ``"FILE[:LOG[:NORM]]"`` or a table -> a dict of :func:`well_parts` keywords
+    and the file."""
+    if isinstance(item, str):
+        file, _, rest = item.partition(":")
+        log, _, norm = rest.partition(":")
+        return {"file": file, "log": log or None, "norm": norm or "linear"}
+    return item.model_dump()
+
+
+def grid_extras(g, root, skin: Surface, *, field: str = "surface.grid") -> tuple[list, list]:
+    """The parts and label layers a spec's grid table asks for (``wells``, ``horizons``,
+    ``faults``, ``outlines``), in the skin's world coordinates; relative paths from ``root``.
+    Wells are named on the skin at their tops; tubes and outlines are sized from the skin."""
+    from pathlib import Path
+
+    def path_of(name):
+        p = Path(name)
+        return p if p.is_absolute() else Path(root) / p
+
+    size = float(np.ptp(skin.vertices[:, :2], axis=0).max())
+    parts, layers, wells = [], [], []
+    for i, item in enumerate(g.wells):
+        kw = _well_spec(item)
+        if kw["norm"] not in NORMS:
+            raise DecalmapsError(f"{field}.wells.{i}: norm must be one of {', '.join(NORMS)}, got {kw['norm']!r}")
+        try:
+            w = read_well(path_of(kw.pop("file")))
+            kw["radius"] = kw.get("radius") or 0.004 * size
+            if kw.get("top") is None:  # from a little above the grid's top
+                kw["top"] = -float(skin.vertices[:, 2].max()) / g.z_scale - 0.02 * size / g.z_scale
+            parts += well_parts(w, z_scale=g.z_scale, **kw)
+        except DecalmapsError as exc:
+            raise DecalmapsError(f"{field}.wells.{i}: {exc}") from None
+        wells.append(w)
+    for i, name in enumerate(g.horizons):
+        try:
+            parts.append(horizon_part(path_of(name), z_scale=g.z_scale, opacity=1.0))
+        except DecalmapsError as exc:
+            raise DecalmapsError(f"{field}.horizons.{i}: {exc}") from None
+    for i, name in enumerate(g.faults):
+        try:
+            parts.append(fault_part(path_of(name), z_scale=g.z_scale))
+        except DecalmapsError as exc:
+            raise DecalmapsError(f"{field}.faults.{i}: {exc}") from None
+    horizon = path_of(g.horizons[0]) if g.horizons else None
+    for i, name in enumerate(g.outlines):
+        try:
+            parts += polygon_parts(path_of(name), z_scale=g.z_scale, radius=0.0015 * size, horizon=horizon)
+        except DecalmapsError as exc:
+            raise DecalmapsError(f"{field}.outlines.{i}: {exc}") from None
+    if wells:
+        layers.append(well_label_layer(wells, skin, z_scale=g.z_scale, size=0.025 * size, offset=(0.02 * size, 0.0)))
+    return parts, layers
