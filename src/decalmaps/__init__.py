@@ -18,6 +18,7 @@ from .core import colors, shapes
 from .core.errors import DecalmapsError, NoGPUError
 from .core.io import as_surface, read_mesh
 from .core.surface import Attribute, Surface
+from .core.well_io import WellLog, log_at, read_well, well_cells
 from .decals import glyphs, param, placement
 from .decals.decalmap import DecalMap
 from .decals.decalset import DecalSet, Samples
@@ -28,6 +29,7 @@ from .scene.lens import Lens
 from .scene.scene import FRONTENDS as _FRONTENDS
 from .scene.scene import Lighting, Part, Scene
 from .scene.spec import SceneSpec, build_scene, load_spec
+from .scene.subsurface import fault_part, horizon_part, polygon_parts, well_label_layer, well_parts
 from .scene.timeline import Timeline
 
 _frontends.install(_FRONTENDS)
@@ -73,6 +75,9 @@ __all__ = [
     "shapes",
     "view",
 ]
+# reservoir objects drawn with a grid (docs/reservoir.md)
+__all__ += ["WellLog", "log_at", "read_well", "well_cells", "well_parts", "well_label_layer"]
+__all__ += ["horizon_part", "fault_part", "polygon_parts"]
 
 
 def __getattr__(name):
