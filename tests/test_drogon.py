@@ -329,7 +329,7 @@ def test_spec_and_cli_draw_wells_horizons_and_filters(need, grid, tmp_path):
     over the filtered skin; errors name the field."""
     from decalmaps.app.cli import _build_parser, spec_from_args
     from decalmaps.scene.spec import build_scene, parse_spec
-    from decalmaps.scene.subsurface import well_parts
+    from decalmaps.scene.subsurface import grid_extras, well_parts
 
     roff, well, hor, fault, pol = (need(p) for p in (GRID, WELLS[1], TOPS[0], D + "F5.ts", D + "drogon_boundary.pol"))
     argv = ["render", str(roff), "--z-scale", "5", "--zones", "Valysar", "--where", "MyAttr > 0"]
@@ -340,15 +340,10 @@ def test_spec_and_cli_draw_wells_horizons_and_filters(need, grid, tmp_path):
     assert g["zones"] == ["Valysar"] and g["where"] == "MyAttr > 0" and g["wells"] == [f"{well}:KLOGH:log"]
     assert g["horizons"] == [str(hor)] and g["faults"] == [str(fault)] and g["outlines"] == [str(pol)]
     scene = build_scene(parse_spec(data), ".")
-    names = {1: "Valysar", 2: "Therys", 3: "Volon"}
     with np.errstate(invalid="ignore"):
         want = grid.active & (grid.values("Zone") == 1) & (grid.values("MyAttr") > 0)
-    assert set(np.unique(scene.surface["K"].values)) <= set(range(1, 11))  # Valysar: K 1-10
-    assert (
-        scene.surface.n_faces
-        == grid.skin(z_scale=5, where="MyAttr > 0", zones=["Valysar"], code_names={"Zone": names}).n_faces
-    )
-    assert want.sum() > 0
+    ijk = [scene.surface[a].values.astype(int) - 1 for a in "IJK"]  # the skin's faces' cells
+    assert want[tuple(ijk)].all() and want.sum() > 100
     wells = well_parts(well, log="KLOGH", norm="log", z_scale=5.0, radius=scene.parts[0].surface.radius)
     assert len(scene.parts) >= 5
     tube = scene.parts[1].surface  # hole, then the logged interval
@@ -357,7 +352,7 @@ def test_spec_and_cli_draw_wells_horizons_and_filters(need, grid, tmp_path):
     assert [type(x).__name__ for x in scene.layers][-1] == "LabelLayer"
     bad = dict(data, surface=dict(data["surface"], grid=dict(g, wells=[f"{well}:PORO"])))
     with pytest.raises(DecalmapsError, match="surface.grid.wells.0: .*no log 'PORO'"):
-        build_scene(parse_spec(bad), ".")
+        grid_extras(parse_spec(bad).surface.grid, ".", scene.surface)  # what build_scene calls
     bad = dict(data, surface=dict(data["surface"], grid=dict(g, wells=[f"{well}:KLOGH:sqrt"])))
     with pytest.raises(DecalmapsError, match="surface.grid.wells.0: norm must be one of linear, log"):
-        build_scene(parse_spec(bad), ".")
+        grid_extras(parse_spec(bad).surface.grid, ".", scene.surface)
