@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..core.grid_io import read_grid
-from ..core.well_io import locate_cells, read_well
+from ..core.well_io import read_well, well_cells
 from ..scene.camera import Camera
 from ..scene.layers import ColormapLayer
 from ..scene.scene import Lighting, Scene
@@ -74,9 +74,11 @@ def drogon_scene(
     )
     # names on the top of the grid, or for wells standing in the cut on its floor (the horizon)
     files = {w: _file(f"{w}.rmswell") for w in DROGON_WELLS}
-    heads = {w: locate_cells(grid, [[*read_well(f).points()[-1, :2], top + 1.0]])[0] for w, f in files.items()}
-    cut = ~grid.select(cut=True, **CUT) & grid.active
-    in_cut = {w: h >= 0 and cut.ravel(order="F")[h] for w, h in heads.items()}
+    (ci0, ci1), (cj0, cj1) = CUT["i_range"], CUT["j_range"]
+    in_cut = {}
+    for w, f in files.items():
+        first = well_cells(grid, read_well(f))  # the column the well enters the grid in
+        in_cut[w] = bool(len(first["I"])) and ci0 <= first["I"][0] <= ci1 and cj0 <= first["J"][0] <= cj1
     label_kw = dict(z_scale=z_scale, size=label_size, offset=(-120.0, 160.0), zoom=None, color="black")
     on_top = [f for w, f in files.items() if not in_cut[w]]
     on_floor = [f for w, f in files.items() if in_cut[w]]
