@@ -356,3 +356,44 @@ def test_spec_and_cli_draw_wells_horizons_and_filters(need, grid, tmp_path):
     bad = dict(data, surface=dict(data["surface"], grid=dict(g, wells=[f"{well}:KLOGH:sqrt"])))
     with pytest.raises(DecalmapsError, match="surface.grid.wells.0: norm must be one of linear, log"):
         grid_extras(parse_spec(bad).surface.grid, ".", scene.surface)
+
+
+def test_locate_cells_is_xtgeos_point_location(need, grid, xgrid, seed):
+    """Random points in random active cells (a random mix of the cell's corners) are located in
+    the cell xtgeo's own point location names."""
+    import warnings
+
+    from decalmaps.core.well_io import locate_cells
+
+    rng = np.random.default_rng(seed)
+    active = np.flatnonzero(grid.active.ravel(order="F"))
+    cells = rng.choice(active, 150, replace=False)
+    i, j, k = grid.cell_ijk(cells)
+    w = rng.dirichlet(np.full(8, 2.0), 150)
+    pts = np.einsum("nc,ncj->nj", w, grid.corners[i, j, k])
+    got = locate_cells(grid, pts)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        ref = np.array(xgrid.get_ijk_from_points(xtgeo.Points(pts), dataframe=False, includepoints=False)) - 1
+    agree = got == grid.cell_index(ref[:, 0], ref[:, 1], ref[:, 2])
+    # points of pinched or strongly skewed cells may sit on a face both readers split differently
+    assert agree.mean() > 0.97, f"{int((~agree).sum())} of 150 located elsewhere (seed {seed})"
+    assert np.all(locate_cells(grid, [[0.0, 0.0, 1700.0], [pts[0, 0], pts[0, 1], 99999.0]]) == -1)
+
+
+def test_horizon_inside_a_polygon_or_a_function(need):
+    from decalmaps.core.surface_io import from_world, horizon_surface
+
+    path = need(TOPS[1])
+    whole = horizon_surface(path)
+    xy = whole.vertices[:, :2]
+    mid = np.median(xy, axis=0)
+    east = horizon_surface(path, inside=lambda nodes: nodes[:, 0] > mid[0])
+    assert 0.3 * whole.n_vertices < east.n_vertices < 0.7 * whole.n_vertices
+    assert np.all(east.vertices[:, 0] > mid[0])
+    square = mid + np.array([[-1000, -1000], [1000, -1000], [1000, 1000], [-1000, 1000]])
+    box = horizon_surface(path, inside=square, z_scale=3.0)
+    d = from_world(box.vertices, z_scale=3.0)
+    assert np.all(np.abs(d[:, :2] - mid) <= 1000) and box.n_faces > 1000
+    with pytest.raises(DecalmapsError, match="inside: expected"):
+        horizon_surface(path, inside=[[0, 0], [1, 1]])
