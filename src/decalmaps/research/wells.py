@@ -23,6 +23,7 @@ import numpy as np
 
 from ..core.errors import DecalmapsError
 from ..core.grid_io import _need, _parse, _text
+from ..core.surface_io import to_world
 
 __all__ = ["Well", "read_wells", "well_path"]
 
@@ -101,14 +102,14 @@ def read_wells(path, *, step: int = -1, zones: bool = False) -> list[Well]:
 
 def well_path(grid, well: Well, *, z_scale: float, above: float) -> np.ndarray:
     """(n, 3) points in a skin's coordinates (z up, depth times ``z_scale``, as
-    :meth:`~decalmaps.core.grid.ReservoirGrid.skin`): from ``above`` over the top of the well's
+    :meth:`~decalmaps.core.grid.ReservoirGrid.skin`; the one transform,
+    :func:`~decalmaps.core.surface_io.to_world`): from ``above`` over the top of the well's
     first active connection cell straight down to that cell's centre, then through the centres
     of its other active connection cells, in order."""
     cells = [tuple(c) for c in well.cells if np.all(c >= 0) and np.all(c < grid.dims) and grid.active[tuple(c)]]
     if not cells:
         raise DecalmapsError(f"well {well.name}: no connection in an active cell of {grid.source}")
-    scale = np.array([1.0, 1.0, -float(z_scale)])
-    corners = grid.corners[tuple(np.array(cells).T)] * scale  # (n, 8, 3)
+    corners = to_world(grid.corners[tuple(np.array(cells).T)], z_scale=z_scale).reshape(-1, 8, 3)
     centres = corners.mean(axis=1)
     top = corners[0, :4].mean(axis=0)  # corners 0-3: the cell's top face
     start = [top[0], top[1], top[2] + float(above)]
