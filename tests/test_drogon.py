@@ -307,20 +307,21 @@ def test_filtered_skin_is_closed_and_holds_the_selected_cells(need, grid, select
     rng = np.random.default_rng(seed)
     walls = skin.triangles[skin.fault]
     assert len(walls) > 50
-    pick = walls[rng.integers(len(walls), size=80)]
-    targets = np.einsum("nk,nkj->nj", rng.dirichlet((1, 1, 1), 80), pick)
+    pick = walls[rng.integers(len(walls), size=160)]
+    targets = np.einsum("nk,nkj->nj", rng.dirichlet((1, 1, 1), 160), pick)
     size = np.ptp(skin.triangles.reshape(-1, 3), axis=0).max()
     odd = odd_without = 0
-    for chunk in np.array_split(np.arange(80), 4):
+    for chunk in np.array_split(np.arange(160), 16):
         d = rng.normal(size=3)
         d /= np.linalg.norm(d)
         start = targets[chunk] - 2 * size * d
         odd += int((ray_crossings(start, d, skin.triangles) % 2).sum())
         odd_without += int((ray_crossings(start, d, skin.triangles[~skin.fault]) % 2).sum())
-    # a line may graze an edge shared by coincident faces (pinched cells); a crack would be
-    # crossed oddly by many lines through it
-    assert odd <= 3, f"{odd} of 80 lines cross the filtered skin an odd number of times (seed {seed})"
-    assert odd_without > 20
+    # about 1 % of these lines cross Drogon's skin oddly, in two nearby directions alike: small
+    # real defects where pillars are not parallel (docs/reservoir.md); a crack along the walls
+    # would be crossed oddly by most lines through it, as without the walls
+    assert odd <= 8, f"{odd} of 160 lines cross the filtered skin an odd number of times (seed {seed})"
+    assert odd_without > 40
 
 
 def test_spec_and_cli_draw_wells_horizons_and_filters(need, grid, tmp_path):
@@ -397,3 +398,39 @@ def test_horizon_inside_a_polygon_or_a_function(need):
     assert np.all(np.abs(d[:, :2] - mid) <= 1000) and box.n_faces > 1000
     with pytest.raises(DecalmapsError, match="inside: expected"):
         horizon_surface(path, inside=[[0, 0], [1, 1]])
+
+
+def test_rendered_tube_shows_the_log_at_each_pixels_depth(ctx, need):
+    """On the GPU: every pixel of the rendered tube of 55_33-A-1 (coloured by KLOGH, log scale,
+    unlit) has the colour of the log at the measured depth of the G-buffer's point there."""
+    import decalmaps as dm
+    from decalmaps.core.colors import apply_lut
+    from decalmaps.core.surface_io import from_world
+    from decalmaps.core.well_io import read_well
+    from gpu_helpers import as_u8, poisoned_scene
+
+    z_scale = 5.0
+    w = read_well(need(WELLS[1]))
+    part = dm.well_parts(w, log="KLOGH", norm="log", z_scale=z_scale, radius=40.0, sides=16)[-1]
+    tube, layer = part.surface, part.layers[0]
+    lo, hi = tube.bounds
+    mid = 0.5 * (lo + hi)
+    cam = dm.Camera(position=mid + [0.0, -2600.0, 0.0], target=mid, up=(0, 0, 1), fov=30.0)
+    r = dm.Renderer(width=48, height=256, context=ctx, edge_aa=False)
+    img = r.render(poisoned_scene(tube, [layer], cam))
+    g = r.read_gbuffer()
+    hit = g["face"] >= 0
+    assert hit.sum() > 400
+    tvd = from_world(g["position"][hit], z_scale=z_scale)[:, 2]
+    md = np.interp(tvd, w.tvd, w.md)  # a vertical well: MD follows TVD
+    v = w.log("KLOGH")
+    s = np.clip(np.searchsorted(w.md, md) - 1, 0, len(w.md) - 2)
+    f = (md - w.md[s]) / (w.md[s + 1] - w.md[s])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = (1 - f) * np.log10(v[s]) + f * np.log10(v[s + 1])
+    desc = layer.describe(tube)
+    ok = np.isfinite(t)
+    want = as_u8(apply_lut(np.clip((t[ok] - desc.clim[0]) / (desc.clim[1] - desc.clim[0]), 0, 1), desc.lut))
+    got = img[hit][ok, :3].astype(int)
+    assert ok.sum() > 300
+    assert np.abs(got - want).max() <= 3
