@@ -13,6 +13,8 @@ def render(scene, *, width, height, camera=None, renderer=None, ssaa=1, edge_aa=
     from .render import Renderer
 
     r = renderer or Renderer(width=width, height=height, ssaa=ssaa, edge_aa=edge_aa)
+    if camera is None:  # the default camera was fitted for some aspect ratio: refit it for this one
+        camera = scene.camera.for_aspect(r.width / r.height)
     return r.render(scene, camera=camera)
 
 

@@ -16,6 +16,7 @@ import time
 from ..core.errors import DecalmapsError, NoGPUError
 from ..decals.param import ESTIMATORS
 from ..decals.placement import STRATEGIES
+from ..scene.camera import VIEWS
 
 try:  # the launcher's, when the command runs through it, so that one type is caught everywhere
     from decalmaps_launch import Terminated as _Terminated
@@ -82,7 +83,12 @@ def _scene_args(p, demo=False):
         help="a property file of the grid (INIT, UNRST, GRDECL, ROFF); an EGRID's INIT and restart are found by name",
     )
     g.add_argument("--step", type=int, default=None, help="report step of the per-step properties (0-based)")
-    g.add_argument("--z-scale", type=float, default=None, help="vertical exaggeration (default 1)")
+    g.add_argument(
+        "--z-scale",
+        type=float,
+        default=None,
+        help="vertical exaggeration (default: automatic for flat data, stated in the legend; 1 turns it off)",
+    )
     for axis in "ijk":
         g.add_argument(
             f"--{axis}-range",
@@ -116,7 +122,10 @@ def _scene_args(p, demo=False):
     g.add_argument("--grid", nargs=2, type=int, metavar=("ROWS", "COLS"), help="the images form a 2D decal map")
     g.add_argument("--image-clim", nargs=2, type=float, metavar=("LO", "HI"), help="value range of --image-by")
     g.add_argument(
-        "--centers", default="uniform", help=f"placement: {', '.join(STRATEGIES)}, or points from FILE.npy / FILE.csv"
+        "--centers",
+        default=None,
+        help=f"placement: {', '.join(STRATEGIES)} (default auto: Poisson up to 100,000 decals, uniform above), "
+        "or points from FILE.npy / FILE.csv",
     )
     g.add_argument("--n-decals", type=int, default=None, help="number of decals (default 1000)")
     g.add_argument("--spacing", default=None, metavar="R|LO,HI", help="poisson: disc radius; importance: radius range")
@@ -199,8 +208,25 @@ def _scene_args(p, demo=False):
         "decals; default none: the bare surface); repeatable",
     )
     g = p.add_argument_group("camera and look")
-    g.add_argument("--azimuth", type=float, default=30.0, help="camera azimuth in degrees about the up axis")
-    g.add_argument("--elevation", type=float, default=20.0, help="camera elevation in degrees")
+    g.add_argument(
+        "--view",
+        choices=list(VIEWS),
+        default=None,
+        help="named view (default iso: front, 30 degrees to the right, 20 above; y-up models face +z, "
+        "z-up data are seen from the south)",
+    )
+    g.add_argument(
+        "--azimuth",
+        type=float,
+        default=None,
+        help="degrees to the right of --view; without --view, absolute about the up axis from +x (front: -90)",
+    )
+    g.add_argument(
+        "--elevation", type=float, default=None, help="degrees above --view; without --view, above the horizon"
+    )
+    g.add_argument(
+        "--margin", type=float, default=None, help="fraction of each side left around the surface (default 0.05)"
+    )
     g.add_argument("--fov", type=float, default=30.0, help="vertical field of view in degrees")
     g.add_argument("--zoom", type=float, default=1.0, help="zoom factor from the fitted view (> 1 is closer)")
     g.add_argument("--position", default=None, help="camera position x,y,z (default: fitted)")
@@ -239,10 +265,11 @@ def spec_from_args(args) -> dict:
     surface = {"file": args.mesh, "point_data": point_data, "cell_data": _sources(args.cell_data, "--cell-data")}
     if args.up:
         surface["up"] = _vec(args.up, "--up")
+    if args.z_scale is not None:
+        surface["z_scale"] = args.z_scale
     grid = {
         "properties": args.property or None,
         "step": args.step,
-        "z_scale": args.z_scale,
         "i_range": args.i_range,
         "j_range": args.j_range,
         "k_range": args.k_range,
@@ -311,6 +338,9 @@ def spec_from_args(args) -> dict:
         layers.append(d)
     lenses = [_lens(text, layers) for text in getattr(args, "lens", [])]
     camera = {"azimuth": args.azimuth, "elevation": args.elevation, "fov": args.fov, "zoom": args.zoom}
+    for key in ("view", "margin"):
+        if getattr(args, key) is not None:
+            camera[key] = getattr(args, key)
     if args.position:
         camera["position"] = _vec(args.position, "--position")
     if args.target:

@@ -66,5 +66,5 @@ def demo_scene() -> Scene:
             estimator="isophotic",
         ),
     ]
-    cam = Camera.fit(surf, azimuth=35, elevation=25, fov=30, aspect=1.25, margin=1.02)
+    cam = Camera.fit(surf, azimuth=35, elevation=25, fov=30, aspect=1.25, sphere=1.02)
     return Scene(surf, layers=layers, camera=cam, background="white")

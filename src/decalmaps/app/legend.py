@@ -17,7 +17,7 @@ import numpy as np
 from ..scene.layers import ColormapLayer, DecalLayer, PointLayer
 from ..scene.layers.mapping import single_colour, value_range
 
-__all__ = ["legend_entries", "legend_panels", "legend_bins", "legend_image", "with_legend"]
+__all__ = ["legend_entries", "legend_notes", "legend_panels", "legend_bins", "legend_image", "with_legend"]
 
 
 def legend_bins(layer, surface):
@@ -61,6 +61,12 @@ def legend_entries(scene, *, visible_only: bool = True) -> list[tuple[str, objec
                 ("points", layer, layer.color if isinstance(layer.color, str) and layer.color in surf else None)
             )
     return entries
+
+
+def legend_notes(scene) -> list[str]:
+    """Lines a legend states about the view itself: the vertical exaggeration (``Scene.z_scale``)."""
+    z = float(getattr(scene, "z_scale", 1.0))
+    return [f"vertical exaggeration x{z:g}"] if z != 1 else []
 
 
 def legend_panels(scene, *, visible_only: bool = True) -> list[tuple[str, object]]:
@@ -253,6 +259,8 @@ def legend_image(scene, *, height: int = 1024, width: int = 320, dpi: int = 100)
             ax.text(0.12, 0.5, f"points ({len(desc.sizes)})", va="center", fontsize=9)
             ax.set_xlim(0, 1)
             ax.set_ylim(0, 1)
+    for j, note in enumerate(legend_notes(scene)):
+        fig.text(0.05, 0.01 + 0.025 * j, note, fontsize=9, va="bottom")
     fig.canvas.draw()
     rgba = np.asarray(fig.canvas.buffer_rgba()).copy()
     plt.close(fig)

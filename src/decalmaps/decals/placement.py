@@ -393,12 +393,15 @@ def geographic(
 _by_importance = importance  # place() takes a keyword of the same name
 
 #: the strategies :func:`place` knows by name
-STRATEGIES = ("uniform", "poisson", "importance", "faces")
+STRATEGIES = ("auto", "uniform", "poisson", "importance", "faces")
+#: ``auto`` places blue noise (Poisson by count) up to this many decals, uniform above it, where
+#: sample elimination would take tens of seconds (2-core CI: 10^5 in about 1.5 s)
+POISSON_AUTO_MAX = 100_000
 
 
 def place(
     surface: Surface,
-    centers="uniform",
+    centers="auto",
     *,
     count: int | None = None,
     spacing=None,
@@ -413,7 +416,8 @@ def place(
     ----------
     centers : str, (n, 3) array_like, {"lat": ..., "lon": ...} or Samples
         A strategy of :data:`STRATEGIES`, points to snap to the surface, geographic positions,
-        or samples used as they are.
+        or samples used as they are. ``auto`` (the default): ``poisson`` by count up to
+        :data:`POISSON_AUTO_MAX` decals (or by radius, with ``spacing``), ``uniform`` above.
     count : int, optional
         Number of decals (``uniform``, ``poisson`` by count, ``importance``); 1000 when not given.
     spacing : float or (r_lo, r_hi), optional
@@ -435,6 +439,8 @@ def place(
         return geographic(surface, centers["lat"], centers["lon"], max_distance=max_distance)[0]
     if isinstance(centers, str):
         n = 1000 if count is None else count
+        if centers == "auto":
+            centers = "poisson" if spacing is not None or n <= POISSON_AUTO_MAX else "uniform"
         if centers == "uniform":
             return uniform(surface, n, seed=seed)
         if centers == "poisson":
@@ -457,7 +463,31 @@ def place(
 AUTO_COVERAGE = 1.0
 
 
-def auto_radius(area: float, count: int, *, coverage: float = AUTO_COVERAGE, max_radius: float | None = None) -> float:
+#: the automatic radius keeps decals at least this many pixels across ...
+AUTO_MIN_PIXELS = 12
+#: ... in a frame whose limiting side has this many pixels (the default 1280 x 1024 image's
+#: height), the surface fitted with the default margin (its box's largest side over 90% of it)
+AUTO_FRAME_PIXELS = 1024
+
+
+def readable_radius(surface: Surface, *, pixels: float = AUTO_MIN_PIXELS, frame: float = AUTO_FRAME_PIXELS) -> float:
+    """The radius of a decal ``pixels`` across when the surface fills ``0.9 frame`` pixels.
+
+    The floor of the automatic radius: the largest side of the surface's box is what the fitted
+    default view spreads over the frame's limiting side (within the margins), so a decal of this
+    radius spans about ``pixels`` pixels there, whatever the count."""
+    lo, hi = surface.bounds
+    return 0.5 * pixels * float(np.max(hi - lo)) / (0.9 * frame)
+
+
+def auto_radius(
+    area: float,
+    count: int,
+    *,
+    coverage: float = AUTO_COVERAGE,
+    max_radius: float | None = None,
+    min_radius: float | None = None,
+) -> float:
     """The default decal radius for ``count`` decals on a surface of ``area``.
 
     ``R = sqrt(coverage * area / (pi * count))``: the radius at which the decals' discs add up to
@@ -465,7 +495,8 @@ def auto_radius(area: float, count: int, *, coverage: float = AUTO_COVERAGE, max
     whatever the mesh's units (the paper's future work 3). With uniform placement and the
     default coverage of 1, about 63% of the surface lies under at least one decal. ``max_radius``
     caps it (layers pass a quarter of the surface's bounding radius, so a handful of decals stay
-    decals rather than covering the whole surface).
+    decals rather than covering the whole surface); ``min_radius`` is a floor (layers pass
+    :func:`readable_radius`, so that many decals stay readable: they overlap more instead).
 
     Examples
     --------
@@ -477,4 +508,6 @@ def auto_radius(area: float, count: int, *, coverage: float = AUTO_COVERAGE, max
     if count < 1:
         raise DecalmapsError(f"auto_radius: need at least one decal, got {count}")
     r = float(np.sqrt(coverage * area / (np.pi * count)))
+    if min_radius is not None:
+        r = max(r, float(min_radius))
     return r if max_radius is None else min(r, float(max_radius))

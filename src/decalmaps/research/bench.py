@@ -99,7 +99,7 @@ def table1(
     for n, case_radius, w, h in [(n, radius, width, height) for n in counts] + list(extra):
         radius = case_radius
         renderer.resize(w, h)
-        cam = Camera.fit(surf, azimuth=90, elevation=10, up=(0, 1, 0), aspect=w / h, margin=1.02)
+        cam = Camera.fit(surf, azimuth=90, elevation=10, up=(0, 1, 0), aspect=w / h, sphere=1.02)
         log(f"table1: N = {n}, R = {radius}, {w}x{h}: placement ...")
         t0 = time.perf_counter()
         samples = placement.uniform(surf, n, seed=seed)

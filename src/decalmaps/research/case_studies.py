@@ -249,7 +249,7 @@ def reservoir_scene(*, step: int = 10, close: bool = True, wells: bool = False) 
     # from the side where the upthrown block hides the fault's gap: where the throw exceeds
     # the reservoir's thickness the two blocks do not touch, and from the other side one
     # looks through that (real) gap as if through a crack (docs/reservoir.md)
-    camera = Camera.fit(field, azimuth=105, elevation=50, fov=30, margin=0.62)
+    camera = Camera.fit(field, azimuth=105, elevation=50, fov=30, sphere=0.62)
     if close:
         oily = field.triangle_values("oil_speed") > 0.5
         crest = field.vertices[field.faces[oily]].mean(axis=(0, 1))
@@ -314,7 +314,7 @@ def bunny_flow_scene() -> Scene:
                 seed=2,
             ),
         ],
-        camera=Camera.fit(surf, azimuth=80, elevation=15, up=(0, 1, 0), fov=28, margin=1.0),
+        camera=Camera.fit(surf, azimuth=80, elevation=15, up=(0, 1, 0), fov=28, sphere=1.0),
     )
 
 
@@ -340,5 +340,5 @@ def aneurysm_scene(method: str = "direct", *, with_base: bool = True) -> Scene:
         else DecalLayer(aneurysm_map(), estimator="isophotic", **kw)
     )
     base = ColormapLayer("pressure", cmap="Greys", clim=(-3, 3))
-    cam = Camera.fit(surf, azimuth=200, elevation=10, up=(0, 0, 1), fov=30, aspect=0.8, margin=0.95)
+    cam = Camera.fit(surf, azimuth=200, elevation=10, up=(0, 0, 1), fov=30, aspect=0.8, sphere=0.95)
     return Scene(surf, layers=[base, glyph_layer] if with_base else [glyph_layer], camera=cam, background="white")

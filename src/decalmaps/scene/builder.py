@@ -17,7 +17,7 @@ from ..core.grid_io import is_grid_file, read_grid
 from ..core.io import read_mesh
 from ..decals.decalmap import DecalMap
 from ..decals.placement import STRATEGIES
-from .camera import Camera
+from .camera import Camera, auto_z_scale
 from .interaction import ZoomLaw
 from .layers import ColormapLayer, DecalLayer, Halo, ImageLayer, LabelLayer, PointLayer
 from .lens import Lens
@@ -96,16 +96,37 @@ def _is_number(text: str) -> bool:
     return True
 
 
-def _grid_surface(path: Path, g: GridSpec, root: Path):
-    """A reservoir grid's skin and its per-step properties ({name: (T, n)}, labels), if any."""
+def _grid_surface(path: Path, g: GridSpec, root: Path, z_scale: float | None):
+    """A reservoir grid's skin, its per-step properties ({name: (T, n)}, labels) if any, and its
+    vertical exaggeration (``z_scale``, or automatic from the shown cells' box)."""
     files = [Path(f) if Path(f).is_absolute() else root / f for f in g.properties]
     grid = read_grid(path, properties=files, restart=g.restart)
     kw = g.model_dump(include={"i_range", "j_range", "k_range", "box", "cut"})
     try:
-        skin = grid.skin(z_scale=g.z_scale, step=g.step, **kw)
+        if z_scale is None:
+            corners = grid.corners[grid.select(**kw)].reshape(-1, 3)
+            z_scale = auto_z_scale((corners.min(axis=0), corners.max(axis=0)), (0.0, 0.0, 1.0))
+        skin = grid.skin(z_scale=z_scale, step=g.step, **kw)
     except DecalmapsError as exc:
         raise DecalmapsError(f"surface.grid: {exc}") from None
-    return skin.surface, (skin.step_data(), grid.step_labels) if grid.n_steps else None
+    return skin.surface, (skin.step_data(), grid.step_labels) if grid.n_steps else None, z_scale
+
+
+def exaggerate(surface, z_scale: float, axis: int = 2):
+    """The surface with coordinate ``axis`` times ``z_scale`` (vertical exaggeration): the same
+    faces, attributes and up, normals transformed as normals are (by the inverse transpose)."""
+    if z_scale == 1:
+        return surface
+    k = np.ones(3)
+    k[axis] = z_scale
+    new = type(surface).__new__(type(surface))
+    new.__dict__.update(surface.__dict__)
+    new._vertices = surface.vertices * k
+    # (Ma) x (Mb) = det(M) M^-T (a x b): twice the areas stay the triangles' cross products
+    new._face_normals_raw = surface._face_normals_raw * (k.prod() / k)
+    n = surface.normals / k
+    new._normals = n / np.linalg.norm(n, axis=1, keepdims=True)
+    return new
 
 
 def read_strings(source, root: Path, *, field: str = "texts") -> list[str]:
@@ -129,17 +150,22 @@ def read_strings(source, root: Path, *, field: str = "texts") -> list[str]:
 
 
 def _surface(spec: SceneSpec, root: Path):
-    """The surface and, for a grid with per-step properties, its timeline."""
+    """The surface, for a grid with per-step properties its timeline, and the vertical
+    exaggeration it is drawn with."""
     return _surface_of(spec.surface, root, "surface")
 
 
-def _surface_of(s, root: Path, where: str):
-    steps = None
+def _surface_of(s, root: Path, where: str, z_scale: float | None = None):
+    """``z_scale``: the exaggeration to apply (a part follows its scene's); None: the spec's,
+    else automatic for flat z-up data."""
+    steps, applied = None, None
+    given = z_scale if z_scale is not None else s.z_scale
     if s.file is not None:
         f = Path(s.file)
         path = f if f.is_absolute() else root / f
         if s.grid is not None or is_grid_file(path):
-            surf, steps = _grid_surface(path, s.grid or GridSpec(), root)
+            g = s.grid or GridSpec()
+            surf, steps, applied = _grid_surface(path, g, root, g.z_scale if g.z_scale is not None else given)
         else:
             surf = read_mesh(path, progress=True)
     elif s.shape == "bumpy_sphere":
@@ -157,11 +183,14 @@ def _surface_of(s, root: Path, where: str):
             raise DecalmapsError(f"{where}: {exc}") from None
     if s.up is not None:
         surf = surf.with_up(s.up)
+    if applied is None:  # a mesh or shape: exaggerated along its up axis, coordinates read above
+        applied = given if given is not None else auto_z_scale(surf.bounds, surf.up)
+        surf = exaggerate(surf, applied, int(np.abs(surf.up).argmax()))
     if steps is None:
-        return surf, None
+        return surf, None, applied
     from .timeline import Timeline
 
-    return surf, Timeline(surf, cell_data=steps[0], labels=steps[1])
+    return surf, Timeline(surf, cell_data=steps[0], labels=steps[1]), applied
 
 
 def _zoom(z):
@@ -270,7 +299,8 @@ def _layers(specs, root: Path, surf, where: str, source: str) -> list:
     return layers
 
 
-def _parts(spec: SceneSpec, root: Path, source: str) -> list:
+def _parts(spec: SceneSpec, root: Path, source: str, z_scale: float = 1.0, axis: int = 2) -> list:
+    """The parts, drawn with the scene's vertical exaggeration (``z_scale`` along ``axis``)."""
     from ..core.shapes import tube
 
     parts = []
@@ -279,9 +309,9 @@ def _parts(spec: SceneSpec, root: Path, source: str) -> list:
         try:
             if P.tube is not None:
                 path = read_array(P.tube.path, root, field=f"{where}.tube.path")
-                surf = tube(path, radius=P.tube.radius, sides=P.tube.sides)
-            else:
-                surf = _surface_of(P.surface, root, f"{where}.surface")[0]  # a part's steps are not followed
+                surf = exaggerate(tube(path, radius=P.tube.radius, sides=P.tube.sides), z_scale, axis)
+            else:  # a part's steps are not followed
+                surf = _surface_of(P.surface, root, f"{where}.surface", z_scale)[0]
         except DecalmapsError as exc:
             raise DecalmapsError(f"{source}: {exc}") from None
         layers = _layers(P.layers, root, surf, f"{where}.layers", source)
@@ -311,15 +341,22 @@ def _lenses(spec: SceneSpec, root: Path, surf, layers: list, source: str) -> lis
 
 def build(spec: SceneSpec, root: Path, *, source: str = "spec") -> Scene:
     """The scene of ``spec``, arrays and files relative to ``root``."""
-    surf, timeline = _surface(spec, root)
+    surf, timeline, z_scale = _surface(spec, root)
     layers = _layers(spec.layers, root, surf, "layers", source)
-    parts = _parts(spec, root, source)
+    parts = _parts(spec, root, source, z_scale, int(np.abs(surf.up).argmax()))
     lenses = _lenses(spec, root, surf, layers, source)
     r, c = spec.render, spec.camera
     extent = union_extent([surf] + [p.surface for p in parts]) if parts else surf
     try:
         cam = Camera.fit(
-            extent, azimuth=c.azimuth, elevation=c.elevation, fov=c.fov, up=c.up, aspect=r.width / r.height
+            extent,
+            view=c.view,
+            azimuth=c.azimuth,
+            elevation=c.elevation,
+            fov=c.fov,
+            up=c.up,
+            aspect=r.width / r.height,
+            margin=c.margin,
         )
         if c.position is not None or c.target is not None:
             cam = Camera(
@@ -342,6 +379,7 @@ def build(spec: SceneSpec, root: Path, *, source: str = "spec") -> Scene:
         background=r.background,
         surface_color=r.surface_color,
         timeline=timeline,
+        z_scale=z_scale,
     )
     step = spec.surface.grid.step if spec.surface.grid is not None else None
     return scene.at_step(step) if timeline is not None and step else scene

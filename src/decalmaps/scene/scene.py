@@ -111,6 +111,8 @@ class Extent:
     center: np.ndarray
     radius: float
     up: np.ndarray
+    #: the vertices a camera fit frames (all the surfaces'), None to fit the sphere
+    vertices: np.ndarray | None = None
 
 
 def union_extent(surfaces) -> Extent:
@@ -120,7 +122,7 @@ def union_extent(surfaces) -> Extent:
     hi = np.max([s.bounds[1] for s in surfaces], axis=0)
     center = 0.5 * (lo + hi)
     radius = max(float(np.linalg.norm(s.vertices - center, axis=1).max()) for s in surfaces)
-    return Extent(center, radius, surfaces[0].up)
+    return Extent(center, radius, surfaces[0].up, np.concatenate([s.vertices for s in surfaces]))
 
 
 class Scene:
@@ -141,6 +143,10 @@ class Scene:
         camera frames them all.
     lenses : list of Lens, optional
         Screen-space circles inside which other layers are shown (:class:`~decalmaps.Lens`).
+    z_scale : float
+        The vertical exaggeration the surface was drawn with (its up coordinate is the data's
+        times ``z_scale``; the builder sets it for flat data, see docs/first-figure.md): legends
+        state it, picking divides it back. 1 when the surface is drawn true to scale.
 
     Examples
     --------
@@ -160,7 +166,11 @@ class Scene:
         timeline=None,
         parts=(),
         lenses=(),
+        z_scale: float = 1.0,
     ):
+        if not (np.isfinite(z_scale) and z_scale > 0):
+            raise DecalmapsError(f"z_scale must be a positive number, got {z_scale}")
+        self.z_scale = float(z_scale)
         self.timeline = timeline
         self.step = 0
         if timeline is not None:
@@ -224,14 +234,19 @@ class Scene:
         width: int = 1280,
         height: int = 1024,
         camera: Camera | None = None,
+        view: str | None = None,
         renderer=None,
         ssaa: int = 1,
         edge_aa: bool = True,
     ) -> np.ndarray:
         """Render offscreen; returns an (height, width, 4) uint8 RGBA array (``ssaa=2``: drawn at
         twice the size and averaged down, for smooth silhouettes; ``edge_aa=False``: exact colours at
-        silhouettes and creases). For repeated frames hold a
+        silhouettes and creases). ``view`` (``front``, ``iso``, ... :data:`~decalmaps.scene.camera.VIEWS`)
+        fits a camera from that side instead of the scene's. Without ``camera`` or ``view``, the
+        scene's default camera is fitted to this image's aspect ratio. For repeated frames hold a
         :class:`~decalmaps.Renderer` (this makes a GPU device per call when none is given)."""
+        if camera is None and view is not None:
+            camera = Camera.fit(self.extent, view=view, aspect=width / height)
         return _frontend("render")(
             self, width=width, height=height, camera=camera, renderer=renderer, ssaa=ssaa, edge_aa=edge_aa
         )

@@ -23,8 +23,9 @@ the Python API has a field here, with the same name::
     halo = true
 
     [camera]
-    azimuth = 30
-    elevation = 20
+    view = "iso"                       # front | back | left | right | top | bottom | iso
+    elevation = 10                     # with a view: degrees above it (azimuth: to its right)
+    margin = 0.05                      # of each side, around the projected surface
 
     [render]
     width = 1280
@@ -48,6 +49,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError
 from ..core.errors import DecalmapsError
 from ..decals.param import ESTIMATORS
 from ..decals.placement import STRATEGIES
+from .camera import VIEWS
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -71,7 +73,7 @@ class GridSpec(_Strict):
 
     properties: list[str] = Field(default_factory=list)
     step: Optional[int] = Field(None, ge=0)
-    z_scale: float = Field(1.0, gt=0)
+    z_scale: Optional[float] = Field(None, gt=0)  # None: surface.z_scale, else automatic
     i_range: Optional[tuple[int, int]] = None
     j_range: Optional[tuple[int, int]] = None
     k_range: Optional[tuple[int, int]] = None
@@ -87,6 +89,8 @@ class SurfaceSpec(_Strict):
     point_data: dict[str, ArraySource] = Field(default_factory=dict)
     cell_data: dict[str, ArraySource] = Field(default_factory=dict)
     up: Optional[Vec3] = None
+    # vertical exaggeration along up; None: automatic for flat z-up data (docs/first-figure.md)
+    z_scale: Optional[float] = Field(None, gt=0)
 
 
 class ColormapSpec(_Strict):
@@ -125,7 +129,7 @@ class DecalSpec(_Strict):
     grid: Optional[tuple[int, int]] = None
     image_by: Optional[Union[str, tuple[str, str]]] = None
     clim: Optional[Union[Pair, tuple[Pair, Pair]]] = None
-    centers: Union[Literal[STRATEGIES], list[Vec3], LatLonSpec, str] = "uniform"
+    centers: Union[Literal[STRATEGIES], list[Vec3], LatLonSpec, str] = "auto"
     n_decals: Optional[int] = Field(None, ge=1)
     spacing: Optional[Union[float, Pair]] = None
     importance: Optional[str] = None
@@ -212,8 +216,11 @@ class TubeSpec(_Strict):
 
 
 class CameraSpec(_Strict):
-    azimuth: float = 30.0
-    elevation: float = Field(20.0, ge=-89, le=89)
+    # a named view (default iso); azimuth / elevation are offsets from it, or absolute without it
+    view: Optional[Literal[tuple(VIEWS)]] = None  # type: ignore[valid-type]
+    azimuth: Optional[float] = Field(None, ge=-720, le=720)
+    elevation: Optional[float] = Field(None, ge=-180, le=180)
+    margin: float = Field(0.05, ge=0, le=0.45)  # fraction of each side left around the silhouette
     fov: float = Field(30.0, ge=1, le=170)
     up: Optional[Vec3] = None
     zoom: float = Field(1.0, gt=0)

@@ -110,8 +110,9 @@ class DecalLayer(Layer):
     ----------
     decals : DecalMap, str or image
         The decal map, or a glyph name / image for a one-image map.
-    centers : {"uniform", "poisson", "importance", "faces"}, (n, 3) points, {"lat", "lon"}, Samples or DecalSet
+    centers : {"auto", "uniform", "poisson", "importance", "faces"}, (n, 3) points, {"lat", "lon"}, Samples or DecalSet
         Where the decals go (:func:`decalmaps.placement.place`); a DecalSet is used as given.
+        ``auto`` (default): blue noise (Poisson by count) up to 100,000 decals, uniform above.
     n_decals : int, optional
         How many (strategies that take a count); 1000 by default.
     spacing : float or (r_lo, r_hi), optional
@@ -120,7 +121,8 @@ class DecalLayer(Layer):
         Attribute driving ``importance`` placement.
     radius : float, optional
         Sphere radius in the surface's units. By default derived from the surface's area and the
-        decal count (:func:`decalmaps.placement.auto_radius`: an average point under one decal).
+        decal count (:func:`decalmaps.placement.auto_radius`: an average point under one decal),
+        never below a dozen pixels across at the fitted default view (many decals overlap more).
     scale, scale_range, factor
         Size by an attribute: radius x a factor in ``factor`` mapped linearly over ``scale_range``.
     opacity : float, (n,) array or str; opacity_range, opacity_factor
@@ -175,7 +177,7 @@ class DecalLayer(Layer):
         self,
         decals,
         *,
-        centers="uniform",
+        centers="auto",
         n_decals: int | None = None,
         spacing=None,
         importance: str | None = None,
@@ -462,7 +464,9 @@ class DecalLayer(Layer):
     def base_radius(self, surface, count: int):
         """``radius`` (a number, or one per decal), or the automatic radius for ``count`` decals."""
         if self.radius is None:
-            return placement.auto_radius(surface.area, count, max_radius=surface.radius / 4)
+            return placement.auto_radius(
+                surface.area, count, max_radius=surface.radius / 4, min_radius=placement.readable_radius(surface)
+            )
         if np.ndim(self.radius) and len(self.radius) != count:
             raise DecalmapsError(f"radius has {len(self.radius)} values for {count} decals")
         return self.radius
@@ -477,7 +481,7 @@ class DecalLayer(Layer):
         if isinstance(c, str):
             if c == "faces":
                 return surface.n_faces
-            if c == "uniform" or (c == "poisson" and self.spacing is None):
+            if c == "uniform" or (c in ("poisson", "auto") and self.spacing is None):
                 return 1000 if self.n_decals is None else self.n_decals
             return self.n_decals
         return int(np.shape(c)[0]) if np.ndim(c) else None
