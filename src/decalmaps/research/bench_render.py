@@ -57,7 +57,7 @@ def antialias_bench(*, out_dir="benchmarks/results", quick: bool = False, frames
         surf = read_mesh(data_path("meshes/stanford-bunny.obj"))
         cam = Camera.fit(surf, azimuth=90, elevation=10, up=(0, 1, 0), aspect=w / h, sphere=1.02)
         n = 20_000 if quick else 200_000
-        layer = DecalLayer("checkerboard", n_decals=n, radius=0.003, orient="random", seed=0)
+        layer = DecalLayer("checkerboard", centers="uniform", n_decals=n, radius=0.003, orient="random", seed=0)
         scenes[f"bunny, {n:,} decals"] = Scene(surf, layers=[layer], camera=cam)
     except Exception as exc:  # the bunny is optional: the demo needs no data
         log(f"antialias: bunny skipped ({exc})")

@@ -140,7 +140,7 @@ def earth_scene(
         surf,
         layers=layers,
         lenses=lenses,
-        camera=Camera.fit(surf, azimuth=75, elevation=12, fov=28),
+        camera=Camera.fit(surf, azimuth=75, elevation=12, fov=28, sphere=1.05),
         background="black",
         lighting=Lighting(ambient=0.35, diffuse=0.65, specular=0.06),
     )

@@ -196,7 +196,7 @@ def fig7(ctx):
     n = 600 if ctx.quick else 2500
     R = float(np.sqrt(2.5 * surf.area / (np.pi * n)))
     arrows = DecalMap([glyphs.arrow(color="#c51b7d", edge_color="#3b0a25")])
-    cam = Camera.fit(surf, azimuth=35, elevation=25, aspect=ctx.size[0] / ctx.size[1])
+    cam = Camera.fit(surf, azimuth=35, elevation=25, aspect=ctx.size[0] / ctx.size[1], sphere=1.05)
     kw = dict(orient="flow", deform=True, estimator="isophotic", seed=3)
     sparse = dict(centers="poisson", spacing=2.05 * 0.12, radius=0.12)
     panels = []
@@ -214,7 +214,7 @@ def fig7(ctx):
     panels.append(
         (
             "(e) decal overlapping",
-            ctx.render(Scene(surf, layers=[DecalLayer(arrows, n_decals=n, radius=R, **kw)], camera=cam)),
+            ctx.render(Scene(surf, layers=[DecalLayer(arrows, centers="uniform", n_decals=n, radius=R, **kw)], camera=cam)),
         )
     )
     return panels
