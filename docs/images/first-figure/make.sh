@@ -9,6 +9,7 @@ S="--width 960 --height 720"
 decalmaps render "$D/meshes/stanford-bunny.obj" $S --scalars y --cmap viridis -o $O/bunny.png
 decalmaps render "$D/meshes/stanford-bunny.obj" $S --scalars y --cmap viridis --decals arrow --n-decals 3000 --orient random -o $O/bunny-decals.png
 decalmaps render "$D/meshes/stanford-bunny.obj" $S --point-data height=y --decals disc --n-decals 200000 --tint height --tint-cmap viridis -o $O/bunny-200k.png
+decalmaps render "$D/meshes/stanford-bunny.obj" $S --scalars y --cmap viridis --decals arrow --n-decals 20000 --orient random -o $O/bunny-20k.png
 decalmaps render "$D/meshes/aneurysm-artery.vtp" $S --scalars z --cmap magma -o $O/aneurysm.png
 decalmaps render "$D/meshes/bumpy.off" $S --scalars y --decals rings --n-decals 400 -o $O/bumpy.png
 decalmaps render "$D/reservoir/drogon/simgrid_with_region_zone_attr.roff" $S --scalars MyAttr -o $O/drogon.png

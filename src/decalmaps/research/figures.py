@@ -214,7 +214,9 @@ def fig7(ctx):
     panels.append(
         (
             "(e) decal overlapping",
-            ctx.render(Scene(surf, layers=[DecalLayer(arrows, centers="uniform", n_decals=n, radius=R, **kw)], camera=cam)),
+            ctx.render(
+                Scene(surf, layers=[DecalLayer(arrows, centers="uniform", n_decals=n, radius=R, **kw)], camera=cam)
+            ),
         )
     )
     return panels

@@ -341,7 +341,9 @@ def _figure(renderer, surf, error_map, path):
     for lb in labels:
         s = surf.with_data(point_data={"error": error_map[lb]})
         layer = ColormapLayer("error", cmap="magma_r", clim=(0.0, top or 1.0), nan_color="lightgray")
-        img = r.render(Scene(s, layers=[layer], camera=Camera.fit(s, aspect=1.0, azimuth=30, elevation=20, sphere=1.05)))
+        img = r.render(
+            Scene(s, layers=[layer], camera=Camera.fit(s, aspect=1.0, azimuth=30, elevation=20, sphere=1.05))
+        )
         im = Image.fromarray(img[..., :3])
         ImageDraw.Draw(im).text((8, 8), f"{lb}  (|r - g| / R, 0 .. {top:.2g})", fill=(0, 0, 0))
         panels.append(np.asarray(im))
