@@ -46,7 +46,10 @@ def without_walls(skin):
 def check_closed(renderer, skin, views, *, min_pixels, zoom=1.0):
     broken = []
     for az, el in views:
-        cam = dm.Camera.fit(skin.surface, azimuth=az, elevation=el, aspect=renderer.width / renderer.height)
+        # the framing its pixel tolerances were set at (the bounding sphere, not the silhouette)
+        cam = dm.Camera.fit(
+            skin.surface, azimuth=az, elevation=el, aspect=renderer.width / renderer.height, sphere=1.05
+        )
         cam.zoom(zoom)
         enclosed, back, on = leaks(renderer, skin.surface, cam)
         assert on > min_pixels, (az, el)
