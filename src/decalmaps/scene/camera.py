@@ -176,20 +176,23 @@ class Camera:
         if fitted is None or abs(fitted[2] - aspect) < 1e-9:
             return self
         pos, tgt = self._fitted_at
-        if not (np.array_equal(pos, self.position) and np.array_equal(tgt, self.target)):
+        kw = fitted[1]
+        moved = not (np.array_equal(pos, self.position) and np.array_equal(tgt, self.target))
+        if moved or self.fov != kw["fov"] or not np.array_equal(self.up, kw["up"]):
             return self
-        surface, kw, _ = fitted
-        az, el = kw["az"], kw["el"]
-        return Camera.fit(
-            surface,
-            azimuth=az,
-            elevation=el,
-            fov=kw["fov"],
-            up=kw["up"],
-            aspect=aspect,
-            margin=kw["margin"],
-            sphere=kw["sphere"],
-        )
+        cache = self.__dict__.setdefault("_refits", {})
+        if aspect not in cache:
+            cache[aspect] = Camera.fit(
+                fitted[0],
+                azimuth=kw["az"],
+                elevation=kw["el"],
+                fov=kw["fov"],
+                up=kw["up"],
+                aspect=aspect,
+                margin=kw["margin"],
+                sphere=kw["sphere"],
+            )
+        return cache[aspect]
 
     def _frame(self, pts: np.ndarray, aspect: float, margin: float) -> None:
         """Move the camera (direction kept) so the projected box of ``pts`` is centred and spans
@@ -213,6 +216,8 @@ class Camera:
             X, Y = (xs - cx) / (z * tx), (ys - cy) / (z * ty)
             hx, hy = 0.5 * np.ptp(X), 0.5 * np.ptp(Y)
             h = max(hx, hy)
+            if not h > 0:  # everything on the optical axis (a segment seen end-on): keep the sphere fit
+                return
             if abs(h / k - 1.0) < 1e-7:
                 break
             E = X if hx >= hy else Y
