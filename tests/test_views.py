@@ -280,3 +280,14 @@ def test_named_views_show_the_expected_side(tmp_path, renderers, name, up):
         seen = sides_seen(img)
         counts = np.bincount(seen[seen >= 0], minlength=6)
         assert counts[SIDES.index(side)] > 0.98 * counts.sum(), (view, counts)
+
+
+def test_api_scene_default_camera_refits_to_the_image_and_render_takes_a_view(renderers):
+    v, f, side = box((1.0, 1.3, 1.6), (0.5, 0.0, -2.0))
+    surf = dm.Surface(v, f, up=(0, 1, 0), cell_data={"side": side})
+    scene = dm.Scene(surf, layers=[dm.ColormapLayer("side", categorical=True)], lighting=False)
+    r = renderers[(256, 128)]
+    check_framed(scene.render(width=256, height=128, renderer=r))  # fitted for 1.25, drawn at 2:1
+    seen = sides_seen(scene.render(width=256, height=128, renderer=r, view="top"))
+    counts = np.bincount(seen[seen >= 0], minlength=6)
+    assert counts[SIDES.index("+y")] > 0.98 * counts.sum(), counts
