@@ -221,8 +221,10 @@ OPTIONS: dict[str, dict[str, Option]] = {
         Option("sides", int, 16, 3, "MAX_TUBE_SIDES", label="tube sides"),
     ),
     "camera": _opts(
-        Option("azimuth", float, 30.0, -3600, 3600, unit="degrees", help="about the up axis"),
-        Option("elevation", float, 20.0, -89, 89, unit="degrees"),
+        Option("azimuth", float, 30.0, -720, 720, unit="degrees", help="about the up axis, or from a named view"),
+        # an offset from a named view may pass the pole; the camera's elevation stops at +-89.99
+        Option("elevation", float, 20.0, -180, 180, unit="degrees", help="above the horizon, or from a named view"),
+        Option("margin", float, 0.05, 0, 0.45, help="fraction of each side left around the silhouette"),
         Option("fov", float, 30.0, 1, 170, unit="degrees", help="vertical field of view"),
         Option("zoom", float, 1.0, 1e-4, 1e4, help="from the fitted view (> 1 is closer)"),
         Option("coordinate", float, None, "-MAX_LENGTH", "MAX_LENGTH", help="of position and target"),
