@@ -53,6 +53,14 @@ SAMPLES = {
     "image_norm": ["log"],
     "nan_color": ["magenta"],
     "legend_loc": ["lower left"],
+    "where": ["PORO > 0.1"],
+    "zones": ["Valysar,Therys"],
+    "regions": ["WestLowland"],
+    "well": ["WELL.rmswell:PHIT"],
+    "horizon": ["TOP.gri"],
+    "fault": ["F5.ts"],
+    "outline": ["OUTLINE.pol"],
+    "margin": ["0.1"],
 }
 
 #: options that need another one, given in the same case (the rest of the option's meaning)
@@ -324,7 +332,9 @@ def _dependency_cases():
         if dest == "n_decals":
             continue  # a bare decal layer places uniformly, where a count is meaningful (below)
         cases.append((["--decals", "arrow", *_value(actions[dest])], _value(actions[dest])[0], needed.split(" (")[0]))
-    cases.append((["--decals", "arrow", "--n-decals", "9", "--centers", "pts.npy"], "--n-decals", "--centers uniform"))
+    cases.append(
+        (["--decals", "arrow", "--n-decals", "9", "--centers", "pts.npy"], "--n-decals", "--centers auto|uniform")
+    )
     return cases
 
 
@@ -409,8 +419,9 @@ def test_an_option_the_table_does_not_know_is_found_by_what_it_changes(specs, mo
         monkeypatch.delitem(cli.SPEC_FIELDS, dest)
     got = _resolve(["render", str(specs["mesh"]), "--cmap", "magma", "--azimuth", "30"])
     assert got["layers"][1]["cmap"] == "magma" and got["camera"]["azimuth"] == 30
-    assert _resolve(["render", str(specs["grid"]), "--z-scale", "7"])["surface"]["grid"]["z_scale"] == 7
+    got = _resolve(["render", str(specs["grid"]), "--z-scale", "7"])["surface"]
+    assert got["z_scale"] == 7 and got["grid"].get("z_scale") is None  # the spec's grid z_scale 2 gives way
     with pytest.raises(DecalmapsError, match=r"^--cmap needs --scalars"):
         _resolve(["render", "m.obj", "--cmap", "magma"])
-    with pytest.raises(DecalmapsError, match=r"^--z-scale needs a reservoir grid file"):
-        _resolve(["render", "m.obj", "--z-scale", "3"])
+    with pytest.raises(DecalmapsError, match=r"^--where needs a reservoir grid file"):
+        _resolve(["render", "m.obj", "--where", "PORO > 0.1"])

@@ -190,13 +190,17 @@ def test_builder_exaggerates_flat_meshes_and_records_the_factor(tmp_path):
     lo, hi = scene.surface.bounds
     np.testing.assert_allclose(hi - lo, [10.0, 8.0, 1.0])
     np.testing.assert_allclose((lo + hi)[2] / 2 / scene.z_scale, -5.0)  # data z = drawn z / z_scale
+    # picks report the file's coordinates: the recorded map undoes the exaggeration
+    data_lo, data_hi = scene.surface.data_coords.to_data(np.array([lo, hi]))
+    np.testing.assert_allclose(data_hi - data_lo, [10.0, 8.0, 0.2], atol=1e-9)
+    np.testing.assert_allclose((data_lo + data_hi) / 2, [100.0, 200.0, -5.0], atol=1e-9)
     top = scene.surface.face_normals[np.load(tmp_path / "side.npy")[scene.surface.face_origin] == 4]
     np.testing.assert_allclose(top, [[0, 0, 1]] * len(top), atol=1e-12)
     data = parse_spec({"surface": {"file": str(path), "z_scale": 1}})
     assert build_scene(data, tmp_path).z_scale == 1.0
     from decalmaps.app.legend import legend_notes
 
-    assert legend_notes(scene) == ["vertical exaggeration x5"]
+    assert legend_notes(scene) == ["vertical exaggeration \u00d75"]
 
 
 def test_command_line_views_margin_and_z_scale(tmp_path):

@@ -447,7 +447,7 @@ SPEC_FIELDS = {
     "up": "surface.up",
     "property": "grid.properties",
     "step": "grid.step",
-    "z_scale": "grid.z_scale",
+    "z_scale": "surface.z_scale",
     "i_range": "grid.i_range",
     "j_range": "grid.j_range",
     "k_range": "grid.k_range",
@@ -751,6 +751,8 @@ def merge_args(args, data: dict, *, spec: str) -> dict:
             grid[field] = [*grid.get(field, []), *value] if field == "properties" else value
         elif section == "surface":
             surface[field] = value
+            if field == "z_scale" and isinstance(surface.get("grid"), dict):
+                surface["grid"].pop("z_scale", None)  # the grid's own would override the command line's
         else:
             data.setdefault(section, {})[field] = value
     if args.scalars in ("x", "y", "z") and "scalars" in given:

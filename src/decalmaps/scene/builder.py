@@ -129,7 +129,8 @@ def exaggerate(surface, z_scale: float, axis: int = 2):
     new._face_normals_raw = surface._face_normals_raw * (k.prod() / k)
     n = surface.normals / k
     new._normals = n / np.linalg.norm(n, axis=1, keepdims=True)
-    return new
+    # picks report the data's coordinates: the recorded world -> data map undoes the stretch too
+    return new.with_data_coords(surface.data_coords.after(np.diag([*k, 1.0])))
 
 
 def read_strings(source, root: Path, *, field: str = "texts") -> list[str]:
