@@ -1,9 +1,13 @@
 """decalmaps: layered decals and colour maps on 3D surfaces for multivariate visualization.
 
 >>> import decalmaps as dm
->>> surf = dm.read_mesh("bunny.obj")  # doctest: +SKIP
->>> scene = dm.Scene(surf, layers=[dm.ColormapLayer("height"), dm.DecalLayer("arrow")])  # doctest: +SKIP
->>> dm.save_png(scene.render(width=800, height=600), "bunny.png")  # doctest: +SKIP
+>>> surf = dm.shapes.icosphere(subdivisions=2)  # or dm.read_mesh("bunny.obj")
+>>> surf = surf.with_data(point_data={"height": surf.vertices[:, 2]})
+>>> scene = dm.Scene(surf, layers=[dm.ColormapLayer("height"), dm.DecalLayer("arrow", n_decals=20)])
+>>> img = scene.render(width=64, height=48)
+>>> img.shape, img.dtype
+((48, 64, 4), dtype('uint8'))
+>>> path = dm.save_png(img, getfixture("tmp_path") / "sphere.png")  # getfixture: pytest's, for a temporary folder
 
 The package is layered (docs/architecture.md): ``core`` (surfaces, readers, colours) <-
 ``decals`` (the parametrization, placement, sub-layers, decal maps) <- ``scene`` (layers, scene,

@@ -539,8 +539,12 @@ def export_html(
 
     Examples
     --------
-    >>> export_html(demo_scene(), "out/demo.html")  # doctest: +SKIP
-    'out/demo.html'
+    >>> from decalmaps import ColormapLayer, Scene, shapes
+    >>> surf = shapes.icosphere(subdivisions=2)
+    >>> scene = Scene(surf.with_data(point_data={"z": surf.vertices[:, 2]}), layers=[ColormapLayer("z")])
+    >>> page = export_html(scene, getfixture("tmp_path") / "sphere.html", width=64, height=48)
+    >>> Path(page).read_text().startswith("<!doctype html>")
+    True
     """
     if form not in ("auto", "single", "folder"):
         raise DecalmapsError(f"form must be 'auto', 'single' or 'folder', got {form!r}")

@@ -86,6 +86,8 @@ class Viewer:
 
     Examples
     --------
+    Not run in the tests: it opens a window and waits for the user to close it.
+
     >>> Viewer(scene).run()  # doctest: +SKIP
     """
 

@@ -171,6 +171,9 @@ def read_grid(path, *, properties=(), restart: bool = True) -> ReservoirGrid:
 
     Examples
     --------
+    Not run in the tests: it needs the Brugge files (``decalmaps data fetch``) and the
+    reservoir extra.
+
     >>> grid = read_grid("BRUGGE_0000.EGRID")  # doctest: +SKIP
     >>> grid.skin(z_scale=5, step=10).surface["SWAT"]  # doctest: +SKIP
     """

@@ -46,7 +46,11 @@ def read_mesh(path, *, progress: bool = False) -> Surface:
 
     Examples
     --------
-    >>> surf = read_mesh("bumpy.off")  # doctest: +SKIP
+    >>> p = getfixture("tmp_path") / "triangle.obj"
+    >>> _ = p.write_text("v 0 0 0\\nv 1 0 0\\nv 0 1 0\\nf 1 2 3\\n")
+    >>> surf = read_mesh(p)
+    >>> surf.n_faces, surf.up.tolist()  # OBJ files are +y up
+    (1, [0.0, 1.0, 0.0])
     """
     p = Path(os.fspath(path))
     surface = _read(p, progress)

@@ -42,7 +42,10 @@ def uniform(surface: Surface, n: int, *, seed: int = 0) -> Samples:
 
     Examples
     --------
-    >>> s = uniform(surf, 1000, seed=1)  # doctest: +SKIP
+    >>> from decalmaps.core import shapes
+    >>> s = uniform(shapes.icosphere(subdivisions=2), 100, seed=1)
+    >>> s.points.shape, s.faces.shape, s.bary.shape
+    ((100, 3), (100,), (100, 3))
     """
     if not isinstance(n, (int, np.integer)) or n < 1:
         raise DecalmapsError(f"number of decals must be a positive integer, got {n!r}")
@@ -208,7 +211,13 @@ def poisson(
 
     Examples
     --------
-    >>> s = poisson(surf, count=2000, seed=1)  # doctest: +SKIP
+    >>> from decalmaps.core import shapes
+    >>> surf = shapes.icosphere(subdivisions=2)
+    >>> len(poisson(surf, count=50, seed=1, progress=False).points)
+    50
+    >>> s = poisson(surf, radius=0.3, seed=1, progress=False)
+    >>> bool(min(np.linalg.norm(p - q) for i, p in enumerate(s.points) for q in s.points[:i]) >= 0.3)
+    True
     """
     from .poisson import dart_throw, eliminate, r_max_2d
 

@@ -87,8 +87,13 @@ class Renderer:
 
     Examples
     --------
-    >>> r = Renderer(width=640, height=512)  # doctest: +SKIP
-    >>> rgba = r.render(scene)  # (512, 640, 4) uint8  # doctest: +SKIP
+    >>> from decalmaps import ColormapLayer, Scene, shapes
+    >>> surf = shapes.icosphere(subdivisions=2)
+    >>> scene = Scene(surf.with_data(point_data={"z": surf.vertices[:, 2]}), layers=[ColormapLayer("z")])
+    >>> r = Renderer(width=64, height=48)
+    >>> rgba = r.render(scene)
+    >>> rgba.shape, rgba.dtype
+    ((48, 64, 4), dtype('uint8'))
     """
 
     def __init__(

@@ -272,8 +272,15 @@ def data_path(name: str, *, download: bool = True) -> Path:
 
     Examples
     --------
-    >>> data_path("meshes/bumpy.off")  # doctest: +SKIP
-    PosixPath('.../data/meshes/bumpy.off')
+    >>> data_path("meshes/no-such-mesh.obj", download=False)
+    Traceback (most recent call last):
+    ...
+    decalmaps.core.errors.DecalmapsError: dataset file 'meshes/no-such-mesh.obj' not found (set DECALMAPS_DATA, or `decalmaps data fetch`)
+
+    Not run in the tests: it downloads the file where ``DECALMAPS_DATA`` lacks it.
+
+    >>> data_path("meshes/stanford-bunny.obj")  # doctest: +SKIP
+    PosixPath('.../data/meshes/stanford-bunny.obj')
     """
     p = _local(name)
     if p is not None:

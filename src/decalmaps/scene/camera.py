@@ -62,8 +62,10 @@ class Camera:
 
     Examples
     --------
-    >>> cam = Camera.fit(surface, azimuth=30, elevation=20)  # doctest: +SKIP
-    >>> cam.orbit(15, 0)  # doctest: +SKIP
+    >>> from decalmaps.core import shapes
+    >>> cam = Camera.fit(shapes.icosphere(subdivisions=1), azimuth=30, elevation=20)
+    >>> [round(a) for a in cam.orbit(15, 0).angles()]
+    [45, 20]
     """
 
     def __init__(self, *, position=(0.0, 0.0, 3.0), target=(0.0, 0.0, 0.0), up=(0.0, 0.0, 1.0), fov: float = 30.0):

@@ -144,8 +144,12 @@ class Scene:
 
     Examples
     --------
-    >>> scene = Scene(surf, layers=[ColormapLayer("t"), DecalLayer("arrow", radius=0.05)])  # doctest: +SKIP
-    >>> img = scene.render(width=640, height=512)  # doctest: +SKIP
+    >>> from decalmaps import ColormapLayer, DecalLayer, shapes
+    >>> surf = shapes.icosphere(subdivisions=2)
+    >>> surf = surf.with_data(point_data={"t": surf.vertices[:, 0]})
+    >>> scene = Scene(surf, layers=[ColormapLayer("t"), DecalLayer("arrow", n_decals=20, radius=0.2)])
+    >>> scene.render(width=64, height=48).shape
+    (48, 64, 4)
     """
 
     def __init__(

@@ -368,8 +368,21 @@ def scene_from_spec(path):
 
     Examples
     --------
-    >>> scene, render = scene_from_spec("bunny.toml")  # doctest: +SKIP
-    >>> img = scene.render(width=render.width, height=render.height)  # doctest: +SKIP
+    >>> spec = getfixture("tmp_path") / "sphere.toml"
+    >>> _ = spec.write_text('''
+    ... [surface]
+    ... shape = "icosphere"
+    ... point_data = { height = "z" }
+    ... [[layers]]
+    ... type = "colormap"
+    ... scalars = "height"
+    ... [render]
+    ... width = 64
+    ... height = 48
+    ... ''')
+    >>> scene, render = scene_from_spec(spec)
+    >>> scene.render(width=render.width, height=render.height).shape
+    (48, 64, 4)
     """
     spec, root = load_spec(path)
     return build_scene(spec, root, source=str(path)), spec.render
