@@ -250,6 +250,7 @@ class Viewer:
                 self.canvas.request_draw()
 
     def request(self):
+        """Ask the canvas for a new frame."""
         self.canvas.request_draw()
 
     def legend(self) -> np.ndarray:
@@ -315,6 +316,7 @@ class Viewer:
         return 100 if self._event_range() is not None else 1
 
     def step_label(self) -> str:
+        """The current time step or time, as shown in the window's title."""
         if self.scene.timeline is not None:
             return f"step {self.step + 1}/{self.n_steps}: {self.scene.timeline.labels[self.step]}"
         lo, hi = self._event_range()
@@ -394,6 +396,7 @@ class Viewer:
         return info
 
     def save_screenshot(self, path) -> str:
+        """Save the last frame as a PNG; returns the path."""
         from .image import save_png
 
         return save_png(self.renderer.read_output(), path)
@@ -407,6 +410,7 @@ class Viewer:
         return display_bundle(self, **kwargs)
 
     def close(self) -> None:
+        """Close the window (or widget) if it is open."""
         if not self.canvas.get_closed():
             self.canvas.close()
             if self.notebook:  # the widget sends no close event to free the GPU memory on

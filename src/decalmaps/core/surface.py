@@ -268,6 +268,7 @@ class Surface:
 
     @property
     def n_vertices(self) -> int:
+        """Number of vertices."""
         return self._vertices.shape[0]
 
     @property
@@ -277,6 +278,7 @@ class Surface:
 
     @property
     def attributes(self) -> dict[str, Attribute]:
+        """The point and cell attributes by name (a copy of the mapping)."""
         return dict(self._attributes)
 
     def __getitem__(self, name: str) -> Attribute:
@@ -302,14 +304,17 @@ class Surface:
 
     @property
     def area(self) -> float:
+        """Total area of the triangles."""
         return float(self.face_areas.sum())
 
     @property
     def bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """The minimum and maximum corners of the axis-aligned bounding box."""
         return self._vertices.min(axis=0), self._vertices.max(axis=0)
 
     @property
     def center(self) -> np.ndarray:
+        """Centre of the bounding box."""
         lo, hi = self.bounds
         return 0.5 * (lo + hi)
 

@@ -137,10 +137,12 @@ class DecalMap:
 
     @property
     def n_images(self) -> int:
+        """Number of images in the map."""
         return self.images.shape[0]
 
     @property
     def ndim(self) -> int:
+        """1 for a row of images picked by one attribute, 2 for a grid picked by two."""
         return len(self.shape)
 
     def mip_levels(self) -> list[np.ndarray]:

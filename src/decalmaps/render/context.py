@@ -60,9 +60,11 @@ class RenderContext:
 
     @property
     def device_name(self) -> str:
+        """The adapter's device, backend and type, as one line."""
         info = self.adapter.info
         return f"{info.get('device', '?')} ({info.get('backend_type', '?')}, {info.get('adapter_type', '?')})"
 
     @property
     def limits(self) -> dict:
+        """The device's limits (wgpu names, e.g. ``max-texture-dimension-2d``)."""
         return self.device.limits

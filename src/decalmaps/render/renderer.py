@@ -137,11 +137,13 @@ class Renderer:
 
     @property
     def height(self) -> int:
+        """Output height in pixels."""
         return self._size[1]
 
     # ------------------------------------------------------------------ targets and pipelines
     @_synchronized
     def resize(self, width: int, height: int) -> None:
+        """Change the output size (positive integers within the device's texture limit)."""
         for name, v in (("width", width), ("height", height)):
             if not isinstance(v, (int, np.integer)) or v < 1:
                 raise DecalmapsError(f"{name} must be a positive integer, got {v!r}")
@@ -196,6 +198,7 @@ class Renderer:
 
     @property
     def edge_aa(self) -> bool:
+        """Whether silhouettes and creases are anti-aliased in a post pass."""
         return self._edge_aa
 
     @edge_aa.setter

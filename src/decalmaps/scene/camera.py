@@ -108,6 +108,7 @@ class Camera:
 
     @staticmethod
     def fit_distance(radius, fov, aspect, margin=1.05):
+        """The distance at which a sphere of ``radius`` fills the view (``fov`` in degrees, ``aspect`` width / height) with ``margin``."""
         half = np.radians(fov) / 2
         half_x = np.arctan(np.tan(half) * aspect)
         return margin * radius / np.sin(min(half, half_x))
@@ -127,6 +128,7 @@ class Camera:
 
     @property
     def distance(self) -> float:
+        """Distance from the position to the target."""
         return float(np.linalg.norm(self.position - self.target))
 
     def angles(self) -> tuple[float, float]:
@@ -151,6 +153,7 @@ class Camera:
         return self
 
     def view_matrix(self) -> np.ndarray:
+        """The 4 x 4 world-to-view matrix (right-handed, looking down -z)."""
         return look_at(self.position, self.target, self.up)
 
     def near_far(self, center, radius) -> tuple[float, float]:
@@ -161,9 +164,11 @@ class Camera:
         return float(near), float(far)
 
     def projection_matrix(self, aspect, near, far) -> np.ndarray:
+        """The 4 x 4 perspective projection for ``aspect`` (width / height) and the ``near`` and ``far`` planes."""
         return perspective(self.fov, aspect, near, far)
 
     def copy(self) -> "Camera":
+        """An independent camera with the same position, target, up and field of view."""
         return Camera(position=self.position, target=self.target, up=self.up, fov=self.fov)
 
     def __repr__(self):

@@ -40,6 +40,7 @@ class ZoomLaw:
             )
 
     def scale(self, distance: float, fit_distance: float) -> float:
+        """The decal radius factor at camera ``distance``, relative to the distance that frames the surface."""
         ratio = max(float(distance), 1e-300) / max(float(fit_distance), 1e-300)
         return float(np.clip(ratio**self.exponent, self.min_scale, self.max_scale))
 
@@ -61,15 +62,18 @@ class OrbitController:
 
     @property
     def fit_distance(self) -> float:
+        """The camera distance that frames the whole surface (the zoom law's reference)."""
         if self.surface is None:
             return self.home.distance
         return float(Camera.fit_distance(self.surface.radius, self.camera.fov, self.aspect))
 
     def orbit(self, dx: float, dy: float, height: float) -> None:
+        """Rotate about the target by a mouse drag of ``(dx, dy)`` pixels in a view ``height`` pixels high."""
         k = 180.0 / max(height, 1.0)
         self.camera.orbit(-dx * k, dy * k)
 
     def pan(self, dx: float, dy: float, height: float) -> None:
+        """Move the camera and target so the surface follows a drag of ``(dx, dy)`` pixels."""
         cam = self.camera
         world_per_px = 2 * cam.distance * np.tan(np.radians(cam.fov) / 2) / max(height, 1.0)
         view = cam.view_matrix()
@@ -79,6 +83,7 @@ class OrbitController:
         cam.target = cam.target + shift
 
     def zoom(self, wheel_dy: float) -> None:
+        """Move towards or away from the target by a wheel step, within limits set by the surface's size."""
         factor = 1.1 ** (-wheel_dy / 100.0)
         d = self.camera.distance / factor
         lo = (self.surface.radius * 1e-3) if self.surface is not None else 1e-6
@@ -86,10 +91,12 @@ class OrbitController:
         self.camera.zoom(self.camera.distance / float(np.clip(d, lo, hi)))
 
     def reset(self) -> None:
+        """Return to the camera the controller started with."""
         h = self.home
         self.camera.position, self.camera.target, self.camera.up = h.position.copy(), h.target.copy(), h.up.copy()
 
     def fit(self) -> None:
+        """Frame the whole surface from the current viewing direction."""
         if self.surface is None:
             return self.reset()
         az, el = self.camera.angles()

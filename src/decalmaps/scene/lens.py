@@ -114,6 +114,7 @@ class Lens:
         return bool(value)
 
     def contains(self, x, y) -> bool:
+        """Whether the pixel ``(x, y)`` lies inside the lens's circle."""
         return bool(np.hypot(x - self.center[0], y - self.center[1]) <= self.radius)
 
     def bounds(self, width: int, height: int) -> tuple[int, int, int, int] | None:

@@ -202,6 +202,7 @@ class Scene:
 
     @property
     def n_steps(self) -> int:
+        """Number of time steps of the scene's timeline (1 without one)."""
         return 1 if self.timeline is None else self.timeline.n_steps
 
     def at_step(self, step: int) -> "Scene":

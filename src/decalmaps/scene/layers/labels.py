@@ -214,6 +214,7 @@ class LabelLayer(Layer):
             raise DecalmapsError(f"priority has {len(self.priority)} values for {len(self.texts)} labels")
 
     def expected_count(self, surface) -> int:
+        """Number of decals the layer makes on ``surface`` (one per character, spaces excepted)."""
         return sum(len(t.replace(" ", "")) for t in self.texts)
 
     def _anchors(self, surface) -> tuple[Samples, np.ndarray]:
