@@ -8,7 +8,7 @@ BIN := $(VENV)/bin
 DECALMAPS_DATA ?= $(abspath ../shared/data)
 export DECALMAPS_DATA
 
-.PHONY: demo test lint vulkan venv clean bench-gpu
+.PHONY: demo test lint vulkan venv clean bench-gpu docs
 
 $(BIN)/.installed: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -17,6 +17,13 @@ $(BIN)/.installed: pyproject.toml
 	touch $@
 
 venv: $(BIN)/.installed
+
+# the site's tools in the same environment (without the test extra, so a docs-only clone is quicker)
+$(BIN)/.docs-installed: pyproject.toml
+	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install -q --upgrade pip
+	$(BIN)/python -m pip install -q -e '.[docs]'
+	touch $@
 
 vulkan:
 	@sh tools/ensure-vulkan.sh
@@ -36,5 +43,12 @@ test: venv vulkan lint
 bench-gpu: venv vulkan
 	$(BIN)/decalmaps bench gpu
 
+# The site (docs/_build/html/index.html): the pages of docs/, the API reference, the gallery of
+# examples/ run on this machine; warnings are errors. DECALMAPS_DOCS_QUICK=1 renders the gallery
+# smaller (as CI does).
+docs: $(BIN)/.docs-installed vulkan
+	$(BIN)/python -m sphinx -W --keep-going -q -b html docs docs/_build/html
+	@echo "open docs/_build/html/index.html"
+
 clean:
-	rm -rf $(VENV) out .pytest_cache
+	rm -rf $(VENV) out .pytest_cache docs/_build docs/auto_examples

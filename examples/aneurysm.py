@@ -1,4 +1,7 @@
-"""Glyphs on an aneurysm: quad-based 2D glyphs against decals (paper Sec. 4.6, Fig. 8).
+"""Glyphs on an aneurysm
+=====================
+
+Quad-based 2D glyphs against decals (paper Sec. 4.6, Fig. 8).
 
 The same Poisson-disk placement and the same decal map - five circular glyphs whose
 saturation encodes a pressure-like scalar - drawn as flat textured quads in the tangent planes
@@ -19,6 +22,10 @@ import numpy as np
 import decalmaps as dm
 from decalmaps.research.case_studies import CREDITS, aneurysm_scene
 
+# %%
+# Each method renders the scene with its wall, then its glyphs alone on black, to count
+# the glyph pixels that stay visible.
+
 
 def render(method):
     r = dm.Renderer(width=640, height=800)
@@ -29,6 +36,9 @@ def render(method):
     alone = r.render(glyphs_only)
     return img, int(np.count_nonzero(alone[..., :3].max(axis=-1) > 40))
 
+
+# %%
+# Quads on the left, decals on the right.
 
 quads, quad_px = render("quads")
 decals, decal_px = render("direct")

@@ -1,4 +1,7 @@
-"""Flow on the Stanford bunny (paper Fig. 1a): brush-stroke decals packed by Poisson-disk
+"""Flow on the Stanford bunny
+==========================
+
+Paper Fig. 1a: brush-stroke decals packed by Poisson-disk
 sampling, oriented and deformed by a synthetic tangential vector field, over its speed as a
 colour map - an effect close to line integral convolution, drawn in real time.
 
@@ -10,6 +13,9 @@ import sys
 
 import decalmaps as dm
 from decalmaps.research.case_studies import CREDITS, bunny_flow_scene
+
+# %%
+# The case study's scene (decalmaps.research.case_studies), rendered at 1280 x 1024.
 
 scene = bunny_flow_scene()
 out = sys.argv[1] if len(sys.argv) > 1 else "out/bunny_flow.png"

@@ -1,4 +1,7 @@
-"""Earth hazards (paper Sec. 5.1, Figs. 9-11): the paper's four layers on the globe, from real
+"""Earth hazards
+=============
+
+Paper Sec. 5.1, Figs. 9-11: the paper's four layers on the globe, from real
 data, over the Blue Marble, with the plants' names and a lens.
 
 The NASA Blue Marble draped by latitude / longitude, under population density as a sequential
@@ -18,6 +21,9 @@ import sys
 
 import decalmaps as dm
 from decalmaps.research.case_studies import CREDITS, earth_scene
+
+# %%
+# The case study's scene (decalmaps.research.case_studies), rendered at 1280 x 1024.
 
 scene = earth_scene(subdivisions=7, drape=True, labels=True, lens=((140, 740), 135))
 out = sys.argv[1] if len(sys.argv) > 1 else "out/earth_hazards.png"

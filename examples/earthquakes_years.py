@@ -1,4 +1,7 @@
-"""The earthquakes of 1965-2016 year by year on the globe (paper Sec. 5.1 data, in time).
+"""Earthquakes year by year
+========================
+
+The earthquakes of 1965-2016 year by year on the globe (paper Sec. 5.1 data, in time).
 
 Every M >= 5.5 earthquake is a ring decal (rings by magnitude bin) shown from its date for three
 years, fading out; the decals never move or change size, only their opacity follows the clock,
@@ -19,6 +22,10 @@ from decalmaps.app.movie import write_movie
 from decalmaps.research import earth
 from decalmaps.research.case_studies import CREDITS, earth_maps, look_at_latlon
 
+# %%
+# The globe, the earthquakes placed by latitude and longitude, and one decal layer whose
+# opacity follows the clock (``times``, ``window``).
+
 surf = earth.globe(subdivisions=6)
 quakes = earth.earthquakes()
 quake_map, _ = earth_maps()
@@ -36,6 +43,9 @@ scene = dm.Scene(
     lighting=dm.Lighting(ambient=0.4, diffuse=0.6, specular=0.04),
 )
 
+# %%
+# One small frame per year, with the year written in its corner.
+
 renderer = dm.Renderer(width=320, height=256)
 
 
@@ -48,6 +58,9 @@ def frame(year):
     ImageDraw.Draw(im).text((8, 8), f"{int(year)}", fill=(255, 255, 255))
     return np.asarray(im)
 
+
+# %%
+# The contact sheet: every fourth year.
 
 sheet_years = np.arange(1969, 2017, 4)  # 12 years: three rows of four
 tiles = [frame(y + 0.99) for y in sheet_years]

@@ -1,4 +1,7 @@
-"""Six attributes on a petroleum reservoir (paper Sec. 5.2, Figs. 1e and 12-14): the Brugge field.
+"""A petroleum reservoir
+=====================
+
+Six attributes on the Brugge field (paper Sec. 5.2, Figs. 1e and 12-14).
 
 Rock type as a pastel categorical colour map; porosity as the proximity of normal-mapped
 "grains" (importance-driven Poisson sampling: low porosity = densely packed grains); oil and
@@ -22,6 +25,9 @@ import sys
 
 import decalmaps as dm
 from decalmaps.research.case_studies import CREDITS, reservoir_scene
+
+# %%
+# The case study's scene (decalmaps.research.case_studies) at report step 10, rendered at 1280 x 1024.
 
 scene = reservoir_scene(step=10, close=True, wells=True)  # the crest of the dome, where the oil moves
 out = sys.argv[1] if len(sys.argv) > 1 else "out/reservoir.png"

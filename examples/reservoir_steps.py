@@ -1,4 +1,7 @@
-"""The Brugge model through its 11 restart steps (1 Jan - 28 Oct 1997): water saturation as the
+"""The reservoir in time
+=====================
+
+The Brugge model through its 11 restart steps (1 Jan - 28 Oct 1997): water saturation as the
 colour map, oil and water flow as arrows (paper Fig. 1e, in time).
 
 Every step's properties go into one Timeline over the same closed grid skin (fault walls
@@ -23,6 +26,9 @@ from decalmaps.research import reservoir
 from decalmaps.research.case_studies import CREDITS, reservoir_scene
 from decalmaps.research.datasets import data_path
 
+# %%
+# Every step's properties on the same closed skin, in one Timeline.
+
 files = [
     data_path(f"reservoir/brugge/BRUGGE_0000.{ext}") for ext in ["EGRID", "INIT"] + [f"X{k:04d}" for k in range(11)]
 ]
@@ -42,6 +48,9 @@ scene = dm.Scene(
     layers=[dm.ColormapLayer("swat", cmap="Blues", clim=(0.0, 1.0)), *base.layers[2:]],
 )
 
+# %%
+# One frame per report step, labelled with its date.
+
 renderer = dm.Renderer(width=400, height=320)
 
 
@@ -52,6 +61,9 @@ def frame(k):
     ImageDraw.Draw(im).text((8, 8), timeline.labels[k], fill=(0, 0, 0))
     return np.asarray(im)
 
+
+# %%
+# The contact sheet of the 11 steps.
 
 tiles = [frame(k) for k in range(11)] + [np.full((320, 400, 3), 255, np.uint8)]
 sheet = np.concatenate([np.concatenate(tiles[i : i + 4], axis=1) for i in range(0, 12, 4)], axis=0)
