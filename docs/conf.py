@@ -125,7 +125,7 @@ def _iframe(src: str, w: int, h: int) -> str:
         "\n\nThe same scene as a web page drawn by the browser's WebGPU (drag to orbit, wheel to zoom, click to"
         " pick; where the browser has no WebGPU the page shows the picture above):\n\n"
         ".. raw:: html\n\n"
-        f'   <iframe src="{src}" width="100%" style="aspect-ratio: {w} / {h + 120}; border: 0" loading="lazy"'
+        f'   <iframe src="{src}" width="100%" style="aspect-ratio: {w} / {h + 200}; border: 0" loading="lazy"'
         f' title="interactive scene"></iframe>\n\n'
     )
 
