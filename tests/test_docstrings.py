@@ -50,6 +50,29 @@ def test_every_public_name_has_a_summary():
     assert undocumented() == [], "public names without a docstring summary line"
 
 
+def without_parameters() -> list[str]:
+    """Public functions and classes of ``decalmaps`` that take arguments but whose docstring has no
+    numpydoc Parameters (or, for data classes, Attributes) section."""
+    missing = []
+    for name in dm.__all__:
+        obj = getattr(dm, name)
+        if not (inspect.isfunction(obj) or inspect.isclass(obj)) or issubclass_exception(obj):
+            continue
+        params = [p for p in inspect.signature(obj).parameters if p != "self"]
+        doc = inspect.getdoc(obj) or ""
+        if params and not re.search(r"^(Parameters|Attributes)\n-{3,}$", doc, flags=re.M):
+            missing.append(name)
+    return missing
+
+
+def issubclass_exception(obj) -> bool:
+    return inspect.isclass(obj) and issubclass(obj, BaseException)
+
+
+def test_every_public_function_and_class_has_parameters():
+    assert without_parameters() == []
+
+
 def test_the_check_sees_a_missing_docstring(monkeypatch):
     def no_doc():
         pass
@@ -64,6 +87,14 @@ def test_the_check_sees_a_missing_docstring(monkeypatch):
     monkeypatch.setattr(dm, "Documented", Documented, raising=False)
     monkeypatch.setattr(dm, "__all__", [*dm.__all__, "no_doc", "Documented"])
     assert undocumented() == ["no_doc", "Documented.method"]
+    assert without_parameters() == []  # neither takes an argument
+
+    def takes(x):
+        """Summary only."""
+
+    monkeypatch.setattr(dm, "takes", takes, raising=False)
+    monkeypatch.setattr(dm, "__all__", [*dm.__all__, "takes"])
+    assert without_parameters() == ["takes"]
 
 
 def _skips_without_reason(text: str) -> list[int]:

@@ -82,5 +82,13 @@ def save_image(image, path, *, metadata: dict | None = None, background=(255, 25
 
 def save_png(image, path, *, metadata: dict | None = None) -> str:
     """Write an (h, w, 3|4) uint8 array as an image (PNG for a .png path; other extensions as
-    :func:`save_image`), creating parent folders; returns the path."""
+    :func:`save_image`), creating parent folders; returns the path.
+
+    Parameters
+    ----------
+    image : (h, w, 3) or (h, w, 4) uint8 array
+    path : str or Path
+    metadata : dict, optional
+        Text entries of the PNG (e.g. ``{"Credits": ...}``).
+    """
     return save_image(image, path, metadata=metadata)

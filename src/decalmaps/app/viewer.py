@@ -461,6 +461,14 @@ def view(scene, *, size=(1280, 1024), **kwargs):
     returns at once: the Viewer, which shows itself as the widget when it is the cell's value
     (or pass it to ``display``; its ``last_pick`` holds the data of the last click), or a
     :class:`~decalmaps.app.notebook.StaticView` (a PNG) where there is no widget.
+
+    Parameters
+    ----------
+    scene : Scene
+    size : (width, height)
+        In logical pixels.
+    **kwargs
+        Passed to :class:`Viewer`.
     """
     from .notebook import StaticView, in_notebook, widget_canvas_class
 

@@ -337,7 +337,13 @@ def from_meshio(mesh, *, name: str = "mesh") -> Surface:
 
 
 def as_surface(obj) -> Surface:
-    """Accept a :class:`Surface`, a path, a meshio mesh or a PyVista PolyData."""
+    """Accept a :class:`Surface`, a path, a meshio mesh or a PyVista PolyData.
+
+    Parameters
+    ----------
+    obj : Surface, str, Path, meshio.Mesh or pyvista.PolyData
+        A path is read by :func:`read_mesh`; a surface is returned as it is.
+    """
     if isinstance(obj, Surface):
         return obj
     if isinstance(obj, (str, os.PathLike)):

@@ -19,7 +19,17 @@ __all__ = ["Samples", "DecalSet", "decal_set", "interpolate"]
 
 @dataclass(frozen=True)
 class Samples:
-    """Points on a surface: ``points`` (n, 3), ``faces`` (n,) triangle ids, ``bary`` (n, 3)."""
+    """Points on a surface, each on a triangle at barycentric coordinates.
+
+    Parameters
+    ----------
+    points : (n, 3) ndarray
+        World positions.
+    faces : (n,) ndarray
+        Triangle of each point.
+    bary : (n, 3) ndarray
+        Barycentric coordinates of each point in its triangle.
+    """
 
     points: np.ndarray
     faces: np.ndarray
@@ -31,7 +41,27 @@ class Samples:
 
 @dataclass
 class DecalSet:
-    """Decals as struct-of-arrays (DESIGN.md); every array has one row per decal."""
+    """Decals as struct-of-arrays (DESIGN.md); every array has one row per decal.
+
+    Parameters
+    ----------
+    center, normal, tangent_u : (n, 3) ndarray
+        World position, unit surface normal there, and the unit tangent along the image's +u.
+    radius : (n,) ndarray
+        Radius of each decal's sphere, in world units.
+    decal_index : (n,) ndarray
+        Image of the decal map each decal shows.
+    tint : (n, 4) ndarray
+        RGBA multiplier of the image.
+    opacity : (n,) ndarray
+        In [0, 1].
+    order : (n,) ndarray
+        Draw order: higher is drawn later (on top).
+    face : (n,) ndarray
+        Triangle under each centre.
+    data : dict, optional
+        Attribute name -> its values at the centres.
+    """
 
     center: np.ndarray  # (n, 3) world
     normal: np.ndarray  # (n, 3) unit surface normal at the centre

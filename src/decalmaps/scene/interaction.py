@@ -25,6 +25,13 @@ class ZoomLaw:
     layer's radius, so the radius is the base radius at the fit view. ``exponent = 1`` keeps the
     decals' size on screen constant (larger on the surface in an overview, smaller close up);
     ``0`` switches the law off; values between blend the two.
+
+    Parameters
+    ----------
+    exponent : float
+        Of the distance ratio.
+    min_scale, max_scale : float
+        Bounds of the radius factor.
     """
 
     exponent: float = 1.0
@@ -52,6 +59,15 @@ class OrbitController:
     the view never flips over a pole. Drags are in pixels: a drag across the window height turns
     the camera by 180 degrees, a pan moves the target by what the drag covers at the target's
     depth, and each wheel notch zooms by 10% (``dy = -100``, scrolling up, zooms in).
+
+    Parameters
+    ----------
+    camera : Camera
+        The camera it moves (in place); its state at construction is what :meth:`reset` returns to.
+    surface : Surface, optional
+        What :meth:`fit` frames; it also bounds the zoom.
+    aspect : float
+        Width / height of the view.
     """
 
     def __init__(self, camera: Camera, *, surface=None, aspect: float = 1.25):

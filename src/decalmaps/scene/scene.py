@@ -36,7 +36,14 @@ def _frontend(name):
 class Lighting:
     """Blinn-Phong headlight (light at the eye): ``ambient + diffuse (n.l) + specular (n.h)^shininess``.
 
-    ``enabled=False`` shows the composited colours unshaded (their values reach the PNG as they are).
+    Parameters
+    ----------
+    ambient, diffuse, specular : float
+        Weights of the three terms.
+    shininess : float
+        The specular exponent.
+    enabled : bool
+        ``False`` shows the composited colours unshaded (their values reach the PNG as they are).
     """
 
     ambient: float = 0.3

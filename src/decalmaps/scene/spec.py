@@ -263,7 +263,19 @@ class LensSpec(_Strict):
 
 
 class SceneSpec(_Strict):
-    """A whole scene; see the module docstring for the file form."""
+    """A whole scene; see the module docstring for the file form (docs/spec.md).
+
+    Parameters
+    ----------
+    surface : SurfaceSpec
+        The mesh file or generated shape, and its data.
+    layers : list of layer specs
+        Colour-map, decal, point, image and label layers, drawn in order.
+    parts, lenses : list, optional
+        More surfaces with their layers; focus lenses.
+    camera, render : optional
+        The view, and the output's size and options.
+    """
 
     surface: SurfaceSpec
     layers: list[LayerSpec] = Field(default_factory=list)
@@ -340,7 +352,13 @@ def parse_spec(data: dict, *, source: str = "spec") -> SceneSpec:
 
 def load_spec(path) -> tuple[SceneSpec, Path]:
     """Parse and validate a TOML scene spec; returns the spec and the folder its paths are
-    relative to."""
+    relative to.
+
+    Parameters
+    ----------
+    path : str or Path
+        The ``.toml`` file.
+    """
     p = Path(path)
     if not p.is_file():
         raise DecalmapsError(f"spec file not found: {p}" if not p.exists() else f"spec {p} is not a file")
@@ -356,8 +374,16 @@ def load_spec(path) -> tuple[SceneSpec, Path]:
 
 
 def build_scene(spec: SceneSpec, root=".", *, source: str = "spec"):
-    """The :class:`~decalmaps.Scene` a spec describes (paths relative to ``root``); see
-    :func:`decalmaps.scene.builder.build`."""
+    """The :class:`~decalmaps.Scene` a spec describes; see :func:`decalmaps.scene.builder.build`.
+
+    Parameters
+    ----------
+    spec : SceneSpec
+    root : str or Path
+        The folder the spec's paths are relative to.
+    source : str
+        What errors name as the spec's origin (a file name).
+    """
     from .builder import build
 
     return build(spec, Path(root), source=source)

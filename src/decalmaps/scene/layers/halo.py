@@ -18,9 +18,18 @@ class Halo:
     """A soft shadow drawn under a decal layer: it separates decals from what lies beneath them,
     like an unsharp mask.
 
-    ``width``: how far the halo reaches beyond each decal, as a fraction of its radius;
-    ``blur``: the Gaussian blur, as a fraction of the radius; ``color`` and ``opacity`` its look.
     All halos of a layer are drawn before its decals, so a halo never covers a decal.
+
+    Parameters
+    ----------
+    color : colour
+        The halo's colour.
+    opacity : float
+        Its opacity at the decal's edge.
+    width : float
+        How far the halo reaches beyond each decal, as a fraction of its radius.
+    blur : float
+        The Gaussian blur, as a fraction of the radius.
 
     Examples
     --------
