@@ -65,25 +65,28 @@ numpydoc_xref_param_type = False
 _DATA_LINE = re.compile(r"^Data: (.*?)(?:\(|$)", flags=re.M | re.S)
 
 
-def _missing(script: Path) -> list[str]:
-    """What an example needs and this machine lacks: its data files, the reservoir extra."""
+def _not_run(script: Path) -> str:
+    """Why an example is not run in this build ("" if it is): its data files or the reservoir
+    extra are absent, or the build is quick and the example needs data."""
     text = script.read_text()
     m = _DATA_LINE.search(text)
     names = re.findall(r"[\w.-]+/[\w./-]+", m.group(1)) if m else []
     if QUICK and names:
-        return ["(quick build: examples with data are not run)"]
+        return "this quick build (``DECALMAPS_DOCS_QUICK``) runs only the examples that need no downloaded data"
     missing = []
     for name in names:
         try:
             data_path(name, download=False)
         except decalmaps.DecalmapsError:
-            missing.append(name)
+            missing.append(f"``{name}``")
     if "reservoir extra" in text:
-        missing += [f"the {mod} module" for mod in ("xtgeo", "resfo") if importlib.util.find_spec(mod) is None]
-    return missing
+        missing += [f"the ``{mod}`` module" for mod in ("xtgeo", "resfo") if importlib.util.find_spec(mod) is None]
+    if missing:
+        return f"this machine lacks {', '.join(missing)} (``decalmaps data fetch``; docs/data.md)"
+    return ""
 
 
-SKIPPED = {p.stem: _missing(p) for p in sorted(EXAMPLES.glob("*.py"))}
+SKIPPED = {p.stem: _not_run(p) for p in sorted(EXAMPLES.glob("*.py"))}
 SKIPPED = {k: v for k, v in SKIPPED.items() if v}
 RUN = [p.stem for p in sorted(EXAMPLES.glob("*.py")) if p.stem not in SKIPPED]
 
@@ -159,10 +162,9 @@ def _note_skipped(app, docname, source):
     stem = docname.rsplit("/", 1)[-1]
     if not docname.startswith("auto_examples/") or stem not in SKIPPED:
         return
-    why = ", ".join(SKIPPED[stem])
     note = (
-        f"\n.. note::\n\n   Not run in this build of the site: it needs {why}"
-        " (``decalmaps data fetch``; docs/data.md). The picture is the one committed in docs/images/.\n\n"
+        f"\n.. note::\n\n   Not run in this build of the site: {SKIPPED[stem]}."
+        " The picture is the one committed in docs/images/.\n\n"
         f".. image:: /images/{stem}.png\n   :alt: {stem}\n\n"
     )
     text = source[0]
@@ -179,6 +181,18 @@ def _page_links(app, docname, source):
     HTML links: they are neither documents nor downloads, and the case studies' pages exist only
     where they were generated (docs/case-studies.md)."""
     source[0] = _PAGE_LINK.sub(lambda m: f'<a href="{m.group(2)}">{m.group(1)}</a>', source[0])
+
+
+def _thumbnails(app):
+    """The committed pictures as the gallery thumbnails of the examples not run (runs after
+    sphinx-gallery's own builder-inited handler, which wrote its placeholder)."""
+    from sphinx_gallery.utils import scale_image
+
+    size = app.config.sphinx_gallery_conf.get("thumbnail_size", (400, 280))
+    for stem in SKIPPED:
+        picture = HERE / "images" / f"{stem}.png"
+        if picture.exists():
+            scale_image(picture, GALLERY / "images" / "thumb" / f"sphx_glr_{stem}_thumb.png", *size)
 
 
 def _check_api(app):
@@ -204,6 +218,7 @@ def setup(app):
     app.connect("source-read", _note_skipped)
     app.connect("source-read", _page_links)
     app.connect("builder-inited", _check_api)
+    app.connect("builder-inited", _thumbnails)
     app.connect("build-finished", _copy_pages)
     app.connect("build-finished", lambda app, exc: print(f"site built in {time.perf_counter() - _T0:.0f} s"))
 
