@@ -157,6 +157,23 @@ sphinx_gallery_conf = {
 }
 
 
+def _ensure_title(app, docname, source):
+    """An example whose docstring starts without an rst title (``Title`` over ``=====``) gets
+    one from its first line, up to a colon: a page needs a title in the site's contents."""
+    stem = docname.rsplit("/", 1)[-1]
+    label = f".. _sphx_glr_auto_examples_{stem}.py:\n\n"
+    text = source[0]
+    at = text.find(label)
+    if not docname.startswith("auto_examples/") or at < 0:
+        return
+    at += len(label)
+    first, _, rest = text[at:].partition("\n")
+    if re.match(r"[=\-~^\"']{3,}\s*$", rest.split("\n", 1)[0]):
+        return
+    title = first.split(": ", 1)[0].strip().rstrip(".") or stem
+    source[0] = text[:at] + f"{title}\n{'=' * len(title)}\n\n" + text[at:]
+
+
 def _note_skipped(app, docname, source):
     """A note on the page of an example that was not run, with the picture it makes."""
     stem = docname.rsplit("/", 1)[-1]
@@ -215,6 +232,7 @@ def _copy_pages(app, exc):
 
 
 def setup(app):
+    app.connect("source-read", _ensure_title)
     app.connect("source-read", _note_skipped)
     app.connect("source-read", _page_links)
     app.connect("builder-inited", _check_api)
