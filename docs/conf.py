@@ -179,10 +179,11 @@ def _note_skipped(app, docname, source):
     stem = docname.rsplit("/", 1)[-1]
     if not docname.startswith("auto_examples/") or stem not in SKIPPED:
         return
-    note = (
-        f"\n.. note::\n\n   Not run in this build of the site: {SKIPPED[stem]}."
-        " The picture is the one committed in docs/images/.\n\n"
-        f".. image:: /images/{stem}.png\n   :alt: {stem}\n\n"
+    committed = (HERE / "images" / f"{stem}.png").exists()
+    note = f"\n.. note::\n\n   Not run in this build of the site: {SKIPPED[stem]}." + (
+        f" The picture is the one committed in docs/images/.\n\n.. image:: /images/{stem}.png\n   :alt: {stem}\n\n"
+        if committed
+        else "\n\n"
     )
     text = source[0]
     title = re.search(r"^(.+)\n(=+)\n", text, flags=re.M)
