@@ -44,8 +44,8 @@ bench-gpu: venv vulkan
 	$(BIN)/decalmaps bench gpu
 
 # The site (docs/_build/html/index.html): the pages of docs/, the API reference, the gallery of
-# examples/ run on this machine; warnings are errors. DECALMAPS_DOCS_QUICK=1 renders the gallery
-# smaller (as CI does).
+# examples/ run on this machine (those whose data are absent show their committed picture);
+# warnings are errors. DECALMAPS_DOCS_QUICK=1 runs only the examples that need no data (as CI does).
 docs: $(BIN)/.docs-installed vulkan
 	$(BIN)/python -m sphinx -W --keep-going -q -b html docs docs/_build/html
 	@echo "open docs/_build/html/index.html"
