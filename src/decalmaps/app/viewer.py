@@ -86,6 +86,8 @@ class Viewer:
 
     Examples
     --------
+    Not run in the tests: it opens a window and waits for the user to close it.
+
     >>> Viewer(scene).run()  # doctest: +SKIP
     """
 
@@ -248,6 +250,7 @@ class Viewer:
                 self.canvas.request_draw()
 
     def request(self):
+        """Ask the canvas for a new frame."""
         self.canvas.request_draw()
 
     def legend(self) -> np.ndarray:
@@ -321,6 +324,7 @@ class Viewer:
         return 100 if self._event_range() is not None else 1
 
     def step_label(self) -> str:
+        """The current time step or time, as shown in the window's title."""
         if self.scene.timeline is not None:
             return f"step {self.step + 1}/{self.n_steps}: {self.scene.timeline.labels[self.step]}"
         lo, hi = self._event_range()
@@ -400,7 +404,8 @@ class Viewer:
         return info
 
     def save_screenshot(self, path) -> str:
-        """The frame as shown, at the window's size; with the legend (key G) where it is shown."""
+        """Save the frame as shown, at the window's size, as a PNG (with the legend (key G) where it
+        is shown); returns the path."""
         from .image import save_png
 
         img = self.renderer.read_output()
@@ -419,6 +424,7 @@ class Viewer:
         return display_bundle(self, **kwargs)
 
     def close(self) -> None:
+        """Close the window (or widget) if it is open."""
         if not self.canvas.get_closed():
             self.canvas.close()
             if self.notebook:  # the widget sends no close event to free the GPU memory on
@@ -464,6 +470,14 @@ def view(scene, *, size=(1280, 1024), **kwargs):
     returns at once: the Viewer, which shows itself as the widget when it is the cell's value
     (or pass it to ``display``; its ``last_pick`` holds the data of the last click), or a
     :class:`~decalmaps.app.notebook.StaticView` (a PNG) where there is no widget.
+
+    Parameters
+    ----------
+    scene : Scene
+    size : (width, height)
+        In logical pixels.
+    **kwargs
+        Passed to :class:`Viewer`.
     """
     from .notebook import StaticView, in_notebook, widget_canvas_class
 

@@ -98,8 +98,13 @@ class Renderer:
 
     Examples
     --------
-    >>> r = Renderer(width=640, height=512)  # doctest: +SKIP
-    >>> rgba = r.render(scene)  # (512, 640, 4) uint8  # doctest: +SKIP
+    >>> from decalmaps import ColormapLayer, Scene, shapes
+    >>> surf = shapes.icosphere(subdivisions=2)
+    >>> scene = Scene(surf.with_data(point_data={"z": surf.vertices[:, 2]}), layers=[ColormapLayer("z")])
+    >>> r = Renderer(width=64, height=48)
+    >>> rgba = r.render(scene)
+    >>> rgba.shape, rgba.dtype
+    ((48, 64, 4), dtype('uint8'))
     """
 
     def __init__(
@@ -144,11 +149,13 @@ class Renderer:
 
     @property
     def height(self) -> int:
+        """Output height in pixels."""
         return self._size[1]
 
     # ------------------------------------------------------------------ targets and pipelines
     @_synchronized
     def resize(self, width: int, height: int) -> None:
+        """Change the output size (positive integers within the device's texture limit)."""
         for name, v in (("width", width), ("height", height)):
             if not isinstance(v, (int, np.integer)) or v < 1:
                 raise DecalmapsError(f"{name} must be a positive integer, got {v!r}")
@@ -203,6 +210,7 @@ class Renderer:
 
     @property
     def edge_aa(self) -> bool:
+        """Whether silhouettes and creases are anti-aliased in a post pass."""
         return self._edge_aa
 
     @edge_aa.setter

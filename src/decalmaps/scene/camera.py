@@ -95,8 +95,10 @@ class Camera:
 
     Examples
     --------
-    >>> cam = Camera.fit(surface, azimuth=30, elevation=20)  # doctest: +SKIP
-    >>> cam.orbit(15, 0)  # doctest: +SKIP
+    >>> from decalmaps.core import shapes
+    >>> cam = Camera.fit(shapes.icosphere(subdivisions=1), azimuth=30, elevation=20)
+    >>> [round(a) for a in cam.orbit(15, 0).angles()]
+    [45, 20]
     """
 
     def __init__(self, *, position=(0.0, 0.0, 3.0), target=(0.0, 0.0, 0.0), up=(0.0, 0.0, 1.0), fov: float = 30.0):
@@ -230,7 +232,7 @@ class Camera:
 
     @staticmethod
     def fit_distance(radius, fov, aspect, margin=1.05):
-        """Distance at which the bounding sphere of ``radius`` fills the frame (times ``margin``)."""
+        """The distance at which a sphere of ``radius`` fills the view (``fov`` in degrees, ``aspect`` width / height) with ``margin``."""
         half = np.radians(fov) / 2
         half_x = np.arctan(np.tan(half) * aspect)
         return margin * radius / np.sin(min(half, half_x))
@@ -250,6 +252,7 @@ class Camera:
 
     @property
     def distance(self) -> float:
+        """Distance from the position to the target."""
         return float(np.linalg.norm(self.position - self.target))
 
     def angles(self) -> tuple[float, float]:
@@ -274,6 +277,7 @@ class Camera:
         return self
 
     def view_matrix(self) -> np.ndarray:
+        """The 4 x 4 world-to-view matrix (right-handed, looking down -z)."""
         return look_at(self.position, self.target, self.up)
 
     def near_far(self, center, radius) -> tuple[float, float]:
@@ -296,9 +300,11 @@ class Camera:
         return float(near), float(far)
 
     def projection_matrix(self, aspect, near, far) -> np.ndarray:
+        """The 4 x 4 perspective projection for ``aspect`` (width / height) and the ``near`` and ``far`` planes."""
         return perspective(self.fov, aspect, near, far)
 
     def copy(self) -> "Camera":
+        """An independent camera with the same position, target, up and field of view."""
         return Camera(position=self.position, target=self.target, up=self.up, fov=self.fov)
 
     def __repr__(self):

@@ -34,6 +34,13 @@ class ZoomLaw:
     layer's radius, so the radius is the base radius at the fit view. ``exponent = 1`` keeps the
     decals' size on screen constant (larger on the surface in an overview, smaller close up);
     ``0`` switches the law off; values between blend the two.
+
+    Parameters
+    ----------
+    exponent : float
+        Of the distance ratio.
+    min_scale, max_scale : float
+        Bounds of the radius factor.
     """
 
     exponent: float = 1.0
@@ -49,6 +56,7 @@ class ZoomLaw:
             )
 
     def scale(self, distance: float, fit_distance: float) -> float:
+        """The decal radius factor at camera ``distance``, relative to the distance that frames the surface."""
         ratio = max(float(distance), 1e-300) / max(float(fit_distance), 1e-300)
         return float(np.clip(ratio**self.exponent, self.min_scale, self.max_scale))
 
@@ -60,6 +68,15 @@ class OrbitController:
     the view never flips over a pole. Drags are in pixels: a drag across the window height turns
     the camera by 180 degrees, a pan moves the target by what the drag covers at the target's
     depth, and each wheel notch zooms by 10% (``dy = -100``, scrolling up, zooms in).
+
+    Parameters
+    ----------
+    camera : Camera
+        The camera it moves (in place); its state at construction is what :meth:`reset` returns to.
+    surface : Surface, optional
+        What :meth:`fit` frames; it also bounds the zoom.
+    aspect : float
+        Width / height of the view.
     """
 
     def __init__(self, camera: Camera, *, surface=None, aspect: float = 1.25):
@@ -70,15 +87,18 @@ class OrbitController:
 
     @property
     def fit_distance(self) -> float:
+        """The camera distance that frames the whole surface (the zoom law's reference)."""
         if self.surface is None:
             return self.home.distance
         return float(Camera.fit_distance(self.surface.radius, self.camera.fov, self.aspect))
 
     def orbit(self, dx: float, dy: float, height: float) -> None:
+        """Rotate about the target by a mouse drag of ``(dx, dy)`` pixels in a view ``height`` pixels high."""
         k = 180.0 / max(height, 1.0)
         self.camera.orbit(-dx * k, dy * k)
 
     def pan(self, dx: float, dy: float, height: float) -> None:
+        """Move the camera and target so the surface follows a drag of ``(dx, dy)`` pixels."""
         cam = self.camera
         world_per_px = 2 * cam.distance * np.tan(np.radians(cam.fov) / 2) / max(height, 1.0)
         view = cam.view_matrix()
@@ -88,6 +108,7 @@ class OrbitController:
         cam.target = cam.target + shift
 
     def zoom(self, wheel_dy: float) -> None:
+        """Move towards or away from the target by a wheel step, within limits set by the surface's size."""
         factor = 1.1 ** (-wheel_dy / 100.0)
         d = self.camera.distance / factor
         lo = (self.surface.radius * 1e-3) if self.surface is not None else 1e-6
@@ -95,10 +116,12 @@ class OrbitController:
         self.camera.zoom(self.camera.distance / float(np.clip(d, lo, hi)))
 
     def reset(self) -> None:
+        """Return to the camera the controller started with."""
         h = self.home
         self.camera.position, self.camera.target, self.camera.up = h.position.copy(), h.target.copy(), h.up.copy()
 
     def fit(self) -> None:
+        """Frame the whole surface from the current viewing direction."""
         if self.surface is None:
             return self.reset()
         az, el = self.camera.angles()

@@ -36,7 +36,14 @@ def _frontend(name):
 class Lighting:
     """Blinn-Phong headlight (light at the eye): ``ambient + diffuse (n.l) + specular (n.h)^shininess``.
 
-    ``enabled=False`` shows the composited colours unshaded (their values reach the PNG as they are).
+    Parameters
+    ----------
+    ambient, diffuse, specular : float
+        Weights of the three terms.
+    shininess : float
+        The specular exponent.
+    enabled : bool
+        ``False`` shows the composited colours unshaded (their values reach the PNG as they are).
     """
 
     ambient: float = 0.3
@@ -150,8 +157,12 @@ class Scene:
 
     Examples
     --------
-    >>> scene = Scene(surf, layers=[ColormapLayer("t"), DecalLayer("arrow", radius=0.05)])  # doctest: +SKIP
-    >>> img = scene.render(width=640, height=512)  # doctest: +SKIP
+    >>> from decalmaps import ColormapLayer, DecalLayer, shapes
+    >>> surf = shapes.icosphere(subdivisions=2)
+    >>> surf = surf.with_data(point_data={"t": surf.vertices[:, 0]})
+    >>> scene = Scene(surf, layers=[ColormapLayer("t"), DecalLayer("arrow", n_decals=20, radius=0.2)])
+    >>> scene.render(width=64, height=48).shape
+    (48, 64, 4)
     """
 
     def __init__(
@@ -208,6 +219,7 @@ class Scene:
 
     @property
     def n_steps(self) -> int:
+        """Number of time steps of the scene's timeline (1 without one)."""
         return 1 if self.timeline is None else self.timeline.n_steps
 
     def at_step(self, step: int) -> "Scene":
