@@ -353,10 +353,10 @@ def test_spec_and_cli_draw_wells_horizons_and_filters(need, grid, tmp_path):
     assert [type(x).__name__ for x in scene.layers][-1] == "LabelLayer"
     bad = dict(data, surface=dict(data["surface"], grid=dict(g, wells=[f"{well}:PORO"])))
     with pytest.raises(DecalmapsError, match="surface.grid.wells.0: .*no log 'PORO'"):
-        grid_extras(parse_spec(bad).surface.grid, ".", scene.surface)  # what build_scene calls
+        grid_extras(parse_spec(bad).surface.grid, ".", scene.surface, z_scale=scene.z_scale)  # as build_scene
     bad = dict(data, surface=dict(data["surface"], grid=dict(g, wells=[f"{well}:KLOGH:sqrt"])))
     with pytest.raises(DecalmapsError, match="surface.grid.wells.0: norm must be one of linear, log"):
-        grid_extras(parse_spec(bad).surface.grid, ".", scene.surface)
+        grid_extras(parse_spec(bad).surface.grid, ".", scene.surface, z_scale=scene.z_scale)
 
 
 def test_locate_cells_is_xtgeos_point_location(need, grid, xgrid, seed):

@@ -173,6 +173,8 @@ def save_figure(
 
     Examples
     --------
+    Not run in the tests: it writes a file where the doctest runs.
+
     >>> dm.save_figure(scene, "figure.pdf", width=1200, height=900, legend="lower left")  # doctest: +SKIP
     """
     from .legend import check_loc, compose

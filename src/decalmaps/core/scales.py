@@ -116,6 +116,7 @@ class Norm:
 
     @property
     def is_linear(self) -> bool:
+        """Whether the scale is linear: ``"linear"``, or ``"power"`` with gamma 1."""
         return self.kind == "linear" or (self.kind == "power" and self.gamma == 1.0)
 
     # -- ranges ------------------------------------------------------------------------------

@@ -88,6 +88,8 @@ def horizon_surface(horizon, *, z_scale: float = 1.0, inside=None) -> Surface:
     of the nodes' (n, 3) x, y, depth returning a bool per node; only the triangles whose nodes
     all lie inside are kept (a horizon shown in a cut-away).
 
+    Not run in the tests: it needs the Drogon files of the shared data.
+
     >>> s = horizon_surface("01_topvolantis.gri", z_scale=5)  # doctest: +SKIP
     >>> float(s["depth"].values.min())  # doctest: +SKIP
     1557.69...

@@ -57,9 +57,11 @@ class WellLog:
 
     @property
     def n_samples(self) -> int:
+        """The number of samples along the trajectory."""
         return len(self.md)
 
     def is_discrete(self, name: str) -> bool:
+        """Whether the log ``name`` is discrete (has code names in ``codes``)."""
         return name in self.codes
 
     def log(self, name: str) -> np.ndarray:
@@ -88,6 +90,8 @@ def read_well(path, *, md_log: str | None = None) -> WellLog:
 
     Examples
     --------
+    Not run in the tests: it needs the Drogon files of the shared data.
+
     >>> w = read_well("55_33-A-1.rmswell")  # doctest: +SKIP
     >>> w.codes["Zone"][1], float(log_at(w, "PHIT", [1700.0])[0])  # doctest: +SKIP
     ('Valysar', 0.29)
@@ -138,7 +142,16 @@ def read_well(path, *, md_log: str | None = None) -> WellLog:
 
 def log_at(well: WellLog, name: str, md) -> np.ndarray:
     """A log at measured depths ``md``: linear between samples for a continuous log, the nearest
-    sample's code for a discrete one; NaN outside the samples or next to an undefined one."""
+    sample's code for a discrete one; NaN outside the samples or next to an undefined one.
+
+    Parameters
+    ----------
+    well : WellLog
+    name : str
+        The log; an unknown name is an error listing the well's logs.
+    md : float or array_like of float
+        Measured depths to sample the log at, in the well's MD unit.
+    """
     v = well.log(name)
     md = np.asarray(md, np.float64)
     s = well.md
@@ -254,6 +267,8 @@ def locate_cells(grid, points) -> np.ndarray:
     """The Eclipse index of the cell holding each (x, y, depth) point, -1 outside the grid
     (inactive cells included: test ``grid.active`` for them).
 
+    Not run in the tests: it needs the Drogon files of the shared data.
+
     >>> grid.cell_ijk(locate_cells(grid, [[462588.5, 5934081.0, 1700.0]]))  # doctest: +SKIP
     (array([31]), array([32]), array([28]))
     """
@@ -283,6 +298,8 @@ def well_cells(grid, well: WellLog, *, step: float = 0.1, active_only: bool = Tr
 
     Examples
     --------
+    Not run in the tests: it needs the Drogon files of the shared data.
+
     >>> cells = well_cells(grid, read_well("55_33-A-1.rmswell"))  # doctest: +SKIP
     >>> int(cells["K"][0]), round(float(cells["md_in"][0]), 1)  # doctest: +SKIP
     (1, 1644.9)

@@ -350,7 +350,7 @@ def build(spec: SceneSpec, root: Path, *, source: str = "spec") -> Scene:
     parts = _parts(spec, root, source, z_scale, int(np.abs(surf.up).argmax()))
     if spec.surface.grid is not None:  # wells, horizons, faults, outlines drawn with the grid
         try:
-            extra_parts, extra_layers = grid_extras(spec.surface.grid, root, surf)
+            extra_parts, extra_layers = grid_extras(spec.surface.grid, root, surf, z_scale=z_scale)
         except DecalmapsError as exc:
             raise DecalmapsError(f"{source}: {exc}") from None
         parts, layers = parts + extra_parts, layers + extra_layers

@@ -105,8 +105,38 @@ def well_parts(
     ``top`` (default: the well's first sample) in ``hole_color``. Without ``log`` one tube from
     ``top`` to the end in ``color``.
 
+    Parameters
+    ----------
+    well : WellLog, str or Path
+        The well, or an RMS ASCII well file read with :func:`~decalmaps.core.well_io.read_well`.
+    log : str, optional
+        The log to colour the tube by; None (default) draws one plain tube.
+    z_scale : float
+        Vertical exaggeration of the world coordinates (the skin's); 1 by default.
+    radius : float
+        Tube radius in world units; 10 by default.
+    sides : int
+        Sides of the tube's cross-section; 12 by default.
+    top : float, optional
+        TVD the well is drawn from; its first sample by default.
+    cmap : str or list of colours, optional
+        Colour map of the log (the :class:`ColormapLayer` default if None).
+    clim : (float, float), optional
+        Log value range mapped to the colour map (raw values, also under ``norm="log"``, where
+        it must be 0 < lo < hi); the data range by default.
+    norm : {"linear", "log"}
+        Scale of a continuous log; "linear" by default. Ignored for a discrete log.
+    color : colour
+        The tube's colour without ``log``, else the colour under its colour map; ``"#303030"``
+        by default.
+    hole_color : colour
+        Colour of the hole above the logged interval (with ``log`` only); ``"#606060"`` by
+        default.
+
     Examples
     --------
+    Not run in the tests: it needs the Drogon files of the shared data.
+
     >>> parts = well_parts("55_33-A-1.rmswell", log="KLOGH", norm="log", z_scale=5, top=1500)  # doctest: +SKIP
     >>> [p.surface.n_vertices > 0 for p in parts]  # doctest: +SKIP
     [True, True]
@@ -135,7 +165,26 @@ def well_parts(
 def well_label_layer(wells, on: Surface, *, z_scale: float = 1.0, size: float, offset=(0.0, 0.0), depth=None, **kw):
     """The wells' names as a label layer on the surface ``on`` (a horizon, the skin): each at the
     point of ``on`` nearest to where the well reaches TVD ``depth`` (default: the surface's
-    shallowest depth), moved by ``offset`` (x, y, world units)."""
+    shallowest depth), moved by ``offset`` (x, y, world units).
+
+    Parameters
+    ----------
+    wells : iterable of WellLog, str or Path
+        The wells, or RMS ASCII well files; each label is the well's name.
+    on : Surface
+        The surface the labels lie on, in world coordinates.
+    z_scale : float
+        Vertical exaggeration of the world coordinates (the surface's); 1 by default.
+    size : float
+        Label size in world units (:class:`LabelLayer`'s ``size``); required.
+    offset : (float, float)
+        x, y shift of each label in world units; (0, 0) by default.
+    depth : float, optional
+        TVD at which each well is labelled (a well whose TVD range does not include it, at its
+        last sample); the surface's shallowest depth by default.
+    **kw
+        Passed on to :class:`LabelLayer` (``color``, ``halo``, ...).
+    """
     ws = [_as_well(w) for w in wells]
     if depth is None:
         depth = -float(on.vertices[:, 2].max()) / float(z_scale)
@@ -152,7 +201,27 @@ def horizon_part(
 ):
     """A horizon (Irap / ZMAP file or xtgeo RegularSurface) as a part coloured by depth
     (``cmap``; reversed by default, so shallow is bright), or plain ``color``; ``inside``: only
-    within this (n, 2) x, y polygon."""
+    within this (n, 2) x, y polygon.
+
+    Parameters
+    ----------
+    horizon : str, Path or xtgeo RegularSurface
+        The horizon, read with :func:`~decalmaps.core.surface_io.read_horizon` if a path.
+    z_scale : float
+        Vertical exaggeration of the world coordinates (the skin's); 1 by default.
+    cmap : str or list of colours
+        Colour map of the depth; ``"viridis_r"`` by default.
+    clim : (float, float), optional
+        Depth range mapped to the colour map; the data range by default.
+    color : colour, optional
+        A plain colour instead of the colour map (``cmap``, ``clim`` and ``opacity`` are then
+        unused); None by default.
+    opacity : float
+        Opacity of the depth colour map; 1 by default.
+    inside : (n, 2) array or callable, optional
+        Keep only the part within this x, y polygon, as in
+        :func:`~decalmaps.core.surface_io.horizon_surface`; the whole horizon by default.
+    """
     surf = horizon_surface(horizon, z_scale=z_scale, inside=inside)
     if color is not None:
         return Part(surf, surface_color=color)
@@ -160,7 +229,17 @@ def horizon_part(
 
 
 def fault_part(path, *, z_scale: float = 1.0, color="#c62828"):
-    """A GOCAD TSurf fault face as a part in its own colour (point data ``depth``)."""
+    """A GOCAD TSurf fault face as a part in its own colour (point data ``depth``).
+
+    Parameters
+    ----------
+    path : str or Path
+        The GOCAD TSurf file.
+    z_scale : float
+        Vertical exaggeration of the world coordinates (the skin's); 1 by default.
+    color : colour
+        The fault's colour; ``"#c62828"`` (red) by default.
+    """
     v, t, _ = read_tsurf(path)
     surf = Surface(to_world(v, z_scale=z_scale), t, point_data={"depth": v[:, 2]})
     return Part(surf.with_up((0.0, 0.0, 1.0)), surface_color=color)
@@ -168,7 +247,21 @@ def fault_part(path, *, z_scale: float = 1.0, color="#c62828"):
 
 def polygon_parts(path, *, z_scale: float = 1.0, radius: float = 10.0, color="black", horizon=None) -> list:
     """Each polyline of a polygon file as a thin tube part; ``horizon``: drape it on that
-    horizon first (outlines are often written at z = 0), pieces off the horizon left out."""
+    horizon first (outlines are often written at z = 0), pieces off the horizon left out.
+
+    Parameters
+    ----------
+    path : str or Path
+        The RMS / Irap ASCII polygon file.
+    z_scale : float
+        Vertical exaggeration of the world coordinates (the skin's); 1 by default.
+    radius : float
+        Tube radius in world units; 10 by default.
+    color : colour
+        The tubes' colour; ``"black"`` by default.
+    horizon : str, Path or xtgeo RegularSurface, optional
+        The horizon to drape the polylines on; None (default) keeps the file's depths.
+    """
     parts = []
     for line in read_polygons(path):
         pts = drape(line, horizon) if horizon is not None else line
@@ -208,10 +301,11 @@ def _well_spec(item):
     return item.model_dump()
 
 
-def grid_extras(g, root, skin: Surface, *, field: str = "surface.grid") -> tuple[list, list]:
+def grid_extras(g, root, skin: Surface, *, z_scale: float = 1.0, field: str = "surface.grid") -> tuple[list, list]:
     """The parts and label layers a spec's grid table asks for (``wells``, ``horizons``,
     ``faults``, ``outlines``), in the skin's world coordinates; relative paths from ``root``.
-    Wells are named on the skin at their tops; tubes and outlines are sized from the skin."""
+    Wells are named on the skin at their tops; tubes and outlines are sized from the skin.
+    ``z_scale``: the vertical exaggeration the skin is drawn with (the builder's, maybe automatic)."""
     from pathlib import Path
 
     def path_of(name):
@@ -228,27 +322,27 @@ def grid_extras(g, root, skin: Surface, *, field: str = "surface.grid") -> tuple
             w = read_well(path_of(kw.pop("file")))
             kw["radius"] = kw.get("radius") or 0.004 * size
             if kw.get("top") is None:  # from a little above the grid's top
-                kw["top"] = -float(skin.vertices[:, 2].max()) / g.z_scale - 0.02 * size / g.z_scale
-            parts += well_parts(w, z_scale=g.z_scale, **kw)
+                kw["top"] = -float(skin.vertices[:, 2].max()) / z_scale - 0.02 * size / z_scale
+            parts += well_parts(w, z_scale=z_scale, **kw)
         except DecalmapsError as exc:
             raise DecalmapsError(f"{field}.wells.{i}: {exc}") from None
         wells.append(w)
     for i, name in enumerate(g.horizons):
         try:
-            parts.append(horizon_part(path_of(name), z_scale=g.z_scale, opacity=1.0))
+            parts.append(horizon_part(path_of(name), z_scale=z_scale, opacity=1.0))
         except DecalmapsError as exc:
             raise DecalmapsError(f"{field}.horizons.{i}: {exc}") from None
     for i, name in enumerate(g.faults):
         try:
-            parts.append(fault_part(path_of(name), z_scale=g.z_scale))
+            parts.append(fault_part(path_of(name), z_scale=z_scale))
         except DecalmapsError as exc:
             raise DecalmapsError(f"{field}.faults.{i}: {exc}") from None
     horizon = path_of(g.horizons[0]) if g.horizons else None
     for i, name in enumerate(g.outlines):
         try:
-            parts += polygon_parts(path_of(name), z_scale=g.z_scale, radius=0.0015 * size, horizon=horizon)
+            parts += polygon_parts(path_of(name), z_scale=z_scale, radius=0.0015 * size, horizon=horizon)
         except DecalmapsError as exc:
             raise DecalmapsError(f"{field}.outlines.{i}: {exc}") from None
     if wells:
-        layers.append(well_label_layer(wells, skin, z_scale=g.z_scale, size=0.025 * size, offset=(0.02 * size, 0.0)))
+        layers.append(well_label_layer(wells, skin, z_scale=z_scale, size=0.025 * size, offset=(0.02 * size, 0.0)))
     return parts, layers

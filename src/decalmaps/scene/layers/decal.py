@@ -652,10 +652,11 @@ class DecalLayer(Layer):
         names = self.image_names()
         if not names:
             return np.zeros(len(ds), np.int64)
+        atts = [surface[name] for name in names]  # an unknown name: the surface's error, naming it
         values = [ds.data[name] for name in names]
         undefined = np.zeros(len(ds), bool)
-        for name, v in zip(names, values):
-            undefined |= np.isnan(np.asarray(magnitude(surface[name], v), np.float64))
+        for att, v in zip(atts, values):
+            undefined |= np.isnan(np.asarray(magnitude(att, v), np.float64))
         # a decal on an undefined value (NaN, an undefined code) has no image to show: hidden
         ds.opacity = np.where(undefined, 0.0, ds.opacity)
         return self.images_of(surface, *values)
