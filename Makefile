@@ -6,6 +6,8 @@ PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 DECALMAPS_DATA ?= $(abspath ../shared/data)
+# pytest processes (pytest-xdist; a test file stays in one process, so its fixtures are made once)
+TEST_WORKERS ?= 2
 export DECALMAPS_DATA
 
 .PHONY: demo test lint vulkan venv clean bench-gpu docs
@@ -36,7 +38,7 @@ lint: venv
 	$(BIN)/ruff format --check src tests examples benchmarks
 
 test: venv vulkan lint
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q -n $(TEST_WORKERS) --dist loadfile
 
 # On a machine with a GPU: Table 1 and a million decals at 1920x1080, both methods, in one run
 # (under 5 minutes); writes benchmarks/results/table1-gpu.{json,md}.
