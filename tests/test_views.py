@@ -295,3 +295,15 @@ def test_api_scene_default_camera_refits_to_the_image_and_render_takes_a_view(re
     seen = sides_seen(scene.render(width=256, height=128, renderer=r, view="top"))
     counts = np.bincount(seen[seen >= 0], minlength=6)
     assert counts[SIDES.index("+y")] > 0.98 * counts.sum(), counts
+
+
+def test_every_player_refits_an_unmoved_default_camera_to_its_frame(renderers):
+    """The Renderer itself (save_figure, a legend beside a narrower render, movie frames; the
+    exported page asks the same) frames the surface for its own shape; a moved camera is kept."""
+    v, f, side = box((1.0, 1.3, 1.6), (0.5, 0.0, -2.0))
+    scene = dm.Scene(dm.Surface(v, f, up=(0, 1, 0), cell_data={"side": side}), lighting=False)
+    for (w, h), r in renderers.items():
+        check_framed(r.render(scene))
+    moved = dm.Scene(scene.surface, camera=dm.Camera.fit(scene.surface, aspect=1.0), lighting=False)
+    moved.camera.orbit(20, 0)
+    assert moved.camera.for_aspect(2.0) is moved.camera

@@ -416,7 +416,7 @@ class _Builder:
         else:
             steps = [self.step(scene, 0, "")]
         events = [np.asarray(layer.times) for layer in scene.layers if getattr(layer, "times", None) is not None]
-        cam = scene.camera
+        cam = scene.camera.for_aspect(self.W / self.H)  # the page's shape, as the renderer's frame
         n_decals = sum(
             p["instances"] for layer in steps[0]["layers"] for p in layer["passes"][-1:] if p["pipeline"] != "colormap"
         )

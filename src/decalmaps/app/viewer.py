@@ -137,6 +137,8 @@ class Viewer:
             w, h = self.canvas.get_physical_size()
             self.renderer = Renderer(width=max(int(w), 1), height=max(int(h), 1), context=self.ctx)
         r = self.renderer
+        # the window's shape frames the surface; from here on the viewer moves this camera
+        scene.camera = scene.camera.for_aspect(r.width / r.height)
         self.controller = OrbitController(scene.camera, surface=scene.surface, aspect=r.width / r.height)
         self.present = self.canvas.get_wgpu_context()
         self.format = self.present.get_preferred_format(self.ctx.adapter)

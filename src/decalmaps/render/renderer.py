@@ -364,7 +364,9 @@ class Renderer:
     @_synchronized
     def render(self, scene, *, camera=None, read: bool = True):
         """Draw ``scene`` (from ``camera`` or the scene's) and return (h, w, 4) uint8 RGBA."""
-        cam = camera or scene.camera
+        # an unmoved default camera is refitted to this frame's aspect (a legend beside the render,
+        # a window or a page of another shape than the one it was fitted for)
+        cam = camera or scene.camera.for_aspect(self.width / self.height)
         # several parts share one GPU world frame (their union's); one surface keeps its own
         frame = (scene.extent.center, scene.extent.radius) if scene.parts else None
         sres = self._surface_resources(scene.surface, frame)
