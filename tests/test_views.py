@@ -302,7 +302,7 @@ def test_every_player_refits_an_unmoved_default_camera_to_its_frame(renderers):
     exported page asks the same) frames the surface for its own shape; a moved camera is kept."""
     v, f, side = box((1.0, 1.3, 1.6), (0.5, 0.0, -2.0))
     scene = dm.Scene(dm.Surface(v, f, up=(0, 1, 0), cell_data={"side": side}), lighting=False)
-    for (w, h), r in renderers.items():
+    for r in renderers.values():
         check_framed(r.render(scene))
     moved = dm.Scene(scene.surface, camera=dm.Camera.fit(scene.surface, aspect=1.0), lighting=False)
     moved.camera.orbit(20, 0)
