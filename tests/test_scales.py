@@ -49,6 +49,7 @@ def test_ticks_read_as_people_write_them():
     assert Norm().ticks(0, 3333)[1] == ["0", "1k", "2k", "3k"]
     assert Norm().ticks(0.15, 0.31)[1] == ["0.15", "0.2", "0.25", "0.3"]
     assert "0" in Norm.parse("symlog").ticks(-500, 2000)[1]
+    assert Norm().ticks(0.033, 0.187)[1] == ["0.05", "0.1", "0.15"]  # each label says its value
     vals, labels = Norm().ticks(1234567, 1234569)
     assert len(set(labels)) == len(labels) == len(vals)  # neighbours told apart
     assert format_value(1.5e-5) == "1.5e-5" and format_value(-3) == "-3" and format_value(2.5e6) == "2.5M"

@@ -255,12 +255,11 @@ _SUFFIXES = ((1e12, "T"), (1e9, "G"), (1e6, "M"), (1e3, "k"))
 
 
 def _labels(vals: np.ndarray) -> list[str]:
-    """Labels that tell neighbouring ticks apart with as few digits as needed."""
+    """Labels with as few digits as say each tick's value exactly (0.15 is never "0.2")."""
     for digits in range(1, 13):
-        labels = [format_value(v, digits) for v in vals]
-        if len(set(labels)) == len(labels):
-            return labels
-    return labels
+        if all(v == 0 or abs(float(f"{v:.{digits}g}") - v) <= 1e-9 * abs(v) for v in vals):
+            break
+    return [format_value(v, digits) for v in vals]
 
 
 def format_value(v: float, digits: int = 3) -> str:
