@@ -5,22 +5,15 @@ any part of ``decalmaps`` first imports numpy and the rest of it.
 
 During the imports a signal is only noted (raising inside an extension's initialisation would
 turn it into that extension's error) and acted on once they are done; from then on SIGINT raises
-KeyboardInterrupt and SIGTERM :class:`Terminated`, which the command line catches after its
-files are cleaned up.
+KeyboardInterrupt and SIGTERM the package's ``Terminated`` (``decalmaps.core.errors``), which the
+command line catches after its files are cleaned up. The launcher imports the package; the
+package never imports the launcher.
 """
 
 import signal
 import sys
 
 _MESSAGES = {signal.SIGINT: ("interrupted", 130), signal.SIGTERM: ("terminated", 143)}
-
-
-class Terminated(BaseException):
-    """SIGTERM, raised where the program is, so that files being written are cleaned up."""
-
-
-def _on_sigterm(signum, frame):
-    raise Terminated()
 
 
 def _stop(signum) -> int:
@@ -34,10 +27,14 @@ def run(argv=None) -> int:
     for s in _MESSAGES:
         signal.signal(s, lambda signum, frame: pending.append(signum))
     from decalmaps.app.cli import main
+    from decalmaps.core.errors import Terminated
+
+    def on_sigterm(signum, frame):
+        raise Terminated()
 
     try:
         signal.signal(signal.SIGINT, signal.default_int_handler)
-        signal.signal(signal.SIGTERM, _on_sigterm)
+        signal.signal(signal.SIGTERM, on_sigterm)
         if pending:
             return _stop(pending[0])
         return main(argv)

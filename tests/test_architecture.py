@@ -47,6 +47,99 @@ def test_imports_point_down_only(layer):
     assert not bad, "\n".join(bad)
 
 
+#: the folders in order: each imports only from itself and those before it; the command line
+#: (app/cli.py) sits above them all, as it dispatches to research's studies and benchmarks
+FOLDERS = ORDER + ["research"]
+TOP = {"app/cli.py"}
+
+
+def _module_graph() -> dict:
+    """Module -> the package's modules it imports (function-local imports included: a circle
+    hidden inside a function is still a circle). An import of a package means its __init__,
+    except the importer's own ancestors, which are always loaded first."""
+    mods = {}
+    for f in PKG.rglob("*.py"):
+        rel = f.relative_to(PKG.parent).with_suffix("")
+        mods[".".join(rel.parts[:-1] if rel.parts[-1] == "__init__" else rel.parts)] = f
+    mods["decalmaps_launch"] = PKG.parent / "decalmaps_launch.py"
+    graph = {}
+    for name, f in mods.items():
+        is_pkg = f.name == "__init__.py"
+        graph[name] = set()
+        for mod in _imports_of(f, name.split(".") if is_pkg else name.split(".")[:-1]):
+            while mod and mod not in mods:
+                mod = mod.rpartition(".")[0]
+            if mod and mod != name and not name.startswith(mod + "."):
+                graph[name].add(mod)
+    return graph
+
+
+def _imports_of(path: Path, package: list):
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.Import):
+            yield from (a.name for a in node.names)
+        elif isinstance(node, ast.ImportFrom):
+            base = package[: len(package) - node.level + 1] if node.level else []
+            mod = ".".join(base + ([node.module] if node.module else []))
+            yield mod
+            yield from (f"{mod}.{a.name}" for a in node.names)
+
+
+def _circles(graph: dict) -> list:
+    """The strongly connected components of more than one module (Tarjan's algorithm)."""
+    index, low, stack, on, out = {}, {}, [], set(), []
+
+    def visit(v):
+        index[v] = low[v] = len(index)
+        stack.append(v)
+        on.add(v)
+        for w in graph[v]:
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            comp = []
+            while True:
+                w = stack.pop()
+                on.discard(w)
+                comp.append(w)
+                if w == v:
+                    break
+            if len(comp) > 1:
+                out.append(sorted(comp))
+
+    for v in graph:
+        if v not in index:
+            visit(v)
+    return out
+
+
+def test_no_import_circles_anywhere():
+    assert _circles(_module_graph()) == []
+
+
+def test_the_circle_check_sees_a_hidden_circle():
+    graph = {"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}
+    assert _circles(graph) == [["a", "b", "c"]]
+
+
+def test_every_folder_imports_only_down_the_stated_order():
+    bad = []
+    for mod, deps in _module_graph().items():
+        parts = mod.split(".")
+        if len(parts) < 3 or parts[1] not in FOLDERS:
+            continue
+        where = "/".join(parts[1:]) + ".py"
+        allowed = set(FOLDERS[: FOLDERS.index(parts[1]) + 1])
+        for dep in deps:
+            d = dep.split(".")
+            if d[0] == "decalmaps" and len(d) > 1 and d[1] in FOLDERS and d[1] not in allowed and where not in TOP:
+                bad.append(f"{where} imports {dep}")
+    assert not bad, "\n".join(sorted(bad))
+
+
 def test_import_decalmaps_imports_no_gpu_code():
     code = (
         "import sys, decalmaps; print(any(m.startswith(('wgpu', 'decalmaps.render', 'decalmaps.app.viewer')) "
@@ -203,12 +296,12 @@ def test_spec_arrays_and_paths_are_relative_to_the_spec(tmp_path):
         '[surface]\nshape = "icosphere"\npoint_data = { t = "t.npy", h = "z" }\n'
         '[[layers]]\ntype = "decals"\ndecals = ["disc"]\ncenters = "pts.csv"\nradius = 0.2\n'
     )
-    scene, _ = dm.scene.spec.scene_from_spec(spec)
+    scene, _ = dm.scene.builder.scene_from_spec(spec)
     assert scene.surface["t"].values[5] == 5.0
     assert len(scene.layers[0].describe(scene.surface).decals) == 2
     spec.write_text('[surface]\nshape = "icosphere"\npoint_data = { t = "missing.npy" }\n')
     with pytest.raises(dm.DecalmapsError, match="surface.point_data.t: array file not found"):
-        dm.scene.spec.scene_from_spec(spec)
+        dm.scene.builder.scene_from_spec(spec)
 
 
 def test_two_threads_sharing_a_renderer_get_their_own_frames(ctx):

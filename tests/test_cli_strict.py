@@ -355,7 +355,7 @@ def test_options_that_need_another_fail_in_one_line_naming_both():
 def test_the_command_line_overrides_a_spec_in_the_image(ctx, tmp_path):
     """`render spec --scalars across --cmap magma` draws what a spec saying so draws."""
     import decalmaps as dm
-    from decalmaps.scene.spec import build_scene
+    from decalmaps.scene.builder import build_scene
 
     spec = tmp_path / "s.toml"
     spec.write_text(

@@ -329,7 +329,8 @@ def test_spec_and_cli_draw_wells_horizons_and_filters(need, grid, tmp_path):
     the API: the well tubes (hole and logged interval), the horizon, the fault and the outline,
     over the filtered skin; errors name the field."""
     from decalmaps.app.cli import _build_parser, spec_from_args
-    from decalmaps.scene.spec import build_scene, parse_spec
+    from decalmaps.scene.builder import build_scene
+    from decalmaps.scene.spec import parse_spec
     from decalmaps.scene.subsurface import grid_extras, well_parts
 
     roff, well, hor, fault, pol = (need(p) for p in (GRID, WELLS[1], TOPS[0], D + "F5.ts", D + "drogon_boundary.pol"))

@@ -270,7 +270,8 @@ def _random_spec(rng):
 
 
 def test_specs_survive_random_fields(tmp_path, seed, monkeypatch):
-    from decalmaps.scene.spec import build_scene, parse_spec
+    from decalmaps.scene.builder import build_scene
+    from decalmaps.scene.spec import parse_spec
 
     monkeypatch.setattr(dm.core.shapes, "icosphere", _small_icosphere)
     rng = np.random.default_rng(seed)
@@ -459,7 +460,8 @@ def _declared_in_range(spec):
 def test_specs_with_declared_options_refuse_nonsense_and_build_the_rest(tmp_path, seed, monkeypatch):
     from PIL import Image
 
-    from decalmaps.scene.spec import build_scene, parse_spec
+    from decalmaps.scene.builder import build_scene
+    from decalmaps.scene.spec import parse_spec
 
     monkeypatch.setattr(dm.core.shapes, "icosphere", _small_icosphere)
     image = tmp_path / "i.png"

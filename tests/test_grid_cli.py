@@ -7,7 +7,8 @@ import pytest
 
 import decalmaps as dm
 from decalmaps.app.cli import _build_parser, main, spec_from_args
-from decalmaps.scene.spec import build_scene, load_spec, parse_spec
+from decalmaps.scene.builder import build_scene
+from decalmaps.scene.spec import load_spec, parse_spec
 from gpu_helpers import image_array
 from grid_helpers import ecl_write, faulted_corners, restart_block, write_grdecl, write_init
 

@@ -309,7 +309,7 @@ def test_decal_images_in_a_spec_are_relative_to_it(tmp_path, monkeypatch):
         '[surface]\nshape = "plane"\n[[layers]]\ntype = "decals"\ndecals = ["red.png"]\nn_decals = 5\n'
     )
     monkeypatch.chdir(tmp_path)
-    scene, _ = dm.scene.spec.scene_from_spec(sub / "s.toml")
+    scene, _ = dm.scene.builder.scene_from_spec(sub / "s.toml")
     assert scene.layers[0].decal_map.images[0, 8, 8, 0] == 1.0
 
 
@@ -359,7 +359,7 @@ def test_event_clock_must_be_finite_and_events_come_from_specs(tmp_path):
         '[surface]\nshape = "icosphere"\n[[layers]]\ntype = "decals"\ndecals = ["disc"]\n'
         'centers = [[0, 0, 1], [1, 0, 0]]\ntimes = "t.npy"\nwindow = 3\ntime = 2.5\n'
     )
-    scene, _ = dm.scene.spec.scene_from_spec(tmp_path / "s.toml")
+    scene, _ = dm.scene.builder.scene_from_spec(tmp_path / "s.toml")
     layer = scene.layers[0]
     assert layer.window == 3.0 and layer.time == 2.5 and layer.times.tolist() == [1.0, 2.0]
 

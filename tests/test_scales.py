@@ -238,7 +238,8 @@ def test_exported_page_draws_scaled_and_categorical_maps_as_the_renderer(browser
 
 def test_spec_takes_scales_by_name_and_names_a_bad_one(tmp_path):
     import decalmaps as dm
-    from decalmaps.scene.spec import build_scene, parse_spec
+    from decalmaps.scene.builder import build_scene
+    from decalmaps.scene.spec import parse_spec
 
     np.save(tmp_path / "p.npy", 10 ** np.linspace(-1, 3, 65 * 65))
     data = {

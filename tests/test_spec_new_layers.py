@@ -75,7 +75,7 @@ def api_scene(root):
 
 
 def test_spec_equals_api(ctx, files):
-    from decalmaps.scene.spec import scene_from_spec
+    from decalmaps.scene.builder import scene_from_spec
 
     scene, render = scene_from_spec(files / "scene.toml")
     r = dm.Renderer(width=render.width, height=render.height, context=ctx)

@@ -13,8 +13,9 @@ import pytest
 import decalmaps as dm
 from decalmaps.core.coords import DataCoords
 from decalmaps.core.errors import DecalmapsError
+from decalmaps.scene.builder import build_scene
 from decalmaps.scene.interaction import format_number, format_pick, format_value
-from decalmaps.scene.spec import build_scene, parse_spec
+from decalmaps.scene.spec import parse_spec
 from grid_helpers import random_columns, write_grdecl
 
 SIZE = 128

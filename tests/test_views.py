@@ -12,8 +12,9 @@ import pytest
 import decalmaps as dm
 from decalmaps.core.colors import palette
 from decalmaps.decals import placement
+from decalmaps.scene.builder import build_scene
 from decalmaps.scene.camera import VIEWS, auto_z_scale, view_angles
-from decalmaps.scene.spec import build_scene, parse_spec
+from decalmaps.scene.spec import parse_spec
 
 #: sides of a box, in the order of their category codes
 SIDES = ("+x", "-x", "+y", "-y", "+z", "-z")

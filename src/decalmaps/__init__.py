@@ -27,13 +27,14 @@ from .core.well_io import WellLog, log_at, read_well, well_cells
 from .decals import glyphs, param, placement
 from .decals.decalmap import DecalMap
 from .decals.decalset import DecalSet, Samples
+from .scene.builder import build_scene
 from .scene.camera import Camera
 from .scene.interaction import OrbitController, ZoomLaw
 from .scene.layers import ColormapLayer, DecalLayer, Halo, ImageLayer, LabelLayer, PointLayer
 from .scene.lens import Lens
 from .scene.scene import FRONTENDS as _FRONTENDS
 from .scene.scene import Lighting, Part, Scene
-from .scene.spec import SceneSpec, build_scene, load_spec
+from .scene.spec import SceneSpec, load_spec
 from .scene.subsurface import fault_part, horizon_part, polygon_parts, well_label_layer, well_parts
 from .scene.timeline import Timeline
 

@@ -32,7 +32,7 @@ def scene_from_ref(ref: str):
         return demo_scene()
     if not str(ref).lower().endswith(".toml"):
         raise DecalmapsError(f"a batch scene is 'demo' or a spec file (.toml), got {ref!r}")
-    from ..scene.spec import scene_from_spec
+    from ..scene.builder import scene_from_spec
 
     return scene_from_spec(ref)[0]
 

@@ -14,18 +14,10 @@ import signal
 import sys
 import time
 
-from ..core.errors import DecalmapsError, NoGPUError
+from ..core.errors import DecalmapsError, NoGPUError, Terminated
 from ..decals.param import ESTIMATORS
 from ..decals.placement import STRATEGIES
 from ..scene.camera import VIEWS
-
-try:  # the launcher's, when the command runs through it, so that one type is caught everywhere
-    from decalmaps_launch import Terminated as _Terminated
-except ImportError:  # pragma: no cover - a source tree without the launcher installed
-
-    class _Terminated(BaseException):
-        pass
-
 
 __all__ = ["main", "spec_from_args", "parse_args", "merge_args", "check_dependencies", "resolve_spec"]
 
@@ -1138,7 +1130,7 @@ def _scene_from_args(args):
     a spec file, the demo, or options."""
     import os
 
-    from ..scene.spec import build_scene
+    from ..scene.builder import build_scene
 
     if args.mesh == "demo" and not os.path.exists("demo"):
         from .demo import demo_scene
@@ -1360,7 +1352,7 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         print("decalmaps: interrupted; no output was changed", file=sys.stderr)
         return 130
-    except _Terminated:
+    except Terminated:
         print("decalmaps: terminated; no output was changed", file=sys.stderr)
         return 143
     finally:
@@ -1376,7 +1368,7 @@ def _number_errors(args) -> list:
 
 
 def _on_sigterm(signum, frame):
-    raise _Terminated()
+    raise Terminated()
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -14,3 +14,9 @@ class DecalmapsError(ValueError):
 
 class NoGPUError(RuntimeError):
     """No usable GPU adapter (not even a software one such as lavapipe) was found."""
+
+
+class Terminated(BaseException):
+    """SIGTERM, raised where the program is, so that files being written are cleaned up (the
+    command line catches it and exits 143; a BaseException, like KeyboardInterrupt, so no
+    ``except Exception`` swallows it)."""

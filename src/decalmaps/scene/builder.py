@@ -32,10 +32,11 @@ from .spec import (
     PointSpec,
     SceneSpec,
     ZoomSpec,
+    load_spec,
 )
 from .subsurface import grid_code_names, grid_extras
 
-__all__ = ["build", "read_array"]
+__all__ = ["build", "build_scene", "scene_from_spec", "read_array"]
 
 
 def read_array(source, root: Path, *, surface=None, field: str = "array") -> np.ndarray:
@@ -393,3 +394,42 @@ def build(spec: SceneSpec, root: Path, *, source: str = "spec") -> Scene:
     )
     step = spec.surface.grid.step if spec.surface.grid is not None else None
     return scene.at_step(step) if timeline is not None and step else scene
+
+
+def build_scene(spec: SceneSpec, root=".", *, source: str = "spec"):
+    """The :class:`~decalmaps.Scene` a spec describes; see :func:`decalmaps.scene.builder.build`.
+
+    Parameters
+    ----------
+    spec : SceneSpec
+    root : str or Path
+        The folder the spec's paths are relative to.
+    source : str
+        What errors name as the spec's origin (a file name).
+    """
+    return build(spec, Path(root), source=source)
+
+
+def scene_from_spec(path):
+    """A :class:`Scene` and its render settings from a TOML spec file.
+
+    Examples
+    --------
+    >>> spec = getfixture("tmp_path") / "sphere.toml"
+    >>> _ = spec.write_text('''
+    ... [surface]
+    ... shape = "icosphere"
+    ... point_data = { height = "z" }
+    ... [[layers]]
+    ... type = "colormap"
+    ... scalars = "height"
+    ... [render]
+    ... width = 64
+    ... height = 48
+    ... ''')
+    >>> scene, render = scene_from_spec(spec)
+    >>> scene.render(width=render.width, height=render.height).shape
+    (48, 64, 4)
+    """
+    spec, root = load_spec(path)
+    return build_scene(spec, root, source=str(path)), spec.render

@@ -16,6 +16,7 @@ import numpy as np
 from ..core import options
 from ..core.colors import to_rgba
 from ..core.errors import DecalmapsError
+from .layers import check_layers
 
 __all__ = ["Lens", "LensDrag", "lens_mask"]
 
@@ -91,9 +92,7 @@ class Lens:
         return options.check("Lens", "border", value)
 
     def _check_layers(self, value):
-        from .scene import _check_layers
-
-        return _check_layers(value, "Lens layers")
+        return check_layers(value, "Lens layers")
 
     def _check_outline(self, value):
         if value is not None:

@@ -16,7 +16,8 @@ from ..core.colors import to_rgba
 from ..core.errors import DecalmapsError
 from ..core.io import as_surface
 from .camera import Camera
-from .layers import ColormapLayer, DecalLayer, ImageLayer, LabelLayer, PointLayer
+from .layers import check_layers
+from .lens import Lens
 
 __all__ = ["Lighting", "Scene", "Part", "Extent", "union_extent", "part_scene", "FRONTENDS"]
 
@@ -59,17 +60,6 @@ class Lighting:
                 raise DecalmapsError(f"Lighting.{name} must be >= 0, got {v}")
 
 
-def _check_layers(layers, where: str) -> list:
-    layers = list(layers)
-    for i, layer in enumerate(layers):
-        if not isinstance(layer, (ColormapLayer, DecalLayer, PointLayer, ImageLayer, LabelLayer)):
-            raise DecalmapsError(
-                f"{where}[{i}] is a {type(layer).__name__}, not a ColormapLayer, DecalLayer, PointLayer, "
-                "ImageLayer or LabelLayer"
-            )
-    return layers
-
-
 class Part:
     """One more surface in a scene, with layers of its own (a well path as a tube beside a
     reservoir's skin, an artery's centreline inside its wall). Every part is drawn into one
@@ -93,7 +83,7 @@ class Part:
 
     def __init__(self, surface, *, layers=(), surface_color="lightgray"):
         self.surface = as_surface(surface)
-        self.layers = _check_layers(layers, "Part.layers")
+        self.layers = check_layers(layers, "Part.layers")
         self.surface_color = to_rgba(surface_color, name="Part.surface_color")
 
     def __repr__(self):
@@ -191,13 +181,11 @@ class Scene:
                 raise DecalmapsError(f"timeline must be a Timeline, got {type(timeline).__name__}")
             surface = timeline.surface_at(0)
         self.surface = as_surface(surface)
-        self.layers = _check_layers(layers, "layers")
+        self.layers = check_layers(layers, "layers")
         self.parts = list(parts)
         for i, part in enumerate(self.parts):
             if not isinstance(part, Part):
                 raise DecalmapsError(f"parts[{i}] is a {type(part).__name__}, not a Part")
-        from .lens import Lens
-
         self.lenses = list(lenses)
         for i, lens in enumerate(self.lenses):
             if not isinstance(lens, Lens):

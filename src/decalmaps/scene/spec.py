@@ -58,7 +58,7 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover - Python 3.10
     import tomli as tomllib
 
-__all__ = ["SceneSpec", "load_spec", "parse_spec", "scene_from_spec", "build_scene"]
+__all__ = ["SceneSpec", "load_spec", "parse_spec"]
 
 Vec3 = tuple[float, float, float]
 Pair = tuple[float, float]
@@ -474,44 +474,3 @@ def load_spec(path) -> tuple[SceneSpec, Path]:
     except RecursionError:
         raise DecalmapsError(f"{p}: nested too deeply to be a scene spec") from None
     return parse_spec(raw, source=str(p)), p.parent
-
-
-def build_scene(spec: SceneSpec, root=".", *, source: str = "spec"):
-    """The :class:`~decalmaps.Scene` a spec describes; see :func:`decalmaps.scene.builder.build`.
-
-    Parameters
-    ----------
-    spec : SceneSpec
-    root : str or Path
-        The folder the spec's paths are relative to.
-    source : str
-        What errors name as the spec's origin (a file name).
-    """
-    from .builder import build
-
-    return build(spec, Path(root), source=source)
-
-
-def scene_from_spec(path):
-    """A :class:`Scene` and its render settings from a TOML spec file.
-
-    Examples
-    --------
-    >>> spec = getfixture("tmp_path") / "sphere.toml"
-    >>> _ = spec.write_text('''
-    ... [surface]
-    ... shape = "icosphere"
-    ... point_data = { height = "z" }
-    ... [[layers]]
-    ... type = "colormap"
-    ... scalars = "height"
-    ... [render]
-    ... width = 64
-    ... height = 48
-    ... ''')
-    >>> scene, render = scene_from_spec(spec)
-    >>> scene.render(width=render.width, height=render.height).shape
-    (48, 64, 4)
-    """
-    spec, root = load_spec(path)
-    return build_scene(spec, root, source=str(path)), spec.render
