@@ -22,6 +22,20 @@ def ctx():
 
 
 @pytest.fixture
+def mesh(tmp_path):
+    """A small icosphere written as an OBJ file (the path)."""
+    from decalmaps.core import shapes
+
+    surf = shapes.icosphere(subdivisions=2)
+    p = tmp_path / "s.obj"
+    p.write_text(
+        "".join(f"v {a} {b} {c}\n" for a, b, c in surf.vertices)
+        + "".join(f"f {a + 1} {b + 1} {c + 1}\n" for a, b, c in surf.faces)
+    )
+    return p
+
+
+@pytest.fixture
 def seed(request):
     """A fresh seed each run unless DECALMAPS_TEST_SEED fixes it; shown in the failure report."""
     s = int(os.environ.get("DECALMAPS_TEST_SEED", np.random.SeedSequence().entropy % (2**32)))

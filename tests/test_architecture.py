@@ -64,25 +64,13 @@ def _module_graph() -> dict:
     mods["decalmaps_launch"] = PKG.parent / "decalmaps_launch.py"
     graph = {}
     for name, f in mods.items():
-        is_pkg = f.name == "__init__.py"
         graph[name] = set()
-        for mod in _imports_of(f, name.split(".") if is_pkg else name.split(".")[:-1]):
+        for mod in _imports(f):
             while mod and mod not in mods:
                 mod = mod.rpartition(".")[0]
             if mod and mod != name and not name.startswith(mod + "."):
                 graph[name].add(mod)
     return graph
-
-
-def _imports_of(path: Path, package: list):
-    for node in ast.walk(ast.parse(path.read_text())):
-        if isinstance(node, ast.Import):
-            yield from (a.name for a in node.names)
-        elif isinstance(node, ast.ImportFrom):
-            base = package[: len(package) - node.level + 1] if node.level else []
-            mod = ".".join(base + ([node.module] if node.module else []))
-            yield mod
-            yield from (f"{mod}.{a.name}" for a in node.names)
 
 
 def _circles(graph: dict) -> list:

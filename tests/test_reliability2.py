@@ -21,17 +21,6 @@ from decalmaps.core import limits, output, shapes
 from decalmaps.scene.spec import parse_spec
 
 
-@pytest.fixture
-def mesh(tmp_path):
-    surf = shapes.icosphere(subdivisions=2)
-    p = tmp_path / "s.obj"
-    p.write_text(
-        "".join(f"v {a} {b} {c}\n" for a, b, c in surf.vertices)
-        + "".join(f"f {a + 1} {b + 1} {c + 1}\n" for a, b, c in surf.faces)
-    )
-    return p
-
-
 def one_error(capsys, *args, match):
     t0 = time.perf_counter()
     code = main([str(a) for a in args])

@@ -18,17 +18,6 @@ from decalmaps.core import shapes
 from gpu_helpers import image_array
 
 
-@pytest.fixture
-def mesh(tmp_path):
-    surf = shapes.icosphere(subdivisions=2)
-    p = tmp_path / "s.obj"
-    p.write_text(
-        "".join(f"v {a} {b} {c}\n" for a, b, c in surf.vertices)
-        + "".join(f"f {a + 1} {b + 1} {c + 1}\n" for a, b, c in surf.faces)
-    )
-    return p
-
-
 def cli(capsys, *args):
     code = main([str(a) for a in args])
     err = capsys.readouterr().err
