@@ -308,3 +308,12 @@ def test_every_player_refits_an_unmoved_default_camera_to_its_frame(renderers):
     moved = dm.Scene(scene.surface, camera=dm.Camera.fit(scene.surface, aspect=1.0), lighting=False)
     moved.camera.orbit(20, 0)
     assert moved.camera.for_aspect(2.0) is moved.camera
+
+
+@pytest.mark.parametrize(
+    "kw", [{"azimuth": 1e300}, {"azimuth": float("inf")}, {"elevation": float("nan")}, {"azimuth": True}]
+)
+def test_fit_refuses_nonsense_angles_by_name(kw):
+    v, f, _ = box((1.0, 1.0, 1.0))
+    with pytest.raises(dm.DecalmapsError, match=next(iter(kw))):
+        dm.Camera.fit(dm.Surface(v, f), **kw)

@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..core import options
 from ..core.errors import DecalmapsError
 
 __all__ = ["Camera", "VIEWS", "auto_z_scale", "look_at", "perspective"]
@@ -314,6 +315,9 @@ class Camera:
 def view_angles(view, azimuth=None, elevation=None) -> tuple[float, float]:
     """(azimuth, elevation) in the frame of :meth:`Camera.angles` for a named view and offsets,
     or for absolute angles (see :meth:`Camera.fit`); elevation stops short of the poles."""
+    # the declared ranges (core/options.py), as the spec and the command line check them
+    azimuth = None if azimuth is None else options.check("camera", "azimuth", azimuth)
+    elevation = None if elevation is None else options.check("camera", "elevation", elevation)
     if view is None and azimuth is None and elevation is None:
         view = "iso"
     if view is not None:
