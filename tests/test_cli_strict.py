@@ -331,7 +331,10 @@ def _dependency_cases():
     for dest, _, needed in cli._NEEDS:
         if dest == "n_decals":
             continue  # a bare decal layer places uniformly, where a count is meaningful (below)
-        cases.append((["--decals", "arrow", *_value(actions[dest])], _value(actions[dest])[0], needed.split(" (")[0]))
+        placed = ["--centers", "uniform"] if dest == "spacing" else []  # auto (the default) takes a spacing
+        cases.append(
+            (["--decals", "arrow", *placed, *_value(actions[dest])], _value(actions[dest])[0], needed.split(" (")[0])
+        )
     cases.append(
         (["--decals", "arrow", "--n-decals", "9", "--centers", "pts.npy"], "--n-decals", "--centers auto|uniform")
     )

@@ -508,10 +508,15 @@ _NEEDS = (
     ("deform", lambda L: L.get("orient") is not None, "--orient NAME (a vector attribute)"),
     ("image_clim", lambda L: L.get("image_by") is not None, "--image-by"),
     ("grid", lambda L: L.get("image_by") is not None, "--image-by NAME,NAME"),
-    ("spacing", lambda L: L.get("centers", "uniform") in ("poisson", "importance"), "--centers poisson|importance"),
-    ("importance", lambda L: L.get("centers", "uniform") == "importance", "--centers importance"),
+    # the default placement, auto, is Poisson (by count, or by --spacing) up to 100,000 decals
+    (
+        "spacing",
+        lambda L: L.get("centers", "auto") in ("auto", "poisson", "importance"),
+        "--centers auto|poisson|importance",
+    ),
+    ("importance", lambda L: L.get("centers", "auto") == "importance", "--centers importance"),
     ("b", lambda L: L.get("estimator", "euclidean") == "isophotic", "--estimator isophotic"),
-    ("n_decals", lambda L: L.get("centers", "uniform") in STRATEGIES, "--centers " + "|".join(STRATEGIES)),
+    ("n_decals", lambda L: L.get("centers", "auto") in STRATEGIES, "--centers " + "|".join(STRATEGIES)),
 )
 
 

@@ -179,8 +179,8 @@ def format_value(value, att=None) -> str:
         return "(" + ", ".join(format_number(x) for x in np.ravel(value)) + ")"
     if att is not None and att.kind == "categorical" and np.isfinite(float(value)):
         code = int(round(float(value)))
-        names = tuple(att.categories or ())
-        return f"{names[code]} ({code})" if 0 <= code < len(names) else str(code)
+        label = att.label(code)  # the name, else the code, else "undefined"
+        return f"{label} ({code})" if label not in (str(code), "undefined") else label
     if att is not None and whole_valued(att) and np.isfinite(float(value)):
         return str(int(round(float(value))))
     return format_number(value)

@@ -47,7 +47,8 @@ def _interval(well: WellLog, log: str | None, top: float | None):
         raise DecalmapsError(f"well {well.name}: log {log!r} has no defined sample")
     lo, hi = max(int(defined[0]), start), int(defined[-1])
     if hi - lo < 1:
-        raise DecalmapsError(f"well {well.name}: log {log!r} is defined at fewer than two samples below TVD {top:g}")
+        below = "" if top is None else f" below TVD {top:g}"
+        raise DecalmapsError(f"well {well.name}: log {log!r} is defined at fewer than two samples{below}")
     return np.arange(lo, hi + 1), np.arange(start, lo + 1)
 
 

@@ -687,8 +687,9 @@ function formatValue(v, att) {
   if (Array.isArray(v)) return `(${v.map((x) => formatNumber(x)).join(", ")})`;
   if (att && att.kind === "categorical" && Number.isFinite(v)) {
     const code = Math.round(v);
-    const names = att.categories || [];
-    return code >= 0 && code < names.length ? `${names[code]} (${code})` : String(code);
+    if (code === -1) return "undefined"; // core/surface.UNDEFINED
+    const name = (att.categories || [])[code] || "";
+    return name ? `${name} (${code})` : String(code);
   }
   if (att && att.whole && Number.isFinite(v)) return String(Math.round(v));
   return formatNumber(v);

@@ -173,6 +173,8 @@ class ColormapLayer(Layer):
         per_face = att.association == "cell"
         values = surface.triangle_values(self.scalars) if per_face else att.values
         values = np.asarray(values, dtype=np.float32)
+        if att.kind == "categorical":  # the undefined code is no value, drawn in nan_color either way
+            values = np.where(values == UNDEFINED, np.float32(np.nan), values)
         codes, norm = (), self.norm
         if categorical:
             if not norm.is_linear:
@@ -180,8 +182,6 @@ class ColormapLayer(Layer):
                     f"ColormapLayer: attribute {self.scalars!r} is categorical: a {norm.kind} scale does not "
                     "apply (leave norm linear, or categorical=False for a continuous map)"
                 )
-            if att.kind == "categorical":
-                values = np.where(values == UNDEFINED, np.float32(np.nan), values)
             finite = values[np.isfinite(values)]
             if finite.size and not np.all(finite == np.round(finite)):
                 raise DecalmapsError(
