@@ -317,3 +317,13 @@ def test_fit_refuses_nonsense_angles_by_name(kw):
     v, f, _ = box((1.0, 1.0, 1.0))
     with pytest.raises(dm.DecalmapsError, match=next(iter(kw))):
         dm.Camera.fit(dm.Surface(v, f), **kw)
+
+
+def test_a_part_is_exaggerated_along_its_scene_up_whatever_its_own_file_says(tmp_path):
+    slab = write_box(tmp_path, "slab.vtk", (10.0, 8.0, 0.2))  # z up, flat: x5
+    block = write_box(tmp_path, "block.obj", (1.0, 1.0, 1.0))  # an OBJ: its own up is +y
+    data = {"surface": {"file": str(slab)}, "parts": [{"surface": {"file": str(block)}}]}
+    scene = build_scene(parse_spec(data), tmp_path)
+    assert scene.z_scale == 5.0
+    lo, hi = scene.parts[0].surface.bounds
+    np.testing.assert_allclose(hi - lo, [1.0, 1.0, 5.0])

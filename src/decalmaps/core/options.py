@@ -229,6 +229,10 @@ OPTIONS: dict[str, dict[str, Option]] = {
         Option("zoom", float, 1.0, 1e-4, 1e4, help="from the fitted view (> 1 is closer)"),
         Option("coordinate", float, None, "-MAX_LENGTH", "MAX_LENGTH", help="of position and target"),
     ),
+    "surface": _opts(
+        # the vertical exaggeration (automatic for flat data when not given; 1: none)
+        Option("z_scale", float, None, 1e-3, 1e3, help="vertical exaggeration"),
+    ),
     "render": _opts(
         Option("width", int, 1280, 1, 16384, unit="pixels"),
         Option("height", int, 1024, 1, 16384, unit="pixels"),
@@ -261,6 +265,7 @@ CLI = {
     **{
         (cmd, n): ("camera", n) for cmd in ("render", "view", "export") for n in ("azimuth", "elevation", "fov", "zoom")
     },
+    **{(cmd, "z_scale"): ("surface", "z_scale") for cmd in ("render", "view", "export")},
     **{(cmd, n): ("render", n) for cmd in ("demo", "render", "view", "export") for n in ("width", "height", "ssaa")},
     **{("animate", n): ("animate", n) for n in OPTIONS["animate"]},
     **{(cmd, "opacity"): ("ColormapLayer", "opacity") for cmd in ("render", "view", "export")},

@@ -160,9 +160,10 @@ def _surface(spec: SceneSpec, root: Path):
     return _surface_of(spec.surface, root, "surface")
 
 
-def _surface_of(s, root: Path, where: str, z_scale: float | None = None):
+def _surface_of(s, root: Path, where: str, z_scale: float | None = None, axis: int | None = None):
     """``z_scale``: the exaggeration to apply (a part follows its scene's); None: the spec's,
-    else automatic for flat z-up data."""
+    else automatic for flat z-up data. ``axis``: the one stretched (a part: its scene's up axis,
+    whatever its own file's up is); None: the surface's own up."""
     steps, applied = None, None
     given = z_scale if z_scale is not None else s.z_scale
     if s.file is not None:
@@ -190,7 +191,7 @@ def _surface_of(s, root: Path, where: str, z_scale: float | None = None):
         surf = surf.with_up(s.up)
     if applied is None:  # a mesh or shape: exaggerated along its up axis, coordinates read above
         applied = given if given is not None else auto_z_scale(surf.bounds, surf.up)
-        surf = exaggerate(surf, applied, int(np.abs(surf.up).argmax()))
+        surf = exaggerate(surf, applied, int(np.abs(surf.up).argmax()) if axis is None else axis)
     if steps is None:
         return surf, None, applied
     from .timeline import Timeline
@@ -316,7 +317,7 @@ def _parts(spec: SceneSpec, root: Path, source: str, z_scale: float = 1.0, axis:
                 path = read_array(P.tube.path, root, field=f"{where}.tube.path")
                 surf = exaggerate(tube(path, radius=P.tube.radius, sides=P.tube.sides), z_scale, axis)
             else:  # a part's steps are not followed
-                surf = _surface_of(P.surface, root, f"{where}.surface", z_scale)[0]
+                surf = _surface_of(P.surface, root, f"{where}.surface", z_scale, axis)[0]
         except DecalmapsError as exc:
             raise DecalmapsError(f"{source}: {exc}") from None
         layers = _layers(P.layers, root, surf, f"{where}.layers", source)

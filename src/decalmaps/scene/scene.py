@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..core import options
 from ..core.colors import to_rgba
 from ..core.errors import DecalmapsError
 from ..core.io import as_surface
@@ -169,8 +170,7 @@ class Scene:
         lenses=(),
         z_scale: float = 1.0,
     ):
-        if not (np.isfinite(z_scale) and z_scale > 0):
-            raise DecalmapsError(f"z_scale must be a positive number, got {z_scale}")
+        z_scale = options.check("surface", "z_scale", z_scale)
         self.z_scale = float(z_scale)
         self.timeline = timeline
         self.step = 0

@@ -121,6 +121,8 @@ class _OutOfRange(ValueError):
 class GridSpec(_Strict):
     """A reservoir grid's options (docs/reservoir.md): the surface is its closed skin."""
 
+    _OPTIONS: ClassVar[str] = "surface"
+
     properties: list[str] = Field(default_factory=list)
     step: Optional[int] = Field(None, ge=0)
     z_scale: Optional[float] = Field(None, gt=0)  # None: surface.z_scale, else automatic
@@ -156,6 +158,7 @@ GridSpec.model_rebuild()
 
 
 class SurfaceSpec(_Strict):
+    _OPTIONS: ClassVar[str] = "surface"
     file: Optional[str] = None
     grid: Optional[GridSpec] = None
     shape: Optional[Literal["bumpy_sphere", "icosphere", "plane"]] = None
