@@ -198,3 +198,16 @@ def test_per_vertex_categories_undefined_only_where_the_nearest_corner_is(ctx, s
     got = img[on][:, :3].astype(int)
     assert on.sum() > 15000 and (code < 0).mean() > 0.1
     assert np.abs(got - want).max() <= 1
+
+
+def test_the_legend_keys_images_picked_by_category_as_the_layer_picks_them():
+    """Non-contiguous codes, one image each: the key names each image by the code that picks it."""
+    from decalmaps.app.legend import legend_items
+
+    s = dm.shapes.icosphere(subdivisions=2)
+    codes = np.array([1, 2, 7] * s.n_vertices)[: s.n_vertices]
+    s = s.with_data(point_data={"z": dm.Categorical(codes, {1: "A", 7: "C"})})
+    layer = dm.DecalLayer(dm.DecalMap(["disc", "rings", "arrow"]), image_by="z", n_decals=30, centers="uniform")
+    assert layer.images_of(s, np.array([1, 2, 7], np.int32)).tolist() == [0, 1, 2]
+    (key,) = legend_items(dm.Scene(s, layers=[layer]))
+    assert key.labels == ("A", "2", "C")

@@ -24,7 +24,7 @@ import numpy as np
 from ..core.errors import DecalmapsError
 from ..core.scales import Norm, format_value
 from ..scene.layers import ColormapLayer, DecalLayer, PointLayer
-from ..scene.layers.mapping import single_colour, value_range
+from ..scene.layers.mapping import magnitude, single_colour, value_range
 
 __all__ = [
     "LEGEND_LOCS",
@@ -120,7 +120,7 @@ def _norm(layer, name):
 
 
 def _full(att):
-    return att.values if att.kind != "vector" else np.linalg.norm(att.values, axis=1)
+    return magnitude(att, att.values)  # vectors by length, the undefined code as NaN
 
 
 def _range(norm, values, clim, name):
@@ -238,10 +238,8 @@ def _category_images(layer, surf, name) -> ImageKey:
     """The images a categorical attribute picks, each with the names of the codes that pick it
     (the layer's own binning of the codes, so the key says what the picture shows)."""
     att = surf[name]
-    norm = _norm(layer, "image_norm")
-    lo, hi = _range(norm, _full(att), layer.clim, name)
     codes = tuple(getattr(att, "codes", ())) or tuple(int(c) for c in np.unique(att.values) if c >= 0)
-    picked = layer.decal_map.pick(np.asarray(codes, np.float64), ranges=[(lo, hi)], norms=[norm])
+    picked = layer.images_of(surf, np.asarray(codes, att.values.dtype))  # what the layer draws
     images, labels = [], []
     for j in range(layer.decal_map.n_images):
         names = [_label(att, c) for c, i in zip(codes, picked) if i == j]
