@@ -141,16 +141,17 @@ def test_tube_colour_follows_the_log_along_md(need, log, seed):
     s0, s1 = sample[r], sample[r + 1]
     v = w.log(log)
     md = (1 - f) * w.md[s0] + f * w.md[s1]
-    if log == "Zone":  # the nearer sample's code name
-        code = np.where(f < 0.5, v[s0], v[s1])
-        labels = surf["Zone"].categories
-        want = desc.lut[[labels.index(w.codes["Zone"][int(c)]) for c in code]]
+    if log == "Zone":  # the nearer sample's code, under the name the well file gives it
+        code = np.where(f < 0.5, v[s0], v[s1]).astype(int)
+        assert [surf["Zone"].label(c) for c in code] == [w.codes["Zone"][c] for c in code]
+        want = desc.lut[code]
         ok = np.ones(200, bool)
     else:
         lo, hi = desc.clim
-        if norm == "log":  # on the log scale: geometric between samples
+        if norm == "log":  # on the log scale: geometric between samples, over the log's range
+            assert (lo, hi) == pytest.approx((np.nanmin(v[v > 0]), np.nanmax(v)))
             t = (1 - f) * np.log10(v[s0]) + f * np.log10(v[s1])
-            assert (lo, hi) == pytest.approx((np.log10(np.nanmin(v)), np.log10(np.nanmax(v))))
+            lo, hi = np.log10(lo), np.log10(hi)
         else:
             t = log_at(w, log, md)
         ok = np.isfinite(t)
@@ -193,7 +194,12 @@ def test_horizon_lies_at_the_gri_depths(need, top, seed):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         ref = np.array([rs.get_value_from_xy((x, y)) for x, y in pts[:, :2]], np.float64)
-    twist = np.ptp(data[surf.faces[face], 2], axis=1)  # the cell's depth range bounds the difference
+    # xtgeo interpolates bilinearly in the grid cell: its four nodes' depth range bounds the
+    # difference (the triangle holds three of them; all four lie within 1.5 node spacings)
+    from scipy.spatial import cKDTree
+
+    near = cKDTree(data[:, :2]).query_ball_point(pts[:, :2], r=1.5 * max(rs.xinc, rs.yinc))
+    twist = np.array([np.ptp(data[idx, 2]) for idx in near])
     ok = np.isfinite(ref)
     assert ok.sum() > 50
     assert np.all(np.abs(pts[ok, 2] - ref[ok]) <= twist[ok] + 1e-3)
@@ -349,8 +355,8 @@ def test_spec_and_cli_draw_wells_horizons_and_filters(need, grid, tmp_path):
     wells = well_parts(well, log="KLOGH", norm="log", z_scale=5.0, radius=scene.parts[0].surface.radius)
     assert len(scene.parts) >= 5
     tube = scene.parts[1].surface  # hole, then the logged interval
-    assert np.allclose(tube["log10(KLOGH)"].values, wells[-1].surface["log10(KLOGH)"].values, equal_nan=True)
-    assert scene.parts[1].layers[0].scalars == "log10(KLOGH)"
+    assert np.allclose(tube["KLOGH"].values, wells[-1].surface["KLOGH"].values, equal_nan=True)
+    assert scene.parts[1].layers[0].scalars == "KLOGH" and scene.parts[1].layers[0].norm.kind == "log"
     assert [type(x).__name__ for x in scene.layers][-1] == "LabelLayer"
     bad = dict(data, surface=dict(data["surface"], grid=dict(g, wells=[f"{well}:PORO"])))
     with pytest.raises(DecalmapsError, match="surface.grid.wells.0: .*no log 'PORO'"):
@@ -431,7 +437,8 @@ def test_rendered_tube_shows_the_log_at_each_pixels_depth(ctx, need):
         t = (1 - f) * np.log10(v[s]) + f * np.log10(v[s + 1])
     desc = layer.describe(tube)
     ok = np.isfinite(t)
-    want = as_u8(apply_lut(np.clip((t[ok] - desc.clim[0]) / (desc.clim[1] - desc.clim[0]), 0, 1), desc.lut))
+    lo, hi = np.log10(desc.clim)  # the log's range, drawn on its log scale
+    want = as_u8(apply_lut(np.clip((t[ok] - lo) / (hi - lo), 0, 1), desc.lut))
     got = img[hit][ok, :3].astype(int)
     assert ok.sum() > 300
     assert np.abs(got - want).max() <= 3

@@ -11,7 +11,7 @@ import numpy as np
 from . import options
 from .errors import DecalmapsError
 from .limits import BYTES_PER_TUBE_VERTEX, check_memory
-from .surface import Surface
+from .surface import UNDEFINED, Categorical, Surface
 
 __all__ = ["plane", "icosphere", "paraboloid", "bumpy_sphere", "grid_faces", "tube"]
 
@@ -188,8 +188,11 @@ def tube(path, *, radius=0.05, sides: int = 16, caps: bool = True, point_data=No
         ]
     )
     arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(p, axis=0), axis=1))])
-    per_point = {"arc_length": arc}
+    per_point, names = {"arc_length": arc}, {}
     for name, values in (point_data or {}).items():
+        if isinstance(values, Categorical):  # codes along the path, their names kept
+            names[str(name)] = values.names
+            values = np.where(values.codes == UNDEFINED, np.nan, values.codes)
         v = np.asarray(values)
         if len(v) != len(keep):
             raise DecalmapsError(f"tube: point_data[{name!r}] has {len(v)} values for {len(keep)} path points")
@@ -205,4 +208,5 @@ def tube(path, *, radius=0.05, sides: int = 16, caps: bool = True, point_data=No
         end = np.column_stack([np.full(sides, n0 + 1), last + jj, last + (jj + 1) % sides])
         faces = np.concatenate([faces, start, end])
         data = {k: np.concatenate([v, v[:1], v[-1:]], axis=0) for k, v in data.items()}
+    data.update({k: Categorical(data[k], names[k]) for k in names})
     return Surface(verts, faces, normals=normals, point_data=data)

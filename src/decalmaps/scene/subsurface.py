@@ -10,8 +10,8 @@ sample of the logged interval (where the log is defined) and carries the log as 
 continuous log is interpolated between rings exactly as between samples (:func:`log_at`), a
 discrete one takes the nearest ring's code name. The hole above the logged interval is a plain
 tube of its own (``hole_color``), so an undefined stretch is never drawn in a colour of the map.
-A log scale (permeability) is drawn as ``log10(NAME)`` beside the raw log ``NAME``, so between
-samples it is interpolated geometrically.
+A log scale (permeability) is the colour map's own ``norm="log"``, which interpolates in the
+scale's space, so between samples the colour follows the log geometrically.
 """
 
 from __future__ import annotations
@@ -20,7 +20,7 @@ import numpy as np
 
 from ..core import shapes
 from ..core.errors import DecalmapsError
-from ..core.surface import Surface
+from ..core.surface import Categorical, Surface
 from ..core.surface_io import drape, horizon_surface, read_polygons, read_tsurf, to_world
 from ..core.well_io import WellLog, read_well
 from .layers import ColormapLayer, LabelLayer
@@ -63,8 +63,9 @@ def well_tube(
     top: float | None = None,
 ):
     """The tube of a well below TVD ``top`` over the interval where ``log`` is defined, as a Surface with point
-    data ``md``, ``tvd`` and the log (its code names for a discrete log; ``log10(NAME)`` too for
-    ``norm="log"``). ``radius`` is in world units (the skin's)."""
+    data ``md``, ``tvd`` and the log (a discrete log as categories: its codes, their names and the
+    undefined samples). ``radius`` is in world units (the skin's); ``norm`` is checked here and
+    applied by the colour map of :func:`well_parts`."""
     w = _as_well(well)
     if norm not in NORMS:
         raise DecalmapsError(f"norm must be one of {', '.join(NORMS)}, got {norm!r}")
@@ -74,16 +75,8 @@ def well_tube(
     data = {"md": w.md[rows], "tvd": w.tvd[rows]}
     if log is not None:
         v = w.log(log)[rows]
-        if w.is_discrete(log):
-            names = w.codes[log]
-            data[log] = np.array(
-                [names.get(int(c), str(int(c))) if np.isfinite(c) else "undefined" for c in v], dtype=object
-            )
-        else:
-            data[log] = v
-            if norm == "log":
-                with np.errstate(divide="ignore", invalid="ignore"):
-                    data[f"log10({log})"] = np.where(v > 0, np.log10(np.where(v > 0, v, 1.0)), np.nan)
+        # codes as the grid's categories are (the same zone, the same code), NaN undefined
+        data[log] = Categorical(v, w.codes[log]) if w.is_discrete(log) else v
     return shapes.tube(path, radius=radius, sides=sides, point_data=data)
 
 
@@ -152,13 +145,16 @@ def well_parts(
             parts.append(Part(tube, surface_color=hole_color if log is not None else color))
     if log is not None:
         tube = well_tube(w, log=log, z_scale=z_scale, radius=radius, sides=sides, norm=norm, top=top)
-        scalars = f"log10({log})" if norm == "log" and not w.is_discrete(log) else log
-        if clim is not None and norm == "log" and not w.is_discrete(log):
-            lo, hi = (float(c) for c in clim)
-            if not (lo > 0 and hi > lo):
+        discrete = w.is_discrete(log)
+        if norm == "log" and not discrete:
+            if clim is None:  # a log's zeros (no permeability) drawn at the low end, not refused
+                v = tube[log].values
+                positive = v[np.isfinite(v) & (v > 0)]
+                clim = (float(positive.min()), float(positive.max())) if positive.size else None
+            elif not (float(clim[0]) > 0 and float(clim[1]) > float(clim[0])):
                 raise DecalmapsError(f"clim of a log scale must be 0 < lo < hi, got {clim!r}")
-            clim = (np.log10(lo), np.log10(hi))
-        layer = ColormapLayer(scalars, cmap=cmap, clim=clim, nan_color="#bdbdbd")
+        # the colour map interpolates in the scale's space: geometric between samples on a log one
+        layer = ColormapLayer(log, cmap=cmap, clim=clim, norm="linear" if discrete else norm, nan_color="#bdbdbd")
         parts.append(Part(tube, layers=[layer], surface_color=color))
     return parts
 
