@@ -103,7 +103,10 @@ def test_interrupted_render_leaves_the_target_as_it_was(mesh, tmp_path, sig, cod
         proc.send_signal(sig)
         _, err = proc.communicate(timeout=60)
         codes.append(proc.returncode)
-        assert proc.returncode in (0, code), err
+        # a signal before the interpreter has imported site (a loaded machine at 0.1 s) ends
+        # CPython itself, before any code of ours runs: nothing written, which is checked below
+        early = "Fatal Python error: init_import_site" in err
+        assert proc.returncode in (0, code) or early, err
         if proc.returncode == code:
             assert "Traceback" not in err and err.strip().splitlines()[-1].endswith("no output was changed"), err
         assert out.read_bytes() == good  # the same picture, whole, either way
