@@ -327,3 +327,24 @@ def test_a_part_is_exaggerated_along_its_scene_up_whatever_its_own_file_says(tmp
     assert scene.z_scale == 5.0
     lo, hi = scene.parts[0].surface.bounds
     np.testing.assert_allclose(hi - lo, [1.0, 1.0, 5.0])
+
+
+def test_a_specs_points_are_in_the_files_coordinates_on_an_exaggerated_surface(tmp_path):
+    """Decal centres, point and label places and the camera, given in the file's coordinates,
+    land where the exaggerated surface draws those points (x5: a top at z 0.1 is drawn at 0.5)."""
+    slab = write_box(tmp_path, "slab.vtk", (10.0, 8.0, 0.2))
+    at = [[1.0, 2.0, 0.1], [-3.0, -1.0, 0.1]]
+    data = {
+        "surface": {"file": str(slab)},
+        "layers": [
+            {"type": "decals", "decals": ["disc"], "centers": at, "radius": 0.3},
+            {"type": "points", "points": at},
+        ],
+        "camera": {"target": [0.0, 0.0, 0.1], "position": [0.0, -30.0, 20.0]},
+    }
+    scene = build_scene(parse_spec(data), tmp_path)
+    assert scene.z_scale == 5.0
+    centers = scene.layers[0].describe(scene.surface).decals.center
+    np.testing.assert_allclose(centers, [[1.0, 2.0, 0.5], [-3.0, -1.0, 0.5]], atol=1e-6)
+    np.testing.assert_allclose(scene.camera.target, [0.0, 0.0, 0.5])
+    np.testing.assert_allclose(scene.camera.position, [0.0, -30.0, 100.0])

@@ -131,7 +131,21 @@ def exaggerate(surface, z_scale: float, axis: int = 2):
     n = surface.normals / k
     new._normals = n / np.linalg.norm(n, axis=1, keepdims=True)
     # picks report the data's coordinates: the recorded world -> data map undoes the stretch too
-    return new.with_data_coords(surface.data_coords.after(np.diag([*k, 1.0])))
+    new = new.with_data_coords(surface.data_coords.after(np.diag([*k, 1.0])))
+    new._stretch = getattr(surface, "_stretch", np.ones(3)) * k  # what a spec's points are scaled by
+    return new
+
+
+def _in_world(points, surf, field: str):
+    """Points a spec gives in the file's coordinates, where its exaggerated surface draws them
+    (lat / lon places are the globe's and are left as they are)."""
+    k = getattr(surf, "_stretch", None)
+    if k is None or isinstance(points, dict):
+        return points
+    p = np.asarray(points, np.float64)
+    if p.ndim != 2 or p.shape[1] != 3:
+        raise DecalmapsError(f"{field}: points must be (n, 3), got shape {p.shape}")
+    return p * k
 
 
 def read_strings(source, root: Path, *, field: str = "texts") -> list[str]:
@@ -223,9 +237,9 @@ def _decal_layer(L: DecalSpec, root: Path, surf, field: str) -> DecalLayer:
     if isinstance(L.centers, LatLonSpec):
         centers = _latlon(L.centers, root, f"{field}.centers")
     elif isinstance(L.centers, str) and L.centers not in STRATEGIES:
-        centers = read_array(L.centers, root, field=f"{field}.centers")
+        centers = _in_world(read_array(L.centers, root, field=f"{field}.centers"), surf, f"{field}.centers")
     elif isinstance(L.centers, list):
-        centers = np.asarray(L.centers, np.float64)
+        centers = _in_world(np.asarray(L.centers, np.float64), surf, f"{field}.centers")
     else:
         centers = L.centers
     halo = (Halo() if L.halo else None) if isinstance(L.halo, bool) else Halo(**L.halo.model_dump())
@@ -255,7 +269,7 @@ def _where(L, root: Path, field: str):
 
 
 def _point_layer(L, root: Path, surf, field: str) -> PointLayer:
-    where = _where(L, root, field)
+    where = _in_world(_where(L, root, field), surf, f"{field}.points")
     kw = L.model_dump(exclude={"type", "points", "lat", "lon", "zoom", "times"})
     times = None if L.times is None else read_array(L.times, root, field=f"{field}.times")
     return PointLayer(where, zoom=_zoom(L.zoom), times=times, **kw)
@@ -268,7 +282,7 @@ def _image_layer(L: ImageSpec, root: Path, surf, field: str) -> ImageLayer:
 
 
 def _label_layer(L: LabelSpec, root: Path, surf, field: str) -> LabelLayer:
-    at = _where(L, root, field)
+    at = _in_world(_where(L, root, field), surf, f"{field}.points")
     halo = (True if L.halo else None) if isinstance(L.halo, bool) else Halo(**L.halo.model_dump())
     priority = None if L.priority is None else read_array(L.priority, root, field=f"{field}.priority")
     kw = L.model_dump(exclude={"type", "texts", "points", "lat", "lon", "halo", "zoom", "priority"})
@@ -372,8 +386,8 @@ def build(spec: SceneSpec, root: Path, *, source: str = "spec") -> Scene:
         )
         if c.position is not None or c.target is not None:
             cam = Camera(
-                position=cam.position if c.position is None else c.position,
-                target=cam.target if c.target is None else c.target,
+                position=cam.position if c.position is None else _in_world([c.position], surf, "camera")[0],
+                target=cam.target if c.target is None else _in_world([c.target], surf, "camera")[0],
                 up=cam.up,
                 fov=c.fov,
             )
