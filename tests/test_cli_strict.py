@@ -16,6 +16,7 @@ from decalmaps.core.errors import DecalmapsError
 #: a value for each option whose type alone does not say what to give (a string); numbers,
 #: flags and choices are generated. An option missing here fails the test: give it a value.
 SAMPLES = {
+    "steps": ["0:2"],
     "point_data": ["extra=x"],
     "cell_data": ["cells=CELLS.npy"],
     "up": ["0,1,0"],

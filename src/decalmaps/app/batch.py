@@ -5,7 +5,9 @@ objects: each worker builds the scene and one Renderer the first time it sees th
 keeps them for every frame it is given, so a frame costs only its camera. ``workers=N`` starts a
 local cluster (processes, one thread each: a GPU device per process) and stops it afterwards;
 ``scheduler="tcp://host:port"`` uses an existing cluster (dask-jobqueue on SLURM, dask-kubernetes)
-whose workers have decalmaps installed and can read the spec's files.
+whose workers have decalmaps installed and can read the spec's files. A movie over a timeline's
+steps gives each frame its step too; a scene made from command-line options travels as that
+command line (:func:`command_ref`), which each worker parses and builds as the command did.
 """
 
 from __future__ import annotations
@@ -19,13 +21,26 @@ from ..core import options
 from ..core.errors import DecalmapsError
 from ..core.limits import check_memory
 
-__all__ = ["scene_from_ref", "render_frames", "camera_state", "check_batch_args", "check_movie_memory"]
+__all__ = ["command_ref", "scene_from_ref", "render_frames", "camera_state", "check_batch_args", "check_movie_memory"]
 
 _WORKER = {}  # per process: (ref, size) -> (scene, renderer)
 
 
-def scene_from_ref(ref: str):
-    """The scene a reference names: ``"demo"`` or a spec file (.toml)."""
+def command_ref(argv, cwd=None) -> tuple:
+    """The reference of the scene an ``animate`` command line builds (options over a grid, a
+    mesh or a spec), for workers that parse it again in the folder ``cwd``."""
+    import os
+
+    return ("animate", tuple(str(a) for a in argv), str(cwd or os.getcwd()))
+
+
+def scene_from_ref(ref):
+    """The scene a reference names: ``"demo"``, a spec file (.toml) or a :func:`command_ref`."""
+    if isinstance(ref, tuple):
+        from .cli import animate_scene, parse_args
+
+        _, argv, cwd = ref
+        return animate_scene(parse_args(list(argv)), cwd=cwd)
     if ref == "demo":
         from .demo import demo_scene
 
@@ -41,7 +56,7 @@ def camera_state(cam) -> tuple:
     return (tuple(cam.position), tuple(cam.target), tuple(cam.up), float(cam.fov))
 
 
-def _render_frame(ref: str, size: tuple, state: tuple) -> np.ndarray:
+def _render_frame(ref, size: tuple, state: tuple, step=None) -> np.ndarray:
     from ..render import Renderer
 
     key = (ref, size)
@@ -49,7 +64,11 @@ def _render_frame(ref: str, size: tuple, state: tuple) -> np.ndarray:
         _WORKER.clear()  # one scene per worker at a time: free the previous one's GPU memory
         _WORKER[key] = (scene_from_ref(ref), Renderer(width=size[0], height=size[1]))
     scene, renderer = _WORKER[key]
-    return renderer.render(scene, camera=_camera(state))
+    return renderer.render(_at(scene, step), camera=_camera(state))
+
+
+def _at(scene, step):
+    return scene if step is None else scene.at_step(step)
 
 
 def _camera(state):
@@ -60,19 +79,43 @@ def _camera(state):
 
 
 def render_frames(
-    ref: str, cameras, *, size=(1280, 1024), workers: int = 1, scheduler: str | None = None, progress=None, legend=None
+    ref,
+    cameras,
+    *,
+    size=(1280, 1024),
+    workers: int = 1,
+    scheduler: str | None = None,
+    progress=None,
+    legend=None,
+    steps=None,
+    scene=None,
 ):
     """Yield the frames (uint8 RGBA) of ``cameras`` in order; ``progress(done, total)`` after each.
     ``legend`` (True or a place, app/legend.py): the scene's legend in every frame, the frames
-    still ``size``."""
+    still ``size``. ``steps``: the timeline step of each frame (as many as cameras). ``scene``: the
+    scene ``ref`` names, when the caller has already built it (not rebuilt for serial frames)."""
+    ref = ref if isinstance(ref, tuple) else str(ref)
+    cameras = list(cameras)
+    steps = [None] * len(cameras) if steps is None else [int(k) for k in steps]
+    if len(steps) != len(cameras):
+        raise DecalmapsError(f"{len(steps)} steps for {len(cameras)} cameras")
     check_batch_args(workers, scheduler)
     if legend not in (None, False):
         from .legend import legend_frames
 
         def frames_at(w, h):
-            return render_frames(ref, cameras, size=(w, h), workers=workers, scheduler=scheduler, progress=progress)
+            return render_frames(
+                ref,
+                cameras,
+                size=(w, h),
+                workers=workers,
+                scheduler=scheduler,
+                progress=progress,
+                steps=steps,
+                scene=scene,
+            )
 
-        yield from legend_frames(scene_from_ref(str(ref)), frames_at, *size, loc=legend)
+        yield from legend_frames(scene if scene is not None else scene_from_ref(ref), frames_at, *size, loc=legend)
         return
     states = [camera_state(c) for c in cameras]
     total = len(states)
@@ -80,10 +123,11 @@ def render_frames(
     if workers <= 1 and scheduler is None:
         from ..render import Renderer
 
-        scene, renderer = scene_from_ref(str(ref)), Renderer(width=size[0], height=size[1])
+        scene = scene if scene is not None else scene_from_ref(ref)
+        renderer = Renderer(width=size[0], height=size[1])
         try:
             for k, state in enumerate(states):
-                yield renderer.render(scene, camera=_camera(state))
+                yield renderer.render(_at(scene, steps[k]), camera=_camera(state))
                 if progress:
                     progress(k + 1, total)
         finally:
@@ -115,7 +159,7 @@ def render_frames(
                 raise DecalmapsError(
                     f"the workers of {scheduler} cannot import decalmaps ({exc}); install it there"
                 ) from None
-        futures = client.map(_render_frame, [str(ref)] * total, [size] * total, states, pure=False)
+        futures = client.map(_render_frame, [ref] * total, [size] * total, states, steps, pure=False)
         for k, f in enumerate(futures):  # gathered in order; later frames render meanwhile
             yield f.result()
             f.release()

@@ -420,6 +420,7 @@ def parse_args(argv=None, parser=None) -> argparse.Namespace:
                 optional.add(action.dest)
     ns = probe.parse_args(argv)
     args.given = {k for k, v in vars(ns).items() if k in optional and not (isinstance(v, _Unset) and not v)}
+    args.argv = argv  # animate's Dask workers parse the same command line again
     return args
 
 
@@ -974,12 +975,22 @@ def _build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser(
         "animate",
-        help="render a movie: an orbit of a spec's scene or the demo (.mp4, .gif or a folder of PNGs)",
-        description="Render an orbit of SPEC (a .toml scene) or the demo into a movie; frames can be rendered "
+        help="render a movie: an orbit of a scene or the demo, or a grid's time steps (.mp4, .gif or a folder of PNGs)",
+        description="Render an orbit of MESH (a mesh, a reservoir grid or a .toml scene, with the scene options "
+        "of render) or the demo into a movie, or with --steps one frame per time step of a grid's restarts "
+        "(one colour range for all, each frame labelled with its date); frames can be rendered "
         "on several local processes (--workers) or an existing Dask cluster (--scheduler), in order, "
         "byte-identical to a serial run on the same device.",
+        epilog=_PRECEDENCE,
     )
-    p.add_argument("scene", help="a scene spec (.toml) or 'demo'")
+    _scene_args(p, demo=True)
+    p.add_argument(
+        "--steps",
+        default=None,
+        metavar="all|FIRST:LAST|S,S,...",
+        help="one frame per time step (0-based, FIRST:LAST both included), the camera still unless --orbit "
+        "is given, the colour range the attribute's over these steps unless --clim is given (default --fps 2)",
+    )
     p.add_argument("-o", "--output", required=True, help="OUT.mp4, OUT.gif, or a folder for numbered PNG frames")
     p.add_argument("--frames", type=int, default=48, help="number of frames (default 48)")
     p.add_argument("--fps", type=float, default=24.0, help="frames per second (default 24)")
@@ -1190,13 +1201,60 @@ def _cmd_export(args):
     print(f"wrote {path} ({width}x{height}, {time.perf_counter() - t0:.1f} s); open it over http (docs/export.md)")
 
 
+#: animate's own options (the movie's), apart from the scene options it shares with render
+ANIMATE_OPTIONS = {"output", "frames", "fps", "orbit", "width", "height", "workers", "scheduler", "legend"}
+ANIMATE_OPTIONS |= {"legend_loc", "steps"}
+
+
+def animate_scene(args, cwd=None):
+    """The scene of an ``animate`` command line: the demo, or MESH with the scene options as
+    ``render`` builds it; with ``--steps`` each continuous colour map's range fixed over the
+    steps shown (app/steps.py). ``cwd``: the folder the command line's paths are relative to (a
+    Dask worker's process enters it)."""
+    import copy
+    import os
+
+    from .steps import fix_step_clims, parse_steps
+
+    if cwd is not None and os.path.abspath(cwd) != os.getcwd():
+        os.chdir(cwd)  # only in a worker process, which exists to render this command's frames
+    if args.mesh == "demo" and not os.path.exists("demo"):
+        scene_opts = sorted(args.given - ANIMATE_OPTIONS)
+        if scene_opts:
+            raise DecalmapsError(
+                f"{_flag(scene_opts[0])}: the demo's layers and camera are its own; give a mesh file or a spec to use it"
+            )
+        from .demo import demo_scene
+
+        scene = demo_scene()
+    else:
+        scene_args = copy.copy(args)
+        scene_args.given = args.given - ANIMATE_OPTIONS
+        scene = _scene_from_args(scene_args)[0]
+    if args.steps is not None:
+        if scene.n_steps < 2:
+            raise DecalmapsError(
+                f"--steps: {args.mesh} has no time steps (a reservoir grid with restart files has them)"
+            )
+        fix_step_clims(scene, parse_steps(args.steps, scene.n_steps))
+    return scene
+
+
 def _cmd_animate(args):
     from ..scene.camera_path import orbit
-    from .batch import Progress, render_frames, scene_from_ref
+    from .batch import Progress, command_ref, render_frames
     from .movie import check_movie_path, write_movie
+    from .steps import label_frame, parse_steps
 
     kind = check_movie_path(args.output)
     args.width, args.height = _movie_size(args)
+    by_steps = args.steps is not None
+    if by_steps and "frames" in args.given:
+        raise DecalmapsError("--frames: a movie over --steps has one frame per step")
+    if by_steps and "step" in args.given:
+        raise DecalmapsError("--step and --steps: give one (--steps names the steps of the frames)")
+    if by_steps and "fps" not in args.given:
+        args.fps = 2.0  # a report step is a month or more: a frame per half second reads as a slide show
     if args.frames < 1 or args.fps <= 0 or args.workers < 1:
         raise DecalmapsError("--frames and --workers must be >= 1 and --fps > 0")
     if kind == "mp4" and (args.width % 2 or args.height % 2):
@@ -1204,30 +1262,42 @@ def _cmd_animate(args):
     from .batch import check_batch_args, check_movie_memory
 
     check_batch_args(args.workers, args.scheduler)
-    check_movie_memory(kind, args.frames, args.width, args.height)
-    scene = scene_from_ref(args.scene)  # validated here, before any worker starts
-    cams = orbit(scene.camera, args.frames, degrees=args.orbit)
+    scene = animate_scene(args)  # validated here, before any worker starts
+    steps = parse_steps(args.steps, scene.n_steps) if by_steps else None
+    n = len(steps) if by_steps else args.frames
+    check_movie_memory(kind, n, args.width, args.height)
+    if by_steps and "orbit" not in args.given:
+        cams = [scene.camera] * n
+    else:
+        cams = orbit(scene.camera, n, degrees=args.orbit)
+    # the demo or a spec alone travel by name (as before); options, a grid, a mesh or steps as the command line
+    bare = args.mesh == "demo" or (args.mesh.lower().endswith(".toml") and not (args.given - ANIMATE_OPTIONS))
+    ref = args.mesh if bare and not by_steps else command_ref(args.argv)
     frames = render_frames(
-        args.scene,
+        ref,
         cams,
         size=(args.width, args.height),
         workers=args.workers,
         scheduler=args.scheduler,
         progress=Progress("animate"),
         legend=_legend_of(args),
+        steps=steps,
+        scene=scene if isinstance(ref, tuple) else None,
     )
+    if by_steps:  # frames zipped first, so that its generator runs to its end (progress, release)
+        frames = (label_frame(f, scene.timeline.labels[k]) for f, k in zip(frames, steps))
     path = write_movie(frames, args.output, fps=args.fps, note=print)
-    print(f"wrote {path} ({args.frames} frames, {kind})")
+    print(f"wrote {path} ({n} frames, {kind})")
 
 
 def _movie_size(args) -> tuple:
     """A movie's frame size: the options, else the size the spec's [render] table sets, else
     640 x 512 (a movie's default is smaller than a still's)."""
     width, height = args.width, args.height
-    if str(args.scene).lower().endswith(".toml") and (width is None or height is None):
+    if str(args.mesh).lower().endswith(".toml") and (width is None or height is None):
         from ..scene.spec import load_spec
 
-        render = load_spec(args.scene)[0].render
+        render = load_spec(args.mesh)[0].render
         width = width or (render.width if "width" in render.model_fields_set else None)
         height = height or (render.height if "height" in render.model_fields_set else None)
     return width or 640, height or 512

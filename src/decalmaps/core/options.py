@@ -271,6 +271,8 @@ CLI = {
     **{(cmd, "quad_offset"): ("DecalLayer", "quad_offset") for cmd in ("render", "view", "export")},
     **{(cmd, "seed"): ("DecalLayer", "seed") for cmd in ("render", "view", "export")},
 }
+# animate takes render's scene options (its own frame size apart)
+CLI.update({("animate", n): o for (cmd, n), o in list(CLI.items()) if cmd == "render" and o[0] != "render"})
 
 
 def cli_errors(command: str, args) -> list[str]:
