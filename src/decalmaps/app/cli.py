@@ -1262,10 +1262,13 @@ def _cmd_animate(args):
     from .batch import check_batch_args, check_movie_memory
 
     check_batch_args(args.workers, args.scheduler)
+    if not by_steps:  # before the scene is built; over steps their number is known from it
+        check_movie_memory(kind, args.frames, args.width, args.height)
     scene = animate_scene(args)  # validated here, before any worker starts
     steps = parse_steps(args.steps, scene.n_steps) if by_steps else None
     n = len(steps) if by_steps else args.frames
-    check_movie_memory(kind, n, args.width, args.height)
+    if by_steps:
+        check_movie_memory(kind, n, args.width, args.height)
     if by_steps and "orbit" not in args.given:
         cams = [scene.camera] * n
     else:
