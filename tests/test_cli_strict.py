@@ -272,6 +272,15 @@ def test_log_applies_to_a_spec_scene(specs):
     assert all(getattr(L, "norm", None) is None or L.norm.is_linear for L in plain.layers)
 
 
+def test_animate_keeps_a_specs_legend(specs, tmp_path):
+    spec = specs["mesh"].read_text().replace("[render]", '[render]\nlegend = "upper left"')
+    (tmp_path / "legend.toml").write_text(spec)
+    assert cli._spec_legend(tmp_path / "legend.toml") == "upper left"
+    args = cli.parse_args(["animate", str(tmp_path / "legend.toml"), "-o", str(tmp_path / "m.gif")])
+    assert cli._legend_of(args, cli._spec_legend(args.mesh)) == "upper left"
+    assert cli._spec_legend(specs["mesh"]) is False and cli._spec_legend("demo") is False
+
+
 def test_animate_options_apply_to_a_spec(specs, tmp_path):
     parser = cli._build_parser()
     for argv, size in (([], (200, 160)), (["--width", "64"], (64, 160)), (["--height", "48"], (200, 48))):

@@ -1288,7 +1288,7 @@ def _cmd_animate(args):
         workers=args.workers,
         scheduler=args.scheduler,
         progress=Progress("animate"),
-        legend=_legend_of(args),
+        legend=_legend_of(args, _spec_legend(args.mesh)),
         steps=steps,
         scene=scene if isinstance(ref, tuple) else None,
     )
@@ -1296,6 +1296,15 @@ def _cmd_animate(args):
         frames = (label_frame(f, scene.timeline.labels[k]) for f, k in zip(frames, steps))
     path = write_movie(frames, args.output, fps=args.fps, note=print)
     print(f"wrote {path} ({n} frames, {kind})")
+
+
+def _spec_legend(ref):
+    """A spec file's ``[render] legend`` (False for anything else): a movie of it keeps it."""
+    if not str(ref).lower().endswith(".toml"):
+        return False
+    from ..scene.spec import load_spec
+
+    return load_spec(ref)[0].render.legend
 
 
 def _movie_size(args) -> tuple:
