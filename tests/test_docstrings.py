@@ -129,3 +129,11 @@ def test_the_reason_check_sees_a_bare_skip():
     bare = "    Examples\n    --------\n    >>> x = 1\n    >>> show()  # doctest: +SKIP\n"
     assert _skips_without_reason(ok) == []
     assert _skips_without_reason(bare) == [4]
+
+
+def test_every_public_name_is_in_the_api_reference():
+    """docs/api.rst lists every name of decalmaps.__all__ (the site's build fails otherwise; this
+    says so in make test, before the site is built)."""
+    api = (Path(__file__).parents[1] / "docs" / "api.rst").read_text()
+    listed = set(re.findall(r"^\.\. auto\w+:: (?:decalmaps\.)?(\w+)", api, flags=re.M))
+    assert sorted(set(dm.__all__) - listed) == []
