@@ -54,7 +54,8 @@ def test_debug_view_matches_numpy(renderer, seed, mode, estimator):
     assert bad.mean() < 0.002, f"{bad.sum()} of {covered.sum()} pixels differ by more than {tol}/255 (seed {seed})"
     # every pixel outside all masks keeps the poisoned surface colour
     outside = ref[:, 3] == 0
-    np.testing.assert_array_equal(img[..., :3][on][outside & robust], [[255, 0, 255]] * int((outside & robust).sum()))
+    # (decals may cover every pixel for some seeds: then there is nothing to check here)
+    assert (img[..., :3][on][outside & robust] == [255, 0, 255]).all()
 
 
 def test_debug_views_from_spec_and_cli_options():

@@ -491,7 +491,7 @@ def test_animate_options_refuse_nonsense_and_never_damage_the_target(tmp_path, s
     from decalmaps.app import batch
     from decalmaps.app.cli import main
 
-    def frames(ref, cams, *, size, workers=1, scheduler=None, progress=None, legend=None):
+    def frames(ref, cams, *, size, workers=1, scheduler=None, progress=None, legend=None, **kw):
         for _ in cams[:3]:
             yield np.full((min(size[1], 8), min(size[0], 8), 4), 200, np.uint8)
 

@@ -26,21 +26,21 @@ __all__ = ["command_ref", "scene_from_ref", "render_frames", "camera_state", "ch
 _WORKER = {}  # per process: (ref, size) -> (scene, renderer)
 
 
-def command_ref(argv, cwd=None) -> tuple:
-    """The reference of the scene an ``animate`` command line builds (options over a grid, a
-    mesh or a spec), for workers that parse it again in the folder ``cwd``."""
+def command_ref(build, argv, cwd=None) -> tuple:
+    """The reference of the scene a command line builds (options over a grid, a mesh or a
+    spec), for workers that build it again in the folder ``cwd``: ``build(argv, cwd)`` returns
+    the scene; a module-level function, so it travels to a worker by name (the command line
+    hands its own in, and this module needs to know nothing of it)."""
     import os
 
-    return ("animate", tuple(str(a) for a in argv), str(cwd or os.getcwd()))
+    return (build, tuple(str(a) for a in argv), str(cwd or os.getcwd()))
 
 
 def scene_from_ref(ref):
     """The scene a reference names: ``"demo"``, a spec file (.toml) or a :func:`command_ref`."""
     if isinstance(ref, tuple):
-        from .cli import animate_scene, parse_args
-
-        _, argv, cwd = ref
-        return animate_scene(parse_args(list(argv)), cwd=cwd)
+        build, argv, cwd = ref
+        return build(list(argv), cwd)
     if ref == "demo":
         from .demo import demo_scene
 
@@ -96,7 +96,7 @@ def render_frames(
     scene ``ref`` names, when the caller has already built it (not rebuilt for serial frames)."""
     ref = ref if isinstance(ref, tuple) else str(ref)
     cameras = list(cameras)
-    steps = [None] * len(cameras) if steps is None else [int(k) for k in steps]
+    steps = [None] * len(cameras) if steps is None else [None if k is None else int(k) for k in steps]
     if len(steps) != len(cameras):
         raise DecalmapsError(f"{len(steps)} steps for {len(cameras)} cameras")
     check_batch_args(workers, scheduler)

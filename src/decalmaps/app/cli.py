@@ -1211,6 +1211,11 @@ ANIMATE_OPTIONS = {"output", "frames", "fps", "orbit", "width", "height", "worke
 ANIMATE_OPTIONS |= {"legend_loc", "steps"}
 
 
+def scene_of_command(argv, cwd=None):
+    """The scene of an ``animate`` command line given as its words (what a batch worker builds)."""
+    return animate_scene(parse_args(list(argv)), cwd=cwd)
+
+
 def animate_scene(args, cwd=None):
     """The scene of an ``animate`` command line: the demo, or MESH with the scene options as
     ``render`` builds it; with ``--steps`` each continuous colour map's range fixed over the
@@ -1280,7 +1285,7 @@ def _cmd_animate(args):
         cams = orbit(scene.camera, n, degrees=args.orbit)
     # the demo or a spec alone travel by name (as before); options, a grid, a mesh or steps as the command line
     bare = args.mesh == "demo" or (args.mesh.lower().endswith(".toml") and not (args.given - ANIMATE_OPTIONS))
-    ref = args.mesh if bare and not by_steps else command_ref(args.argv)
+    ref = args.mesh if bare and not by_steps else command_ref(scene_of_command, args.argv)
     frames = render_frames(
         ref,
         cams,
