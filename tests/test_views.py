@@ -348,3 +348,15 @@ def test_a_specs_points_are_in_the_files_coordinates_on_an_exaggerated_surface(t
     np.testing.assert_allclose(centers, [[1.0, 2.0, 0.5], [-3.0, -1.0, 0.5]], atol=1e-6)
     np.testing.assert_allclose(scene.camera.target, [0.0, 0.0, 0.5])
     np.testing.assert_allclose(scene.camera.position, [0.0, -30.0, 100.0])
+
+
+def test_a_python_scene_reads_its_exaggeration_from_the_surface(tmp_path):
+    """A scene built in Python of an exaggerated surface states the factor in its legend, as a
+    built one does: read from the surface's world -> data map."""
+    from decalmaps.app.legend import legend_notes
+    from decalmaps.scene.builder import exaggerate
+
+    v, f, _ = box((10.0, 8.0, 0.2))
+    assert dm.Scene(dm.Surface(v, f)).z_scale == 1.0
+    scene = dm.Scene(exaggerate(dm.Surface(v, f), 10.0))
+    assert scene.z_scale == 10.0 and legend_notes(scene) == ["vertical exaggeration \u00d710"]

@@ -61,6 +61,17 @@ class Lighting:
                 raise DecalmapsError(f"Lighting.{name} must be >= 0, got {v}")
 
 
+def _drawn_z_scale(surface) -> float:
+    """The vertical exaggeration a surface is drawn with, read from its world -> data map (a
+    grid's skin made with ``z_scale``, a stretched mesh): world units per data unit along its up
+    axis over the same across it."""
+    surface = as_surface(surface)
+    per_axis = np.linalg.norm(surface.data_coords.matrix[:3, :3], axis=0)  # data units per world unit
+    up = int(np.abs(surface.up).argmax())
+    across = np.delete(per_axis, up).mean()
+    return float(round(across / per_axis[up], 9))
+
+
 class Part:
     """One more surface in a scene, with layers of its own (a well path as a tube beside a
     reservoir's skin, an artery's centreline inside its wall). Every part is drawn into one
@@ -141,10 +152,11 @@ class Scene:
         camera frames them all.
     lenses : list of Lens, optional
         Screen-space circles inside which other layers are shown (:class:`~decalmaps.Lens`).
-    z_scale : float
+    z_scale : float, optional
         The vertical exaggeration the surface was drawn with (its up coordinate is the data's
         times ``z_scale``; the builder sets it for flat data, see docs/first-figure.md): legends
-        state it, picking divides it back. 1 when the surface is drawn true to scale.
+        state it. By default read from the surface's world -> data map (a grid's skin made with
+        ``z_scale``, a stretched mesh); 1 when the surface is drawn true to scale.
 
     Examples
     --------
@@ -168,8 +180,10 @@ class Scene:
         timeline=None,
         parts=(),
         lenses=(),
-        z_scale: float = 1.0,
+        z_scale: float | None = None,
     ):
+        if z_scale is None:
+            z_scale = _drawn_z_scale(surface)
         z_scale = options.check("surface", "z_scale", z_scale)
         self.z_scale = float(z_scale)
         self.timeline = timeline
