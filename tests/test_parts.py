@@ -39,7 +39,7 @@ def test_two_parts_occlude_each_other_like_one_merged_surface(renderer, seed, li
     one = merged(a, b)
     # seen from the side of the smaller sphere, so each sphere is in front of the other somewhere
     d = b.center / np.linalg.norm(b.center) + 0.6 * rng.normal(size=3) / np.sqrt(3)
-    fit = dm.Camera.fit(one)
+    fit = dm.Camera.fit(one, sphere=1.05)  # a distance for any direction (the silhouette fit is for one)
     cam = dm.Camera(position=one.center + fit.distance * d / np.linalg.norm(d), target=one.center, up=(0.3, 0.2, 1))
     scene = poisoned_scene(a, [red], cam)
     scene.parts = [dm.Part(b, layers=[blue])]
@@ -53,7 +53,7 @@ def test_two_parts_occlude_each_other_like_one_merged_surface(renderer, seed, li
     # has green)
     reddish = (ref[..., 0] > ref[..., 2] + 50) & (ref[..., 1] < 100)
     bluish = (ref[..., 2] > ref[..., 0] + 50) & (ref[..., 1] < 100)
-    assert reddish.sum() > 50 and bluish.sum() > 50
+    assert reddish.sum() > 20 and bluish.sum() > 20  # (the nearer sphere may hide most of the other)
     # identical but where the two spheres meet (both depths within a rounding of each other)
     assert (diff > 1).mean() < 0.002, f"{(diff > 1).sum()} pixels differ"
     assert not np.all(got[..., :3] == np.array(POISON_BACKGROUND[:3]) * 255)
