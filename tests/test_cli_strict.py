@@ -438,3 +438,12 @@ def test_an_option_the_table_does_not_know_is_found_by_what_it_changes(specs, mo
         _resolve(["render", "m.obj", "--cmap", "magma"])
     with pytest.raises(DecalmapsError, match=r"^--where needs a reservoir grid file"):
         _resolve(["render", "m.obj", "--where", "PORO > 0.1"])
+
+
+def test_every_attribute_option_may_name_a_coordinate(specs):
+    """x, y and z name the vertices' coordinates wherever an option names an attribute, not
+    only for --scalars (--image-by x failed with "no attribute 'x'")."""
+    args = cli.parse_args(["render", "m.obj", "--decals", "arrow", "--image-by", "x,z", "--scale", "y", "-o", "a.png"])
+    assert cli.spec_from_args(args)["surface"]["point_data"] == {"x": "x", "z": "z", "y": "y"}
+    got = _resolve(["render", str(specs["mesh"]), "--scale", "z"])
+    assert got["surface"]["point_data"]["z"] == "z"

@@ -277,12 +277,27 @@ def _sources(items, flag):
     return out
 
 
+#: the options that name an attribute (x, y and z name the vertices' coordinates there)
+_ATTRIBUTE_OPTIONS = ("scalars", "scale", "decal_opacity", "tint", "image_by", "importance")
+
+
+def _coordinate_names(args, given=None) -> list:
+    """The coordinates (x, y, z) the attribute options name, as point data to add; with
+    ``given``, only those of the options given on the command line (over a spec)."""
+    names = []
+    for dest in _ATTRIBUTE_OPTIONS:
+        value = getattr(args, dest, None)
+        if isinstance(value, str) and (given is None or dest in given):
+            names += [n for n in value.split(",") if n in ("x", "y", "z")]
+    return list(dict.fromkeys(names))
+
+
 def spec_from_args(args) -> dict:
     """The scene spec (as the dict a TOML file would hold) that ``render`` / ``view`` options
     describe; :func:`decalmaps.scene.spec.parse_spec` validates it."""
     point_data = _sources(args.point_data, "--point-data")
-    if args.scalars in ("x", "y", "z"):
-        point_data.setdefault(args.scalars, args.scalars)
+    for name in _coordinate_names(args):
+        point_data.setdefault(name, name)
     surface = {"file": args.mesh, "point_data": point_data, "cell_data": _sources(args.cell_data, "--cell-data")}
     if args.up:
         surface["up"] = _vec(args.up, "--up")
@@ -753,8 +768,8 @@ def merge_args(args, data: dict, *, spec: str) -> dict:
                 surface["grid"].pop("z_scale", None)  # the grid's own would override the command line's
         else:
             data.setdefault(section, {})[field] = value
-    if args.scalars in ("x", "y", "z") and "scalars" in given:
-        surface.setdefault("point_data", {}).setdefault(args.scalars, args.scalars)
+    for name in _coordinate_names(args, given):
+        surface.setdefault("point_data", {}).setdefault(name, name)
     render = data.setdefault("render", {})
     for dest in ("width", "height", "ssaa"):
         if dest in given:
