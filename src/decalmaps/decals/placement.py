@@ -454,6 +454,8 @@ def place(
             return uniform(surface, n, seed=seed)
         if centers == "poisson":
             if spacing is not None:
+                if np.ndim(spacing) != 0:  # (r_lo, r_hi) is importance placement's
+                    raise DecalmapsError(f"spacing of Poisson placement is one radius, got {spacing!r}")
                 return poisson(surface, radius=float(spacing), seed=seed)
             return poisson(surface, count=n, seed=seed)
         if centers == "importance":
