@@ -240,7 +240,9 @@ def test_brugge_skin_every_line_crosses_it_evenly(need, selection, seed):
     rng = np.random.default_rng(seed)
     walls = skin.triangles[skin.fault]
     pick = walls[rng.integers(len(walls), size=120)]
-    w = rng.dirichlet((1, 1, 1), size=120)
+    # barycentric weights of at least 0.05: a line through a point on an edge of two wall
+    # triangles is counted by both or neither (Moller-Trumbore's closed test), a test artefact
+    w = 0.05 + 0.85 * rng.dirichlet((1, 1, 1), size=120)
     targets = np.einsum("nk,nkj->nj", w, pick)
     size = np.ptp(skin.triangles.reshape(-1, 3), axis=0).max()
     odd, odd_without = 0, 0
