@@ -6,7 +6,8 @@ file's codes), with the south-east block cut away; inside the cut the top of the
 permeability log (KLOGH, log scale, mD) along measured depth, the hole above the logged interval
 grey, each named on the top of the grid; the F5 fault face in red; the field outline draped on
 the top reservoir horizon. Depth exaggerated 5x; the camera is set explicitly (from the
-north-east, into the cut); the legend names the zones. Permeability: plasma, 0.1 to 3000 mD.
+north-east, into the cut); the legend names the zones and keys the permeability (plasma, 0.1 to
+3000 mD) and the horizon's depth; a north arrow and a scale bar in the lower left.
 
 Data: reservoir/drogon/simgrid_with_region_zone_attr.roff, reservoir/drogon/01_topvolantis.gri,
 reservoir/drogon/02_toptherys.gri, reservoir/drogon/55_33-1.rmswell,
@@ -20,10 +21,10 @@ Run: python examples/drogon.py [OUTPUT.png]   (docs/images/drogon.png is made wi
 import sys
 
 import decalmaps as dm
-from decalmaps.app.legend import with_legend
 from decalmaps.research.drogon import CREDIT, drogon_scene
 
 scene = drogon_scene()
 out = sys.argv[1] if len(sys.argv) > 1 else "out/drogon.png"
-img = with_legend(dm.Renderer(width=1280, height=960).render(scene), scene)  # the zones' names
-print("wrote", dm.save_png(img, out, metadata={"Credits": CREDIT}))
+# the legend in the corner over the least surface; the furniture (north, scale) is automatic
+# for data with East and North axes
+print("wrote", dm.save_figure(scene, out, width=1280, height=960, legend=True, metadata={"Credits": CREDIT}))

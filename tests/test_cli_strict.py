@@ -54,6 +54,7 @@ SAMPLES = {
     "image_norm": ["log"],
     "nan_color": ["magenta"],
     "legend_loc": ["lower left"],
+    "furniture": ["off"],
     "where": ["PORO > 0.1"],
     "zones": ["Valysar,Therys"],
     "regions": ["WestLowland"],

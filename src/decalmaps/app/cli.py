@@ -96,12 +96,15 @@ def _scene_args(p, demo=False):
     g.add_argument("--zones", default=None, metavar="NAME,...", help="only cells of these zones (names or codes)")
     g.add_argument("--regions", default=None, metavar="NAME,...", help="only cells of these regions (names or codes)")
     for flag, what in (
-        ("--well", "an RMS ASCII well drawn as a tube, coloured by LOG (NORM: linear or log)"),
+        (
+            "--well",
+            "a well (RMS ASCII, or LAS with X, Y, TVD) drawn as a tube, coloured by LOG (NORM: linear or log); +LAS adds a LAS file's logs",
+        ),
         ("--horizon", "a horizon (Irap, ZMAP) drawn with the grid, coloured by depth"),
         ("--fault", "a fault surface (GOCAD TSurf) drawn with the grid"),
         ("--outline", "polygons (RMS / Irap ASCII) drawn as lines, draped on the first --horizon"),
     ):
-        meta = "FILE[:LOG[:NORM]]" if flag == "--well" else "FILE"
+        meta = "FILE[+LAS][:LOG[:NORM]]" if flag == "--well" else "FILE"
         g.add_argument(flag, action="append", default=[], metavar=meta, help=what + " (repeatable)")
     g = p.add_argument_group("colour-map layer")
     g.add_argument("--scalars", help="attribute to colour by; 'x', 'y' or 'z' colour by a coordinate")
@@ -403,6 +406,7 @@ def spec_from_args(args) -> dict:
         "surface_color": args.surface_color,
         "lighting": not args.no_lighting,
         "legend": getattr(args, "legend_loc", None) or bool(getattr(args, "legend", False)),
+        "furniture": getattr(args, "furniture", None) or "auto",
     }
     strip = lambda m: {k: v for k, v in m.items() if v is not None}  # noqa: E731 - None means "the default"
     out = {"surface": surface, "layers": [strip(L) for L in layers], "camera": camera, "render": render}
@@ -499,7 +503,10 @@ SPEC_FIELDS = {
     "image_uv": "image.uv",
     "image_opacity": "image.opacity",
     **{k: f"camera.{k}" for k in ("azimuth", "elevation", "fov", "zoom", "position", "target")},
-    **{k: f"render.{k}" for k in ("width", "height", "background", "surface_color", "legend", "ssaa", "edge_aa")},
+    **{
+        k: f"render.{k}"
+        for k in ("width", "height", "background", "surface_color", "legend", "ssaa", "edge_aa", "furniture")
+    },
     "legend_loc": "render.legend",
     "no_lighting": "render.lighting",
     "lens": "lenses",
@@ -793,7 +800,7 @@ _RESETS = {
     ("decals", "tint"): ("tint_clim",),
 }
 
-_DEMO_OPTIONS = {"width", "height", "ssaa", "edge_aa", "legend", "legend_loc"}
+_DEMO_OPTIONS = {"width", "height", "ssaa", "edge_aa", "legend", "legend_loc", "furniture"}
 
 
 _LENS_KINDS = {"image": "image", "colormap": "colormap", "decals": "decals"}
@@ -942,6 +949,12 @@ def _build_parser() -> argparse.ArgumentParser:
         help="image to write (default out/render.png); .svg or .pdf: a figure with the legend as vector text",
     )
     _legend_args(p)
+    p.add_argument(
+        "--furniture",
+        default=None,
+        choices=("auto", "on", "off"),
+        help="north arrow and scale bar in the lower left (default auto: where the data has East and North axes)",
+    )
     _size_args(p)
     _ssaa_arg(p)
 
@@ -1172,12 +1185,13 @@ def _scene_from_args(args):
                 f"{_flag(scene_opts[0])}: the demo's layers and camera are its own; give a mesh file or a spec to use it"
             )
         aa = dict(ssaa=getattr(args, "ssaa", None) or 1, edge_aa=getattr(args, "edge_aa", None) is not False)
+        aa["furniture"] = getattr(args, "furniture", None) or "auto"
         return demo_scene(), args.width or 1280, args.height or 1024, getattr(args, "legend", False), aa
     spec, root, source = resolve_spec(args)
     scene = build_scene(spec, root, source=source)
     _apply_log(scene, args)
     legend = spec.render.legend or getattr(args, "legend", False)  # a spec's place is kept
-    aa = dict(ssaa=spec.render.ssaa, edge_aa=spec.render.edge_aa)
+    aa = dict(ssaa=spec.render.ssaa, edge_aa=spec.render.edge_aa, furniture=spec.render.furniture)
     return scene, spec.render.width, spec.render.height, legend, aa
 
 
@@ -1189,9 +1203,17 @@ def _cmd_render(args):
     scene, width, height, legend, aa = _scene_from_args(args)
     loc = _legend_of(args, legend)
     _say_if_no_legend(scene, loc)
+    furniture = aa.pop("furniture")
     r = Renderer(width=width, height=height, **aa)
     path = save_figure(
-        scene, args.output, width=width, height=height, legend=loc or False, renderer=r, metadata={"Source": args.mesh}
+        scene,
+        args.output,
+        width=width,
+        height=height,
+        legend=loc or False,
+        renderer=r,
+        metadata={"Source": args.mesh},
+        furniture=furniture,
     )
     print(f"wrote {path}")
 

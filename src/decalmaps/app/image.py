@@ -156,6 +156,7 @@ def save_figure(
     ssaa: int = 1,
     edge_aa: bool = True,
     metadata: dict | None = None,
+    furniture="auto",
 ) -> str:
     """Render ``scene`` and write it with its legend as a figure of exactly ``width`` x ``height``.
 
@@ -170,6 +171,9 @@ def save_figure(
         ``"outside right"``, ``"outside left"`` (the render gets the width that remains).
     renderer : Renderer, optional
         Reused (resized as needed) instead of a new one.
+    furniture : "auto", bool
+        A north arrow and a scale bar in the lower left corner (:mod:`decalmaps.app.furniture`):
+        ``"auto"`` where the data has East and North axes (reservoir grids, horizons, wells).
 
     Examples
     --------
@@ -177,10 +181,12 @@ def save_figure(
 
     >>> dm.save_figure(scene, "figure.pdf", width=1200, height=900, legend="lower left")  # doctest: +SKIP
     """
+    from . import furniture as furn
     from .legend import check_loc, compose
 
     check_figure_path(path)
     loc = check_loc(legend) if legend is not False else None
+    with_furniture = furn.wanted(scene, furniture)
     state = {"r": renderer}
 
     def render(w, h):
@@ -192,6 +198,8 @@ def save_figure(
         elif (r.width, r.height) != (w, h):
             r.resize(w, h)
         img = r.render(scene, camera=camera)
+        if with_furniture:  # the camera the renderer drew with: refitted to this frame's shape
+            img = furn.draw_furniture(img, scene, camera or scene.camera.for_aspect(w / h))
         if loc != "best":
             return img
         face = r.read_gbuffer()["face"] >= 0  # the surface pixels, whatever their colour
@@ -201,7 +209,8 @@ def save_figure(
         return img, face
 
     try:
-        comp = compose(scene, width, height, render, loc=loc or "best", items=None if loc else [])
+        avoid = (furn.FURNITURE_CORNER,) if with_furniture else ()
+        comp = compose(scene, width, height, render, loc=loc or "best", items=None if loc else [], avoid=avoid)
         return save_composition(comp, path, metadata=metadata)
     finally:
         if renderer is None and state["r"] is not None:

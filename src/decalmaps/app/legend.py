@@ -341,8 +341,33 @@ def legend_items(scene, *, visible_only: bool = True) -> list:
             items.append(ImageKey(f"{attribute} (decal {kind})", tuple(img for _ in labels), tuple(labels), **extra))
         elif kind == "orient":
             items.append(ImageKey("decal direction", (_decal_image(layer),), (f"along {attribute}",), listed=True))
+    items += _part_items(scene, items, visible_only)
     items += [Note(text) for text in legend_notes(scene)]
     return items
+
+
+def _item_key(item) -> tuple:
+    if isinstance(item, ColorBar):
+        return ("bar", item.title, item.lo, item.hi)
+    if isinstance(item, CategoryKey):
+        return ("categories", item.title, item.names)
+    return (type(item).__name__, getattr(item, "title", None), getattr(item, "text", None))
+
+
+def _part_items(scene, items, visible_only) -> list:
+    """The items of the parts' layers (a well coloured by a log, a horizon by depth), each once:
+    four wells coloured by the same log on the same range share one colour bar."""
+    from ..scene.scene import part_scene
+
+    seen = {_item_key(i) for i in items}
+    out = []
+    for part in getattr(scene, "parts", ()):
+        for item in legend_items(part_scene(scene, part), visible_only=visible_only):
+            if isinstance(item, Note) or _item_key(item) in seen:
+                continue
+            seen.add(_item_key(item))
+            out.append(item)
+    return out
 
 
 def legend_notes(scene) -> list[str]:
@@ -708,7 +733,7 @@ def render_size(items, width: int, height: int, loc="best") -> tuple[int, int]:
     return int(width), int(height)
 
 
-def compose(scene, width: int, height: int, render, *, loc="best", items=None, corner=None) -> Composition:
+def compose(scene, width: int, height: int, render, *, loc="best", items=None, corner=None, avoid=()) -> Composition:
     """Render ``scene`` with its legend into a ``width`` x ``height`` figure.
 
     ``render(w, h)`` returns the rendered (h, w, 4) uint8 image, or ``(image, coverage)`` with an
@@ -716,6 +741,7 @@ def compose(scene, width: int, height: int, render, *, loc="best", items=None, c
     names, or with ``"best"`` the one over the fewest surface pixels (``corner`` fixes it, as a
     movie does for all its frames); ``"outside right"`` / ``"outside left"`` render the scene
     narrower and set the legend beside it, so the figure is the size asked for either way.
+    ``avoid``: corners ``"best"`` leaves to something else (the map furniture).
     """
     loc = check_loc(loc)
     width, height = int(width), int(height)
@@ -745,7 +771,8 @@ def compose(scene, width: int, height: int, render, *, loc="best", items=None, c
         if loc == "best":
             cov = coverage_of(img, bg) if cov is None else cov
             counts = corner_coverage(cov, (lay.width, lay.height), margin)
-            corner = min(_CORNERS, key=lambda c: counts[c])  # ties: the first in _CORNERS
+            free = [c for c in _CORNERS if c not in avoid] or list(_CORNERS)
+            corner = min(free, key=lambda c: counts[c])  # ties: the first in _CORNERS
     return Composition(
         (width, height),
         img,

@@ -22,8 +22,9 @@ from pathlib import Path
 import numpy as np
 
 from .errors import DecalmapsError
+from .las_io import LasLogs, is_las, read_las
 
-__all__ = ["WellLog", "read_well", "well_cells", "log_at", "locate_cells"]
+__all__ = ["WellLog", "read_well", "merge_las", "well_cells", "log_at", "locate_cells"]
 
 
 @dataclass(frozen=True)
@@ -44,6 +45,8 @@ class WellLog:
     codes : dict of str to {int: str}
         The code names of each discrete log (``{"Zone": {1: "Valysar", ...}}``).
     source : str
+    units : dict of str to str
+        The unit of a log where the file gives one (LAS files do; RMS wells do not).
     """
 
     name: str
@@ -54,6 +57,7 @@ class WellLog:
     logs: dict = field(default_factory=dict)
     codes: dict = field(default_factory=dict)
     source: str = "well"
+    units: dict = field(default_factory=dict)
 
     @property
     def n_samples(self) -> int:
@@ -78,8 +82,9 @@ class WellLog:
         return f"WellLog({self.name!r}, {self.n_samples} samples, MD {self.md[0]:g}..{self.md[-1]:g}, logs: {', '.join(self.logs)})"
 
 
-def read_well(path, *, md_log: str | None = None) -> WellLog:
-    """Read an RMS ASCII well (``.rmswell``) with its logs.
+def read_well(path, *, md_log: str | None = None, logs=()) -> WellLog:
+    """Read a well: an RMS ASCII well (``.rmswell``) with its logs, or a LAS file whose curves
+    hold the trajectory (X, Y, TVD); ``logs`` adds the curves of LAS files along measured depth.
 
     Parameters
     ----------
@@ -87,6 +92,9 @@ def read_well(path, *, md_log: str | None = None) -> WellLog:
     md_log : str, optional
         The log that holds measured depth (default: the file's ``MDepth`` / ``MD`` log if it has
         one, else MD is computed along the trajectory from its first sample).
+    logs : str, Path or sequence of them
+        LAS files of the same well, indexed by measured depth in the trajectory's unit: their
+        curves are added (:func:`merge_las`).
 
     Examples
     --------
@@ -96,11 +104,88 @@ def read_well(path, *, md_log: str | None = None) -> WellLog:
     >>> w.codes["Zone"][1], float(log_at(w, "PHIT", [1700.0])[0])  # doctest: +SKIP
     ('Valysar', 0.29)
     """
-    from .grid_io import _need
-
     p = Path(path)
     if not p.is_file():
         raise DecalmapsError(f"well file not found: {p}")
+    well = _las_well(p) if is_las(p) else _rms_well(p, md_log)
+    for las in [logs] if isinstance(logs, (str, Path)) else list(logs):
+        well = merge_las(well, read_las(las))
+    return well
+
+
+#: curve names a LAS file may give its trajectory in (first found wins)
+_LAS_TRAJECTORY = {
+    "x": ("X", "EASTING", "X_LOC", "XCOORD", "E"),
+    "y": ("Y", "NORTHING", "Y_LOC", "YCOORD", "N"),
+    "tvd": ("TVD", "TVDSS", "TVD_SS"),
+}
+
+
+def _las_well(p: Path) -> WellLog:
+    """A LAS file that carries its own trajectory as curves."""
+    las = read_las(p)
+    upper = {k.upper(): k for k in las.curves}
+    cols = {}
+    for axis, names in _LAS_TRAJECTORY.items():
+        name = next((upper[n] for n in names if n in upper), None)
+        if name is None:
+            raise DecalmapsError(
+                f"{p}: a LAS file read as a well needs its trajectory as curves ({axis.upper()}: one of "
+                f"{', '.join(names)}); to add its logs to a trajectory, read_well(TRAJECTORY, logs={p.name!r}) "
+                f"or --well TRAJECTORY+{p.name}"
+            )
+        cols[axis] = las.curves[name]
+    ok = np.isfinite(cols["x"]) & np.isfinite(cols["y"]) & np.isfinite(cols["tvd"])
+    if ok.sum() < 2:
+        raise DecalmapsError(f"{p}: fewer than two samples with a position")
+    used = {upper[n] for names in _LAS_TRAJECTORY.values() for n in names if n in upper}
+    return WellLog(
+        name=las.well or p.stem,
+        x=cols["x"][ok],
+        y=cols["y"][ok],
+        tvd=cols["tvd"][ok],
+        md=las.index[ok],
+        logs={n: v[ok] for n, v in las.curves.items() if n not in used},
+        source=str(p),
+        units={n: u for n, u in las.units.items() if n in las.curves and n not in used and u},
+    )
+
+
+def merge_las(well: WellLog, las: LasLogs) -> WellLog:
+    """``well`` with the curves of ``las`` added, sampled at the union of both files' measured
+    depths inside the trajectory (positions and the well's own logs are interpolated at the LAS
+    depths, the LAS curves at the well's; outside a file's depths its logs are NaN).
+
+    A curve named like one of the well's logs keeps the well's and comes in as ``NAME.las``.
+
+    Parameters
+    ----------
+    well : WellLog
+    las : LasLogs
+        From :func:`~decalmaps.core.las_io.read_las`; its index is measured depth in the well's unit.
+    """
+    inside = las.index[(las.index >= well.md[0]) & (las.index <= well.md[-1])]
+    if not len(inside):
+        raise DecalmapsError(
+            f"{las.source}: its depths {las.index[0]:g}..{las.index[-1]:g} ({las.index_name}) miss well "
+            f"{well.name}'s measured depths {well.md[0]:g}..{well.md[-1]:g}: not the same well, or another depth unit?"
+        )
+    md = np.union1d(well.md, inside)
+    pts = _at_md(well, md)
+    logs = {name: log_at(well, name, md) for name in well.logs}
+    probe = WellLog(las.well, las.index, las.index, las.index, las.index, dict(las.curves), source=las.source)
+    units = dict(well.units)
+    for name in las.curves:
+        key = name if name not in logs else f"{name}.las"
+        logs[key] = log_at(probe, name, md)
+        if las.units.get(name):
+            units[key] = las.units[name]
+    return WellLog(well.name, pts[:, 0], pts[:, 1], pts[:, 2], md, logs, dict(well.codes), well.source, units)
+
+
+def _rms_well(p: Path, md_log: str | None) -> WellLog:
+    from .grid_io import _need
+
     xtgeo = _need("xtgeo")
     try:
         with warnings.catch_warnings():

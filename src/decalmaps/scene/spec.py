@@ -136,16 +136,18 @@ class GridSpec(_Strict):
     where: Optional[str] = None  # "PORO > 0.2 and ..."
     zones: Optional[list[Union[str, int]]] = None
     regions: Optional[list[Union[str, int]]] = None
-    wells: list[Union[str, "WellSpec"]] = Field(default_factory=list)  # "FILE[:LOG[:NORM]]"
+    wells: list[Union[str, "WellSpec"]] = Field(default_factory=list)  # "FILE[+LAS...][:LOG[:NORM]]"
     horizons: list[str] = Field(default_factory=list)
     faults: list[str] = Field(default_factory=list)
     outlines: list[str] = Field(default_factory=list)
 
 
 class WellSpec(_Strict):
-    """A well drawn with the grid: its file (RMS ASCII), the log its tube is coloured by."""
+    """A well drawn with the grid: its file (RMS ASCII, or LAS with X, Y, TVD curves), LAS files
+    whose logs join it, the log its tube is coloured by."""
 
     file: str
+    logs: list[str] = Field(default_factory=list)
     log: Optional[str] = None
     norm: Literal["linear", "log"] = "linear"
     cmap: Optional[str] = None
@@ -336,6 +338,7 @@ class RenderSpec(_Strict):
     legend: Union[bool, str] = False  # True, or where: "upper left", "outside right" (checked where drawn)
     ssaa: int = Field(1, ge=1, le=4)  # supersampling factor per direction
     edge_aa: bool = True  # anti-alias silhouettes and creases
+    furniture: Union[bool, Literal["auto", "on", "off"]] = "auto"  # north arrow and scale bar in saved images
 
 
 LayerSpec = Annotated[Union[ColormapSpec, DecalSpec, PointSpec, ImageSpec, LabelSpec], Field(discriminator="type")]

@@ -289,12 +289,13 @@ def grid_code_names(grid, path) -> dict:
 
 
 def _well_spec(item):
-    """A spec's well: ``"FILE[:LOG[:NORM]]"`` or a table -> a dict of :func:`well_parts` keywords
-    and the file."""
+    """A spec's well: ``"FILE[+LAS...][:LOG[:NORM]]"`` or a table -> a dict of :func:`well_parts`
+    keywords, the file and the LAS files whose logs join it."""
     if isinstance(item, str):
         file, _, rest = item.partition(":")
         log, _, norm = rest.partition(":")
-        return {"file": file, "log": log or None, "norm": norm or "linear"}
+        file, *las = file.split("+")
+        return {"file": file, "logs": las, "log": log or None, "norm": norm or "linear"}
     return item.model_dump()
 
 
@@ -316,7 +317,7 @@ def grid_extras(g, root, skin: Surface, *, z_scale: float = 1.0, field: str = "s
         if kw["norm"] not in NORMS:
             raise DecalmapsError(f"{field}.wells.{i}: norm must be one of {', '.join(NORMS)}, got {kw['norm']!r}")
         try:
-            w = read_well(path_of(kw.pop("file")))
+            w = read_well(path_of(kw.pop("file")), logs=[path_of(x) for x in kw.pop("logs", None) or ()])
             kw["radius"] = kw.get("radius") or 0.004 * size
             if kw.get("top") is None:  # from a little above the grid's top
                 kw["top"] = -float(skin.vertices[:, 2].max()) / z_scale - 0.02 * size / z_scale
