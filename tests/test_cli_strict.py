@@ -21,6 +21,7 @@ SAMPLES = {
     "cell_data": ["cells=CELLS.npy"],
     "up": ["0,1,0"],
     "property": ["PERMX.GRDECL"],
+    "step_file": ["PRESSURE--20180101.roff"],
     "scalars": ["across"],
     "cmap": ["magma"],
     "decals": ["arrow,disc"],

@@ -75,6 +75,13 @@ def _scene_args(p, demo=False):
         metavar="FILE",
         help="a property file of the grid (INIT, UNRST, GRDECL, ROFF); an EGRID's INIT and restart are found by name",
     )
+    g.add_argument(
+        "--step-file",
+        action="append",
+        default=[],
+        metavar="FILE",
+        help="a property file (ROFF, GRDECL) of one report step, its date in its name (repeatable, in date order)",
+    )
     g.add_argument("--step", type=int, default=None, help="report step of the per-step properties (0-based)")
     g.add_argument(
         "--z-scale",
@@ -308,6 +315,7 @@ def spec_from_args(args) -> dict:
         surface["z_scale"] = args.z_scale
     grid = {
         "properties": args.property or None,
+        "step_files": args.step_file or None,
         "step": args.step,
         "i_range": args.i_range,
         "j_range": args.j_range,
@@ -458,6 +466,7 @@ SPEC_FIELDS = {
     "cell_data": "surface.cell_data",
     "up": "surface.up",
     "property": "grid.properties",
+    "step_file": "grid.step_files",
     "step": "grid.step",
     "z_scale": "surface.z_scale",
     "i_range": "grid.i_range",
@@ -640,7 +649,7 @@ def _cli_values(args) -> list:
                 value = full["surface"].get("grid", {}).get(field)
             else:
                 value = full[section].get(field)
-            if dest in ("decals", "image", "image_uv", "centers", "property"):
+            if dest in ("decals", "image", "image_uv", "centers", "property", "step_file"):
                 value = [_abs_source(v) for v in value] if isinstance(value, list) else _abs_source(value)
             elif dest in ("point_data", "cell_data"):
                 value = {k: _abs_source(v) for k, v in value.items()}
@@ -847,7 +856,7 @@ def _option_words(message: str, data: dict) -> str:
             return "--" + parts[1].replace("_", "-") + rest
         if parts[:2] == ["surface", "grid"] and len(parts) > 2:
             plural = {"properties": "--property", "wells": "--well", "horizons": "--horizon", "faults": "--fault"}
-            plural["outlines"] = "--outline"
+            plural.update(outlines="--outline", step_files="--step-file")
             return plural.get(parts[2], "--" + parts[2].replace("_", "-")) + rest
         if parts[0] == "surface" and len(parts) > 1:
             return "--" + parts[1].replace("_", "-") + ("" if len(parts) < 3 else f" {parts[2]}") + rest

@@ -152,7 +152,7 @@ def _say(exc: BaseException) -> str:
 
 
 # ---------------------------------------------------------------------- the public reader
-def read_grid(path, *, properties=(), restart: bool = True) -> ReservoirGrid:
+def read_grid(path, *, properties=(), restart: bool = True, steps=()) -> ReservoirGrid:
     """Read a corner-point grid with its properties.
 
     Parameters
@@ -165,6 +165,11 @@ def read_grid(path, *, properties=(), restart: bool = True) -> ReservoirGrid:
         More property files: INIT, UNRST / Xnnnn restarts, GRDECL, ROFF.
     restart : bool
         Read the restart found beside an Eclipse grid (every report step).
+    steps : sequence of paths
+        Property files (ROFF, GRDECL, INIT), one per report step: the per-step properties of a
+        model saved one file per date (``model--pressure--20180101.roff``, ...). Each step's label
+        is the date in its file name (``YYYYMMDD`` or ``YYYY-MM-DD``; the steps are then put in
+        date order), else the file name. Not with a restart of its own.
 
     Returns
     -------
@@ -181,6 +186,7 @@ def read_grid(path, *, properties=(), restart: bool = True) -> ReservoirGrid:
     >>> grid.skin(z_scale=5, step=10).surface["SWAT"]  # doctest: +SKIP
     """
     p = Path(os.fspath(path))
+    dated = list(steps)  # the name ``steps`` is the per-step arrays below
     kind = _kind(p)
     if kind not in ("egrid", "grid", "grdecl", "bgrdecl", "roff"):
         raise DecalmapsError(f"{p}: a {kind.upper()} file holds properties, not a grid; give the grid file")
@@ -208,6 +214,12 @@ def read_grid(path, *, properties=(), restart: bool = True) -> ReservoirGrid:
             units.update(u)
         else:
             raise DecalmapsError(f"{f}: a grid file, not a property file")
+    if dated:
+        if labels is not None:
+            raise DecalmapsError(f"{p}: has report steps of its own (a restart); steps= files would replace them")
+        steps, labels, codes, u = _dated_steps(dated, geometry)
+        discrete |= codes
+        units.update(u)
     grid = ReservoirGrid(
         geometry["corners"],
         geometry["active"],
@@ -494,6 +506,36 @@ def _xtgeo_properties(f: Path, kind: str, geometry) -> dict:
 
 def _bgrdecl_keywords(f: Path) -> list:
     return [k for k in _eclipse_keywords(f) if k not in _GRDECL_GRID]
+
+
+_DATE = re.compile(r"(?<!\d)(\d{4})-?(\d{2})-?(\d{2})(?!\d)")
+
+
+def _dated_steps(files, geometry) -> tuple:
+    """Per-step properties from one property file per report step: (name -> per-step arrays,
+    labels, discrete names, units), in date order where every file name holds a date."""
+    paths = [Path(os.fspath(f)) for f in files]
+    dates = [_DATE.search(f.stem) for f in paths]
+    if all(dates):
+        labels = [f"{m[1]}-{m[2]}-{m[3]}" for m in dates]
+        order = sorted(range(len(paths)), key=lambda k: labels[k])
+        if len({labels[k] for k in order}) < len(order):
+            raise DecalmapsError(f"steps: two files have the same date ({', '.join(f.name for f in paths)})")
+    else:
+        labels, order = [f.stem for f in paths], list(range(len(paths)))
+    per_step, codes, units = [], set(), {}
+    for k in order:
+        kind = _kind(paths[k])
+        if kind not in ("roff", "grdecl", "bgrdecl", "init"):
+            raise DecalmapsError(f"{paths[k]}: a step must be a property file (ROFF, GRDECL, INIT), not {kind.upper()}")
+        props, c, u, _ = _static(paths[k], kind, geometry)
+        per_step.append(props)
+        codes |= c
+        units.update(u)
+    names = list(dict.fromkeys(n for props in per_step for n in props))
+    missing = np.full(int(geometry["active"].size), np.nan)  # a property some dates lack
+    out = {n: [props.get(n, missing) for props in per_step] for n in names}
+    return out, [labels[k] for k in order], codes, units
 
 
 def _restart(files, geometry) -> tuple:

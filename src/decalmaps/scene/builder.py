@@ -101,8 +101,10 @@ def _is_number(text: str) -> bool:
 def _grid_surface(path: Path, g: GridSpec, root: Path, z_scale: float | None):
     """A reservoir grid's skin, its per-step properties ({name: (T, n)}, labels) if any, and its
     vertical exaggeration (``z_scale``, or automatic from the shown cells' box)."""
-    files = [Path(f) if Path(f).is_absolute() else root / f for f in g.properties]
-    grid = read_grid(path, properties=files, restart=g.restart)
+    files, dated = (
+        [Path(f) if Path(f).is_absolute() else root / f for f in names] for names in (g.properties, g.step_files)
+    )
+    grid = read_grid(path, properties=files, restart=g.restart, steps=dated)
     kw = g.model_dump(include={"i_range", "j_range", "k_range", "box", "cut", "where", "zones", "regions"})
     if g.zones is not None or g.regions is not None:
         kw["code_names"] = grid_code_names(grid, path)

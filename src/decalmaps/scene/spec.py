@@ -124,6 +124,7 @@ class GridSpec(_Strict):
     _OPTIONS: ClassVar[str] = "surface"
 
     properties: list[str] = Field(default_factory=list)
+    step_files: list[str] = Field(default_factory=list)  # one property file per report step (ROFF per date)
     step: Optional[int] = Field(None, ge=0)
     z_scale: Optional[float] = Field(None, gt=0)  # None: surface.z_scale, else automatic
     i_range: Optional[tuple[int, int]] = None
