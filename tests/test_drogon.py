@@ -301,20 +301,24 @@ def test_filtered_skin_is_closed_and_holds_the_selected_cells(need, grid, select
         want_cells.append(grid.cell_index(i, j, k))
     rows = skin.axis == 2
     assert np.array_equal(np.unique(skin.cells[rows]), np.unique(np.concatenate(want_cells)))
-    assert total_area(skin.triangles[rows]) == pytest.approx(want_area, rel=1e-9)
+    # to 1e-5, not exactly: an edge on a faulted pillar face follows the walls' points on the
+    # ruled surface between Drogon's non-parallel pillars (core/grid_skin.py), not the straight
+    # line between the face's corners
+    assert total_area(skin.triangles[rows]) == pytest.approx(want_area, rel=1e-5)
     # closed: the area vectors cancel, and it holds the cells' volume (cells pinched to zero
     # thickness, 41 active ones in Drogon, hold none; the helper cannot orient their faces); to
-    # 1e-4, as Drogon's pillars are not parallel (docs/reservoir.md, the skin's limits)
+    # 1e-5: the helper's cells have straight edges where the skin's follow the ruled pillar faces
     t = skin.triangles
     assert np.linalg.norm(area_vector(t)) < 1e-5 * total_area(t)
     c = grid.corners
     flat = np.all(c[..., 4:, 2] - c[..., :4, 2] <= 0, axis=-1)
-    assert signed_volume(t) == pytest.approx(cells_volume(c, shown & ~flat, z_scale), rel=1e-4)
+    assert signed_volume(t) == pytest.approx(cells_volume(c, shown & ~flat, z_scale), rel=1e-5)
     rng = np.random.default_rng(seed)
     walls = skin.triangles[skin.fault]
     assert len(walls) > 50
     pick = walls[rng.integers(len(walls), size=160)]
-    targets = np.einsum("nk,nkj->nj", rng.dirichlet((1, 1, 1), 160), pick)
+    # off the triangles' edges by 5 % (a line through an edge is counted twice or never)
+    targets = np.einsum("nk,nkj->nj", 0.05 + 0.85 * rng.dirichlet((1, 1, 1), 160), pick)
     size = np.ptp(skin.triangles.reshape(-1, 3), axis=0).max()
     odd = odd_without = 0
     for chunk in np.array_split(np.arange(160), 16):
@@ -323,10 +327,10 @@ def test_filtered_skin_is_closed_and_holds_the_selected_cells(need, grid, select
         start = targets[chunk] - 2 * size * d
         odd += int((ray_crossings(start, d, skin.triangles) % 2).sum())
         odd_without += int((ray_crossings(start, d, skin.triangles[~skin.fault]) % 2).sum())
-    # about 1 % of these lines cross Drogon's skin oddly, in two nearby directions alike: small
-    # real defects where pillars are not parallel (docs/reservoir.md); a crack along the walls
-    # would be crossed oddly by most lines through it, as without the walls
-    assert odd <= 8, f"{odd} of 160 lines cross the filtered skin an odd number of times (seed {seed})"
+    # a crack along the walls, or a sliver between a wall and a face where the pillars are not
+    # parallel (about 1 % of these lines before the faces followed the walls' points), would be
+    # crossed oddly
+    assert odd == 0, f"{odd} of 160 lines cross the filtered skin an odd number of times (seed {seed})"
     assert odd_without > 40
 
 

@@ -47,6 +47,7 @@ def test_render_opens_each_format_with_a_property(ctx, case, grid, extra, monkey
     out = tmp_path / "grid.png"
     args = ["render", grid, *extra, "--scalars", "PORO", "--cmap", "viridis", "--clim", "0", "0.4"]
     args += ["--z-scale", "10", "--no-lighting", "--no-edge-aa", "--width", "160", "--height", "120", "-o", str(out)]
+    args += ["--furniture", "off"]  # the colours drawn are the data's only
     assert main(args) == 0
     img = image_array(out)[..., :3].astype(int)
     surface = np.abs(img - 255).sum(-1) > 30

@@ -377,7 +377,7 @@ class GridSkin:
         tris[inward] = tris[inward][:, [0, 2, 1]]
         self.triangles = tris[keep]
         self.cells, self.fault, self.axis = raw["cells"][keep], raw["fault"][keep], raw["axis"][keep]
-        self.half = (np.arange(len(tris)) % 2)[keep].astype(np.int32)  # which triangle of its quad
+        self.half = raw["half"][keep].astype(np.int32)  # which triangle of its quad
         self._geometry = Surface(self.triangles.reshape(-1, 3), np.arange(3 * len(self.triangles)).reshape(-1, 3))
         self.surface = self.surface_at(step)
 

@@ -48,15 +48,22 @@ def _quad_tris(q):
 
 class _Collector:
     def __init__(self):
-        self.tris, self.cells, self.axes, self.sides, self.fault = [], [], [], [], []
+        self.tris, self.cells, self.axes, self.sides, self.fault, self.half = [], [], [], [], [], []
 
     def add(self, quads, cells, axis, side, fault):
         if len(quads):
-            self.tris.append(_quad_tris(np.asarray(quads, np.float64)))
-            self.cells.append(np.repeat(np.asarray(cells, np.int64), 2))
-            self.axes.append(np.full(2 * len(quads), axis, np.int8))
-            self.sides.append(np.full(2 * len(quads), side, np.int8))
-            self.fault.append(np.full(2 * len(quads), fault, bool))
+            self.add_triangles(
+                _quad_tris(np.asarray(quads, np.float64)), np.repeat(np.asarray(cells, np.int64), 2), axis, side, fault
+            )
+
+    def add_triangles(self, tris, cells, axis, side, fault, half=None):
+        n = len(tris)
+        self.tris.append(np.asarray(tris, np.float64).reshape(n, 3, 3))
+        self.cells.append(np.asarray(cells, np.int64))
+        self.axes.append(np.full(n, axis, np.int8))
+        self.sides.append(np.full(n, side, np.int8))
+        self.fault.append(np.full(n, fault, bool))
+        self.half.append(np.arange(n, dtype=np.int8) % 2 if half is None else np.asarray(half, np.int8))
 
 
 def _flat(i, j, k, dims):
@@ -91,13 +98,14 @@ def skin_triangles(corners: np.ndarray, shown: np.ndarray, *, tol: float | None 
     out = _Collector()
     pad = np.zeros((nx + 2, ny + 2, nz + 2), bool)
     pad[1:-1, 1:-1, 1:-1] = shown
+    faulted = {}
+    for axis in (0, 1):
+        _side_faces(corners, shown, axis, tol, out, faulted)
     # k faces: a column's cells stack on shared corners, so a k face is covered exactly when the
     # cell above (below) is shown
     for side, dk in ((0, -1), (1, 1)):
         ii, jj, kk = np.nonzero(shown & ~pad[1:-1, 1:-1, 1 + dk : 1 + dk + nz])
-        out.add(corners[ii, jj, kk][:, list(FACE_CORNERS[(2, side)])], _flat(ii, jj, kk, dims), 2, side, False)
-    for axis in (0, 1):
-        _side_faces(corners, shown, axis, tol, out)
+        _k_faces(corners, ii, jj, kk, side, faulted, out)
     if not out.tris:
         empty = np.zeros(0, np.int8)
         return {
@@ -106,6 +114,7 @@ def skin_triangles(corners: np.ndarray, shown: np.ndarray, *, tol: float | None 
             "axis": empty,
             "side": empty,
             "fault": empty.astype(bool),
+            "half": empty,
         }
     return {
         "triangles": np.concatenate(out.tris),
@@ -113,10 +122,98 @@ def skin_triangles(corners: np.ndarray, shown: np.ndarray, *, tol: float | None 
         "axis": np.concatenate(out.axes),
         "side": np.concatenate(out.sides),
         "fault": np.concatenate(out.fault),
+        "half": np.concatenate(out.half),
     }
 
 
-def _side_faces(corners, shown, axis, tol, out):
+#: the edges of a k face's corner cycle (FACE_CORNERS[(2, side)]) as (axis of the pillar face it
+#: lies on, column offset of the low column of that face, whether the cycle runs along +s)
+_K_EDGES = {
+    (0, 1): (1, (0, -1), True),  # b = 0: the j-low face, s along +a
+    (1, 3): (0, (0, 0), True),  # a = 1: the i-high face, s along +b
+    (3, 2): (1, (0, 0), False),  # b = 1: the j-high face, run from a = 1 to a = 0
+    (2, 0): (0, (-1, 0), False),  # a = 0: the i-low face, run from b = 1 to b = 0
+}
+
+
+def _k_faces(corners, ii, jj, kk, side, faulted, out):
+    """Top (side 0) or bottom (side 1) faces of cells ``ii, jj, kk``. An edge on a faulted
+    pillar face takes the walls' vertices along it: the walls are laid out on the ruled surface
+    between two pillars, where a cell's edge is curved when the pillars are not parallel, so the
+    face follows the same points and the skin closes exactly (no sliver between face and wall)."""
+    dims = corners.shape[:3]
+    cycle = FACE_CORNERS[(2, side)]
+    quads = corners[ii, jj, kk][:, list(cycle)]
+    cells = _flat(ii, jj, kk, dims)
+    refined = np.zeros(len(ii), bool)
+    if faulted:
+        for n, (i, j) in enumerate(zip(ii, jj)):
+            refined[n] = any(_edge_key(i, j, a, b, side) in faulted for a, b in _pairs(cycle))
+    out.add(quads[~refined], cells[~refined], 2, side, False)
+    for n in np.flatnonzero(refined):
+        i, j, k = int(ii[n]), int(jj[n]), int(kk[n])
+        ring = []
+        for c0, c1 in _pairs(cycle):
+            ring.append(corners[i, j, k, c0])
+            ring += _edge_points(corners, i, j, k, c0, c1, side, faulted)
+        counts = [len(_edge_points(corners, i, j, k, a, b, side, faulted)) for a, b in _pairs(cycle)]
+        _fan_halves(np.array(ring), counts, out, cells[n], side)
+
+
+def _pairs(cycle):
+    return list(zip(cycle, cycle[1:] + cycle[:1]))
+
+
+def _edge_key(i, j, c0, c1, side):
+    """The faulted-face key of the edge c0 -> c1 of a k face of column (i, j), or None."""
+    t = 4 * side
+    axis, (di, dj), _ = _K_EDGES[(c0 - t, c1 - t)]
+    return (axis, i + di, j + dj)
+
+
+def _edge_points(corners, i, j, k, c0, c1, side, faulted) -> list:
+    """Points inside the edge c0 -> c1 where the walls of its pillar face have vertices: on the
+    ruled surface, at every break of the face's slabs, in the cycle's direction."""
+    t = 4 * side
+    axis, _, forward = _K_EDGES[(c0 - t, c1 - t)]
+    entry = faulted.get(_edge_key(i, j, c0, c1, side))
+    if entry is None:
+        return []
+    pillars, breaks = entry
+    inner = breaks[(breaks > 1e-12) & (breaks < 1 - 1e-12)]
+    if not len(inner):
+        return []
+    z0, z1 = (corners[i, j, k, c][2] for c in ((c0, c1) if forward else (c1, c0)))  # at s = 0 and s = 1
+    pts = [
+        (1 - s) * _on_pillar(pillars[0], z0 + s * (z1 - z0)) + s * _on_pillar(pillars[1], z0 + s * (z1 - z0))
+        for s in inner
+    ]
+    return pts if forward else pts[::-1]
+
+
+def _fan_halves(ring, counts, out, cell, side):
+    """A k face whose edges carry extra points (``counts`` per edge of its cycle) as the two
+    triangles of the plain quad, corners 0-1-2 and 0-2-3 of the cycle, each cut into a fan from
+    its centroid so that every boundary point is a vertex and the diagonal 0-2 stays."""
+    starts = np.concatenate([[0], np.cumsum(np.array(counts) + 1)])  # ring index of each corner
+    c2 = int(starts[2])
+    loops = (
+        np.concatenate([ring[: c2 + 1], ring[:1]]),  # c0 .. c1 .. c2, back along the diagonal
+        np.concatenate([ring[c2:], ring[:1], ring[c2 : c2 + 1]]),  # c2 .. c3 .. c0, back to c2
+    )
+    tris, half = [], []
+    for h, (loop, corner_ids) in enumerate(zip(loops, ((0, 1, 2), (0, 2, 3)))):
+        m = ring[[int(starts[c]) for c in corner_ids]].mean(axis=0)
+        for p, q in zip(loop[:-1], loop[1:]):
+            tris.append([m, p, q])
+            half.append(h)
+    out.add_triangles(np.array(tris), np.full(len(tris), cell, np.int64), 2, side, False, half)
+
+
+def _side_faces(corners, shown, axis, tol, out, faulted):
+    """The i (axis 0) or j (axis 1) sides: whole faces where the pillar face conforms, the
+    slab decomposition where it is faulted; ``faulted`` gets (pillar lines, slab breaks) of each
+    faulted pillar face, keyed (axis, low column's i, j), for the k faces that meet it."""
     dims = shown.shape
     n = dims[axis]
     lo_sl = [slice(None)] * 3
@@ -148,6 +245,10 @@ def _side_faces(corners, shown, axis, tol, out):
         ca_xyz = corners[lo[0], lo[1]][:, list(ca), :]  # (nz, 4, 3)
         cb_xyz = corners[hi[0], hi[1]][:, list(cb), :]
         pillars = _pillar_lines(ca_xyz[sa[p, q]], cb_xyz[sb[p, q]])
+        faulted[(axis, int(p), int(q))] = (
+            pillars,
+            slab_breaks(ca_xyz[..., 2], cb_xyz[..., 2], sa[p, q], sb[p, q], tol),
+        )
         for side_cells, side, s_mine, s_other, z_mine, z_other in (
             (lo, 1, sa[p, q], sb[p, q], ca_xyz[..., 2], cb_xyz[..., 2]),
             (hi, 0, sb[p, q], sa[p, q], cb_xyz[..., 2], ca_xyz[..., 2]),
@@ -212,16 +313,9 @@ def wall_pieces(z_mine, z_other, shown_mine, shown_other, tol):
     if not len(mine):
         return []
     other = np.flatnonzero(shown_other)
-    # the top and bottom lines of the shown cells of both columns, as depths at s = 0 (u) and
-    # s = 1 (v); hidden cells play no part (their corners may be anything)
-    zs = np.concatenate([z_mine[mine], z_other[other]])
-    U, V = np.concatenate([zs[:, 0], zs[:, 2]]), np.concatenate([zs[:, 1], zs[:, 3]])
-    du, dv = U[:, None] - U[None, :], V[:, None] - V[None, :]
-    cross = (du * dv < 0) & (np.abs(du - dv) > tol)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        s = du[cross] / (du[cross] - dv[cross])
-    breaks = np.unique(np.concatenate([[0.0, 1.0], s[(s > 1e-12) & (s < 1 - 1e-12)]]))
-    m = len(zs)
+    U, V = _lines(z_mine, z_other, shown_mine, shown_other)
+    breaks = _breaks(U, V, tol)
+    m = len(U) // 2
     top_m, bot_m = np.arange(len(mine)), m + np.arange(len(mine))
     top_o, bot_o = len(mine) + np.arange(len(other)), m + len(mine) + np.arange(len(other))
     pieces = []
@@ -243,6 +337,31 @@ def wall_pieces(z_mine, z_other, shown_mine, shown_other, tol):
                     )
                 )
     return pieces
+
+
+def _lines(z_a, z_b, shown_a, shown_b):
+    """The top and bottom lines of the shown cells of both columns, as depths at s = 0 (U) and
+    s = 1 (V): the tops of both columns' shown cells, then their bottoms; hidden cells play no
+    part (their corners may be anything)."""
+    zs = np.concatenate(
+        [np.asarray(z_a, np.float64)[np.flatnonzero(shown_a)], np.asarray(z_b, np.float64)[np.flatnonzero(shown_b)]]
+    )
+    return np.concatenate([zs[:, 0], zs[:, 2]]), np.concatenate([zs[:, 1], zs[:, 3]])
+
+
+def _breaks(U, V, tol) -> np.ndarray:
+    """0, 1 and every s in between where two of the lines cross: the slabs' edges."""
+    du, dv = U[:, None] - U[None, :], V[:, None] - V[None, :]
+    cross = (du * dv < 0) & (np.abs(du - dv) > tol)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s = du[cross] / (du[cross] - dv[cross])
+    return np.unique(np.concatenate([[0.0, 1.0], s[(s > 1e-12) & (s < 1 - 1e-12)]]))
+
+
+def slab_breaks(z_a, z_b, shown_a, shown_b, tol) -> np.ndarray:
+    """The slab edges (s in 0..1) of a faulted pillar face between two columns, the same from
+    either side: where the wall pieces of both columns have their vertical edges."""
+    return _breaks(*_lines(z_a, z_b, shown_a, shown_b), tol)
 
 
 def _union(intervals, tol):
