@@ -1130,30 +1130,26 @@ def _apply_log(scene, args) -> None:
     attributes keep their codes. Done on the built scene, where the attributes' kinds are known."""
     if not getattr(args, "log", False):
         return
-    import functools
-
-    from ..scene.layers import ColormapLayer, DecalLayer, PointLayer
-
-    def is_continuous(surf, name):
-        return isinstance(name, str) and name in surf and surf[name].kind != "categorical"
+    from ..scene.layers.registry import kind_of
 
     for part in [scene, *scene.parts]:
-        continuous = functools.partial(is_continuous, part.surface)
+        surf = part.surface
         for layer in part.layers:
-            if isinstance(layer, ColormapLayer) and args.norm is None and layer.norm.is_linear:
-                if continuous(layer.scalars) and not layer.categorical:
-                    layer.norm = "log"
-            elif isinstance(layer, PointLayer) and layer.norm.is_linear and continuous(layer.color):
-                layer.norm = "log"
-            elif isinstance(layer, DecalLayer):
-                for attr, option in (("scale", "scale_norm"), ("opacity", "opacity_norm"), ("tint", "tint_norm")):
-                    if getattr(args, option, None) is None and getattr(layer, option).is_linear:
-                        if continuous(getattr(layer, attr)):
-                            setattr(layer, option, "log")
-                names = layer.image_names()
-                if names and getattr(args, "image_norm", None) is None and any(map(continuous, names)):
-                    norms = tuple("log" if continuous(n) else "linear" for n in names)
-                    layer.image_norm = norms[0] if len(norms) == 1 else norms
+            if getattr(layer, "categorical", None):  # categories asked for keep their codes
+                continue
+            for attribute, norm, flag in kind_of(layer).scales:  # the kind's data -> scale mappings
+                if flag is not None and getattr(args, flag, None) is not None:
+                    continue  # its own scale given
+                value = getattr(layer, attribute)
+                names = (value,) if isinstance(value, str) else value if isinstance(value, tuple) else ()
+                continuous = [isinstance(n, str) and n in surf and surf[n].kind != "categorical" for n in names]
+                current = getattr(layer, norm)
+                if not any(continuous) or not all(
+                    n.is_linear for n in (current if isinstance(current, tuple) else (current,))
+                ):
+                    continue
+                logs = tuple("log" if c else "linear" for c in continuous)
+                setattr(layer, norm, logs[0] if len(logs) == 1 else logs)
 
 
 def _scene_from_args(args):

@@ -23,8 +23,8 @@ import numpy as np
 
 from ..core.errors import DecalmapsError
 from ..core.scales import Norm, format_value
-from ..scene.layers import ColormapLayer, DecalLayer, PointLayer
 from ..scene.layers.mapping import magnitude, single_colour, value_range
+from ..scene.layers.registry import legend_entries as _kind_entries
 
 __all__ = [
     "LEGEND_LOCS",
@@ -151,26 +151,7 @@ def legend_entries(scene, *, visible_only: bool = True) -> list[tuple[str, objec
     for layer in scene.layers:
         if visible_only and not getattr(layer, "visible", True):
             continue
-        if isinstance(layer, ColormapLayer):
-            entries.append(("cmap", layer, layer.scalars))
-        elif isinstance(layer, DecalLayer) and layer.debug is not None:
-            entries.append(("debug", layer, None))
-        elif isinstance(layer, DecalLayer):
-            bins = legend_bins(layer, surf) if layer.image_by is not None else None
-            if bins:
-                entries.append(("decals", layer, bins[1]))
-            if isinstance(layer.scale, str):
-                entries.append(("size", layer, layer.scale))
-            if isinstance(layer.opacity, str):
-                entries.append(("opacity", layer, layer.opacity))
-            if isinstance(layer.tint, str) and layer.tint in surf:
-                entries.append(("tint", layer, layer.tint))
-            if not bins and isinstance(layer.orient, str) and layer.orient in surf:
-                entries.append(("orient", layer, layer.orient))
-        elif isinstance(layer, PointLayer):
-            entries.append(
-                ("points", layer, layer.color if isinstance(layer.color, str) and layer.color in surf else None)
-            )
+        entries += [(channel, layer, attribute) for channel, attribute in _kind_entries(layer, surf)]
     return entries
 
 

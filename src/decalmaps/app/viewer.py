@@ -21,7 +21,7 @@ import numpy as np
 from ..core.errors import DecalmapsError
 from ..decals.param import ESTIMATORS
 from ..scene.interaction import OrbitController
-from ..scene.layers import DecalLayer
+from ..scene.layers.registry import layers_of
 from ..scene.lens import LensDrag
 
 __all__ = ["Viewer", "view", "HELP"]
@@ -234,11 +234,7 @@ class Viewer:
         self.ctx.device.queue.submit([enc.finish()])
         self.frames += 1
         self.frame_ms = (time.perf_counter() - t0) * 1e3
-        n = sum(
-            len(l.describe(self.scene.surface).decals)
-            for l in self.scene.layers
-            if isinstance(l, DecalLayer) and l.visible
-        )
+        n = sum(len(l.describe(self.scene.surface).decals) for l in layers_of(self.scene.layers, "decals") if l.visible)
         when = f", {self.step_label()}" if self.n_steps > 1 else ""
         self.canvas.set_title(f"{self.title} - {self.frame_ms:.0f} ms/frame, {n} decals{when}")
         if self.playing:
@@ -368,14 +364,14 @@ class Viewer:
             layer = layers[int(k) - 1]
             layer.visible = not layer.visible
         elif k == "e":
-            decal_layers = [l for l in layers if isinstance(l, DecalLayer)]
+            decal_layers = layers_of(layers, "decals")
             if decal_layers:
                 nxt = ESTIMATORS[(ESTIMATORS.index(decal_layers[0].estimator) + 1) % len(ESTIMATORS)]
                 for l in decal_layers:
                     l.set_estimator(nxt)
                 self.overlay_text = f"radial estimator: {nxt}"
         elif k == "d":
-            decal_layers = [l for l in layers if isinstance(l, DecalLayer)]
+            decal_layers = layers_of(layers, "decals")
             if decal_layers:
                 cycle = [None, "mask", "angle", "radius", "sublayer"]
                 nxt = cycle[(cycle.index(decal_layers[0].debug) + 1) % len(cycle)]

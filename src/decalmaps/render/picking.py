@@ -8,7 +8,7 @@ import numpy as np
 from ..core.errors import DecalmapsError
 from ..decals import param
 from ..decals.decalset import Samples, interpolate
-from ..scene.layers import DecalLayer
+from ..scene.layers.registry import kind_of
 from . import gpu
 
 __all__ = ["pick"]
@@ -48,6 +48,10 @@ def _top_decal(layer, desc, scale, surf, point, tri, bary):
     return None
 
 
+#: the pickers the layer registry names (``LayerKind.picking``); a kind naming none is not picked
+PICKERS = {"top_decal": _top_decal}
+
+
 def pick(renderer, scene, x: float, y: float) -> dict | None:
     """What the last frame of ``scene`` shows at pixel (x, y): None on the background, else the
     surface point (``point`` in world coordinates, ``coords`` in the data's own: their
@@ -76,10 +80,11 @@ def pick(renderer, scene, x: float, y: float) -> dict | None:
     decals = []
     for li in range(len(scene.layers) - 1, -1, -1):
         layer = scene.layers[li]
-        if not isinstance(layer, DecalLayer) or not layer.visible or id(layer) not in decal_res:
+        picker = PICKERS.get(kind_of(layer).picking)
+        if picker is None or not layer.visible or id(layer) not in decal_res:
             continue
         desc = layer.describe(surf)
-        hit = _top_decal(layer, desc, decal_res[id(layer)].radius_scale, surf, point, tri, bary)
+        hit = picker(layer, desc, decal_res[id(layer)].radius_scale, surf, point, tri, bary)
         if hit is not None:
             k, uv = hit
             ds = desc.decals

@@ -29,7 +29,6 @@ from .spec import (
     ImageSpec,
     LabelSpec,
     LatLonSpec,
-    PointSpec,
     SceneSpec,
     ZoomSpec,
     load_spec,
@@ -296,16 +295,22 @@ def _label_layer(L: LabelSpec, root: Path, surf, field: str) -> LabelLayer:
     )
 
 
+def _colormap_layer(L: ColormapSpec, root: Path, surf, field: str) -> ColormapLayer:
+    return ColormapLayer(**L.model_dump(exclude={"type"}))
+
+
+#: the builder of each layer kind, by its spec ``type`` (the registry's names; a test holds them equal)
+BUILDERS = {
+    "colormap": _colormap_layer,
+    "decals": _decal_layer,
+    "points": _point_layer,
+    "image": _image_layer,
+    "labels": _label_layer,
+}
+
+
 def _layer(L, root: Path, surf, field: str):
-    if isinstance(L, ColormapSpec):
-        return ColormapLayer(**L.model_dump(exclude={"type"}))
-    if isinstance(L, DecalSpec):
-        return _decal_layer(L, root, surf, field)
-    if isinstance(L, PointSpec):
-        return _point_layer(L, root, surf, field)
-    if isinstance(L, ImageSpec):
-        return _image_layer(L, root, surf, field)
-    return _label_layer(L, root, surf, field)
+    return BUILDERS[L.type](L, root, surf, field)
 
 
 def _layers(specs, root: Path, surf, where: str, source: str) -> list:

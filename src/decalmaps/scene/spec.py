@@ -52,6 +52,7 @@ from ..core.scales import Norm
 from ..decals.param import ESTIMATORS
 from ..decals.placement import STRATEGIES
 from .camera import VIEWS
+from .layers.registry import KINDS
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -338,7 +339,9 @@ class RenderSpec(_Strict):
     edge_aa: bool = True  # anti-alias silhouettes and creases
 
 
-LayerSpec = Annotated[Union[ColormapSpec, DecalSpec, PointSpec, ImageSpec, LabelSpec], Field(discriminator="type")]
+#: the layer tables, one model per kind of the layer registry (its ``spec`` names the model)
+LAYER_SPECS = {k.name: globals()[k.spec] for k in KINDS}
+LayerSpec = Annotated[Union[tuple(LAYER_SPECS.values())], Field(discriminator="type")]
 
 
 class PartSpec(_Strict):
@@ -411,7 +414,7 @@ def _explain(exc: ValidationError, source: str) -> str:
     lines = []
     for err in exc.errors():
         raw = list(err["loc"])
-        tags = ("colormap", "decals", "points", "image", "labels")
+        tags = tuple(LAYER_SPECS)
         for i in range(len(raw) - 2):  # the discriminator's tag, not a field (a field may share its name: decals)
             if raw[i] == "layers" and isinstance(raw[i + 1], int) and raw[i + 2] in tags:
                 del raw[i + 2]

@@ -6,7 +6,6 @@ Keyword names follow PyVista / matplotlib (``scalars``, ``cmap``, ``clim``, ``op
 after the first is keyword-only and unknown keywords are rejected by Python itself.
 """
 
-from ...core.errors import DecalmapsError
 from .base import Layer
 from .colormap import ColormapDescription, ColormapLayer
 from .decal import DecalDescription, DecalLayer
@@ -14,6 +13,7 @@ from .halo import Halo
 from .image import ImageDescription, ImageLayer
 from .labels import LabelDescription, LabelLayer
 from .points import PointDescription, PointLayer
+from .registry import KINDS, LayerKind, check_layers, kind_of
 
 __all__ = [
     "Layer",
@@ -29,17 +29,7 @@ __all__ = [
     "ImageDescription",
     "LabelDescription",
     "check_layers",
+    "LayerKind",
+    "KINDS",
+    "kind_of",
 ]
-
-#: the layer kinds a scene, a part or a lens draws
-KINDS = (ColormapLayer, DecalLayer, PointLayer, ImageLayer, LabelLayer)
-
-
-def check_layers(layers, where: str) -> list:
-    """``layers`` as a list, each one of :data:`KINDS`; otherwise an error naming ``where[i]``."""
-    layers = list(layers)
-    for i, layer in enumerate(layers):
-        if not isinstance(layer, KINDS):
-            names = ", ".join(k.__name__ for k in KINDS[:-1]) + " or " + KINDS[-1].__name__
-            raise DecalmapsError(f"{where}[{i}] is a {type(layer).__name__}, not a {names}")
-    return layers
