@@ -13,7 +13,7 @@ import pytest
 
 import decalmaps as dm
 from decalmaps.core import shapes
-from decalmaps.core.options import OPTIONS
+from decalmaps.core.options import LAYER_OPTIONS, OPTIONS
 
 SECONDS_PER_CASE = 60  # generous: the first poisson case also compiles its numba kernels
 
@@ -401,17 +401,35 @@ def _declared_value(rng, opt):
     return int(np.ceil(v)) if opt.type is int else v
 
 
+def _declared_choice(rng, opt):
+    """One of the option's choices, or nonsense: another word, a number, a flag."""
+    r = int(rng.integers(0, 5))
+    if r == 0:
+        return ["nonsense", 1.0, True][int(rng.integers(0, 3))]
+    return str(rng.choice(opt.choices))
+
+
+def _checked(owner):
+    """The options of ``owner`` the declaration checks: numbers and choices."""
+    table = LAYER_OPTIONS.get(owner, OPTIONS[owner])
+    return {n: o for n, o in table.items() if o.numeric or o.choices is not None}
+
+
 def _fill(rng, table, owner, keys):
-    declared = OPTIONS[owner]
+    declared = _checked(owner)
     for name in rng.permutation(keys)[: int(rng.integers(1, len(keys) + 1))]:
-        table[str(name)] = _declared_value(rng, declared[str(name)])
+        opt = declared[str(name)]
+        table[str(name)] = _declared_choice(rng, opt) if opt.choices else _declared_value(rng, opt)
     return table
 
 
 def _spec_with_declared_options(rng, image):
     spec = {"surface": {"shape": "icosphere", "point_data": {"h": "z"}}, "layers": []}
-    r = int(rng.integers(0, 6))
-    if r == 0:  # a lens on the scene's layer, or with a layer of its own
+    r = int(rng.integers(0, 7))
+    if r == 6:  # a decal layer with any of its declared numbers and choices (events apart: they need times)
+        keys = [n for n, o in _checked("DecalLayer").items() if o.group != "events" and "spec" in o.faces]
+        spec["layers"].append(_fill(rng, {"type": "decals", "decals": ["disc"], "n_decals": 20}, "DecalLayer", keys))
+    elif r == 0:  # a lens on the scene's layer, or with a layer of its own
         spec["layers"].append({"type": "colormap", "scalars": "h"})
         lens = {"center": [_declared_value(rng, OPTIONS["Lens"]["center"]) for _ in range(2)], "radius": 20.0}
         lens["layers"] = [[0], [True], [{"type": "colormap", "scalars": "h"}], [1.0]][int(rng.integers(0, 4))]
@@ -446,7 +464,7 @@ def _declared_in_range(spec):
     tables += [(p["tube"], "Part") for p in spec.get("parts", [])]
     tables += [(spec["camera"], "camera")] if "camera" in spec else []
     for table, owner in tables:
-        for name, opt in OPTIONS[owner].items():
+        for name, opt in _checked(owner).items():
             if table.get(name) is not None and not isinstance(table[name], list):  # vectors below
                 opt.check(table[name])
     for lens in spec.get("lenses", []):

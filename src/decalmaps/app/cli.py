@@ -15,9 +15,9 @@ import sys
 import time
 
 from ..core.errors import DecalmapsError, NoGPUError, Terminated
-from ..decals.param import ESTIMATORS
 from ..decals.placement import STRATEGIES
 from ..scene.camera import VIEWS
+from .layer_options import add_layer_options, cli_options, layer_from_args
 
 __all__ = ["main", "spec_from_args", "parse_args", "merge_args", "check_dependencies", "resolve_spec"]
 
@@ -118,104 +118,8 @@ def _scene_args(p, demo=False):
         "whose own --*-norm is not given; categorical attributes keep their codes",
     )
     g.add_argument("--categorical", action="store_true", default=None, help="treat the scalars as categories")
-    g = p.add_argument_group("decal layer")
-    g.add_argument(
-        "--decals",
-        default=None,
-        help="add a decal layer of these images, comma-separated: glyph "
-        "names (arrow, disc, rings, checkerboard, brush, ...) or PNGs",
-    )
-    g.add_argument(
-        "--image-by",
-        default=None,
-        metavar="NAME[,NAME]",
-        help="pick each decal's image by this attribute (two for a 2D map, with --grid)",
-    )
-    g.add_argument("--grid", nargs=2, type=int, metavar=("ROWS", "COLS"), help="the images form a 2D decal map")
-    g.add_argument("--image-clim", nargs=2, type=float, metavar=("LO", "HI"), help="value range of --image-by")
-    g.add_argument(
-        "--image-norm",
-        default=None,
-        metavar=_NORMS + "[,...]",
-        help="scale of the image pick's bins (two, comma-separated, for a 2D map)",
-    )
-    g.add_argument(
-        "--centers",
-        default=None,
-        help=f"placement: {', '.join(STRATEGIES)} (default auto: Poisson up to 100,000 decals, uniform above), "
-        "or points from FILE.npy / FILE.csv",
-    )
-    g.add_argument("--n-decals", type=int, default=None, help="number of decals (default 1000)")
-    g.add_argument("--spacing", default=None, metavar="R|LO,HI", help="poisson: disc radius; importance: radius range")
-    g.add_argument("--importance", default=None, metavar="NAME", help="attribute driving importance placement")
-    g.add_argument(
-        "--radius",
-        type=float,
-        default=None,
-        help="decal radius in mesh units (default: from the area and the count, see docs/placement.md)",
-    )
-    g.add_argument("--scale", default=None, metavar="NAME", help="size decals by this attribute")
-    g.add_argument("--scale-range", nargs=2, type=float, metavar=("LO", "HI"), help="value range of --scale")
-    g.add_argument("--scale-norm", default=None, metavar=_NORMS, help="scale of --scale (default linear)")
-    g.add_argument(
-        "--factor",
-        nargs=2,
-        type=float,
-        metavar=("LO", "HI"),
-        default=None,
-        help="radius factors at the ends of --scale-range (default 0.3 1)",
-    )
-    g.add_argument(
-        "--decal-opacity",
-        default="1",
-        metavar="ALPHA|NAME",
-        help="decal opacity in [0, 1], or an attribute to fade them by",
-    )
-    g.add_argument("--opacity-range", nargs=2, type=float, metavar=("LO", "HI"), help="value range of opacity")
-    g.add_argument("--opacity-norm", default=None, metavar=_NORMS, help="scale of an attribute --decal-opacity")
-    g.add_argument(
-        "--opacity-factor",
-        nargs=2,
-        type=float,
-        metavar=("LO", "HI"),
-        default=None,
-        help="opacity at the ends of --opacity-range (default 0.2 1)",
-    )
-    g.add_argument("--tint", default="white", help="decal colour multiplier (name, #rrggbb) or an attribute")
-    g.add_argument("--tint-cmap", default=None, help="colour map of an attribute --tint")
-    g.add_argument("--tint-norm", default=None, metavar=_NORMS, help="scale of an attribute --tint")
-    g.add_argument("--orient", default=None, help="orientation: 'random', a vector attribute name, or x,y,z")
-    g.add_argument("--deform", action="store_true", help="deform decals by the --orient vector field")
-    g.add_argument(
-        "--estimator",
-        default="euclidean",
-        choices=list(ESTIMATORS),
-        help="radial coordinate estimator (paper Sec. 3.2; 'parabolic' is ours)",
-    )
-    g.add_argument("--b", type=float, default=5.0, help="isophotic exponent (default 5)")
-    g.add_argument("--max-angle", type=float, default=None, help="normal guard in degrees")
-    g.add_argument(
-        "--method",
-        default="direct",
-        choices=["direct", "tiled", "raster", "sublayers", "quads"],
-        help="how decals are drawn: ours (direct), the paper's (sublayers), the quad baseline",
-    )
-    g.add_argument("--halo", action="store_true", help="draw a soft halo under the decals")
-    g.add_argument("--normal-map", action="store_true", help="the images are normal maps")
-    g.add_argument(
-        "--zoom-decals",
-        type=float,
-        default=None,
-        metavar="EXPONENT",
-        help="tie decal radii to zoom: scale = (distance / fit distance) ** EXPONENT",
-    )
-    g.add_argument("--seed", type=int, default=0, help="placement seed")
-    g.add_argument(
-        "--debug",
-        default=None,
-        choices=["mask", "angle", "radius", "sublayer"],
-        help="draw the decals as a debug view: sphere mask, angular or radial coordinate, sub-layer",
-    )
+    # generated from the decal layer's declaration (core/options.py LAYER_OPTIONS, docs/layers.md)
+    add_layer_options(p.add_argument_group("decal layer"), "DecalLayer")
     g = p.add_argument_group("image layer and lenses")
     g.add_argument("--image", default=None, metavar="FILE", help="drape an image under the other layers")
     g.add_argument("--image-uv", default="latlon", metavar="latlon|FILE.npy", help="how: lat/lon, or per-vertex uv")
@@ -339,53 +243,7 @@ def spec_from_args(args) -> dict:
             }
         )
     if args.decals:
-        d = {
-            "type": "decals",
-            "decals": args.decals.split(","),
-            "centers": args.centers,
-            "n_decals": args.n_decals,
-            "importance": args.importance,
-            "radius": args.radius,
-            "scale": args.scale,
-            "scale_range": args.scale_range,
-            "opacity_range": args.opacity_range,
-            "tint": args.tint,
-            "tint_cmap": args.tint_cmap,
-            "deform": args.deform,
-            "estimator": args.estimator,
-            "b": args.b,
-            "max_angle": args.max_angle,
-            "method": args.method,
-            "halo": args.halo,
-            "normal_map": args.normal_map,
-            "seed": args.seed,
-            "debug": args.debug,
-            "zoom": args.zoom_decals,
-            "grid": args.grid,
-            "clim": args.image_clim,
-            "scale_norm": args.scale_norm,
-            "opacity_norm": args.opacity_norm,
-            "tint_norm": args.tint_norm,
-        }
-        if args.image_norm:
-            norms = args.image_norm.split(",")
-            d["image_norm"] = norms[0] if len(norms) == 1 else norms
-        try:
-            d["opacity"] = float(args.decal_opacity)
-        except ValueError:
-            d["opacity"] = args.decal_opacity
-        if args.image_by:
-            names = args.image_by.split(",")
-            d["image_by"] = names[0] if len(names) == 1 else names
-        if args.spacing:
-            parts = [float(x) for x in args.spacing.split(",")]
-            d["spacing"] = parts[0] if len(parts) == 1 else parts
-        if args.factor:
-            d["factor"] = args.factor
-        if args.opacity_factor:
-            d["opacity_factor"] = args.opacity_factor
-        if args.orient:
-            d["orient"] = _vec(args.orient, "--orient") if "," in args.orient else args.orient
+        d = layer_from_args(args, "DecalLayer", "decals")
         layers.append(d)
     lenses = [_lens(text, layers) for text in getattr(args, "lens", [])]
     camera = {"azimuth": args.azimuth, "elevation": args.elevation, "fov": args.fov, "zoom": args.zoom}
@@ -462,39 +320,7 @@ SPEC_FIELDS = {
     "box": "grid.box",
     "cut": "grid.cut",
     **{k: f"colormap.{k}" for k in ("scalars", "cmap", "clim", "opacity", "n_colors", "categorical")},
-    **{
-        k: f"decals.{k}"
-        for k in (
-            "decals",
-            "image_by",
-            "grid",
-            "centers",
-            "n_decals",
-            "spacing",
-            "importance",
-            "radius",
-            "scale",
-            "scale_range",
-            "factor",
-            "opacity_range",
-            "opacity_factor",
-            "tint",
-            "tint_cmap",
-            "orient",
-            "deform",
-            "estimator",
-            "b",
-            "max_angle",
-            "method",
-            "halo",
-            "normal_map",
-            "seed",
-            "debug",
-        )
-    },
-    "image_clim": "decals.clim",
-    "decal_opacity": "decals.opacity",
-    "zoom_decals": "decals.zoom",
+    **{dest: f"decals.{o.name}" for dest, o in cli_options("DecalLayer").items()},
     "image": "image.image",
     "image_uv": "image.uv",
     "image_opacity": "image.opacity",
@@ -820,7 +646,10 @@ def _lens(text: str, layers: list) -> dict:
 
 
 #: spec fields whose option is not --<field>
-_DECAL_OPTIONS = {"opacity": "--decal-opacity", "clim": "--image-clim", "zoom": "--zoom-decals", "decals": "--decals"}
+#: a decal field -> its option where the names differ (--decal-opacity), from the declaration
+_DECAL_OPTIONS = {
+    o.name: "--" + dest.replace("_", "-") for dest, o in cli_options("DecalLayer").items() if dest != o.name
+}
 
 
 def _option_words(message: str, data: dict) -> str:

@@ -31,7 +31,18 @@ import numpy as np
 from . import limits
 from .errors import DecalmapsError
 
-__all__ = ["Option", "OPTIONS", "option", "check", "CLI", "cli_errors"]
+__all__ = [
+    "Option",
+    "OPTIONS",
+    "LAYER_OPTIONS",
+    "FORMS",
+    "option",
+    "check",
+    "CLI",
+    "cli_errors",
+    "markdown_table",
+    "face_table",
+]
 
 
 def _bound(b):  # a bound "NAME" is read from core/limits.py when checked, "-NAME" negated
@@ -63,6 +74,25 @@ class Option:
     optional: bool = False
     per_item: bool = False
     label: str = ""  # how messages name it (``Lens radius``); the name when empty
+    #: a layer option's full declaration (:data:`LAYER_OPTIONS`): what a value that is not a
+    #: plain number is (``form``, one of :data:`FORMS`), its choices, the faces it is reachable
+    #: from (``api``, ``spec``, ``cli``; ``why`` says why a face is missing), and its command-line
+    #: destination when that is not its name (``decal_opacity`` for a decal layer's ``opacity``)
+    form: str = "number"
+    choices: tuple | None = None
+    faces: tuple = ("api", "spec", "cli")
+    why: str = ""
+    flag: str = ""
+
+    @property
+    def numeric(self) -> bool:
+        """A number (or one per item) whose range this table checks."""
+        return self.form == "number"
+
+    @property
+    def dest(self) -> str:
+        """Its name on the command line, as argparse's destination."""
+        return self.flag or self.name
 
     @property
     def low(self):
@@ -103,6 +133,12 @@ class Option:
     def check(self, value, label: str | None = None):
         """``value`` as the option's type, or a DecalmapsError naming the option and its range."""
         what = label or self.label or self.name
+        if self.choices is not None:
+            if value is None and self.optional:
+                return None
+            if not isinstance(value, str) or value not in self.choices:
+                raise DecalmapsError(f"{what} must be one of {self.choices}, got {value!r:.60}")
+            return value
         if value is None:
             if self.optional:
                 return None
@@ -159,6 +195,160 @@ _MAX_DISTANCE = Option(
     help="farthest a sample may be from the surface",
 )  # fmt: skip
 
+
+def _d(name, form, default, group, help, **kw) -> Option:
+    """A layer option that is not a number (``form`` says what it is)."""
+    return Option(name, kw.pop("type", object), default, form=form, group=group, help=help, **kw)
+
+
+#: what a layer option's value is, beyond a number: each form has one spec type
+#: (scene/spec.py) and one command-line reading (app/layer_options.py)
+FORMS = (
+    "number",  # a number in the declared range (int or float)
+    "choice",  # one of ``choices``
+    "flag",  # True / False (the command line: a switch)
+    "images",  # the decal map's images: glyph names or image files (the CLI: comma-separated)
+    "grid",  # (rows, cols) of a 2D decal map
+    "attribute",  # an attribute's name
+    "attributes",  # one attribute's name, or two (a 2D map)
+    "norm",  # a scale: linear, log, symlog[:T], power[:G]
+    "norms",  # one scale or two (a 2D map)
+    "range",  # (lo, hi) numbers
+    "ranges",  # (lo, hi), or one per attribute of a 2D map
+    "colour",  # a colour, or an attribute through a colour map
+    "cmap",  # a colour map name
+    "alpha",  # a number in [0, 1] or an attribute's name
+    "spacing",  # a radius, or (lo, hi)
+    "centers",  # a strategy, points or a source of them, lat/lon
+    "orient",  # None, "random", a vector attribute or (x, y, z)
+    "zoom",  # a zoom law: an exponent or its table
+    "halo",  # a halo: True or its table
+    "source",  # an array: one number per item (a file on the spec's and command line's faces)
+)
+
+_EVENTS_ONLY = "events need one time per decal (times), which only the API and the spec give"
+
+#: every option of a layer kind, in groups, declared once: the constructor checks them (numbers
+#: and choices here, the rest in the layer's ``_check_<name>``), and the spec model's fields, the
+#: command-line options, the range checks, the docs table (docs/layers.md) and the fuzz cases are
+#: generated from them. Adding an option: one entry here and the constructor's keyword (a test
+#: fails until the API, the spec and the command line all have it, or ``faces`` and ``why`` say
+#: which do not and why).
+LAYER_OPTIONS: dict[str, dict[str, Option]] = {
+    "DecalLayer": _opts(
+        # image pick: which images
+        _d(
+            "decals", "images", None, "image pick",
+            "add a decal layer of these images, comma-separated: glyph names (arrow, disc, rings, checkerboard, brush, ...) or PNGs",
+        ),
+        _d(
+            "grid", "grid", None, "image pick", "the images form a 2D decal map (rows, cols)",
+            faces=("spec", "cli"), why="the API takes a DecalMap(images, shape=(rows, cols))",
+        ),
+        _d(
+            "image_by", "attributes", None, "image pick",
+            "pick each decal's image by this attribute (two for a 2D map, with --grid)",
+        ),
+        _d(
+            "clim", "ranges", None, "image pick", "value range of image_by (one per attribute of a 2D map)",
+            flag="image_clim", why="--clim is the colour-map layer's",
+        ),
+        _d("image_norm", "norms", "linear", "image pick", "scale of the image pick's bins (two for a 2D map)"),
+        # placement: where
+        _d(
+            "centers", "centers", "auto", "placement",
+            "placement strategy (auto: Poisson up to 100,000 decals, uniform above), or points from FILE.npy / FILE.csv",
+        ),
+        Option("n_decals", int, None, 1, "MAX_DECALS", optional=True, group="placement", help="number of decals (default 1000)"),
+        _d("spacing", "spacing", None, "placement", "poisson: disc radius; importance: radius range"),
+        _d("importance", "attribute", None, "placement", "attribute driving importance placement"),
+        Option(
+            "max_distance", float, None, 0, "MAX_LENGTH", lo_open=True, optional=True, group="placement",
+            help="farthest a given centre may be from the surface",
+        ),
+        Option("seed", int, 0, 0, 2**63 - 1, group="placement", help="placement seed"),
+        # size: how big
+        Option(
+            "radius", float, None, 0, "MAX_LENGTH", lo_open=True, optional=True, per_item=True, group="size",
+            help="sphere radius in the surface's units (default: from the area and the count, docs/placement.md)",
+        ),
+        _d("scale", "attribute", None, "size", "size decals by this attribute"),
+        _d("scale_range", "range", None, "size", "value range of the scale attribute", optional=True),
+        _d("scale_norm", "norm", "linear", "size", "scale of the scale attribute"),
+        _d("factor", "range", (0.3, 1.0), "size", "radius factors at the ends of scale_range"),
+        _d(
+            "zoom", "zoom", None, "size", "tie decal radii to zoom: scale = (distance / fit distance) ** EXPONENT",
+            flag="zoom_decals", why="--zoom is the camera's",
+        ),
+        # appearance: how opaque, what colour
+        _d(
+            "opacity", "alpha", 1.0, "appearance", "decal opacity in [0, 1], or an attribute to fade them by",
+            flag="decal_opacity", why="--opacity is the colour-map layer's",
+        ),
+        _d("opacity_range", "range", None, "appearance", "value range of an attribute opacity", optional=True),
+        _d("opacity_norm", "norm", "linear", "appearance", "scale of an attribute opacity"),
+        _d("opacity_factor", "range", (0.2, 1.0), "appearance", "opacity at the ends of opacity_range"),
+        _d("tint", "colour", "white", "appearance", "decal colour multiplier (name, #rrggbb) or an attribute"),
+        _d("tint_cmap", "cmap", None, "appearance", "colour map of an attribute tint"),
+        _d("tint_clim", "range", None, "appearance", "value range of an attribute tint", optional=True),
+        _d("tint_norm", "norm", "linear", "appearance", "scale of an attribute tint"),
+        _d("halo", "halo", None, "appearance", "draw a soft halo under the decals"),
+        _d(
+            "visible", "flag", True, "appearance", "draw the layer",
+            faces=("api", "spec"), why="a layer given on the command line is shown",
+        ),
+        # orientation
+        _d("orient", "orient", None, "orientation", "orientation: 'random', a vector attribute name, or x,y,z"),
+        _d("deform", "flag", False, "orientation", "deform decals by the orient vector field"),
+        # parametrization
+        _d(
+            "estimator", "choice", "euclidean", "parametrization",
+            "radial coordinate estimator (paper Sec. 3.2; 'parabolic' is ours)",
+            choices=("euclidean", "cosine", "isophotic", "parabolic"),
+        ),
+        Option("b", float, 5.0, 0, 64, group="parametrization", help="isophotic exponent", label="b (the isophotic exponent)"),
+        Option(
+            "max_angle", float, None, 0, 180, lo_open=True, optional=True, group="parametrization", unit="degrees",
+            help="normal guard",
+        ),
+        # method: how it is drawn
+        _d(
+            "method", "choice", "direct", "method",
+            "how decals are drawn: ours (direct), the paper's (sublayers), the quad baseline",
+            choices=("direct", "tiled", "raster", "sublayers", "quads"),
+        ),
+        _d(
+            "criterion", "choice", "overlap", "method", "sphere intersection test of the sub-layer split",
+            choices=("overlap", "paper"),
+        ),
+        _d(
+            "order", "choice", None, "method", "draw order: sublayers makes direct reproduce the sub-layer pipeline",
+            choices=("sublayers",), optional=True,
+        ),
+        _d("normal_map", "flag", False, "method", "the images are normal maps"),
+        Option("quad_offset", float, 0.01, 0, 10, group="method", help="lift of the quads baseline", unit="radii"),
+        _d(
+            "debug", "choice", None, "method",
+            "draw the decals as a debug view: sphere mask, angular or radial coordinate, sub-layer",
+            choices=("mask", "angle", "radius", "sublayer"), optional=True,
+        ),
+        # events
+        _d(
+            "times", "source", None, "events", "one time per decal",
+            faces=("api", "spec"), why="one time per decal centre: the command line places its decals itself",
+        ),
+        Option(
+            "window", float, 1.0, 0, "MAX_LENGTH", lo_open=True, group="events", help="how long an event stays shown",
+            faces=("api", "spec"), why=_EVENTS_ONLY,
+        ),
+        Option(
+            "time", float, None, optional=True, group="events", help="the time shown (None: every event)",
+            faces=("api", "spec"), why=_EVENTS_ONLY,
+        ),
+    ),
+}  # fmt: skip
+
+
 #: the declarations, by owner: a layer class, ``Lens``, ``Part`` (a tube), ``camera``,
 #: ``render`` and ``animate`` (the command's own options)
 OPTIONS: dict[str, dict[str, Option]] = {
@@ -166,36 +356,8 @@ OPTIONS: dict[str, dict[str, Option]] = {
         _OPACITY,
         Option("n_colors", int, None, 1, "MAX_CATEGORIES", optional=True, group="appearance", help="colour bands"),
     ),
-    "DecalLayer": _opts(
-        Option("n_decals", int, None, 1, "MAX_DECALS", optional=True, group="placement", help="number of decals"),
-        Option("seed", int, 0, 0, 2**63 - 1, group="placement", help="placement seed"),
-        Option(
-            "radius",
-            float,
-            None,
-            0,
-            "MAX_LENGTH",
-            lo_open=True,
-            optional=True,
-            per_item=True,
-            group="size",
-            help="sphere radius in the surface's units",
-        ),
-        Option(
-            "b",
-            float,
-            5.0,
-            0,
-            64,
-            group="parametrization",
-            help="isophotic exponent",
-            label="b (the isophotic exponent)",
-        ),
-        Option("max_angle", float, None, 0, 180, lo_open=True, optional=True, group="parametrization", unit="degrees"),
-        Option("quad_offset", float, 0.01, 0, 10, group="method", help="lift of the quads", unit="radii"),
-        _MAX_DISTANCE,
-        *_EVENTS,
-    ),
+    # its numbers, from its full declaration
+    "DecalLayer": {n: o for n, o in LAYER_OPTIONS["DecalLayer"].items() if o.numeric},
     "PointLayer": _opts(
         Option("size", float, 4.0, 0, 1024, lo_open=True, per_item=True, group="size", unit="pixels"),
         _OPACITY,
@@ -270,11 +432,13 @@ CLI = {
     **{("animate", n): ("animate", n) for n in OPTIONS["animate"]},
     **{(cmd, "opacity"): ("ColormapLayer", "opacity") for cmd in ("render", "view", "export")},
     **{(cmd, "image_opacity"): ("ImageLayer", "opacity") for cmd in ("render", "view", "export")},
-    **{(cmd, "n_decals"): ("DecalLayer", "n_decals") for cmd in ("render", "view", "export")},
-    **{(cmd, "b"): ("DecalLayer", "b") for cmd in ("render", "view", "export")},
-    **{(cmd, "max_angle"): ("DecalLayer", "max_angle") for cmd in ("render", "view", "export")},
-    **{(cmd, "quad_offset"): ("DecalLayer", "quad_offset") for cmd in ("render", "view", "export")},
-    **{(cmd, "seed"): ("DecalLayer", "seed") for cmd in ("render", "view", "export")},
+    # a decal layer's numbers the command line reaches, from their declaration
+    **{
+        (cmd, o.dest): ("DecalLayer", o.name)
+        for cmd in ("render", "view", "export")
+        for o in LAYER_OPTIONS["DecalLayer"].values()
+        if o.numeric and "cli" in o.faces
+    },
 }
 # animate takes render's scene options (its own frame size apart)
 CLI.update({("animate", n): o for (cmd, n), o in list(CLI.items()) if cmd == "render" and o[0] != "render"})
@@ -295,3 +459,75 @@ def cli_errors(command: str, args) -> list[str]:
         except DecalmapsError as exc:
             out.append(str(exc))
     return out
+
+
+def _value_text(o: Option) -> str:
+    if o.form == "number":
+        kind = "int" if o.type is int else "float"
+        return f"{kind}{' (or one per decal)' if o.per_item else ''}, {o.range_text()}"
+    if o.form == "choice":
+        return " \\| ".join(f"`{c}`" for c in o.choices)
+    return _FORM_WORDS.get(o.form, o.form)
+
+
+#: what the docs table says a form is
+_FORM_WORDS = {
+    "flag": "true / false",
+    "images": "names or image files",
+    "grid": "(rows, cols)",
+    "attribute": "attribute name",
+    "attributes": "attribute name, or two",
+    "norm": "scale",
+    "norms": "scale, or two",
+    "range": "(lo, hi)",
+    "ranges": "(lo, hi), or two",
+    "colour": "colour or attribute name",
+    "cmap": "colour map",
+    "alpha": "number in [0, 1] or attribute name",
+    "spacing": "radius or (lo, hi)",
+    "centers": "strategy, points, lat / lon",
+    "orient": "None, random, vector attribute, (x, y, z)",
+    "zoom": "exponent or zoom law",
+    "halo": "true or a halo",
+    "source": "array (a file in a spec)",
+}
+
+
+def markdown_table(owner: str) -> str:
+    """The docs table of ``owner``'s options (docs/layers.md holds it; a test regenerates it and
+    compares): name, group, value, default, the command-line option, help; an option that a face
+    does not reach says which and why."""
+    rows = [
+        "| option | group | value | default | command line | what it does |",
+        "|---|---|---|---|---|---|",
+    ]
+    for o in LAYER_OPTIONS[owner].values():
+        cli = f"`--{o.dest.replace('_', '-')}`" if "cli" in o.faces else "none"
+        missing = [f for f in ("api", "spec", "cli") if f not in o.faces]
+        note = f" (not in {', '.join(missing)}: {o.why})" if missing else ""
+        default = "" if o.default is None else f"`{o.default!r}`"
+        help_ = (o.help + (f", in {o.unit}" if o.unit else "")).replace("|", "\\|")
+        rows.append(f"| `{o.name}` | {o.group} | {_value_text(o)} | {default} | {cli} | {help_}{note} |")
+    return "\n".join(rows) + "\n"
+
+
+def face_table(owner: str) -> str:
+    """The options of ``owner`` that some face does not reach or that the command line names
+    otherwise: what docs/architecture.md lists (a test reads it back)."""
+    rows = ["| option | API | spec | command line | why |", "|---|---|---|---|---|"]
+    for o in LAYER_OPTIONS[owner].values():
+        if set(o.faces) == {"api", "spec", "cli"} and o.dest == o.name:
+            continue
+        cli = f"`--{o.dest.replace('_', '-')}`" if "cli" in o.faces else "no"
+        why = o.why
+        rows.append(
+            f"| `{o.name}` | {'yes' if 'api' in o.faces else 'no'} | {'yes' if 'spec' in o.faces else 'no'} "
+            f"| {cli} | {why} |"
+        )
+    return "\n".join(rows) + "\n"
+
+
+if __name__ == "__main__":  # python -m decalmaps.core.options DecalLayer: the docs table
+    import sys
+
+    print(markdown_table(sys.argv[1] if len(sys.argv) > 1 else "DecalLayer"), end="")

@@ -44,12 +44,20 @@ import sys
 from pathlib import Path
 from typing import Annotated, Any, ClassVar, Literal, Optional, Union
 
-from pydantic import AfterValidator, BaseModel, ConfigDict, Field, StrictInt, ValidationError, field_validator
+from pydantic import (
+    AfterValidator,
+    BaseModel,
+    ConfigDict,
+    Field,
+    StrictInt,
+    ValidationError,
+    create_model,
+    field_validator,
+)
 
 from ..core import options
 from ..core.errors import DecalmapsError
 from ..core.scales import Norm
-from ..decals.param import ESTIMATORS
 from ..decals.placement import STRATEGIES
 from .camera import VIEWS
 from .layers.registry import KINDS
@@ -202,50 +210,61 @@ class LatLonSpec(_Strict):
     lon: ArraySource
 
 
-class DecalSpec(_Strict):
-    _OPTIONS: ClassVar[str] = "DecalLayer"
-    type: Literal["decals"]
-    decals: list[str] = Field(min_length=1)
-    grid: Optional[tuple[int, int]] = None
-    image_by: Optional[Union[str, tuple[str, str]]] = None
-    clim: Optional[Union[Pair, tuple[Pair, Pair]]] = None
-    image_norm: Union[NormText, tuple[NormText, NormText]] = "linear"
-    centers: Union[Literal[STRATEGIES], list[Vec3], LatLonSpec, str] = "auto"
-    n_decals: Optional[int] = Field(None, ge=1)
-    spacing: Optional[Union[float, Pair]] = None
-    importance: Optional[str] = None
-    max_distance: Optional[float] = Field(None, gt=0)
-    seed: int = Field(0, ge=0)
-    radius: Optional[float] = Field(None, gt=0)
-    scale: Optional[str] = None
-    scale_range: Optional[Pair] = None
-    scale_norm: NormText = "linear"
-    factor: Pair = (0.3, 1.0)
-    zoom: Optional[Union[float, ZoomSpec]] = None
-    opacity: Union[float, str] = 1.0
-    opacity_range: Optional[Pair] = None
-    opacity_norm: NormText = "linear"
-    opacity_factor: Pair = (0.2, 1.0)
-    tint: str = "white"
-    tint_cmap: Optional[str] = None
-    tint_clim: Optional[Pair] = None
-    tint_norm: NormText = "linear"
-    halo: Union[bool, HaloSpec] = False
-    orient: Optional[Union[str, Vec3]] = None
-    deform: bool = False
-    estimator: Literal[ESTIMATORS] = "euclidean"
-    b: float = Field(5.0, ge=0)
-    max_angle: Optional[float] = Field(None, gt=0, le=180)
-    method: Literal["direct", "tiled", "raster", "sublayers", "quads"] = "direct"
-    criterion: Literal["overlap", "paper"] = "overlap"
-    order: Optional[Literal["sublayers"]] = None
-    normal_map: bool = False
-    quad_offset: float = Field(0.01, ge=0)
-    debug: Optional[Literal["mask", "angle", "radius", "sublayer"]] = None
-    times: Optional[ArraySource] = None
-    window: float = Field(1.0, gt=0)
-    time: Optional[float] = None
-    visible: bool = True
+#: the spec type of each form of a layer option (core/options.py FORMS); ``None`` in a
+#: declaration's default makes the type optional
+_FORM_TYPES = {
+    "flag": bool,
+    "images": list[str],
+    "grid": tuple[int, int],
+    "attribute": str,
+    "attributes": Union[str, tuple[str, str]],
+    "norm": NormText,
+    "norms": Union[NormText, tuple[NormText, NormText]],
+    "range": Pair,
+    "ranges": Union[Pair, tuple[Pair, Pair]],
+    "colour": str,
+    "cmap": str,
+    "alpha": Union[float, str],
+    "spacing": Union[float, Pair],
+    "centers": Union[Literal[STRATEGIES], list[Vec3], LatLonSpec, str],
+    "orient": Union[str, Vec3],
+    "zoom": Union[float, ZoomSpec],
+    "halo": Union[bool, HaloSpec],
+    "source": ArraySource,
+}
+#: spec defaults that differ from the API's (a table has no None: ``halo = false``)
+_FORM_DEFAULTS = {"halo": False}
+
+
+def _field_of(opt: options.Option):
+    """(type, FieldInfo) of a layer option's spec field, from its declaration."""
+    if opt.form == "number":
+        kind = opt.type
+    elif opt.form == "choice":
+        kind = Literal[opt.choices]
+    else:
+        kind = _FORM_TYPES[opt.form]
+    default = _FORM_DEFAULTS.get(opt.form, opt.default)
+    if opt.form == "images":  # the one required field: a decal layer without images is nothing
+        return kind, Field(..., min_length=1, description=opt.help)
+    if default is None:
+        kind = Optional[kind]
+    return kind, Field(default, description=opt.help)
+
+
+def _layer_model(name: str, owner: str, tag: str, doc: str):
+    """A layer kind's spec model, its fields generated from ``LAYER_OPTIONS[owner]`` (those
+    reachable from the spec), after its discriminator ``type``."""
+    base = type(f"_{name}Base", (_Strict,), {"__annotations__": {"type": Literal[tag]}, "_OPTIONS": owner})
+    fields = {n: _field_of(o) for n, o in options.LAYER_OPTIONS[owner].items() if "spec" in o.faces}
+    model = create_model(name, __base__=base, __module__=__name__, **fields)
+    model.__doc__ = doc
+    return model
+
+
+DecalSpec = _layer_model(
+    "DecalSpec", "DecalLayer", "decals", "A decal layer's table (docs/layers.md, its option table)."
+)
 
 
 class PointSpec(_Strict):

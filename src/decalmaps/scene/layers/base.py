@@ -74,6 +74,9 @@ class Layer:
             check = getattr(type(self), f"_check_{name}", None)
             if check is not None:
                 value = check(self, value)
+            elif (declared := options.LAYER_OPTIONS.get(self._OPTIONS, {}).get(name)) is not None:
+                if declared.numeric or declared.choices is not None:  # a new option: its declaration checks it
+                    value = declared.check(value)
             if name not in self._PER_FRAME:
                 object.__setattr__(self, "_stale", True)
         object.__setattr__(self, name, value)
