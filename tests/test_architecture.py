@@ -108,6 +108,48 @@ def test_no_import_circles_anywhere():
     assert _circles(_module_graph()) == []
 
 
+def _reaches(graph: dict, a: str, b: str) -> bool:
+    seen, todo = set(), [a]
+    while todo:
+        v = todo.pop()
+        if v == b:
+            return True
+        if v not in seen:
+            seen.add(v)
+            todo += graph.get(v, ())
+    return False
+
+
+#: the circles function-local imports once hid (issue 24): each pair must stay one-way
+ONCE_HIDDEN = [
+    ("decalmaps.app.cli", "decalmaps_launch"),
+    ("decalmaps.app.cli", "decalmaps._frontends"),
+    ("decalmaps.render.passes", "decalmaps.render.image_pass"),
+    ("decalmaps.render.passes", "decalmaps.render.label_pass"),
+    ("decalmaps.scene.spec", "decalmaps.scene.builder"),
+    ("decalmaps.scene.scene", "decalmaps.scene.lens"),
+    ("decalmaps.scene.spec", "decalmaps.scene.layers.registry"),
+]
+
+
+@pytest.mark.parametrize("a, b", ONCE_HIDDEN)
+def test_the_once_hidden_circles_stay_open(a, b):
+    graph = _module_graph()
+    assert a in graph and b in graph, (a, b)
+    assert not (_reaches(graph, a, b) and _reaches(graph, b, a)), f"{a} and {b} import each other"
+
+
+def test_every_folder_is_in_the_stated_order():
+    """Every folder of the package that holds Python is one of FOLDERS (web/ is package data), and
+    FOLDERS is the order docs/architecture.md states."""
+    folders = {p.parent.relative_to(PKG).parts[0] for p in PKG.rglob("*.py") if p.parent != PKG}
+    assert folders == set(FOLDERS), folders ^ set(FOLDERS)
+    assert not list((PKG / "web").rglob("*.py"))
+    doc = (PKG.parents[1] / "docs" / "architecture.md").read_text(encoding="utf-8")
+    stated = next(line for line in doc.splitlines() if line.startswith("core  <-"))
+    assert stated.split("app/cli.py")[0].split() == " <- ".join(FOLDERS).split()
+
+
 def test_the_circle_check_sees_a_hidden_circle():
     graph = {"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}
     assert _circles(graph) == [["a", "b", "c"]]
