@@ -21,19 +21,24 @@ from decalmaps.scene.layers import registry
 ROOT = Path(__file__).resolve().parents[1]
 FACES = {"api", "spec", "cli"}
 #: the layer classes of each declared owner
-CLASSES = {"DecalLayer": dm.DecalLayer}
+CLASSES = {"DecalLayer": dm.DecalLayer, "ColormapLayer": dm.ColormapLayer}
+#: the parser group of each owner's options, and the options that make its layer on the command line
+GROUPS = {
+    "DecalLayer": ("decal layer", ["--decals", "arrow"]),
+    "ColormapLayer": ("colour-map layer", ["--scalars", "h"]),
+}
 
 
 def _declared(owner, face):
     return {n for n, o in LAYER_OPTIONS[owner].items() if face in o.faces}
 
 
-def _cli_dests(command):
-    """The decal-layer group's destinations of a command's parser."""
+def _cli_dests(command, owner="DecalLayer"):
+    """The destinations of a command's parser in ``owner``'s group (the built scene's --log apart)."""
     parser = cli._build_parser()
     sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction)).choices[command]
-    group = next(g for g in sub._action_groups if g.title == "decal layer")
-    return {a.dest for a in group._group_actions}
+    group = next(g for g in sub._action_groups if g.title == GROUPS[owner][0])
+    return {a.dest for a in group._group_actions} - cli.BUILT_SCENE_OPTIONS
 
 
 @pytest.mark.parametrize("owner", sorted(LAYER_OPTIONS))
@@ -59,7 +64,7 @@ def test_every_declared_option_reaches_its_faces_and_no_other(owner):
     fields = set(spec.LAYER_SPECS[registry.kind_of(CLASSES[owner]).name].model_fields) - {"type"}
     assert fields == _declared(owner, "spec")
     for command in ("render", "view", "export"):
-        assert _cli_dests(command) == {declared[n].dest for n in _declared(owner, "cli")}, command
+        assert _cli_dests(command, owner) == {declared[n].dest for n in _declared(owner, "cli")}, command
 
 
 @pytest.mark.parametrize("owner", sorted(LAYER_OPTIONS))
@@ -95,8 +100,10 @@ _TYPED = {
 }
 
 
-def test_each_command_line_option_lands_in_its_spec_field():
-    for dest, o in layer_options.cli_options("DecalLayer").items():
+@pytest.mark.parametrize("owner", sorted(LAYER_OPTIONS))
+def test_each_command_line_option_lands_in_its_spec_field(owner):
+    tag = registry.kind_of(CLASSES[owner]).name
+    for dest, o in layer_options.cli_options(owner).items():
         flag = "--" + dest.replace("_", "-")
         if o.form in ("flag", "halo"):
             argv, want = [], True
@@ -104,11 +111,10 @@ def test_each_command_line_option_lands_in_its_spec_field():
             argv, want = [o.choices[-1]], o.choices[-1]
         else:
             argv, want = _TYPED[o.form]
-        args = cli.parse_args(["render", "m.obj", "--decals", "arrow", flag, *argv, "-o", "a.png"])
-        table = cli.spec_from_args(args)["layers"][-1]
-        assert table["type"] == "decals"
+        args = cli.parse_args(["render", "m.obj", *GROUPS[owner][1], flag, *argv, "-o", "a.png"])
+        table = next(L for L in cli.spec_from_args(args)["layers"] if L["type"] == tag)
         assert table[o.name] == want, (flag, table)
-        assert cli.SPEC_FIELDS[dest] == f"decals.{o.name}"
+        assert cli.SPEC_FIELDS[dest] == f"{tag}.{o.name}"
 
 
 def test_a_new_declaration_reaches_the_spec_the_command_line_and_the_checks(monkeypatch):
@@ -129,7 +135,6 @@ def test_a_new_declaration_reaches_the_spec_the_command_line_and_the_checks(monk
         "exact": True,
         "levels": 5,
         "deform": False,
-        "halo": False,
         "normal_map": False,
     }
     layer = dm.DecalLayer("disc")
@@ -156,31 +161,33 @@ def _between(path, marker):
     return m.group(1)
 
 
-def test_the_docs_option_table_is_the_generated_one():
-    got = _between(ROOT / "docs" / "layers.md", "options:DecalLayer")
-    assert got == options.markdown_table("DecalLayer"), (
-        "docs/layers.md's table is stale: python -m decalmaps.core.options DecalLayer"
+@pytest.mark.parametrize("owner", sorted(LAYER_OPTIONS))
+def test_the_docs_option_table_is_the_generated_one(owner):
+    got = _between(ROOT / "docs" / "layers.md", f"options:{owner}")
+    assert got == options.markdown_table(owner), (
+        "docs/layers.md's table is stale: python -m decalmaps.app.layer_options docs/layers.md docs/architecture.md"
     )
 
 
-def test_architecture_md_lists_every_option_a_face_lacks_or_names_otherwise():
+@pytest.mark.parametrize("owner", sorted(LAYER_OPTIONS))
+def test_architecture_md_lists_every_option_a_face_lacks_or_names_otherwise(owner):
     """docs/architecture.md's table, read back row by row against the declaration: an API
     keyword without a same-named command-line option is listed there, and only those."""
-    block = _between(ROOT / "docs" / "architecture.md", "faces:DecalLayer")
-    assert block == options.face_table("DecalLayer")
+    block = _between(ROOT / "docs" / "architecture.md", f"faces:{owner}")
+    assert block == options.face_table(owner)
     rows = [r.strip("|").split("|") for r in block.strip().splitlines()[2:]]
     listed = {}
     for name, api, spec_, cli_, _ in (map(str.strip, r) for r in rows):
         listed[name.strip("`")] = (api == "yes", spec_ == "yes", cli_.strip("`"))
-    for name, o in LAYER_OPTIONS["DecalLayer"].items():
+    for name, o in LAYER_OPTIONS[owner].items():
         flag = "--" + o.dest.replace("_", "-") if "cli" in o.faces else "no"
         same = set(o.faces) == FACES and o.dest == o.name
         assert (name not in listed) == same, name
         if not same:
             assert listed[name] == ("api" in o.faces, "spec" in o.faces, flag), name
     # and the claim above the table: every other API keyword has a same-named option
-    parser_flags = {a for c in ("render",) for a in _cli_dests(c)}
-    for name in _declared("DecalLayer", "api") - set(listed):
+    parser_flags = _cli_dests("render", owner)
+    for name in _declared(owner, "api") - set(listed):
         assert name in parser_flags, name
 
 

@@ -103,21 +103,15 @@ def _scene_args(p, demo=False):
     ):
         meta = "FILE[:LOG[:NORM]]" if flag == "--well" else "FILE"
         g.add_argument(flag, action="append", default=[], metavar=meta, help=what + " (repeatable)")
+    # generated from the colour-map layer's declaration (core/options.py LAYER_OPTIONS, docs/layers.md)
     g = p.add_argument_group("colour-map layer")
-    g.add_argument("--scalars", help="attribute to colour by; 'x', 'y' or 'z' colour by a coordinate")
-    g.add_argument("--cmap", default=None, help="matplotlib colour map or palette (default viridis / tab10)")
-    g.add_argument("--clim", nargs=2, type=float, metavar=("LO", "HI"), help="colour range (default: data range)")
-    g.add_argument("--opacity", type=float, default=1.0, help="colour-map layer opacity in [0, 1]")
-    g.add_argument("--n-colors", type=int, default=None, help="quantise the colour map into N bands")
-    g.add_argument("--norm", default=None, metavar=_NORMS, help="scale of the colour map (default linear)")
-    g.add_argument("--nan-color", default=None, help="colour of undefined values (NaN, undefined codes); gray")
+    add_layer_options(g, "ColormapLayer")
     g.add_argument(
         "--log",
         action="store_true",
         help="log scale on every continuous mapping named here (colour, size, opacity, tint, image pick) "
         "whose own --*-norm is not given; categorical attributes keep their codes",
     )
-    g.add_argument("--categorical", action="store_true", default=None, help="treat the scalars as categories")
     # generated from the decal layer's declaration (core/options.py LAYER_OPTIONS, docs/layers.md)
     add_layer_options(p.add_argument_group("decal layer"), "DecalLayer")
     g = p.add_argument_group("image layer and lenses")
@@ -229,19 +223,7 @@ def spec_from_args(args) -> dict:
     if getattr(args, "image", None):
         layers.append({"type": "image", "image": args.image, "uv": args.image_uv, "opacity": args.image_opacity})
     if args.scalars:
-        layers.append(
-            {
-                "type": "colormap",
-                "scalars": args.scalars,
-                "cmap": args.cmap,
-                "clim": args.clim,
-                "opacity": args.opacity,
-                "n_colors": args.n_colors,
-                "categorical": args.categorical,
-                "norm": args.norm,
-                "nan_color": args.nan_color,
-            }
-        )
+        layers.append(layer_from_args(args, "ColormapLayer", "colormap"))
     if args.decals:
         d = layer_from_args(args, "DecalLayer", "decals")
         layers.append(d)
@@ -319,7 +301,7 @@ SPEC_FIELDS = {
     "k_range": "grid.k_range",
     "box": "grid.box",
     "cut": "grid.cut",
-    **{k: f"colormap.{k}" for k in ("scalars", "cmap", "clim", "opacity", "n_colors", "categorical")},
+    **{dest: f"colormap.{o.name}" for dest, o in cli_options("ColormapLayer").items()},
     **{dest: f"decals.{o.name}" for dest, o in cli_options("DecalLayer").items()},
     "image": "image.image",
     "image_uv": "image.uv",

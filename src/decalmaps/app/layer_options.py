@@ -99,7 +99,10 @@ def add_layer_options(group, owner: str) -> None:
         flag = "--" + dest.replace("_", "-")
         help_ = opt.help + (f" ({opt.unit})" if opt.unit else "") + _default_text(opt)
         if opt.form in ("flag", "halo"):
-            group.add_argument(flag, dest=dest, action="store_true", help=opt.help)
+            # a switch; one whose default is None (automatic) stays None when not given
+            group.add_argument(
+                flag, dest=dest, action="store_true", default=None if opt.default is None else False, help=opt.help
+            )
         elif opt.form == "number":
             group.add_argument(flag, dest=dest, type=opt.type, default=None, help=help_)
         elif opt.form == "choice":
@@ -122,3 +125,14 @@ def layer_from_args(args, owner: str, tag: str) -> dict:
             value = list(value)
         table[opt.name] = value
     return table
+
+
+if __name__ == "__main__":  # python -m decalmaps.app.layer_options docs/layers.md docs/architecture.md
+    import sys
+    from pathlib import Path
+
+    from ..core.options import update_docs
+
+    for name in sys.argv[1:]:  # the option tables of these pages regenerated from the declarations
+        page = Path(name)
+        page.write_text(update_docs(page.read_text(encoding="utf-8")), encoding="utf-8")

@@ -83,6 +83,7 @@ class Option:
     faces: tuple = ("api", "spec", "cli")
     why: str = ""
     flag: str = ""
+    required: bool = False  # the first argument (the images, the scalars): no default
 
     @property
     def numeric(self) -> bool:
@@ -235,11 +236,26 @@ _EVENTS_ONLY = "events need one time per decal (times), which only the API and t
 #: fails until the API, the spec and the command line all have it, or ``faces`` and ``why`` say
 #: which do not and why).
 LAYER_OPTIONS: dict[str, dict[str, Option]] = {
+    "ColormapLayer": _opts(
+        _d("scalars", "attribute", None, "appearance", "attribute to colour by; 'x', 'y' or 'z' colour by a coordinate", required=True),
+        _d("cmap", "cmap", None, "appearance", "matplotlib colour map or palette (default viridis / tab10)"),
+        _d("clim", "range", None, "appearance", "colour range (default: the data's)", optional=True),
+        _d("norm", "norm", "linear", "appearance", "scale of the colour map"),
+        Option("opacity", float, 1.0, 0, 1, group="appearance", help="colour-map layer opacity"),
+        _d("nan_color", "colour", "gray", "appearance", "colour of undefined values (NaN, undefined codes)"),
+        Option("n_colors", int, None, 1, "MAX_CATEGORIES", optional=True, group="appearance", help="quantise the colour map into N bands"),
+        _d("categorical", "flag", None, "appearance", "treat the scalars as categories (default: from the data)"),
+        _d(
+            "visible", "flag", True, "appearance", "draw the layer",
+            faces=("api", "spec"), why="a layer given on the command line is shown",
+        ),
+    ),
     "DecalLayer": _opts(
         # image pick: which images
         _d(
             "decals", "images", None, "image pick",
             "add a decal layer of these images, comma-separated: glyph names (arrow, disc, rings, checkerboard, brush, ...) or PNGs",
+            required=True,
         ),
         _d(
             "grid", "grid", None, "image pick", "the images form a 2D decal map (rows, cols)",
@@ -352,12 +368,8 @@ LAYER_OPTIONS: dict[str, dict[str, Option]] = {
 #: the declarations, by owner: a layer class, ``Lens``, ``Part`` (a tube), ``camera``,
 #: ``render`` and ``animate`` (the command's own options)
 OPTIONS: dict[str, dict[str, Option]] = {
-    "ColormapLayer": _opts(
-        _OPACITY,
-        Option("n_colors", int, None, 1, "MAX_CATEGORIES", optional=True, group="appearance", help="colour bands"),
-    ),
-    # its numbers, from its full declaration
-    "DecalLayer": {n: o for n, o in LAYER_OPTIONS["DecalLayer"].items() if o.numeric},
+    # the layers declared in full: their numbers
+    **{owner: {n: o for n, o in t.items() if o.numeric} for owner, t in LAYER_OPTIONS.items()},
     "PointLayer": _opts(
         Option("size", float, 4.0, 0, 1024, lo_open=True, per_item=True, group="size", unit="pixels"),
         _OPACITY,
@@ -430,13 +442,13 @@ CLI = {
     **{(cmd, "z_scale"): ("surface", "z_scale") for cmd in ("render", "view", "export")},
     **{(cmd, n): ("render", n) for cmd in ("demo", "render", "view", "export") for n in ("width", "height", "ssaa")},
     **{("animate", n): ("animate", n) for n in OPTIONS["animate"]},
-    **{(cmd, "opacity"): ("ColormapLayer", "opacity") for cmd in ("render", "view", "export")},
     **{(cmd, "image_opacity"): ("ImageLayer", "opacity") for cmd in ("render", "view", "export")},
-    # a decal layer's numbers the command line reaches, from their declaration
+    # a declared layer's numbers the command line reaches, from their declaration
     **{
-        (cmd, o.dest): ("DecalLayer", o.name)
+        (cmd, o.dest): (owner, o.name)
         for cmd in ("render", "view", "export")
-        for o in LAYER_OPTIONS["DecalLayer"].values()
+        for owner, table in LAYER_OPTIONS.items()
+        for o in table.values()
         if o.numeric and "cli" in o.faces
     },
 }
@@ -527,7 +539,14 @@ def face_table(owner: str) -> str:
     return "\n".join(rows) + "\n"
 
 
-if __name__ == "__main__":  # python -m decalmaps.core.options DecalLayer: the docs table
-    import sys
+def update_docs(text: str) -> str:
+    """``text`` (a docs page) with every ``<!-- options:OWNER -->`` and ``<!-- faces:OWNER -->``
+    block regenerated from the declarations."""
+    import re
 
-    print(markdown_table(sys.argv[1] if len(sys.argv) > 1 else "DecalLayer"), end="")
+    makers = {"options": markdown_table, "faces": face_table}
+
+    def block(m):
+        return f"<!-- {m[1]}:{m[2]} -->\n{makers[m[1]](m[2])}<!-- /{m[1]}:{m[2]} -->"
+
+    return re.sub(r"<!-- (options|faces):(\w+) -->\n.*?<!-- /\1:\2 -->", block, text, flags=re.S)

@@ -178,20 +178,6 @@ class SurfaceSpec(_Strict):
     z_scale: Optional[float] = Field(None, gt=0)
 
 
-class ColormapSpec(_Strict):
-    _OPTIONS: ClassVar[str] = "ColormapLayer"
-    type: Literal["colormap"]
-    scalars: str
-    cmap: Optional[str] = None
-    clim: Optional[Pair] = None
-    norm: NormText = "linear"
-    opacity: float = Field(1.0, ge=0, le=1)
-    nan_color: str = "gray"
-    n_colors: Optional[int] = Field(None, ge=1)
-    categorical: Optional[bool] = None
-    visible: bool = True
-
-
 class HaloSpec(_Strict):
     color: str = "black"
     opacity: float = Field(0.5, ge=0, le=1)
@@ -245,8 +231,8 @@ def _field_of(opt: options.Option):
     else:
         kind = _FORM_TYPES[opt.form]
     default = _FORM_DEFAULTS.get(opt.form, opt.default)
-    if opt.form == "images":  # the one required field: a decal layer without images is nothing
-        return kind, Field(..., min_length=1, description=opt.help)
+    if opt.required:  # the first argument: a decal layer without images is nothing
+        return kind, Field(..., **({"min_length": 1} if opt.form == "images" else {}), description=opt.help)
     if default is None:
         kind = Optional[kind]
     return kind, Field(default, description=opt.help)
@@ -262,6 +248,9 @@ def _layer_model(name: str, owner: str, tag: str, doc: str):
     return model
 
 
+ColormapSpec = _layer_model(
+    "ColormapSpec", "ColormapLayer", "colormap", "A colour-map layer's table (docs/layers.md, its option table)."
+)
 DecalSpec = _layer_model(
     "DecalSpec", "DecalLayer", "decals", "A decal layer's table (docs/layers.md, its option table)."
 )
