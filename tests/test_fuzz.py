@@ -200,44 +200,10 @@ def _value(rng, depth=0):
     ][kind]()
 
 
+#: the spec fields of each layer table: the declared kinds' from their declaration (core/options.py)
 _LAYER_FIELDS = {
-    "colormap": ["scalars", "cmap", "clim", "opacity", "nan_color", "n_colors", "categorical"],
-    "decals": [
-        "decals",
-        "grid",
-        "image_by",
-        "clim",
-        "centers",
-        "n_decals",
-        "spacing",
-        "importance",
-        "max_distance",
-        "seed",
-        "radius",
-        "scale",
-        "scale_range",
-        "factor",
-        "zoom",
-        "opacity",
-        "opacity_range",
-        "opacity_factor",
-        "tint",
-        "tint_cmap",
-        "tint_clim",
-        "halo",
-        "orient",
-        "deform",
-        "estimator",
-        "b",
-        "max_angle",
-        "method",
-        "criterion",
-        "order",
-        "normal_map",
-        "quad_offset",
-        "visible",
-        "bogus",
-    ],
+    "colormap": [n for n, o in LAYER_OPTIONS["ColormapLayer"].items() if "spec" in o.faces],
+    "decals": [n for n, o in LAYER_OPTIONS["DecalLayer"].items() if "spec" in o.faces] + ["bogus"],
     "points": ["points", "lat", "lon", "size", "color", "cmap", "clim", "opacity", "max_distance", "zoom"],
 }
 _GOOD = {
