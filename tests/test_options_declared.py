@@ -252,3 +252,16 @@ def test_log_switches_the_scales_the_kind_declares():
     assert a.norm.kind == "log" and b.norm.is_linear  # categories asked for keep their codes
     assert d.scale_norm.kind == "symlog"  # not linear: the user's scale stays
     assert d.opacity_norm.is_linear  # given on the command line
+
+
+def test_declared_choices_are_the_code_s():
+    """Choices the declaration repeats (core/ sits below the modules that define them)."""
+    from decalmaps.decals import param, sublayers
+    from decalmaps.scene.layers import debug
+    from decalmaps.scene.layers.decal import METHODS
+
+    d = LAYER_OPTIONS["DecalLayer"]
+    assert d["estimator"].choices == param.ESTIMATORS
+    assert d["criterion"].choices == tuple(sublayers.CRITERIA)
+    assert d["debug"].choices == tuple(debug.DEBUG_VIEWS)
+    assert d["method"].choices == METHODS

@@ -320,7 +320,7 @@ LAYER_OPTIONS: dict[str, dict[str, Option]] = {
         _d(
             "estimator", "choice", "euclidean", "parametrization",
             "radial coordinate estimator (paper Sec. 3.2; 'parabolic' is ours)",
-            choices=("euclidean", "cosine", "isophotic", "parabolic"),
+            choices=("euclidean", "cosine", "isophotic", "parabolic", "circular"),
         ),
         Option("b", float, 5.0, 0, 64, group="parametrization", help="isophotic exponent", label="b (the isophotic exponent)"),
         Option(

@@ -7,8 +7,9 @@ The keywords group as: *which images* (``decals``, ``image_by``, ``clim``); *whe
 what colour* (``opacity``, ``opacity_range``, ``opacity_norm``, ``opacity_factor``, ``tint``,
 ``tint_cmap``, ``tint_clim``, ``tint_norm``, ``halo``); the image pick's scale ``image_norm``; *which way* (``orient``, ``deform``); *the parametrization* (``estimator``, ``b``,
 ``max_angle``); *how it is drawn* (``method``, ``criterion``, ``order``, ``normal_map``,
-``quad_offset``). Every one is checked by one ``_check_<name>``, at construction and on
-assignment.
+``quad_offset``). Every one is declared once in ``core/options.py`` (``LAYER_OPTIONS``: the spec
+field, the command-line option and the docs table come from there) and checked by one
+``_check_<name>`` (or by its declaration), at construction and on assignment.
 """
 
 from __future__ import annotations
@@ -21,6 +22,7 @@ import numpy as np
 from ...core.colors import to_rgba
 from ...core.errors import DecalmapsError
 from ...core.limits import BYTES_PER_DECAL, check_memory
+from ...core.options import LAYER_OPTIONS
 from ...decals import param, placement
 from ...decals.decalmap import DecalMap
 from ...decals.decalset import DecalSet, Samples
@@ -31,7 +33,7 @@ from .mapping import magnitude, norm_value, per_decal, tints, value_range
 
 __all__ = ["DecalLayer", "DecalDescription", "METHODS", "DIRECT_FORMS"]
 
-METHODS = ("direct", "tiled", "raster", "sublayers", "quads")
+METHODS = LAYER_OPTIONS["DecalLayer"]["method"].choices  # declared once, with every option
 #: the forms of our direct method: ``direct`` picks one, ``tiled`` and ``raster`` force it
 DIRECT_FORMS = ("direct", "tiled", "raster")
 
