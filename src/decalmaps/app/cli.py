@@ -931,10 +931,6 @@ def resolve_spec(args):
     return spec, ".", "command line"
 
 
-#: the scales an option such as --norm takes
-_NORMS = "linear|log|symlog[:T]|power[:G]"
-
-
 def _apply_log(scene, args) -> None:
     """``--log``: a log scale on every continuous attribute mapping of the scene's layers whose
     scale is still linear and was not given (``--norm``, ``--scale-norm``, ...); categorical
