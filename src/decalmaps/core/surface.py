@@ -28,6 +28,7 @@ from dataclasses import dataclass, field
 from typing import Mapping
 
 import numpy as np
+from numba import njit
 
 from .errors import DecalmapsError
 from .limits import MAX_CATEGORIES
@@ -220,6 +221,11 @@ class Surface:
         The surface's up direction, the default up of cameras that frame it; +z when not given.
         :func:`~decalmaps.read_mesh` sets +y for the formats whose convention it is (OBJ, PLY,
         OFF: scanned and modelled objects), so a scanned model stands on its feet.
+    trusted_winding : bool
+        The caller vouches that neighbouring faces already wind consistently (a mesh from a
+        writer that guarantees it), so the orientation check and repair are skipped. Off by
+        default: a face whose winding disagrees with its neighbours' is flipped, with a warning
+        that counts them. With it on, such a face keeps its winding and its normal.
 
     Examples
     --------
@@ -238,6 +244,7 @@ class Surface:
         point_data: Mapping | None = None,
         cell_data: Mapping | None = None,
         up=None,
+        trusted_winding: bool = False,
     ):
         up = (0.0, 0.0, 1.0) if up is None else up
         up_arr = np.asarray(up, dtype=np.float64)
@@ -287,24 +294,24 @@ class Surface:
         else:
             tris, origin = f, np.arange(n_user_faces)
 
-        fn = np.cross(v[tris[:, 1]] - v[tris[:, 0]], v[tris[:, 2]] - v[tris[:, 0]])
-        area2 = np.linalg.norm(fn, axis=1)
-        # zero area relative to the triangle's own size: one far vertex must not make every
-        # other triangle look degenerate
-        edge2 = np.max([np.sum((v[tris[:, i]] - v[tris[:, (i + 1) % 3]]) ** 2, axis=1) for i in range(3)], axis=0)
-        repeated = (tris[:, 0] == tris[:, 1]) | (tris[:, 1] == tris[:, 2]) | (tris[:, 0] == tris[:, 2])
-        with np.errstate(over="ignore", invalid="ignore"):
-            degenerate = repeated | ~(area2 > 1e-12 * edge2)
-        if degenerate.all():
+        # one compiled pass: raw normals and the degenerate test, without (m, 3) temporaries
+        fn = np.empty((len(tris), 3))
+        degenerate = _face_geometry(v, tris, fn)
+        n_degenerate = int(np.count_nonzero(degenerate))
+        if n_degenerate == len(tris):
             raise DecalmapsError(f"the surface is empty: all {len(tris)} triangles are degenerate")
-        if degenerate.any():
+        if n_degenerate:
             warnings.warn(
-                f"dropped {int(degenerate.sum())} degenerate triangles (zero area or repeated vertices)",
+                f"dropped {n_degenerate} degenerate triangles (zero area or repeated vertices)",
                 stacklevel=2,
             )
-            tris, origin, fn = tris[~degenerate], origin[~degenerate], fn[~degenerate]
+            keep = ~degenerate
+            tris, origin, fn = tris[keep], origin[keep], fn[keep]
 
-        tris, fn, flipped = _orient_consistently(tris, fn)
+        if trusted_winding:
+            flipped = 0
+        else:
+            tris, fn, flipped = _orient_consistently(tris, fn, v.shape[0])
         if flipped:
             warnings.warn(
                 f"made the face orientation consistent: flipped {flipped} of {len(tris)} triangles whose "
@@ -312,18 +319,13 @@ class Surface:
                 stacklevel=2,
             )
         self._vertices = v
-        self._faces = tris.astype(np.int64)
-        self._face_origin = origin.astype(np.int64)
+        self._faces = tris
+        self._face_origin = origin
         self._n_user_faces = n_user_faces
         self._face_normals_raw = fn
 
         if normals is None:
-            vn = np.zeros_like(v)
-            for k in range(3):
-                np.add.at(vn, tris[:, k], fn)
-            length = np.linalg.norm(vn, axis=1, keepdims=True)
-            # isolated vertices get +z rather than NaN; no face uses them
-            vn = np.where(length > 0, vn / np.where(length > 0, length, 1), [0.0, 0.0, 1.0])
+            vn = _vertex_normals(v.shape[0], tris, fn)
         else:
             vn = np.array(normals, dtype=np.float64, copy=True)
             if vn.shape != v.shape:
@@ -333,7 +335,7 @@ class Surface:
             length = np.linalg.norm(vn, axis=1, keepdims=True)
             if (length == 0).any():
                 raise DecalmapsError(f"normals has {int((length == 0).sum())} zero-length rows")
-            vn = vn / length
+            vn /= length
         self._normals = vn
 
         self._attributes: dict[str, Attribute] = {}
@@ -499,59 +501,150 @@ class Surface:
         return f"Surface({self.n_vertices} vertices, {self.n_faces} triangles; {names or 'no attributes'})"
 
 
-def _orient_consistently(tris: np.ndarray, fn: np.ndarray):
-    """Flip triangles so that neighbours sharing an edge traverse it in opposite directions.
+@njit(cache=True)
+def _face_geometry(v, tris, fn):
+    """Raw face normals into ``fn`` and the degenerate mask: repeated corners, or an area that
+    vanishes relative to the triangle's longest edge (one far vertex must not make every other
+    triangle look degenerate). The arithmetic is numpy's ``cross`` and ``norm`` term by term."""
+    m = tris.shape[0]
+    degenerate = np.empty(m, np.bool_)
+    for f in range(m):
+        a, b, c = tris[f, 0], tris[f, 1], tris[f, 2]
+        e1x, e1y, e1z = v[b, 0] - v[a, 0], v[b, 1] - v[a, 1], v[b, 2] - v[a, 2]
+        e2x, e2y, e2z = v[c, 0] - v[a, 0], v[c, 1] - v[a, 1], v[c, 2] - v[a, 2]
+        nx = e1y * e2z - e1z * e2y
+        ny = e1z * e2x - e1x * e2z
+        nz = e1x * e2y - e1y * e2x
+        fn[f, 0], fn[f, 1], fn[f, 2] = nx, ny, nz
+        area2 = np.sqrt(nx * nx + ny * ny + nz * nz)
+        e3x, e3y, e3z = v[a, 0] - v[c, 0], v[a, 1] - v[c, 1], v[a, 2] - v[c, 2]
+        f2x, f2y, f2z = v[c, 0] - v[b, 0], v[c, 1] - v[b, 1], v[c, 2] - v[b, 2]
+        edge2 = max(e1x * e1x + e1y * e1y + e1z * e1z, f2x * f2x + f2y * f2y + f2z * f2z)
+        edge2 = max(edge2, e3x * e3x + e3y * e3y + e3z * e3z)
+        repeated = a == b or b == c or a == c
+        # "not >" so that a NaN area (overflow) counts as degenerate
+        degenerate[f] = repeated or not (area2 > 1e-12 * edge2)
+    return degenerate
 
-    Per connected patch (faces joined by manifold edges) the winding that keeps most faces is
-    kept; non-orientable patches (a Moebius strip) keep what the BFS tree gives. Returns the
-    triangles, their raw normals and the number flipped.
-    """
-    from scipy.sparse import coo_matrix
-    from scipy.sparse.csgraph import breadth_first_order, connected_components
 
-    m = len(tris)
-    a, b = tris, np.roll(tris, -1, axis=1)
-    lo, hi = np.minimum(a, b).ravel(), np.maximum(a, b).ravel()
-    forward = (a < b).ravel()
-    face = np.repeat(np.arange(m), 3)
-    order = np.lexsort((hi, lo))
-    lo, hi, forward, face = lo[order], hi[order], forward[order], face[order]
-    same = (lo[1:] == lo[:-1]) & (hi[1:] == hi[:-1])
-    # an edge shared by exactly two faces (manifold): a pair (i, i+1) not part of a longer run
-    run_start = np.concatenate([[True], ~same])
-    run_id = np.cumsum(run_start) - 1
-    run_len = np.bincount(run_id)
-    pair = same & (run_len[run_id[:-1]] == 2)
-    i = np.flatnonzero(pair)
-    if i.size == 0:
-        return tris, fn, 0
-    f1, f2 = face[i], face[i + 1]
-    disagree = (forward[i] == forward[i + 1]).astype(np.int8)  # same direction: one of them is flipped
-    if not disagree.any():
-        return tris, fn, 0
-    graph = coo_matrix((np.ones(len(i)), (f1, f2)), shape=(m, m)).tocsr()
-    graph = graph + graph.T
-    n_comp, comp = connected_components(graph, directed=False)
-    lookup = {}
-    for x, y, d in zip(f1.tolist(), f2.tolist(), disagree.tolist()):
-        lookup[(x, y)] = lookup[(y, x)] = d
-    flip = np.zeros(m, bool)
-    seen = np.zeros(m, bool)
+@njit(cache=True)
+def _vertex_normals(n, tris, fn):
+    """Area-weighted vertex normals (the sum of raw face normals), unit length; a vertex no face
+    uses gets +z rather than NaN. Summed corner by corner in face order, as ``np.add.at`` does."""
+    vn = np.zeros((n, 3))
+    for k in range(3):
+        for f in range(tris.shape[0]):
+            i = tris[f, k]
+            vn[i, 0] += fn[f, 0]
+            vn[i, 1] += fn[f, 1]
+            vn[i, 2] += fn[f, 2]
+    for i in range(n):
+        length = np.sqrt(vn[i, 0] * vn[i, 0] + vn[i, 1] * vn[i, 1] + vn[i, 2] * vn[i, 2])
+        if length > 0:
+            vn[i, 0] /= length
+            vn[i, 1] /= length
+            vn[i, 2] /= length
+        else:
+            vn[i, 2] = 1.0
+    return vn
+
+
+@njit(cache=True)
+def _manifold_neighbours(tris, n_vertices):
+    """Per face and corner k, the face across edge (k, k+1) when exactly two faces share that
+    edge (-1 otherwise), and whether the two traverse it the same way (one of them is flipped).
+
+    Edges are bucketed by their lower vertex (a counting sort, O(m)); a bucket holds the few
+    edges of one vertex, matched by their upper vertex, so the whole pass is linear."""
+    m = tris.shape[0]
+    start = np.zeros(n_vertices + 1, np.int64)
+    for f in range(m):
+        for k in range(3):
+            start[min(tris[f, k], tris[f, (k + 1) % 3]) + 1] += 1
+    for i in range(n_vertices):
+        start[i + 1] += start[i]
+    fill = start[:-1].copy()
+    # per half-edge 3 f + k, grouped by lower vertex: its id, upper vertex and direction, side
+    # by side so that matching within a bucket reads contiguous memory
+    half = np.empty(3 * m, np.int64)
+    upper = np.empty(3 * m, np.int64)
+    forward = np.empty(3 * m, np.bool_)
+    for f in range(m):
+        for k in range(3):
+            a, b = tris[f, k], tris[f, (k + 1) % 3]
+            lo = min(a, b)
+            t = fill[lo]
+            half[t], upper[t], forward[t] = 3 * f + k, max(a, b), a < b
+            fill[lo] = t + 1
+    nbr = np.full((m, 3), -1, np.int64)
+    same = np.zeros((m, 3), np.bool_)
+    for lo in range(n_vertices):
+        s, e = start[lo], start[lo + 1]
+        for p in range(s, e):
+            partner, count = -1, 0
+            for q in range(s, e):
+                if upper[q] == upper[p]:
+                    count += 1
+                    if q != p:
+                        partner = q
+            if count == 2:
+                hp = half[p]
+                nbr[hp // 3, hp % 3] = half[partner] // 3
+                same[hp // 3, hp % 3] = forward[p] == forward[partner]
+    return nbr, same
+
+
+@njit(cache=True)
+def _flip_by_patch(nbr, same):
+    """Breadth-first over manifold edges from the lowest unvisited face: a face is flipped iff
+    its parent is, xor they traverse their edge the same way; per patch the majority's winding
+    is kept (a tie keeps the root's)."""
+    m = nbr.shape[0]
+    flip = np.zeros(m, np.bool_)
+    seen = np.zeros(m, np.bool_)
+    queue = np.empty(m, np.int64)
+    tail = 0
     for root in range(m):
         if seen[root]:
             continue
-        nodes, pred = breadth_first_order(graph, root, directed=False, return_predecessors=True)
-        seen[nodes] = True
-        for node in nodes[1:]:
-            parent = pred[node]
-            flip[node] = flip[parent] ^ bool(lookup[(parent, node)])
-        if flip[nodes].sum() * 2 > len(nodes):  # keep the majority's winding
-            flip[nodes] = ~flip[nodes]
-    n = int(flip.sum())
+        first = tail
+        head = tail
+        queue[tail] = root
+        tail += 1
+        seen[root] = True
+        n_flipped = 0
+        while head < tail:
+            f = queue[head]
+            head += 1
+            for k in range(3):
+                g = nbr[f, k]
+                if g >= 0 and not seen[g]:
+                    seen[g] = True
+                    flip[g] = flip[f] != same[f, k]
+                    n_flipped += flip[g]
+                    queue[tail] = g
+                    tail += 1
+        if 2 * n_flipped > tail - first:
+            for t in range(first, tail):
+                flip[queue[t]] = not flip[queue[t]]
+    return flip
+
+
+def _orient_consistently(tris: np.ndarray, fn: np.ndarray, n_vertices: int):
+    """Flip triangles so that neighbours sharing an edge traverse it in opposite directions.
+
+    Per connected patch (faces joined by manifold edges) the winding that keeps most faces is
+    kept; non-orientable patches (a Moebius strip) keep what the breadth-first tree gives.
+    Returns the triangles, their raw normals (both modified in place when a face flips; the
+    caller owns them) and the number flipped.
+    """
+    nbr, same = _manifold_neighbours(tris, n_vertices)
+    if not same.any():
+        return tris, fn, 0
+    flip = _flip_by_patch(nbr, same)
+    n = int(np.count_nonzero(flip))
     if n:
-        tris = tris.copy()
         tris[flip] = tris[flip][:, ::-1]
-        fn = fn.copy()
         fn[flip] = -fn[flip]
     return tris, fn, n
 
