@@ -4,18 +4,28 @@ meshio reads most formats; two common ones are read here instead because meshio 
 scientists really have: OBJ files whose ``vn`` count differs from the ``v`` count (meshio treats
 normals as point data and rejects them) and VTK XML PolyData (``.vtp``), which meshio does not
 read at all. Polygons with more than four corners are fan-triangulated.
+
+Big meshes come as binary PLY and STL, where meshio spends seconds in Python loops (a ragged
+list walked row by row, a sort of every corner). Those two are read here first, straight from
+the bytes with numpy (and one compiled hash for STL's shared corners), but only when the file is
+exactly what that path understands: anything else (another element, a ragged face list, a
+short file, a non-finite coordinate) goes to meshio as before, so a broken file gets meshio's
+message whichever path saw it first. Both paths give the same mesh: meshio's vertex order
+(STL corners merged in order of first appearance), its point data, its faces.
 """
 
 from __future__ import annotations
 
 import base64
 import os
+import time
 import warnings
 import xml.etree.ElementTree as ET
 import zlib
 from pathlib import Path
 
 import numpy as np
+from numba import njit
 
 from .errors import DecalmapsError
 from .grid_io import GRID_SUFFIXES, read_grid
@@ -68,6 +78,7 @@ def _read(p: Path, progress: bool) -> Surface:
         raise DecalmapsError(f"mesh file not found: {p}")
     if p.is_dir():
         raise DecalmapsError(f"{p} is a folder, not a mesh file")
+    t0 = time.perf_counter()
     if progress:
         print(f"decalmaps: reading {p} ({p.stat().st_size / 1e6:.1f} MB)", flush=True)
     suffix = p.suffix.lower()
@@ -85,13 +96,25 @@ def _read(p: Path, progress: bool) -> Surface:
             raise DecalmapsError(f"{p}: malformed file ({type(exc).__name__}: {exc})") from None
         import meshio
 
+        mesh = None
         try:
-            mesh = meshio.read(p)
+            mesh = _read_fast(p, suffix)
+        except _MALFORMED:  # a file the fast path misjudged: meshio names what is wrong with it
+            mesh = None
+        try:
+            if mesh is None:
+                mesh = meshio.read(p)
         except (Exception, SystemExit) as exc:  # meshio raises many types (even exits); name the file
             text = str(exc).strip()
             if not text or text.lstrip("-").isdigit():  # an exit code or a bare number says nothing
                 text = f"meshio could not parse it ({type(exc).__name__}{': ' + text if text else ''})"
             raise DecalmapsError(f"could not read mesh file {p}: {text}") from None
+        if progress:
+            print(
+                f"decalmaps: read {len(mesh.points)} vertices, {_n_cells(mesh)} faces "
+                f"({time.perf_counter() - t0:.1f} s); checking the surface",
+                flush=True,
+            )
         try:
             return from_meshio(mesh, name=str(p))
         except _MALFORMED as exc:
@@ -294,6 +317,208 @@ def _read_vtp(p: Path) -> Surface:
     return Surface(points, faces, normals=normals, point_data=point_data, cell_data=cell_data)
 
 
+# ---------------------------------------------------------------------- fast binary readers
+def _read_fast(p: Path, suffix: str):
+    """A ``meshio.Mesh`` read straight from the bytes, or None where meshio must read the file."""
+    if suffix == ".ply":
+        return _read_ply(p)
+    if suffix == ".stl":
+        return _read_stl(p)
+    return None
+
+
+def _n_cells(mesh) -> int:
+    return sum(len(c.data) for c in mesh.cells)
+
+
+#: PLY scalar types (the spec's names and the sized aliases) as numpy type codes
+_PLY_TYPES = {
+    "char": "i1",
+    "int8": "i1",
+    "uchar": "u1",
+    "uint8": "u1",
+    "short": "i2",
+    "int16": "i2",
+    "ushort": "u2",
+    "uint16": "u2",
+    "int": "i4",
+    "int32": "i4",
+    "uint": "u4",
+    "uint32": "u4",
+    "float": "f4",
+    "float32": "f4",
+    "double": "f8",
+    "float64": "f8",
+}
+_PLY_FORMATS = {b"ascii": None, b"binary_little_endian": "<", b"binary_big_endian": ">"}
+
+
+def _ply_header(fh):
+    """(format, vertex count, [(name, type)], face count, count type, index type), or None when
+    the header is not the plain vertex + triangle/quad layout this reader takes."""
+    if fh.readline().strip() != b"ply":
+        return None
+    fmt, elements = None, []
+    for _ in range(10_000):  # a header is a few lines; a binary blob with no end_header is not one
+        words = fh.readline().split()
+        if not words or words[0] in (b"comment", b"obj_info"):
+            continue
+        if words[0] == b"end_header":
+            break
+        if words[0] == b"format" and len(words) == 3 and words[1] in _PLY_FORMATS and words[2] == b"1.0":
+            fmt = words[1]
+        elif words[0] == b"element" and len(words) == 3 and words[2].isdigit():
+            elements.append((words[1], int(words[2]), []))
+        elif words[0] == b"property" and elements:
+            elements[-1][2].append(words[1:])
+        else:
+            return None
+    else:
+        return None
+    if fmt is None or [e[0] for e in elements] != [b"vertex", b"face"]:
+        return None
+    (_, nv, vprops), (_, nf, fprops) = elements
+    if nv == 0 or nf == 0 or len(fprops) != 1 or len(fprops[0]) != 4:
+        return None
+    kind, count_t, index_t, name = fprops[0]
+    if kind != b"list" or name != b"vertex_indices" or count_t not in (b"uchar", b"uint8", b"int", b"uint"):
+        return None
+    if index_t.decode() not in ("int", "int32", "uint", "uint32"):
+        return None
+    props = []
+    for prop in vprops:
+        if len(prop) != 2 or prop[0].decode() not in _PLY_TYPES:
+            return None
+        props.append((prop[1].decode(), _PLY_TYPES[prop[0].decode()]))
+    names = [n for n, _ in props]
+    if len(set(names)) != len(names) or not {"x", "y", "z"} <= set(names):
+        return None
+    return fmt, nv, props, nf, _PLY_TYPES[count_t.decode()], _PLY_TYPES[index_t.decode()]
+
+
+def _mesh(points, faces, point_data):
+    import meshio
+
+    k = faces.shape[1]
+    return meshio.Mesh(points, [("triangle" if k == 3 else "quad", faces)], point_data=point_data)
+
+
+def _read_ply(p: Path):
+    with open(p, "rb") as fh:
+        head = _ply_header(fh)
+        if head is None:
+            return None
+        fmt, nv, props, nf, count_t, index_t = head
+        body = fh.read()
+    if fmt == b"ascii":
+        return _read_ply_ascii(body, nv, props, nf)
+    order = _PLY_FORMATS[fmt]
+    vtype = np.dtype([(n, order + t) for n, t in props])
+    if len(body) < nv * vtype.itemsize + np.dtype(count_t).itemsize:
+        return None
+    vert = np.frombuffer(body, dtype=vtype, count=nv)
+    rest = memoryview(body)[nv * vtype.itemsize :]
+    k = int(np.frombuffer(rest, dtype=order + count_t, count=1)[0])  # every face as long as the first?
+    if k not in (3, 4):
+        return None
+    ftype = np.dtype([("n", order + count_t), ("i", order + index_t, (k,))])
+    if len(rest) < nf * ftype.itemsize:
+        return None
+    rec = np.frombuffer(rest, dtype=ftype, count=nf)
+    if not np.all(rec["n"] == k):
+        return None  # a ragged list: meshio walks it
+    points = np.column_stack([vert["x"], vert["y"], vert["z"]])
+    point_data = {n: vert[n] for n, _ in props if n not in ("x", "y", "z")}
+    return _mesh(points, rec["i"], point_data)
+
+
+def _read_ply_ascii(body: bytes, nv: int, props, nf: int):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # numpy warns (not raises) where the numbers end early
+        try:
+            numbers = np.fromstring(body, dtype=np.float64, sep=" ")
+        except (ValueError, DeprecationWarning):
+            return None
+    n_vert = nv * len(props)
+    if len(numbers) <= n_vert or (len(numbers) - n_vert) % nf:
+        return None
+    vert = numbers[:n_vert].reshape(nv, len(props))
+    rows = numbers[n_vert:].reshape(nf, -1)
+    k = rows.shape[1] - 1
+    if k not in (3, 4) or not np.all(rows[:, 0] == k):
+        return None
+    names = [n for n, _ in props]
+    for j, (_, t) in enumerate(props):  # integer properties must hold whole numbers
+        if np.dtype(t).kind in "iu" and not np.all(vert[:, j] == np.round(vert[:, j])):
+            return None
+    points = vert[:, [names.index("x"), names.index("y"), names.index("z")]]
+    point_data = {n: vert[:, j].astype(t) for j, (n, t) in enumerate(props) if n not in ("x", "y", "z")}
+    return _mesh(points, rows[:, 1:].astype(np.int64), point_data)
+
+
+#: a binary STL facet: normal, three corners, attribute byte count
+_STL_FACET = np.dtype([("normal", "<f4", (3,)), ("facet", "<f4", (3, 3)), ("attr", "<u2")])
+
+
+def _read_stl(p: Path):
+    size = p.stat().st_size
+    if size < 84:
+        return None
+    with open(p, "rb") as fh:
+        fh.seek(80)
+        n = int(np.frombuffer(fh.read(4), dtype="<u4")[0])
+        if n == 0 or 84 + 50 * n != size:  # meshio's test for binary; ASCII STL goes to meshio
+            return None
+        corners = np.fromfile(fh, dtype=_STL_FACET, count=n)["facet"].reshape(-1, 3)
+    if not np.isfinite(corners).all():
+        return None  # meshio keeps every NaN corner apart; the surface then names them
+    size = 1 << int(2 * len(corners) - 1).bit_length()  # a power of two, at most half full
+    table = np.full(size, -1, np.int32 if len(corners) < 2**31 else np.int64)
+    first, inverse = _merge_corners(np.ascontiguousarray(corners).view(np.uint32), table)
+    return _mesh(corners[first], inverse.reshape(-1, 3), {})
+
+
+@njit(cache=True)
+def _merge_corners(bits, table):
+    """Merge equal corners (by value: -0 equals +0), in order of first appearance.
+
+    An open-addressing hash over the float bit patterns: linear in the corner count, where a
+    sort of every corner costs seconds at millions of triangles. Returns the first occurrence
+    of each distinct corner and each corner's index among them; ``table`` is the (power of two,
+    all -1) hash table."""
+    n = bits.shape[0]
+    mask = table.shape[0] - 1
+    first = np.empty(n, np.int64)
+    inverse = np.empty(n, np.int64)
+    n_unique = 0
+    for i in range(n):
+        x, y, z = np.int64(bits[i, 0]), np.int64(bits[i, 1]), np.int64(bits[i, 2])
+        x = 0 if x == 0x80000000 else x
+        y = 0 if y == 0x80000000 else y
+        z = 0 if z == 0x80000000 else z
+        h = (x * 73856093) ^ (y * 19349663) ^ (z * 83492791)
+        h ^= h >> 17
+        slot = h & mask
+        while True:
+            j = table[slot]
+            if j < 0:
+                table[slot] = n_unique
+                first[n_unique] = i
+                inverse[i] = n_unique
+                n_unique += 1
+                break
+            r = first[j]
+            rx, ry, rz = np.int64(bits[r, 0]), np.int64(bits[r, 1]), np.int64(bits[r, 2])
+            rx = 0 if rx == 0x80000000 else rx
+            ry = 0 if ry == 0x80000000 else ry
+            rz = 0 if rz == 0x80000000 else rz
+            if rx == x and ry == y and rz == z:
+                inverse[i] = j
+                break
+            slot = (slot + 1) & mask
+    return first[:n_unique].copy(), inverse
+
+
 def from_meshio(mesh, *, name: str = "mesh") -> Surface:
     """Convert a ``meshio.Mesh`` (its triangle and quad cells) to a :class:`Surface`."""
     blocks = [(i, c) for i, c in enumerate(mesh.cells) if c.type in ("triangle", "quad")]
@@ -313,7 +538,9 @@ def from_meshio(mesh, *, name: str = "mesh") -> Surface:
         if mesh.cell_data:
             warnings.warn(f"{name}: mixed triangle and quad blocks; their cell data were dropped", stacklevel=3)
     else:
-        faces = np.concatenate([np.asarray(c.data) for _, c in blocks])
+        faces = np.asarray(blocks[0][1].data)
+        if len(blocks) > 1:
+            faces = np.concatenate([np.asarray(c.data) for _, c in blocks])
         cell_data = {}
         for key, per_block in mesh.cell_data.items():
             parts = [np.asarray(per_block[i]) for i, _ in blocks]
