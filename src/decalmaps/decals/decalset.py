@@ -9,12 +9,52 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+from numba import njit
 
 from ..core.errors import DecalmapsError
 from ..core.surface import Surface
 from .param import default_tangent
 
-__all__ = ["Samples", "DecalSet", "decal_set", "interpolate"]
+__all__ = ["Samples", "DecalSet", "decal_set", "interpolate", "at_samples"]
+
+
+@njit(cache=True)
+def _at_corners(values, faces, tri, bary):
+    n, d = tri.shape[0], values.shape[1]
+    out = np.empty((n, d))
+    for i in range(n):
+        f = tri[i]
+        a, b, c = faces[f, 0], faces[f, 1], faces[f, 2]
+        w0, w1, w2 = bary[i, 0], bary[i, 1], bary[i, 2]
+        for k in range(d):
+            out[i, k] = w0 * values[a, k] + w1 * values[b, k] + w2 * values[c, k]
+    return out
+
+
+def at_samples(values, faces, tri, bary) -> np.ndarray:
+    """Per-vertex ``values`` (n_vertices,) or (n_vertices, d) interpolated at points on
+    triangles: row i is ``sum_k bary[i, k] * values[faces[tri[i], k]]`` in float64.
+
+    The same sums, in the same order, as ``np.einsum("nk,nkd->nd", bary, values[faces[tri]])``,
+    without the (n, 3, d) gather and its float64 copy (hundreds of MB for a million samples).
+
+    >>> v = np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0]])
+    >>> at_samples(v, np.array([[0, 1, 2]]), np.array([0]), np.array([[0.5, 0.25, 0.25]])).tolist()
+    [[0.25, 0.25, 0.0]]
+    """
+    vals = np.asarray(values)
+    if vals.ndim == 1:  # (n, 3) corners only: einsum's own summation order, kept
+        return np.einsum("nk,nk->n", bary, vals[faces[tri]].astype(np.float64))
+    vals = np.ascontiguousarray(vals.reshape(len(vals), -1))
+    if vals.dtype.kind != "f":
+        vals = vals.astype(np.float64)
+    out = _at_corners(
+        vals,
+        np.ascontiguousarray(faces),
+        np.ascontiguousarray(tri, dtype=np.int64),
+        np.ascontiguousarray(bary, dtype=np.float64),
+    )
+    return out
 
 
 @dataclass(frozen=True)
@@ -87,7 +127,11 @@ class DecalSet:
         )
 
     def sorted(self) -> "DecalSet":
-        """The same decals in draw order (stable in the index for equal ``order``)."""
+        """The same decals in draw order (stable in the index for equal ``order``): a new set,
+        whose arrays are this set's own where it is in draw order already (no copy of a million
+        rows to get the same rows back)."""
+        if len(self) < 2 or bool(np.all(self.order[1:] >= self.order[:-1])):
+            return self.take(slice(None))
         return self.take(np.argsort(self.order, kind="stable"))
 
 
@@ -97,12 +141,10 @@ def interpolate(surface: Surface, name: str, samples: Samples) -> np.ndarray:
     att = surface[name]
     if att.association == "cell":
         return att.values[surface.face_origin[samples.faces]]
-    corner_vals = att.values[surface.faces[samples.faces]]  # (n, 3) or (n, 3, 3)
     if att.kind == "categorical":
-        return corner_vals[np.arange(len(samples)), np.argmax(samples.bary, axis=1)]
-    if att.kind == "vector":
-        return np.einsum("nk,nkd->nd", samples.bary, corner_vals.astype(np.float64))
-    return np.einsum("nk,nk->n", samples.bary, corner_vals.astype(np.float64))
+        corner = surface.faces[samples.faces, np.argmax(samples.bary, axis=1)]
+        return att.values[corner]
+    return at_samples(att.values, surface.faces, samples.faces, samples.bary)
 
 
 def decal_set(
@@ -120,10 +162,13 @@ def decal_set(
     n = len(samples)
     if n == 0:
         raise DecalmapsError("no decals to place: the placement returned no samples")
-    vn = surface.normals[surface.faces[samples.faces]]
-    normal = np.einsum("nk,nkd->nd", samples.bary, vn)
+    normal = at_samples(surface.normals, surface.faces, samples.faces, samples.bary)
     length = np.linalg.norm(normal, axis=1, keepdims=True)
-    normal = np.where(length > 1e-12, normal / np.maximum(length, 1e-300), surface.face_normals[samples.faces])
+    short = np.flatnonzero(length[:, 0] <= 1e-12)  # normals that cancel: the face's normal there
+    normal /= np.maximum(length, 1e-300)
+    if short.size:
+        raw = surface._face_normals_raw[samples.faces[short]]
+        normal[short] = raw / np.linalg.norm(raw, axis=1, keepdims=True)
     r = np.broadcast_to(np.asarray(radius, dtype=np.float64), (n,)).copy()
     if not np.isfinite(r).all() or (r <= 0).any():
         bad = r[~(np.isfinite(r) & (r > 0))][0]
