@@ -23,6 +23,7 @@ import numpy as np
 from numba import njit
 
 from .spatial_hash import grid as _grid
+from .spatial_hash import neighbour_cells as _neighbour_cells
 
 __all__ = ["eliminate", "dart_throw", "r_max_2d"]
 
@@ -33,124 +34,118 @@ def r_max_2d(area: float, n: int) -> float:
 
 
 @njit(cache=True)
-def _heap_down(heap, pos, w, k, size):
+def _sift_down(hk, hid, k, size):
+    """Restore the 4-ary max-heap (keys ``hk``, ids ``hid``) below position k. Four children
+    lie side by side (one cache line of keys), half the depth of a binary heap: the heap of
+    millions of candidates is the elimination's memory-bound part."""
+    key, ident = hk[k], hid[k]
     while True:
-        l = 2 * k + 1
-        if l >= size:
-            return
-        c = l
-        if l + 1 < size and w[heap[l + 1]] > w[heap[l]]:
-            c = l + 1
-        if w[heap[c]] <= w[heap[k]]:
-            return
-        a, b = heap[k], heap[c]
-        heap[k], heap[c] = b, a
-        pos[b], pos[a] = k, c
-        k = c
-
-
-@njit(cache=True)
-def _eliminate_heap(n, offs, nbr, dist, n_keep, d_max):
-    w = np.zeros(n)
-    for i in range(n):
-        for t in range(offs[i], offs[i + 1]):
-            w[i] += (1.0 - dist[t] / d_max) ** 8
-    # Lazy max-heap: each candidate's key is an upper bound of its weight (weights only
-    # decrease). A top whose key is stale is re-keyed and sifted down instead of removed; a
-    # top whose key is current is the true maximum. Decrements cost O(1) instead of O(log n).
-    key = w.copy()
-    heap = np.argsort(-key)
-    pos = np.empty(n, np.int64)
-    for k in range(n):
-        pos[heap[k]] = k
-    size = n
-    alive = np.ones(n, np.bool_)
-    while size > n_keep:
-        top = heap[0]
-        if key[top] != w[top]:
-            key[top] = w[top]
-            _heap_down(heap, pos, key, 0, size)
-            continue
-        alive[top] = False
-        size -= 1
-        last = heap[size]
-        heap[0] = last
-        pos[last] = 0
-        _heap_down(heap, pos, key, 0, size)
-        for t in range(offs[top], offs[top + 1]):
-            j = nbr[t]
-            if alive[j]:
-                w[j] -= (1.0 - dist[t] / d_max) ** 8
-    return np.flatnonzero(alive)
-
-
-@njit(cache=True)
-def _csr_from_pairs(n, pairs, points):
-    deg = np.zeros(n + 1, np.int64)
-    for k in range(pairs.shape[0]):
-        deg[pairs[k, 0] + 1] += 1
-        deg[pairs[k, 1] + 1] += 1
-    offs = np.cumsum(deg)
-    fill = offs[:-1].copy()
-    nbr = np.empty(offs[n], np.int64)
-    dist = np.empty(offs[n])
-    for k in range(pairs.shape[0]):
-        a, b = pairs[k, 0], pairs[k, 1]
-        d = np.sqrt(
-            (points[a, 0] - points[b, 0]) ** 2 + (points[a, 1] - points[b, 1]) ** 2 + (points[a, 2] - points[b, 2]) ** 2
-        )
-        nbr[fill[a]], dist[fill[a]] = b, d
-        fill[a] += 1
-        nbr[fill[b]], dist[fill[b]] = a, d
-        fill[b] += 1
-    return offs, nbr, dist
-
-
-def _neighbours(points, d_max):
-    """CSR lists of the neighbours closer than d_max (scipy's k-d tree does the search)."""
-    from scipy.spatial import cKDTree
-
-    pairs = cKDTree(points).query_pairs(d_max, output_type="ndarray")
-    return _csr_from_pairs(len(points), pairs.astype(np.int64), points)
+        first = 4 * k + 1
+        if first >= size:
+            break
+        best, best_key = first, hk[first]
+        for c in range(first + 1, min(first + 4, size)):
+            if hk[c] > best_key:
+                best, best_key = c, hk[c]
+        if best_key <= key:
+            break
+        hk[k], hid[k] = best_key, hid[best]
+        k = best
+    hk[k], hid[k] = key, ident
 
 
 @njit(cache=True)
 def _dart(points, radii, use_mean):
     n = points.shape[0]
-    cell = radii.max()
+    cell = radii.max()  # every conflict distance is at most a cell: the 27 cells hold them all
     ix, span, order, ukeys, starts = _grid(points, cell)
-    ncell = ukeys.shape[0]
-    # reach: how many cells out a conflict can lie (radius up to cell)
+    cell_of, nb = _neighbour_cells(ix, span, order, ukeys, starts)
     kept = np.zeros(n, np.bool_)
     for i in range(n):  # candidates arrive in random order already
         ok = True
-        for dx in range(-1, 2):
-            if not ok:
+        c = cell_of[i]
+        for m in range(27):
+            cc = nb[c, m]
+            if cc < 0 or not ok:
                 break
-            for dy in range(-1, 2):
-                if not ok:
+            for t in range(starts[cc], starts[cc + 1]):
+                j = order[t]
+                if not kept[j]:
+                    continue
+                lim = 0.5 * (radii[i] + radii[j]) if use_mean else min(radii[i], radii[j])
+                d2 = 0.0
+                for k in range(3):
+                    e = points[j, k] - points[i, k]
+                    d2 += e * e
+                if d2 < lim * lim:
+                    ok = False
                     break
-                for dz in range(-1, 2):
-                    key = ((ix[i, 0] + dx) * span + (ix[i, 1] + dy)) * span + (ix[i, 2] + dz)
-                    p = np.searchsorted(ukeys, key)
-                    if p >= ncell or ukeys[p] != key:
-                        continue
-                    for t in range(starts[p], starts[p + 1]):
-                        j = order[t]
-                        if not kept[j]:
-                            continue
-                        lim = 0.5 * (radii[i] + radii[j]) if use_mean else min(radii[i], radii[j])
-                        d2 = 0.0
-                        for k in range(3):
-                            e = points[j, k] - points[i, k]
-                            d2 += e * e
-                        if d2 < lim * lim:
-                            ok = False
-                            break
-                    if not ok:
-                        break
         kept[i] = ok
     return np.flatnonzero(kept)
+
+
+@njit(cache=True)
+def _crowding_at(ti, i, sp, d_max, cell_of, nb, order, starts, alive, w, sign):
+    """Over the alive neighbours j of candidate i (at ``sp[ti]``) closer than d_max: with sign 0, the sum of
+    their terms (1 - d / d_max) ** 8; otherwise subtract each term from w[j]. ``sp`` holds the
+    candidates in cell order (``sp[t]`` is candidate ``order[t]``), so a cell is read from
+    contiguous memory."""
+    total = 0.0
+    c = cell_of[i]
+    x, y, z = sp[ti, 0], sp[ti, 1], sp[ti, 2]
+    for m in range(27):
+        cc = nb[c, m]
+        if cc < 0:
+            break
+        for t in range(starts[cc], starts[cc + 1]):
+            j = order[t]
+            if j == i or not alive[j]:
+                continue
+            d = np.sqrt((x - sp[t, 0]) ** 2 + (y - sp[t, 1]) ** 2 + (z - sp[t, 2]) ** 2)
+            if d <= d_max:
+                term = (1.0 - d / d_max) ** 8
+                if sign == 0:
+                    total += term
+                else:
+                    w[j] -= term
+    return total
+
+
+@njit(cache=True)
+def _eliminate_grid(points, n_keep, d_max):
+    """Sample elimination with the neighbours found in the spatial hash on the fly: memory
+    O(n), where neighbour lists of millions of candidates (15 each) took gigabytes."""
+    n = points.shape[0]
+    ix, span, order, ukeys, starts = _grid(points, d_max)
+    cell_of, nb = _neighbour_cells(ix, span, order, ukeys, starts)
+    sp = np.empty((n, 3))
+    rank = np.empty(n, np.int64)
+    for t in range(n):
+        sp[t] = points[order[t]]
+        rank[order[t]] = t
+    alive = np.ones(n, np.bool_)
+    w = np.zeros(n)
+    for t in range(n):  # in cell order: neighbouring work stays in cache
+        i = order[t]
+        w[i] = _crowding_at(t, i, sp, d_max, cell_of, nb, order, starts, alive, w, 0)
+    # Lazy max-heap: each candidate's key is an upper bound of its weight (weights only
+    # decrease). A top whose key is stale is re-keyed and sifted down instead of removed; a
+    # top whose key is current is the true maximum. Decrements cost O(1) instead of O(log n).
+    hid = np.argsort(-w)  # sorted descending: already a heap
+    hk = w[hid]
+    size = n
+    while size > n_keep:
+        top = hid[0]
+        if hk[0] != w[top]:
+            hk[0] = w[top]
+            _sift_down(hk, hid, 0, size)
+            continue
+        alive[top] = False
+        size -= 1
+        hk[0], hid[0] = hk[size], hid[size]
+        _sift_down(hk, hid, 0, size)
+        _crowding_at(rank[top], top, sp, d_max, cell_of, nb, order, starts, alive, w, 1)
+    return np.flatnonzero(alive)
 
 
 def eliminate(points, n_keep: int, r_max: float) -> np.ndarray:
@@ -158,9 +153,7 @@ def eliminate(points, n_keep: int, r_max: float) -> np.ndarray:
     pts = np.ascontiguousarray(points, dtype=np.float64)
     if n_keep >= len(pts):
         return np.arange(len(pts))
-    d_max = 2.0 * float(r_max)
-    offs, nbr, dist = _neighbours(pts, d_max)
-    return _eliminate_heap(len(pts), offs, nbr, dist, int(n_keep), d_max)
+    return _eliminate_grid(pts, int(n_keep), 2.0 * float(r_max))
 
 
 def dart_throw(points, radii, *, conflict: str = "min") -> np.ndarray:
