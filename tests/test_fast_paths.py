@@ -351,3 +351,78 @@ def test_poisson_spacing_and_count_on_a_real_mesh(need, seed):
     assert d[:, 1].min() > 0.5 * 2 * r
     u = placement.uniform(s, 20_000, seed=seed)
     assert cKDTree(u.points).query(u.points, k=2)[0][:, 1].min() < 0.1 * 2 * r
+
+
+def _obj_text(rng, v, f):
+    """An OBJ file of v, f in the ways files come: comments, normals and texture coordinates,
+    i/j/k and i//k corners, negative (relative) indices, polygons, CRLF endings, extra tokens."""
+    lines = ["# made by a test", "mtllib none.mtl", "o thing"]
+    faces_at = {}
+    for face in f:
+        faces_at.setdefault(int(max(face)), []).append(face)
+    for i, p in enumerate(v):
+        extra = " 1.0" if rng.random() < 0.1 else ""
+        lines.append(f"v {float(p[0])!r} {p[1]:.6g}\t{float(p[2])!r}{extra}")
+        if rng.random() < 0.2:
+            lines.append("vn 0 0 1")
+        for face in faces_at.get(i, []):
+            n_v = i + 1
+            toks = []
+            for c in face:
+                idx = str(c + 1) if rng.random() < 0.7 else str(c - n_v)
+                toks.append(idx + rng.choice(["", "/1", "//1", "/1/1"]))
+            lines.append("f " + " ".join(toks))
+    return ("\r\n" if rng.random() < 0.5 else "\n").join(lines) + "\n"
+
+
+def test_obj_reader_equals_the_careful_one(tmp_path, seed):
+    rng = np.random.default_rng(seed)
+    v, f = random_soup(rng)
+    f = f[~((f[:, 0] == f[:, 1]) | (f[:, 1] == f[:, 2]) | (f[:, 0] == f[:, 2]))]
+    polys = [list(t) for t in f]
+    for _ in range(5):  # a few pentagons and quads among the triangles: fanned as the careful reader fans
+        a = int(rng.integers(len(polys)))
+        polys[a] = polys[a] + [int(rng.integers(len(v)))] * int(rng.integers(1, 3))
+    for case, faces in (("triangles", [list(t) for t in f]), ("polygons", polys)):
+        p = tmp_path / f"{case}.obj"
+        p.write_text(_obj_text(rng, v, faces), newline="")
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            fast = io._read_obj_fast(p)
+            careful = io._read_obj_careful(p)
+        assert fast is not None, case
+        np.testing.assert_array_equal(fast.vertices, careful.vertices)
+        np.testing.assert_array_equal(fast.faces, careful.faces)
+        np.testing.assert_array_equal(fast.face_origin, careful.face_origin)
+        np.testing.assert_array_equal(fast.normals, careful.normals)
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n",
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 2 3\n",
+        "v 0 0 0\nv 1 0\nv 0 1 0\nf 1 2 3\n",
+        "v 0 0 0\nv 1 0 x\nv 0 1 0\nf 1 2 3\n",
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 -4\n",
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2a 3\n",
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n",
+        "v 0 0 0\nv 1_0 0 0\nv 0 1 0\nf 1 2 3\n",
+        "# nothing\n",
+    ],
+)
+def test_obj_lines_the_fast_reader_leaves_to_the_careful_one(tmp_path, monkeypatch, text):
+    """A line the scan cannot judge goes to the careful reader: the same surface or the same one
+    line naming the line, as before."""
+    p = tmp_path / "a.obj"
+    p.write_text(text)
+    results = []
+    for fast in (True, False):
+        with monkeypatch.context() as m:
+            if not fast:
+                m.setattr(io, "_read_obj_fast", lambda p: None)
+            try:
+                results.append(dm.read_mesh(p).faces.tolist())
+            except dm.DecalmapsError as exc:
+                results.append(str(exc))
+    assert results[0] == results[1]

@@ -146,6 +146,118 @@ def _faces_from_polygons(polys: list[np.ndarray]) -> tuple[np.ndarray, np.ndarra
 
 
 def _read_obj(p: Path) -> Surface:
+    fast = _read_obj_fast(p)
+    if fast is not None:
+        return fast
+    return _read_obj_careful(p)
+
+
+def _read_obj_fast(p: Path) -> Surface | None:
+    """The vertices and faces of an OBJ file in two compiled passes over its bytes, or None when
+    a line needs the careful reader's judgement (its messages name the line)."""
+    buf = np.fromfile(p, dtype=np.uint8)
+    counts = _scan_obj(buf, np.zeros(0, np.uint8), np.zeros(0, np.int64), np.zeros(0, np.int64))
+    if counts[0] < 0 or counts[1] == 0 or counts[3] == 0:
+        return None
+    text = np.empty(counts[0], np.uint8)
+    corners = np.empty(counts[2], np.int64)
+    sizes = np.empty(counts[3], np.int64)
+    _scan_obj(buf, text, corners, sizes)
+    del buf
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # numpy warns (not raises) where the numbers end early
+        try:
+            coords = np.fromstring(text.tobytes(), dtype=np.float64, sep=" ")
+        except (ValueError, DeprecationWarning):
+            return None  # a token float() may still take (1_000) or must name the line
+    if len(coords) != 3 * counts[1]:
+        return None
+    verts = coords.reshape(-1, 3)
+    if np.all(sizes == sizes[0]) and sizes[0] in (3, 4):
+        return Surface(verts, corners.reshape(-1, int(sizes[0])))
+    return Surface(verts, _fan(corners, sizes))
+
+
+def _fan(corners: np.ndarray, sizes: np.ndarray) -> np.ndarray:
+    """Polygons given flat (corners, sizes) as triangles (0, k, k + 1), in polygon order."""
+    start = np.concatenate([[0], np.cumsum(sizes)[:-1]])
+    n_tri = sizes - 2
+    poly = np.repeat(np.arange(len(sizes)), n_tri)
+    k = np.arange(n_tri.sum()) - np.repeat(np.cumsum(n_tri) - n_tri, n_tri) + 1
+    first = start[poly]
+    return np.column_stack([corners[first], corners[first + k], corners[first + k + 1]])
+
+
+@njit(cache=True)
+def _scan_obj(buf, text, corners, sizes):
+    """One pass over an OBJ file's bytes: ``v`` lines' first three tokens into ``text`` (space
+    separated, for numpy's float parser), ``f`` lines' vertex indices (0-based, negative ones
+    resolved) into ``corners`` and their counts into ``sizes``. With empty outputs it only
+    counts: (text bytes, vertices, corners, faces); text bytes -1 where the careful reader must
+    look (a short vertex line, a bad or zero index, a face of fewer than 3 corners)."""
+    fill = sizes.shape[0] > 0
+    n, i = buf.shape[0], 0
+    n_text, n_v, n_c, n_f = 0, 0, 0, 0
+    while i < n:
+        end = i
+        while end < n and buf[end] != 10 and buf[end] != 13:  # \n or \r ends a line
+            end += 1
+        if end - i >= 2 and buf[i + 1] == 32 and (buf[i] == 118 or buf[i] == 102):  # "v " or "f "
+            j = i + 2
+            if buf[i] == 118:
+                for _ in range(3):
+                    while j < end and (buf[j] == 32 or buf[j] == 9 or buf[j] == 11 or buf[j] == 12):
+                        j += 1
+                    if j == end:
+                        return -1, 0, 0, 0
+                    while j < end and not (buf[j] == 32 or buf[j] == 9 or buf[j] == 11 or buf[j] == 12):
+                        if fill:
+                            text[n_text] = buf[j]
+                        n_text += 1
+                        j += 1
+                    if fill:
+                        text[n_text] = 32
+                    n_text += 1
+                n_v += 1
+            else:
+                count = 0
+                while True:
+                    while j < end and (buf[j] == 32 or buf[j] == 9 or buf[j] == 11 or buf[j] == 12):
+                        j += 1
+                    if j == end:
+                        break
+                    sign = 1
+                    if buf[j] == 45 or buf[j] == 43:  # - or +
+                        sign = -1 if buf[j] == 45 else 1
+                        j += 1
+                    value, digits = 0, 0
+                    while j < end and 48 <= buf[j] <= 57:
+                        value = value * 10 + (buf[j] - 48)
+                        digits += 1
+                        j += 1
+                    if digits == 0 or digits > 15 or (j < end and buf[j] != 47 and buf[j] != 32 and buf[j] != 9):
+                        return -1, 0, 0, 0
+                    while j < end and not (buf[j] == 32 or buf[j] == 9 or buf[j] == 11 or buf[j] == 12):
+                        j += 1  # the texture / normal indices after "/"
+                    if value == 0:
+                        return -1, 0, 0, 0
+                    index = value - 1 if sign > 0 else n_v - value
+                    if index < 0:
+                        return -1, 0, 0, 0
+                    if fill:
+                        corners[n_c] = index
+                    n_c += 1
+                    count += 1
+                if count < 3:
+                    return -1, 0, 0, 0
+                if fill:
+                    sizes[n_f] = count
+                n_f += 1
+        i = end + 1
+    return n_text, n_v, n_c, n_f
+
+
+def _read_obj_careful(p: Path) -> Surface:
     verts, polys = [], []
     with open(p, "r", errors="replace") as fh:
         for lineno, line in enumerate(fh, 1):
