@@ -36,10 +36,10 @@ warnings.simplefilter("ignore")
 sys.path.insert(0, sys.argv[1])
 t0 = time.perf_counter()
 from decalmaps.core.io import read_mesh
-t1 = time.perf_counter()
+t1, c1 = time.perf_counter(), time.process_time()
 s = read_mesh(sys.argv[2])
-t2 = time.perf_counter()
-print(json.dumps({"import_s": t1 - t0, "load_s": t2 - t1, "cpu_s": time.process_time(),
+t2, c2 = time.perf_counter(), time.process_time()
+print(json.dumps({"import_s": t1 - t0, "load_s": t2 - t1, "cpu_s": c2 - c1,
                   "rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
                   "vertices": s.n_vertices, "triangles": s.n_faces}))
 """
@@ -137,8 +137,8 @@ def main(argv=None) -> int:
     lines = [
         "# Mesh loading (benchmarks/loading.py)",
         "",
-        f"{info['cores']} cores, load average {load[0]:.1f} during the run (the machine is shared: wall times "
-        "carry the others' load; CPU seconds are the process's own).",
+        f"{info['cores']} cores, load average {load[0]:.1f} at the end of the run (the machine is shared: wall "
+        "times carry the others' load; CPU seconds are read_mesh's own, without the import).",
         "",
         "| mesh | format | file MB | after: load s median (min-max) | CPU s | peak RSS MB | "
         "before: load s (runs) | CPU s | peak RSS MB | speed-up |",
