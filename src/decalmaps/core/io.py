@@ -49,7 +49,7 @@ def read_mesh(path, *, progress: bool = False) -> Surface:
         cell data (:func:`decalmaps.core.grid_io.read_grid` for steps, cut-aways and depth
         exaggeration); every other extension goes through meshio.
     progress : bool
-        Print what is being read (useful for big meshes).
+        Print what is being read, the counts read and the seconds spent (useful for big meshes).
 
     The surface's ``up`` is +y for OBJ, PLY, OFF and glTF files (their convention) and +z
     otherwise; :meth:`Surface.with_up` changes it.
@@ -63,7 +63,14 @@ def read_mesh(path, *, progress: bool = False) -> Surface:
     (1, [0.0, 1.0, 0.0])
     """
     p = Path(os.fspath(path))
+    t0 = time.perf_counter()
     surface = _read(p, progress)
+    if progress:
+        print(
+            f"decalmaps: {p.name}: {surface.n_vertices} vertices, {surface.n_faces} triangles "
+            f"({time.perf_counter() - t0:.1f} s)",
+            flush=True,
+        )
     if p.suffix.lower() in Y_UP_SUFFIXES:
         surface = surface.with_up((0.0, 1.0, 0.0))
     return surface
