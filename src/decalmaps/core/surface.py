@@ -550,12 +550,14 @@ def _vertex_normals(n, tris, fn):
 
 
 @njit(cache=True)
-def _manifold_neighbours(tris, n_vertices):
+def _manifold_neighbours(tris, n_vertices, half, upper, nbr):
     """Per face and corner k, the face across edge (k, k+1) when exactly two faces share that
     edge (-1 otherwise), and whether the two traverse it the same way (one of them is flipped).
 
     Edges are bucketed by their lower vertex (a counting sort, O(m)); a bucket holds the few
-    edges of one vertex, matched by their upper vertex, so the whole pass is linear."""
+    edges of one vertex, matched by their upper vertex, so the whole pass is linear. ``half``
+    and ``upper`` (3 m,) and ``nbr`` (m, 3, all -1) are the caller's, int32 where the counts
+    allow: the pass is memory bound."""
     m = tris.shape[0]
     start = np.zeros(n_vertices + 1, np.int64)
     for f in range(m):
@@ -566,8 +568,6 @@ def _manifold_neighbours(tris, n_vertices):
     fill = start[:-1].copy()
     # per half-edge 3 f + k, grouped by lower vertex: its id, upper vertex and direction, side
     # by side so that matching within a bucket reads contiguous memory
-    half = np.empty(3 * m, np.int64)
-    upper = np.empty(3 * m, np.int64)
     forward = np.empty(3 * m, np.bool_)
     for f in range(m):
         for k in range(3):
@@ -576,7 +576,6 @@ def _manifold_neighbours(tris, n_vertices):
             t = fill[lo]
             half[t], upper[t], forward[t] = 3 * f + k, max(a, b), a < b
             fill[lo] = t + 1
-    nbr = np.full((m, 3), -1, np.int64)
     same = np.zeros((m, 3), np.bool_)
     for lo in range(n_vertices):
         s, e = start[lo], start[lo + 1]
@@ -638,7 +637,13 @@ def _orient_consistently(tris: np.ndarray, fn: np.ndarray, n_vertices: int):
     Returns the triangles, their raw normals (both modified in place when a face flips; the
     caller owns them) and the number flipped.
     """
-    nbr, same = _manifold_neighbours(tris, n_vertices)
+    m = len(tris)
+    small = 3 * m < 2**31 and n_vertices < 2**31
+    index = np.int32 if small else np.int64
+    half, upper = np.empty(3 * m, index), np.empty(3 * m, index)
+    nbr = np.full((m, 3), -1, index)
+    nbr, same = _manifold_neighbours(tris, n_vertices, half, upper, nbr)
+    del half, upper
     if not same.any():
         return tris, fn, 0
     flip = _flip_by_patch(nbr, same)
