@@ -168,3 +168,24 @@ def test_a_spec_well_names_its_las_files():
         "norm": "log",
     }
     assert _well_spec("a.rmswell")["logs"] == []
+
+
+def test_units_reach_the_legend_and_the_pick(tmp_path, seed):
+    """A LAS curve's unit is the tube's attribute's: the legend's title and the pick say it."""
+    import decalmaps as dm
+    from decalmaps.app.legend import ColorBar, legend_items
+    from decalmaps.scene.interaction import format_pick
+    from decalmaps.scene.subsurface import well_parts
+
+    rng = np.random.default_rng(seed)
+    md, x, y, tvd = _trajectory(rng)
+    gr = rng.uniform(10, 150, len(md))
+    path = write_las(tmp_path / "w.las", {"MD": md, "X": x, "Y": y, "TVD": tvd, "GR": gr}, units={"GR": "GAPI"})
+    part = well_parts(read_well(path), log="GR", radius=5.0)[-1]
+    assert part.surface["GR"].unit == "GAPI"
+    scene = dm.Scene(part.surface, layers=part.layers)
+    assert [i.title for i in legend_items(scene) if isinstance(i, ColorBar)] == ["GR (GAPI)"]
+    info = {"point": np.zeros(3), "face": 0, "values": {"GR": 42.5}, "decals": []}
+    assert "GR = 42.5 GAPI" in format_pick(info, part.surface)
+    with pytest.raises(DecalmapsError, match="units for 'nope': no such attribute"):
+        part.surface.with_units({"nope": "m"})

@@ -272,3 +272,16 @@ def test_brugge_picks_read_in_feet_in_their_cell(ctx, need, seed):
         text = format_pick(info, scene.surface)
         assert text.startswith("pick: point East ") and " ft, North " in text and f"K {k + 1} (1-based)" in text
     assert hits >= 15
+
+
+def test_eclipse_units_reach_the_skin_and_its_legend(need):
+    """The restart's and INIT's units (FIELD here) are the skin's attributes' units."""
+    pytest.importorskip("xtgeo")
+    from decalmaps.app.legend import ColorBar, legend_items
+    from decalmaps.core.grid_io import read_grid
+
+    grid = read_grid(need("reservoir/brugge/BRUGGE_0000.EGRID"))
+    surf = grid.skin(z_scale=5.0, step=2).surface
+    assert (surf["PRESSURE"].unit, surf["PERMX"].unit, surf["I"].unit) == ("psia", "mD", "")
+    scene = dm.Scene(surf, layers=[dm.ColormapLayer("PRESSURE")])
+    assert [i.title for i in legend_items(scene) if isinstance(i, ColorBar)] == ["PRESSURE (psia)"]

@@ -254,6 +254,12 @@ def _ramp(layer, surf, attribute, norm_name, value_range_, out_range):
     return list(labels), np.asarray(factors, np.float64)
 
 
+def _titled(surface, name: str) -> str:
+    """An attribute's name with its unit where it has one: "PRESSURE (barsa)"."""
+    unit = getattr(surface[name], "unit", "") if name in surface else ""
+    return f"{name} ({unit})" if unit else name
+
+
 def legend_items(scene, *, visible_only: bool = True) -> list:
     """The scene's legend as a list of items, in layer order, and a :class:`Note` for a
     vertical exaggeration the scene carries: what every drawer (raster, vector, HTML) draws."""
@@ -270,7 +276,7 @@ def legend_items(scene, *, visible_only: bool = True) -> list:
                 continue
             desc = layer.describe(surf)
             norm = getattr(desc, "norm", None) or _norm(layer, "norm")
-            items.append(_bar(layer.scalars, desc.lut, *desc.clim, norm, desc.n_colors))
+            items.append(_bar(_titled(surf, layer.scalars), desc.lut, *desc.clim, norm, desc.n_colors))
         elif kind == "tint":
             att = surf[attribute]
             if att.kind == "categorical":

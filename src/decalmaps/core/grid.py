@@ -411,6 +411,9 @@ class GridSkin:
         surface = self._geometry.with_data(cell_data=data).with_data_coords(
             DataCoords.grid(z_scale=self.z_scale, units=g.units)
         )
+        units = {n: u for n, u in g.property_units.items() if u and n in surface}
+        if units:  # an Eclipse keyword's unit (PRESSURE: barsa), said by legends and picks
+            surface = surface.with_units(units)
         hint = "; ".join(g.missing.values())
         return surface.with_missing_hint(hint) if hint else surface
 

@@ -24,7 +24,7 @@ Design decisions:
 from __future__ import annotations
 
 import warnings
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Mapping
 
 import numpy as np
@@ -54,12 +54,15 @@ class Attribute:
         The name of each code of a categorical attribute, indexed by code (``""`` for a code
         without a name); empty when no code has a name. Undefined entries have the code
         :data:`UNDEFINED` (-1) in ``values`` and no slot here: :meth:`label` names them.
+    unit : str
+        The unit of the values where the source names one (``"barsa"``, ``"mD"``), else "".
     """
 
     values: np.ndarray
     association: str
     kind: str
     categories: tuple = field(default=())
+    unit: str = ""
 
     @property
     def undefined(self) -> np.ndarray:
@@ -400,6 +403,25 @@ class Surface:
         new = Surface.__new__(Surface)
         new.__dict__.update(self.__dict__)
         new._data_coords = coords
+        return new
+
+    def with_units(self, units: Mapping) -> "Surface":
+        """The same surface (sharing the arrays) with the unit of each named attribute set:
+        legends and picks then say it (``{"PRESSURE": "barsa"}``); an unknown name is an error.
+
+        >>> import numpy as np
+        >>> s = Surface([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 1, 2]], point_data={"p": np.zeros(3)})
+        >>> s.with_units({"p": "bar"})["p"].unit
+        'bar'
+        """
+        unknown = [n for n in units if n not in self._attributes]
+        if unknown:
+            raise DecalmapsError(
+                f"units for {', '.join(map(repr, unknown))}: no such attribute (has: {', '.join(self._attributes) or 'none'})"
+            )
+        new = Surface.__new__(Surface)
+        new.__dict__.update(self.__dict__)
+        new._attributes = {k: replace(a, unit=str(units[k])) if k in units else a for k, a in self._attributes.items()}
         return new
 
     def with_missing_hint(self, hint: str) -> "Surface":

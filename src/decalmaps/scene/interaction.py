@@ -186,6 +186,12 @@ def format_value(value, att=None) -> str:
     return format_number(value)
 
 
+def _unit_of(att) -> str:
+    """`` unit`` after a value whose attribute has one (never after a category's name)."""
+    unit = getattr(att, "unit", "") if att is not None and att.kind != "categorical" else ""
+    return f" {unit}" if unit else ""
+
+
 def format_pick(info, surface=None) -> str:
     """The words of a :func:`~decalmaps.render.picking.pick`: the point in the data's own
     coordinates (with the unit), a grid cell's I, J, K (1-based, as reservoir engineers count),
@@ -203,7 +209,7 @@ def format_pick(info, surface=None) -> str:
     if all(k in values for k in "IJK") and all(np.isfinite(float(values[k])) for k in "IJK"):
         ijk = "  ".join(f"{k} {int(round(float(values.pop(k))))}" for k in "IJK")
         lines.append(f"  cell {ijk} (1-based)")
-    lines += [f"  {k} = {format_value(v, atts.get(k))}" for k, v in values.items()]
+    lines += [f"  {k} = {format_value(v, atts.get(k))}{_unit_of(atts.get(k))}" for k, v in values.items()]
     for d in info["decals"]:
         data = ", ".join(f"{k} = {format_value(v, atts.get(k))}" for k, v in d["data"].items())
         lines.append(f"  layer {d['layer'] + 1}: decal {d['decal']} (image {d['image']}){' ' + data if data else ''}")

@@ -77,7 +77,9 @@ def well_tube(
         v = w.log(log)[rows]
         # codes as the grid's categories are (the same zone, the same code), NaN undefined
         data[log] = Categorical(v, w.codes[log]) if w.is_discrete(log) else v
-    return shapes.tube(path, radius=radius, sides=sides, point_data=data)
+    tube = shapes.tube(path, radius=radius, sides=sides, point_data=data)
+    unit = w.units.get(log) if log is not None else None
+    return tube.with_units({log: unit}) if unit else tube
 
 
 def well_parts(
