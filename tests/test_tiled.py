@@ -1,7 +1,8 @@
 """The tiled form of the direct method draws what the raster form draws: every pixel within
 2/255 on random scenes, compared before edge anti-aliasing (4 estimators, deformation on and off, translucent overlapping decals,
 near and far cameras), its tile lists hold every decal whose mask holds in the tile, in draw
-order, and it falls back to the raster form where the lists cannot fit one buffer."""
+order, and where the lists overflow their capacity (at the edge: capacity = entries - 1; and
+where they cannot fit one buffer) the frame draws the raster form, decided on the GPU."""
 
 import numpy as np
 import pytest
@@ -9,6 +10,7 @@ import pytest
 import decalmaps as dm
 from decalmaps import shapes
 from decalmaps.render import Renderer
+from decalmaps.render import tiled_pass as tp
 from decalmaps.render.tiled_pass import TILE
 
 
@@ -49,8 +51,8 @@ def test_tiled_equals_raster(ctx, seed, estimator, deform):
 
 
 def test_tiled_near_camera_and_growing_lists(ctx, seed):
-    """Decals larger than the screen (spheres around the eye among them) make lists longer than
-    the first guess: they grow, and the image still equals the raster form's."""
+    """Decals larger than the screen (spheres around the eye among them): the capacity sized from
+    the decal set and the screen holds their lists, and the image equals the raster form's."""
     r = Renderer(width=160, height=128, context=ctx, edge_aa=False)
     images = {}
     for m in ("raster", "tiled"):
@@ -58,7 +60,7 @@ def test_tiled_near_camera_and_growing_lists(ctx, seed):
         images[m] = r.render(scene).astype(int)
         if m == "tiled":
             res = r.layer_resources(scene.layers[1], scene.surface)[1]
-            assert res.tiles.capacity > 8 * res.n  # it grew
+            assert res.tiles.read_total(r) <= res.tiles.capacity  # drawn by the tiled form
     assert np.abs(images["raster"] - images["tiled"]).max() <= 2
 
 
@@ -69,7 +71,8 @@ def test_tile_lists_hold_every_covering_decal_in_draw_order(ctx, seed):
     layer = scene.layers[1]
     res = r.layer_resources(layer, scene.surface)[1]
     bins = res.tiles
-    offsets = np.frombuffer(r.device.queue.read_buffer(bins.offsets), np.uint32)
+    offsets = np.frombuffer(r.device.queue.read_buffer(bins.offsets), np.uint32)[: bins.n_tiles + 1]
+    assert offsets[-1] == bins.read_total(r) <= bins.capacity
     entries = np.frombuffer(r.device.queue.read_buffer(bins.entries), np.uint32)[: offsets[-1]]
     assert offsets[0] == 0 and np.all(np.diff(offsets.astype(np.int64)) >= 0)
     # which decal covers which pixel, on the CPU from the G-buffer and the uploaded records
@@ -99,7 +102,46 @@ def test_lists_too_long_for_one_buffer_fall_back_to_raster(ctx, seed, monkeypatc
     got = r.render(scene).astype(int)
     assert np.array_equal(want, got)
     bins = r.layer_resources(scene.layers[1], scene.surface)[1].tiles
-    assert bins.count(r, r.layer_resources(scene.layers[1], scene.surface)[1]) > bins.max_entries
+    assert bins.read_total(r) > bins.capacity == bins.max_entries
+
+
+@pytest.mark.parametrize("short", [0, 1])
+def test_at_the_overflow_edge_the_frame_is_exact(ctx, seed, short, monkeypatch):
+    """Capacity equal to the entries (tiled) and one short of them (raster, by the indirect
+    draw): both frames equal the raster form's, and which form drew shows in the lists."""
+    r = Renderer(width=160, height=128, context=ctx, edge_aa=False)
+    want = r.render(_scene(seed, "cosine", False, "raster")).astype(int)
+    scene = _scene(seed, "cosine", False, "tiled")
+    r.render(scene)
+    res = r.layer_resources(scene.layers[1], scene.surface)[1]
+    total = res.tiles.read_total(r)
+    assert total > res.n  # decals span several tiles
+    res.tiles.resize(r, res, total - short)
+    # an estimate that keeps the capacity the test set for this frame
+    monkeypatch.setattr(tp, "entry_estimate", lambda *a, **k: (total - short - 64) / tp.CAPACITY_MARGIN)
+    got = r.render(scene).astype(int)
+    assert res.tiles.capacity == total - short and res.tiles.read_total(r) == total
+    diff = np.abs(want - got).max()
+    if short:
+        assert diff == 0  # the raster form itself drew it
+    else:
+        assert 0 < diff <= 2  # the tiled form: its front-to-back cut and rounding differ a little
+
+
+def test_entry_estimate_bounds_the_entries(ctx, seed):
+    """The capacity's estimate, on random scenes near and far: within the margin of the count."""
+    from decalmaps.render.passes import _view
+    from decalmaps.render.tiled_pass import CAPACITY_MARGIN, entry_estimate
+
+    r = Renderer(width=200, height=160, context=ctx, edge_aa=False)
+    for k, (radius, distance) in enumerate(((0.12, 3.2), (0.3, 2.0), (0.9, 1.25))):
+        scene = _scene(seed + k, "euclidean", False, "tiled", n=200, radius=radius, distance=distance)
+        r.render(scene)
+        res = r.layer_resources(scene.layers[1], scene.surface)[1]
+        cam = scene.camera.for_aspect(r.width / r.height)
+        est = entry_estimate(res, *_view(r, cam, scene), r.width, r.height)
+        total = res.tiles.read_total(r)
+        assert total <= CAPACITY_MARGIN * est and est <= 3 * total, (radius, distance, total, est)
 
 
 def test_direct_picks_its_form_by_overdraw(ctx, seed):

@@ -229,7 +229,7 @@ PIPELINES: dict[str, Pipeline] = {
     "decal_floor": Pipeline(_DECAL, ("albedo",), blend=True, depth="test"),  # benchmarks: the raster floor
     **{
         f"bin_{step}": Pipeline(_BINS, shader="decal_bin.wgsl", compute=f"{step}_main")
-        for step in ("count", "scan", "reset", "fill", "sort")
+        for step in ("count", "scan", "fill")
     },
     "decal_tiled": Pipeline(
         _DECAL + (B("u_bins", "Bins"), B("sb_offsets", "array<u32>"), B("sb_entries", "array<u32>")),

@@ -115,6 +115,14 @@ def _encode_debug_view(r, enc, layer, desc, res, scene) -> None:
 TILED_ABOVE_OVERDRAW = 2.0
 
 
+def _view(r, cam, scene) -> tuple:
+    """(eye, forward, focal length in pixels) of the frame, in the GPU frame of the surface."""
+    sres = r._resources_of(scene.surface)  # the frame the layer's records were built in
+    eye, target = sres.to_gpu(cam.position), sres.to_gpu(cam.target)
+    forward = (target - eye) / np.linalg.norm(target - eye)
+    return eye, forward, r.targets.height / 2 / np.tan(np.radians(cam.fov) / 2)
+
+
 def direct_form(r, layer, res, cam, scene) -> str:
     """``"tiled"`` or ``"raster"``: how a layer of the direct method is drawn this frame
     (docs/methods.md). ``method="direct"`` picks by the estimated overdraw."""
@@ -122,20 +130,16 @@ def direct_form(r, layer, res, cam, scene) -> str:
         return layer.method
     if layer.normal_map:
         return "raster"
-    sres = r._resources_of(scene.surface)  # the frame the layer's records were built in
-    eye, target = sres.to_gpu(cam.position), sres.to_gpu(cam.target)
-    forward = (target - eye) / np.linalg.norm(target - eye)
-    w, h = r.targets.width, r.targets.height
-    res.overdraw = overdraw(res, eye, forward, h / 2 / np.tan(np.radians(cam.fov) / 2), w, h)
+    res.overdraw = overdraw(res, *_view(r, cam, scene), r.targets.width, r.targets.height)
     return "tiled" if res.overdraw > TILED_ABOVE_OVERDRAW else "raster"
 
 
 def _encode_direct_form(r, enc, layer, res, cam, scene) -> None:
     res.form = direct_form(r, layer, res, cam, scene)
-    if res.form == "tiled" and encode_tiled(r, enc, res):
-        return
-    res.form = "raster"  # chosen, or the tiled lists would not fit one buffer
-    encode_direct(r, enc, res)
+    if res.form == "tiled":
+        encode_tiled(r, enc, res, _view(r, cam, scene))  # raster inside it where its lists overflow
+    else:
+        encode_direct(r, enc, res)
 
 
 def _encode_decals(r, enc, layer, desc, res, cam, scene) -> None:

@@ -4,14 +4,22 @@ The raster form draws every decal's bounding quad and evaluates every decal at e
 covers, hidden or not (about 99 per visible pixel for 200K decals on the bunny, Table 1). The
 tiled form does what game engines' clustered decals do:
 
-1. ``bin_count`` / ``bin_scan`` (compute): per tile of ``TILE`` x ``TILE`` pixels, how many decals'
-   screen bounds touch it, and each tile's offset in one entry list. The total is read back
-   (4 bytes) to size that list before it is filled;
-2. ``bin_reset`` / ``bin_fill`` / ``bin_sort`` (compute, in the frame's command buffer): the decal ids of each tile, sorted front-most first in
-   draw order (descending id; the CPU has sorted the records by ``order``);
+1. ``bin_count`` / ``bin_scan`` (compute): per tile of ``TILE`` x ``TILE`` pixels and per run of
+   consecutive decals (:data:`CHUNKS` runs), how many decals' screen bounds touch it, and each
+   (tile, run)'s offset in one entry list of fixed capacity (:func:`entry_estimate`, from the
+   decal set and the screen);
+2. ``bin_fill`` (compute): one invocation per run writes its decals' ids, highest first, so each
+   tile's list is front-most first in draw order (descending id; the CPU has sorted the records
+   by ``order``) without a sort;
 3. ``decal_tiled`` (one full-screen pass): each pixel walks its tile's list, tests the exact
    sphere mask, evaluates the decals that hold, and stops once covered
-   (:data:`~decalmaps.render.layout.SATURATED`); the result is blended over the albedo.
+   (:data:`~decalmaps.render.layout.SATURATED`); the result is blended over the albedo;
+4. an indirect draw of the raster form, whose instance count the scan wrote: zero, or every
+   decal where the entries overflowed the capacity (then steps 2 and 3 draw nothing).
+
+All of it is in the frame's one command buffer: no step waits on a read-back, so a frame can
+be recorded once and replayed. The overflow rule keeps every frame exact; it only costs speed,
+in the rare frame (a zoom far past the one the capacity was sized for) that needs it.
 
 Its cost grows with the pixels and with the decals a pixel needs, not with overdraw. The
 image equals the raster form's within 1/510 per channel (the saturation cut) plus float16
@@ -24,13 +32,16 @@ import numpy as np
 import wgpu
 
 from . import gpu
+from .draw import begin_pass
 from .layout import record
 
-__all__ = ["TileBins", "TILE", "encode_tiled"]
+__all__ = ["TileBins", "TILE", "encode_tiled", "entry_estimate", "overdraw"]
 
 #: tile side in pixels
 TILE = 16
-_WG = 64  # workgroup size of the per-decal and per-tile passes (decal_bin.wgsl)
+_WG = 64  # workgroup size of the per-decal and per-run passes (decal_bin.wgsl)
+#: runs of consecutive decals filled in parallel, each tile's list ordered by them (decal_bin.wgsl)
+CHUNKS = 128
 _MAX_GROUPS = 65535  # WebGPU's guaranteed workgroups per dispatch dimension
 
 
@@ -44,31 +55,34 @@ def _groups(n: int) -> tuple[int, int, int]:
 class TileBins:
     """The tile grid, counters and entry list of one decal layer at the renderer's size."""
 
-    def __init__(self, renderer, res):
+    def __init__(self, renderer, res, capacity: int):
         device = renderer.device
         self.size = (renderer.targets.width, renderer.targets.height)
         self.tiles_x, self.tiles_y = -(-self.size[0] // TILE), -(-self.size[1] // TILE)
         self.n_tiles = self.tiles_x * self.tiles_y
         rw = wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_DST | wgpu.BufferUsage.COPY_SRC
-        self.counts = device.create_buffer(size=4 * self.n_tiles, usage=rw)
-        self.cursor = device.create_buffer(size=4 * self.n_tiles, usage=rw)
-        self.offsets = device.create_buffer(size=4 * (self.n_tiles + 1), usage=rw)
+        self.counts = device.create_buffer(size=4, usage=rw)  # bound, unused since the chunked fill
+        # per tile, CHUNKS counters of the decal runs, made write cursors by the scan
+        self.cursor = device.create_buffer(size=4 * CHUNKS * self.n_tiles, usage=rw)
+        # each tile's offset, the total, then the raster form's draw_indirect arguments
+        self.offsets = device.create_buffer(size=4 * (self.n_tiles + 5), usage=rw | wgpu.BufferUsage.INDIRECT)
         self.uniform = gpu.uniform(device, record("Bins"))
         self.entries = None
         self.capacity = 0
         self.max_entries = renderer.ctx.limits["max-storage-buffer-binding-size"] // 4
-        self._grow(renderer, res, 8 * max(res.n, 1))
+        self.resize(renderer, res, capacity)
 
     @property
     def nbytes(self) -> int:
-        return 4 * (3 * self.n_tiles + 1) + 4 * self.capacity
+        return 4 * ((CHUNKS + 1) * self.n_tiles + 6) + 4 * self.capacity
 
-    def _grow(self, renderer, res, capacity: int) -> None:
+    def resize(self, renderer, res, capacity: int) -> None:
+        """A new entry list of ``capacity`` entries (at most one storage buffer's)."""
         if self.entries is not None:
             self.entries.destroy()
-        self.capacity = int(min(capacity, self.max_entries))
+        self.capacity = int(min(max(capacity, 1), self.max_entries))
         usage = wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_SRC
-        self.entries = renderer.device.create_buffer(size=4 * max(self.capacity, 1), usage=usage)
+        self.entries = renderer.device.create_buffer(size=4 * self.capacity, usage=usage)
         u = record("Bins")
         u["grid"] = [self.tiles_x, self.tiles_y, TILE, res.n]
         u["size"] = [*self.size, self.capacity, self.n_tiles]
@@ -87,43 +101,34 @@ class TileBins:
             "decal_tiled", **res.bindings, **bins, sb_offsets=self.offsets, sb_entries=self.entries
         )
 
-    def count(self, renderer, res) -> int:
-        """Bin the decals' screen bounds and return how many (decal, tile) entries they make."""
-        enc = renderer.device.create_command_encoder()
-        enc.clear_buffer(self.counts)
-        cp = enc.begin_compute_pass()
-        cp.set_bind_group(0, self.bin_group)
-        cp.set_pipeline(renderer.pipeline("bin_count"))
-        cp.dispatch_workgroups(*_groups(-(-res.n // _WG)))
-        cp.set_pipeline(renderer.pipeline("bin_scan"))
-        cp.dispatch_workgroups(1)
-        cp.end()
-        renderer.device.queue.submit([enc.finish()])
+    def read_total(self, renderer) -> int:
+        """The (decal, tile) entries of the last frame: a read-back for tests and diagnostics,
+        never made by a frame. Above :attr:`capacity`, that frame drew the raster form."""
         raw = renderer.device.queue.read_buffer(self.offsets, 4 * self.n_tiles, 4)
         return int(np.frombuffer(raw, np.uint32)[0])
 
-    def fits(self, renderer, res, total: int) -> bool:
-        """Make room for ``total`` entries; False where one buffer cannot hold them."""
-        if total > self.max_entries:
-            return False
-        if total > self.capacity:
-            self._grow(renderer, res, max(total + total // 4, 2 * self.capacity))
-        return True
-
     def encode(self, renderer, enc, res, target_view) -> None:
+        enc.clear_buffer(self.cursor)
         cp = enc.begin_compute_pass()
         cp.set_bind_group(0, self.bin_group)
-        cp.set_pipeline(renderer.pipeline("bin_reset"))
-        cp.dispatch_workgroups(*_groups(-(-self.n_tiles // _WG)))
-        cp.set_pipeline(renderer.pipeline("bin_fill"))
-        cp.dispatch_workgroups(*_groups(-(-res.n // _WG)))
-        cp.set_pipeline(renderer.pipeline("bin_sort"))
-        cp.dispatch_workgroups(*_groups(self.n_tiles))
+        for name, groups in (
+            ("bin_count", _groups(-(-res.n // _WG))),
+            ("bin_scan", (1, 1, 1)),
+            ("bin_fill", (CHUNKS // _WG, 1, 1)),
+        ):
+            cp.set_pipeline(renderer.pipeline(name))
+            cp.dispatch_workgroups(*groups)
         cp.end()
         rp = enc.begin_render_pass(color_attachments=[gpu.attachment(target_view, load=True)])
         rp.set_pipeline(renderer.pipeline("decal_tiled"))
         rp.set_bind_group(0, self.resolve_group)
         rp.draw(3)
+        rp.end()
+        # the overflow rule: the raster form, with as many instances as the scan wrote (0 or n)
+        rp = begin_pass(renderer, enc, "albedo", depth=True)
+        rp.set_pipeline(renderer.pipeline("decal_direct"))
+        rp.set_bind_group(0, res.bind_group)
+        rp.draw_indirect(self.offsets, 4 * (self.n_tiles + 1))
         rp.end()
 
     def release(self) -> None:
@@ -132,31 +137,61 @@ class TileBins:
                 b.destroy()
 
 
-def encode_tiled(renderer, enc, res) -> bool:
-    """Draw decal resources ``res`` onto the albedo by the tiled form; False (nothing drawn)
-    where its entry list would not fit one storage buffer, so the caller draws the raster form."""
+#: entry capacity over the estimate: the sample's error, and a little room to zoom in
+CAPACITY_MARGIN = 1.5
+
+
+def encode_tiled(renderer, enc, res, view) -> None:
+    """Draw decal resources ``res`` onto the albedo by the tiled form. ``view``: (eye, forward,
+    focal length in pixels) in the GPU frame, to size the entry list (:func:`entry_estimate`):
+    it is made anew only where the estimate outgrows it, or falls below a quarter of it."""
     if res.n == 0:
-        return True
+        return
+    w, h = renderer.targets.width, renderer.targets.height
+    need = int(CAPACITY_MARGIN * entry_estimate(res, *view, w, h)) + 64
     bins = res.tiles
-    if bins is None or bins.size != (renderer.targets.width, renderer.targets.height):
+    if bins is None or bins.size != (w, h):
         if bins is not None:
             bins.release()
-        bins = res.tiles = TileBins(renderer, res)
-    if not bins.fits(renderer, res, bins.count(renderer, res)):
-        return False
+        bins = res.tiles = TileBins(renderer, res, need)
+    elif (need > bins.capacity and bins.capacity < bins.max_entries) or 4 * need < bins.capacity:
+        bins.resize(renderer, res, need)
     bins.encode(renderer, enc, res, renderer.targets.views["albedo"])
-    return True
+
+
+def _sample(res, sample: int):
+    rec = res.records["center_radius"]
+    if len(rec) > sample:
+        rec = rec[np.linspace(0, len(rec) - 1, sample).astype(np.int64)]
+    return rec[:, :3], rec[:, 3] * res.radius_scale, res.n / max(len(rec), 1)
+
+
+def entry_estimate(res, eye, forward, focal_px: float, width: int, height: int, *, sample: int = 4096) -> float:
+    """The (decal, tile) entries the binning makes, from at most ``sample`` decals: each decal's
+    sphere on screen (its tangent cone's half-angle, widened by the binning's pixel and by the
+    perspective stretch of off-centre spheres), rounded out to whole tiles; decals around the eye
+    fill the grid. An estimate: the overflow rule covers where it falls short."""
+    centers, radius, scale = _sample(res, sample)
+    tiles_x, tiles_y = -(-width // TILE), -(-height // TILE)
+    rel = centers - eye
+    z = rel @ forward
+    dist2 = np.einsum("ij,ij->i", rel, rel)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        rho = focal_px * radius / np.sqrt(np.maximum(z * z - radius * radius, 1e-30))
+        stretch = np.sqrt(np.maximum(dist2, 1e-30)) / np.maximum(z, 1e-30)  # 1 on the axis
+        side = (2.0 * rho * stretch * stretch + 2.0) / TILE + 1.0
+    near = ~(z > radius)
+    nx = np.where(near, tiles_x, np.minimum(side, tiles_x))
+    ny = np.where(near, tiles_y, np.minimum(side, tiles_y))
+    return float((nx * ny).sum()) * scale
 
 
 def overdraw(res, eye, forward, focal_px: float, width: int, height: int, *, sample: int = 4096) -> float:
     """Estimated decals per pixel of the frame: the screen area of the decals' spheres (about
     half of which face the camera) over the frame's, from at most ``sample`` decals."""
-    rec = res.records["center_radius"]
-    if len(rec) > sample:
-        rec = rec[np.linspace(0, len(rec) - 1, sample).astype(np.int64)]
-    z = (rec[:, :3] - eye) @ forward
-    radius = rec[:, 3] * res.radius_scale
+    centers, radius, scale = _sample(res, sample)
+    z = (centers - eye) @ forward
     frame = float(width * height)
     with np.errstate(divide="ignore", invalid="ignore"):
         area = np.where(z > radius, np.pi * (radius * focal_px / z) ** 2, frame)
-    return float(np.minimum(area, frame).sum()) * (res.n / max(len(rec), 1)) / (2.0 * frame)
+    return float(np.minimum(area, frame).sum()) * scale / (2.0 * frame)

@@ -1,18 +1,32 @@
-// The tiled form of the `direct` method, part 1: bin the decals into screen tiles.
+// The tiled form of the `direct` method, part 1: bin the decals into screen tiles, each tile's
+// list in descending id (front-most first in draw order) by construction, without a sort.
 //
-// count_main - each decal adds 1 to the counter of every tile its sphere's screen bounds touch;
-// scan_main  - one workgroup turns the counts into each tile's offset in the entry list (and
-//              the total, read back by the CPU to size that list);
-// reset_main - each tile's write cursor to its offset, in the frame's own command buffer (so a
-//              layer drawn twice in one frame, e.g. inside a lens too, fills its lists twice alike);
-// fill_main  - each decal writes its id into each of its tiles' ranges (in no fixed order);
-// sort_main  - one workgroup per tile sorts its range into descending id, i.e. front-most first
-//              in draw order, so the resolve pass can stop once a pixel is covered.
+// The decals are cut into CHUNKS runs of consecutive ids, and every tile's list into CHUNKS
+// ranges, the run of the highest ids first. A range is filled by one invocation that walks its
+// run from the highest id down, so the whole list comes out in descending order, whatever order
+// the GPU runs the invocations in (a bitonic sort of each list, the step this replaces, cost
+// 70% of a 200K-decal frame on lavapipe: docs/methods.md).
+//
+// count_main - each decal adds 1 to its run's counter in every tile its sphere's screen bounds
+//              touch (rw_cursor: CHUNKS counters per tile);
+// scan_main  - one workgroup turns the counters, in place, into each (tile, run)'s start in the
+//              entry list, writes each tile's start (rw_offsets), the total after them and,
+//              after the total, the raster form's indirect draw (6 vertices, all decals where
+//              the total overflows the list's capacity, else none): the frame never waits on the
+//              GPU to size the list (tiled_pass.py);
+// fill_main  - invocation c walks run c from its highest id down and writes each decal's id
+//              into its range of each of its tiles.
+// The scan writes the cursors afresh each time, so a layer drawn twice in one frame (inside a
+// lens too) fills its lists twice alike. Where the total overflows the capacity, fill drops
+// what does not fit, the resolve pass draws nothing and the indirect raster draw draws the layer.
 // The screen bounds are decal_bounds(), the same as the raster form's quads, widened by a pixel:
 // a tile's list is a superset of the decals whose exact mask can hold at its pixels.
 // #include decal_bounds.wgsl
 
 const WG: u32 = 64u;
+// runs of decals, and ranges per tile (tiled_pass.CHUNKS): the fill's parallelism, at the cost
+// of 4 * CHUNKS bytes of counters per tile
+const CHUNKS: u32 = 128u;
 
 fn flat_id(gid: vec3<u32>, groups: vec3<u32>) -> u32 {
     return gid.x + gid.y * groups.x * WG;
@@ -52,18 +66,21 @@ fn tile_rect(id: u32) -> vec4<u32> {
     return vec4<u32>(t0, t1);
 }
 
-// Decal `id` into the counter (count) or the list (fill) of every tile its bounds touch.
+// The counter slot of decal `id` in a tile: runs of the highest ids first.
+fn run_slot(id: u32) -> u32 {
+    let run_len = (u_bins.grid.w + CHUNKS - 1u) / CHUNKS;
+    return CHUNKS - 1u - id / run_len;
+}
+
+// Decal `id` into its run's counter (count) or its range of the list (fill) of every tile its
+// bounds touch.
 fn bin_decal(id: u32, fill: bool) {
     let t = tile_rect(id);
+    let slot = run_slot(id);
     for (var y = t.y; y <= t.w && t.x <= t.z; y = y + 1u) {
         for (var x = t.x; x <= t.z; x = x + 1u) {
-            let tile = y * u_bins.grid.x + x;
-            if (!fill) {
-                atomicAdd(&rw_counts[tile], 1u);
-                continue;
-            }
-            let at = atomicAdd(&rw_cursor[tile], 1u);
-            if (at < u_bins.size.z) {
+            let at = atomicAdd(&rw_cursor[(y * u_bins.grid.x + x) * CHUNKS + slot], 1u);
+            if (fill && at < u_bins.size.z) {
                 rw_entries[at] = id;
             }
         }
@@ -80,15 +97,17 @@ fn count_main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgr
 
 var<workgroup> wg_sums: array<u32, 256>;
 
+// An exclusive prefix sum over the CHUNKS counters of every tile, tile by tile, in place.
 @compute @workgroup_size(256)
 fn scan_main(@builtin(local_invocation_index) l: u32) {
     let n_tiles = u_bins.size.w;
-    let chunk = (n_tiles + 255u) / 256u;
-    let first = min(l * chunk, n_tiles);
-    let end = min(first + chunk, n_tiles);
+    let n_slots = n_tiles * CHUNKS;
+    let chunk = (n_slots + 255u) / 256u;
+    let first = min(l * chunk, n_slots);
+    let end = min(first + chunk, n_slots);
     var sum = 0u;
-    for (var t = first; t < end; t = t + 1u) {
-        sum = sum + atomicLoad(&rw_counts[t]);
+    for (var i = first; i < end; i = i + 1u) {
+        sum = sum + atomicLoad(&rw_cursor[i]);
     }
     wg_sums[l] = sum;
     workgroupBarrier();
@@ -100,78 +119,35 @@ fn scan_main(@builtin(local_invocation_index) l: u32) {
             run = run + s;
         }
         rw_offsets[n_tiles] = run;
+        // the raster form's draw_indirect arguments: vertices, instances, first vertex, first instance
+        rw_offsets[n_tiles + 1u] = 6u;
+        rw_offsets[n_tiles + 2u] = select(0u, u_bins.grid.w, run > u_bins.size.z);
+        rw_offsets[n_tiles + 3u] = 0u;
+        rw_offsets[n_tiles + 4u] = 0u;
     }
     workgroupBarrier();
     var run = wg_sums[l];
-    for (var t = first; t < end; t = t + 1u) {
-        rw_offsets[t] = run;
-        run = run + atomicLoad(&rw_counts[t]);
-    }
-}
-
-@compute @workgroup_size(64)
-fn reset_main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
-    let t = flat_id(gid, groups);
-    if (t < u_bins.size.w) {
-        atomicStore(&rw_cursor[t], rw_offsets[t]);
-    }
-}
-
-@compute @workgroup_size(64)
-fn fill_main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
-    let id = flat_id(gid, groups);
-    if (id < u_bins.grid.w) {
-        bin_decal(id, true);
-    }
-}
-
-var<workgroup> wg_range: vec2<u32>;
-
-fn order_pair(lo: u32, hi: u32) {
-    let a = rw_entries[lo];
-    let b = rw_entries[hi];
-    if (a < b) {
-        rw_entries[lo] = b;
-        rw_entries[hi] = a;
-    }
-}
-
-// A bitonic network whose comparators all put the larger id first ("flip" then half-cleaners):
-// with the range padded to a power of two by virtual smallest ids at its end, no comparator
-// that touches the padding ever swaps, so those comparators are simply skipped.
-@compute @workgroup_size(64)
-fn sort_main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>,
-             @builtin(local_invocation_index) l: u32) {
-    let tile = wid.x + wid.y * groups.x;
-    if (l == 0u) {
-        wg_range = select(vec2<u32>(0u), vec2<u32>(rw_offsets[tile], rw_offsets[tile + 1u]), tile < u_bins.size.w);
-    }
-    let range = workgroupUniformLoad(&wg_range);
-    let off = range.x;
-    let n = range.y - range.x;
-    var m = 1u;
-    while (m < n) {
-        m = m << 1u;
-    }
-    let pairs = m / 2u;
-    for (var k = 2u; k <= m; k = k << 1u) {
-        let h = k / 2u;
-        for (var p = l; p < pairs; p = p + WG) {
-            let lo = (p / h) * k + p % h;
-            let hi = (p / h) * k + k - 1u - p % h;
-            if (hi < n) {
-                order_pair(off + lo, off + hi);
-            }
+    for (var i = first; i < end; i = i + 1u) {
+        let c = atomicLoad(&rw_cursor[i]);
+        atomicStore(&rw_cursor[i], run);
+        if (i % CHUNKS == 0u) {
+            rw_offsets[i / CHUNKS] = run;
         }
-        storageBarrier();
-        for (var j = k / 4u; j >= 1u; j = j / 2u) {
-            for (var p = l; p < pairs; p = p + WG) {
-                let lo = (p / j) * 2u * j + p % j;
-                if (lo + j < n) {
-                    order_pair(off + lo, off + lo + j);
-                }
-            }
-            storageBarrier();
-        }
+        run = run + c;
+    }
+}
+
+// Run c, from its highest id down: every range it writes comes out in descending id.
+@compute @workgroup_size(64)
+fn fill_main(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let c = gid.x;
+    let n = u_bins.grid.w;
+    let run_len = (n + CHUNKS - 1u) / CHUNKS;
+    let lo = c * run_len;
+    if (c >= CHUNKS || lo >= n) {
+        return;
+    }
+    for (var id = min(lo + run_len, n); id > lo; id = id - 1u) {
+        bin_decal(id - 1u, true);
     }
 }

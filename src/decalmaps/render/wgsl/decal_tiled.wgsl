@@ -3,6 +3,8 @@
 // decal_sample() as every other method, composited "under" what is accumulated, until the pixel
 // is covered (SATURATED). The pipeline blends the result "over" the albedo, which equals
 // blending each decal over it in draw order, as the raster form does, up to 1 - SATURATED.
+// Where the lists overflowed their capacity, it draws nothing: the raster form's indirect
+// draw, which follows, draws the layer (decal_bin.wgsl, scan_main).
 // #include decal_common.wgsl
 // #include fullscreen.wgsl
 
@@ -11,7 +13,7 @@ fn fs_main(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
     let px = vec2<i32>(frag.xy);
     let texel = textureLoad(t_face, px, 0);
     var acc = vec4<f32>(0.0);
-    if (texel.x == 0u) {
+    if (texel.x == 0u || sb_offsets[u_bins.size.w] > u_bins.size.z) {
         return acc;
     }
     let p = textureLoad(t_position, px, 0).xyz;
