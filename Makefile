@@ -40,10 +40,14 @@ lint: venv
 test: venv vulkan lint
 	$(BIN)/python -m pytest -q -n $(TEST_WORKERS) --dist loadfile
 
-# On a machine with a GPU: Table 1 and a million decals at 1920x1080, both methods, in one run
-# (under 5 minutes); writes benchmarks/results/table1-gpu.{json,md}.
+# On a machine with a GPU: Table 1 and a million decals at 1920x1080, both methods, in one run,
+# then the scale grid beside PyVista (10^5..10^7 triangles, 10^4..10^6 decals, 720p..4K); under
+# 5 minutes there. It first checks that the adapter is a GPU (BENCH_ALLOW_CPU=1 runs it anyway)
+# and writes benchmarks/results/{table1-gpu,scale-gpu}.{json,md}.
 bench-gpu: venv vulkan
-	$(BIN)/decalmaps bench gpu
+	$(BIN)/python -m pip install -q -e '.[bench]' || echo "bench-gpu: PyVista not installed; the peer columns say so"
+	$(BIN)/decalmaps bench gpu --frames 5 --runs 1
+	$(BIN)/decalmaps bench scale --frames 5 --out benchmarks/results --gpu
 
 # The site (docs/_build/html/index.html): the pages of docs/, the API reference, the gallery of
 # examples/ run on this machine (those whose data are absent show their committed picture);

@@ -971,13 +971,16 @@ def _build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument(
         "name",
-        choices=["table1", "placement", "animate", "gpu", "antialias"],
+        choices=["table1", "placement", "animate", "gpu", "antialias", "scale"],
         help="table1: the paper's Table 1 (sub-layers vs direct); placement: sampling strategies; "
         "animate: batch rendering serially and on 1 and 2 Dask workers; gpu: Table 1 and a million "
-        "decals at 1920x1080 (table1-gpu.*, for a machine with a GPU); antialias: edge AA and SSAA",
+        "decals at 1920x1080 (table1-gpu.*, for a machine with a GPU); antialias: edge AA and SSAA; "
+        "scale: triangles x decals x resolution beside PyVista (scale.* or, with --quick, scale-quick.*)",
     )
     p.add_argument("--quick", action="store_true", help="the smallest case at 320x256 (for CI)")
     p.add_argument("--frames", type=int, default=5, help="frames timed per case (median reported)")
+    p.add_argument("--runs", type=int, default=3, help="table1: runs of --frames frames (min-max reported)")
+    p.add_argument("--gpu", action="store_true", help="scale: the full grid, after checking the adapter is a GPU")
     p.add_argument("--out", default="benchmarks/results", help="output folder (default benchmarks/results)")
 
     p = sub.add_parser(
@@ -1366,16 +1369,30 @@ def _cmd_bench(args):
 
     check_output(args.out, folder=True, what="--out")
     if args.name == "table1":
-        bench.table1(out_dir=args.out, quick=args.quick, frames=args.frames)
+        bench.table1(out_dir=args.out, quick=args.quick, frames=args.frames, runs=args.runs)
     elif args.name == "animate":
         from ..research.bench_animate import animate_bench
 
         animate_bench(out_dir=args.out, quick=args.quick)
+    elif args.name == "scale":
+        from ..research.bench_scale import scale_bench
+
+        if args.gpu:
+            from ..research.bench_scale import require_gpu
+
+            require_gpu()
+        stem = "scale-gpu" if args.gpu else None
+        images = None if args.gpu else "docs/images"
+        scale_bench(out_dir=args.out, quick=args.quick, frames=args.frames, images_dir=images, stem=stem)
     elif args.name in ("gpu", "antialias"):
         from ..research import bench_render
 
         if args.name == "gpu":
-            bench_render.gpu_bench(out_dir=args.out, quick=args.quick, frames=args.frames)
+            if not args.quick:
+                from ..research.bench_scale import require_gpu
+
+                require_gpu()
+            bench_render.gpu_bench(out_dir=args.out, quick=args.quick, frames=args.frames, runs=args.runs)
         else:
             bench_render.antialias_bench(out_dir=args.out, quick=args.quick, frames=args.frames, crops=args.out)
     else:

@@ -7,12 +7,19 @@ frame for the paper's ``sublayers`` pipeline and both forms of our ``direct`` me
 the default, and ``raster``), the raster form's floor (``floor_ms``: its bounding quads drawn with
 a fragment shader that returns at once), the ratios, and the GPU memory each method allocates. A
 frame is the G-buffer pass, the decal layer, the shade pass and a synchronous read-back of the
-RGBA8 image (so the GPU has finished); the median of ``frames`` frames after one warm-up frame.
+RGBA8 image (so the GPU has finished).
+
+Stability: the four methods' frames alternate (one frame of each in turn, ``runs`` x ``frames``
+rounds after one warm-up frame each), so that a load that comes and goes on a shared machine
+falls on all of them alike; each row reports the median over all frames, the min and max of the
+per-run medians, and the ratio direct / floor per run (median, min, max), with the machine's
+core count, lavapipe's ``LP_NUM_THREADS`` and the load average before and after.
 """
 
 from __future__ import annotations
 
 import json
+import os
 import platform
 import time
 from contextlib import contextmanager
@@ -33,6 +40,37 @@ def write_results(out_dir, stem, result: dict, markdown: str) -> None:
     out = Path(out_dir)
     write_text(out / f"{stem}.json", json.dumps(result, indent=2) + "\n")
     write_text(out / f"{stem}.md", markdown)
+
+
+def machine_info() -> dict:
+    """What a timing on this machine depends on: cores, lavapipe's threads, the load."""
+    return {
+        "cpu": _cpu_name(),
+        "cores": os.cpu_count(),
+        "lp_num_threads": os.environ.get("LP_NUM_THREADS", "unset (lavapipe uses one per core)"),
+        "load_average": [round(x, 2) for x in os.getloadavg()],
+    }
+
+
+def spread(values) -> dict:
+    """Median, min and max of ``values`` (rounded)."""
+    v = np.asarray(values, dtype=float)
+    return {"median": round(float(np.median(v)), 2), "min": round(float(v.min()), 2), "max": round(float(v.max()), 2)}
+
+
+def interleaved_ms(render_fns: dict, *, frames: int, runs: int) -> dict:
+    """Milliseconds per frame of each callable in ``render_fns`` (name -> fn drawing one frame),
+    one frame of each in turn, after one warm-up frame each: name -> (all frames, per-run medians)."""
+    for fn in render_fns.values():
+        fn()
+    times = {k: [[] for _ in range(runs)] for k in render_fns}
+    for run in range(runs):
+        for _ in range(frames):
+            for k, fn in render_fns.items():
+                t0 = time.perf_counter()
+                fn()
+                times[k][run].append((time.perf_counter() - t0) * 1e3)
+    return {k: ([t for r in v for t in r], [float(np.median(r)) for r in v]) for k, v in times.items()}
 
 
 def _median_ms(renderer, scene, frames):
@@ -67,6 +105,7 @@ def table1(
     width=None,
     height=None,
     frames: int = 5,
+    runs: int = 3,
     radius: float = 0.003,
     seed: int = 0,
     log=print,
@@ -90,6 +129,7 @@ def table1(
     counts = counts or ([50_000] if quick else sorted(PAPER_TABLE1))
     width = width or (320 if quick else 1280)
     height = height or (256 if quick else 1024)
+    machine = machine_info()
     surf = read_mesh(data_path("meshes/stanford-bunny.obj"), progress=True)
     renderer = Renderer(width=width, height=height)
     device = renderer.ctx.device_name
@@ -109,8 +149,9 @@ def table1(
         split_s = time.perf_counter() - t0
         paper = int(split(samples.points, radius, criterion="paper").max()) + 1
         log(f"table1: N = {n}: {overlap} sub-layers (overlap), {paper} (paper) in {split_s:.2f} s; rendering ...")
-        ms, mem = {}, {}
-        for method in ("sublayers", "raster", "floor", "tiled"):
+        methods = ("sublayers", "raster", "floor", "tiled")
+        scenes = {}
+        for method in methods:
             layer = DecalLayer(
                 decal_map,
                 centers=samples,
@@ -120,15 +161,31 @@ def table1(
                 seed=seed,
                 order=None if method == "sublayers" else "sublayers",
             )
-            scene = Scene(surf, layers=[layer], camera=cam)
-            if method == "floor":
+            scenes[method] = Scene(surf, layers=[layer], camera=cam)
+
+        def frame_of(method, scenes=scenes):
+            if method != "floor":
+                return lambda: renderer.render(scenes[method])
+
+            def floor_frame():
                 with _floor_shader(renderer):
-                    ms[method], times = _median_ms(renderer, scene, frames)
-            else:
-                ms[method], times = _median_ms(renderer, scene, frames)
+                    renderer.render(scenes["floor"])
+
+            return floor_frame
+
+        timed = interleaved_ms({m: frame_of(m) for m in methods}, frames=frames, runs=runs)
+        ms = {m: float(np.median(timed[m][0])) for m in methods}
+        runs_ms = {m: timed[m][1] for m in methods}
+        mem = {}
+        for method in methods:
+            layer = scenes[method].layers[0]
             mem[method] = renderer.layer_memory(layer) / 2**20
-            log(f"table1: N = {n}: {method}: {ms[method]:.1f} ms/frame (median of {frames}), {mem[method]:.1f} MiB")
+            log(
+                f"table1: N = {n}: {method}: {ms[method]:.1f} ms/frame (median of {frames * runs}; runs "
+                f"{min(runs_ms[method]):.0f}-{max(runs_ms[method]):.0f}), {mem[method]:.1f} MiB"
+            )
             renderer.release_layer(layer)  # free the layer's GPU resources before the next
+        over_floor = [t / f for t, f in zip(runs_ms["tiled"], runs_ms["floor"])]
         rows.append(
             {
                 "decals": n,
@@ -145,17 +202,21 @@ def table1(
                 "speedup": round(ms["sublayers"] / ms["tiled"], 2),
                 "speedup_raster": round(ms["sublayers"] / ms["raster"], 2),
                 "direct_over_floor": round(ms["tiled"] / ms["floor"], 2),
+                "direct_over_floor_runs": spread(over_floor),
+                "runs_ms": {m: spread(v) for m, v in runs_ms.items()},
                 "mem_sublayers_mb": round(mem["sublayers"], 2),
                 "mem_direct_mb": round(mem["tiled"], 2),
                 "mem_raster_mb": round(mem["raster"], 2),
             }
         )
+    machine["load_average_after"] = [round(x, 2) for x in os.getloadavg()]
     result = {
         "device": device,
         "resolution": [width, height],
-        "cpu": platform.processor() or platform.machine(),
-        "frame": "G-buffer + decal layer + shade + synchronous RGBA8 read-back; median of "
-        f"{frames} frames after 1 warm-up",
+        "machine": machine,
+        "frame": "G-buffer + decal layer + shade + synchronous RGBA8 read-back; the methods' frames "
+        f"alternate; median of {runs} runs x {frames} frames after 1 warm-up each",
+        "runs": runs,
         "radius": radius,
         "rows": rows,
     }
@@ -172,31 +233,52 @@ def _table1_markdown(result) -> str:
         "",
         f"Device: {result['device']}. Frame: {result['frame']}.",
         "",
+        _machine_line(result.get("machine")),
+        "",
         "`direct` is the default (tiled) form of our method; `raster` its bounding-quad form; `floor` "
         "that form's quads with a fragment shader that returns at once (the least any bounding-quad "
         "design costs). Speed-ups are over `sublayers`.",
         "",
         "| decals | R | size | sub-layers (overlap) | sub-layers (paper criterion) | paper's sub-layers | split s | "
-        "sublayers ms | raster ms | floor ms | direct ms | direct / floor | speedup (direct) | speedup (raster) | "
-        "sublayers MiB | direct MiB | paper's FPS (GTX 960M) |",
+        "sublayers ms | raster ms | floor ms | direct ms | direct / floor (runs: min-max) | speedup (direct) | "
+        "speedup (raster) | sublayers MiB | direct MiB | paper's FPS (GTX 960M) |",
         "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
+
+    def cell(r, key, method):
+        runs = r.get("runs_ms", {}).get(method)
+        return f"{r[key]:.1f}" + (f" ({runs['min']:.0f}-{runs['max']:.0f})" if runs else "")
+
     for r in result["rows"]:
         paper_sub, paper_fps = PAPER_TABLE1.get(r["decals"], ("-", "-"))
+        ratio = r.get("direct_over_floor_runs")
+        ratio_cell = f"{r['direct_over_floor']:.2f}" + (f" ({ratio['min']:.2f}-{ratio['max']:.2f})" if ratio else "")
         lines.append(
             f"| {r['decals']:,} | {r['radius']} | {r['resolution'][0]}x{r['resolution'][1]} | {r['sublayers_overlap']} | {r['sublayers_paper']} | {paper_sub} | {r['split_s']:.2f} | "
-            f"{r['ms_sublayers']:.1f} | {r['ms_raster']:.1f} | {r['floor_ms']:.1f} | {r['ms_direct']:.1f} | "
-            f"{r['direct_over_floor']:.2f} | {r['speedup']:.1f}x | {r['speedup_raster']:.1f}x | "
+            f"{cell(r, 'ms_sublayers', 'sublayers')} | {cell(r, 'ms_raster', 'raster')} | "
+            f"{cell(r, 'floor_ms', 'floor')} | {cell(r, 'ms_direct', 'tiled')} | "
+            f"{ratio_cell} | {r['speedup']:.1f}x | {r['speedup_raster']:.1f}x | "
             f"{r['mem_sublayers_mb']:.1f} | {r['mem_direct_mb']:.1f} | {paper_fps} |"
         )
     return "\n".join(lines) + "\n"
+
+
+def _machine_line(m) -> str:
+    if not m:
+        return ""
+    after = m.get("load_average_after")
+    return (
+        f"Machine: {m['cpu']}; LP_NUM_THREADS {m['lp_num_threads']}; load average (1, 5, 15 min) "
+        f"{m['load_average']} before, {after} after. Times: median over all frames, in brackets "
+        "the min and max of the runs' medians."
+    )
 
 
 def _cpu_name() -> str:
     try:
         for line in open("/proc/cpuinfo"):
             if line.startswith("model name"):
-                return line.split(":", 1)[1].strip() + f" ({__import__('os').cpu_count()} cores)"
+                return line.split(":", 1)[1].strip() + f" ({os.cpu_count()} cores)"
     except OSError:
         pass
     return platform.processor() or platform.machine()

@@ -25,13 +25,13 @@ __all__ = ["gpu_bench", "antialias_bench"]
 MILLION = (1_000_000, 0.003 * np.sqrt(200_000 / 1_000_000), 1920, 1080)
 
 
-def gpu_bench(*, out_dir="benchmarks/results", quick: bool = False, frames: int = 5, log=print) -> dict:
+def gpu_bench(*, out_dir="benchmarks/results", quick: bool = False, frames: int = 5, runs: int = 1, log=print) -> dict:
     """Table 1 and the million-decal case on this machine's GPU; ``table1-gpu.{json,md}``."""
     if quick:
         return table1(
-            out_dir=out_dir, quick=True, frames=1, log=log, stem="table1-gpu", extra=[(20_000, 0.003, 384, 216)]
+            out_dir=out_dir, quick=True, frames=1, runs=1, log=log, stem="table1-gpu", extra=[(20_000, 0.003, 384, 216)]
         )
-    return table1(out_dir=out_dir, frames=frames, log=log, stem="table1-gpu", extra=[MILLION])
+    return table1(out_dir=out_dir, frames=frames, runs=runs, log=log, stem="table1-gpu", extra=[MILLION])
 
 
 def _edge_error(img, ref, mask) -> float:
