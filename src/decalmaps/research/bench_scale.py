@@ -247,9 +247,15 @@ def _peer(path, n, w, h, frames, seed, picture):
     }
 
 
+def _warm(path, n, w, h, frames, seed, picture):
+    """Compile (or load from numba's cache) the loading and placement kernels, untimed."""
+    _job(path, min(n, 100), w, h, seed)
+    return {}
+
+
 def run_row(tool, path, n, w, h, frames, seed, picture=None) -> dict:
     """One row of one tool, in this process (the benchmark runs each in a child process)."""
-    out = (_ours if tool == "ours" else _peer)(path, n, w, h, frames, seed, picture)
+    out = {"ours": _ours, "peer": _peer, "warm": _warm}[tool](path, n, w, h, frames, seed, picture)
     out["peak_rss_mb"] = round(_peak_rss_mb(), 1)
     return out
 
@@ -296,6 +302,8 @@ def scale_bench(
     stem = stem or ("scale-quick" if quick else "scale")
     machine = machine_info()
     rows = []
+    # the first process to load a mesh compiles the loading kernels (cached on disk after it)
+    _child("warm", _mesh_file(mesh_dir, grid["centre"][0], log), 100, 64, 64, 1, seed, None, timeout, log)
     for k, (level, n, res_name) in enumerate(_rows(grid)):
         w, h = RESOLUTIONS[res_name]
         path = _mesh_file(mesh_dir, level, log)
