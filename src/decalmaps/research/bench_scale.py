@@ -341,13 +341,27 @@ def scale_bench(
 
 
 def _side_by_side(images_dir) -> None:
+    """Ours and the peer's frames cropped to the surface, side by side, and below them a 2x
+    detail of the same spot (where the peer's flat discs cut into the curved surface)."""
     from PIL import Image
 
     from ..app.image import save_png
 
     a, b = (np.asarray(Image.open(Path(images_dir) / f"scale-{t}.png").convert("RGB")) for t in ("ours", "peer"))
-    gap = np.full((a.shape[0], 8, 3), 255, np.uint8)
-    save_png(np.concatenate([a, gap, b[: a.shape[0]]], axis=1), Path(images_dir) / "scale-side-by-side.png")
+    ys, xs = np.nonzero((a < 250).any(-1) | (b < 250).any(-1))
+    y0, y1, x0, x1 = ys.min(), ys.max() + 1, xs.min(), xs.max() + 1
+    cy, cx, s = (y0 + y1) // 2, (x0 + x1) // 2, max((y1 - y0) // 8, 8)
+    white = np.full((y1 - y0, 8, 3), 255, np.uint8)
+    top = np.concatenate([a[y0:y1, x0:x1], white, b[y0:y1, x0:x1]], axis=1)
+    detail = [np.kron(im[cy - s : cy + s, cx - s : cx + s], np.ones((2, 2, 1), np.uint8)) for im in (a, b)]
+    bottom = np.concatenate([detail[0], np.full((4 * s, 8, 3), 255, np.uint8), detail[1]], axis=1)
+    width = max(top.shape[1], bottom.shape[1])
+
+    def pad(im):
+        return np.concatenate([im, np.full((im.shape[0], width - im.shape[1], 3), 255, np.uint8)], axis=1)
+
+    gap = np.full((8, width, 3), 255, np.uint8)
+    save_png(np.concatenate([pad(top), gap, pad(bottom)]), Path(images_dir) / "scale-side-by-side.png")
 
 
 def _fit(xs, ys):
