@@ -61,13 +61,6 @@ fn fs_main(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
     if (u_aa.flags.x == 0u) {
         return c;
     }
-    // inside one triangle (or the background) with its 4 neighbours: no geometric edge, and the
-    // face ids cost less to fetch than the 4 colours the contrast test needs
-    let f = face_at(px);
-    if (face_at(px + vec2<i32>(1, 0)) == f && face_at(px + vec2<i32>(-1, 0)) == f
-        && face_at(px + vec2<i32>(0, 1)) == f && face_at(px + vec2<i32>(0, -1)) == f) {
-        return c;
-    }
     let l = luma(c);
     let ln = luma(lit_at(px + vec2<i32>(0, -1)));
     let ls = luma(lit_at(px + vec2<i32>(0, 1)));
