@@ -34,6 +34,7 @@ import numpy as np
 from numba import njit
 
 from ..core.errors import DecalmapsError
+from ..core.options import OPTIONS
 from .param import default_tangent
 
 __all__ = [
@@ -52,7 +53,7 @@ SOLVERS = ("auto", "dem", "mmp")
 #: ``exact="auto"``: exact where ``|H| R`` (mean curvature at the centre x radius) exceeds this.
 #: The geodesic study's bins: below 0.05 every estimator is within 1e-2 R of the geodesic
 #: distance at R <= 5 edges; above 0.2 the best is 1.4e-2 R on the bunny, the worst 10x that.
-AUTO_CURVATURE = 0.1
+AUTO_CURVATURE = OPTIONS["DecalLayer"]["exact_curvature"].default  # 0.1, declared with the option
 #: the patch radius, in decal radii: holds every point of the sphere mask whose geodesic
 #: distance is below 1.5 R (a shortest path of length l stays within l of the centre)
 REACH = 1.5

@@ -237,6 +237,13 @@ PIPELINES: dict[str, Pipeline] = {
         blend=True,
     ),
     "decal_normal": Pipeline(_DECAL, ("shading",), blend=True, depth="test"),
+    # exact decals: the patches' triangles, per corner (x, y, surface vertex, decal)
+    "decal_exact": Pipeline(
+        _DECAL + (B("sb_positions", "array<vec4<f32>>"), B("sb_exact", "array<vec4<f32>>")),
+        ("albedo",),
+        blend=True,
+        depth="test",
+    ),
     "decal_debug": Pipeline(_DECAL, ("debug",), depth="test"),
     "decal_pick": Pipeline(_DECAL, ("pick",), depth="test"),  # the web page's picking
     "decal_view": Pipeline(

@@ -12,6 +12,7 @@ import numpy as np
 from ..scene.layers import ColormapLayer, DecalLayer, ImageLayer, LabelLayer, PointLayer
 from . import gpu
 from .draw import apply_fade, begin_pass, draw, encode_direct, update_decal_params, zoom_scale
+from .exact_pass import encode_exact, prepare_exact
 from .image_pass import ImageResources, encode_image
 from .label_pass import LabelResources, encode_labels
 from .layout import record
@@ -148,6 +149,7 @@ def _encode_decals(r, enc, layer, desc, res, cam, scene) -> None:
         update_decal_params(r, layer, halo, cam, scene)
         _encode_direct_form(r, enc, layer, halo, cam, scene)
     update_decal_params(r, layer, res, cam, scene)
+    exact = prepare_exact(r, layer, desc, res, scene) if layer.exact else None  # before the others draw
     if res.sublayers is not None:
         res.sublayers.encode(enc)
     elif layer.normal_map:
@@ -156,6 +158,7 @@ def _encode_decals(r, enc, layer, desc, res, cam, scene) -> None:
         encode_direct(r, enc, res, pipeline="decal_quads")
     else:
         _encode_direct_form(r, enc, layer, res, cam, scene)
+    encode_exact(r, enc, exact)
 
 
 #: layer class -> (resource class or its name in resources.py, pass function); the most derived

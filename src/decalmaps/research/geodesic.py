@@ -29,9 +29,20 @@ import numpy as np
 
 from ..core.errors import DecalmapsError
 from ..core.output import atomic_write, write_text
-from ..decals import param
+from ..decals import exact, param
 
-__all__ = ["geodesic_study", "MESHES", "ESTIMATORS", "patch_geodesics", "mean_curvature", "centre_errors"]
+__all__ = [
+    "geodesic_study",
+    "MESHES",
+    "ESTIMATORS",
+    "EXACT",
+    "patch_geodesics",
+    "mean_curvature",
+    "centre_errors",
+    "point_errors",
+    "sample_points",
+    "exact_decals",
+]
 
 MESHES = {"bunny": "meshes/stanford-bunny.obj", "bumpy": "meshes/bumpy.off", "aneurysm": "meshes/aneurysm-artery.vtp"}
 #: label -> (estimator, b)
@@ -44,7 +55,11 @@ ESTIMATORS = {
     "parabolic": ("parabolic", 5.0),
     "circular": ("circular", 5.0),
 }
+#: label -> solver of the exact decals (decals/exact.py)
+EXACT = {"exact (DEM)": "dem", "exact (MMP)": "mmp"}
 RADII_EDGES = (2, 5, 10)
+#: sampled points per decal (one per face in the mask, at most this many)
+MAX_POINTS = 300
 CURVATURE_BINS = (0.0, 0.05, 0.2, np.inf)  # |H| R
 
 
@@ -53,9 +68,12 @@ def mean_edge(surface) -> float:
     return float(np.mean([np.linalg.norm(v[f[:, i]] - v[f[:, (i + 1) % 3]], axis=1).mean() for i in range(3)]))
 
 
-def patch_geodesics(surface, centre: int, reach: float) -> np.ndarray:
+def patch_geodesics(surface, centre: int, reach: float, points=None):
     """Exact geodesic distance from vertex ``centre`` to every vertex (inf outside the patch of
-    faces within ``reach`` of it; exact for distances up to ``reach``)."""
+    faces within ``reach`` of it; exact for distances up to ``reach``). With ``points`` = (faces,
+    barycentrics), one point per face at most, also the distance to each point: the patch with
+    those faces split at them is the same polyhedral surface, so the split changes no distance.
+    """
     try:
         import pygeodesic.geodesic as geodesic
     except ImportError:
@@ -63,37 +81,112 @@ def patch_geodesics(surface, centre: int, reach: float) -> np.ndarray:
 
     v, f = surface.vertices, surface.faces
     near = np.linalg.norm(v - v[centre], axis=1) <= reach
-    faces = f[near[f].all(axis=1)]
+    keep = near[f].all(axis=1)
+    extra = np.zeros((0, 3))
+    if points is not None:
+        pf, pb = points
+        keep[pf] = False  # replaced by their three parts
+        extra = np.einsum("nk,nkd->nd", pb, v[f[pf]])
+        k = len(v) + np.arange(len(pf))
+        split = np.concatenate([np.column_stack([f[pf, i], f[pf, (i + 1) % 3], k]) for i in range(3)])
+        faces = np.vstack([f[keep], split])
+    else:
+        faces = f[keep]
+    allv = np.vstack([v, extra])
     used = np.unique(faces)
-    local = np.full(len(v), -1)
+    local = np.full(len(allv), -1)
     local[used] = np.arange(len(used))
     if local[centre] < 0:
         raise DecalmapsError(f"vertex {centre} has no face within {reach}")
-    algo = geodesic.PyGeodesicAlgorithmExact(v[used], local[faces])
+    algo = geodesic.PyGeodesicAlgorithmExact(allv[used], local[faces])
     d, _ = algo.geodesicDistances(np.array([local[centre]]), np.arange(len(used)))
-    out = np.full(len(v), np.inf)
+    out = np.full(len(allv), np.inf)
     d = np.asarray(d, np.float64)
     out[used] = np.where(np.isfinite(d) & (d < 1e300), d, np.inf)
-    return out
+    return out[: len(v)] if points is None else (out[: len(v)], out[len(v) :])
 
 
 def mean_curvature(surface, centre: int, radius: float) -> float:
     """Mean curvature at a vertex from a least-squares quadric over the vertices within ``radius``."""
-    v, n = surface.vertices, surface.normals[centre]
-    u = param.default_tangent(n[None])[0]
-    w = np.cross(n, u)
-    d = v - v[centre]
-    sel = np.linalg.norm(d, axis=1) <= radius
-    x, y, z = d[sel] @ u, d[sel] @ w, d[sel] @ n
-    if sel.sum() < 6:
-        return float("nan")
-    A = np.column_stack([x, y, 0.5 * x * x, x * y, 0.5 * y * y])
-    coef, *_ = np.linalg.lstsq(A, z, rcond=None)
-    return float(0.5 * (coef[2] + coef[4]))
+    return float(exact.mean_curvature(surface, surface.vertices[centre], surface.normals[centre], radius)[0])
 
 
-def centre_errors(surface, centre: int, radius: float, geo: np.ndarray) -> tuple[dict, np.ndarray, int]:
-    """{label: |r - g| / R} at the measured vertices, their indices, and how many were excluded."""
+def sample_points(surface, centre: int, radius: float, rng, max_points: int = MAX_POINTS):
+    """(faces, barycentrics): one uniformly random point in each of up to ``max_points`` faces
+    whose centroid lies in the decal's sphere (what the pixels of a decal see)."""
+    v, f = surface.vertices, surface.faces
+    centroid = v[f].mean(axis=1)
+    cand = np.flatnonzero(np.linalg.norm(centroid - v[centre], axis=1) <= radius)
+    if len(cand) > max_points:
+        cand = np.sort(rng.choice(cand, max_points, replace=False))
+    return cand, rng.dirichlet((1.0, 1.0, 1.0), len(cand))
+
+
+def centre_decal(surface, centre: int, radius: float):
+    """A one-decal ``DecalSet`` at vertex ``centre`` (its normal, the default tangent)."""
+    from ..decals.decalset import DecalSet
+
+    n = surface.normals[centre][None].astype(np.float64)
+    face = int(np.flatnonzero((surface.faces == centre).any(axis=1))[0])
+    return DecalSet(
+        center=surface.vertices[centre][None].astype(np.float64),
+        normal=n,
+        tangent_u=param.default_tangent(n),
+        radius=np.array([radius]),
+        decal_index=np.zeros(1, int),
+        tint=np.ones((1, 4)),
+        opacity=np.ones(1),
+        order=np.zeros(1),
+        face=np.array([face]),
+    )
+
+
+def exact_decals(surface, centre: int, radius: float) -> tuple[dict, dict]:
+    """{label: Patch} of the exact decal at vertex ``centre`` by each solver, and {label: seconds}."""
+    ds = centre_decal(surface, centre, radius)
+    patches, cost = {}, {}
+    for label, solver in EXACT.items():
+        t = time.perf_counter()
+        patches[label] = exact.exact_patches(surface, ds, solver=solver)[0]
+        cost[label] = time.perf_counter() - t
+    return patches, cost
+
+
+def point_errors(surface, centre: int, radius: float, points, geo_points, patches) -> tuple[dict, int, dict]:
+    """{label: |r - g| / R} at the sampled points inside the mask whose geodesic distance is at
+    most 2R (estimators: the point and the interpolated normal, as a pixel sees them; exact
+    decals: (x, y) interpolated in the point's triangle, as the exact pass does), how many were
+    excluded, and {exact label: points the patch misses (counted, error 1)}."""
+    v, nrm, f = surface.vertices, surface.normals, surface.faces
+    pf, pb = points
+    p = np.einsum("nk,nkd->nd", pb, v[f[pf]])
+    n_p = np.einsum("nk,nkd->nd", pb, nrm[f[pf]].astype(np.float64))
+    n_p /= np.linalg.norm(n_p, axis=1, keepdims=True)
+    inside = np.linalg.norm(p - v[centre], axis=1) <= radius
+    ok = inside & (geo_points <= 2 * radius)
+    p, n_p, g, pf, pb = p[ok], n_p[ok], geo_points[ok], pf[ok], pb[ok]
+    c, n_c = v[centre], nrm[centre]
+    errs = {}
+    for label, (est, b) in ESTIMATORS.items():
+        errs[label] = np.abs(param.radial_coordinate(p, n_p, c, n_c, estimator=est, b=b) - g) / radius
+    missing = {}
+    for label, patch in patches.items():
+        where = np.full(surface.n_faces, -1)
+        where[patch.face_ids] = np.arange(len(patch.face_ids))
+        lf = where[pf]
+        hit = lf >= 0
+        e = np.ones(len(pf))  # a point the patch misses shows no decal: the worst error
+        xy = exact.pixel_uv(patch, lf[hit], pb[hit], scale=1.0) * 2.0 - 1.0
+        e[hit] = np.abs(np.linalg.norm(xy, axis=1) * radius - g[hit]) / radius
+        errs[label] = e
+        missing[label] = int((~hit).sum())
+    return errs, int(inside.sum() - ok.sum()), missing
+
+
+def centre_errors(surface, centre: int, radius: float, geo: np.ndarray, patches=None) -> tuple[dict, np.ndarray, int]:
+    """{label: |r - g| / R} at the measured vertices, their indices, and how many were excluded.
+    ``patches``: {label: Patch} of exact decals measured at the same vertices (a vertex the
+    patch misses counts as error 1)."""
     v, nrm = surface.vertices, surface.normals
     d = np.linalg.norm(v - v[centre], axis=1)
     inside = (d <= radius) & (np.arange(len(v)) != centre)
@@ -104,6 +197,10 @@ def centre_errors(surface, centre: int, radius: float, geo: np.ndarray) -> tuple
     for label, (est, b) in ESTIMATORS.items():
         r = param.radial_coordinate(v[idx], nrm[idx], c, n_c, estimator=est, b=b)
         errs[label] = np.abs(r - geo[idx]) / radius
+    for label, patch in (patches or {}).items():
+        r = np.full(len(v), np.nan)
+        r[patch.vertices] = patch.r
+        errs[label] = np.where(np.isfinite(r[idx]), np.abs(r[idx] - geo[idx]) / radius, 1.0)
     return errs, idx, int(inside.sum() - same_sheet.sum())
 
 
@@ -158,66 +255,79 @@ def geodesic_study(*, out_dir="out/geodesic", quick: bool = False, gpu: bool = T
 
         renderer = Renderer(width=128, height=128)
     t0 = time.perf_counter()
+    all_labels = list(ESTIMATORS) + list(EXACT)
+    vertex_labels = list(ESTIMATORS) + ["exact (DEM)"]  # MMP at vertices is the reference itself
+    nbins = len(CURVATURE_BINS) - 1
     for name in names:
         surf = _load(name)
         h = mean_edge(surf)
         centres = rng.choice(np.unique(surf.faces), n_centres, replace=False)  # scans hold unused vertices
+        point_rng = np.random.default_rng([20161023, len(name)])  # apart from the centres' stream
         for m in radii:
             R = m * h
-            pooled = {label: [] for label in ESTIMATORS}
-            binned = {(label, k): [] for label in ESTIMATORS for k in range(len(CURVATURE_BINS) - 1)}
-            error_map = {label: np.full(surf.n_vertices, np.nan) for label in ESTIMATORS}
-            excluded = 0
+            pooled = {label: [] for label in vertex_labels}
+            binned = {(label, k): [] for label in vertex_labels for k in range(nbins)}
+            p_pooled = {label: [] for label in all_labels}
+            p_binned = {(label, k): [] for label in all_labels for k in range(nbins)}
+            cost = {label: [] for label in EXACT}
+            patch_size = {label: [] for label in EXACT}
+            missing = {label: 0 for label in EXACT}
+            error_map = {label: np.full(surf.n_vertices, np.nan) for label in vertex_labels}
+            excluded = p_excluded = 0
             gpu_pool = {label: [] for label in ESTIMATORS}
             gpu_dev = {label: 0.0 for label in ESTIMATORS}
             skipped_centres = 0
             for j, c in enumerate(centres):
+                points = sample_points(surf, int(c), R, point_rng)
                 try:
-                    geo = patch_geodesics(surf, int(c), 2.5 * R)
+                    geo, geo_points = patch_geodesics(surf, int(c), 2.5 * R, points)
                 except OverflowError:  # pygeodesic's MMP overflows an int32 on a few scanned patches
                     skipped_centres += 1
                     continue
-                errs, idx, skipped = centre_errors(surf, int(c), R, geo)
+                patches, seconds = exact_decals(surf, int(c), R)
+                errs, idx, skipped = centre_errors(surf, int(c), R, geo, {"exact (DEM)": patches["exact (DEM)"]})
+                p_errs, p_skipped, p_missing = point_errors(surf, int(c), R, points, geo_points, patches)
                 excluded += skipped
+                p_excluded += p_skipped
+                for label in EXACT:
+                    cost[label].append(seconds[label])
+                    patch_size[label].append(len(patches[label].vertices))
+                    missing[label] += p_missing[label]
                 hr = abs(mean_curvature(surf, int(c), R)) * R
                 k = int(np.searchsorted(CURVATURE_BINS, hr, side="right") - 1) if np.isfinite(hr) else 0
                 for label, e in errs.items():
                     pooled[label].append(e)
                     binned[label, k].append(e)
                     error_map[label][idx] = e
+                for label, e in p_errs.items():
+                    p_pooled[label].append(e)
+                    p_binned[label, k].append(e)
                 if renderer is not None and j < (1 if quick else 4):
                     for label in ESTIMATORS:
                         e, dev = _gpu_errors(renderer, surf, int(c), R, geo, label)
                         gpu_pool[label].append(e)
                         gpu_dev[label] = max(gpu_dev[label], dev)
-            for label in ESTIMATORS:
-                est, b = ESTIMATORS[label]
+            for label in all_labels:
                 base = {
                     "mesh": name,
                     "radius_edges": m,
                     "radius": R,
                     "estimator": label,
-                    "excluded": excluded,
                     "centres": n_centres - skipped_centres,
                 }
-                rows.append(
-                    {**base, "source": "numpy", "curvature_bin": "all", **_stats(np.concatenate(pooled[label]))}
-                )
-                for k in range(len(CURVATURE_BINS) - 1):
-                    lo, hi = CURVATURE_BINS[k], CURVATURE_BINS[k + 1]
-                    part = binned[label, k]
+                if label in EXACT:
+                    base["seconds_per_decal"] = float(np.mean(cost[label][1:] or cost[label]))  # the first compiles
+                    base["patch_vertices"] = float(np.mean(patch_size[label]))
+                if label in vertex_labels:
+                    rows += _binned_rows({**base, "source": "numpy", "excluded": excluded}, pooled[label], binned, label)
+                rows += _binned_rows({**base, "source": "points", "excluded": p_excluded}, p_pooled[label], p_binned, label)
+                if label in EXACT:
+                    rows[-nbins - 1]["missed"] = missing[label]
+                if label in gpu_pool and gpu_pool[label]:
                     rows.append(
                         {
                             **base,
-                            "source": "numpy",
-                            "curvature_bin": f"{lo:g}-{hi:g}",
-                            **_stats(np.concatenate(part) if part else np.zeros(0)),
-                        }
-                    )
-                if gpu_pool[label]:
-                    rows.append(
-                        {
-                            **base,
+                            "excluded": excluded,
                             "source": "gpu",
                             "curvature_bin": "all",
                             **_stats(np.concatenate(gpu_pool[label])),
@@ -235,6 +345,21 @@ def geodesic_study(*, out_dir="out/geodesic", quick: bool = False, gpu: bool = T
     return {"rows": rows, "device": None if renderer is None else renderer.ctx.device_name}
 
 
+def _binned_rows(base, pooled, binned, label) -> list:
+    """The row over all centres, then one per curvature bin."""
+    rows = [{**base, "curvature_bin": "all", **_stats(np.concatenate(pooled))}]
+    for k in range(len(CURVATURE_BINS) - 1):
+        part = binned[label, k]
+        rows.append(
+            {
+                **base,
+                "curvature_bin": f"{CURVATURE_BINS[k]:g}-{CURVATURE_BINS[k + 1]:g}",
+                **_stats(np.concatenate(part) if part else np.zeros(0)),
+            }
+        )
+    return rows
+
+
 FIELDS = (
     "mesh",
     "radius_edges",
@@ -249,6 +374,9 @@ FIELDS = (
     "mean",
     "p95",
     "gpu_vs_numpy",
+    "missed",
+    "seconds_per_decal",
+    "patch_vertices",
 )
 
 
@@ -266,17 +394,66 @@ def _write(out: Path, rows, maps, renderer, quick):
             _figure(renderer, surf, error_map, out / f"errors_{name}.png")
 
 
+def _binned_table(rows, source) -> list[str]:
+    lines = [
+        "| mesh | R (edges) | method | "
+        + " | ".join(f"{CURVATURE_BINS[k]:g}-{CURVATURE_BINS[k + 1]:g}" for k in range(len(CURVATURE_BINS) - 1))
+        + " |",
+        "|---|---|---|" + "---|" * (len(CURVATURE_BINS) - 1),
+    ]
+    keyed = {}
+    for r in rows:
+        if r["source"] == source and r["curvature_bin"] != "all":
+            keyed.setdefault((r["mesh"], r["radius_edges"], r["estimator"]), []).append(r)
+    for (mesh, m, est), rs in keyed.items():
+        cells = [f"{x['mean']:.2e} ({x['points']})" if x["points"] else "-" for x in rs]
+        lines.append(f"| {mesh} | {m} | {est} | " + " | ".join(cells) + " |")
+    return lines
+
+
+def verdict(rows, radius_edges: int = 5) -> list[dict]:
+    """Per mesh at ``radius_edges``: the best estimator by mean error at the sampled points and
+    each exact solver's mean and p95 against it (issue 26's acceptance: exact mean <= half,
+    p95 no worse)."""
+    out = []
+    sel = [r for r in rows if r["source"] == "points" and r["curvature_bin"] == "all" and r["radius_edges"] == radius_edges]
+    for mesh in dict.fromkeys(r["mesh"] for r in sel):
+        here = {r["estimator"]: r for r in sel if r["mesh"] == mesh}
+        best = min((here[lb] for lb in ESTIMATORS if lb in here), key=lambda r: r["mean"])
+        for lb in EXACT:
+            if lb in here:
+                e = here[lb]
+                out.append(
+                    {
+                        "mesh": mesh,
+                        "best": best["estimator"],
+                        "best_mean": best["mean"],
+                        "best_p95": best["p95"],
+                        "exact": lb,
+                        "mean": e["mean"],
+                        "p95": e["p95"],
+                        "passes": bool(e["mean"] <= 0.5 * best["mean"] and e["p95"] <= best["p95"]),
+                    }
+                )
+    return out
+
+
 def markdown(rows, device) -> str:
-    """The summary tables: all points per mesh, radius and estimator (numpy), and the GPU rows."""
+    """The summary tables: vertices (numpy), sampled points with the exact decals and their
+    cost, the acceptance check, curvature bins, and the GPU rows."""
     lines = [
         "# Radial-coordinate error against the exact geodesic distance",
         "",
-        "Errors |r - g| / R at the mesh vertices inside each decal's mask (numpy reference); "
-        "g is the exact polyhedral geodesic distance (MMP, pygeodesic). " + (f"GPU rows: {device}." if device else ""),
+        "Errors |r - g| / R; g is the exact polyhedral geodesic distance (MMP, pygeodesic). "
+        + (f"GPU rows: {device}." if device else ""),
         "",
-    ]
-    lines += [
-        "| mesh | R (edges) | estimator | centres | points | mean | p95 | max |",
+        "## At the mesh vertices inside each decal's mask (numpy reference)",
+        "",
+        "exact (DEM): the discrete exponential map's own distance (decals/exact.py). The exact "
+        "decals with MMP distance are not listed here: at the vertices they are the reference "
+        "itself, up to the patch (1.5 R) being smaller than the reference's (2.5 R).",
+        "",
+        "| mesh | R (edges) | method | centres | points | mean | p95 | max |",
         "|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
@@ -287,23 +464,55 @@ def markdown(rows, device) -> str:
             )
     lines += [
         "",
-        "By mean curvature at the centre (|H| R bins), mean error:",
+        "## At random points inside the triangles (what a pixel sees)",
         "",
-        "| mesh | R (edges) | estimator | "
-        + " | ".join(f"{CURVATURE_BINS[k]:g}-{CURVATURE_BINS[k + 1]:g}" for k in range(len(CURVATURE_BINS) - 1))
-        + " |",
-        "|---|---|---|" + "---|" * (len(CURVATURE_BINS) - 1),
+        f"One uniformly random point in each face whose centroid lies in the mask (at most {MAX_POINTS} "
+        "per decal); g there from MMP on the patch with those faces split at the points (the same "
+        "polyhedral surface). Estimators: the point and its interpolated normal, as the G-buffer "
+        "holds them; exact decals: (x, y) interpolated linearly in the point's triangle, as the "
+        "exact pass does, r = |(x, y)| R. *cost*: CPU milliseconds per decal (numba DEM, pygeodesic "
+        "MMP on the 1.5 R patch), *patch*: its mean vertex count; *missed*: points no patch face "
+        "covers (counted with error 1).",
+        "",
+        "| mesh | R (edges) | method | points | mean | p95 | max | cost (ms) | patch | missed |",
+        "|---|---|---|---|---|---|---|---|---|---|",
     ]
-    keyed = {}
     for r in rows:
-        if r["source"] == "numpy" and r["curvature_bin"] != "all":
-            keyed.setdefault((r["mesh"], r["radius_edges"], r["estimator"]), []).append(r)
-    for (mesh, m, est), rs in keyed.items():
-        cells = [f"{x['mean']:.2e} ({x['points']})" if x["points"] else "-" for x in rs]
-        lines.append(f"| {mesh} | {m} | {est} | " + " | ".join(cells) + " |")
+        if r["source"] == "points" and r["curvature_bin"] == "all":
+            extra = (
+                f"{1e3 * r['seconds_per_decal']:.1f} | {r['patch_vertices']:.0f} | {r['missed']}"
+                if "seconds_per_decal" in r
+                else "- | - | -"
+            )
+            lines.append(
+                f"| {r['mesh']} | {r['radius_edges']} | {r['estimator']} | {r['points']} | "
+                f"{r['mean']:.2e} | {r['p95']:.2e} | {r['max']:.2e} | {extra} |"
+            )
+    checks = verdict(rows)
+    if checks:
+        lines += [
+            "",
+            "## Exact decals against the best estimator at R = 5 edges (sampled points)",
+            "",
+            "Acceptance (issue 26): exact mean at most half the best estimator's, p95 no worse.",
+            "",
+            "| mesh | best estimator | its mean | its p95 | exact | mean | p95 | mean ratio | passes |",
+            "|---|---|---|---|---|---|---|---|---|",
+        ]
+        for c in checks:
+            lines.append(
+                f"| {c['mesh']} | {c['best']} | {c['best_mean']:.2e} | {c['best_p95']:.2e} | {c['exact']} | "
+                f"{c['mean']:.2e} | {c['p95']:.2e} | {c['mean'] / c['best_mean']:.2f} | {'yes' if c['passes'] else 'no'} |"
+            )
+    lines += ["", "## By mean curvature at the centre (|H| R bins), mean error", "", "At the vertices:", ""]
+    lines += _binned_table(rows, "numpy")
+    lines += ["", "At the sampled points:", ""]
+    lines += _binned_table(rows, "points")
     gpu_rows = [r for r in rows if r["source"] == "gpu"]
     if gpu_rows:
         lines += [
+            "",
+            "## GPU",
             "",
             "GPU float32 output at every covered pixel (geodesic interpolated in the pixel's triangle); "
             "last column: max |r_gpu - r_numpy| / R at the same points:",
@@ -320,7 +529,8 @@ def markdown(rows, device) -> str:
 
 
 def _figure(renderer, surf, error_map, path):
-    """Error maps on the mesh, one panel per estimator (isophotic at b = 5), like the paper's Fig. 4."""
+    """Error maps on the mesh at the vertices, one panel per estimator (isophotic at b = 5) and
+    the exact decals by the exponential map alone, like the paper's Fig. 4."""
     from PIL import Image, ImageDraw
 
     from ..app.image import save_image
@@ -328,7 +538,7 @@ def _figure(renderer, surf, error_map, path):
     from ..scene.layers import ColormapLayer
     from ..scene.scene import Scene
 
-    labels = ["euclidean", "cosine", "isophotic b=5", "parabolic", "circular"]
+    labels = ["euclidean", "cosine", "isophotic b=5", "parabolic", "circular", "exact (DEM)"]
     # the colour range of the good estimators (isophotic's outliers would wash the others out)
     top = max(
         float(np.nanpercentile(error_map[lb], 95))

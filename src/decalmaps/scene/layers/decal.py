@@ -169,6 +169,14 @@ class DecalLayer(Layer):
     times, window, time : optional
         Events: one time per decal; at the per-frame ``time`` each decal shows from its time until
         ``window`` later, fading out (``decalmaps.scene.timeline.event_fade``); places never move.
+    exact : {False, True, "auto"}
+        Exact decals (docs/methods.md): each decal's mesh patch within 1.5 R parametrized by
+        geodesic polar coordinates (discrete exponential map; distance from the exact geodesic
+        solver where ``pygeodesic`` is installed), computed once on the CPU and drawn as
+        triangles, instead of the per-fragment ``estimator``. ``"auto"``: only the decals whose
+        ``|mean curvature| x radius`` exceeds ``exact_curvature`` (default 0.1); exact decals
+        are drawn after the layer's others.
+    exact_curvature : float
     debug : {None, "mask", "angle", "radius", "sublayer"}
         Draw the layer as a debug view instead of its images: each decal's sphere mask, its
         angular coordinate, its radial coordinate (r / R, with the layer's estimator) or its
@@ -228,6 +236,8 @@ class DecalLayer(Layer):
         window: float = 1.0,
         time: float | None = None,
         visible: bool = True,
+        exact=False,
+        exact_curvature: float = 0.1,
     ):
         self.decal_map = decals
         self.centers, self.n_decals, self.spacing, self.importance = centers, n_decals, spacing, importance
@@ -245,6 +255,7 @@ class DecalLayer(Layer):
         self.debug = debug
         self.times, self.window, self.time = times, window, time
         self.visible = visible
+        self.exact, self.exact_curvature = exact, exact_curvature
         self._finish_init()
 
     # ------------------------------------------------------------------ checks, one per attribute
@@ -314,6 +325,14 @@ class DecalLayer(Layer):
 
     def _check_estimator(self, value):
         return param.check_estimator(value)
+
+    def _check_exact(self, value):
+        if value is not True and value is not False and value != "auto":
+            raise DecalmapsError(f"exact must be False, True or 'auto', got {value!r}")
+        return value
+
+    def _check_exact_curvature(self, value):
+        return self._option("exact_curvature", value)
 
     def _check_b(self, value):
         return self._option("b", value)
