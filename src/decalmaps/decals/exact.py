@@ -331,8 +331,9 @@ def exact_patches(surface, decals, *, solver: str = "auto", reach: float = REACH
 def mean_curvature(surface, points, normals, radius) -> np.ndarray:
     """Mean curvature H at each point (n, 3) with unit normal (n, 3): a least-squares quadric
     ``z = d1 x + d2 y + (a x^2 + 2 b x y + c y^2) / 2`` over the vertices within ``radius`` (a
-    scalar or one per point) in the normal's tangent frame, ``H = (a + c) / 2``; NaN where
-    fewer than 6 vertices are near."""
+    scalar or one per point) in the normal's tangent frame, ``H = (a + c) / 2``. Where fewer
+    than 12 vertices are that near (a decal smaller than the mesh's edges), the 12 nearest;
+    NaN on a mesh of fewer."""
     from scipy.spatial import cKDTree
 
     v = np.asarray(surface.vertices, np.float64)
@@ -344,8 +345,10 @@ def mean_curvature(surface, points, normals, radius) -> np.ndarray:
     w = np.cross(normals, u)
     out = np.full(len(points), np.nan)
     for i, near in enumerate(tree.query_ball_point(points, radius)):
-        if len(near) < 6:
-            continue
+        if len(near) < 12:
+            if len(v) < 12:
+                continue
+            near = tree.query(points[i], k=12)[1]
         d = v[near] - points[i]
         x, y, z = d @ u[i], d @ w[i], d @ normals[i]
         A = np.column_stack([x, y, 0.5 * x * x, x * y, 0.5 * y * y])
