@@ -79,22 +79,40 @@ def test_geodesic_study_quick(ctx, need, tmp_path):
     lines = (tmp_path / "geodesic.csv").read_text().splitlines()
     assert lines[0].startswith("mesh,radius_edges,radius,estimator,source,curvature_bin,centres,points")
     rows = [dict(zip(lines[0].split(","), x.split(","))) for x in lines[1:]]
-    numpy_all = {
-        r["estimator"]: float(r["mean"]) for r in rows if r["source"] == "numpy" and r["curvature_bin"] == "all"
-    }
-    assert set(numpy_all) == {
-        "euclidean",
-        "cosine",
-        "isophotic b=4",
-        "isophotic b=5",
-        "isophotic b=6",
-        "parabolic",
-        "circular",
-    }
-    assert all(0 < v < 0.2 for v in numpy_all.values())
-    gpu = [r for r in rows if r["source"] == "gpu"]
-    assert len(gpu) == 7 and max(float(r["gpu_vs_numpy"]) for r in gpu) < 2e-3  # GPU = numpy at the same points
-    assert _image_size(tmp_path / "errors_bumpy.png") == (1600, 320)
+    every = {r["source"]: {} for r in rows}
+    for r in rows:
+        if r["curvature_bin"] == "all":
+            every[r["source"]][r["estimator"]] = r
+    estimators = {"euclidean", "cosine", "isophotic b=4", "isophotic b=5", "isophotic b=6", "parabolic", "circular"}
+    assert set(every["numpy"]) == estimators | {"exact (DEM)"}
+    assert set(every["points"]) == estimators | {"exact (DEM)", "exact (MMP)"}
+    assert all(0 < float(r["mean"]) < 0.2 for r in every["numpy"].values())
+    # the exact decals are measured where a pixel is, between the vertices, and cost something
+    mmp = every["points"]["exact (MMP)"]
+    best = min(float(every["points"][e]["mean"]) for e in estimators)
+    assert 0 < float(mmp["mean"]) < 0.5 * best and 0 < float(mmp["seconds_per_decal"]) < 5
+    assert int(mmp["holes"]) <= int(mmp["missed"]) and float(mmp["patch_vertices"]) > 20
+    gpu = every["gpu"]
+    assert len(gpu) == 7 and max(float(r["gpu_vs_numpy"]) for r in gpu.values()) < 2e-3  # GPU = numpy
+    assert "| bumpy | parabolic |" in (tmp_path / "geodesic.md").read_text()  # the acceptance table
+    assert _image_size(tmp_path / "errors_bumpy.png") == (1920, 320)
+
+
+def test_point_geodesics_split_the_triangles_exactly(seed):
+    """On a plane the geodesic distance to a point inside a triangle is its Euclidean distance:
+    the split that measures it leaves the surface as it was."""
+    pytest.importorskip("pygeodesic")
+    from decalmaps.research import geodesic
+
+    rng = np.random.default_rng(seed)
+    plane = shapes.plane(size=2.0, n=21)
+    c = int(np.argmin(np.linalg.norm(plane.vertices, axis=1)))
+    faces, bary = geodesic.sample_points(plane, c, 0.5, rng, max_points=40)
+    assert len(faces) == 40 and np.allclose(bary.sum(axis=1), 1.0)
+    g_v, g_p = geodesic.patch_geodesics(plane, c, 0.8, (faces, bary))
+    p = np.einsum("nk,nkd->nd", bary, plane.vertices[plane.faces[faces]])
+    np.testing.assert_allclose(g_p, np.linalg.norm(p - plane.vertices[c], axis=1), atol=1e-9)
+    np.testing.assert_allclose(g_v, geodesic.patch_geodesics(plane, c, 0.8), atol=1e-12)
 
 
 def test_geodesics_are_exact_on_a_plane_and_curvature_on_a_sphere():

@@ -20,7 +20,7 @@ patch around its centre:
 Angle 0 lies along the decal's tangent ``u_c``, so an exact decal reads like its estimator twin.
 The patch is the vertices within ``reach x R`` (1.5 by default) of the centre reached from it
 through the mesh (a nearby other sheet of the surface is never in it), and the faces whose
-three corners are in it. Per patch vertex the renderer stores ``(x, y) = r (cos, sin) / R`` and
+three corners are in it, less those that straddle the cut locus (:data:`MAX_STRETCH`). Per patch vertex the renderer stores ``(x, y) = r (cos, sin) / R`` and
 draws the patch's triangles as geometry; :func:`pixel_uv` is its numpy twin.
 """
 
@@ -185,7 +185,9 @@ def dem(P, N, faces, seed_face, c, n_c, u_c, reach) -> np.ndarray:
     P, N = np.ascontiguousarray(P, np.float64), np.ascontiguousarray(N, np.float64)
     indptr, indices = _csr(np.asarray(faces), len(P))
     corners = np.asarray(faces[seed_face], np.int64)
-    t, frames = _seed(P, N, corners, np.asarray(c, np.float64), np.asarray(n_c, np.float64), np.asarray(u_c, np.float64))
+    t, frames = _seed(
+        P, N, corners, np.asarray(c, np.float64), np.asarray(n_c, np.float64), np.asarray(u_c, np.float64)
+    )
     return _dem_kernel(P, N, indptr, indices, corners, t, frames, float(reach))
 
 
@@ -210,7 +212,9 @@ def _mmp(P, faces, seed_face, bary):
         split = np.array([[a, bb, src], [bb, cc, src], [cc, a, src]])
         tris = np.vstack([np.delete(faces, seed_face, axis=0), split])
     try:
-        alg = geodesic.PyGeodesicAlgorithmExact(np.ascontiguousarray(verts, np.float64), np.ascontiguousarray(tris, np.int32))
+        alg = geodesic.PyGeodesicAlgorithmExact(
+            np.ascontiguousarray(verts, np.float64), np.ascontiguousarray(tris, np.int32)
+        )
         d, _ = alg.geodesicDistances(np.array([src]), np.arange(len(P)))
     except OverflowError:  # pygeodesic's MMP overflows an int32 on a few scanned patches
         return None
@@ -266,6 +270,23 @@ class _Index:
         return np.unique(np.concatenate([fid[ptr[v] : ptr[v + 1]] for v in vertices]))
 
 
+#: a patch triangle whose coordinates stretch an edge more than this (against its length in
+#: space) straddles the cut locus, where fronts from two sides meet (behind a bunny's ear):
+#: interpolated across, it would smear the whole image through one triangle
+MAX_STRETCH = 3.0
+
+
+def _not_torn(P, U, faces) -> np.ndarray:
+    """Per face: False where an edge's coordinate span exceeds MAX_STRETCH its length."""
+    with np.errstate(invalid="ignore"):
+        ok = np.ones(len(faces), bool)
+        for i in range(3):
+            a, b = faces[:, i], faces[:, (i + 1) % 3]
+            span = np.linalg.norm(U[a] - U[b], axis=1)
+            ok &= ~(span > MAX_STRETCH * np.linalg.norm(P[a] - P[b], axis=1) + 1e-300)
+    return ok
+
+
 def _bary(P, tri, c):
     """Barycentric coordinates of c projected on triangle tri (3, 3)."""
     a, b, cc = tri
@@ -315,7 +336,7 @@ def exact_patches(surface, decals, *, solver: str = "auto", reach: float = REACH
                 U[r <= 1e-300] = 0.0
                 r, used = np.where(ok, g, r), "mmp"
         keep = np.isfinite(U).all(axis=1)
-        kf = keep[faces].all(axis=1)
+        kf = keep[faces].all(axis=1) & _not_torn(P, U, faces)
         fk = faces[kf]
         sel = np.unique(fk)
         local = np.full(len(verts), -1, np.int64)

@@ -156,7 +156,7 @@ def point_errors(surface, centre: int, radius: float, points, geo_points, patche
     """{label: |r - g| / R} at the sampled points inside the mask whose geodesic distance is at
     most 2R (estimators: the point and the interpolated normal, as a pixel sees them; exact
     decals: (x, y) interpolated in the point's triangle, as the exact pass does), how many were
-    excluded, and {exact label: points the patch misses (counted, error 1)}."""
+    excluded, and {exact label: (points the patch misses, those of them nearer than REACH R)}."""
     v, nrm, f = surface.vertices, surface.normals, surface.faces
     pf, pb = points
     p = np.einsum("nk,nkd->nd", pb, v[f[pf]])
@@ -175,11 +175,14 @@ def point_errors(surface, centre: int, radius: float, points, geo_points, patche
         where[patch.face_ids] = np.arange(len(patch.face_ids))
         lf = where[pf]
         hit = lf >= 0
-        e = np.ones(len(pf))  # a point the patch misses shows no decal: the worst error
+        # a point the patch misses is farther than REACH R along the mesh (any path leaving the
+        # patch's ball is that long), where the decal shows nothing: right where g is too, and
+        # off by at least REACH R - g where it is not (a face dropped at the cut locus)
+        e = np.maximum(exact.REACH - g / radius, 0.0)
         xy = exact.pixel_uv(patch, lf[hit], pb[hit], scale=1.0) * 2.0 - 1.0
         e[hit] = np.abs(np.linalg.norm(xy, axis=1) * radius - g[hit]) / radius
         errs[label] = e
-        missing[label] = int((~hit).sum())
+        missing[label] = (int((~hit).sum()), int((~hit & (g < exact.REACH * radius)).sum()))
     return errs, int(inside.sum() - ok.sum()), missing
 
 
@@ -240,7 +243,8 @@ def _load(name):
 
 
 def geodesic_study(*, out_dir="out/geodesic", quick: bool = False, gpu: bool = True, meshes=None, log=print) -> dict:
-    """Run the study; writes DIR/geodesic.csv, DIR/geodesic.md and DIR/errors_<mesh>.png."""
+    """Run the study; writes DIR/geodesic.csv, DIR/geodesic.md, DIR/errors_<mesh>.png and (GPU,
+    not quick) DIR/exact_vs_estimator.png."""
     from ..core.output import check_output
 
     out = check_output(out_dir, folder=True, what="--out")
@@ -271,7 +275,7 @@ def geodesic_study(*, out_dir="out/geodesic", quick: bool = False, gpu: bool = T
             p_binned = {(label, k): [] for label in all_labels for k in range(nbins)}
             cost = {label: [] for label in EXACT}
             patch_size = {label: [] for label in EXACT}
-            missing = {label: 0 for label in EXACT}
+            missing = {label: np.zeros(2, int) for label in EXACT}
             error_map = {label: np.full(surf.n_vertices, np.nan) for label in vertex_labels}
             excluded = p_excluded = 0
             gpu_pool = {label: [] for label in ESTIMATORS}
@@ -292,7 +296,7 @@ def geodesic_study(*, out_dir="out/geodesic", quick: bool = False, gpu: bool = T
                 for label in EXACT:
                     cost[label].append(seconds[label])
                     patch_size[label].append(len(patches[label].vertices))
-                    missing[label] += p_missing[label]
+                    missing[label] += np.array(p_missing[label])
                 hr = abs(mean_curvature(surf, int(c), R)) * R
                 k = int(np.searchsorted(CURVATURE_BINS, hr, side="right") - 1) if np.isfinite(hr) else 0
                 for label, e in errs.items():
@@ -319,10 +323,14 @@ def geodesic_study(*, out_dir="out/geodesic", quick: bool = False, gpu: bool = T
                     base["seconds_per_decal"] = float(np.mean(cost[label][1:] or cost[label]))  # the first compiles
                     base["patch_vertices"] = float(np.mean(patch_size[label]))
                 if label in vertex_labels:
-                    rows += _binned_rows({**base, "source": "numpy", "excluded": excluded}, pooled[label], binned, label)
-                rows += _binned_rows({**base, "source": "points", "excluded": p_excluded}, p_pooled[label], p_binned, label)
+                    rows += _binned_rows(
+                        {**base, "source": "numpy", "excluded": excluded}, pooled[label], binned, label
+                    )
+                rows += _binned_rows(
+                    {**base, "source": "points", "excluded": p_excluded}, p_pooled[label], p_binned, label
+                )
                 if label in EXACT:
-                    rows[-nbins - 1]["missed"] = missing[label]
+                    rows[-nbins - 1]["missed"], rows[-nbins - 1]["holes"] = (int(x) for x in missing[label])
                 if label in gpu_pool and gpu_pool[label]:
                     rows.append(
                         {
@@ -342,6 +350,8 @@ def geodesic_study(*, out_dir="out/geodesic", quick: bool = False, gpu: bool = T
                 f"({time.perf_counter() - t0:.1f} s)"
             )
     _write(out, rows, maps, renderer, quick)
+    if renderer is not None and not quick:
+        exact_figure(out / "exact_vs_estimator.png", meshes=[m for m in FIGURE_DECALS if m in names], renderer=renderer)
     return {"rows": rows, "device": None if renderer is None else renderer.ctx.device_name}
 
 
@@ -375,6 +385,7 @@ FIELDS = (
     "p95",
     "gpu_vs_numpy",
     "missed",
+    "holes",
     "seconds_per_decal",
     "patch_vertices",
 )
@@ -416,7 +427,9 @@ def verdict(rows, radius_edges: int = 5) -> list[dict]:
     each exact solver's mean and p95 against it (issue 26's acceptance: exact mean <= half,
     p95 no worse)."""
     out = []
-    sel = [r for r in rows if r["source"] == "points" and r["curvature_bin"] == "all" and r["radius_edges"] == radius_edges]
+    sel = [
+        r for r in rows if r["source"] == "points" and r["curvature_bin"] == "all" and r["radius_edges"] == radius_edges
+    ]
     for mesh in dict.fromkeys(r["mesh"] for r in sel):
         here = {r["estimator"]: r for r in sel if r["mesh"] == mesh}
         best = min((here[lb] for lb in ESTIMATORS if lb in here), key=lambda r: r["mean"])
@@ -472,17 +485,19 @@ def markdown(rows, device) -> str:
         "holds them; exact decals: (x, y) interpolated linearly in the point's triangle, as the "
         "exact pass does, r = |(x, y)| R. *cost*: CPU milliseconds per decal (numba DEM, pygeodesic "
         "MMP on the 1.5 R patch), *patch*: its mean vertex count; *missed*: points no patch face "
-        "covers (counted with error 1).",
+        "covers: farther than 1.5 R along the mesh, where the exact decal shows nothing, counted "
+        "with error max(0, 1.5 - g / R); *holes*: those of them with g < 1.5 R (a face dropped at "
+        "the cut locus).",
         "",
-        "| mesh | R (edges) | method | points | mean | p95 | max | cost (ms) | patch | missed |",
-        "|---|---|---|---|---|---|---|---|---|---|",
+        "| mesh | R (edges) | method | points | mean | p95 | max | cost (ms) | patch | missed | holes |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
         if r["source"] == "points" and r["curvature_bin"] == "all":
             extra = (
-                f"{1e3 * r['seconds_per_decal']:.1f} | {r['patch_vertices']:.0f} | {r['missed']}"
+                f"{1e3 * r['seconds_per_decal']:.1f} | {r['patch_vertices']:.0f} | {r['missed']} | {r['holes']}"
                 if "seconds_per_decal" in r
-                else "- | - | -"
+                else "- | - | - | -"
             )
             lines.append(
                 f"| {r['mesh']} | {r['radius_edges']} | {r['estimator']} | {r['points']} | "
@@ -562,3 +577,51 @@ def _figure(renderer, surf, error_map, path):
         canvas[:, 320 * i : 320 * (i + 1)] = p
     r.resize(128, 128)
     save_image(canvas, path, metadata={"Source": f"decalmaps geodesic study; colour: |r - g| / R, 0..{top:.3g}"})
+
+
+#: the figure's decals: mesh -> (a point the centre is the nearest vertex to, radius in edges):
+#: a rounded corner of the bumpy cube, the middle of the bunny's left ear
+FIGURE_DECALS = {"bumpy": ((3.0, 3.0, 3.0), 6), "bunny": ((-0.0175, 0.165, -0.0185), 12)}
+
+
+def exact_figure(path, *, meshes=("bumpy", "bunny"), size: int = 360, renderer=None):
+    """Estimator against exact decals, side by side: per mesh, one large checkerboard decal on
+    a strongly curved part (:data:`FIGURE_DECALS`), drawn with the study's best estimator
+    (cosine), then with ``exact=True``, seen along the centre's normal, a little from the side."""
+    from PIL import Image, ImageDraw
+
+    from ..app.image import save_image
+    from ..decals.decalmap import DecalMap
+    from ..decals.glyphs import checkerboard
+    from ..render import Renderer
+    from ..scene.camera import Camera
+    from ..scene.layers import DecalLayer
+    from ..scene.scene import Scene
+
+    r = renderer or Renderer(width=size, height=size)
+    r.resize(size, size)
+    board = DecalMap([checkerboard(size=512, n=8, colors=("black", "orange"))], size=512)
+    rows = []
+    for name in meshes:
+        surf = _load(name)
+        target, m = FIGURE_DECALS[name]
+        R = m * mean_edge(surf)
+        used = np.unique(surf.faces)
+        c = int(used[np.argmin(np.linalg.norm(surf.vertices[used] - np.asarray(target), axis=1))])
+        hr = abs(mean_curvature(surf, c, R)) * R
+        ds = centre_decal(surf, c, R)
+        n, u = ds.normal[0], ds.tangent_u[0]
+        cam = Camera(position=ds.center[0] + (n + 0.3 * np.cross(n, u)) * 3.0 * R, target=ds.center[0], up=u, fov=45)
+        panels = []
+        for label, ex in (("cosine estimator", False), ("exact decal", True)):
+            layer = DecalLayer(board, centers=ds, estimator="cosine", exact=ex)
+            img = r.render(Scene(surf, layers=[layer], camera=cam, background="white"))
+            im = Image.fromarray(img[..., :3])
+            draw = ImageDraw.Draw(im)
+            draw.rectangle((0, 0, size, 20), fill=(255, 255, 255))
+            draw.text((6, 5), f"{name}, R = {m} edges, |H| R = {hr:.2f}: {label}", fill=(0, 0, 0))
+            panels.append(np.asarray(im))
+        rows.append(np.concatenate(panels, axis=1))
+    meta = {"Source": "decalmaps geodesic study: the cosine estimator (left) against exact decals (right)"}
+    save_image(np.concatenate(rows, axis=0), path, metadata=meta)
+    return path
