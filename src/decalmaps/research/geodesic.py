@@ -122,33 +122,45 @@ def sample_points(surface, centre: int, radius: float, rng, max_points: int = MA
     return cand, rng.dirichlet((1.0, 1.0, 1.0), len(cand))
 
 
-def centre_decal(surface, centre: int, radius: float):
-    """A one-decal ``DecalSet`` at vertex ``centre`` (its normal, the default tangent)."""
+def centre_decals(surface, centres, radius: float):
+    """A ``DecalSet`` of decals at vertices ``centres`` (their normals, the default tangent)."""
     from ..decals.decalset import DecalSet
 
-    n = surface.normals[centre][None].astype(np.float64)
-    face = int(np.flatnonzero((surface.faces == centre).any(axis=1))[0])
+    centres = np.atleast_1d(np.asarray(centres, np.int64))
+    n = surface.normals[centres].astype(np.float64)
+    # a face of each centre: the first that holds it
+    first = np.full(surface.n_vertices, -1)
+    fl = surface.faces.ravel()
+    first[fl[::-1]] = (np.arange(len(fl)) // 3)[::-1]
     return DecalSet(
-        center=surface.vertices[centre][None].astype(np.float64),
+        center=surface.vertices[centres].astype(np.float64),
         normal=n,
         tangent_u=param.default_tangent(n),
-        radius=np.array([radius]),
-        decal_index=np.zeros(1, int),
-        tint=np.ones((1, 4)),
-        opacity=np.ones(1),
-        order=np.zeros(1),
-        face=np.array([face]),
+        radius=np.full(len(centres), float(radius)),
+        decal_index=np.zeros(len(centres), int),
+        tint=np.ones((len(centres), 4)),
+        opacity=np.ones(len(centres)),
+        order=np.zeros(len(centres)),
+        face=first[centres],
     )
 
 
-def exact_decals(surface, centre: int, radius: float) -> tuple[dict, dict]:
-    """{label: Patch} of the exact decal at vertex ``centre`` by each solver, and {label: seconds}."""
-    ds = centre_decal(surface, centre, radius)
+def centre_decal(surface, centre: int, radius: float):
+    """A one-decal ``DecalSet`` at vertex ``centre``."""
+    return centre_decals(surface, [centre], radius)
+
+
+def exact_decals(surface, centres, radius: float) -> tuple[dict, dict]:
+    """{label: [Patch per centre]} of the exact decals at vertices ``centres`` by each solver,
+    and {label: CPU seconds per decal}, all decals of a layer computed in one call (as the
+    renderer does)."""
+    ds = centre_decals(surface, centres, radius)
+    exact.exact_patches(surface, ds.take([0]), solver="dem")  # compile (or load) the kernel first
     patches, cost = {}, {}
     for label, solver in EXACT.items():
         t = time.perf_counter()
-        patches[label] = exact.exact_patches(surface, ds, solver=solver)[0]
-        cost[label] = time.perf_counter() - t
+        patches[label] = exact.exact_patches(surface, ds, solver=solver)
+        cost[label] = (time.perf_counter() - t) / len(ds)
     return patches, cost
 
 
@@ -273,7 +285,6 @@ def geodesic_study(*, out_dir="out/geodesic", quick: bool = False, gpu: bool = T
             binned = {(label, k): [] for label in vertex_labels for k in range(nbins)}
             p_pooled = {label: [] for label in all_labels}
             p_binned = {(label, k): [] for label in all_labels for k in range(nbins)}
-            cost = {label: [] for label in EXACT}
             patch_size = {label: [] for label in EXACT}
             missing = {label: np.zeros(2, int) for label in EXACT}
             error_map = {label: np.full(surf.n_vertices, np.nan) for label in vertex_labels}
@@ -281,20 +292,20 @@ def geodesic_study(*, out_dir="out/geodesic", quick: bool = False, gpu: bool = T
             gpu_pool = {label: [] for label in ESTIMATORS}
             gpu_dev = {label: 0.0 for label in ESTIMATORS}
             skipped_centres = 0
+            all_patches, seconds = exact_decals(surf, centres, R)
             for j, c in enumerate(centres):
+                patches = {label: all_patches[label][j] for label in EXACT}
                 points = sample_points(surf, int(c), R, point_rng)
                 try:
                     geo, geo_points = patch_geodesics(surf, int(c), 2.5 * R, points)
                 except OverflowError:  # pygeodesic's MMP overflows an int32 on a few scanned patches
                     skipped_centres += 1
                     continue
-                patches, seconds = exact_decals(surf, int(c), R)
                 errs, idx, skipped = centre_errors(surf, int(c), R, geo, {"exact (DEM)": patches["exact (DEM)"]})
                 p_errs, p_skipped, p_missing = point_errors(surf, int(c), R, points, geo_points, patches)
                 excluded += skipped
                 p_excluded += p_skipped
                 for label in EXACT:
-                    cost[label].append(seconds[label])
                     patch_size[label].append(len(patches[label].vertices))
                     missing[label] += np.array(p_missing[label])
                 hr = abs(mean_curvature(surf, int(c), R)) * R
@@ -320,7 +331,7 @@ def geodesic_study(*, out_dir="out/geodesic", quick: bool = False, gpu: bool = T
                     "centres": n_centres - skipped_centres,
                 }
                 if label in EXACT:
-                    base["seconds_per_decal"] = float(np.mean(cost[label][1:] or cost[label]))  # the first compiles
+                    base["seconds_per_decal"] = seconds[label]
                     base["patch_vertices"] = float(np.mean(patch_size[label]))
                 if label in vertex_labels:
                     rows += _binned_rows(
