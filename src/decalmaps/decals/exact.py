@@ -79,12 +79,13 @@ class Patch:
 
 def _csr(faces: np.ndarray, n: int):
     """Vertex adjacency of a triangle list as CSR (indptr, indices), both directions."""
-    e = np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]])
-    e = np.concatenate([e, e[:, ::-1]])
-    e = np.unique(e, axis=0)
+    a = np.concatenate([faces[:, 0], faces[:, 1], faces[:, 2]]).astype(np.int64)
+    b = np.concatenate([faces[:, 1], faces[:, 2], faces[:, 0]]).astype(np.int64)
+    key = np.unique(np.concatenate([a * n + b, b * n + a]))  # sorted by source, then target
+    src, dst = key // n, key % n
     indptr = np.zeros(n + 1, np.int64)
-    np.add.at(indptr, e[:, 0] + 1, 1)
-    return np.cumsum(indptr), e[:, 1].astype(np.int64)
+    np.add.at(indptr, src + 1, 1)
+    return np.cumsum(indptr), dst
 
 
 @njit(cache=True)
@@ -265,9 +266,9 @@ class _Index:
             counts = np.bincount(self.f.ravel(), minlength=len(self.v))
             self._vf = (np.concatenate([[0], np.cumsum(counts)]), order // 3)
         ptr, fid = self._vf
-        if len(vertices) == 0:
-            return np.zeros(0, np.int64)
-        return np.unique(np.concatenate([fid[ptr[v] : ptr[v + 1]] for v in vertices]))
+        counts = ptr[vertices + 1] - ptr[vertices]
+        starts = np.repeat(ptr[vertices] - np.cumsum(counts) + counts, counts)
+        return np.unique(fid[starts + np.arange(counts.sum())])
 
 
 #: a patch triangle whose coordinates stretch an edge more than this (against its length in
