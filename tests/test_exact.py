@@ -57,9 +57,11 @@ def test_plane_gives_the_planar_polar_coordinates(solver, seed):
         v_c = np.cross(ds.normal[i], ds.tangent_u[i])
         want = np.column_stack([d @ ds.tangent_u[i], d @ v_c]) / 0.4
         np.testing.assert_allclose(p.xy, want, atol=1e-9)
-        # the patch: every vertex within 1.5 R, nothing farther
-        near = np.linalg.norm(plane.vertices - ds.center[i], axis=1) <= 1.5 * 0.4
-        assert set(p.vertices) <= set(np.flatnonzero(near)) and len(p.vertices) >= 0.9 * near.sum()
+        # the patch: every vertex within 1.5 R and the ring of faces around them, nothing farther
+        dist = np.linalg.norm(plane.vertices - ds.center[i], axis=1)
+        diagonal = 2.0 / 40 * np.sqrt(2)
+        assert set(np.flatnonzero(dist <= 1.5 * 0.4)) <= set(p.vertices)
+        assert dist[p.vertices].max() <= 1.5 * 0.4 + diagonal
 
 
 def _face_under(plane, c):
@@ -188,3 +190,34 @@ def test_gpu_exact_pass_matches_numpy_twin(ctx, seed):
     err = np.abs(got[ok] - want[ok]).max(axis=-1)
     # 8-bit output, the GPU's float32 interpolation; texel centres clamp within half a texel
     assert np.percentile(err, 99) < 3 / 255 and err.max() < 0.05, (np.percentile(err, 99), err.max(), seed)
+
+
+def test_auto_draws_each_decal_once_by_its_own_method(ctx):
+    """exact="auto" on a sphere of radius 2 (|H| R = R / 2): the small decal is the estimator's
+    (the image of exact=False there), the large one the exact pass's (exact=True there), and
+    neither is drawn twice (a half-transparent decal drawn twice would be darker)."""
+    import decalmaps as dm
+    from decalmaps.scene.camera import Camera
+    from decalmaps.scene.layers import DecalLayer
+    from decalmaps.scene.scene import Scene
+
+    s = shapes.icosphere(subdivisions=4, radius=2.0)
+    centres = np.array([[0.0, -0.6, 1.9], [0.0, 0.9, 1.78]])
+    centres *= 2.0 / np.linalg.norm(centres, axis=1, keepdims=True)
+    r = dm.Renderer(width=128, height=128, context=ctx)
+    cam = Camera(position=(0, 0, 6.0), target=(0, 0, 0), up=(0, 1, 0), fov=40)
+    imgs = {}
+    for ex in (False, True, "auto"):
+        layer = DecalLayer("disc", centers=centres, radius=[0.1, 0.8], opacity=0.5, estimator="cosine", exact=ex)
+        imgs[ex] = r.render(Scene(s, layers=[layer], camera=cam, lighting=False)).astype(int)
+    g = r.read_gbuffer()
+    d = [np.linalg.norm(g["position"] - c, axis=-1) for c in centres]
+    small, large = (d[0] < 0.07) & (g["face"] >= 0), (d[1] < 0.7) & (g["face"] >= 0)
+    assert small.sum() > 5 and large.sum() > 300
+    assert np.abs(imgs["auto"][small] - imgs[False][small]).max() <= 1
+    assert np.abs(imgs["auto"][large] - imgs[True][large]).max() <= 1
+    assert np.abs(imgs[True][small] - imgs[False][small]).max() <= 2  # the small decal: nearly flat
+    background = (g["face"] >= 0) & (d[0] > 0.15) & (d[1] > 0.9)
+    assert np.array_equal(imgs["auto"][background], imgs[False][background])
+    # drawn once: the large disc is half-transparent, not darker than the estimator's
+    assert abs(imgs[True][large][..., :3].mean() - imgs[False][large][..., :3].mean()) < 2

@@ -18,9 +18,9 @@ patch around its centre:
   source is the decal's centre itself. The DEM's direction is kept, its length replaced.
 
 Angle 0 lies along the decal's tangent ``u_c``, so an exact decal reads like its estimator twin.
-The patch is the vertices within ``reach x R`` (1.5 by default) of the centre reached from it
-through the mesh (a nearby other sheet of the surface is never in it), and the faces whose
-three corners are in it, less those that straddle the cut locus (:data:`MAX_STRETCH`). Per patch vertex the renderer stores ``(x, y) = r (cos, sin) / R`` and
+The patch is the faces touching a vertex within ``reach x R`` (1.5 by default) of the centre,
+reached from it through them (a nearby other sheet of the surface is never in it), less those
+that straddle the cut locus (:data:`MAX_STRETCH`). Per patch vertex the renderer stores ``(x, y) = r (cos, sin) / R`` and
 draws the patch's triangles as geometry; :func:`pixel_uv` is its numpy twin.
 """
 
@@ -246,15 +246,17 @@ class _Index:
         self._vf = None
 
     def patch(self, c, face, reach):
-        """(vertex ids, local faces, their surface ids, local index of the centre face) within
-        ``reach`` of c."""
+        """(vertex ids, local faces, their surface ids, local index of the centre face): the
+        faces touching a vertex within ``reach`` of c or a corner of the centre's face (so a
+        decal smaller than the triangles still gets the ring around it)."""
         near = np.asarray(self.tree.query_ball_point(c, reach), np.int64)
-        inside = np.zeros(len(self.v), bool)
-        inside[near] = True
-        inside[self.f[face]] = True
-        cand = np.flatnonzero(inside[self.f].all(axis=1)) if len(near) > 0.2 * len(self.v) else self._faces_of(near)
-        cand = cand[inside[self.f[cand]].all(axis=1)]
-        cand = np.union1d(cand, [face])
+        seed = np.union1d(near, self.f[face])
+        if len(seed) > 0.2 * len(self.v):
+            inside = np.zeros(len(self.v), bool)
+            inside[seed] = True
+            cand = np.flatnonzero(inside[self.f].any(axis=1))
+        else:
+            cand = self._faces_of(seed)
         verts = np.unique(self.f[cand])
         local = np.full(len(self.v), -1, np.int64)
         local[verts] = np.arange(len(verts))
@@ -326,7 +328,7 @@ def exact_patches(surface, decals, *, solver: str = "auto", reach: float = REACH
         R = float(decals.radius[i])
         verts, faces, fids, f0 = idx.patch(c, int(decals.face[i]), reach * R)
         P, N = idx.v[verts], idx.n[verts]
-        U = dem(P, N, faces, f0, c, decals.normal[i], decals.tangent_u[i], reach * R)
+        U = dem(P, N, faces, f0, c, decals.normal[i], decals.tangent_u[i], np.inf)  # the patch is bounded
         r = np.linalg.norm(U, axis=1)
         used = "dem"
         if use_mmp:

@@ -68,7 +68,10 @@ def _record_order(desc):
 
 def prepare_exact(r, layer, desc, res, scene) -> ExactResources | None:
     """The layer's exact resources (built on the first frame of a description), with the event
-    fade of this frame applied; None where no decal is drawn exactly."""
+    fade of this frame applied; None where no decal is drawn exactly (normal maps: the exact
+    pass draws colour only)."""
+    if layer.normal_map:
+        return None
     ex = getattr(res, "exact", None)
     if ex is None:
         surface = scene.surface

@@ -175,7 +175,9 @@ class DecalLayer(Layer):
         solver where ``pygeodesic`` is installed), computed once on the CPU and drawn as
         triangles, instead of the per-fragment ``estimator``. ``"auto"``: only the decals whose
         ``|mean curvature| x radius`` exceeds ``exact_curvature`` (default 0.1); exact decals
-        are drawn after the layer's others.
+        are drawn after the layer's others. Not for normal maps and debug views (they keep the
+        estimator); the patch holds 1.5 of the layer's radii, which a zoom law enlarging the
+        decals beyond that cuts.
     exact_curvature : float
     debug : {None, "mask", "angle", "radius", "sublayer"}
         Draw the layer as a debug view instead of its images: each decal's sphere mask, its
