@@ -20,7 +20,7 @@ patch around its centre:
 Angle 0 lies along the decal's tangent ``u_c``, so an exact decal reads like its estimator twin.
 The patch is the faces touching a vertex within ``reach x R`` (1.5 by default) of the centre,
 reached from it through them (a nearby other sheet of the surface is never in it), less those
-that straddle the cut locus (:data:`MAX_STRETCH`). Per patch vertex the renderer stores ``(x, y) = r (cos, sin) / R`` and
+that straddle the cut locus (:data:`MAX_TURN`). Per patch vertex the renderer stores ``(x, y) = r (cos, sin) / R`` and
 draws the patch's triangles as geometry; :func:`pixel_uv` is its numpy twin.
 """
 
@@ -273,20 +273,26 @@ class _Index:
         return np.unique(fid[starts + np.arange(counts.sum())])
 
 
-#: a patch triangle whose coordinates stretch an edge more than this (against its length in
-#: space) straddles the cut locus, where fronts from two sides meet (behind a bunny's ear):
-#: interpolated across, it would smear the whole image through one triangle
-MAX_STRETCH = 3.0
+#: a patch triangle whose corners' angles differ by more than this (radians), away from the
+#: centre, straddles the cut locus, where fronts from two sides meet (around a bump, behind a
+#: bunny's ear): interpolated across, it would smear the image through one triangle. The
+#: distance is continuous there, only the angle jumps; a large stretch alone is no sign of it
+#: (geodesic polar coordinates stretch legitimately on bumps)
+MAX_TURN = 2.0
+#: ... and the test applies where both corners are farther than this (in decal radii): near the
+#: centre one triangle spans any angle
+TURN_FROM = 0.5
 
 
-def _not_torn(P, U, faces) -> np.ndarray:
-    """Per face: False where an edge's coordinate span exceeds MAX_STRETCH its length."""
-    with np.errstate(invalid="ignore"):
-        ok = np.ones(len(faces), bool)
-        for i in range(3):
-            a, b = faces[:, i], faces[:, (i + 1) % 3]
-            span = np.linalg.norm(U[a] - U[b], axis=1)
-            ok &= ~(span > MAX_STRETCH * np.linalg.norm(P[a] - P[b], axis=1) + 1e-300)
+def _not_torn(P, U, faces, radius) -> np.ndarray:
+    """Per face: False where an edge turns by more than MAX_TURN, away from the centre."""
+    ang = np.arctan2(U[:, 1], U[:, 0])
+    far = np.linalg.norm(U, axis=1) > TURN_FROM * radius
+    ok = np.ones(len(faces), bool)
+    for i in range(3):
+        a, b = faces[:, i], faces[:, (i + 1) % 3]
+        turn = np.abs(np.angle(np.exp(1j * (ang[a] - ang[b]))))
+        ok &= ~(far[a] & far[b] & (turn > MAX_TURN))
     return ok
 
 
@@ -339,7 +345,7 @@ def exact_patches(surface, decals, *, solver: str = "auto", reach: float = REACH
                 U[r <= 1e-300] = 0.0
                 r, used = np.where(ok, g, r), "mmp"
         keep = np.isfinite(U).all(axis=1)
-        kf = keep[faces].all(axis=1) & _not_torn(P, U, faces)
+        kf = keep[faces].all(axis=1) & _not_torn(P, U, faces, R)
         fk = faces[kf]
         sel = np.unique(fk)
         local = np.full(len(verts), -1, np.int64)
