@@ -279,20 +279,23 @@ class _Index:
 #: distance is continuous there, only the angle jumps; a large stretch alone is no sign of it
 #: (geodesic polar coordinates stretch legitimately on bumps)
 MAX_TURN = 2.0
-#: ... and the test applies where both corners are farther than this (in decal radii): near the
-#: centre one triangle spans any angle
-TURN_FROM = 0.5
+#: ... and by more than this many times the angle the edge subtends from the centre in space
+#: (|p_a - p_b| / min r): near the centre one triangle spans any angle
+TURN_SUBTENDED = 2.0
 
 
-def _not_torn(P, U, faces, radius) -> np.ndarray:
-    """Per face: False where an edge turns by more than MAX_TURN, away from the centre."""
+def _not_torn(P, U, faces) -> np.ndarray:
+    """Per face: False where an edge turns by more than MAX_TURN and TURN_SUBTENDED times the
+    angle it subtends."""
     ang = np.arctan2(U[:, 1], U[:, 0])
-    far = np.linalg.norm(U, axis=1) > TURN_FROM * radius
+    r = np.linalg.norm(U, axis=1)
     ok = np.ones(len(faces), bool)
     for i in range(3):
         a, b = faces[:, i], faces[:, (i + 1) % 3]
         turn = np.abs(np.angle(np.exp(1j * (ang[a] - ang[b]))))
-        ok &= ~(far[a] & far[b] & (turn > MAX_TURN))
+        with np.errstate(divide="ignore"):
+            subtended = np.linalg.norm(P[a] - P[b], axis=1) / np.minimum(r[a], r[b])
+        ok &= ~((turn > MAX_TURN) & (turn > TURN_SUBTENDED * subtended))
     return ok
 
 
@@ -345,7 +348,7 @@ def exact_patches(surface, decals, *, solver: str = "auto", reach: float = REACH
                 U[r <= 1e-300] = 0.0
                 r, used = np.where(ok, g, r), "mmp"
         keep = np.isfinite(U).all(axis=1)
-        kf = keep[faces].all(axis=1) & _not_torn(P, U, faces, R)
+        kf = keep[faces].all(axis=1) & _not_torn(P, U, faces)
         fk = faces[kf]
         sel = np.unique(fk)
         local = np.full(len(verts), -1, np.int64)
