@@ -598,7 +598,8 @@ FIGURE_DECALS = {"bumpy": ((3.0, 3.0, 3.0), 6), "bunny": ((-0.0175, 0.165, -0.01
 def exact_figure(path, *, meshes=("bumpy", "bunny"), size: int = 360, renderer=None):
     """Estimator against exact decals, side by side: per mesh, one large checkerboard decal on
     a strongly curved part (:data:`FIGURE_DECALS`), drawn with the study's best estimator
-    (cosine), then with ``exact=True``, seen along the centre's normal, a little from the side."""
+    (cosine), then with ``exact=True``, then the difference of their r, seen along the centre's
+    normal, a little from the side."""
     from PIL import Image, ImageDraw
 
     from ..app.image import save_image
@@ -606,7 +607,7 @@ def exact_figure(path, *, meshes=("bumpy", "bunny"), size: int = 360, renderer=N
     from ..decals.glyphs import checkerboard
     from ..render import Renderer
     from ..scene.camera import Camera
-    from ..scene.layers import DecalLayer
+    from ..scene.layers import ColormapLayer, DecalLayer
     from ..scene.scene import Scene
 
     r = renderer or Renderer(width=size, height=size)
@@ -632,7 +633,25 @@ def exact_figure(path, *, meshes=("bumpy", "bunny"), size: int = 360, renderer=N
             draw.rectangle((0, 0, size, 20), fill=(255, 255, 255))
             draw.text((6, 5), f"{name}, R = {m} edges, |H| R = {hr:.2f}: {label}", fill=(0, 0, 0))
             panels.append(np.asarray(im))
+        # third: where they differ, |r_cosine - r_exact| / R at the patch's vertices in the mask
+        patch = exact.exact_patches(surf, ds)[0]
+        q = surf.vertices[patch.vertices]
+        r_est = param.radial_coordinate(q, surf.normals[patch.vertices], ds.center[0], n, estimator="cosine")
+        diff = np.full(surf.n_vertices, np.nan)
+        inside = np.linalg.norm(q - ds.center[0], axis=1) <= R
+        diff[patch.vertices[inside]] = np.abs(r_est - patch.r)[inside] / R
+        # the colour range of the sheet facing the camera: the mask also holds the back of a
+        # thin ear, where the estimator is far off and which would wash the front out
+        facing = inside & (surf.normals[patch.vertices] @ n > 0.0)
+        top = float(np.percentile(np.abs(r_est - patch.r)[facing] / R, 98))
+        layer = ColormapLayer("diff", cmap="magma_r", clim=(0.0, top), nan_color="lightgray")
+        img = r.render(Scene(surf.with_data(point_data={"diff": diff}), layers=[layer], camera=cam, background="white"))
+        im = Image.fromarray(img[..., :3])
+        draw = ImageDraw.Draw(im)
+        draw.rectangle((0, 0, size, 20), fill=(255, 255, 255))
+        draw.text((6, 5), f"|r_cosine - r_exact| / R, white 0 .. black {top:.2g} (98th pct., facing)", fill=(0, 0, 0))
+        panels.append(np.asarray(im))
         rows.append(np.concatenate(panels, axis=1))
-    meta = {"Source": "decalmaps geodesic study: the cosine estimator (left) against exact decals (right)"}
+    meta = {"Source": "decalmaps geodesic study: the cosine estimator, exact decals, and where their r differ"}
     save_image(np.concatenate(rows, axis=0), path, metadata=meta)
     return path
