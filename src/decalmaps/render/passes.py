@@ -149,7 +149,7 @@ def _encode_decals(r, enc, layer, desc, res, cam, scene) -> None:
         update_decal_params(r, layer, halo, cam, scene)
         _encode_direct_form(r, enc, layer, halo, cam, scene)
     update_decal_params(r, layer, res, cam, scene)
-    exact = prepare_exact(r, layer, desc, res, scene) if layer.exact else None  # before the others draw
+    exact = prepare_exact(r, layer, desc, res, scene) if getattr(layer, "exact", False) else None  # first
     if res.sublayers is not None:
         res.sublayers.encode(enc)
     elif layer.normal_map:
