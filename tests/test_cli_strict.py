@@ -56,6 +56,7 @@ SAMPLES = {
     "nan_color": ["magenta"],
     "legend_loc": ["lower left"],
     "furniture": ["off"],
+    "exact": ["auto"],
     "where": ["PORO > 0.1"],
     "zones": ["Valysar,Therys"],
     "regions": ["WestLowland"],

@@ -105,10 +105,17 @@ def add_layer_options(group, owner: str) -> None:
             )
         elif opt.form == "number":
             group.add_argument(flag, dest=dest, type=opt.type, default=None, help=help_)
+        elif opt.form == "choice" and any(isinstance(c, bool) for c in opt.choices):
+            group.add_argument(flag, dest=dest, type=_on_off, choices=list(opt.choices), default=None, help=help_)
         elif opt.form == "choice":
             group.add_argument(flag, dest=dest, choices=list(opt.choices), default=None, help=help_)
         else:
             group.add_argument(flag, dest=dest, default=None, help=help_, **_ARGUMENTS[opt.form])
+
+
+def _on_off(text: str):
+    """A choice of True, False and words on the command line: on / off (or true / false)."""
+    return {"on": True, "true": True, "off": False, "false": False}.get(text.lower(), text)
 
 
 def layer_from_args(args, owner: str, tag: str) -> dict:

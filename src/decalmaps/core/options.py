@@ -344,6 +344,15 @@ LAYER_OPTIONS: dict[str, dict[str, Option]] = {
         _d("normal_map", "flag", False, "method", "the images are normal maps"),
         Option("quad_offset", float, 0.01, 0, 10, group="method", help="lift of the quads baseline", unit="radii"),
         _d(
+            "exact", "choice", False, "parametrization",
+            "geodesic polar coordinates per decal (discrete exponential map), 'auto' where curved",
+            choices=(False, True, "auto"),
+        ),
+        Option(
+            "exact_curvature", float, 0.1, 0, 100, group="parametrization",
+            help="exact='auto': exact decals where |mean curvature| x radius exceeds this",
+        ),
+        _d(
             "debug", "choice", None, "method",
             "draw the decals as a debug view: sphere mask, angular or radial coordinate, sub-layer",
             choices=("mask", "angle", "radius", "sublayer"), optional=True,

@@ -342,6 +342,7 @@ class DecalResources:
         _destroy(self.uniform, self.decals, self.field, self.texture)
         for _, _, bufs in self.view_groups.values():
             _destroy(*bufs)
-        for part in (self.sublayers, self.tiles):
-            if part is not None:
+        # exact decals' patch buffers (render/exact_pass.py): False where the layer has none
+        for part in (self.sublayers, self.tiles, getattr(self, "exact", None)):
+            if part:
                 part.release()
