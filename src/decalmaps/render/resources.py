@@ -344,5 +344,5 @@ class DecalResources:
             _destroy(*bufs)
         # exact decals' patch buffers (render/exact_pass.py): False where the layer has none
         for part in (self.sublayers, self.tiles, getattr(self, "exact", None)):
-            if part:
+            if part is not None and part is not False:
                 part.release()
