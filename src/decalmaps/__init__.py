@@ -30,7 +30,7 @@ from .decals.decalset import DecalSet, Samples
 from .scene.builder import build_scene
 from .scene.camera import Camera
 from .scene.interaction import OrbitController, ZoomLaw
-from .scene.layers import ColormapLayer, DecalLayer, Halo, ImageLayer, LabelLayer, PointLayer
+from .scene.layers import ColormapLayer, DecalLayer, Halo, ImageLayer, LabelLayer, MultiscaleDecalLayer, PointLayer
 from .scene.lens import Lens
 from .scene.scene import FRONTENDS as _FRONTENDS
 from .scene.scene import Lighting, Part, Scene
@@ -56,6 +56,7 @@ __all__ = [
     "LabelLayer",
     "Lens",
     "Lighting",
+    "MultiscaleDecalLayer",
     "NoGPUError",
     "Norm",
     "OrbitController",

@@ -146,11 +146,11 @@ def legend_entries(scene, *, visible_only: bool = True) -> list[tuple[str, objec
     """(channel, layer, attribute) of every data-driven channel of the scene's (visible) layers,
     in layer order: ``cmap``, ``debug``, ``decals`` (images by data), ``size``, ``opacity``,
     ``tint``, ``points`` (a point layer; its attribute when its colour follows one)."""
-    surf = scene.surface
     entries = []
     for layer in scene.layers:
         if visible_only and not getattr(layer, "visible", True):
             continue
+        surf = _surface_of(layer, scene.surface)
         if isinstance(layer, ColormapLayer):
             entries.append(("cmap", layer, layer.scalars))
         elif isinstance(layer, DecalLayer) and layer.debug is not None:
@@ -278,9 +278,9 @@ def legend_items(scene, *, visible_only: bool = True) -> list:
     vertical exaggeration the scene carries: what every drawer (raster, vector, HTML) draws."""
     from ..core.colors import colormap_lut
 
-    surf = scene.surface
     items = []
     for kind, layer, attribute in legend_entries(scene, visible_only=visible_only):
+        surf = _surface_of(layer, scene.surface)
         if kind == "cmap":
             att = surf[layer.scalars]
             categorical = att.kind == "categorical" if layer.categorical is None else bool(layer.categorical)
@@ -341,8 +341,17 @@ def legend_items(scene, *, visible_only: bool = True) -> list:
             items.append(ImageKey(f"{attribute} (decal {kind})", tuple(img for _ in labels), tuple(labels), **extra))
         elif kind == "orient":
             items.append(ImageKey("decal direction", (_decal_image(layer),), (f"along {attribute}",), listed=True))
+    for layer in scene.layers:  # what a decal stands for (a multiscale layer, at the current level)
+        if hasattr(layer, "legend_note") and (getattr(layer, "visible", True) or not visible_only):
+            items.append(Note(layer.legend_note(scene.surface, getattr(scene, "camera", None))))
     items += [Note(text) for text in legend_notes(scene)]
     return items
+
+
+def _surface_of(layer, surface):
+    """Where a layer's legend reads attributes: a multiscale layer's data points come first."""
+    view = getattr(layer, "data_view", None)
+    return surface if view is None else view(surface)
 
 
 def legend_notes(scene) -> list[str]:

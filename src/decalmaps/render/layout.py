@@ -54,6 +54,8 @@ STRUCTS: dict[str, np.dtype] = {
     "Bins": np.dtype([("grid", _VEC4U), ("size", _VEC4U)]),
     "LensParams": np.dtype([("circle", _VEC4F), ("outline", _VEC4F), ("values", _VEC4F)]),  # cx, cy, r, border
     "ImageParams": np.dtype([("center_opacity", _VEC4F), ("flags", _VEC4U)]),  # globe centre (world), opacity; mode
+    # multiscale decals: target spacing (frame pixels), levels, log2 of the spacing step between levels
+    "MultiscaleParams": np.dtype([("values", _VEC4F)]),
 }
 
 _WGSL_FIELD = {((4,), "f"): "vec4<f32>", ((4,), "u"): "vec4<u32>", ((4, 4), "f"): "mat4x4<f32>"}
@@ -237,6 +239,13 @@ PIPELINES: dict[str, Pipeline] = {
         blend=True,
     ),
     "decal_normal": Pipeline(_DECAL, ("shading",), blend=True, depth="test"),
+    # multiscale decals: the direct quads, each record weighted by its level (sb_levels: level, spacing)
+    "decal_multiscale": Pipeline(
+        _DECAL + (B("u_multiscale", "MultiscaleParams"), B("sb_levels", "array<vec4<f32>>")),
+        ("albedo",),
+        blend=True,
+        depth="test",
+    ),
     "decal_debug": Pipeline(_DECAL, ("debug",), depth="test"),
     "decal_pick": Pipeline(_DECAL, ("pick",), depth="test"),  # the web page's picking
     "decal_view": Pipeline(

@@ -9,12 +9,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..scene.layers import ColormapLayer, DecalLayer, ImageLayer, LabelLayer, PointLayer
+from ..scene.layers import ColormapLayer, DecalLayer, ImageLayer, LabelLayer, MultiscaleDecalLayer, PointLayer
 from . import gpu
 from .draw import apply_fade, begin_pass, draw, encode_direct, update_decal_params, zoom_scale
 from .image_pass import ImageResources, encode_image
 from .label_pass import LabelResources, encode_labels
 from .layout import record
+from .multiscale_pass import MultiscaleResources, encode_multiscale
 from .tiled_pass import encode_tiled, overdraw
 
 __all__ = ["encode_gbuffer", "encode_shade", "LAYER_PASSES", "direct_form"]
@@ -166,6 +167,7 @@ LAYER_PASSES = {
     DecalLayer: ("DecalResources", _encode_decals),
     ImageLayer: (ImageResources, encode_image),
     LabelLayer: (LabelResources, encode_labels),
+    MultiscaleDecalLayer: (MultiscaleResources, encode_multiscale),
 }
 
 

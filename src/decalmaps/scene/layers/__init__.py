@@ -13,6 +13,7 @@ from .decal import DecalDescription, DecalLayer
 from .halo import Halo
 from .image import ImageDescription, ImageLayer
 from .labels import LabelDescription, LabelLayer
+from .multiscale import MultiscaleDecalLayer, MultiscaleDescription
 from .points import PointDescription, PointLayer
 
 __all__ = [
@@ -22,12 +23,14 @@ __all__ = [
     "PointLayer",
     "ImageLayer",
     "LabelLayer",
+    "MultiscaleDecalLayer",
     "Halo",
     "ColormapDescription",
     "DecalDescription",
     "PointDescription",
     "ImageDescription",
     "LabelDescription",
+    "MultiscaleDescription",
     "check_layers",
 ]
 
