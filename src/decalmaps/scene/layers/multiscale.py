@@ -98,7 +98,8 @@ def _attribute(name, values) -> Attribute:
         return Attribute(v.astype(np.int32), "point", "categorical")
     if v.dtype.kind not in "f":
         raise DecalmapsError(f"data[{name!r}] must be floats (scalars) or integers (category codes), got {v.dtype}")
-    return Attribute(v.astype(np.float32), "point", "scalar")
+    # float64 kept (a copy): the aggregates are of the values as given, not of float32 roundings
+    return Attribute(v.astype(np.float64), "point", "scalar")
 
 
 class MultiscaleDecalLayer(DecalLayer):
@@ -360,18 +361,19 @@ class MultiscaleDecalLayer(DecalLayer):
         return super().mapping_ranges(self.data_view(surface))
 
     # ------------------------------------------------------------------ per view
-    def weights(self, surface, camera, width: int, height: int) -> np.ndarray:
-        """(n,) how much of each record shows in a ``width`` x ``height`` view (the numpy twin
-        of the vertex stage of ``decal_multiscale.wgsl``), records in draw order."""
-        desc = self.describe(surface)
+    def weights(self, scene, camera=None, *, height: int) -> np.ndarray:
+        """(n,) how much of each record shows in a view ``height`` frame pixels high (the numpy
+        twin of the vertex stage of ``decal_multiscale.wgsl``), records in draw order."""
+        camera = scene.camera if camera is None else camera
+        desc = self.describe(scene.surface)
         centres = desc.decals.center
         depth = -(np.c_[centres, np.ones(len(centres))] @ camera.view_matrix().T)[:, 2]
-        near, _ = camera.near_far(surface.center, surface.radius)
+        near, _ = camera.near_far(scene.extent.center, scene.extent.radius)
         focal = 0.5 * height / np.tan(np.radians(camera.fov) / 2)
         px = desc.spacing[desc.level] * focal / np.maximum(depth, near)
         return multiscale.level_weights(desc.level, px, len(desc.spacing), self.target, step=desc.step)
 
-    def level_at(self, surface, camera, width: int, height: int) -> float:
+    def level_at(self, surface, camera, height: int = 1024) -> float:
         """The (fractional) level shown at the camera's target: where the legend reads."""
         desc = self.describe(surface)
         focal = 0.5 * height / np.tan(np.radians(camera.fov) / 2)
@@ -379,10 +381,12 @@ class MultiscaleDecalLayer(DecalLayer):
         x = np.log(px / self.target) / np.log(desc.step)  # 0 where a level shows fully
         return float(np.clip(np.interp(0.0, -x, np.arange(len(px))), 0, len(px) - 1))
 
-    def legend_note(self, surface, camera=None, width: int = 1024, height: int = 1024) -> str:
-        """What a decal stands for at the current level: ``each decal: mean t of ~1,200 cells``."""
+    def legend_note(self, surface, camera=None, height: int = 1024) -> str:
+        """What a decal stands for at the level shown at the camera's target in a frame
+        ``height`` pixels high (the coarsest without a camera):
+        ``each decal: mean t of ~1,200 cells (level 3 of 7)``."""
         desc = self.describe(surface)
-        level = 0 if camera is None else int(round(self.level_at(surface, camera, width, height)))
+        level = 0 if camera is None else int(round(self.level_at(surface, camera, height)))
         n = float(desc.members[level])
         shown = [v for v in (self.tint, self.scale, self.opacity, *self.image_names()) if isinstance(v, str)]
         shown = [s for s in dict.fromkeys(shown) if s in self._mapped_names() or s == "count"]

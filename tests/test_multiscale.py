@@ -1,0 +1,187 @@
+"""Multiscale decals: the nested hierarchy, the per-level aggregates against numpy on fresh
+random data, the level weights (numpy) against the GPU's vertex stage, and the layer's checks."""
+
+import numpy as np
+import pytest
+from scipy.spatial.distance import cdist
+
+import decalmaps as dm
+from decalmaps.core import shapes
+from decalmaps.decals import multiscale as ms
+from decalmaps.decals.decalset import DecalSet
+
+
+@pytest.fixture(scope="module")
+def sphere():
+    return shapes.icosphere(subdivisions=3)
+
+
+def _sphere_points(rng, m):
+    p = rng.normal(size=(m, 3))
+    return p / np.linalg.norm(p, axis=1, keepdims=True)
+
+
+def test_levels_nest_and_each_is_poisson(sphere, seed):
+    h = ms.hierarchy(sphere, coarsest=10, finest=2000, seed=seed % 1000, progress=False)
+    assert h.n_levels == 1 + int(np.ceil(np.log(2000 / 10) / np.log(4)))
+    assert np.all(np.diff(h.sizes) > 0) and h.sizes[-1] == len(h.samples)
+    for size, r in zip(h.sizes, h.radius):
+        d = cdist(h.samples.points[:size], h.samples.points[:size])
+        np.fill_diagonal(d, np.inf)
+        assert d.min() >= r * (1 - 1e-9), "a level is not a Poisson-disk set of its radius"
+    grow = h.sizes[1:] / h.sizes[:-1]
+    assert np.all((grow > 2.5) & (grow < 6.5)), grow  # about 4x centres per level
+    step = h.spacing[:-1] / h.spacing[1:]
+    assert np.all((step > 1.6) & (step < 2.5)), step  # about 2x spacing per level
+    assert np.array_equal(h.level_of()[h.sizes - 1], np.arange(h.n_levels))
+
+
+def test_assignment_is_the_nearest_centre(sphere, seed):
+    rng = np.random.default_rng(seed)
+    h = ms.hierarchy(sphere, coarsest=8, finest=300, seed=seed % 1000, progress=False)
+    pts = _sphere_points(rng, 3000)
+    for level, idx in enumerate(ms.assign(h, pts, progress=False)):
+        d = cdist(pts, h.samples.points[: h.sizes[level]])
+        assert np.array_equal(d[np.arange(len(pts)), idx], d.min(axis=1))
+
+
+def test_aggregates_equal_numpy(seed):
+    rng = np.random.default_rng(seed)
+    n, m = 40, 5000
+    members = rng.integers(0, n - 3, m)  # the last centres have no member
+    v = rng.normal(size=m)
+    v[rng.random(m) < 0.05] = np.nan  # undefined values are left out
+    codes = rng.choice([0, 2, 7, -1], size=m, p=[0.5, 0.2, 0.2, 0.1])
+    mean, lo, hi = (ms.aggregate(members, n, v, how) for how in ("mean", "min", "max"))
+    count = ms.aggregate(members, n, v, "count")
+    mode = ms.aggregate(members, n, codes, "mode", categorical=True)
+    for j in range(n):
+        mine = v[members == j]
+        ok = mine[~np.isnan(mine)]
+        assert count[j] == len(mine)
+        if len(ok) == 0:
+            assert np.isnan(mean[j]) and np.isnan(lo[j]) and np.isnan(hi[j])
+            continue
+        assert mean[j] == pytest.approx(np.mean(ok), rel=1e-12, abs=1e-15)
+        assert lo[j] == np.min(ok) and hi[j] == np.max(ok)
+        c = codes[members == j]
+        c = c[c != -1]
+        if len(c) == 0:
+            assert mode[j] == -1
+        else:
+            vals, k = np.unique(c, return_counts=True)
+            assert mode[j] == vals[np.argmax(k)]
+
+
+def test_layer_records_carry_the_aggregate_of_their_members(sphere, seed):
+    rng = np.random.default_rng(seed)
+    pts = _sphere_points(rng, 4000)
+    t = rng.normal(size=len(pts))
+    kind = rng.integers(0, 4, len(pts))
+    layer = dm.MultiscaleDecalLayer(
+        "disc",
+        points=pts,
+        data={"t": t, "kind": kind},
+        aggregate={"t": "max", "kind": "mode"},
+        tint="t",
+        coarsest=6,
+        finest=400,
+        seed=seed % 1000,
+    )
+    desc = layer.describe(sphere)
+    ds = desc.decals
+    h = layer.levels(sphere)[0]
+    assert np.array_equal(np.bincount(desc.level), h.sizes)
+    assert np.all(np.diff(desc.level) >= 0), "records are drawn coarse first"
+    for level in range(h.n_levels):
+        rows = np.flatnonzero(desc.level == level)
+        nearest = cdist(pts, ds.center[rows]).argmin(axis=1)  # brute-force membership
+        for k in rng.choice(len(rows), size=min(8, len(rows)), replace=False):
+            mine = nearest == k
+            assert ds.data["count"][rows[k]] == mine.sum()
+            if mine.any():
+                assert ds.data["t"][rows[k]] == t[mine].max()
+                vals, c = np.unique(kind[mine], return_counts=True)
+                assert ds.data["kind"][rows[k]] == vals[np.argmax(c)]
+            else:
+                assert ds.opacity[rows[k]] == 0  # a decal of no data point shows nothing
+    # radius: size times the level's spacing; the tint follows the maximum
+    assert np.allclose(ds.radius, 0.5 * desc.spacing[desc.level])
+    hot = np.nanargmax(ds.data["t"])
+    assert np.allclose(ds.tint[hot, :3], dm.colors.colormap_lut("viridis")[-1][:3], atol=0.02)
+    assert pts.flags.writeable and np.array_equal(pts, pts.copy())
+
+
+def test_level_weights_cross_fade(seed):
+    rng = np.random.default_rng(seed)
+    x = rng.uniform(-3, 3, 500)  # log2 of level 1's projected spacing over the target
+    target = 20.0
+    spacing = target * 2.0 ** (x[:, None] + np.array([1.0, 0.0, -1.0]))  # levels 0, 1, 2
+    w = np.stack([ms.level_weights(np.full(len(x), k), spacing[:, k], 3, target) for k in range(3)], axis=1)
+    assert np.allclose(w.sum(axis=1), 1.0), "neighbouring levels' weights sum to one"
+    assert np.all((w >= 0) & (w <= 1))
+    shown = np.argmax(w, axis=1)
+    ratio = spacing[np.arange(len(x)), shown] / target
+    # the dominant level is within a factor sqrt(2) of the target, but where even the coarsest
+    # is denser (shown 0) or even the finest sparser (shown 2)
+    assert np.all((ratio >= 2**-0.5 - 1e-9) | (shown == 0)) and np.all((ratio <= 2**0.5 + 1e-9) | (shown == 2))
+    assert np.any(ratio < 0.5) and np.any(ratio > 2)  # the test reaches both ends
+
+
+def test_layer_checks():
+    with pytest.raises(dm.DecalmapsError, match="centers.*set by the levels"):
+        dm.MultiscaleDecalLayer("disc", centers="uniform")
+    with pytest.raises(dm.DecalmapsError, match="target"):
+        dm.MultiscaleDecalLayer("disc", target=0.5)
+    with pytest.raises(dm.DecalmapsError, match="data needs points"):
+        dm.MultiscaleDecalLayer("disc", data={"a": np.zeros(3)})
+    with pytest.raises(dm.DecalmapsError, match=r"data\['a'\] has 3 values for 2 points"):
+        dm.MultiscaleDecalLayer("disc", points=np.zeros((2, 3)), data={"a": np.zeros(3)})
+    with pytest.raises(dm.DecalmapsError, match="aggregate"):
+        dm.MultiscaleDecalLayer("disc", aggregate="median")
+    with pytest.raises(dm.DecalmapsError, match="mode is for categorical"):
+        ms.aggregate(np.zeros(3, int), 1, np.zeros(3), "mode")
+
+
+def test_legend_says_what_a_decal_stands_for(sphere, seed):
+    rng = np.random.default_rng(seed)
+    pts = _sphere_points(rng, 3000)
+    layer = dm.MultiscaleDecalLayer("disc", points=pts, data={"mag": rng.random(3000)}, tint="mag",
+                                    aggregate="max", coarsest=6, finest=300, members="events")  # fmt: skip
+    scene = dm.Scene(sphere, layers=[layer])
+    from decalmaps.app.legend import legend_items
+
+    notes = [i.text for i in legend_items(scene) if type(i).__name__ == "Note"]
+    level = int(round(layer.level_at(sphere, scene.camera)))
+    members = layer.describe(sphere).members[level]
+    assert any(n.startswith(f"each decal: max mag of ~{members:,.0f} events (level {level + 1} of") for n in notes)
+    titles = [getattr(i, "title", "") for i in legend_items(scene)]
+    assert "mag (decal colour)" in titles  # the data's attribute has its colour bar
+
+
+def test_gpu_weights_match_numpy(ctx, seed):
+    """The vertex stage's weights against the numpy twin: the multiscale pass and a plain decal
+    layer of the same records with opacity x weight give the same pixels."""
+    rng = np.random.default_rng(seed)
+    surf = shapes.icosphere(subdivisions=4)
+    pts = _sphere_points(rng, 3000)
+    layer = dm.MultiscaleDecalLayer("disc", points=pts, data={"t": pts[:, 2]}, tint="t", target=18,
+                                    coarsest=8, finest=600, seed=seed % 1000)  # fmt: skip
+    cam = dm.Camera(position=(0.0, -2.6, 1.0), target=(0.0, 0.0, 0.1), up=(0, 0, 1))
+    scene = dm.Scene(surf, layers=[layer], camera=cam)
+    # the target half-way between levels 2 and 3 where the view looks: most records shown fade
+    focal = 96 / np.tan(np.radians(cam.fov) / 2)
+    layer.target = float(np.sqrt(layer.describe(surf).spacing[2:4].prod()) * focal / 2.0)
+    r = dm.Renderer(width=192, height=192, context=ctx, edge_aa=False)
+    got = r.render(scene).astype(int)
+    w = layer.weights(scene, height=192)
+    assert np.sum((w > 0.2) & (w < 0.8)) > 40, "the view shows a cross-fade"
+    d = layer.describe(surf).decals
+    keep = np.flatnonzero(w > 0)
+    ds = d.take(keep)
+    ds = DecalSet(**{**ds.__dict__, "opacity": ds.opacity * w[keep], "order": np.arange(len(keep), dtype=float)})
+    plain = dm.DecalLayer("disc", centers=ds, radius=ds.radius, tint=ds.tint, opacity=ds.opacity, method="raster")
+    want = r.render(dm.Scene(surf, layers=[plain], camera=cam)).astype(int)
+    diff = np.abs(got - want).max(axis=2)
+    assert np.mean(diff > 3) < 0.002 and diff.max() <= 40, (np.mean(diff > 3), diff.max())
+    assert np.abs(got - r.render(dm.Scene(surf, camera=cam)).astype(int)).max() > 50  # decals are drawn
