@@ -159,9 +159,31 @@ def test_legend_says_what_a_decal_stands_for(sphere, seed):
     assert "mag (decal colour)" in titles  # the data's attribute has its colour bar
 
 
-def test_gpu_weights_match_numpy(ctx, seed):
-    """The vertex stage's weights against the numpy twin: the multiscale pass and a plain decal
-    layer of the same records with opacity x weight give the same pixels."""
+def test_level_view_composites_to_the_weights(seed):
+    """A record under its finer twin, drawn at alpha, then the twin at w_next over it: the same
+    centre shows w of the coarse colour and w_next of the fine one, with no dip in coverage."""
+    rng = np.random.default_rng(seed)
+    x = rng.uniform(-2.5, 2.5, 400)
+    target = 24.0
+    px = target * 2.0 ** (x[:, None] + np.array([1.0, 0.0, -1.0]))  # levels 0, 1, 2 of one centre
+    w = np.stack([ms.level_weights(np.full(len(x), k), px[:, k], 3, target) for k in range(3)], axis=1)
+    alpha = np.stack(
+        [ms.level_view(np.full(len(x), k), px[:, k], px[:, k + 1] if k < 2 else 0 * x, 3, target)[0] for k in range(3)],
+        axis=1,
+    )
+    colour = np.zeros(len(x))  # level k's colour is k; composite "over", coarse first
+    cover = np.zeros(len(x))
+    for k in range(3):
+        colour = k * alpha[:, k] + colour * (1 - alpha[:, k])
+        cover = alpha[:, k] + cover * (1 - alpha[:, k])
+    assert np.allclose(cover, 1.0)
+    assert np.allclose(colour, w @ np.arange(3.0))
+
+
+def test_gpu_matches_the_numpy_twin(ctx, seed):
+    """The vertex stage's alphas and radii against the numpy twin: the multiscale pass and a
+    plain decal layer of the same records (opacity x alpha, radius of the frame) give the same
+    pixels."""
     rng = np.random.default_rng(seed)
     surf = shapes.icosphere(subdivisions=4)
     pts = _sphere_points(rng, 3000)
@@ -174,13 +196,14 @@ def test_gpu_weights_match_numpy(ctx, seed):
     layer.target = float(np.sqrt(layer.describe(surf).spacing[2:4].prod()) * focal / 2.0)
     r = dm.Renderer(width=192, height=192, context=ctx, edge_aa=False)
     got = r.render(scene).astype(int)
-    w = layer.weights(scene, height=192)
-    assert np.sum((w > 0.2) & (w < 0.8)) > 40, "the view shows a cross-fade"
+    alpha, radius, _ = layer.frame(scene, height=192)
+    assert np.sum((alpha > 0.2) & (alpha < 0.8)) > 40, "the view shows a cross-fade"
     d = layer.describe(surf).decals
-    keep = np.flatnonzero(w > 0)
+    keep = np.flatnonzero(alpha > 0)
     ds = d.take(keep)
-    ds = DecalSet(**{**ds.__dict__, "opacity": ds.opacity * w[keep], "order": np.arange(len(keep), dtype=float)})
-    plain = dm.DecalLayer("disc", centers=ds, radius=ds.radius, tint=ds.tint, opacity=ds.opacity, method="raster")
+    ds = DecalSet(**{**ds.__dict__, "order": np.arange(len(keep), dtype=float)})
+    plain = dm.DecalLayer("disc", centers=ds, radius=radius[keep], tint=ds.tint, opacity=ds.opacity * alpha[keep],
+                          method="raster")  # fmt: skip
     want = r.render(dm.Scene(surf, layers=[plain], camera=cam)).astype(int)
     diff = np.abs(got - want).max(axis=2)
     assert np.mean(diff > 3) < 0.002 and diff.max() <= 40, (np.mean(diff > 3), diff.max())

@@ -33,7 +33,7 @@ from ..core.errors import DecalmapsError
 from ..core.surface import UNDEFINED, Surface
 from .decalset import Samples
 
-__all__ = ["Hierarchy", "hierarchy", "assign", "aggregate", "AGGREGATES", "level_weights"]
+__all__ = ["Hierarchy", "hierarchy", "assign", "aggregate", "AGGREGATES", "level_weights", "level_view"]
 
 #: what a decal can show of its members' values
 AGGREGATES = ("mean", "min", "max", "mode", "count")
@@ -226,7 +226,7 @@ def aggregate(members: np.ndarray, n: int, values, how: str, *, categorical: boo
 
 
 def level_weights(level, spacing_px, n_levels: int, target: float, *, step: float = 2.0) -> np.ndarray:
-    """How much of each record shows (numpy twin of ``decal_multiscale.wgsl``'s level_weight).
+    """The weight of each record's level (numpy twin of ``decal_multiscale.wgsl``'s level_tent).
 
     A record of level ``l`` whose level spacing projects to ``spacing_px`` pixels shows fully
     where that is the target, and fades linearly in ``log(spacing_px / target)`` over one
@@ -244,3 +244,28 @@ def level_weights(level, spacing_px, n_levels: int, target: float, *, step: floa
     w = np.clip(1.0 - np.abs(x), 0.0, 1.0)
     w = np.where((level == 0) & (x < 0), 1.0, w)
     return np.where((level == n_levels - 1) & (x > 0), 1.0, w)
+
+
+def level_view(level, spacing_px, next_px, n_levels: int, target: float, *, step: float = 2.0):
+    """(alpha, radius factor) of each record in a view (numpy twin of ``decal_multiscale.wgsl``).
+
+    ``spacing_px`` is the record's level spacing projected at its depth, ``next_px`` the next
+    level's (0 for the finest). A record drawn under its finer twin (the same centre, the next
+    level) gets ``w / (1 - w_next)``, so the two composite "over" to ``w`` of this level and
+    ``w_next`` of the next one; the radius factor ``min(target / spacing_px, step)`` keeps every
+    record of the cross-fade the same size on screen.
+
+    Examples
+    --------
+    >>> a, f = level_view(np.array([0, 1]), np.array([45.25, 22.63]), np.array([22.63, 0.0]), 2, 32.0)
+    >>> np.round(a, 2), np.round(f, 2)
+    (array([1. , 0.5]), array([0.71, 1.41]))
+    """
+    level = np.asarray(level)
+    w = level_weights(level, spacing_px, n_levels, target, step=step)
+    next_px = np.asarray(next_px, np.float64)
+    has_next = next_px > 0
+    w_next = level_weights(level + 1, np.where(has_next, next_px, 1.0), n_levels, target, step=step)
+    alpha = np.where(has_next, np.clip(w / np.maximum(1.0 - w_next, 1e-6), 0.0, 1.0), w)
+    factor = np.minimum(target / np.maximum(np.asarray(spacing_px, np.float64), 1e-30), step)
+    return alpha, factor

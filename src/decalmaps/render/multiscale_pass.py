@@ -27,7 +27,7 @@ def multiscale_record(layer, desc, ssaa: int = 1) -> np.ndarray:
 
 class MultiscaleResources(DecalResources):
     """A multiscale layer on the GPU: the decal records of every level, and per record its
-    level and its level's spacing (``sb_levels``)."""
+    level, its level's spacing and the next level's (``sb_levels``)."""
 
     levels: object = None
     ms_uniform: object = None
@@ -39,6 +39,7 @@ class MultiscaleResources(DecalResources):
         rec = np.zeros((len(desc.level), 4), np.float32)
         rec[:, 0] = desc.level
         rec[:, 1] = desc.spacing[desc.level] / sres.scale  # the GPU's units, as the records' radii
+        rec[:, 2] = np.append(desc.spacing[1:], 0.0)[desc.level] / sres.scale  # the next level's; 0: none
         res.levels = gpu.storage(renderer.device, rec)
         res.ms_params = record("MultiscaleParams")
         res.ms_uniform = gpu.uniform(renderer.device, res.ms_params)

@@ -1,57 +1,96 @@
 // Multiscale decals: the direct method's bounding quads over the records of every level of a
-// hierarchy, each weighted in the vertex stage by how close its level's spacing, projected at
-// the record's depth, is to the target spacing in pixels. The weight is 1 where the projected
-// spacing is the target and falls linearly to 0 one level step away in log spacing, so two
-// neighbouring levels cross-fade (their weights sum to one); the coarsest level stays where the
-// view is farther than it needs, the finest where it is nearer. It depends only on the camera
-// and the record, so a record's weight changes continuously with the zoom (nothing pops) and
-// differs across the frame with depth (per region). A record of weight 0 gets a quad outside the
-// clip volume and costs no fragment. numpy twin: decalmaps.decals.multiscale.level_weights.
+// hierarchy. The vertex stage gives each record a weight from how close its level's spacing,
+// projected at the record's depth, is to the target spacing in pixels: 1 at the target, falling
+// linearly to 0 one level step away in log spacing, so neighbouring levels cross-fade (their
+// weights sum to one); the coarsest level stays where the view is farther than it needs, the
+// finest where it is nearer. Every centre of a level is also in the next one (the levels nest),
+// and the finer record is drawn over the coarser: the coarser is drawn at w_l / (1 - w_next), so
+// the two composite to w_l of the coarse aggregate plus w_next of the fine one with no dip in
+// coverage, while the centres new to the finer level fade in between. In the cross-fade band
+// every record is drawn `size * target` pixels across (its radius scaled by target / its
+// projected spacing, at most one step), so a shared centre's two records coincide and only the
+// colour changes. Weights and radii depend only on the camera and the record: they change
+// continuously with the zoom (nothing pops) and differ across the frame with depth (per
+// region). A record of weight 0 gets a quad outside the clip volume and costs no fragment.
+// numpy twin: decalmaps.decals.multiscale.level_view.
 //
 // u_multiscale.values: x = target spacing (frame pixels), y = number of levels,
 //                      z = log2 of the spacing factor between neighbouring levels.
-// sb_levels[i]: x = level of record i, y = its level's spacing (world units).
+// sb_levels[i]: x = level of record i, y = its level's spacing, z = the next level's spacing
+//               (0 at the finest), both in world units.
 // #include decal_common.wgsl
 
 struct MultiscaleVertex {
     @builtin(position) clip: vec4<f32>,
     @location(0) @interpolate(flat) id: u32,
-    @location(1) @interpolate(flat) weight: f32,
+    @location(1) @interpolate(flat) alpha: f32,
+    @location(2) @interpolate(flat) radius: f32,  // the record's sphere radius this frame, world
 };
 
-// How much of record `ii` shows in this view, in [0, 1].
-fn level_weight(ii: u32) -> f32 {
-    let rec = sb_levels[ii];
-    let c = sb_decals[ii].center_radius.xyz;  // world
-    let depth = max(-(u_camera.view * vec4<f32>(c, 1.0)).z, u_camera.viewport.z);  // view depth, >= near
-    let focal = u_camera.proj[1][1] * 0.5 * u_camera.viewport.y;  // pixels per unit of view height at depth 1
-    let spacing_px = rec.y * focal / depth;
+// The weight of a level whose spacing projects to `spacing_px`, given whether it is the
+// coarsest or the finest.
+fn level_tent(spacing_px: f32, level: f32) -> f32 {
     let x = log2(max(spacing_px, 1e-30) / u_multiscale.values.x) / u_multiscale.values.z;
     var w = clamp(1.0 - abs(x), 0.0, 1.0);
-    if (rec.x == 0.0 && x < 0.0) {
+    if (level == 0.0 && x < 0.0) {
         w = 1.0;  // the coarsest level where even it is denser than the target
     }
-    if (rec.x == u_multiscale.values.y - 1.0 && x > 0.0) {
+    if (level == u_multiscale.values.y - 1.0 && x > 0.0) {
         w = 1.0;  // the finest level where even it is sparser
     }
     return w;
+}
+
+// (alpha, radius factor) of record `ii` in this view.
+fn level_view(ii: u32) -> vec2<f32> {
+    let rec = sb_levels[ii];
+    let c = sb_decals[ii].center_radius.xyz;  // world
+    let depth = max(-(u_camera.view * vec4<f32>(c, 1.0)).z, u_camera.viewport.z);  // view depth, >= near
+    let focal = u_camera.proj[1][1] * 0.5 * u_camera.viewport.y;  // frame pixels per unit at depth 1
+    let px = rec.y * focal / depth;
+    let w = level_tent(px, rec.x);
+    var alpha = w;
+    if (rec.z > 0.0) {
+        let w_next = level_tent(rec.z * focal / depth, rec.x + 1.0);
+        alpha = clamp(w / max(1.0 - w_next, 1e-6), 0.0, 1.0);
+    }
+    let step = exp2(u_multiscale.values.z);
+    return vec2<f32>(alpha, min(u_multiscale.values.x / max(px, 1e-30), step));
 }
 
 @vertex
 fn vs_main(@builtin(vertex_index) vi: u32, @builtin(instance_index) ii: u32) -> MultiscaleVertex {
     var out: MultiscaleVertex;
     out.id = ii;
-    out.weight = level_weight(ii);
-    if (out.weight <= 0.0) {
+    let v = level_view(ii);
+    out.alpha = v.x;
+    var decal = sb_decals[ii];
+    decal.center_radius.w = decal.center_radius.w * v.y;
+    out.radius = decal.center_radius.w;
+    if (out.alpha <= 0.0) {
         out.clip = vec4<f32>(2.0, 2.0, 2.0, 1.0);  // clip: outside the volume, no fragment
         return out;
     }
-    out.clip = decal_quad(vi, ii).clip;
+    let k = quad_corner(vi);
+    let b = decal_bounds(decal);
+    if (b.full) {
+        out.clip = vec4<f32>(k * 2.0 - 1.0, 0.0, 1.0);  // the exact mask in the fragment stage decides
+        return out;
+    }
+    let corner = vec3<f32>(mix(b.tan_x.x, b.tan_x.y, k.x) * b.zq, mix(b.tan_y.x, b.tan_y.y, k.y) * b.zq, -b.zq);  // view
+    out.clip = u_camera.proj * vec4<f32>(corner, 1.0);
     return out;
 }
 
 @fragment
 fn fs_main(in: MultiscaleVertex) -> @location(0) vec4<f32> {
-    // premultiplied: scaling the whole colour by the weight fades the decal
-    return decal_color(in.id, vec2<i32>(in.clip.xy)) * in.weight;
+    var decal = sb_decals[in.id];
+    decal.center_radius.w = in.radius;
+    let px = vec2<i32>(in.clip.xy);
+    let pp = pixel_point(decal, px);
+    if (!pp.inside) {
+        return vec4<f32>(0.0);  // no discard: keeps the early depth test
+    }
+    // premultiplied: scaling the whole colour by alpha fades the decal
+    return decal_tinted(decal, decal_sample(decal, px, pp.texel, pp.p, pp.n_p).texel) * in.alpha;
 }

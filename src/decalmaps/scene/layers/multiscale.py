@@ -314,7 +314,8 @@ class MultiscaleDecalLayer(DecalLayer):
         return out
 
     def expected_count(self, surface):
-        return None  # the levels' sizes are known once the hierarchy is built
+        """None: the levels' sizes are known once the hierarchy is built."""
+        return None
 
     def _placed(self, surface):
         surface = surface._surface if isinstance(surface, _DataView) else surface
@@ -331,6 +332,7 @@ class MultiscaleDecalLayer(DecalLayer):
         return ds, None
 
     def base_radius(self, surface, count):
+        """Each record's radius: ``size`` times its level's spacing (set by the placement)."""
         return self.__dict__["_record_radius"]
 
     def _describe(self, surface) -> MultiscaleDescription:
@@ -358,20 +360,30 @@ class MultiscaleDecalLayer(DecalLayer):
         return _DataView(surface, {**atts, "count": Attribute(aggs[0]["count"].astype(np.float32), "point", "scalar")})
 
     def mapping_ranges(self, surface) -> dict:
+        """The decal layer's ranges, read from the data points' values (and ``count``)."""
         return super().mapping_ranges(self.data_view(surface))
 
     # ------------------------------------------------------------------ per view
-    def weights(self, scene, camera=None, *, height: int) -> np.ndarray:
-        """(n,) how much of each record shows in a view ``height`` frame pixels high (the numpy
-        twin of the vertex stage of ``decal_multiscale.wgsl``), records in draw order."""
+    def frame(self, scene, camera=None, *, height: int):
+        """(alpha, radius, weight) of each record, in draw order, in a view ``height`` frame
+        pixels high: the numpy twin of the vertex stage of ``decal_multiscale.wgsl`` (radius in
+        world units; weight: its level's, which sums to one over a centre's records)."""
         camera = scene.camera if camera is None else camera
         desc = self.describe(scene.surface)
         centres = desc.decals.center
         depth = -(np.c_[centres, np.ones(len(centres))] @ camera.view_matrix().T)[:, 2]
         near, _ = camera.near_far(scene.extent.center, scene.extent.radius)
         focal = 0.5 * height / np.tan(np.radians(camera.fov) / 2)
-        px = desc.spacing[desc.level] * focal / np.maximum(depth, near)
-        return multiscale.level_weights(desc.level, px, len(desc.spacing), self.target, step=desc.step)
+        per_px = focal / np.maximum(depth, near)
+        nxt = np.append(desc.spacing[1:], 0.0)[desc.level]
+        px = desc.spacing[desc.level] * per_px
+        k = len(desc.spacing)
+        alpha, factor = multiscale.level_view(desc.level, px, nxt * per_px, k, self.target, step=desc.step)
+        return (
+            alpha,
+            desc.decals.radius * factor,
+            multiscale.level_weights(desc.level, px, k, self.target, step=desc.step),
+        )
 
     def level_at(self, surface, camera, height: int = 1024) -> float:
         """The (fractional) level shown at the camera's target: where the legend reads."""
