@@ -153,7 +153,7 @@ def main(argv=None):
 
             save_png(img, f"{a.images}/multiscale-bunny-zoom{k}.png")
         plain = dm.Scene(surf, layers=[single_level(layer, scene, cam, a.height)], camera=cam)
-        one_ms = median_ms(lambda: r.render(plain), a.frames)
+        one_ms = median_ms(lambda plain=plain: r.render(plain), a.frames)
         level = layer.level_at(surf, cam, a.height)
         rows.append(
             {
