@@ -103,6 +103,47 @@ def single_level(layer, scene, camera, height):
     return dm.DecalLayer(layer.decal_map, centers=ds, radius=ds.radius, tint=ds.tint, opacity=ds.opacity)
 
 
+def earthquake_figures(out, *, width=900, height=720):
+    """The case study's globe: USGS earthquakes (M >= 5.5, 1965-2016) as a multiscale layer,
+    colour = the largest magnitude a decal stands for, size = how many (log), over the Blue
+    Marble; the overview and two zooms on Japan, each with its legend."""
+    from decalmaps.research import earth
+    from decalmaps.research.datasets import data_path
+
+    q = earth.earthquakes()
+    globe = earth.globe(subdivisions=6)
+    pts = placement.latlon_to_xyz(q["lat"], q["lon"])
+    layer = dm.MultiscaleDecalLayer(
+        "disc",
+        points=pts,
+        data={"magnitude": q["magnitude"]},
+        aggregate={"magnitude": "max"},
+        tint="magnitude",
+        tint_cmap="inferno",
+        tint_clim=(5.5, 8.5),
+        scale="count",
+        scale_norm="log",
+        factor=(0.45, 1.0),
+        target=30.0,
+        coarsest=32,
+        members="earthquakes",
+    )
+    marble = dm.ImageLayer(data_path("earth/blue-marble-bmng.jpg"))
+    scene = dm.Scene(globe, layers=[marble, layer])
+    japan = placement.latlon_to_xyz(np.array([37.0]), np.array([140.0]))[0]
+    # straight down on Japan from 3, 0.9 and 0.25 Earth radii above the surface
+    views = {"overview": 3.0, "zoom1": 0.9, "zoom2": 0.25}
+    paths = []
+    for name, d in views.items():
+        cam = dm.Camera(position=japan * (1.0 + d), target=(0.0, 0.0, 0.0), up=(0.0, 0.0, 1.0))
+        scene.camera = cam
+        path = f"{out}/multiscale-earthquakes-{name}.png"
+        scene.save(path, width=width, height=height, legend="outside right")
+        paths.append(path)
+        print(path, layer.legend_note(globe, cam, height), flush=True)
+    return paths
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0], allow_abbrev=False)
     p.add_argument("--points", type=float, default=1e6)
@@ -114,7 +155,11 @@ def main(argv=None):
     p.add_argument("--frames", type=int, default=5)
     p.add_argument("--out", default="benchmarks/results")
     p.add_argument("--images", default=None, help="save each zoom's frame here as multiscale-bunny-zoomK.png")
+    p.add_argument("--earthquakes", default=None, help="only write the earthquake case study's images here")
     a = p.parse_args(argv)
+    if a.earthquakes:
+        earthquake_figures(a.earthquakes)
+        return
     path = available("meshes/stanford-bunny.obj")
     if path is None:
         raise SystemExit("meshes/stanford-bunny.obj: not in $DECALMAPS_DATA and not downloadable")

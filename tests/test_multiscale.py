@@ -180,10 +180,14 @@ def test_level_view_composites_to_the_weights(seed):
     assert np.allclose(colour, w @ np.arange(3.0))
 
 
-def test_gpu_matches_the_numpy_twin(ctx, seed):
+def test_gpu_matches_the_numpy_twin(ctx, seed, monkeypatch):
     """The vertex stage's alphas and radii against the numpy twin: the multiscale pass and a
     plain decal layer of the same records (opacity x alpha, radius of the frame) give the same
-    pixels."""
+    pixels; with small culling chunks, so the CPU's culling drops chunks and must keep every
+    one the frame shows."""
+    from decalmaps.render import multiscale_pass
+
+    monkeypatch.setattr(multiscale_pass, "CHUNK", 16)
     rng = np.random.default_rng(seed)
     surf = shapes.icosphere(subdivisions=4)
     pts = _sphere_points(rng, 3000)
@@ -196,6 +200,8 @@ def test_gpu_matches_the_numpy_twin(ctx, seed):
     layer.target = float(np.sqrt(layer.describe(surf).spacing[2:4].prod()) * focal / 2.0)
     r = dm.Renderer(width=192, height=192, context=ctx, edge_aa=False)
     got = r.render(scene).astype(int)
+    _, res = r.layer_resources(layer, surf)
+    assert 0 < res.drawn < 0.8 * res.n, "culling drops chunks the view does not show"
     alpha, radius, _ = layer.frame(scene, height=192)
     assert np.sum((alpha > 0.2) & (alpha < 0.8)) > 40, "the view shows a cross-fade"
     d = layer.describe(surf).decals

@@ -33,7 +33,7 @@ from ..core.errors import DecalmapsError
 from ..core.surface import UNDEFINED, Surface
 from .decalset import Samples
 
-__all__ = ["Hierarchy", "hierarchy", "assign", "aggregate", "AGGREGATES", "level_weights", "level_view"]
+__all__ = ["Hierarchy", "hierarchy", "assign", "aggregate", "AGGREGATES", "level_weights", "level_view", "morton_keys"]
 
 #: what a decal can show of its members' values
 AGGREGATES = ("mean", "min", "max", "mode", "count")
@@ -269,3 +269,26 @@ def level_view(level, spacing_px, next_px, n_levels: int, target: float, *, step
     alpha = np.where(has_next, np.clip(w / np.maximum(1.0 - w_next, 1e-6), 0.0, 1.0), w)
     factor = np.minimum(target / np.maximum(np.asarray(spacing_px, np.float64), 1e-30), step)
     return alpha, factor
+
+
+def _spread_bits(v: np.ndarray) -> np.ndarray:
+    """The 10 low bits of ``v`` spread to every third bit (x -> x..x..x)."""
+    v = v.astype(np.uint64) & np.uint64(0x3FF)
+    for shift, mask in ((16, 0x30000FF), (8, 0x300F00F), (4, 0x30C30C3), (2, 0x9249249)):
+        v = (v | (v << np.uint64(shift))) & np.uint64(mask)
+    return v
+
+
+def morton_keys(points) -> np.ndarray:
+    """(n,) Z-order keys of points on a 1024^3 grid over their box: sorting by them puts
+    neighbours near each other, so consecutive runs are compact regions.
+
+    Examples
+    --------
+    >>> morton_keys(np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]])).tolist()
+    [0, 153391689, 306783378, 613566756]
+    """
+    p = np.asarray(points, np.float64)
+    lo, hi = p.min(axis=0), p.max(axis=0)
+    q = np.floor((p - lo) / np.maximum(hi - lo, 1e-300) * 1023.999).astype(np.int64)
+    return _spread_bits(q[:, 0]) | (_spread_bits(q[:, 1]) << np.uint64(1)) | (_spread_bits(q[:, 2]) << np.uint64(2))

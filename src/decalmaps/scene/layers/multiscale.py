@@ -16,7 +16,8 @@ estimator) act on the aggregated values as on any decal layer.
 The data are ``points`` (m, 3) with ``data`` (name -> (m,) values: float for scalars, integer
 codes for categories), or, without ``points``, the surface's own vertices (point data) or
 triangle centres (cell data). An attribute named in ``data`` shadows the surface's one of the
-same name for this layer; ``count`` is always available (the members of each decal).
+same name for this layer; ``count`` (the members of each decal) and ``density`` (count over
+its level's mean, so a size by it reads the same at every level) are always available.
 
 This layer's own options are declared in :data:`OPTIONS` in the style of
 :mod:`decalmaps.core.options`; the decal layer's options keep their declarations there.
@@ -60,6 +61,11 @@ _NOT_HERE = (
     "centers", "n_decals", "spacing", "importance", "radius", "method", "criterion", "order", "zoom", "halo",
     "normal_map", "debug", "times", "window", "time", "max_distance", "quad_offset",
 )  # fmt: skip
+
+
+#: what every decal knows of its members besides the data's aggregates: how many, and how many
+#: over its level's mean (sizes by ``density`` read the same at every level)
+_DERIVED = ("count", "density")
 
 
 @dataclass(frozen=True)
@@ -257,7 +263,7 @@ class MultiscaleDecalLayer(DecalLayer):
         names += list(self.image_names())
         if isinstance(self.aggregate, dict):
             names += list(self.aggregate)
-        return [n for n in dict.fromkeys(names) if n != "count"]
+        return [n for n in dict.fromkeys(names) if n not in _DERIVED]
 
     def _point_values(self, surface):
         """(positions, {name: Attribute}) of the data points of every mapped attribute."""
@@ -304,7 +310,10 @@ class MultiscaleDecalLayer(DecalLayer):
         aggs = []
         for level, size in enumerate(h.sizes):
             m = member_of[level]
-            agg = {"count": multiscale.aggregate(m, int(size), None, "count")}
+            count = multiscale.aggregate(m, int(size), None, "count")
+            # members over the level's mean: the same scale at every level (1 = an average decal)
+            mean = float(count.sum()) / max(int(np.count_nonzero(count)), 1)
+            agg = {"count": count, "density": count / max(mean, 1.0)}
             for name, att in atts.items():
                 how = self.aggregate_of(name, surface)
                 agg[name] = multiscale.aggregate(m, int(size), att.values, how, categorical=att.kind == "categorical")
@@ -320,12 +329,16 @@ class MultiscaleDecalLayer(DecalLayer):
     def _placed(self, surface):
         surface = surface._surface if isinstance(surface, _DataView) else surface
         h, _, _, aggs = self.levels(surface)
-        centre = np.concatenate([np.arange(s) for s in h.sizes])
+        # within a level in Morton order, so runs of records are compact regions the renderer
+        # can cull as a whole (render/multiscale_pass.py)
+        key = multiscale.morton_keys(h.samples.points)
+        orders = [np.argsort(key[:size], kind="stable") for size in h.sizes]
+        centre = np.concatenate(orders)
         level = np.repeat(np.arange(h.n_levels), h.sizes)
         samples = Samples(h.samples.points[centre], h.samples.faces[centre], h.samples.bary[centre])
         ds = placement.decal_set(surface, samples)
         for name in aggs[0]:
-            ds.data[name] = np.concatenate([a[name] for a in aggs])
+            ds.data[name] = np.concatenate([a[name][o] for a, o in zip(aggs, orders)])
         ds.data["_level"] = level
         ds.order = level.astype(np.float64)  # coarse first: each finer level is drawn over it
         object.__setattr__(self, "_record_radius", self.size * h.spacing[level])
@@ -357,7 +370,8 @@ class MultiscaleDecalLayer(DecalLayer):
         if isinstance(surface, _DataView):
             return surface
         _, _, atts, aggs = self.levels(surface)
-        return _DataView(surface, {**atts, "count": Attribute(aggs[0]["count"].astype(np.float32), "point", "scalar")})
+        extra = {k: Attribute(np.concatenate([a[k] for a in aggs]), "point", "scalar") for k in _DERIVED}
+        return _DataView(surface, {**atts, **extra})
 
     def mapping_ranges(self, surface) -> dict:
         """The decal layer's ranges, read from the data points' values (and ``count``)."""
@@ -400,12 +414,16 @@ class MultiscaleDecalLayer(DecalLayer):
         desc = self.describe(surface)
         level = 0 if camera is None else int(round(self.level_at(surface, camera, height)))
         n = float(desc.members[level])
-        shown = [v for v in (self.tint, self.scale, self.opacity, *self.image_names()) if isinstance(v, str)]
-        shown = [s for s in dict.fromkeys(shown) if s in self._mapped_names() or s == "count"]
-        what = ", ".join("count" if s == "count" else f"{self.aggregate_of(s, surface)} {s}" for s in shown)
+        shown = [v for v in (self.tint, *self.image_names(), self.scale, self.opacity) if isinstance(v, str)]
+        shown = [s for s in dict.fromkeys(shown) if s in self._mapped_names()]
+        what = ", ".join(f"{self.aggregate_of(s, surface)} {s}" for s in shown)
         amount = f"~{n:,.0f}" if n >= 1.5 else "1"
         head = f"each decal: {what} of {amount} {self.members}" if what else f"each decal: {amount} {self.members}"
-        return f"{head} (level {level + 1} of {len(desc.spacing)})"
+        tail = f"level {level + 1} of {len(desc.spacing)}"
+        for channel, v in (("size", self.scale), ("opacity", self.opacity)):
+            if isinstance(v, str) and v in _DERIVED:
+                tail += f"; {channel} by {'members over the level mean' if v == 'density' else 'members'}"
+        return f"{head} ({tail})"
 
     def __repr__(self):
         return f"MultiscaleDecalLayer({self.decal_map!r}, target={self.target!r})"
