@@ -7,8 +7,8 @@ least one half, projected, inside the frame and not hidden: its centre within ha
 the G-buffer's surface point at its pixel; spacing = the distance to the nearest other such
 centre on screen; a record's weight is its level's, one per centre at most above one half)
 against the target; the frame time of the multiscale layer against a
-single-level decal layer of the same decals the frame shows (the records of alpha > 0, as a
-plain DecalLayer), median of ``--frames`` frames with read-back. Building the layer (hierarchy,
+single-level decal layer of the same decals the frame shows (the records of alpha > 0 whose
+centre is in the frame or within two target spacings of it, as a plain DecalLayer), median of ``--frames`` frames with read-back. Building the layer (hierarchy,
 nearest centre of every point at every level, aggregates) is timed with its peak memory.
 
 Run: python benchmarks/multiscale.py [--points N] [--finest F] [--target PX] [--steps K]
@@ -32,13 +32,14 @@ from decalmaps.research.datasets import available
 
 def field(p: np.ndarray, octaves: int = 7, base: float = 30.0) -> np.ndarray:
     """A smooth random-looking field with detail at every scale: octave k has wavenumber
-    ``base * 2^k`` (per surface unit) along a fixed direction, amplitude ``0.6^k``."""
+    ``base * 2^k`` (per surface unit) along a fixed direction, amplitude ``0.8^k`` (fine detail
+    stays visible against the whole range when zoomed in)."""
     rng = np.random.default_rng(7)
     dirs = rng.normal(size=(octaves, 3))
     dirs /= np.linalg.norm(dirs, axis=1, keepdims=True)
     out = np.zeros(len(p))
     for k in range(octaves):
-        out += 0.6**k * np.sin(base * 2**k * (p @ dirs[k]) + rng.uniform(0, 2 * np.pi))
+        out += 0.8**k * np.sin(base * 2**k * (p @ dirs[k]) + rng.uniform(0, 2 * np.pi))
     return out
 
 
@@ -68,6 +69,16 @@ def zoom_cameras(renderer, scene, steps, depth=100.0):
     return cams
 
 
+def project(scene, camera, points, width, height):
+    """(pixel positions (n, 2), in front of the eye (n,)) of world points."""
+    near, far = camera.near_far(scene.extent.center, scene.extent.radius)
+    m = camera.projection_matrix(width / height, near, far) @ camera.view_matrix()
+    clip = np.c_[points, np.ones(len(points))] @ m.T
+    front = clip[:, 3] > 0
+    ndc = clip[:, :2] / np.where(front, clip[:, 3], 1.0)[:, None]
+    return np.c_[(ndc[:, 0] + 1) * 0.5 * width, (1 - ndc[:, 1]) * 0.5 * height], front
+
+
 def visible_spacing(layer, scene, renderer, camera):
     """(median on-screen spacing in pixels, decals counted, records of alpha > 0) of a rendered
     frame: see the module's docstring."""
@@ -76,11 +87,7 @@ def visible_spacing(layer, scene, renderer, camera):
     desc = layer.describe(scene.surface)
     rows = np.flatnonzero(weight >= 0.5)
     c = desc.decals.center[rows]
-    near, far = camera.near_far(scene.extent.center, scene.extent.radius)
-    clip = np.c_[c, np.ones(len(c))] @ (camera.projection_matrix(w / h, near, far) @ camera.view_matrix()).T
-    front = clip[:, 3] > 0
-    ndc = clip[:, :2] / np.where(front, clip[:, 3], 1.0)[:, None]
-    px = np.c_[(ndc[:, 0] + 1) * 0.5 * w, (1 - ndc[:, 1]) * 0.5 * h]
+    px, front = project(scene, camera, c, w, h)
     inside = front & (px[:, 0] >= 0) & (px[:, 0] < w) & (px[:, 1] >= 0) & (px[:, 1] < h)
     g = renderer.read_gbuffer()
     ix = np.clip(px[:, 0].astype(int), 0, w - 1)
@@ -94,10 +101,14 @@ def visible_spacing(layer, scene, renderer, camera):
     return float(np.median(d[:, 1])), int(len(q)), int(np.count_nonzero(alpha > 0))
 
 
-def single_level(layer, scene, camera, height):
-    """A plain DecalLayer of the records this frame shows (alpha > 0) at their radii of the frame."""
+def single_level(layer, scene, camera, width, height):
+    """A plain DecalLayer of the records this frame shows (alpha > 0, centre in front of the
+    eye and within the frame widened by a margin of its target spacing) at their radii of the frame."""
     alpha, radius, _ = layer.frame(scene, camera, height=height)
-    keep = np.flatnonzero(alpha > 0)
+    px, front = project(scene, camera, layer.describe(scene.surface).decals.center, width, height)
+    m = 2 * layer.target
+    on = front & (px[:, 0] > -m) & (px[:, 0] < width + m) & (px[:, 1] > -m) & (px[:, 1] < height + m)
+    keep = np.flatnonzero((alpha > 0) & on)
     ds = layer.describe(scene.surface).decals.take(keep)
     ds = DecalSet(**{**ds.__dict__, "opacity": ds.opacity * alpha[keep], "radius": radius[keep]})
     return dm.DecalLayer(layer.decal_map, centers=ds, radius=ds.radius, tint=ds.tint, opacity=ds.opacity)
@@ -192,12 +203,14 @@ def main(argv=None):
         scene.camera = cam
         ms_ms = median_ms(lambda: r.render(scene), a.frames)
         img = r.render(scene)
-        spacing, counted, drawn = visible_spacing(layer, scene, r, cam)
+        spacing, counted, _ = visible_spacing(layer, scene, r, cam)
+        drawn = r.layer_resources(layer, surf)[1].drawn  # records after the culling
         if a.images:
             from decalmaps.app.image import save_png
 
             save_png(img, f"{a.images}/multiscale-bunny-zoom{k}.png")
-        plain = dm.Scene(surf, layers=[single_level(layer, scene, cam, a.height)], camera=cam)
+        one = single_level(layer, scene, cam, a.width, a.height)
+        plain = dm.Scene(surf, layers=[one], camera=cam)
         one_ms = median_ms(lambda plain=plain: r.render(plain), a.frames)
         level = layer.level_at(surf, cam, a.height)
         rows.append(
@@ -207,6 +220,7 @@ def main(argv=None):
                 "level": round(level, 2),
                 "decals_counted": counted,
                 "records_drawn": drawn,
+                "single_level_decals": len(one.centers),
                 "median_spacing_px": round(spacing, 1),
                 "spacing_over_target": round(spacing / a.target, 2),
                 "multiscale_ms": round(ms_ms, 1),
@@ -238,15 +252,15 @@ def main(argv=None):
         f"Building the layer (hierarchy, nearest centre of every point at every level, aggregates): "
         f"{build_s:.1f} s; peak resident memory {result['peak_rss_mib']:.0f} MiB "
         f"({result['rss_before_mib']:.0f} MiB before the points were made).\n\n"
-        "| zoom step | camera distance / fitted | level shown | decals counted | records drawn | "
-        "median spacing (px) | / target | multiscale ms | single-level ms | ratio |\n"
-        "|---|---|---|---|---|---|---|---|---|---|\n"
+        "| zoom step | camera distance / fitted | level shown | decals counted | records drawn (culled) | "
+        "median spacing (px) | / target | multiscale ms | single-level decals | single-level ms | ratio |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|\n"
     ]
     for row in rows:
         md.append(
             f"| {row['zoom']} | {row['distance_ratio']:.3g} | {row['level']:.2f} | {row['decals_counted']:,} | {row['records_drawn']:,} | "
             f"{row['median_spacing_px']:.1f} | {row['spacing_over_target']:.2f} | {row['multiscale_ms']:.0f} | "
-            f"{row['single_level_ms']:.0f} | {row['ratio']:.2f} |\n"
+            f"{row['single_level_decals']:,} | {row['single_level_ms']:.0f} | {row['ratio']:.2f} |\n"
         )
     md = "".join(md)
     write_results(a.out, f"multiscale-{n:.0e}".replace("+0", "").replace("+", ""), result, md)

@@ -339,6 +339,16 @@ class MultiscaleDecalLayer(DecalLayer):
         ds = placement.decal_set(surface, samples)
         for name in aggs[0]:
             ds.data[name] = np.concatenate([a[name][o] for a, o in zip(aggs, orders)])
+        # a decal of no data point, or whose members' mapped values are all undefined, shows
+        # nothing; its values are set to a defined one of theirs so no mapping meets a NaN
+        hidden = ds.data["count"] == 0
+        for name, v in ds.data.items():
+            if name in aggs[0] and v.dtype.kind == "f":
+                bad = np.isnan(v) | (hidden if name in _DERIVED else False)
+                if bad.any() and not bad.all():
+                    v[bad] = np.min(v[~bad])
+                hidden |= np.isnan(v)
+        ds.data["_hidden"] = hidden
         ds.data["_level"] = level
         ds.order = level.astype(np.float64)  # coarse first: each finer level is drawn over it
         object.__setattr__(self, "_record_radius", self.size * h.spacing[level])
@@ -352,7 +362,7 @@ class MultiscaleDecalLayer(DecalLayer):
         h, n_points, atts, aggs = self.levels(surface)
         desc = DecalLayer._describe(self, self.data_view(surface))
         ds = desc.decals
-        ds.opacity = np.where(ds.data["count"] > 0, ds.opacity, 0.0)  # a decal of no data point shows nothing
+        ds.opacity = np.where(ds.data["_hidden"], 0.0, ds.opacity)
         members = np.array([n_points / max(int(np.count_nonzero(a["count"])), 1) for a in aggs])
         base = {f.name: getattr(desc, f.name) for f in fields(DecalDescription)}
         return MultiscaleDescription(
@@ -370,7 +380,10 @@ class MultiscaleDecalLayer(DecalLayer):
         if isinstance(surface, _DataView):
             return surface
         _, _, atts, aggs = self.levels(surface)
-        extra = {k: Attribute(np.concatenate([a[k] for a in aggs]), "point", "scalar") for k in _DERIVED}
+        # the range of count and density is that of the decals that stand for something
+        extra = {
+            k: Attribute(np.concatenate([a[k][a["count"] > 0] for a in aggs]), "point", "scalar") for k in _DERIVED
+        }
         return _DataView(surface, {**atts, **extra})
 
     def mapping_ranges(self, surface) -> dict:
