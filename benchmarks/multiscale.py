@@ -116,7 +116,8 @@ def single_level(layer, scene, camera, width, height):
 
 def earthquake_figures(out, *, width=900, height=720):
     """The case study's globe: USGS earthquakes (M >= 5.5, 1965-2016) as a multiscale layer,
-    colour = the largest magnitude a decal stands for, size = how many (log), over the Blue
+    colour = the largest magnitude a decal stands for, size = how many over its level's mean
+    (log), over the Blue
     Marble; the overview and two zooms on Japan, each with its legend."""
     from decalmaps.research import earth
     from decalmaps.research.datasets import data_path
@@ -130,11 +131,11 @@ def earthquake_figures(out, *, width=900, height=720):
         data={"magnitude": q["magnitude"]},
         aggregate={"magnitude": "max"},
         tint="magnitude",
-        tint_cmap="inferno",
-        tint_clim=(5.5, 8.5),
-        scale="count",
+        tint_cmap="YlOrRd",
+        tint_clim=(5.5, 8.0),
+        scale="density",
         scale_norm="log",
-        factor=(0.45, 1.0),
+        factor=(0.5, 1.0),
         target=30.0,
         coarsest=32,
         members="earthquakes",
@@ -142,14 +143,14 @@ def earthquake_figures(out, *, width=900, height=720):
     marble = dm.ImageLayer(data_path("earth/blue-marble-bmng.jpg"))
     scene = dm.Scene(globe, layers=[marble, layer])
     japan = placement.latlon_to_xyz(np.array([37.0]), np.array([140.0]))[0]
-    # straight down on Japan from 3, 0.9 and 0.25 Earth radii above the surface
-    views = {"overview": 3.0, "zoom1": 0.9, "zoom2": 0.25}
+    # straight down on Japan from 3.4, 0.9 and 0.25 Earth radii above the surface
+    views = {"overview": 3.4, "zoom1": 0.9, "zoom2": 0.25}
     paths = []
     for name, d in views.items():
         cam = dm.Camera(position=japan * (1.0 + d), target=(0.0, 0.0, 0.0), up=(0.0, 0.0, 1.0))
         scene.camera = cam
         path = f"{out}/multiscale-earthquakes-{name}.png"
-        scene.save(path, width=width, height=height, legend="outside right")
+        scene.save(path, width=width, height=height, legend=True)
         paths.append(path)
         print(path, layer.legend_note(globe, cam, height), flush=True)
     return paths

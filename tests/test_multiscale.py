@@ -214,3 +214,39 @@ def test_gpu_matches_the_numpy_twin(ctx, seed, monkeypatch):
     diff = np.abs(got - want).max(axis=2)
     assert np.mean(diff > 3) < 0.002 and diff.max() <= 40, (np.mean(diff > 3), diff.max())
     assert np.abs(got - r.render(dm.Scene(surf, camera=cam)).astype(int)).max() > 50  # decals are drawn
+
+
+def test_culling_keeps_every_record_the_view_shows(sphere, seed, monkeypatch):
+    """The CPU's chunk culling is conservative: a record of alpha > 0 whose centre lies in the
+    frame is in a drawn run, from random cameras near and far (small chunks: tight ranges)."""
+    from decalmaps.render import multiscale_pass as mp
+
+    monkeypatch.setattr(mp, "CHUNK", 8)
+
+    rng = np.random.default_rng(seed)
+    pts = _sphere_points(rng, 5000)
+    layer = dm.MultiscaleDecalLayer("disc", points=pts, data={"t": pts[:, 0]}, tint="t", target=20,
+                                    coarsest=8, finest=3000, seed=seed % 1000)  # fmt: skip
+    desc = layer.describe(sphere)
+    chunks = mp._chunks(desc.level, desc.decals.center, desc.decals.radius * desc.step)
+    scene = dm.Scene(sphere, layers=[layer])
+    culled = 0
+    for _ in range(12):
+        d = _sphere_points(rng, 1)[0]
+        cam = dm.Camera(position=d * rng.uniform(1.05, 4.0), target=_sphere_points(rng, 1)[0] * 0.3, up=(0, 0, 1))
+        near, far = cam.near_far(sphere.center, sphere.radius)
+        runs = mp.visible_runs(chunks, desc.spacing, cam.view_matrix(), 1 / np.tan(np.radians(cam.fov) / 2), 200,
+                               near, 20.0, desc.step, len(desc.spacing), 1.0)  # fmt: skip
+        drawn = np.zeros(len(desc.level), bool)
+        for first, n in runs:
+            drawn[first : first + n] = True
+        alpha, _, _ = layer.frame(scene, cam, height=200)
+        clip = (
+            np.c_[desc.decals.center, np.ones(len(alpha))]
+            @ (cam.projection_matrix(1.0, near, far) @ cam.view_matrix()).T
+        )
+        ndc = clip[:, :2] / clip[:, 3:]
+        shown = (alpha > 0) & (clip[:, 3] > 0) & (np.abs(ndc) <= 1).all(axis=1)
+        assert drawn[shown].all(), f"{int((shown & ~drawn).sum())} shown records culled"
+        culled += int((~drawn).sum())
+    assert culled > 0, "the culling drops something"
