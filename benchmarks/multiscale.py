@@ -138,6 +138,7 @@ def earthquake_figures(out, *, width=900, height=720):
         factor=(0.5, 1.0),
         target=30.0,
         coarsest=32,
+        finest=200_000,  # the events crowd on the plate boundaries: finer than one centre per event
         members="earthquakes",
     )
     marble = dm.ImageLayer(data_path("earth/blue-marble-bmng.jpg"))
