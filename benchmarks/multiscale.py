@@ -169,6 +169,7 @@ def main(argv=None):
     p.add_argument("--out", default="benchmarks/results")
     p.add_argument("--images", default=None, help="save each zoom's frame here as multiscale-bunny-zoomK.png")
     p.add_argument("--earthquakes", default=None, help="only write the earthquake case study's images here")
+    p.add_argument("--build-only", action="store_true", help="only build the layer: time and peak memory")
     a = p.parse_args(argv)
     if a.earthquakes:
         earthquake_figures(a.earthquakes)
@@ -197,6 +198,25 @@ def main(argv=None):
     desc = layer.describe(surf)
     build_s = time.perf_counter() - t0
     rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    if a.build_only:
+        result = {
+            "points": n,
+            "levels": [int(x) for x in np.bincount(desc.level)],
+            "make_points_s": round(make_s, 1),
+            "build_s": round(build_s, 1),
+            "peak_rss_mib": round(rss / 1024, 0),
+            "rss_before_mib": round(rss0 / 1024, 0),
+        }
+        md = (
+            f"# Building a multiscale layer from {n:,} points\n\n{len(desc.spacing)} levels "
+            f"({', '.join(f'{x:,}' for x in result['levels'])} decals) on the bunny: {build_s:.1f} s "
+            f"(hierarchy, nearest centre of every point at every level, aggregates); peak resident memory "
+            f"{result['peak_rss_mib']:.0f} MiB ({result['rss_before_mib']:.0f} MiB before the points were "
+            f"made; making them and the field: {make_s:.1f} s). {platform.processor() or platform.machine()}.\n"
+        )
+        write_results(a.out, f"multiscale-build-{n:.0e}".replace("+0", "").replace("+", ""), result, md)
+        print(md)
+        return
     scene = dm.Scene(surf, layers=[layer], camera=dm.Camera.fit(surf, aspect=a.width / a.height))
     r = dm.Renderer(width=a.width, height=a.height)
     rows = []

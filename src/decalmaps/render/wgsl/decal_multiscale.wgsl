@@ -45,14 +45,16 @@ fn level_tent(spacing_px: f32, level: f32) -> f32 {
 fn level_view(ii: u32) -> vec2<f32> {
     let rec = sb_levels[ii];
     let c = sb_decals[ii].center_radius.xyz;  // world
-    let depth = max(-(u_camera.view * vec4<f32>(c, 1.0)).z, u_camera.viewport.z);  // view depth, >= near
+    let depth = -(u_camera.view * vec4<f32>(c, 1.0)).z;  // view depth of the centre
     let focal = u_camera.proj[1][1] * 0.5 * u_camera.viewport.y;  // frame pixels per unit at depth 1
-    let px = rec.y * focal / depth;
+    let px = rec.y * focal / max(depth, u_camera.viewport.z);
     let w = level_tent(px, rec.x);
-    var alpha = w;
+    // a centre nearer than the near plane (or behind the eye) is not shown: its sphere's bounds
+    // would be the whole screen, and the finest level's weight there is 1
+    var alpha = select(0.0, w, depth >= u_camera.viewport.z);
     if (rec.z > 0.0) {
         let w_next = level_tent(rec.z * focal / depth, rec.x + 1.0);
-        alpha = clamp(w / max(1.0 - w_next, 1e-6), 0.0, 1.0);
+        alpha = select(0.0, clamp(w / max(1.0 - w_next, 1e-6), 0.0, 1.0), depth >= u_camera.viewport.z);
     }
     let step = exp2(u_multiscale.values.z);
     return vec2<f32>(alpha, min(u_multiscale.values.x / max(px, 1e-30), step));

@@ -406,6 +406,7 @@ class MultiscaleDecalLayer(DecalLayer):
         px = desc.spacing[desc.level] * per_px
         k = len(desc.spacing)
         alpha, factor = multiscale.level_view(desc.level, px, nxt * per_px, k, self.target, step=desc.step)
+        alpha = np.where(depth >= near, alpha, 0.0)  # nearer than the near plane: not shown
         return (
             alpha,
             desc.decals.radius * factor,
