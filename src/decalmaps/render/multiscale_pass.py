@@ -23,7 +23,7 @@ from .resources import DecalResources, _destroy
 __all__ = ["MultiscaleResources", "encode_multiscale", "multiscale_record", "visible_runs", "CHUNK"]
 
 #: records per culling chunk: small enough to follow the view, few enough to test per frame
-CHUNK = 1024
+CHUNK = 256
 
 
 def multiscale_record(layer, desc, ssaa: int = 1) -> np.ndarray:
