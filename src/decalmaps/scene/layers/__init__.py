@@ -12,6 +12,7 @@ from .decal import DecalDescription, DecalLayer
 from .halo import Halo
 from .image import ImageDescription, ImageLayer
 from .labels import LabelDescription, LabelLayer
+from .multiscale import MultiscaleDecalLayer, MultiscaleDescription
 from .points import PointDescription, PointLayer
 from .registry import KINDS, LayerKind, check_layers, kind_of
 
@@ -22,12 +23,14 @@ __all__ = [
     "PointLayer",
     "ImageLayer",
     "LabelLayer",
+    "MultiscaleDecalLayer",
     "Halo",
     "ColormapDescription",
     "DecalDescription",
     "PointDescription",
     "ImageDescription",
     "LabelDescription",
+    "MultiscaleDescription",
     "check_layers",
     "LayerKind",
     "KINDS",
