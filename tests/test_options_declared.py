@@ -201,7 +201,11 @@ def test_the_registry_is_the_one_list_of_kinds():
         res, _ = passes.LAYER_PASSES[k.cls]  # the GPU side's table names the same resources
         assert (res if isinstance(res, str) else res.__name__) == k.resources
         assert not isinstance(res, str) or hasattr(resources, res)
-    assert set(passes.LAYER_PASSES) == {k.cls for k in registry.KINDS}
+    # the GPU side may draw a subclass its own way (the multiscale decal layer: its own pass),
+    # but every class it draws is a registered kind or a subclass of one
+    kinds = {k.cls for k in registry.KINDS}
+    assert kinds <= set(passes.LAYER_PASSES)
+    assert all(registry.kind_of(cls) is not None for cls in set(passes.LAYER_PASSES) - kinds)
     from decalmaps.render import picking
 
     assert {k.picking for k in registry.KINDS} - {None} <= set(picking.PICKERS)
