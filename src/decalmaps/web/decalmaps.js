@@ -678,7 +678,7 @@ export async function boot(root = document) {
       pixelsBase64: async () => bytesToBase64(await player.readOutput()),
       camera: () => ({ position: camera.position, target: camera.target, up: camera.up, fov: camera.fov }),
       cameraRecord: () => Array.from(new Float32Array(player.pack("Camera", record()))),
-      pick: (x, y) => pick(player, page.pick, x, y),
+      pick: (x, y) => pick(player, { ...page.pick, world: view.world }, x, y),
       formatPick: (info) => formatPick(info, attributes(player, page.pick)),
       formatNumber,
       setCamera: (c) => {
