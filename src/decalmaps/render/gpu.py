@@ -5,15 +5,23 @@ Bind group layouts are explicit (never ``layout="auto"``) because the G-buffer's
 textures are read with ``textureLoad`` and must be declared unfilterable. A bind group is made
 from a mapping of binding names to resources and checked against the pipeline's table, so a
 resource cannot land on another binding's slot.
+
+Every object made here is entered in :data:`REGISTRY` with what a frame plan needs to serialise
+it (``render/plan.py``): a buffer's latest bytes (kept up to date by :func:`write`), a
+texture's mip levels, a view's and a sampler's descriptor, a bind group's pipeline and
+entries, a pipeline's key. Objects made around these helpers cannot be exported.
 """
 
 from __future__ import annotations
+
+import weakref
+from dataclasses import dataclass
 
 import numpy as np
 import wgpu
 
 from .layout import PIPELINES
-from .shaders import compile_shader
+from .shaders import compile_shader, compose
 
 TEX_TARGET = wgpu.TextureUsage.RENDER_ATTACHMENT | wgpu.TextureUsage.TEXTURE_BINDING
 _VIS_RENDER = wgpu.ShaderStage.VERTEX | wgpu.ShaderStage.FRAGMENT
@@ -22,6 +30,46 @@ PREMULTIPLIED_OVER = {
     "color": {"src_factor": "one", "dst_factor": "one-minus-src-alpha", "operation": "add"},
     "alpha": {"src_factor": "one", "dst_factor": "one-minus-src-alpha", "operation": "add"},
 }
+
+
+@dataclass
+class Entry:
+    """What :data:`REGISTRY` knows of one GPU object. ``kind``: buffer, texture, view, sampler,
+    bind_group or pipeline; ``desc``: a view's or sampler's descriptor, a bind group's
+    ``(pipeline key, [(binding, resource)])``, a pipeline's key, a view's texture is ``source``;
+    ``data``: a buffer's bytes (uint8, its size) or a texture's mip levels (uint8 each)."""
+
+    kind: str
+    desc: object = None
+    data: object = None
+    source: object = None
+
+
+#: GPU object -> :class:`Entry`; weak, so a released resource leaves it
+REGISTRY: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+
+
+def _register(obj, kind, desc=None, data=None, source=None):
+    REGISTRY[obj] = Entry(kind, desc, data, source)
+    return obj
+
+
+def buffer(device, size: int, usage) -> "wgpu.GPUBuffer":
+    """An empty buffer (``size`` bytes), registered for plans (its bytes: what passes write)."""
+    return _register(device.create_buffer(size=int(size), usage=usage), "buffer")
+
+
+def texture(device, *, size, format, usage, mip_level_count: int = 1) -> "wgpu.GPUTexture":
+    """A 2D (array) texture, registered for plans (no data: a target the frame draws into)."""
+    tex = device.create_texture(
+        size=tuple(int(v) for v in size), format=format, usage=usage, mip_level_count=mip_level_count
+    )
+    return _register(tex, "texture", data=None)
+
+
+def view(tex, **desc) -> "wgpu.GPUTextureView":
+    """A view of ``tex`` (wgpu-py's ``create_view`` keywords), registered with its descriptor."""
+    return _register(tex.create_view(**desc), "view", desc=desc, source=tex)
 
 
 def layout_entry(i, kind, visibility=_VIS_RENDER):
@@ -53,36 +101,55 @@ def layout_entry(i, kind, visibility=_VIS_RENDER):
     return e
 
 
-def build_pipeline(device, name, formats):
-    """(pipeline, bind group layout) for ``name`` in :data:`~decalmaps.render.layout.PIPELINES`."""
+def pipeline_descriptor(name, formats) -> dict:
+    """Pipeline ``name`` of :data:`~decalmaps.render.layout.PIPELINES` as plain data (wgpu-py
+    spelling): composed WGSL, bind group layout entries, colour targets with blending, depth
+    state, compute entry point. A plan carries it; :func:`create_pipeline` builds from it."""
     spec = PIPELINES[name]
     vis = wgpu.ShaderStage.COMPUTE if spec.compute else _VIS_RENDER
-    bgl = device.create_bind_group_layout(entries=[layout_entry(i, b.kind, vis) for i, b in enumerate(spec.bindings)])
-    layout = device.create_pipeline_layout(bind_group_layouts=[bgl])
-    module = compile_shader(device, name)
-    if spec.compute:
-        compute = {"module": module, "entry_point": spec.compute}
-        return device.create_compute_pipeline(label=name, layout=layout, compute=compute), bgl
     targets = []
     for t in spec.targets:
-        target = {"format": formats[t]}
-        if spec.blend:
-            target["blend"] = PREMULTIPLIED_OVER
-        targets.append(target)
+        targets.append({"format": formats[t], "blend": PREMULTIPLIED_OVER if spec.blend else None})
     depth = None
     if spec.depth == "write":
         depth = {"format": formats["depth"], "depth_write_enabled": True, "depth_compare": "less"}
     elif spec.depth == "test":
         depth = {"format": formats["depth"], "depth_write_enabled": False, "depth_compare": "less-equal"}
+    return {
+        "compute": spec.compute or None,
+        "code": compose(name),
+        "layout": [layout_entry(i, b.kind, int(vis)) for i, b in enumerate(spec.bindings)],
+        "targets": targets,
+        "depth": depth,
+    }
+
+
+def create_pipeline(device, desc, label=None):
+    """(pipeline, bind group layout) from a :func:`pipeline_descriptor`."""
+    bgl = device.create_bind_group_layout(entries=desc["layout"])
+    layout = device.create_pipeline_layout(bind_group_layouts=[bgl])
+    module = compile_shader(device, label or "pipeline", desc["code"])
+    if desc["compute"]:
+        compute = {"module": module, "entry_point": desc["compute"]}
+        return device.create_compute_pipeline(label=label or "", layout=layout, compute=compute), bgl
+    targets = [{k: v for k, v in t.items() if k != "blend" or v is not None} for t in desc["targets"]]
     pipeline = device.create_render_pipeline(
-        label=name,
+        label=label or "",
         layout=layout,
         vertex={"module": module, "entry_point": "vs_main", "buffers": []},
         primitive={"topology": "triangle-list", "cull_mode": "none"},
-        depth_stencil=depth,
+        depth_stencil=desc["depth"],
         multisample={"count": 1},
         fragment={"module": module, "entry_point": "fs_main", "targets": targets},
     )
+    return pipeline, bgl
+
+
+def build_pipeline(device, name, formats):
+    """(pipeline, bind group layout) for ``name`` in :data:`~decalmaps.render.layout.PIPELINES`,
+    registered under its key."""
+    pipeline, bgl = create_pipeline(device, pipeline_descriptor(name, formats), name)
+    _register(pipeline, "pipeline", desc=name)
     return pipeline, bgl
 
 
@@ -95,22 +162,42 @@ def as_bytes(array) -> np.ndarray:
     )
 
 
+def _filled(device, data, usage):
+    buf = device.create_buffer_with_data(data=data, usage=usage)
+    return _register(buf, "buffer", data=_kept(data))
+
+
+def _kept(data):
+    """The bytes the registry keeps of an upload: large arrays by reference (their owners rewrite
+    them only through :func:`write`), small records copied (callers edit those in place)."""
+    return data.copy() if data.nbytes <= 4096 else data
+
+
 def storage(device, array) -> "wgpu.GPUBuffer":
     data = as_bytes(array)
     if data.nbytes == 0:
         data = np.zeros(16, np.uint8)
-    return device.create_buffer_with_data(data=data, usage=wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_DST)
+    return _filled(device, data, wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_DST)
 
 
 def uniform(device, array) -> "wgpu.GPUBuffer":
-    return device.create_buffer_with_data(
-        data=as_bytes(array), usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST
-    )
+    return _filled(device, as_bytes(array), wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST)
 
 
-def write(device, buffer, array) -> None:
-    """Upload a record (or array) into a buffer made by :func:`uniform` or :func:`storage`."""
-    device.queue.write_buffer(buffer, 0, as_bytes(array))
+def write(device, buffer, array, offset: int = 0) -> None:
+    """Upload a record (or array) into a buffer at ``offset`` bytes; the registry's copy of the
+    buffer's bytes follows."""
+    data = as_bytes(array)
+    device.queue.write_buffer(buffer, offset, data)
+    entry = REGISTRY.get(buffer)
+    if entry is None:
+        return
+    if offset == 0 and data.nbytes == buffer.size:
+        entry.data = _kept(data)
+        return
+    whole = np.zeros(buffer.size, np.uint8) if entry.data is None else np.array(entry.data, np.uint8)
+    whole[offset : offset + data.nbytes] = data
+    entry.data = whole
 
 
 def bind_group(device, layout, name, resources: dict):
@@ -120,13 +207,19 @@ def bind_group(device, layout, name, resources: dict):
     if set(resources) != set(expected):
         missing, extra = set(expected) - set(resources), set(resources) - set(expected)
         raise KeyError(f"bind group {name}: missing {sorted(missing)}, unknown {sorted(extra)}")
+    return bind_group_of(device, layout, name, [resources[n] for n in expected])
+
+
+def bind_group_of(device, layout, name, resources: list):
+    """A bind group of pipeline ``name`` from its resources in binding order, registered."""
     entries = []
-    for i, r in enumerate(resources[n] for n in expected):
+    for i, r in enumerate(resources):
         if isinstance(r, wgpu.GPUBuffer):
             entries.append({"binding": i, "resource": {"buffer": r, "offset": 0, "size": r.size}})
         else:
             entries.append({"binding": i, "resource": r})
-    return device.create_bind_group(layout=layout, entries=entries)
+    group = device.create_bind_group(layout=layout, entries=entries)
+    return _register(group, "bind_group", desc=(name, list(resources)))
 
 
 def attachment(view, *, load: bool = False, clear=(0.0, 0.0, 0.0, 0.0)):
@@ -147,6 +240,7 @@ def rgba8(level) -> np.ndarray:
 def texture_array(device, levels):
     """An rgba8unorm 2D-array texture from float mip levels, each (n, s, s, 4) in [0, 1]."""
     n, s = levels[0].shape[0], levels[0].shape[1]
+    uploaded = []
     tex = device.create_texture(
         size=(s, s, n),
         format="rgba8unorm",
@@ -156,29 +250,32 @@ def texture_array(device, levels):
     for level, data in enumerate(levels):
         size = data.shape[1]
         texels = rgba8(data)
+        uploaded.append(texels.reshape(-1))
         device.queue.write_texture(
             {"texture": tex, "mip_level": level, "origin": (0, 0, 0)},
             texels,
             {"offset": 0, "bytes_per_row": size * 4, "rows_per_image": size},
             (size, size, n),
         )
-    return tex
+    return _register(tex, "texture", data=uploaded)
 
 
 def linear_sampler(device, *, wrap_u: bool = False):
     """Trilinear, clamped at the edges (``wrap_u``: repeating in u, for longitude)."""
-    return device.create_sampler(
-        mag_filter="linear",
-        min_filter="linear",
-        mipmap_filter="linear",
-        address_mode_u="repeat" if wrap_u else "clamp-to-edge",
-        address_mode_v="clamp-to-edge",
-    )
+    desc = {
+        "mag_filter": "linear",
+        "min_filter": "linear",
+        "mipmap_filter": "linear",
+        "address_mode_u": "repeat" if wrap_u else "clamp-to-edge",
+        "address_mode_v": "clamp-to-edge",
+    }
+    return _register(device.create_sampler(**desc), "sampler", desc=desc)
 
 
 def texture_2d(device, levels):
     """An rgba8unorm 2D texture from uint8 mip levels, each (h, w, 4), level 0 first."""
     h, w = levels[0].shape[:2]
+    uploaded = []
     tex = device.create_texture(
         size=(w, h, 1),
         format="rgba8unorm",
@@ -187,13 +284,15 @@ def texture_2d(device, levels):
     )
     for level, data in enumerate(levels):
         lh, lw = data.shape[:2]
+        texels = np.ascontiguousarray(data, np.uint8)
+        uploaded.append(texels.reshape(-1))
         device.queue.write_texture(
             {"texture": tex, "mip_level": level, "origin": (0, 0, 0)},
-            np.ascontiguousarray(data, np.uint8),
+            texels,
             {"offset": 0, "bytes_per_row": lw * 4, "rows_per_image": lh},
             (lw, lh, 1),
         )
-    return tex
+    return _register(tex, "texture", data=uploaded)
 
 
 def read_texture(device, tex, width, height, bytes_per_texel) -> bytes:

@@ -48,7 +48,7 @@ class ImageResources:
             t_position=v["position"],
             sb_faces=sres.faces,
             sb_uv=uv_buf,
-            t_image=tex.create_view(),
+            t_image=gpu.view(tex),
             smp_image=sampler,
         )
         return cls(bg, uni, uv_buf, tex, sampler, sum(lv.nbytes for lv in levels) + uv.nbytes)

@@ -54,6 +54,7 @@ STRUCTS: dict[str, np.dtype] = {
     "Bins": np.dtype([("grid", _VEC4U), ("size", _VEC4U)]),
     "LensParams": np.dtype([("circle", _VEC4F), ("outline", _VEC4F), ("values", _VEC4F)]),  # cx, cy, r, border
     "ImageParams": np.dtype([("center_opacity", _VEC4F), ("flags", _VEC4U)]),  # globe centre (world), opacity; mode
+    "Downsample": np.dtype([("factor", _VEC4U)]),  # supersampling factor
 }
 
 _WGSL_FIELD = {((4,), "f"): "vec4<f32>", ((4,), "u"): "vec4<u32>", ((4, 4), "f"): "mat4x4<f32>"}
@@ -276,6 +277,7 @@ PIPELINES: dict[str, Pipeline] = {
         ("albedo",),
         blend=True,
     ),
+    "downsample": Pipeline((B("u_down", "Downsample"), B("t_src", "texture_2d<f32>")), ("final",)),
     "lens": Pipeline((B("u_lens", "LensParams"), B("t_lens", "texture_2d<f32>")), ("output",), blend=True),
     "blit": Pipeline(
         (B("t_frame", "texture_2d<f32>"), B("t_overlay", "texture_2d<f32>"), B("u_blit", "BlitParams")), ("present",)

@@ -28,8 +28,8 @@ class LensTargets:
     @classmethod
     def build(cls, r) -> "LensTargets":
         size = (r.targets.width, r.targets.height, 1)  # supersampled with the frame
-        tex = r.device.create_texture(size=size, format=FORMATS["output"], usage=gpu.TEX_TARGET)
-        return cls(tex, tex.create_view())
+        tex = gpu.texture(r.device, size=size, format=FORMATS["output"], usage=gpu.TEX_TARGET)
+        return cls(tex, gpu.view(tex))
 
     def slot(self, r, i):
         while len(self.slots) <= i:

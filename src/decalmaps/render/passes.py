@@ -12,12 +12,12 @@ import numpy as np
 from ..scene.layers import ColormapLayer, DecalLayer, ImageLayer, LabelLayer, PointLayer
 from . import gpu
 from .draw import apply_fade, begin_pass, draw, encode_direct, update_decal_params, zoom_scale
+
+__all__ = ["encode_gbuffer", "encode_shade", "LAYER_PASSES", "direct_form", "draw"]
 from .image_pass import ImageResources, encode_image
 from .label_pass import LabelResources, encode_labels
 from .layout import record
 from .tiled_pass import encode_tiled, overdraw
-
-__all__ = ["encode_gbuffer", "encode_shade", "LAYER_PASSES", "direct_form"]
 
 
 def encode_gbuffer(r, enc, sres, *, load_depth: bool = False, front: bool = False) -> None:
@@ -132,9 +132,10 @@ def direct_form(r, layer, res, cam, scene) -> str:
 
 def _encode_direct_form(r, enc, layer, res, cam, scene) -> None:
     res.form = direct_form(r, layer, res, cam, scene)
-    if res.form == "tiled" and encode_tiled(r, enc, res):
+    # a portable plan reads nothing back: the tiled form sizes its lists by a read-back count
+    if res.form == "tiled" and not r.portable and encode_tiled(r, enc, res):
         return
-    res.form = "raster"  # chosen, or the tiled lists would not fit one buffer
+    res.form = "raster"  # chosen, or the tiled lists would not fit one buffer (or portable)
     encode_direct(r, enc, res)
 
 

@@ -1,5 +1,10 @@
 """The offscreen renderer: G-buffer, layers in order, lighting, read-back.
 
+A frame is recorded, then played: the pass functions draw into a :class:`~decalmaps.render.plan.Recorder`
+(``self.plan`` keeps the last recording) and :func:`~decalmaps.render.plan.play` submits it, so
+export serialises the very commands drawn here (docs/frame-plan.md). ``portable`` makes a frame
+take no CPU decision that only holds for its camera (export sets it).
+
 Per frame: (1) the G-buffer pass draws the surface into world position, normal, triangle id +
 barycentrics, and the surface colour (albedo, premultiplied); (2) each visible layer blends
 premultiplied "over" onto the albedo by the pass its kind maps to (``passes.LAYER_PASSES``);
@@ -22,10 +27,9 @@ import numpy as np
 
 from ..core.errors import DecalmapsError
 from ..core.limits import check_memory
-from ..scene.camera import look_at
 from ..scene.layers import DecalLayer
 from ..scene.scene import part_scene
-from . import gpu, passes, resources
+from . import gpu, passes, plan, resources
 from .context import RenderContext
 from .layout import record
 
@@ -132,6 +136,10 @@ class Renderer:
         self.shade_over_buffer = gpu.uniform(self.device, record("ShadeParams"))  # later parts, lenses
         self.sampler = gpu.linear_sampler(self.device)
         self.targets = None
+        self.portable = False  # no camera-bound CPU decision (edge AA box, tiled read-back)
+        self.plan: plan.Plan | None = None  # the last frame's recording
+        self.camera_value: dict | None = None  # its camera field (plan.camera_record)
+        self.down_buffer = gpu.uniform(self.device, record("Downsample"))
         self._surface: resources.SurfaceResources | None = None
         self._parts: dict = {}  # id(surface) -> SurfaceResources of a scene's other parts
         self._lens = None  # lens_pass.LensTargets, made for the first lens
@@ -199,6 +207,21 @@ class Renderer:
             )
             for buffer in (self.shade_buffer, self.shade_over_buffer)
         )
+        if getattr(self, "_final", None) is not None:
+            self._final.destroy()
+        self._final = None  # supersampling: the output averaged down, by the plan's last pass
+        if s > 1:
+            import wgpu
+
+            u = record("Downsample")
+            u["factor"] = [s, 0, 0, 0]
+            gpu.write(self.device, self.down_buffer, u)
+            usage = gpu.TEX_TARGET | wgpu.TextureUsage.COPY_SRC
+            self._final = gpu.texture(
+                self.device, size=(width, height, 1), format=resources.FORMATS["final"], usage=usage
+            )
+            self._final_view = gpu.view(self._final)
+            self.down_bind_group = self.bind_group("downsample", u_down=self.down_buffer, t_src=v["output"])
         if self._lens is not None:
             self._lens.release()
             self._lens = None
@@ -345,21 +368,24 @@ class Renderer:
         if self._lens is not None:
             self._lens.release()
             self._lens = None
+        if self._final is not None:
+            self._final.destroy()
         self.targets.release()
 
     # ------------------------------------------------------------------ frame
-    def _camera_record(self, scene, cam, sres) -> np.ndarray:
-        eye, target = sres.to_gpu(cam.position), sres.to_gpu(cam.target)
-        view = look_at(eye, target, cam.up)
+    def _camera_value(self, scene, cam, sres) -> dict:
+        """The camera field of this frame (plan.camera_record's inputs, in the GPU's world)."""
         extent = scene.extent
-        near, far = (d / sres.scale for d in cam.near_far(extent.center, extent.radius))
-        proj = cam.projection_matrix(self.width / self.height, near, far)
-        w, h = self.targets.width, self.targets.height
-        u = record("Camera")
-        u["view_proj"], u["view"], u["proj"] = (proj @ view).T, view.T, proj.T  # WGSL matrices are column-major
-        u["eye"][:3] = eye
-        u["viewport"] = [w, h, near, far]
-        return u
+        cam.near_far(extent.center, extent.radius)  # refuses a camera too far to draw anything
+        return {
+            "eye": sres.to_gpu(cam.position).tolist(),
+            "target": sres.to_gpu(cam.target).tolist(),
+            "up": [float(x) for x in cam.up],
+            "fov": float(cam.fov),
+            "center": sres.to_gpu(extent.center).tolist(),
+            "radius": float(extent.radius / sres.scale),
+            "viewport": [self.targets.width, self.targets.height],
+        }
 
     @_synchronized
     def render(self, scene, *, camera=None, read: bool = True):
@@ -374,7 +400,8 @@ class Renderer:
             (part_scene(scene, p), r)
             for p, r in zip(scene.parts, self._part_resources([p.surface for p in scene.parts], frame))
         ]
-        camera_record = self._camera_record(scene, cam, sres)
+        self.camera_value = self._camera_value(scene, cam, sres)
+        camera_record = plan.camera_record(self.camera_value)
         gpu.write(self.device, self.camera_buffer, camera_record)
         for view, r in [*parts, (scene, sres)]:
             surface_params = record("SurfaceParams")
@@ -384,7 +411,7 @@ class Renderer:
         gpu.write(self.device, self.shade_over_buffer, passes.shade_record(scene, over=True))
 
         drawn = self._drawn(scene, scene.layers)
-        enc = self.device.create_command_encoder()
+        enc = plan.Recorder()
         if parts:  # every part's depth first, then each part where it is in front
             for k, (_, r) in enumerate([*parts, (scene, sres)]):
                 passes.encode_gbuffer(self, enc, r, load_depth=k > 0)
@@ -394,12 +421,17 @@ class Renderer:
         # edge AA on the main frame, while the G-buffer is its own (a lens redraws it); the
         # lenses' insides are composited after it, not anti-aliased
         if self.edge_aa:
-            passes.encode_edge_aa(self, enc, passes.screen_rect(self, sres, camera_record))
+            whole = (0, 0, self.targets.width, self.targets.height)
+            passes.encode_edge_aa(self, enc, whole if self.portable else passes.screen_rect(self, sres, camera_record))
         if any(lens.visible for lens in scene.lenses):
             from .lens_pass import encode_lenses
 
             encode_lenses(self, enc, scene, sres, cam, front=bool(parts))
-        self.device.queue.submit([enc.finish()])
+        if self._final is not None:
+            rp = enc.begin_render_pass(color_attachments=[gpu.attachment(self._final_view)])
+            passes.draw(rp, self.pipeline("downsample"), self.down_bind_group, 3)
+        self.plan = enc.finish(output=self._final or self.targets.textures["output"])
+        plan.play(self.device, self.plan)
         self._last = (
             scene.surface,
             sres,
@@ -487,8 +519,10 @@ class Renderer:
     @_synchronized
     def read_output(self) -> np.ndarray:
         """The last frame as (h, w, 4) uint8 RGBA (averaged down from the supersampled frame)."""
-        img = self._read(self.targets.textures["output"], 4, np.uint8, 4)
-        return downsample(img, self.ssaa) if self.ssaa > 1 else img.copy()
+        if self._final is not None:
+            raw = gpu.read_texture(self.device, self._final, self.width, self.height, 4)
+            return np.frombuffer(raw, np.uint8).reshape(self.height, self.width, 4).copy()
+        return self._read(self.targets.textures["output"], 4, np.uint8, 4).copy()
 
     @_synchronized
     def read_albedo(self) -> np.ndarray:

@@ -42,6 +42,7 @@ FORMATS = {
     "acc": "rgba16float",
     "debug": "rgba32float",
     "pick": "rgba32uint",
+    "final": "rgba8unorm",  # supersampling's downsampled output
 }
 
 
@@ -138,7 +139,8 @@ class Targets:
 
         copy = wgpu.TextureUsage.COPY_SRC
         textures = {
-            name: device.create_texture(
+            name: gpu.texture(
+                device,
                 size=(width, height, 1),
                 format=FORMATS[name],
                 usage=gpu.TEX_TARGET
@@ -147,7 +149,7 @@ class Targets:
             )
             for name in ("position", "normal", "face", "albedo", "shading", "depth", "lit", "output")
         }
-        return cls(width, height, textures, {k: t.create_view() for k, t in textures.items()})
+        return cls(width, height, textures, {k: gpu.view(t) for k, t in textures.items()})
 
     def release(self):
         _destroy(*self.textures.values())
@@ -318,7 +320,7 @@ class DecalResources:
             "t_face": views["face"],
             "sb_faces": sres.faces,
             "sb_field": field_buf,
-            "t_decals": tex.create_view(dimension="2d-array"),
+            "t_decals": gpu.view(tex, dimension="2d-array"),
             "smp_decals": renderer.sampler,
         }
         nbytes = data.nbytes + field_values.nbytes + sum(lv.nbytes // 4 for lv in levels)  # rgba8 on the GPU

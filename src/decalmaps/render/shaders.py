@@ -42,9 +42,10 @@ def compose(pipeline: str) -> str:
     return prelude(pipeline) + load_wgsl(PIPELINES[pipeline].shader or f"{pipeline}.wgsl")
 
 
-def compile_shader(device, pipeline: str):
+def compile_shader(device, pipeline: str, code: str | None = None):
+    """The shader module of ``pipeline`` (or of ``code``, its composed source from a plan)."""
     name = pipeline
-    code = compose(pipeline)
+    code = compose(pipeline) if code is None else code
     try:
         return device.create_shader_module(label=name, code=code)
     except Exception:

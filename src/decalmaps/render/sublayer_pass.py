@@ -52,12 +52,14 @@ class SublayerResources:
         self.chunk = int(max(1, min(n_sub, max_layers, renderer.sublayer_budget // per_layer)))
         self.n_sub = n_sub
         usage = gpu.TEX_TARGET
-        self.t_sm = device.create_texture(size=(w, h, self.chunk), format="r32uint", usage=usage)
+        self.t_sm = gpu.texture(device, size=(w, h, self.chunk), format="r32uint", usage=usage)
         self.sm_views = [
-            self.t_sm.create_view(dimension="2d", base_array_layer=k, array_layer_count=1) for k in range(self.chunk)
+            gpu.view(self.t_sm, dimension="2d", base_array_layer=k, array_layer_count=1) for k in range(self.chunk)
         ]
-        self.t_sm_depth = device.create_texture(size=(w, h, 1), format="depth32float", usage=usage)
-        self.t_acc = [device.create_texture(size=(w, h, 1), format="rgba16float", usage=usage) for _ in range(2)]
+        self.t_sm_depth = gpu.texture(device, size=(w, h, 1), format="depth32float", usage=usage)
+        self.sm_depth_view = gpu.view(self.t_sm_depth)
+        self.t_acc = [gpu.texture(device, size=(w, h, 1), format="rgba16float", usage=usage) for _ in range(2)]
+        self.acc_views = [gpu.view(t) for t in self.t_acc]
         self.sphere = gpu.storage(device, coarse_sphere())
         self.n_sphere_vertices = self.sphere.size // 16
         self.sm_bind_group = renderer.bind_group(
@@ -68,7 +70,7 @@ class SublayerResources:
             sb_sphere=self.sphere,
             t_depth=renderer.targets.views["depth"],
         )
-        sm_array = self.t_sm.create_view(dimension="2d-array")
+        sm_array = gpu.view(self.t_sm, dimension="2d-array")
         full = self.chunk
         last = n_sub - (int(np.ceil(n_sub / self.chunk)) - 1) * self.chunk
         self.chunk_uniforms = {}
@@ -83,17 +85,17 @@ class SublayerResources:
                     "decal_sublayers",
                     **common.bindings,
                     t_sm=sm_array,
-                    t_prev=self.t_acc[parity].create_view(),
+                    t_prev=self.acc_views[parity],
                     u_chunk=buf,
                 )
-        self.composite_groups = [renderer.bind_group("composite", t_src=t.create_view()) for t in self.t_acc]
+        self.composite_groups = [renderer.bind_group("composite", t_src=v) for v in self.acc_views]
         self.nbytes = w * h * 4 * self.chunk + w * h * 4 + 2 * w * h * 8  # SM array, SM depth, accumulation
 
     def encode(self, enc):
         r = self.renderer
         # clear the first accumulation texture
         parity = 0
-        rp = enc.begin_render_pass(color_attachments=[gpu.attachment(self.t_acc[0].create_view())])
+        rp = enc.begin_render_pass(color_attachments=[gpu.attachment(self.acc_views[0])])
         rp.end()
         for start in range(0, self.n_sub, self.chunk):
             count = min(self.chunk, self.n_sub - start)
@@ -102,7 +104,7 @@ class SublayerResources:
                 rp = enc.begin_render_pass(
                     color_attachments=[gpu.attachment(self.sm_views[k])],
                     depth_stencil_attachment={
-                        "view": self.t_sm_depth.create_view(),
+                        "view": self.sm_depth_view,
                         "depth_clear_value": 1.0,
                         "depth_load_op": "clear",
                         "depth_store_op": "discard",
@@ -112,7 +114,7 @@ class SublayerResources:
                 rp.set_bind_group(0, self.sm_bind_group)
                 rp.draw(self.n_sphere_vertices, int(self.counts[sub]), 0, int(self.offsets[sub]))
                 rp.end()
-            rp = enc.begin_render_pass(color_attachments=[gpu.attachment(self.t_acc[1 - parity].create_view())])
+            rp = enc.begin_render_pass(color_attachments=[gpu.attachment(self.acc_views[1 - parity])])
             rp.set_pipeline(r.pipeline("decal_sublayers"))
             rp.set_bind_group(0, self.map_groups[parity, count])
             rp.draw(3, 1)

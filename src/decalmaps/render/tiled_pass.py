@@ -50,9 +50,9 @@ class TileBins:
         self.tiles_x, self.tiles_y = -(-self.size[0] // TILE), -(-self.size[1] // TILE)
         self.n_tiles = self.tiles_x * self.tiles_y
         rw = wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_DST | wgpu.BufferUsage.COPY_SRC
-        self.counts = device.create_buffer(size=4 * self.n_tiles, usage=rw)
-        self.cursor = device.create_buffer(size=4 * self.n_tiles, usage=rw)
-        self.offsets = device.create_buffer(size=4 * (self.n_tiles + 1), usage=rw)
+        self.counts = gpu.buffer(device, 4 * self.n_tiles, rw)
+        self.cursor = gpu.buffer(device, 4 * self.n_tiles, rw)
+        self.offsets = gpu.buffer(device, 4 * (self.n_tiles + 1), rw)
         self.uniform = gpu.uniform(device, record("Bins"))
         self.entries = None
         self.capacity = 0
@@ -68,7 +68,7 @@ class TileBins:
             self.entries.destroy()
         self.capacity = int(min(capacity, self.max_entries))
         usage = wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_SRC
-        self.entries = renderer.device.create_buffer(size=4 * max(self.capacity, 1), usage=usage)
+        self.entries = gpu.buffer(renderer.device, 4 * max(self.capacity, 1), usage)
         u = record("Bins")
         u["grid"] = [self.tiles_x, self.tiles_y, TILE, res.n]
         u["size"] = [*self.size, self.capacity, self.n_tiles]
