@@ -326,6 +326,7 @@ class Serialiser:
         self.formats = formats
         self.blob = blob or Blob()
         self.ids: dict = {}  # object -> id (holding the object keeps its identity unique)
+        self.objects: dict = {}  # id -> object
         self.tables = {"buffers": {}, "textures": {}, "samplers": {}, "bind_groups": {}, "pipelines": {}}
         self._snapshot: dict = {}  # buffer id -> its blob ref in the frame being serialised
 
@@ -333,6 +334,7 @@ class Serialiser:
         key = self.ids.get(obj)
         if key is None:
             key = self.ids[obj] = f"{prefix}{len(self.tables[table])}"
+            self.objects[key] = obj
             self.tables[table][key] = None  # reserved first: the order of ids is the order seen
             self.tables[table][key] = make(key)
         return key
@@ -415,8 +417,7 @@ class Serialiser:
         for g in self._groups_in(out):
             for e in self.tables["bind_groups"][g]["entries"]:
                 if "buffer" in e and e["buffer"] not in self._snapshot:
-                    obj = next(o for o, k in self.ids.items() if k == e["buffer"])
-                    self.buffer(obj)
+                    self.buffer(self.objects[e["buffer"]])
         return out, dict(self._snapshot)
 
     @staticmethod
