@@ -1068,6 +1068,7 @@ def _build_parser() -> argparse.ArgumentParser:
     p.add_argument("--title", default=None, help="the page's title (default: the output's name)")
     p.add_argument("--no-image", action="store_true", help="do not render and inline the fallback image")
     _size_args(p)
+    _ssaa_arg(p)  # the page supersamples in its plan, as the renderer does
 
     sub.add_parser("info", help="print the version and the GPU adapter that would be used")
     return parser
@@ -1214,9 +1215,9 @@ def _cmd_export(args):
     from .export import export_html
 
     t0 = time.perf_counter()
-    scene, width, height, _, _ = _scene_from_args(args)
+    scene, width, height, _, aa = _scene_from_args(args)
     path = export_html(
-        scene, args.output, width=width, height=height, form=args.form, title=args.title, image=not args.no_image
+        scene, args.output, width=width, height=height, form=args.form, title=args.title, image=not args.no_image, **aa
     )
     print(f"wrote {path} ({width}x{height}, {time.perf_counter() - t0:.1f} s); open it over http (docs/export.md)")
 

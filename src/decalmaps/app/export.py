@@ -244,6 +244,8 @@ def _layer_label(layer, surface) -> str:
     """What the page's layer list says of a layer: its kind and what data drive it."""
     if isinstance(layer, ColormapLayer):
         return f"colour map: {layer.scalars}"
+    if not isinstance(layer, (PointLayer, DecalLayer)):  # labels, an image: what they say of themselves
+        return repr(layer)
     n = len(layer.describe(surface).sizes if isinstance(layer, PointLayer) else layer.describe(surface).decals)
     if isinstance(layer, PointLayer):
         return f"{n:,} points"
