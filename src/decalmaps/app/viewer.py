@@ -186,7 +186,7 @@ class Viewer:
                 (overlay.shape[1], overlay.shape[0], 1),
             )
             flags = record("BlitParams")
-            flags["flags"] = [int(self.format.endswith("srgb")), int(overlay.shape[0] > 1), 0, 0]
+            flags["srgb"], flags["overlay"] = self.format.endswith("srgb"), overlay.shape[0] > 1
             uni = gpu.uniform(self.ctx.device, flags)
             bg = gpu.bind_group(
                 self.ctx.device,

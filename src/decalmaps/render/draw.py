@@ -1,19 +1,26 @@
 """Helpers every pass shares: opening a render pass on a frame target, one draw, and the
-per-frame state of a decal buffer (zoom factor, event fade, estimator) that the direct, label and
-halo draws all write the same way. Kept below ``passes.py`` so the passes of their own modules
+per-frame fields of a layer's params (estimator, zoom law, clock) that the direct, label, halo
+and point draws all write the same way. Kept below ``passes.py`` so the passes of their own modules
 (images, labels) use them without importing the pass registry that imports them.
 """
 
 from __future__ import annotations
 
-import numpy as np
-
 from ..decals.param import ESTIMATORS
 from ..scene.camera import Camera
-from ..scene.timeline import event_fade
 from . import gpu
+from .resources import events_record, zoom_record
 
-__all__ = ["begin_pass", "draw", "zoom_scale", "apply_fade", "update_decal_params", "encode_direct"]
+__all__ = [
+    "begin_pass",
+    "draw",
+    "zoom_scale",
+    "fit_distance",
+    "frame_fields",
+    "write_params",
+    "update_decal_params",
+    "encode_direct",
+]
 
 
 def begin_pass(r, enc, target: str, *, depth: bool = False):
@@ -34,39 +41,46 @@ def draw(rp, pipeline, bind_group, vertices, instances=1):
 
 
 def zoom_scale(r, layer, cam, scene) -> float:
-    """The zoom law's radius factor of ``layer`` for this frame (1 without a law)."""
+    """The zoom law's radius factor of ``layer`` for this frame (1 without a law): the numpy
+    reference of the shaders' ``zoom_factor`` (wgsl/frame.wgsl), which picking and the choice
+    of the direct method's form read."""
     if layer.zoom is None:
         return 1.0
-    fit = Camera.fit_distance(scene.surface.radius, cam.fov, r.width / r.height)
-    return layer.zoom.scale(cam.distance, fit)
+    return layer.zoom.scale(cam.distance, fit_distance(r, cam, scene))
 
 
-def apply_fade(r, res, times, layer, column, base, buffer) -> None:
-    """Events: the records' opacity times each event's fade at the layer's clock (uploaded only
-    when it changed)."""
-    if times is None:
-        return
-    fade = event_fade(times, layer.time, layer.window)
-    if res.fade is not None and np.array_equal(fade, res.fade):
-        return
-    res.fade = fade
-    column[:] = base * fade
-    gpu.write(r.device, buffer, res.records)
+def fit_distance(r, cam, scene) -> float:
+    """The camera distance that frames ``scene``'s surface at this frame's aspect (the zoom
+    law's reference), in the surface's units."""
+    return float(Camera.fit_distance(scene.surface.radius, cam.fov, r.width / r.height))
 
 
-def update_decal_params(r, layer, res, cam, scene) -> None:
-    """Per-frame layer state (estimator, isophotic b, zoom factor, quad lift) into the uniform;
-    the factor is kept in ``res`` (never written into the user's layer)."""
-    res.radius_scale = zoom_scale(r, layer, cam, scene)
-    desc = layer.describe(scene.surface)
-    times = desc.decals.data.get("_time") if getattr(layer, "times", None) is not None else None
-    apply_fade(r, res, times, layer, res.records["tangent_opacity"][:, 3], res.base_opacity, res.decals)
-    params = res.params.copy()
-    params["flags"][0] = ESTIMATORS.index(layer.estimator)
-    params["values"][0], params["values"][2], params["values"][3] = layer.b, res.radius_scale, layer.quad_offset
+def frame_fields(r, layer, res, cam, scene, params) -> None:
+    """The named fields of a layer's params that the shaders' per-frame formulas read: the
+    zoom law with its fit distance (in the GPU's world units, as the camera's eye and target)
+    and the layer's clock for its events."""
+    scale = r._resources_of(scene.surface).scale  # the camera record's world frame
+    params["zoom"] = zoom_record(getattr(layer, "zoom", None), fit_distance(r, cam, scene) / scale)
+    params["events"] = events_record(layer, res.time_origin)
+
+
+def write_params(r, res, params) -> None:
+    """Upload a layer's params record when it changed."""
     if params.tobytes() != res.params.tobytes():
         res.params = params
         gpu.write(r.device, res.uniform, params)
+
+
+def update_decal_params(r, layer, res, cam, scene) -> None:
+    """Per-frame layer state (estimator, isophotic b, quad lift, zoom law, clock) into the
+    uniform; the radius factor the shaders compute is kept in ``res`` for picking (never
+    written into the user's layer)."""
+    res.radius_scale = zoom_scale(r, layer, cam, scene)
+    params = res.params.copy()
+    params["estimator"] = ESTIMATORS.index(layer.estimator)
+    params["isophotic_b"], params["quad_offset"] = layer.b, layer.quad_offset
+    frame_fields(r, layer, res, cam, scene, params)
+    write_params(r, res, params)
 
 
 def encode_direct(r, enc, res, *, pipeline="decal_direct", target="albedo", count=None) -> None:

@@ -33,9 +33,7 @@ class ImageResources:
             raise DecalmapsError(f"the image is {w}x{h} pixels, more than this GPU's {limit}; shrink it first")
         levels = desc.mip_levels()
         u = record("ImageParams")
-        u["center_opacity"][:3] = sres.to_gpu(desc.center)
-        u["center_opacity"][3] = desc.opacity
-        u["flags"] = [int(desc.uv is not None), 0, 0, 0]
+        u["center"], u["opacity"], u["by_uv"] = sres.to_gpu(desc.center), desc.opacity, desc.uv is not None
         uv = np.zeros((1, 2), np.float32) if desc.uv is None else desc.uv
         uni, uv_buf = gpu.uniform(device, u), gpu.storage(device, np.ascontiguousarray(uv, np.float32))
         tex = gpu.texture_2d(device, levels)

@@ -56,9 +56,7 @@ def encode_labels(r, enc, layer, desc, res, cam, scene) -> None:
         for part in (res.halo, res.glyphs):
             if part is not None and len(drawn):
                 rec = part.records[drawn]
-                rec["center_radius"][:, :3] = center
-                rec["tangent_opacity"][:, :3] = state["tangent"][drawn]
-                rec["tangent_opacity"][:, 3] = state["opacity"][drawn]
+                rec["center"], rec["tangent"], rec["opacity"] = center, state["tangent"][drawn], state["opacity"][drawn]
                 gpu.write(r.device, part.decals, rec)
         res.view_key, res.shown, res.count = key, state["shown"], len(drawn)
     for part in (res.halo, res.glyphs):

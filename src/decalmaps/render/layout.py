@@ -17,6 +17,8 @@ from ..decals import param
 
 __all__ = [
     "STRUCTS",
+    "LAYOUTS",
+    "Struct",
     "PIPELINES",
     "Binding",
     "Pipeline",
@@ -27,46 +29,205 @@ __all__ = [
     "prelude",
 ]
 
-_F4, _U4 = np.dtype("<f4"), np.dtype("<u4")
-_VEC4F, _VEC4U, _MAT4 = (_F4, (4,)), (_U4, (4,)), (_F4, (4, 4))
-
-#: WGSL struct name -> numpy dtype; every field a vec4 or mat4, so the std140-like WGSL layout
-#: is the packed numpy layout (checked at import by _check_layout)
-STRUCTS: dict[str, np.dtype] = {
-    "Camera": np.dtype(
-        [("view_proj", _MAT4), ("view", _MAT4), ("proj", _MAT4), ("eye", _VEC4F), ("viewport", _VEC4F)]
-    ),  # viewport: width, height (pixels), near, far
-    "SurfaceParams": np.dtype([("color", _VEC4F)]),
-    "ColormapParams": np.dtype([("range", _VEC4F), ("nan_color", _VEC4F), ("flags", _VEC4U)]),
-    "Decal": np.dtype(
-        [("center_radius", _VEC4F), ("normal_image", _VEC4F), ("tangent_opacity", _VEC4F), ("tint", _VEC4F)]
-    ),
-    "DecalParams": np.dtype([("flags", _VEC4U), ("values", _VEC4F)]),
-    "Point": np.dtype([("position_size", _VEC4F), ("color", _VEC4F)]),
-    "PointParams": np.dtype([("values", _VEC4F)]),
-    "ShadeParams": np.dtype([("light", _VEC4F), ("background", _VEC4F), ("flags", _VEC4U)]),
-    "BlitParams": np.dtype([("flags", _VEC4U)]),
-    "EdgeParams": np.dtype([("flags", _VEC4U)]),  # edge anti-aliasing: on
-    "Chunk": np.dtype([("count", _VEC4U)]),
-    "ViewParams": np.dtype([("flags", _VEC4U)]),  # debug view: mode, LUT size
-    # tiled direct method: grid = tiles across, tiles down, tile size (pixels), decals;
-    # size = width, height, entry capacity, tiles
-    "Bins": np.dtype([("grid", _VEC4U), ("size", _VEC4U)]),
-    "LensParams": np.dtype([("circle", _VEC4F), ("outline", _VEC4F), ("values", _VEC4F)]),  # cx, cy, r, border
-    "ImageParams": np.dtype([("center_opacity", _VEC4F), ("flags", _VEC4U)]),  # globe centre (world), opacity; mode
+#: WGSL scalar / vector / matrix type -> (numpy base, shape, alignment, size) by the WGSL
+#: spec's table (memory layout, "Alignment and Size"): vec3 aligns to 16 but occupies 12 bytes
+_TYPES: dict[str, tuple[str, tuple[int, ...], int, int]] = {
+    "f32": ("<f4", (), 4, 4),
+    "u32": ("<u4", (), 4, 4),
+    "i32": ("<i4", (), 4, 4),
+    "vec2<f32>": ("<f4", (2,), 8, 8),
+    "vec2<u32>": ("<u4", (2,), 8, 8),
+    "vec3<f32>": ("<f4", (3,), 16, 12),
+    "vec3<u32>": ("<u4", (3,), 16, 12),
+    "vec4<f32>": ("<f4", (4,), 16, 16),
+    "vec4<u32>": ("<u4", (4,), 16, 16),
+    "mat4x4<f32>": ("<f4", (4, 4), 16, 64),
 }
 
-_WGSL_FIELD = {((4,), "f"): "vec4<f32>", ((4,), "u"): "vec4<u32>", ((4, 4), "f"): "mat4x4<f32>"}
+
+def _round_up(k: int, n: int) -> int:
+    return -(-n // k) * k
+
+
+@dataclass(frozen=True)
+class Struct:
+    """One struct declared once: ``fields`` as (name, WGSL type or the name of a struct declared
+    before). ``uniform``: bound as ``var<uniform>`` (or nested in one), which asks a nested
+    struct to start at a multiple of 16 and take a multiple of 16 bytes (emitted as ``@align``
+    / ``@size``) and rounds the record up to 16 bytes."""
+
+    name: str
+    fields: tuple[tuple[str, str], ...]
+    uniform: bool = True
+    dtype: np.dtype = None  # generated
+    align: int = 4  # generated: AlignOf(S) in WGSL
+    size: int = 0  # generated: SizeOf(S) in WGSL (the numpy itemsize may round further)
+    aligns: tuple[int, ...] = ()  # generated: each field's alignment
+    attrs: tuple[str, ...] = ()  # generated: each field's @align / @size attributes, "" if none
+
+
+def _layout(name: str, fields, uniform: bool, known: dict) -> Struct:
+    names, formats, offsets, aligns, attrs = [], [], [], [], []
+    offset, align = 0, 1
+    for field, wgsl in fields:
+        if wgsl in _TYPES:
+            base, shape, a, size = _TYPES[wgsl]
+            fmt, attr = (np.dtype(base), shape) if shape else np.dtype(base), ""
+        elif wgsl in known:
+            inner = known[wgsl]
+            a, size, fmt, attr = inner.align, inner.size, inner.dtype, ""
+            if uniform:  # WGSL's uniform address space: nested structs at 16, spanning 16s
+                a, size = _round_up(16, a), _round_up(16, size)
+                attr = f"@align({a}) @size({size}) "
+        else:
+            raise AssertionError(f"{name}.{field}: no WGSL layout for type {wgsl!r}")
+        offset = _round_up(a, offset)
+        names.append(field)
+        formats.append(fmt)
+        offsets.append(offset)
+        aligns.append(a)
+        attrs.append(attr)
+        offset += size
+        align = max(align, a)
+    size = _round_up(align, offset)
+    itemsize = _round_up(16, size) if uniform else size
+    dtype = np.dtype({"names": names, "formats": formats, "offsets": offsets, "itemsize": itemsize})
+    return Struct(name, tuple(fields), uniform, dtype, align, size, tuple(aligns), tuple(attrs))
+
+
+def _declare(*structs: tuple) -> dict[str, Struct]:
+    out: dict[str, Struct] = {}
+    for name, fields, *uniform in structs:
+        out[name] = _layout(name, fields, uniform[0] if uniform else True, out)
+    return out
+
+
+_V4U = "vec4<u32>"
+
+#: every uniform and record struct, declared once: WGSL struct and numpy dtype generated
+#: (laid out by WGSL's rules: explicit offsets, padding and itemsize in the dtype)
+LAYOUTS: dict[str, Struct] = _declare(
+    # the zoom law (scene.interaction.ZoomLaw): radius factor
+    # clip((|eye - focus| / fit_distance) ** exponent, min_scale, max_scale); exponent 0: off
+    ("ZoomLaw", (("exponent", "f32"), ("min_scale", "f32"), ("max_scale", "f32"), ("fit_distance", "f32"))),
+    # the event fade (scene.timeline.event_fade) of a layer's clock `time`; on = 0: no clock
+    ("Events", (("time", "f32"), ("window", "f32"), ("on", "u32"))),
+    (
+        "Camera",
+        (
+            ("view_proj", "mat4x4<f32>"),
+            ("view", "mat4x4<f32>"),
+            ("proj", "mat4x4<f32>"),
+            ("eye", "vec3<f32>"),  # world
+            ("near", "f32"),
+            (
+                "focus",
+                "vec3<f32>",
+            ),  # world, the camera target (a WGSL keyword); |eye - focus| is the zoom law's distance
+            ("far", "f32"),
+            ("viewport", "vec2<f32>"),  # width, height in pixels
+        ),
+    ),
+    ("SurfaceParams", (("color", "vec4<f32>"),)),
+    (
+        "ColormapParams",
+        (
+            ("nan_color", "vec4<f32>"),
+            ("lo", "f32"),  # the shader range of the values
+            ("hi", "f32"),
+            ("opacity", "f32"),
+            ("bands", "f32"),  # discrete colours (0: continuous)
+            ("per_face", "u32"),
+            ("categorical", "u32"),
+            ("lut_size", "u32"),
+        ),
+    ),
+    (
+        "Decal",
+        (
+            ("center", "vec3<f32>"),  # world
+            ("radius", "f32"),  # world, before the zoom law
+            ("normal", "vec3<f32>"),
+            ("image", "u32"),  # layer of the decal map's texture array
+            ("tangent", "vec3<f32>"),  # u_c
+            ("opacity", "f32"),  # before the event fade
+            ("tint", "vec4<f32>"),
+            ("time", "f32"),  # the decal's event time (layers with events)
+        ),
+        False,
+    ),
+    (
+        "DecalParams",
+        (
+            ("estimator", "u32"),  # ESTIMATOR_*
+            ("deform", "u32"),  # 1: deformed by the vector field sb_field
+            ("deform_per_face", "u32"),  # 1: the field is per face, else per vertex
+            ("normal_guard", "u32"),  # 1: reject where n_p . n_c < cos_max_angle
+            ("isophotic_b", "f32"),
+            ("cos_max_angle", "f32"),
+            ("quad_offset", "f32"),  # the quads method's lift along the normal, in units of R
+            ("zoom", "ZoomLaw"),
+            ("events", "Events"),
+        ),
+    ),
+    (
+        "Point",
+        (("position", "vec3<f32>"), ("size", "f32"), ("color", "vec4<f32>"), ("time", "f32")),
+        False,
+    ),
+    # sizes in output pixels: times size_scale (supersampling) over the zoom law's factor
+    ("PointParams", (("size_scale", "f32"), ("zoom", "ZoomLaw"), ("events", "Events"))),
+    (
+        "ShadeParams",
+        (
+            ("background", "vec4<f32>"),
+            ("ambient", "f32"),
+            ("diffuse", "f32"),
+            ("specular", "f32"),
+            ("shininess", "f32"),
+            ("lighting", "u32"),  # 0: the albedo unlit
+            ("over", "u32"),  # 1: keep the output where no surface (later parts, lenses)
+        ),
+    ),
+    ("BlitParams", (("srgb", "u32"), ("overlay", "u32"))),
+    ("EdgeParams", (("on", "u32"),)),  # edge anti-aliasing
+    ("Chunk", (("count", _V4U),)),
+    ("ViewParams", (("mode", "u32"), ("lut_size", "u32"))),  # debug view
+    # tiled direct method: grid = tiles across, tiles down, tile size (pixels), decals;
+    # size = width, height, entry capacity, tiles
+    ("Bins", (("grid", _V4U), ("size", _V4U))),
+    (
+        "LensParams",  # pixels of the (supersampled) frame
+        (
+            ("center", "vec2<f32>"),
+            ("radius", "f32"),
+            ("border", "f32"),
+            ("outline", "vec4<f32>"),
+            ("outline_width", "f32"),
+        ),
+    ),
+    (
+        "ImageParams",
+        (("center", "vec3<f32>"), ("opacity", "f32"), ("by_uv", "u32")),  # globe centre (world); 1: mesh uv
+    ),
+)
+
+#: WGSL struct name -> its numpy dtype (the record a uniform or storage buffer is filled from)
+STRUCTS: dict[str, np.dtype] = {name: s.dtype for name, s in LAYOUTS.items()}
 
 
 def _check_layout() -> None:
-    for name, dt in STRUCTS.items():
-        offset = 0
-        for field in dt.names:
-            sub = dt.fields[field][0]
-            if (sub.shape, sub.base.kind) not in _WGSL_FIELD or dt.fields[field][1] != offset:
-                raise AssertionError(f"{name}.{field}: only packed vec4 / mat4 fields keep numpy = WGSL layout")
-            offset += sub.itemsize
+    """The generated records keep WGSL's rules: every field at a multiple of its alignment,
+    none overlapping, the record a whole number of the struct's alignment."""
+    for s in LAYOUTS.values():
+        dt, end = s.dtype, 0
+        for (field, _), align in zip(s.fields, s.aligns):
+            sub, offset = dt.fields[field]
+            if offset % align or offset < end:
+                raise AssertionError(f"{s.name}.{field}: offset {offset} breaks WGSL's alignment {align}")
+            end = offset + sub.itemsize
+        if dt.itemsize % s.align or (s.uniform and dt.itemsize % 16):
+            raise AssertionError(f"{s.name}: record size {dt.itemsize} is not a multiple of its alignment")
 
 
 _check_layout()
@@ -77,8 +238,9 @@ def record(struct: str, n: int | None = None) -> np.ndarray:
     return np.zeros(() if n is None else (n,), STRUCTS[struct])
 
 
-def _wgsl_struct(name: str, dt: np.dtype) -> str:
-    fields = "".join(f"    {f}: {_WGSL_FIELD[(dt.fields[f][0].shape, dt.fields[f][0].base.kind)]},\n" for f in dt.names)
+def _wgsl_struct(name: str) -> str:
+    s = LAYOUTS[name]
+    fields = "".join(f"    {attr}{f}: {t},\n" for (f, t), attr in zip(s.fields, s.attrs))
     return f"struct {name} {{\n{fields}}};\n"
 
 
@@ -307,12 +469,19 @@ PIPELINES: dict[str, Pipeline] = {
 
 def _struct_names(pipeline: Pipeline) -> list[str]:
     used = []
+
+    def use(name):
+        for _, t in LAYOUTS[name].fields:  # nested structs first
+            if t in LAYOUTS:
+                use(t)
+        used.append(name)
+
     for b in pipeline.bindings:
         for name in STRUCTS:
             if name == b.type or f"<{name}>" in b.type:
-                used.append(name)
+                use(name)
     if any(b.name == "sb_decals" for b in pipeline.bindings):
-        used.append("Decal")
+        use("Decal")
     return list(dict.fromkeys(used))
 
 
@@ -321,7 +490,7 @@ def prelude(name: str) -> str:
     p = PIPELINES[name]
     out = ["// ---- generated by decalmaps.render.layout: constants, structs, bindings\n"]
     out += [_wgsl_const(k, *v) for k, v in CONSTANTS.items()]
-    out += [_wgsl_struct(s, STRUCTS[s]) for s in _struct_names(p)]
+    out += [_wgsl_struct(s) for s in _struct_names(p)]
     out += [b.declaration(i) for i, b in enumerate(p.bindings)]
     out.append("// ---- end of generated code\n")
     return "".join(out)

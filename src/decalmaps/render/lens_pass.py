@@ -46,10 +46,10 @@ class LensTargets:
 def lens_record(lens, s: int = 1) -> np.ndarray:
     """The lens's uniform, in the pixels of a frame supersampled ``s`` times."""
     u = record("LensParams")
-    u["circle"] = [s * lens.center[0], s * lens.center[1], s * lens.radius, s * lens.border]
+    u["center"], u["radius"], u["border"] = np.multiply(s, lens.center), s * lens.radius, s * lens.border
     if lens.outline is not None:
         u["outline"] = to_rgba(lens.outline, name="Lens outline")
-        u["values"][0] = s * lens.outline_width
+        u["outline_width"] = s * lens.outline_width
     return u
 
 

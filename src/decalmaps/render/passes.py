@@ -11,7 +11,7 @@ import numpy as np
 
 from ..scene.layers import ColormapLayer, DecalLayer, ImageLayer, LabelLayer, PointLayer
 from . import gpu
-from .draw import apply_fade, begin_pass, draw, encode_direct, update_decal_params, zoom_scale
+from .draw import begin_pass, draw, encode_direct, frame_fields, update_decal_params, write_params
 from .image_pass import ImageResources, encode_image
 from .label_pass import LabelResources, encode_labels
 from .layout import record
@@ -84,11 +84,10 @@ def _encode_colormap(r, enc, layer, desc, res, cam, scene) -> None:
 
 
 def _encode_points(r, enc, layer, desc, res, cam, scene) -> None:
-    apply_fade(r, res, desc.times, layer, res.records["color"][:, 3], res.base_alpha, res.points)
-    scale = r.ssaa / zoom_scale(r, layer, cam, scene)  # sizes in output pixels
-    if res.params["values"][0] != scale:
-        res.params["values"][0] = scale
-        gpu.write(r.device, res.uniform, res.params)
+    params = res.params.copy()
+    params["size_scale"] = r.ssaa  # sizes in output pixels
+    frame_fields(r, layer, res, cam, scene, params)
+    write_params(r, res, params)
     draw(begin_pass(r, enc, "albedo", depth=True), r.pipeline("points"), res.bind_group, 6, res.n)
 
 
@@ -100,7 +99,7 @@ def _encode_debug_view(r, enc, layer, desc, res, scene) -> None:
         if res.sublayers is not None:  # that buffer holds the decals grouped by sub-layer
             labels = labels[np.argsort(desc.sublayer, kind="stable")]
         u = record("ViewParams")
-        u["flags"] = [view.mode, len(view.lut), 0, 0]
+        u["mode"], u["lut_size"] = view.mode, len(view.lut)
         bufs = (gpu.uniform(r.device, u), gpu.storage(r.device, view.lut), gpu.storage(r.device, labels.astype("f4")))
         bind = r.bind_group("decal_view", **res.bindings, u_view=bufs[0], sb_lut=bufs[1], sb_labels=bufs[2])
         if group is not None:
@@ -172,7 +171,7 @@ LAYER_PASSES = {
 def shade_record(scene, *, over: bool = False) -> np.ndarray:
     u = record("ShadeParams")
     lt = scene.lighting
-    u["light"] = [lt.ambient, lt.diffuse, lt.specular, lt.shininess]
+    u["ambient"], u["diffuse"], u["specular"], u["shininess"] = lt.ambient, lt.diffuse, lt.specular, lt.shininess
     u["background"] = scene.background
-    u["flags"] = [int(lt.enabled), int(over), 0, 0]
+    u["lighting"], u["over"] = lt.enabled, over
     return u

@@ -219,7 +219,7 @@ class Renderer:
             raise DecalmapsError(f"edge_aa must be True or False, got {on!r}")
         self._edge_aa = bool(on)
         u = record("EdgeParams")
-        u["flags"][0] = int(on)
+        u["on"] = on
         if self.edge_buffer is None:
             self.edge_buffer = gpu.uniform(self.device, u)
         else:
@@ -357,8 +357,7 @@ class Renderer:
         w, h = self.targets.width, self.targets.height
         u = record("Camera")
         u["view_proj"], u["view"], u["proj"] = (proj @ view).T, view.T, proj.T  # WGSL matrices are column-major
-        u["eye"][:3] = eye
-        u["viewport"] = [w, h, near, far]
+        u["eye"], u["focus"], u["viewport"], u["near"], u["far"] = eye, target, (w, h), near, far
         return u
 
     @_synchronized

@@ -26,6 +26,9 @@ __all__ = [
     "colormap_arrays",
     "point_arrays",
     "decal_arrays",
+    "event_times",
+    "zoom_record",
+    "events_record",
 ]
 
 #: texture formats of the G-buffer and the passes' targets
@@ -80,47 +83,80 @@ def colormap_arrays(desc):
     shader_values = desc.shader_values
     values = np.where(np.isnan(shader_values), NAN_SENTINEL, shader_values).astype(np.float32)
     u = record("ColormapParams")
-    u["range"] = [desc.shader_clim[0], desc.shader_clim[1], desc.opacity, desc.n_colors]
+    u["lo"], u["hi"], u["opacity"], u["bands"] = desc.shader_clim[0], desc.shader_clim[1], desc.opacity, desc.n_colors
     u["nan_color"] = desc.nan_color
-    u["flags"] = [int(desc.per_face), int(desc.categorical), len(desc.lut), 0]
+    u["per_face"], u["categorical"], u["lut_size"] = desc.per_face, desc.categorical, len(desc.lut)
     return u, values, np.asarray(desc.lut, np.float32)
 
 
+def event_times(times, n: int):
+    """(per-record event times in f4, their origin): the times relative to the first, so float32
+    keeps their spacing however far they lie from 0 (the clock is written relative to the same
+    origin, ``events_record``); zeros and origin 0 without events."""
+    if times is None:
+        return np.zeros(n, np.float32), 0.0
+    t = np.asarray(times, np.float64)
+    origin = float(t.min()) if len(t) else 0.0
+    return (t - origin).astype(np.float32), origin
+
+
+def zoom_record(law, fit_distance: float) -> np.ndarray:
+    """The ZoomLaw fields of a layer's params: the law (``None``: exponent 0, no law) and the
+    camera distance that frames the surface, in the GPU's world units."""
+    u = record("ZoomLaw")
+    if law is not None:
+        u["exponent"], u["min_scale"], u["max_scale"] = law.exponent, law.min_scale, law.max_scale
+        u["fit_distance"] = fit_distance
+    return u
+
+
+def events_record(layer, origin: float) -> np.ndarray:
+    """The Events fields of a layer's params: its clock (relative to the records' time origin)
+    and window; off without events or without a clock."""
+    u = record("Events")
+    if getattr(layer, "times", None) is not None and layer.time is not None:
+        u["time"], u["window"], u["on"] = float(layer.time) - origin, layer.window, 1
+    return u
+
+
 def point_arrays(desc, origin, scale):
-    """(PointParams record, Point records) of a point layer."""
+    """(PointParams record, Point records, event time origin) of a point layer; the
+    per-frame fields (size scale, zoom, events) are set per frame."""
     data = record("Point", len(desc.sizes))
-    data["position_size"][:, :3] = (np.asarray(desc.positions, np.float64) - origin) / scale
-    data["position_size"][:, 3] = desc.sizes
+    data["position"] = (np.asarray(desc.positions, np.float64) - origin) / scale
+    data["size"] = desc.sizes
     data["color"] = desc.colors
+    data["time"], time_origin = event_times(desc.times, len(data))
     params = record("PointParams")
-    params["values"] = [1.0, 0, 0, 0]
-    return params, data
+    params["size_scale"] = 1.0
+    return params, data, time_origin
 
 
 def decal_arrays(desc, ds, origin, scale):
-    """(DecalParams record, Decal records of ``ds`` in draw order, deformation field (m, 4) f4)
-    of a decal layer's description; per-frame parameters (estimator, zoom) are set per frame."""
+    """(DecalParams record, Decal records of ``ds`` in draw order, deformation field (m, 4) f4,
+    event time origin) of a decal layer's description; per-frame parameters (estimator, zoom,
+    events) are set per frame."""
     data = record("Decal", len(ds))
-    data["center_radius"][:, :3] = (np.asarray(ds.center, np.float64) - origin) / scale
-    data["center_radius"][:, 3] = ds.radius / scale
-    data["normal_image"][:, :3] = ds.normal
-    data["normal_image"][:, 3] = ds.decal_index
-    data["tangent_opacity"][:, :3] = ds.tangent_u
-    data["tangent_opacity"][:, 3] = ds.opacity
+    data["center"] = (np.asarray(ds.center, np.float64) - origin) / scale
+    data["radius"] = ds.radius / scale
+    data["normal"] = ds.normal
+    data["image"] = ds.decal_index
+    data["tangent"] = ds.tangent_u
+    data["opacity"] = ds.opacity
     data["tint"] = ds.tint
+    data["time"], time_origin = event_times(ds.data.get("_time"), len(ds))
     field_values = np.zeros((1 if desc.deform_values is None else len(desc.deform_values), 4), np.float32)
     if desc.deform_values is not None:  # only directions matter: a unit-sized field keeps float32 range
         top = float(np.abs(desc.deform_values).max())
         field_values[:, :3] = desc.deform_values / (top if top > 0 else 1.0)
     params = record("DecalParams")
-    params["flags"] = [
-        0,
-        int(desc.deform_values is not None),
-        int(desc.deform_per_face),
-        int(desc.max_angle is not None),
-    ]
-    params["values"] = [desc.b, np.cos(np.radians(desc.max_angle or 180.0)), 1.0, 0.0]
-    return params, data, field_values
+    params["deform"], params["deform_per_face"] = desc.deform_values is not None, desc.deform_per_face
+    params["normal_guard"], params["cos_max_angle"] = (
+        desc.max_angle is not None,
+        np.cos(np.radians(desc.max_angle or 180.0)),
+    )
+    params["isophotic_b"] = desc.b
+    return params, data, field_values, time_origin
 
 
 @dataclass
@@ -246,18 +282,17 @@ class PointResources:
     bind_group: object
     nbytes: int
     records: np.ndarray = None
-    base_alpha: np.ndarray = None
-    fade: np.ndarray = None
+    time_origin: float = 0.0  # what the records' event times are relative to
 
     @classmethod
     def build(cls, renderer, desc, sres) -> "PointResources":
         device = renderer.device
         n = len(desc.sizes)
-        params, data = point_arrays(desc, sres.origin, sres.scale)
+        params, data, time_origin = point_arrays(desc, sres.origin, sres.scale)
         uni, buf = gpu.uniform(device, params), gpu.storage(device, data)
         bg = renderer.bind_group("points", u_camera=renderer.camera_buffer, u_points=uni, sb_points=buf)
         res = cls(n, params, uni, buf, bg, data.nbytes)
-        res.records, res.base_alpha = data, data["color"][:, 3].copy()
+        res.records, res.time_origin = data, time_origin
         return res
 
     def release(self):
@@ -278,9 +313,8 @@ class DecalResources:
     bindings: dict  # the shared decal bindings, by name (layout._DECAL)
     static_bytes: int  # records, field, decal map
     radius_scale: float = 1.0  # the zoom law's factor of the last frame (picking reads it)
-    records: np.ndarray = None  # the decal records as uploaded (events rewrite their opacity)
-    base_opacity: np.ndarray = None
-    fade: np.ndarray = None  # the event fade of the last frame
+    records: np.ndarray = None  # the decal records as uploaded
+    time_origin: float = 0.0  # what the records' event times are relative to
     bind_group: object = None  # direct / quads / normal passes
     sublayers: object = None  # SublayerResources for method "sublayers"
     tiles: object = None  # TileBins of the tiled direct form, made on its first frame
@@ -303,7 +337,7 @@ class DecalResources:
             raise DecalmapsError(f"decal_index out of range for a map of {desc.decal_map.n_images} images")
         if desc.method == "sublayers":
             ds = ds.take(np.argsort(desc.sublayer, kind="stable"))  # each SM pass draws one contiguous range
-        params, data, field_values = decal_arrays(desc, ds, sres.origin, sres.scale)
+        params, data, field_values, time_origin = decal_arrays(desc, ds, sres.origin, sres.scale)
         levels = desc.decal_map.mip_levels()
         uni = gpu.uniform(device, params)
         decals_buf, field_buf = gpu.storage(device, data), gpu.storage(device, field_values)
@@ -323,7 +357,7 @@ class DecalResources:
         }
         nbytes = data.nbytes + field_values.nbytes + sum(lv.nbytes // 4 for lv in levels)  # rgba8 on the GPU
         res = cls(n, params, uni, decals_buf, field_buf, tex, bindings, nbytes)
-        res.records, res.base_opacity = data, data["tangent_opacity"][:, 3].copy()
+        res.records, res.time_origin = data, time_origin
         if desc.method == "sublayers":
             from .sublayer_pass import SublayerResources
 

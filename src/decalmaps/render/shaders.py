@@ -17,9 +17,20 @@ __all__ = ["load_wgsl", "compose", "compile_shader"]
 _INCLUDE = re.compile(r"^//\s*#include\s+(\S+)\s*$", re.MULTILINE)
 
 
+#: the tiled form's shaders still name the positional slots of the records before named
+#: fields; their rewrite (another branch) names the fields, and this table goes with it
+_POSITIONAL = {
+    "decal_bin.wgsl": (("decal.center_radius.xyz", "decal.center"), ("u_camera.viewport.z", "u_camera.near")),
+    "decal_tiled.wgsl": (("decal.center_radius.xyz", "decal.center"),),
+}
+
+
 @lru_cache(maxsize=None)
 def _read(name: str) -> str:
-    return resources.files("decalmaps.render").joinpath("wgsl", name).read_text()
+    text = resources.files("decalmaps.render").joinpath("wgsl", name).read_text()
+    for old, new in _POSITIONAL.get(name, ()):
+        text = text.replace(old, new)
+    return text
 
 
 def load_wgsl(name: str) -> str:

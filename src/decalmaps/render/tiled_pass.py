@@ -151,11 +151,11 @@ def encode_tiled(renderer, enc, res) -> bool:
 def overdraw(res, eye, forward, focal_px: float, width: int, height: int, *, sample: int = 4096) -> float:
     """Estimated decals per pixel of the frame: the screen area of the decals' spheres (about
     half of which face the camera) over the frame's, from at most ``sample`` decals."""
-    rec = res.records["center_radius"]
+    rec = res.records
     if len(rec) > sample:
         rec = rec[np.linspace(0, len(rec) - 1, sample).astype(np.int64)]
-    z = (rec[:, :3] - eye) @ forward
-    radius = rec[:, 3] * res.radius_scale
+    z = (rec["center"] - eye) @ forward
+    radius = rec["radius"] * res.radius_scale
     frame = float(width * height)
     with np.errstate(divide="ignore", invalid="ignore"):
         area = np.where(z > radius, np.pi * (radius * focal_px / z) ** 2, frame)

@@ -11,14 +11,14 @@ fn srgb_to_linear(c: vec3<f32>) -> vec3<f32> {
 fn fs_main(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
     let px = vec2<i32>(frag.xy);
     var color = textureLoad(t_frame, px, 0);
-    if (u_blit.flags.y == 1u) {
+    if (u_blit.overlay == 1u) {
         let size = vec2<i32>(textureDimensions(t_overlay));
         if (all(px < size)) {
             let o = textureLoad(t_overlay, px, 0);
             color = vec4<f32>(mix(color.rgb, o.rgb, o.a), 1.0);
         }
     }
-    if (u_blit.flags.x == 1u) {
+    if (u_blit.srgb == 1u) {
         color = vec4<f32>(srgb_to_linear(color.rgb), color.a);
     }
     return color;

@@ -7,7 +7,7 @@
 // values above this for NaN.
 
 fn lut_linear(t: f32) -> vec4<f32> {
-    let n = u_cmap.flags.z;
+    let n = u_cmap.lut_size;
     let x = clamp(t, 0.0, 1.0) * f32(n - 1u);
     let i0 = min(u32(floor(x)), n - 2u);
     let f = x - f32(i0);
@@ -24,14 +24,14 @@ fn fs_main(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
     let bary = gbuffer_bary(texel);
     var s: f32;
     var is_nan = false;
-    if (u_cmap.flags.x == 1u) {
+    if (u_cmap.per_face == 1u) {
         s = sb_values[face];
         is_nan = s >= NAN_SENTINEL;
     } else {
         let s0 = sb_values[sb_faces[3u * face]];
         let s1 = sb_values[sb_faces[3u * face + 1u]];
         let s2 = sb_values[sb_faces[3u * face + 2u]];
-        if (u_cmap.flags.y == 1u) {
+        if (u_cmap.categorical == 1u) {
             // nearest corner; ties go to the lower corner, as numpy's argmax does. Only that
             // corner's category (undefined included) shows, so only it can be undefined.
             s = select(select(s2, s1, bary.y >= bary.z), s0, bary.x >= bary.y && bary.x >= bary.z);
@@ -44,19 +44,19 @@ fn fs_main(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
     var color: vec4<f32>;
     if (is_nan) {
         color = u_cmap.nan_color;
-    } else if (u_cmap.flags.y == 1u) {
-        let k = u32(max(round(s), 0.0)) % u_cmap.flags.z;
+    } else if (u_cmap.categorical == 1u) {
+        let k = u32(max(round(s), 0.0)) % u_cmap.lut_size;
         color = sb_lut[k];
     } else {
-        let lo = u_cmap.range.x;
-        let hi = u_cmap.range.y;
+        let lo = u_cmap.lo;
+        let hi = u_cmap.hi;
         var t = select(0.5, (s - lo) / (hi - lo), hi > lo);
-        let bands = u_cmap.range.w;
+        let bands = u_cmap.bands;
         if (bands > 0.0) {
             t = (min(floor(clamp(t, 0.0, 1.0) * bands), bands - 1.0) + 0.5) / bands;
         }
         color = lut_linear(t);
     }
-    let a = color.a * u_cmap.range.z;
+    let a = color.a * u_cmap.opacity;
     return vec4<f32>(color.rgb * a, a);
 }

@@ -1,9 +1,10 @@
 // A decal's radius this frame and the screen bounds of its sphere: what both the bounding-quad
 // draw (`direct`, raster form) and the tile binning (`direct`, tiled form) need, so both see
 // the same footprint. Needs only u_camera, u_layer and the decal record.
+// #include frame.wgsl
 
 fn decal_radius(decal: Decal) -> f32 {
-    return decal.center_radius.w * u_layer.values.z;
+    return decal.radius * zoom_factor(u_layer.zoom);
 }
 
 struct DecalBounds {
@@ -17,7 +18,7 @@ struct DecalBounds {
 // and yz planes of view space), and the plane z = zq in front of the sphere they are laid on.
 fn decal_bounds(decal: Decal) -> DecalBounds {
     let R = decal_radius(decal);
-    let cv = (u_camera.view * vec4<f32>(decal.center_radius.xyz, 1.0)).xyz;  // view
+    let cv = (u_camera.view * vec4<f32>(decal.center, 1.0)).xyz;  // view
     let z = -cv.z;  // depth of the centre in front of the eye
     var b: DecalBounds;
     let lx = cv.x * cv.x + z * z - R * R;
@@ -29,6 +30,6 @@ fn decal_bounds(decal: Decal) -> DecalBounds {
     let den = z * z - R * R;
     b.tan_x = (cv.x * z + vec2<f32>(-1.0, 1.0) * R * sqrt(lx)) / den;
     b.tan_y = (cv.y * z + vec2<f32>(-1.0, 1.0) * R * sqrt(ly)) / den;
-    b.zq = max((z - R) * 0.9999, u_camera.viewport.z * 1.0001);
+    b.zq = max((z - R) * 0.9999, u_camera.near * 1.0001);
     return b;
 }

@@ -7,7 +7,7 @@
 // #include decal_bounds.wgsl
 
 fn field_at(face: u32, bary: vec3<f32>) -> vec3<f32> {
-    if (u_layer.flags.z == 1u) {
+    if (u_layer.deform_per_face == 1u) {
         return sb_field[face].xyz;
     }
     return bary.x * sb_field[sb_faces[3u * face]].xyz
@@ -18,14 +18,14 @@ fn field_at(face: u32, bary: vec3<f32>) -> vec3<f32> {
 // uv of `decal` at surface point p with normal n_p, G-buffer face texel `texel`, and the
 // deformation angle thetaV used (0 without deformation): vec3(u, v, thetaV).
 fn decal_uvt_at(decal: Decal, p: vec3<f32>, n_p: vec3<f32>, texel: vec4<u32>) -> vec3<f32> {
-    let n_c = decal.normal_image.xyz;
-    let u_c = decal.tangent_opacity.xyz;
+    let n_c = decal.normal;
+    let u_c = decal.tangent;
     var theta_v = 0.0;
-    if (u_layer.flags.y == 1u) {
+    if (u_layer.deform == 1u) {
         theta_v = deformation_angle(field_at(gbuffer_face(texel), gbuffer_bary(texel)), n_c, u_c);
     }
-    let uv = decal_uv(p, n_p, decal.center_radius.xyz, n_c, u_c, decal_radius(decal),
-                      u_layer.flags.x, u_layer.values.x, theta_v);
+    let uv = decal_uv(p, n_p, decal.center, n_c, u_c, decal_radius(decal),
+                      u_layer.estimator, u_layer.isophotic_b, theta_v);
     return vec3<f32>(uv, theta_v);
 }
 
@@ -53,8 +53,8 @@ fn uv_gradient(decal: Decal, px: vec2<i32>, step: vec2<i32>, p: vec3<f32>) -> ve
     } else if (b_ok) {
         dp = db;
     }
-    let u_c = decal.tangent_opacity.xyz;
-    return 0.5 / decal_radius(decal) * vec2<f32>(dot(dp, u_c), dot(dp, cross(decal.normal_image.xyz, u_c)));
+    let u_c = decal.tangent;
+    return 0.5 / decal_radius(decal) * vec2<f32>(dot(dp, u_c), dot(dp, cross(decal.normal, u_c)));
 }
 
 // The G-buffer at pixel `px` and whether it lies in decal `decal`'s sphere (and passes the
@@ -71,7 +71,7 @@ fn pixel_point(decal: Decal, px: vec2<i32>) -> PixelPoint {
     out.texel = textureLoad(t_face, px, 0);
     out.p = textureLoad(t_position, px, 0).xyz;
     out.n_p = textureLoad(t_normal, px, 0).xyz;
-    out.inside = out.texel.x != 0u && length(out.p - decal.center_radius.xyz) <= decal_radius(decal)
+    out.inside = out.texel.x != 0u && length(out.p - decal.center) <= decal_radius(decal)
         && normal_guard(decal, out.n_p);
     return out;
 }
@@ -97,14 +97,14 @@ fn decal_sample(decal: Decal, px: vec2<i32>, texel: vec4<u32>, p: vec3<f32>, n_p
     hit.theta_v = uvt.z;
     let gx = uv_gradient(decal, px, vec2<i32>(1, 0), p);
     let gy = uv_gradient(decal, px, vec2<i32>(0, 1), p);
-    hit.texel = textureSampleGrad(t_decals, smp_decals, uv, i32(decal.normal_image.w), gx, gy);
+    hit.texel = textureSampleGrad(t_decals, smp_decals, uv, i32(decal.image), gx, gy);
     return hit;
 }
 
 // The optional normal guard: false where the surface turns away from the decal's normal by
 // more than max_angle.
 fn normal_guard(decal: Decal, n_p: vec3<f32>) -> bool {
-    return !(u_layer.flags.w == 1u && dot(n_p, decal.normal_image.xyz) < u_layer.values.y);
+    return !(u_layer.normal_guard == 1u && dot(n_p, decal.normal) < u_layer.cos_max_angle);
 }
 
 // Decal `id` at pixel `px`: the sphere mask, the parametrization and the filtered texel.
@@ -116,7 +116,7 @@ fn decal_hit(id: u32, px: vec2<i32>) -> DecalHit {
     let texel = textureLoad(t_face, px, 0);
     let p = textureLoad(t_position, px, 0).xyz;
     // the sphere mask first: most fragments of a bounding quad fail it, and it is cheap
-    if (texel.x == 0u || length(p - decal.center_radius.xyz) > decal_radius(decal)) {
+    if (texel.x == 0u || length(p - decal.center) > decal_radius(decal)) {
         return hit;
     }
     let n_p = textureLoad(t_normal, px, 0).xyz;
@@ -127,9 +127,14 @@ fn decal_hit(id: u32, px: vec2<i32>) -> DecalHit {
     return decal_sample(decal, px, texel, p, n_p);
 }
 
+// A decal's opacity this frame: its tint's alpha, its opacity and its event's fade.
+fn decal_opacity(decal: Decal) -> f32 {
+    return decal.tint.a * decal.opacity * event_fade(u_layer.events, decal.time);
+}
+
 // A decal's texel as the colour it adds: tinted and weighted by its opacity, premultiplied.
 fn decal_tinted(decal: Decal, t: vec4<f32>) -> vec4<f32> {
-    let k = decal.tint.a * decal.tangent_opacity.w;
+    let k = decal_opacity(decal);
     return vec4<f32>(t.rgb * decal.tint.rgb * k, t.a * k);
 }
 
@@ -146,13 +151,13 @@ fn decal_color(id: u32, px: vec2<i32>) -> vec4<f32> {
 fn decal_normal(id: u32, px: vec2<i32>) -> vec4<f32> {
     let decal = sb_decals[id];
     let hit = decal_hit(id, px);
-    let a = hit.texel.a * decal.tint.a * decal.tangent_opacity.w;
+    let a = hit.texel.a * decal_opacity(decal);
     if (hit.texel.a <= 0.0) {
         return vec4<f32>(0.0);
     }
     let n_map = hit.texel.rgb / hit.texel.a * 2.0 - 1.0;
     let n_p = hit.n_p;
-    let u_c = decal.tangent_opacity.xyz;
+    let u_c = decal.tangent;
     var u_p = u_c - dot(u_c, n_p) * n_p;
     u_p = select(normalize(cross(n_p, vec3<f32>(0.0, 0.0, 1.0)) + vec3<f32>(1e-6, 0.0, 0.0)), normalize(u_p),
                  dot(u_p, u_p) > 1e-12);

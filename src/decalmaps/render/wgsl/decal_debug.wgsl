@@ -15,7 +15,7 @@ fn fs_main(in: DecalVertex) -> @location(0) vec4<f32> {
     if (!q.inside) {
         discard;
     }
-    let r = radial_coordinate(q.p, q.n_p, decal.center_radius.xyz, decal.normal_image.xyz,
-                              u_layer.flags.x, u_layer.values.x);
+    let r = radial_coordinate(q.p, q.n_p, decal.center, decal.normal,
+                              u_layer.estimator, u_layer.isophotic_b);
     return vec4<f32>(r, decal_uv_at(decal, q.p, q.n_p, q.texel), 1.0);
 }

@@ -25,8 +25,8 @@ fn fs_main(in: DecalVertex) -> @location(0) vec4<u32> {
     // the image's texel as picking.py reads it (the texture rows are v-flipped, so row = v s)
     let size = vec2<i32>(textureDimensions(t_decals, 0));
     let texel = min(vec2<i32>(uv * vec2<f32>(size)), size - 1);
-    let alpha = textureLoad(t_decals, texel, i32(decal.normal_image.w), 0).a;
-    if (alpha * decal.tint.a * decal.tangent_opacity.w <= 0.01) {
+    let alpha = textureLoad(t_decals, texel, i32(decal.image), 0).a;
+    if (alpha * decal_opacity(decal) <= 0.01) {
         discard;
     }
     return vec4<u32>(in.id + 1u, bitcast<u32>(uv.x), bitcast<u32>(uv.y), 1u);

@@ -16,11 +16,10 @@ fn vs_main(@builtin(vertex_index) vi: u32, @builtin(instance_index) ii: u32) -> 
     let k = quad_corner(vi);
     let decal = sb_decals[ii];
     let R = decal_radius(decal);
-    let n_c = decal.normal_image.xyz;
-    let u_c = decal.tangent_opacity.xyz;
+    let n_c = decal.normal;
+    let u_c = decal.tangent;
     let v_c = cross(n_c, u_c);
-    // u_layer.values.w: the lift along the normal, in units of R
-    let p = decal.center_radius.xyz + n_c * (u_layer.values.w * R) + R * ((2.0 * k.x - 1.0) * u_c + (2.0 * k.y - 1.0) * v_c);
+    let p = decal.center + n_c * (u_layer.quad_offset * R) + R * ((2.0 * k.x - 1.0) * u_c + (2.0 * k.y - 1.0) * v_c);
     var out: QuadVertex;
     out.clip = u_camera.view_proj * vec4<f32>(p, 1.0);
     out.uv = k;
@@ -31,7 +30,7 @@ fn vs_main(@builtin(vertex_index) vi: u32, @builtin(instance_index) ii: u32) -> 
 @fragment
 fn fs_main(in: QuadVertex) -> @location(0) vec4<f32> {
     let decal = sb_decals[in.id];
-    let color = textureSample(t_decals, smp_decals, in.uv, i32(decal.normal_image.w));
-    let k = decal.tint.a * decal.tangent_opacity.w;
+    let color = textureSample(t_decals, smp_decals, in.uv, i32(decal.image));
+    let k = decal_opacity(decal);
     return vec4<f32>(color.rgb * decal.tint.rgb * k, color.a * k);
 }

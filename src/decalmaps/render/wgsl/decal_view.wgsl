@@ -13,7 +13,7 @@ fn vs_main(@builtin(vertex_index) vi: u32, @builtin(instance_index) ii: u32) -> 
 }
 
 fn lut_at(t: f32) -> vec4<f32> {
-    let n = u_view.flags.y;
+    let n = u_view.lut_size;
     let i = min(u32(clamp(t, 0.0, 1.0) * f32(n - 1u) + 0.5), n - 1u);
     return sb_lut[i];
 }
@@ -29,23 +29,23 @@ fn fs_main(in: DecalVertex) -> @location(0) vec4<f32> {
     let n_p = q.n_p;
     let texel = q.texel;
     let R = decal_radius(decal);
-    let n_c = decal.normal_image.xyz;
-    let u_c = decal.tangent_opacity.xyz;
-    let mode = u_view.flags.x;
+    let n_c = decal.normal;
+    let u_c = decal.tangent;
+    let mode = u_view.mode;
     var color: vec4<f32>;
     if (mode == 0u || mode == 3u) {
         let k = select(in.id, u32(sb_labels[in.id]), mode == 3u);
-        color = sb_lut[k % u_view.flags.y];
+        color = sb_lut[k % u_view.lut_size];
     } else if (mode == 1u) {
         var theta_v = 0.0;
-        if (u_layer.flags.y == 1u) {
+        if (u_layer.deform == 1u) {
             theta_v = deformation_angle(field_at(gbuffer_face(texel), gbuffer_bary(texel)), n_c, u_c);
         }
-        var theta = decal_angle(p - decal.center_radius.xyz, n_c, u_c) - theta_v;
+        var theta = decal_angle(p - decal.center, n_c, u_c) - theta_v;
         theta = theta - 6.283185307179586 * floor((theta + 3.141592653589793) / 6.283185307179586);
         color = lut_at((theta + 3.141592653589793) / 6.283185307179586);
     } else {
-        let r = radial_coordinate(p, n_p, decal.center_radius.xyz, n_c, u_layer.flags.x, u_layer.values.x);
+        let r = radial_coordinate(p, n_p, decal.center, n_c, u_layer.estimator, u_layer.isophotic_b);
         color = lut_at(r / R);
     }
     return vec4<f32>(color.rgb, 1.0);

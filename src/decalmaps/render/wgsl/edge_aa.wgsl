@@ -37,7 +37,7 @@ fn across_edge(px: vec2<i32>, o: vec2<i32>, f: u32, n: vec3<f32>, d: f32) -> boo
     if (f == 0u || fq == f) {
         return false;
     }
-    let dq = distance(textureLoad(t_position, q, 0).xyz, u_camera.eye.xyz);
+    let dq = distance(textureLoad(t_position, q, 0).xyz, u_camera.eye);
     let nq = textureLoad(t_normal, q, 0).xyz;
     return abs(dq - d) > 0.02 * d || dot(n, nq) < 0.7;
 }
@@ -48,7 +48,7 @@ fn geometric_edge(px: vec2<i32>) -> bool {
     var d = 0.0;
     if (f != 0u) {
         n = textureLoad(t_normal, px, 0).xyz;
-        d = distance(textureLoad(t_position, px, 0).xyz, u_camera.eye.xyz);
+        d = distance(textureLoad(t_position, px, 0).xyz, u_camera.eye);
     }
     return across_edge(px, vec2<i32>(1, 0), f, n, d) || across_edge(px, vec2<i32>(-1, 0), f, n, d)
         || across_edge(px, vec2<i32>(0, 1), f, n, d) || across_edge(px, vec2<i32>(0, -1), f, n, d);
@@ -58,7 +58,7 @@ fn geometric_edge(px: vec2<i32>) -> bool {
 fn fs_main(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
     let px = vec2<i32>(frag.xy);
     let c = lit_at(px);
-    if (u_aa.flags.x == 0u) {
+    if (u_aa.on == 0u) {
         return c;
     }
     let l = luma(c);

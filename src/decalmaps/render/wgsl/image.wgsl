@@ -1,6 +1,6 @@
 // Image layer: a full-screen pass that drapes one image over the surface. Each pixel's image
 // coordinate comes from its G-buffer texel: the mesh's texture coordinates interpolated with
-// the barycentrics (u_image.flags.x == 1), or latitude / longitude of its world point about the
+// the barycentrics (u_image.by_uv == 1), or latitude / longitude of its world point about the
 // globe's centre (flags.x == 0, computed per pixel, so nothing is interpolated across the date
 // line). The mip level comes from explicit gradients: the coordinate at the neighbour pixel on
 // the same side of a silhouette (as decal_common's uv_gradient does), with longitude steps
@@ -11,14 +11,14 @@
 const PI: f32 = 3.14159265358979;
 
 fn image_coord(px: vec2<i32>, texel: vec4<u32>) -> vec2<f32> {
-    if (u_image.flags.x == 1u) {
+    if (u_image.by_uv == 1u) {
         let face = gbuffer_face(texel);
         let b = gbuffer_bary(texel);
         let uv = b.x * sb_uv[sb_faces[3u * face]] + b.y * sb_uv[sb_faces[3u * face + 1u]]
                + b.z * sb_uv[sb_faces[3u * face + 2u]];
         return vec2<f32>(uv.x, 1.0 - uv.y);
     }
-    let d = textureLoad(t_position, px, 0).xyz - u_image.center_opacity.xyz;  // world
+    let d = textureLoad(t_position, px, 0).xyz - u_image.center;  // world
     let lat = asin(clamp(d.z / max(length(d), 1e-30), -1.0, 1.0));
     let lon = atan2(d.y, d.x);
     return vec2<f32>((lon + PI) / (2.0 * PI), 0.5 - lat / PI);
@@ -26,7 +26,7 @@ fn image_coord(px: vec2<i32>, texel: vec4<u32>) -> vec2<f32> {
 
 fn coord_step(a: vec2<f32>, b: vec2<f32>) -> vec2<f32> {
     var s = a - b;
-    if (u_image.flags.x == 0u) {
+    if (u_image.by_uv == 0u) {
         s.x = s.x - round(s.x);  // longitude wraps
     }
     return s;
@@ -67,5 +67,5 @@ fn fs_main(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
     let st = image_coord(px, texel);
     let gx = coord_gradient(px, vec2<i32>(1, 0), st);
     let gy = coord_gradient(px, vec2<i32>(0, 1), st);
-    return textureSampleGrad(t_image, smp_image, st, gx, gy) * u_image.center_opacity.w;
+    return textureSampleGrad(t_image, smp_image, st, gx, gy) * u_image.opacity;
 }

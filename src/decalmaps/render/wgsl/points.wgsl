@@ -3,6 +3,7 @@
 // relief does not cut it, then depth-tested (less-equal) against the surface: points behind
 // the surface stay hidden. Premultiplied "over" into the albedo, so lighting shades them too.
 // #include common.wgsl
+// #include frame.wgsl
 
 struct PointVertex {
     @builtin(position) clip: vec4<f32>,
@@ -18,23 +19,24 @@ fn vs_main(@builtin(vertex_index) vi: u32, @builtin(instance_index) ii: u32) -> 
         vec2<f32>(-1.0, -1.0), vec2<f32>(1.0, 1.0), vec2<f32>(-1.0, 1.0));
     let k = corners[vi];
     let pt = sb_points[ii];
-    let size = pt.position_size.w * u_points.values.x + 1.0;  // +1 pixel for the anti-aliased rim
-    let p = pt.position_size.xyz;
-    let to_eye = u_camera.eye.xyz - p;
+    // +1 pixel for the anti-aliased rim
+    let size = pt.size * u_points.size_scale / zoom_factor(u_points.zoom) + 1.0;
+    let p = pt.position;
+    let to_eye = u_camera.eye - p;
     let dist = length(to_eye);
     // world size of one pixel at this distance (vertical field of view from the projection)
     let px_world = 2.0 * dist / (u_camera.proj[1][1] * u_camera.viewport.y);
     // never lift past the near plane: at most half way from the point's depth to it
     let depth = -(u_camera.view * vec4<f32>(p, 1.0)).z;
-    let lift = min(px_world * size, 0.5 * max(depth - u_camera.viewport.z, 0.0));
+    let lift = min(px_world * size, 0.5 * max(depth - u_camera.near, 0.0));
     let lifted = p + to_eye / dist * lift;
     var clip = u_camera.view_proj * vec4<f32>(lifted, 1.0);
-    let ndc_offset = k * size / u_camera.viewport.xy;  // half-size in NDC = size / 2 px * 2 / viewport
+    let ndc_offset = k * size / u_camera.viewport;  // half-size in NDC = size / 2 px * 2 / viewport
     clip = vec4<f32>(clip.xy + ndc_offset * clip.w, clip.zw);
     var out: PointVertex;
     out.clip = clip;
     out.local = k;
-    out.color = pt.color;
+    out.color = vec4<f32>(pt.color.rgb, pt.color.a * event_fade(u_points.events, pt.time));
     out.size = size;
     return out;
 }

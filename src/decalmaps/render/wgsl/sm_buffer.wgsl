@@ -5,6 +5,7 @@
 // it is a back face (the surface point lies inside that sphere), 0 when it is a front face.
 
 // #include common.wgsl
+// #include decal_bounds.wgsl
 
 struct SphereVertex {
     @builtin(position) clip: vec4<f32>,
@@ -14,7 +15,7 @@ struct SphereVertex {
 @vertex
 fn vs_main(@builtin(vertex_index) vi: u32, @builtin(instance_index) ii: u32) -> SphereVertex {
     let decal = sb_decals[ii];
-    let world = decal.center_radius.xyz + sb_sphere[vi].xyz * decal.center_radius.w * u_layer.values.z;
+    let world = decal.center + sb_sphere[vi].xyz * decal_radius(decal);
     var out: SphereVertex;
     out.clip = u_camera.view_proj * vec4<f32>(world, 1.0);
     out.id = ii;
