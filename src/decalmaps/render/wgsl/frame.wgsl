@@ -1,16 +1,21 @@
 // The per-frame values that follow from named uniform fields (docs/architecture.md,
-// "Per-frame fields"), so the CPU only writes the camera and the clock. Their numpy twins,
+// "Per-frame fields"), so the CPU writes only the camera and the clock. Their numpy twins,
 // kept as the reference for legends and picking: scene.interaction.ZoomLaw.scale and
-// scene.timeline.event_fade. Needs u_camera.
+// scene.timeline.event_fade (tests/test_layout.py holds both sides equal). zoom_factor()
+// needs u_camera.
 
-// The zoom law's radius factor: clip((camera distance / fit distance) ** exponent, min, max),
-// the camera distance |eye - focus| (world, as the fit distance); exponent 0: no law.
-fn zoom_factor(law: ZoomLaw) -> f32 {
+// The zoom law's radius factor for a camera at `eye` looking at `focus` (world):
+// clip((|eye - focus| / fit distance) ** exponent, min, max); exponent 0: no law.
+fn zoom_law(law: ZoomLaw, eye: vec3<f32>, focus: vec3<f32>) -> f32 {
     if (law.exponent == 0.0) {
         return 1.0;
     }
-    let ratio = max(distance(u_camera.eye, u_camera.focus), 1e-30) / max(law.fit_distance, 1e-30);
+    let ratio = max(distance(eye, focus), 1e-30) / max(law.fit_distance, 1e-30);
     return clamp(pow(ratio, law.exponent), law.min_scale, law.max_scale);
+}
+
+fn zoom_factor(law: ZoomLaw) -> f32 {
+    return zoom_law(law, u_camera.eye, u_camera.focus);
 }
 
 // The opacity factor of an event at time `t` by the layer's clock: 1 at `t`, falling linearly
