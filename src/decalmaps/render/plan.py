@@ -257,8 +257,7 @@ def camera_record(value) -> np.ndarray:
     proj = perspective(float(value["fov"]), w / h, near, far)
     u = record("Camera")
     u["view_proj"], u["view"], u["proj"] = (proj @ view).T, view.T, proj.T  # WGSL matrices are column-major
-    u["eye"][:3] = eye
-    u["viewport"] = [w, h, near, far]
+    u["eye"], u["focus"], u["viewport"], u["near"], u["far"] = eye, target, (w, h), near, far
     return u
 
 

@@ -214,7 +214,7 @@ class Renderer:
             import wgpu
 
             u = record("Downsample")
-            u["factor"] = [s, 0, 0, 0]
+            u["factor"] = s
             gpu.write(self.device, self.down_buffer, u)
             usage = gpu.TEX_TARGET | wgpu.TextureUsage.COPY_SRC
             self._final = gpu.texture(
@@ -242,7 +242,7 @@ class Renderer:
             raise DecalmapsError(f"edge_aa must be True or False, got {on!r}")
         self._edge_aa = bool(on)
         u = record("EdgeParams")
-        u["flags"][0] = int(on)
+        u["on"] = on
         if self.edge_buffer is None:
             self.edge_buffer = gpu.uniform(self.device, u)
         else:

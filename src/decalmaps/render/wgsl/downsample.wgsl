@@ -5,7 +5,7 @@
 
 @fragment
 fn fs_main(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
-    let s = i32(u_down.factor.x);
+    let s = i32(u_down.factor);
     let base = vec2<i32>(frag.xy) * s;
     var sum = vec4<f32>(0.0);
     for (var y = 0; y < s; y = y + 1) {
