@@ -151,6 +151,20 @@ def test_a_replayed_camera_field_is_the_renderers_image_of_that_camera(ctx, fres
     assert np.abs(got.astype(int) - player.render(camera=field["value"])).max() > 0  # it did move
 
 
+def test_a_replayed_clock_is_the_renderers_image_at_that_time(ctx, fresh, seed):
+    scene = points_with_events(np.random.default_rng(seed))
+    times = np.linspace(0, 10, 40)
+    scene.layers.append(dm.DecalLayer("disc", n_decals=40, radius=0.2, seed=4, times=times, window=2.0))
+    scene.set_time(6.0)
+    doc, data, _ = record_plan(scene, width=W, height=H)
+    assert sum(f["name"] == "clock" for f in doc["fields"]) == 2
+    player = load(fresh.device, json.loads(json.dumps(doc)), data)
+    r = Renderer(width=W, height=H, context=ctx)
+    for t in (2.5, None, 9.0):
+        scene.set_time(t)
+        assert_close(player.render(time=t), r.render(scene), f"time {t}")
+
+
 def test_steps_are_writes_into_the_first_steps_buffers(ctx, fresh):
     s = dm.shapes.icosphere(subdivisions=3)
     tl = dm.Timeline(s, point_data={"t": np.stack([np.sin(3 * s.vertices[:, 0] + k) for k in range(3)])})

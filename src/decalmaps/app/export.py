@@ -124,6 +124,34 @@ def _pick(r, ser, layer, surface) -> dict | None:
     return pick
 
 
+def _clocks(r, ser, scene) -> list:
+    """The ``clock`` fields: the Events record in the params of each layer with events."""
+    from ..render.layout import STRUCTS
+
+    fields = []
+    for i, layer in enumerate(scene.layers):
+        if getattr(layer, "times", None) is None or not layer.visible:
+            continue
+        parts = [r.layer_resources(layer, scene.surface)[1]]
+        if isinstance(layer, DecalLayer) and layer.halo is not None and layer.debug is None:
+            parts.append(r.layer_resources(layer, scene.surface, part="halo")[1])
+        struct = "DecalParams" if isinstance(layer, DecalLayer) else "PointParams"
+        for res in parts:
+            value = {"time": layer.time, "window": float(layer.window), "origin": float(res.time_origin)}
+            fields.append(
+                {
+                    "name": "clock",
+                    "layer": i,
+                    "buffer": ser.buffer(res.uniform),
+                    "offset": int(STRUCTS[struct].fields["events"][1]),
+                    "struct": "Events",
+                    "formula": "clock",
+                    "value": value,
+                }
+            )
+    return fields
+
+
 def record_plan(scene, *, width=1280, height=1024, ssaa=1, edge_aa=True, title="decalmaps"):
     """(plan document, blob bytes, the first step's image) of ``scene``: docs/frame-plan.md."""
     from ..render import Renderer
@@ -148,6 +176,7 @@ def record_plan(scene, *, width=1280, height=1024, ssaa=1, edge_aa=True, title="
             frames.append((commands, snapshot))
             ui_steps.append({"label": label, "attributes": _attributes(view.surface, ser.blob), "pick": picks})
         field_buffer = ser.ids[r.camera_buffer]
+        clocks = _clocks(r, ser, scene.at_step(0) if scene.timeline is not None else scene)
         sres = r._surface
         origin, scale = sres.origin, sres.scale
     finally:
@@ -197,7 +226,15 @@ def record_plan(scene, *, width=1280, height=1024, ssaa=1, edge_aa=True, title="
         "frame": base_commands,
         "output": output,
         "fields": [
-            {"name": "camera", "buffer": field_buffer, "struct": "Camera", "formula": "camera", "value": camera}
+            {
+                "name": "camera",
+                "buffer": field_buffer,
+                "offset": 0,
+                "struct": "Camera",
+                "formula": "camera",
+                "value": camera,
+            },
+            *clocks,
         ],
         "steps": steps,
     }

@@ -34,6 +34,8 @@ __all__ = [
     "Blob",
     "load",
     "camera_record",
+    "clock_record",
+    "FORMULAS",
     "camel",
     "snake",
 ]
@@ -259,6 +261,19 @@ def camera_record(value) -> np.ndarray:
     u["view_proj"], u["view"], u["proj"] = (proj @ view).T, view.T, proj.T  # WGSL matrices are column-major
     u["eye"], u["focus"], u["viewport"], u["near"], u["far"] = eye, target, (w, h), near, far
     return u
+
+
+def clock_record(value) -> np.ndarray:
+    """The ``Events`` record of the ``clock`` formula: ``time`` (None: every event shown) minus
+    the layer's time ``origin`` (its records' event times are relative to it), ``window``."""
+    u = record("Events")
+    if value["time"] is not None:
+        u["time"], u["window"], u["on"] = float(value["time"]) - float(value["origin"]), float(value["window"]), 1
+    return u
+
+
+#: formula name -> the record it computes from a field's value (docs/frame-plan.md)
+FORMULAS = {"camera": camera_record, "clock": clock_record}
 
 
 # ---------------------------------------------------------------------- serialising
@@ -574,11 +589,14 @@ class LoadedPlan:
         return out
 
     def set_field(self, name, value) -> None:
-        """Write field ``name`` (only ``camera`` has a formula here) with ``value``."""
-        field = next(f for f in self.doc["fields"] if f["name"] == name)
-        if field["formula"] != "camera":  # pragma: no cover - the only formula so far
-            raise DecalmapsError(f"no formula {field['formula']!r}")
-        self.device.queue.write_buffer(self.objects[field["buffer"]], 0, gpu.as_bytes(camera_record(value)))
+        """Write every field ``name`` with ``value`` (a dict: the field's value updated by it;
+        else the value of its one free input, a clock's time) by the field's formula."""
+        for field in self.doc["fields"]:
+            if field["name"] != name:
+                continue
+            v = {**field["value"], **value} if isinstance(value, dict) else {**field["value"], "time": value}
+            rec = FORMULAS[field["formula"]](v)
+            self.device.queue.write_buffer(self.objects[field["buffer"]], field["offset"], gpu.as_bytes(rec))
 
     def step(self, k) -> list:
         """Apply step ``k``'s writes; its commands (its own frame or the plan's)."""
@@ -587,11 +605,14 @@ class LoadedPlan:
             self.write(w["buffer"], w["data"])
         return self.live(step["frame"]) if step.get("frame") is not None else self.frame
 
-    def render(self, *, camera=None, step=None) -> np.ndarray:
-        """Play the frame (at ``step``, from ``camera``: a ``camera`` field value) and read the image."""
+    def render(self, *, camera=None, step=None, time=False) -> np.ndarray:
+        """Play the frame (at ``step``, from ``camera``: a ``camera`` field value, at clock
+        ``time``) and read the image."""
         commands = self.frame if step is None else self.step(step)
         if camera is not None:
             self.set_field("camera", camera)
+        if time is not False:
+            self.set_field("clock", time)
         play(self.device, commands)
         w, h = self.doc["size"]
         raw = gpu.read_texture(self.device, self.output, w, h, 4)
