@@ -91,10 +91,10 @@ def fresh():
 def read_page(path):
     """(plan document, blob) as the page holds them (inline) or beside it (scene.bin)."""
     text = Path(path).read_text()
-    doc = json.loads(re.search(r'id="decalmaps-manifest">(.*?)</script>', text, re.S).group(1))
+    page = json.loads(re.search(r'id="decalmaps-manifest">(.*?)</script>', text, re.S).group(1))
     m = re.search(r'id="decalmaps-data"[^>]*>([^<]*)<', text)
     data = base64.b64decode(m.group(1)) if m and m.group(1) else (Path(path).parent / "scene.bin").read_bytes()
-    return doc, data
+    return page, data
 
 
 def assert_close(got, want, name, tol=1):
@@ -107,14 +107,15 @@ def assert_close(got, want, name, tol=1):
 def test_the_exported_plan_replays_to_the_renderers_image(ctx, fresh, seed, make, tmp_path):
     scene = make(np.random.default_rng(seed))
     path = export_html(scene, tmp_path / "p.html", width=W, height=H, image=False)
-    doc, data = read_page(path)
-    got = load(fresh.device, doc, data).render()
+    page, data = read_page(path)
+    got = load(fresh.device, page["plan"], data).render()
     assert_close(got, Renderer(width=W, height=H, context=ctx).render(scene), make.__name__)
 
 
 def test_supersampling_is_a_pass_of_the_plan(ctx, fresh, seed):
     scene = one_surface(np.random.default_rng(seed))
     doc, data, img = record_plan(scene, width=W, height=H, ssaa=2)
+    doc = doc["plan"]
     assert doc["ssaa"] == 2 and "downsample" in doc["pipelines"]
     got = load(fresh.device, json.loads(json.dumps(doc)), data).render()
     want = Renderer(width=W, height=H, ssaa=2, context=ctx).render(scene)
@@ -130,8 +131,9 @@ def test_every_example_spec_exports_and_replays(ctx, fresh, need):
     from decalmaps.scene.builder import scene_from_spec
 
     for spec in sorted((Path(__file__).parent.parent / "examples" / "specs").glob("*.toml")):
-        scene = scene_from_spec(spec)[0] if isinstance(scene_from_spec(spec), tuple) else scene_from_spec(spec)
+        scene = scene_from_spec(spec)[0]
         doc, data, img = record_plan(scene, width=W, height=H)
+        doc = doc["plan"]
         got = load(fresh.device, json.loads(json.dumps(doc)), data).render()
         assert_close(got, Renderer(width=W, height=H, context=ctx).render(scene), spec.stem)
 
@@ -139,7 +141,8 @@ def test_every_example_spec_exports_and_replays(ctx, fresh, need):
 def test_a_replayed_camera_field_is_the_renderers_image_of_that_camera(ctx, fresh, seed):
     rng = np.random.default_rng(seed)
     scene = one_surface(rng)
-    doc, data, _ = record_plan(scene, width=W, height=H)
+    page, data, _ = record_plan(scene, width=W, height=H)
+    doc = page["plan"]
     field = next(f for f in doc["fields"] if f["name"] == "camera")
     assert field["formula"] == "camera" and field["buffer"] in {b["id"] for b in doc["buffers"]}
     player = load(fresh.device, json.loads(json.dumps(doc)), data)
@@ -156,7 +159,8 @@ def test_a_replayed_clock_is_the_renderers_image_at_that_time(ctx, fresh, seed):
     times = np.linspace(0, 10, 40)
     scene.layers.append(dm.DecalLayer("disc", n_decals=40, radius=0.2, seed=4, times=times, window=2.0))
     scene.set_time(6.0)
-    doc, data, _ = record_plan(scene, width=W, height=H)
+    page, data, _ = record_plan(scene, width=W, height=H)
+    doc = page["plan"]
     assert sum(f["name"] == "clock" for f in doc["fields"]) == 2
     player = load(fresh.device, json.loads(json.dumps(doc)), data)
     r = Renderer(width=W, height=H, context=ctx)
@@ -171,7 +175,8 @@ def test_steps_are_writes_into_the_first_steps_buffers(ctx, fresh):
     scene = dm.Scene(
         s, timeline=tl, layers=[dm.ColormapLayer("t", clim=(-1, 1))], camera=dm.Camera.fit(s, aspect=W / H)
     )
-    doc, data, _ = record_plan(scene, width=W, height=H)
+    page, data, _ = record_plan(scene, width=W, height=H)
+    doc = page["plan"]
     assert len(doc["steps"]) == 3 and all(st["frame"] is None for st in doc["steps"])
     assert all(st["writes"] for st in doc["steps"])
     player = load(fresh.device, json.loads(json.dumps(doc)), data)
@@ -180,19 +185,54 @@ def test_steps_are_writes_into_the_first_steps_buffers(ctx, fresh):
         assert_close(player.render(step=k), r.render(scene.at_step(k)), f"step {k}")
 
 
+def test_the_plans_pick_passes_name_the_renderers_decals(ctx, fresh, seed):
+    """The page's picking: each decal layer's recorded decal_pick pass, played in the fresh
+    player, names at a pixel the decal Renderer.pick names (away from decal edges)."""
+    scene = demo_scene()
+    page, data, _ = record_plan(scene, width=W, height=H)
+    player = load(fresh.device, json.loads(json.dumps(page["plan"])), data)
+    player.render()
+    ids = {}
+    for pick in page["pick"]["decals"]:
+        commands = json.loads(json.dumps(pick["commands"]).replace('"pixel"', "null"))  # the whole frame
+        dm.render.plan.play(fresh.device, player.live(commands))
+        tex = player.objects[pick["texture"]]
+        raw = dm.render.gpu.read_texture(fresh.device, tex, W, H, 16)
+        ids[pick["layer"]] = np.frombuffer(raw, np.uint32).reshape(H, W, 4)[..., 0]
+    r = Renderer(width=W, height=H, context=ctx)
+    r.render(scene, read=False)
+    rng, checked = np.random.default_rng(seed), 0
+    for _ in range(3000):
+        x, y = int(rng.integers(2, W - 2)), int(rng.integers(2, H - 2))
+        info = r.pick(scene, x + 0.5, y + 0.5)
+        if info is None or not info["decals"]:
+            continue
+        key = [(d["layer"], d["decal"]) for d in info["decals"]]
+        around = [r.pick(scene, x + dx + 0.5, y + dy + 0.5) for dx in (-1, 0, 1) for dy in (-1, 0, 1)]
+        if not all(a is not None and [(d["layer"], d["decal"]) for d in a["decals"]] == key for a in around):
+            continue
+        got = {li: int(a[y, x]) - 1 for li, a in ids.items() if a[y, x] > 0}
+        assert got == dict(key), (x, y)
+        checked += 1
+        if checked == 20:
+            break
+    assert checked >= 10
+
+
 def test_forms_fallback_and_the_notebook(tmp_path, capsys):
     from decalmaps.app.cli import main
 
     scene = demo_scene()
     path = export_html(scene, tmp_path / "big.html", width=W, height=H, inline_limit=1000)
     assert path.endswith("big/index.html") and (tmp_path / "big" / "scene.bin").stat().st_size > 1000
-    doc, _ = read_page(path)
-    assert doc["data"] == {"inline": False, "url": "scene.bin"}
+    page, _ = read_page(path)
+    assert page["data"] == {"inline": False, "url": "scene.bin"}
     assert 'class="dm-static"' in Path(path).read_text()  # the fallback image
     out = tmp_path / "demo.html"
     assert main(["export", "demo", "-o", str(out), "--width", "64", "--height", "48", "--no-image", "--ssaa", "2"]) == 0
-    doc, _ = read_page(out)
-    assert doc["size"] == [64, 48] and doc["ssaa"] == 2 and doc["ui"]["stats"]["decals"] == 570
+    page, _ = read_page(out)
+    doc = page["plan"]
+    assert doc["size"] == [64, 48] and doc["ssaa"] == 2 and page["stats"]["decals"] == 570
     assert "fn fs_main" in doc["pipelines"]["decal_direct"]["code"]
     assert str(out) in capsys.readouterr().out
     assert main(["export", "demo", "-o", str(tmp_path / "demo.png")]) == 1

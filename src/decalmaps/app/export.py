@@ -97,31 +97,59 @@ def _attributes(surface, blob) -> list:
     return out
 
 
-def _pick(r, ser, layer, surface) -> dict | None:
-    """What the page's picking needs of a decal layer: the bind group of its decals (the
-    ``decal_pick`` pipeline shares their layout), their order in the buffer, and their data."""
-    if not isinstance(layer, DecalLayer) or not layer.visible:
-        return None
-    desc, res = r.layer_resources(layer, surface)
-    ds = desc.decals
-    perm = np.argsort(desc.sublayer, kind="stable") if desc.method == "sublayers" else None
-    bind = None
-    if res.bind_group is not None:
-        ser.pipeline_by_name("decal_pick")
-        bind = ser.bind_group(res.bind_group)
-    blob = ser.blob
-    pick = {
-        "bind": bind,
-        "instances": int(res.n),
-        "index": None if perm is None else blob.add(perm.astype(np.uint32), "u4"),
-        "image": blob.add(ds.decal_index.astype(np.uint32), "u4"),
-        "center": blob.add(np.asarray(ds.center, np.float32), "f4"),
-        "data": {},
+def _pick(r, ser, scene, pick_view) -> list:
+    """What the page's picking needs of each visible decal layer: a recorded pass that draws
+    its decals' ids (``decal_pick``) into ``pick_view`` (the player clips it to the pixel
+    asked), their order in the buffer, and their data for the tooltip."""
+    from ..render import gpu
+    from ..render.plan import Recorder
+
+    out = []
+    for i, layer in enumerate(scene.layers):
+        if not isinstance(layer, DecalLayer) or not layer.visible:
+            continue
+        desc, res = r.layer_resources(layer, scene.surface)
+        rec = Recorder()
+        depth = {"view": r.targets.views["depth"], "depth_read_only": True}
+        rp = rec.begin_render_pass(color_attachments=[gpu.attachment(pick_view)], depth_stencil_attachment=depth)
+        rp.set_pipeline(r.pipeline("decal_pick"))
+        rp.set_bind_group(0, r.bind_group("decal_pick", **res.bindings))
+        rp.draw(6, res.n)
+        commands, _ = ser.frame(rec.finish())
+        for d in commands[0]["draws"]:
+            d["scissor"] = "pixel"
+        ds = desc.decals
+        perm = np.argsort(desc.sublayer, kind="stable") if desc.method == "sublayers" else None
+        blob = ser.blob
+        pick = {
+            "layer": i,
+            "commands": commands,
+            "texture": ser.view(pick_view)["texture"],
+            "index": None if perm is None else blob.add(perm.astype(np.uint32), "u4"),
+            "image": blob.add(ds.decal_index.astype(np.uint32), "u4"),
+            "center": blob.add(np.asarray(ds.center, np.float32), "f4"),
+            "data": {},
+        }
+        for name, values in ds.data.items():
+            v = np.asarray(values, np.float32)  # for the tooltip: float32 holds what it prints
+            pick["data"][name] = blob.add(v, "f4") | {"dims": 1 if v.ndim == 1 else int(v.shape[1])}
+        out.append(pick)
+    return out
+
+
+def _structs(names) -> dict:
+    """The layouts of the structs fields write (offsets and WGSL types, render/layout.py)."""
+    from ..render.layout import LAYOUTS
+
+    return {
+        name: {
+            "size": int(LAYOUTS[name].dtype.itemsize),
+            "fields": {
+                f: {"offset": int(LAYOUTS[name].dtype.fields[f][1]), "type": t} for f, t in LAYOUTS[name].fields
+            },
+        }
+        for name in names
     }
-    for name, values in ds.data.items():
-        v = np.asarray(values, np.float32)  # for the tooltip: float32 holds what it prints
-        pick["data"][name] = blob.add(v, "f4") | {"dims": 1 if v.ndim == 1 else int(v.shape[1])}
-    return pick
 
 
 def _clocks(r, ser, scene) -> list:
@@ -147,14 +175,18 @@ def _clocks(r, ser, scene) -> list:
                     "struct": "Events",
                     "formula": "clock",
                     "value": value,
+                    "range": [float(np.min(layer.times)), float(np.max(layer.times))],
                 }
             )
     return fields
 
 
-def record_plan(scene, *, width=1280, height=1024, ssaa=1, edge_aa=True, title="decalmaps"):
-    """(plan document, blob bytes, the first step's image) of ``scene``: docs/frame-plan.md."""
-    from ..render import Renderer
+def record_plan(scene, *, width=1280, height=1024, ssaa=1, edge_aa=True):
+    """(page manifest with its ``plan``, blob bytes, the first step's image) of ``scene``:
+    docs/frame-plan.md."""
+    import wgpu
+
+    from ..render import Renderer, gpu
     from ..render.plan import Serialiser
     from ..render.resources import FORMATS
 
@@ -163,117 +195,128 @@ def record_plan(scene, *, width=1280, height=1024, ssaa=1, edge_aa=True, title="
         r.portable = True
         ser = Serialiser(FORMATS)
         n_steps = scene.n_steps if scene.timeline is not None else 1
-        frames, image, ui_steps = [], None, []
+        frames, image, attributes = [], None, []
         for k in range(n_steps):
             view = scene.at_step(k) if scene.timeline is not None else scene
             img = r.render(view)
             image = img if image is None else image
-            commands, snapshot = ser.frame(r.plan)
+            frames.append(ser.frame(r.plan))
             output = ser.texture(r.plan.output)
             camera = dict(r.camera_value)
-            picks = [_pick(r, ser, layer, view.surface) for layer in view.layers]
-            label = scene.timeline.labels[k] if scene.timeline is not None else ""
-            frames.append((commands, snapshot))
-            ui_steps.append({"label": label, "attributes": _attributes(view.surface, ser.blob), "pick": picks})
-        field_buffer = ser.ids[r.camera_buffer]
-        clocks = _clocks(r, ser, scene.at_step(0) if scene.timeline is not None else scene)
-        sres = r._surface
-        origin, scale = sres.origin, sres.scale
-    finally:
-        r.release()
-    tables = {k: dict(v) for k, v in ser.tables.items()}
-    everything = {**tables["buffers"], **tables["textures"], **tables["samplers"], **tables["bind_groups"]}
-    base_commands, base_bytes = frames[0]
-    steps, written = [], set()
-    for (commands, snapshot), ui in zip(frames, ui_steps):
-        pairs: dict = {}
-        same = _pair(base_commands, commands, everything, pairs)
-        pairs.pop("_seen", None)
-        for pick in ui["pick"]:
-            if same and pick is not None and pick["bind"] is not None:
-                pick["bind"] = pairs.get(pick["bind"], pick["bind"])
-        into = {b: a for b, a in pairs.items() if b[0] == "b"} if same else {k: k for k in snapshot}
-        writes = {into[b]: ref for b, ref in snapshot.items() if b in into and base_bytes.get(into[b]) != ref}
-        written |= writes.keys()
-        steps.append(
-            {
-                "frame": None if same else commands,
-                "snapshot": {into[b]: ref for b, ref in snapshot.items() if b in into},
-                "writes": writes,
-            }
-        )
-    for step, ui in zip(steps, ui_steps):
-        # every step writes every buffer any step writes: the page may go back to any step
-        snap = step.pop("snapshot")
-        step["writes"] = [
-            {"buffer": b, "data": snap.get(b, base_bytes.get(b))}
-            for b in sorted(written)
-            if snap.get(b, base_bytes.get(b))
-        ]
-        step["label"] = ui["label"]
-    kept = ser.reachable(
-        [base_commands, [s["frame"] for s in steps], field_buffer, output, [u["pick"] for u in ui_steps]]
-    )
-    doc = {
-        "version": 1,
-        "title": title,
-        "size": [int(width), int(height)],
-        "width": int(width),
-        "height": int(height),
-        "ssaa": int(ssaa),
-        "limits": _limits(kept, FORMATS),
-        **kept,
-        "frame": base_commands,
-        "output": output,
-        "fields": [
+            attributes.append(_attributes(view.surface, ser.blob))
+        first = scene.at_step(0) if scene.timeline is not None else scene
+        if n_steps > 1:
+            r.render(first)  # the layers' resources as the first step has them (picking, clocks)
+            ser.frame(r.plan)
+        fields = [
             {
                 "name": "camera",
-                "buffer": field_buffer,
+                "buffer": ser.ids[r.camera_buffer],
                 "offset": 0,
                 "struct": "Camera",
                 "formula": "camera",
                 "value": camera,
             },
-            *clocks,
-        ],
+            *_clocks(r, ser, first),
+        ]
+        size = (r.targets.width, r.targets.height, 1)
+        usage = gpu.TEX_TARGET | wgpu.TextureUsage.COPY_SRC
+        pick_view = gpu.view(gpu.texture(r.device, size=size, format=FORMATS["pick"], usage=usage))
+        decal_picks = _pick(r, ser, first, pick_view)
+        targets = {name: ser.texture(r.targets.textures[name]) for name in ("face", "position")}
+        sres = r._surface
+        world = (sres.origin, sres.scale)
+    finally:
+        r.release()
+    steps = _steps(ser, frames, scene)
+    base = frames[0][0]
+    kept = ser.reachable([base, [s["frame"] for s in steps], fields, output, decal_picks, targets])
+    plan = {
+        "version": 1,
+        "size": [int(width), int(height)],
+        "ssaa": int(ssaa),
+        "limits": _limits(kept, FORMATS),
+        "structs": _structs(["Camera", "Events"]),
+        **kept,
+        "frame": base,
+        "output": output,
+        "fields": fields,
         "steps": steps,
     }
-    doc |= _ui(scene, width, height, origin, scale, ui_steps)
-    return doc, ser.blob.bytes(), image
+    return _page(scene, plan, width, height, world, attributes, decal_picks, targets, ser.blob), ser.blob.bytes(), image
 
 
-def _ui(scene, width, height, origin, scale, ui_steps) -> dict:
-    """What the page's UI reads beside the plan (layer list, time, tooltips, orbit)."""
+def _steps(ser, frames, scene) -> list:
+    """The steps of a timeline: a step whose commands pair with the first step's, resource for
+    resource (the same shapes, other bytes), is writes into the first step's buffers; any
+    other carries its own frame. Every step writes every buffer any step writes, so the page
+    can go to any step from any other."""
+    tables = ser.tables
+    everything = {**tables["buffers"], **tables["textures"], **tables["samplers"], **tables["bind_groups"]}
+    base, base_bytes = frames[0]
+    steps, written = [], set()
+    for commands, snapshot in frames:
+        pairs: dict = {}
+        same = _pair(base, commands, everything, pairs)
+        pairs.pop("_seen", None)
+        into = {b: a for b, a in pairs.items() if b[0] == "b"} if same else {k: k for k in snapshot}
+        snap = {into[b]: ref for b, ref in snapshot.items() if b in into}
+        written |= {b for b, ref in snap.items() if base_bytes.get(b) != ref}
+        steps.append((None if same else commands, snap))
+    labels = scene.timeline.labels if scene.timeline is not None else [""]
+    out = []
+    for (frame, snap), label in zip(steps, labels):
+        writes = [{"buffer": b, "data": snap.get(b, base_bytes.get(b))} for b in sorted(written)]
+        out.append({"time": None, "label": label, "writes": [w for w in writes if w["data"]], "frame": frame})
+    return out
+
+
+def _page(scene, plan, width, height, world, attributes, decal_picks, targets, blob) -> dict:
+    """The page manifest: the plan, and what the page's UI reads beside it (app/page.py)."""
     cam = scene.camera.for_aspect(width / height)  # the page's shape, as the renderer's frame
     events = [np.asarray(layer.times) for layer in scene.layers if getattr(layer, "times", None) is not None]
     n_decals = sum(len(layer.describe(scene.surface).decals) for layer in scene.layers if isinstance(layer, DecalLayer))
     surface = scene.surface
+    origin, scale = world
     return {
-        "layers": [{"label": _layer_label(layer, surface), "visible": bool(layer.visible)} for layer in scene.layers],
-        "events": None if not events else [float(min(t.min() for t in events)), float(max(t.max() for t in events))],
-        "ui": {
-            # the GPU's world = (scene coordinates - origin) / scale; the camera field is in it
-            "world": {"origin": [float(x) for x in origin], "scale": float(scale)},
+        "title": "decalmaps",
+        "credits": None,
+        "plan": plan,
+        "view": {
             "camera": {
                 "position": cam.position.tolist(),
                 "target": cam.target.tolist(),
                 "up": cam.up.tolist(),
                 "fov": cam.fov,
             },
-            "surface": {
-                "center": [float(x) for x in surface.center],
-                "radius": float(surface.radius),
-                "faces": int(surface.n_faces),
-                # world -> the data's own coordinates, for the tooltip (core/coords.DataCoords)
-                "coords": {
-                    "matrix": surface.data_coords.matrix.tolist(),
-                    "axes": list(surface.data_coords.axes),
-                    "units": surface.data_coords.units,
-                },
+            # the GPU's world = (scene coordinates - origin) / scale; the camera field is in it
+            "world": {
+                "origin": [float(x) for x in origin],
+                "scale": float(scale),
+                "center": [float(x) for x in scene.extent.center],
+                "radius": float(scene.extent.radius),
             },
-            "steps": ui_steps,
-            "stats": {"decals": int(n_decals), "faces": int(surface.n_faces)},
         },
+        "layers": [{"label": _layer_label(layer, surface), "visible": bool(layer.visible)} for layer in scene.layers],
+        "pick": {
+            **targets,
+            "faces": blob.add(surface.faces.astype(np.uint32).ravel(), "u4"),
+            "face_origin": blob.add(np.asarray(surface.face_origin, np.int32), "i4"),
+            # world -> the data's own coordinates, for the tooltip (core/coords.DataCoords)
+            "coords": {
+                "matrix": surface.data_coords.matrix.tolist(),
+                "axes": list(surface.data_coords.axes),
+                "units": surface.data_coords.units,
+            },
+            "steps": attributes,
+            "decals": decal_picks,
+        },
+        "stats": {"decals": int(n_decals), "faces": int(surface.n_faces)},
+        # what the page of app/page.py before the plan player reads (its time slider)
+        "width": int(width),
+        "height": int(height),
+        "steps": plan["steps"],
+        "events": None if not events else [float(min(t.min() for t in events)), float(max(t.max() for t in events))],
     }
 
 
@@ -299,16 +342,15 @@ def _layer_label(layer, surface) -> str:
 
 
 def build_page(scene, *, width=1280, height=1024, title="decalmaps", image=True, ssaa=1, edge_aa=True):
-    """(plan document, data bytes, page fallback image data URL, legend HTML) of a scene."""
+    """(page manifest, data bytes, page fallback image data URL, legend HTML) of a scene."""
     for name, v in (("width", width), ("height", height)):
         if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
             raise DecalmapsError(f"{name} must be a positive integer, got {v!r}")
     try:
-        doc, data, img = record_plan(
-            scene, width=int(width), height=int(height), ssaa=ssaa, edge_aa=edge_aa, title=title
-        )
+        doc, data, img = record_plan(scene, width=int(width), height=int(height), ssaa=ssaa, edge_aa=edge_aa)
     except NoGPUError as exc:
         raise NoGPUError(f"export records the frame with the renderer, which needs a GPU: {exc}") from None
+    doc["title"] = title
     return doc, data, png_data_url(img) if image else None, legend_html(scene)
 
 

@@ -132,6 +132,7 @@ class Recorder:
 
     def __init__(self):
         self.commands: list[dict] = []
+        self.layer: int | None = None  # the scene layer whose passes are being recorded
 
     def begin_render_pass(self, *, color_attachments, depth_stencil_attachment=None, **_):
         cmd = {
@@ -139,12 +140,13 @@ class Recorder:
             "color": [_color(a) for a in color_attachments],
             "depth": _depth(depth_stencil_attachment),
             "draws": [],
+            "layer": self.layer,
         }
         self.commands.append(cmd)
         return _RenderPass(cmd)
 
     def begin_compute_pass(self, **_):
-        cmd = {"op": "compute", "dispatches": []}
+        cmd = {"op": "compute", "dispatches": [], "layer": self.layer}
         self.commands.append(cmd)
         return _ComputePass(cmd)
 
@@ -451,7 +453,7 @@ class Serialiser:
                 {**d, "pipeline": self.pipeline(d["pipeline"]), "bind": self.bind_group(d["bind"])}
                 for d in cmd["draws"]
             ]
-            return {"op": op, "color": color, "depth": depth, "draws": draws}
+            return {"op": op, "color": color, "depth": depth, "draws": draws, "layer": cmd["layer"]}
         if op == "compute":
             return {
                 "op": op,

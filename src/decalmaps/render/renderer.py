@@ -417,7 +417,7 @@ class Renderer:
                 passes.encode_gbuffer(self, enc, r, load_depth=k > 0)
         for k, (view, r) in enumerate(parts):
             self.encode_surface(enc, view, r, self._drawn(view, view.layers), cam, front=True, over=k > 0)
-        self.encode_surface(enc, scene, sres, drawn, cam, front=bool(parts), over=bool(parts))
+        self.encode_surface(enc, scene, sres, drawn, cam, front=bool(parts), over=bool(parts), tag=True)
         # edge AA on the main frame, while the G-buffer is its own (a lens redraws it); the
         # lenses' insides are composited after it, not anti-aliased
         if self.edge_aa:
@@ -449,13 +449,18 @@ class Renderer:
                 drawn.append((draw, layer, desc, res))
         return drawn
 
-    def encode_surface(self, enc, scene, sres, drawn, cam, *, front=False, over=False, view=None) -> None:
+    def encode_surface(self, enc, scene, sres, drawn, cam, *, front=False, over=False, view=None, tag=False) -> None:
         """One surface's G-buffer, its layers, and its lit colour into the output (or ``view``).
         ``front``: only where it is in front of the depth already drawn (several parts);
-        ``over``: keep the output where this surface is not (later parts)."""
+        ``over``: keep the output where this surface is not (later parts); ``tag``: mark each
+        layer's passes in the plan with the layer's index in ``scene.layers`` (the page's
+        layer toggles skip them)."""
         passes.encode_gbuffer(self, enc, sres, front=front)
         for draw, layer, desc, res in drawn:
+            if tag:
+                enc.layer = next(i for i, other in enumerate(scene.layers) if other is layer)
             draw(self, enc, layer, desc, res, cam, scene)
+            enc.layer = None
         passes.encode_shade(self, enc, over=over, view=view)
 
     @_synchronized
