@@ -50,9 +50,9 @@ class TileBins:
         self.tiles_x, self.tiles_y = -(-self.size[0] // TILE), -(-self.size[1] // TILE)
         self.n_tiles = self.tiles_x * self.tiles_y
         rw = wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_DST | wgpu.BufferUsage.COPY_SRC
-        self.counts = device.create_buffer(size=4 * self.n_tiles, usage=rw)
-        self.cursor = device.create_buffer(size=4 * self.n_tiles, usage=rw)
-        self.offsets = device.create_buffer(size=4 * (self.n_tiles + 1), usage=rw)
+        self.counts = gpu.buffer(device, 4 * self.n_tiles, rw)
+        self.cursor = gpu.buffer(device, 4 * self.n_tiles, rw)
+        self.offsets = gpu.buffer(device, 4 * (self.n_tiles + 1), rw)
         self.uniform = gpu.uniform(device, record("Bins"))
         self.entries = None
         self.capacity = 0
@@ -68,7 +68,7 @@ class TileBins:
             self.entries.destroy()
         self.capacity = int(min(capacity, self.max_entries))
         usage = wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_SRC
-        self.entries = renderer.device.create_buffer(size=4 * max(self.capacity, 1), usage=usage)
+        self.entries = gpu.buffer(renderer.device, 4 * max(self.capacity, 1), usage)
         u = record("Bins")
         u["grid"] = [self.tiles_x, self.tiles_y, TILE, res.n]
         u["size"] = [*self.size, self.capacity, self.n_tiles]
@@ -151,11 +151,11 @@ def encode_tiled(renderer, enc, res) -> bool:
 def overdraw(res, eye, forward, focal_px: float, width: int, height: int, *, sample: int = 4096) -> float:
     """Estimated decals per pixel of the frame: the screen area of the decals' spheres (about
     half of which face the camera) over the frame's, from at most ``sample`` decals."""
-    rec = res.records["center_radius"]
+    rec = res.records
     if len(rec) > sample:
         rec = rec[np.linspace(0, len(rec) - 1, sample).astype(np.int64)]
-    z = (rec[:, :3] - eye) @ forward
-    radius = rec[:, 3] * res.radius_scale
+    z = (rec["center"] - eye) @ forward
+    radius = rec["radius"] * res.radius_scale
     frame = float(width * height)
     with np.errstate(divide="ignore", invalid="ignore"):
         area = np.where(z > radius, np.pi * (radius * focal_px / z) ** 2, frame)
