@@ -1,6 +1,6 @@
 """The exported page as a generic player of frame plans, in headless Chromium with WebGPU: for a
 catalogue of scenes and every example spec its frame equals the Python renderer's image (>= 99 %
-of pixels within 2/255), its Camera record equals ``Renderer._camera_record`` on random cameras,
+of pixels within 2/255), its Camera record equals the renderer's (``render/plan.camera_record``) on random cameras,
 a pick names what ``Renderer.pick`` names, and its legend holds the PNG legend's entries."""
 
 import base64
@@ -18,6 +18,7 @@ from decalmaps.app.export import export_html
 from decalmaps.core import shapes
 from decalmaps.core.errors import DecalmapsError
 from decalmaps.render import Renderer
+from decalmaps.render.plan import camera_record
 from decalmaps.scene.builder import scene_from_spec
 
 W, H = 160, 120
@@ -184,7 +185,6 @@ def test_the_camera_record_is_the_renderers_on_random_cameras(browser, serve, ct
     page = open_page(browser, serve, export(scene, tmp_path, "camera"))
     rng = np.random.default_rng(seed)
     r = Renderer(width=W, height=H, context=ctx)
-    r.render(scene, read=False)
     for _ in range(8):
         target = rng.normal(size=3) * 0.3
         position = target + rng.normal(size=3) * rng.uniform(1.5, 6)
@@ -192,7 +192,8 @@ def test_the_camera_record_is_the_renderers_on_random_cameras(browser, serve, ct
         args = {"position": cam.position.tolist(), "target": cam.target.tolist(), "up": cam.up.tolist(), "fov": cam.fov}
         page.evaluate("(c) => window.decalmaps.setCamera(c)", args)
         got = np.array(page.evaluate("window.decalmaps.cameraRecord()"), np.float32)
-        want = np.frombuffer(r._camera_record(scene, cam, r._surface).tobytes(), np.float32)
+        r.render(scene, camera=cam, read=False)
+        want = np.frombuffer(camera_record(r.camera_value).tobytes(), np.float32)
         np.testing.assert_allclose(got, want, rtol=2e-6, atol=2e-6 * np.abs(want).max())
     page.close()
 

@@ -15,8 +15,9 @@ The page manifest is the frame plan (docs/frame-plan.md) plus what the UI needs 
               "decals": [{"layer", "commands", "texture", "index", "image", "center", "data"}]},
      "stats": {"decals": int, "faces": int}}
 
-``view`` holds the inputs of the plan's "camera" formula (:func:`camera_inputs`); ``pick``
-the surface and decal data the tooltip reads (in the data's own units, as ``Renderer.pick``).
+``view`` is what the page's camera field is computed from (the orbit state starts at the home
+camera; the field's value is it in the GPU's world frame); ``pick`` the surface and decal data
+the tooltip reads (in the data's own units, as ``Renderer.pick`` gives them).
 """
 
 from __future__ import annotations
@@ -32,7 +33,7 @@ import numpy as np
 
 from ..core.output import atomic_write
 
-__all__ = ["camera_inputs", "legend_html", "page_html", "png_data_url", "WebPage"]
+__all__ = ["legend_html", "page_html", "png_data_url", "WebPage"]
 
 
 # -------------------------------------------------------------------- legend as HTML
@@ -139,203 +140,10 @@ def script_json(obj) -> str:
     return json.dumps(obj, separators=(",", ":")).translate(_HTML_UNSAFE)
 
 
-# -------------------------------------------------------------------- a bridge plan
-# Until app/export.py serialises the renderer's recorded plan (docs/frame-plan.md), page_html
-# translates export's pass-list manifest into a version-1 plan: the same composed WGSL, bind
-# tables and bytes, as tables and commands the generic player plays. Throwaway: it goes when
-# export writes the plan itself (a manifest with "plan" is taken as it is).
-def _struct_layouts():
-    from ..render.layout import STRUCTS
-
-    wgsl = {((4,), "f"): "vec4<f32>", ((4,), "u"): "vec4<u32>", ((4, 4), "f"): "mat4x4<f32>"}
-    return {
-        name: {
-            "size": dt.itemsize,
-            "fields": {
-                f: {"offset": dt.fields[f][1], "type": wgsl[(dt.fields[f][0].shape, dt.fields[f][0].base.kind)]}
-                for f in dt.names
-            },
-        }
-        for name, dt in STRUCTS.items()
-    }
-
-
-def bridge_page(manifest: dict) -> dict:
-    """The page manifest (app/page.py) of export's pass-list ``manifest``, its plan built from
-    the passes (step 0's resources; later steps as buffer writes of what differs)."""
-    from ..render.resources import FORMATS
-
-    W, H = manifest["width"], manifest["height"]
-    plan = {"version": 1, "size": [W, H], "ssaa": 1, "limits": manifest["limits"], "structs": _struct_layouts()}
-    buffers, textures, groups = [], [], []
-    target = {}
-    for name in manifest["target_names"]:
-        target[name] = f"t:{name}"
-        usage = ["render_attachment", "texture_binding", "copy_src"]
-        textures.append({"id": target[name], "size": [W, H, 1], "format": FORMATS[name], "usage": usage})
-    for k, t in enumerate(manifest["textures"]):
-        size, usage = [t["size"], t["size"], t["layers"]], ["texture_binding", "copy_dst"]
-        textures.append(
-            {
-                "id": f"dm{k}",
-                "size": size,
-                "format": "rgba8unorm",
-                "mip_levels": len(t["levels"]),
-                "usage": usage,
-                "data": t["levels"],
-            }
-        )
-    cam = {"id": "camera", "size": 224, "usage": ["uniform", "copy_dst"], "data": None}
-    buffers.append(cam)
-    sampler = {"magFilter": "linear", "minFilter": "linear", "mipmapFilter": "linear"}
-    sampler |= {"addressModeU": "clamp-to-edge", "addressModeV": "clamp-to-edge"}
-    plan["samplers"] = [{"id": "s0", "descriptor": sampler}]
-    by_key = {}
-
-    def buffer(ref, usage, own):
-        key = own or f"{ref['offset']}:{ref['size']}:{usage}"
-        if key not in by_key:
-            by_key[key] = f"b{len(buffers)}"
-            buffers.append({"id": by_key[key], "size": max(16, ref["size"]), "usage": [usage], "data": ref})
-        return by_key[key]
-
-    def group(p, pipeline):
-        entries = []
-        info = manifest["pipelines"][pipeline]
-        for i, (name, kind) in enumerate(zip(info["bindings"], info["kinds"])):
-            spec = p["bindings"][name]
-            if spec.get("camera"):
-                entries.append({"binding": i, "buffer": "camera"})
-            elif "target" in spec:
-                entries.append({"binding": i, "texture": target[spec["target"]]})
-            elif spec.get("sampler"):
-                entries.append({"binding": i, "sampler": "s0"})
-            elif "texture" in spec:
-                entries.append({"binding": i, "texture": f"dm{spec['texture']}", "view": {"dimension": "2d-array"}})
-            else:
-                usage = "uniform" if kind == "uniform" else "storage"
-                entries.append({"binding": i, "buffer": buffer(spec["buffer"], usage, spec.get("own"))})
-        groups.append({"id": f"g{len(groups)}", "pipeline": pipeline, "entries": entries})
-        return groups[-1]["id"]
-
-    def command(p, layer=None, pipeline=None, **draw):
-        depth = {"write": {"view": target["depth"], "load": "clear", "clear": 1.0, "store": "store"}}
-        depth["test"] = {"view": target["depth"], "read_only": True}
-        colors = [
-            {"view": target[t], "load": "clear" if p["clear"] else "load", "clear": [0, 0, 0, 0]} for t in p["targets"]
-        ]
-        pipe = pipeline or p["pipeline"]
-        d = {
-            "pipeline": pipe,
-            "bind": group(p, pipe),
-            "scissor": None,
-            "vertices": p["vertices"],
-            "instances": p["instances"],
-        }
-        return {"op": "render", "color": colors, "depth": depth.get(p["depth"]), "draws": [d | draw], "layer": layer}
-
-    def step_passes(step):
-        yield step["gbuffer"], None
-        for i, layer in enumerate(step["layers"]):
-            for p in layer["passes"]:
-                yield p, i
-        yield step["shade"], None
-        yield step["edge"], None
-
-    steps = manifest["steps"]
-    plan["frame"] = [command(p, i) for p, i in step_passes(steps[0])]
-    plan["output"] = target["output"]
-    plan["buffers"], plan["textures"], plan["bind_groups"] = buffers, textures, groups
-    plan["fields"] = [{"name": "camera", "buffer": "camera", "struct": "Camera", "formula": "camera"}]
-    plan["steps"] = []
-    for step in steps:
-        writes = []
-        for (p0, _), (p, _) in zip(step_passes(steps[0]), step_passes(step)):
-            for name, spec in p["bindings"].items():
-                ref0 = p0["bindings"][name].get("buffer")
-                if spec.get("buffer") and spec["buffer"] != ref0:
-                    key = next(
-                        k
-                        for k in by_key
-                        if k == p0["bindings"][name].get("own") or k.startswith(f"{ref0['offset']}:{ref0['size']}:")
-                    )
-                    writes.append({"buffer": by_key[key], "data": spec["buffer"]})
-        plan["steps"].append({"time": None, "label": step["label"], "writes": writes})
-    pipelines = {}
-    for key, info in manifest["pipelines"].items():
-        if key == "blit":  # the player copies the output into the canvas; no pipeline presents
-            continue
-        blend = info["blend"]
-        targets = [{"format": FORMATS[t], "blend": blend} for t in info["targets"]]
-        depth = {"write": {"format": "depth32float", "write": True, "compare": "less"}}
-        depth["test"] = {"format": "depth32float", "write": False, "compare": "less-equal"}
-        pipelines[key] = {
-            "compute": None,
-            "code": info["code"],
-            "layout": info["layout"],
-            "targets": targets,
-            "depth": depth.get(info["depth"]),
-        }
-    plan["pipelines"] = pipelines
-    pick_layers = []
-    for i, layer in enumerate(steps[0]["layers"]):
-        pk = layer["pick"]
-        if pk is None:
-            continue
-        p = layer["passes"][pk["pass"]]
-        pick_pass = dict(p, targets=["pick"], clear=True)
-        cmd = command(pick_pass, None, "decal_pick", scissor="pixel")
-        pick_layers.append(
-            {"layer": i, "commands": [cmd], "texture": target["pick"]}
-            | {k: pk[k] for k in ("index", "image", "center", "data")}
-        )
-    s = manifest["surface"]
-    world = {k: s[k] for k in ("origin", "scale", "center", "radius")}
-    pick = {
-        "face": target["face"],
-        "position": target["position"],
-        "faces": s["faces"],
-        "face_origin": s["face_origin"],
-    }
-    pick |= {"coords": s["coords"], "steps": [st["attributes"] for st in steps], "decals": pick_layers}
-    return {
-        "title": manifest["title"],
-        "credits": manifest.get("credits"),
-        "plan": plan,
-        "data": manifest["data"],
-        "view": {"camera": manifest["camera"], "world": world},
-        "layers": manifest["layers"],
-        "pick": pick,
-        "stats": manifest["stats"],
-    }
-
-
-def camera_inputs(scene, world, width: int, height: int) -> dict:
-    """The inputs of the plan's "camera" formula the page starts from: the home camera (the
-    scene's, fitted to the page's shape as the renderer fits it) and the GPU world frame
-    ``world`` = (origin, scale) with the scene's bounding sphere (the near/far policy)."""
-    cam = scene.camera.for_aspect(width / height)
-    origin, scale = world
-    return {
-        "camera": {
-            "position": cam.position.tolist(),
-            "target": cam.target.tolist(),
-            "up": cam.up.tolist(),
-            "fov": cam.fov,
-        },
-        "world": {
-            "origin": [float(x) for x in origin],
-            "scale": float(scale),
-            "center": [float(x) for x in scene.extent.center],
-            "radius": float(scene.extent.radius),
-        },
-    }
-
-
 def page_html(manifest: dict, *, data: bytes | None, image: str | None, legend: str) -> str:
     """The page: the page manifest (the plan and the UI's data, see the module's docstring),
     the data (inlined when given), the fallback image and the module, from ``web/page.html``."""
-    m = manifest if "plan" in manifest else bridge_page(manifest)
+    m = manifest
     plan = m["plan"]
     width, height = plan["size"]
     layers = "".join(

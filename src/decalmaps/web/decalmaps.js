@@ -102,7 +102,7 @@ export class Player {
       const [w, h, layers] = t.size;
       const size = [w, h, layers || 1];
       const tex = d.createTexture({ label: t.id, size, format: t.format, dimension: t.dimension || "2d",
-        mipLevelCount: t.mip_levels || 1, sampleCount: t.sample_count || 1, usage });
+        mipLevelCount: t.mipLevelCount || 1, usage });
       (t.data || []).forEach((ref, level) => {
         const lw = Math.max(1, w >> level);
         const lh = Math.max(1, h >> level);
@@ -136,13 +136,13 @@ export class Player {
     let pipeline;
     if (desc.compute) pipeline = await d.createComputePipelineAsync({ label: key, layout, compute: { module, entryPoint: desc.compute } });
     else {
-      const depth = desc.depth;
+      const depth = camel(desc.depth);
       pipeline = await d.createRenderPipelineAsync({
         label: key,
         layout,
         vertex: { module, entryPoint: desc.vertex || "vs_main", buffers: [] },
         primitive: camel(desc.primitive || { topology: "triangle-list", cullMode: "none" }),
-        depthStencil: depth ? { format: depth.format, depthWriteEnabled: !!depth.write, depthCompare: depth.compare } : undefined,
+        depthStencil: depth || undefined,
         fragment: { module, entryPoint: desc.fragment || "fs_main",
           targets: desc.targets.map((t) => (t.blend ? { format: t.format, blend: camel(t.blend) } : { format: t.format })) },
       });
@@ -174,20 +174,12 @@ export class Player {
     return out;
   }
 
-  // the named fields: `values` maps a field's name to what its formula gave (an object of the
-  // struct's field values for a whole struct, one value for one field)
-  writeFields(values) {
-    Object.assign(this.fieldValues, values);
+  // the named fields: each field's value (what the UI sets, over the value exported), through
+  // its formula into its struct's record, written at the field's place in its buffer
+  writeFields(valueOf) {
     for (const f of this.plan.fields) {
-      if (!(f.name in this.fieldValues)) continue;
-      const v = this.fieldValues[f.name];
-      const struct = this.plan.structs[f.struct];
-      const parts = f.field ? { [f.field]: v } : v;
-      for (const [name, value] of Object.entries(parts)) {
-        const at = struct.fields[name];
-        if (!at) continue; // a value the struct does not hold
-        this.device.queue.writeBuffer(this.buffers[f.buffer], (f.offset || 0) + at.offset, new (arrayType(at.type))([value].flat(2)));
-      }
+      const record = FORMULAS[f.formula](valueOf(f));
+      this.device.queue.writeBuffer(this.buffers[f.buffer], f.offset || 0, this.pack(f.struct, record));
     }
   }
 
@@ -195,6 +187,7 @@ export class Player {
     const steps = this.plan.steps || [];
     if (!steps.length) return;
     this.step = Math.max(0, Math.min(steps.length - 1, k | 0));
+    this.frame = steps[this.step].frame || this.plan.frame; // a step unlike the first has its own
     for (const w of steps[this.step].writes || []) this.device.queue.writeBuffer(this.buffers[w.buffer], w.offset || 0, this.bytes(w.data));
   }
 
@@ -211,7 +204,7 @@ export class Player {
           colorAttachments: c.color.map((a) => ({ view: this.view(a.view), loadOp: a.load || "load",
             clearValue: a.clear || [0, 0, 0, 0], storeOp: a.store || "store" })),
           depthStencilAttachment: c.depth
-            ? c.depth.read_only
+            ? c.depth.readOnly
               ? { view: this.view(c.depth.view), depthReadOnly: true }
               : { view: this.view(c.depth.view), depthLoadOp: c.depth.load || "load", depthClearValue: c.depth.clear ?? 1,
                 depthStoreOp: c.depth.store || "store" }
@@ -225,7 +218,7 @@ export class Player {
           const s = dr.scissor === "pixel" ? [...pixel, 1, 1] : dr.scissor || [0, 0, tw, th];
           rp.setScissorRect(...s);
           if (dr.indirect) rp.drawIndirect(this.buffers[dr.indirect[0]], dr.indirect[1]);
-          else rp.draw(dr.vertices, dr.instances ?? 1, dr.first_vertex || 0, dr.first_instance || 0);
+          else rp.draw(dr.vertices, dr.instances ?? 1, dr.firstVertex || 0, dr.firstInstance || 0);
         }
         rp.end();
       } else if (c.op === "compute") {
@@ -254,7 +247,7 @@ export class Player {
 
   render() {
     const enc = this.device.createCommandEncoder();
-    this.encode(enc, this.plan.frame);
+    this.encode(enc, this.frame || this.plan.frame);
     this.device.queue.submit([enc.finish()]);
   }
 
@@ -292,10 +285,11 @@ export class Player {
   }
 }
 
-// ================================================================== the camera formula
-// The Camera record of Renderer._camera_record, from eye, target, up, vertical field of view,
-// the near/far policy (the planes that enclose the scene's bounding sphere, Camera.near_far)
-// and the viewport, in the GPU's world frame ((p - origin) / scale), in float64 as numpy does.
+// ================================================================== the formulas
+// render/plan.py's FORMULAS (docs/frame-plan.md), in float64 as numpy does them: "camera" is
+// the Camera record from eye, target, up (the GPU's world frame), vertical field of view, the
+// near/far policy (the planes that enclose the bounding sphere center, radius) and viewport;
+// "clock" is the Events record from the time, the layer's time origin and the fade window.
 const DEG = Math.PI / 180;
 const sub = (a, b) => [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
 const addv = (a, b) => [a[0] + b[0], a[1] + b[1], a[2] + b[2]];
@@ -326,29 +320,22 @@ export function perspective(fovY, aspect, near, far) {
   return [[f / aspect, 0, 0, 0], [0, f, 0, 0], [0, 0, far / (near - far), (near * far) / (near - far)], [0, 0, -1, 0]];
 }
 
-export function nearFar(cam, center, radius) {
-  const v = lookAt(cam.position, cam.target, cam.up);
-  const viewZ = -(dot(v[2], center) + v[2][3]);
-  const far = viewZ + radius * 1.01;
-  const near = Math.max(viewZ - radius * 1.01, far * 1e-4);
-  if (!(far > near && near > 0)) return [Math.max(radius, 1e-30) * 1e-4, Math.max(radius, 1e-30) * 2.02];
-  return [near, far];
-}
-
 const matmul = (a, b) => a.map((row) => b[0].map((_, j) => row.reduce((s, x, k) => s + x * b[k][j], 0)));
 const columns = (m) => [0, 1, 2, 3].flatMap((c) => m.map((row) => row[c])); // WGSL matrices are column-major
 
-// cam: {position, target, up, fov}; world: {origin, scale, center, radius}; size: output pixels;
-// viewport: the frame's target pixels (size * ssaa)
-export function cameraRecord(cam, world, size, viewport) {
-  const toGpu = (p) => mul(sub(p, world.origin), 1 / world.scale);
-  const eye = toGpu(cam.position);
-  const view = lookAt(eye, toGpu(cam.target), cam.up);
-  const [near, far] = nearFar(cam, world.center, world.radius).map((d) => d / world.scale);
-  const proj = perspective(cam.fov, size[0] / size[1], near, far);
-  return { view_proj: columns(matmul(proj, view)), view: columns(view), proj: columns(proj), eye: [...eye, 0],
-    viewport: [viewport[0], viewport[1], near, far] };
-}
+export const FORMULAS = {
+  camera(v) {
+    const view = lookAt(v.eye, v.target, v.up);
+    const viewZ = -(dot(view[2], v.center) + view[2][3]);
+    let far = viewZ + v.radius * 1.01;
+    let near = Math.max(viewZ - v.radius * 1.01, far * 1e-4);
+    if (!(far > near && near > 0)) [near, far] = [Math.max(v.radius, 1e-30) * 1e-4, Math.max(v.radius, 1e-30) * 2.02];
+    const proj = perspective(v.fov, v.viewport[0] / v.viewport[1], near, far);
+    return { view_proj: columns(matmul(proj, view)), view: columns(view), proj: columns(proj), eye: v.eye,
+      focus: v.target, near, far, viewport: v.viewport };
+  },
+  clock: (v) => (v.time === null || v.time === undefined ? {} : { time: v.time - v.origin, window: v.window, on: 1 }),
+};
 
 // ================================================================== the UI
 // The camera and its OrbitController (scene/camera.py, scene/interaction.py): a drag across
@@ -606,13 +593,19 @@ export async function boot(root = document) {
     const view = page.view; // the camera formula's inputs: home camera, GPU world frame, bounds
     const camera = new Camera(view.camera);
     const controller = new OrbitController(camera, view.world.radius, W / H);
-    const clock = plan.fields.find((f) => f.formula === "clock");
-    let time = clock?.value ?? null;
-    const record = () => cameraRecord(camera, view.world, [W, H], [W * s, H * s]);
+    // the time slider spans every clock's events; null: each layer's own time, as exported
+    const clocks = plan.fields.filter((f) => f.formula === "clock" && f.range);
+    const clock = clocks.length ? { range: [Math.min(...clocks.map((f) => f.range[0])), Math.max(...clocks.map((f) => f.range[1]))] } : null;
+    let time = null;
+    // the camera field's value: the orbit state in the GPU's world frame ((p - origin) / scale)
+    const w = view.world;
+    const toGpu = (p) => mul(sub(p, w.origin), 1 / w.scale);
+    const cameraValue = () => ({ eye: toGpu(camera.position), target: toGpu(camera.target), up: camera.up, fov: camera.fov,
+      center: toGpu(w.center), radius: w.radius / w.scale, viewport: [W * s, H * s] });
+    const valueOf = (f) =>
+      f.formula === "camera" ? cameraValue() : f.formula === "clock" && time !== null ? { ...f.value, time } : f.value;
     const render = () => {
-      const values = Object.fromEntries(plan.fields.filter((f) => f.formula === "camera").map((f) => [f.name, record()]));
-      if (clock && time !== null) values[clock.name] = time;
-      player.writeFields(values);
+      player.writeFields(valueOf);
       player.render();
     };
     let wanted = new URLSearchParams(location.search).get("present") || "auto";
@@ -677,7 +670,7 @@ export async function boot(root = document) {
       pixels: () => player.readOutput(),
       pixelsBase64: async () => bytesToBase64(await player.readOutput()),
       camera: () => ({ position: camera.position, target: camera.target, up: camera.up, fov: camera.fov }),
-      cameraRecord: () => Array.from(new Float32Array(player.pack("Camera", record()))),
+      cameraRecord: () => Array.from(new Float32Array(player.pack("Camera", FORMULAS.camera(cameraValue())))),
       pick: (x, y) => pick(player, { ...page.pick, world: view.world }, x, y),
       formatPick: (info) => formatPick(info, attributes(player, page.pick)),
       formatNumber,
