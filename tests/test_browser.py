@@ -20,6 +20,7 @@ from decalmaps.core.errors import DecalmapsError
 from decalmaps.render import Renderer
 from decalmaps.render.plan import camera_record
 from decalmaps.scene.builder import scene_from_spec
+from decalmaps.scene.interaction import OrbitController, format_pick
 
 W, H = 160, 120
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples" / "specs"
@@ -251,3 +252,109 @@ def test_the_page_legend_is_the_png_legend_model(tmp_path):
         labels = getattr(item, "labels", getattr(item, "names", ()))
         at = [text.find(f">{html.escape(str(lb))}<") for lb in labels]
         assert all(a >= 0 for a in at) and at == sorted(at), item.title
+
+
+# ---------------------------------------------------------------------------- the UI
+def test_drag_wheel_and_toggles_move_the_fields_as_the_viewer_does(browser, serve, ctx, tmp_path):
+    """A drag orbits as the Python controller does, the zoom law (in WGSL, from the camera
+    field) follows the wheel as in the renderer, a layer's check box hides its draws, and a
+    click shows the words of ``format_pick``."""
+    surf = globe()
+    zoomed = dm.DecalLayer("arrow", n_decals=60, radius=0.18, zoom=dm.ZoomLaw(exponent=0.7), seed=4)
+    scene = dm.Scene(surf, layers=[dm.ColormapLayer("t"), zoomed], background="#203040")
+    page = open_page(browser, serve, export(scene, tmp_path, "ui"))
+    box = page.locator(".dm-canvas").bounding_box()
+    cx, cy = round(box["x"] + box["width"] / 2), round(box["y"] + box["height"] / 2)
+    page.mouse.move(cx, cy)
+    page.mouse.down()
+    page.mouse.move(cx + 40, cy + 16, steps=4)
+    page.mouse.up()
+    page.mouse.wheel(0, 100)  # a notch out: the arrows grow by the zoom law
+    page.evaluate("window.decalmaps.draw()")
+    cam = scene.camera.for_aspect(W / H).copy()
+    ctl = OrbitController(cam, surface=scene.surface, aspect=W / H)
+    for _ in range(4):
+        ctl.orbit(10, 4, box["height"])
+    ctl.zoom(100)
+    got = page.evaluate("window.decalmaps.camera()")
+    np.testing.assert_allclose(got["position"], cam.position, rtol=1e-9, atol=1e-9)
+    r = Renderer(width=W, height=H, context=ctx)
+    check_same(pixels(page), r.render(scene, camera=cam), tmp_path, "drag-zoom")
+    page.locator('.dm-layer[data-index="1"]').uncheck()
+    page.evaluate("window.decalmaps.draw()")
+    zoomed.visible = False
+    check_same(pixels(page), r.render(scene, camera=cam), tmp_path, "toggle")
+    zoomed.visible = True
+    r.render(scene, camera=cam, read=False)
+    # a pixel inside a decal: the pick there and at its 8 neighbours name the same decals
+    key = lambda p: p and [(d["layer"], d["decal"]) for d in p["decals"]]  # noqa: E731
+    x, y = next(
+        (x, y)
+        for y in range(20, H - 20, 3)
+        for x in range(30, W - 30, 3)
+        if key(r.pick(scene, x + 0.5, y + 0.5))
+        and all(
+            key(r.pick(scene, x + dx + 0.5, y + dy + 0.5)) == key(r.pick(scene, x + 0.5, y + 0.5))
+            for dx in (-1, 0, 1)
+            for dy in (-1, 0, 1)
+        )
+    )
+    want = r.pick(scene, x + 0.5, y + 0.5)
+    page.locator('.dm-layer[data-index="1"]').check()
+    page.mouse.click(box["x"] + (x + 0.5) * box["width"] / W, box["y"] + (y + 0.5) * box["height"] / H)
+    page.wait_for_function("!document.querySelector('.dm-tooltip').hidden")
+    text = page.locator(".dm-tooltip").text_content()
+    assert text == page.evaluate("window.decalmaps.formatPick(window.decalmaps.lastPick)")
+    # the words of the viewer's report; the point's last digits are the two rasterizers'
+    words = format_pick(want, scene.surface).splitlines()
+    decals = [line for line in words if line.startswith("  layer")]
+    assert text.splitlines()[0].endswith(words[0].split(";")[1]) and decals
+    assert [line for line in text.splitlines() if line.startswith("  layer")] == decals
+    page.close()
+
+
+def test_steps_and_the_clock(browser, serve, ctx, tmp_path):
+    s = shapes.icosphere(subdivisions=3)
+    steps = np.stack([np.sin(3 * s.vertices[:, 0] + k) for k in range(3)])
+    tl = dm.Timeline(s, point_data={"t": steps}, labels=["a", "b", "c"])
+    events = dm.DecalLayer(
+        "disc", n_decals=25, radius=0.25, image_by="t", times=np.linspace(0, 10, 25), window=4.0, seed=2
+    )
+    scene = dm.Scene(s, timeline=tl, layers=[dm.ColormapLayer("t", cmap="magma", clim=(-1, 1)), events])
+    page = open_page(browser, serve, export(scene, tmp_path, "time"))
+    r = Renderer(width=W, height=H, context=ctx)
+    for k in (2, 1):
+        page.evaluate(f"window.decalmaps.setStep({k})")
+        check_same(pixels(page), r.render(scene.at_step(k)), tmp_path, f"step{k}")
+    assert "step 2/3: b" in page.locator(".dm-time-label").text_content()
+    page.close()
+    # the clock field (a scene without a timeline: export's clock field of a timeline's layer
+    # names a buffer the frame does not bind, reported to wave3b-plan)
+    still = dm.Scene(s, layers=[dm.ColormapLayer("t", cmap="magma", clim=(-1, 1)), events])
+    scene_t = dm.Scene(s.with_data(point_data={"t": steps[0]}), layers=still.layers)
+    page = open_page(browser, serve, export(scene_t, tmp_path, "clock"))
+    frames = []
+    for t in (6.5, 2.0):
+        page.evaluate(f"window.decalmaps.setTime({t})")
+        events.time = t
+        frames.append(pixels(page))
+        check_same(frames[-1], r.render(scene_t), tmp_path, f"clock{t}")
+    assert share_within(*frames, tol=16) < 0.97  # the clock moved the fade
+    assert "time 2.000" in page.locator(".dm-time-label").text_content()
+    page.close()
+
+
+def test_the_folder_form_and_the_page_without_webgpu(browser, serve, ctx, tmp_path):
+    scene = _surface_decals()
+    path = export_html(scene, tmp_path / "big.html", width=W, height=H, inline_limit=1000)
+    assert path.endswith("big/index.html") and (tmp_path / "big" / "scene.bin").stat().st_size > 1000
+    page = open_page(browser, serve, path)
+    check_same(pixels(page), Renderer(width=W, height=H, context=ctx).render(scene), tmp_path, "folder")
+    page.close()
+    page = browser.new_page()
+    page.add_init_script("Object.defineProperty(navigator, 'gpu', {value: undefined})")
+    page.goto(f"{serve(Path(path).parent)}/index.html")
+    page.wait_for_function("window.decalmaps && window.decalmaps.error")
+    assert "WebGPU" in page.locator(".dm-message").text_content()
+    assert page.locator(".dm-static").is_visible() and not page.locator(".dm-canvas-box").is_visible()
+    page.close()
