@@ -124,7 +124,7 @@ def _pick(r, ser, scene, pick_view) -> list:
         pick = {
             "layer": i,
             "commands": commands,
-            "texture": ser.view(pick_view)["texture"],
+            "texture": ser.view(pick_view),
             "index": None if perm is None else blob.add(perm.astype(np.uint32), "u4"),
             "image": blob.add(ds.decal_index.astype(np.uint32), "u4"),
             "center": blob.add(np.asarray(ds.center, np.float32), "f4"),

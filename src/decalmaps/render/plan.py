@@ -65,8 +65,8 @@ class _RenderPass:
                 "scissor": self._scissor,
                 "vertices": int(vertex_count),
                 "instances": int(instance_count),
-                "firstVertex": int(first_vertex),
-                "firstInstance": int(first_instance),
+                "first_vertex": int(first_vertex),
+                "first_instance": int(first_instance),
             }
         )
 
@@ -106,10 +106,10 @@ def _depth(d) -> dict | None:
     if d is None:
         return None
     if d.get("depth_read_only"):
-        return {"view": d["view"], "readOnly": True}
+        return {"view": d["view"], "read_only": True}
     return {
         "view": d["view"],
-        "readOnly": False,
+        "read_only": False,
         "load": d.get("depth_load_op", "clear"),
         "clear": float(d.get("depth_clear_value", 1.0)),
         "store": d.get("depth_store_op", "store"),
@@ -199,7 +199,7 @@ def encode(enc, commands) -> None:
             if d is not None:
                 depth = (
                     {"view": d["view"], "depth_read_only": True}
-                    if d["readOnly"]
+                    if d["read_only"]
                     else {
                         "view": d["view"],
                         "depth_clear_value": d["clear"],
@@ -216,7 +216,7 @@ def encode(enc, commands) -> None:
                     scissor = dr["scissor"]
                 rp.set_pipeline(dr["pipeline"])
                 rp.set_bind_group(0, dr["bind"])
-                rp.draw(dr["vertices"], dr["instances"], dr["firstVertex"], dr["firstInstance"])
+                rp.draw(dr["vertices"], dr["instances"], dr["first_vertex"], dr["first_instance"])
             rp.end()
         elif op == "compute":
             cp = enc.begin_compute_pass()
@@ -383,24 +383,25 @@ class Serialiser:
                 "size": [int(v) for v in tex.size],
                 "format": tex.format,
                 "dimension": tex.dimension,
-                "mipLevelCount": int(tex.mip_level_count),
+                "mip_levels": int(tex.mip_level_count),
                 "usage": _usage_names(tex.usage, _TEXTURE_USAGE),
                 "data": None if data is None else [self.blob.add(level) for level in data],
             }
 
         return self._id(tex, "t", "textures", make)
 
-    def view(self, v) -> dict:
+    def view(self, v):
+        """A view: its texture's id, or {"texture": id, ...view descriptor}."""
         entry = self._entry(v)
-        return {"texture": self.texture(entry.source), **camel(entry.desc)}
+        tid = self.texture(entry.source)
+        return {"texture": tid, **camel(entry.desc)} if entry.desc else tid
 
     def sampler(self, s) -> str:
         return self._id(s, "s", "samplers", lambda k: {"id": k, "descriptor": camel(self._entry(s).desc)})
 
     def pipeline(self, p) -> str:
         name = self._entry(p).desc
-        if name not in self.tables["pipelines"]:
-            self.tables["pipelines"][name] = camel(gpu.pipeline_descriptor(name, self.formats))
+        self.pipeline_by_name(name)
         return name
 
     def bind_group(self, g) -> str:
@@ -413,14 +414,25 @@ class Serialiser:
 
     def pipeline_by_name(self, name) -> None:
         if name not in self.tables["pipelines"]:
-            self.tables["pipelines"][name] = camel(gpu.pipeline_descriptor(name, self.formats))
+            desc = gpu.pipeline_descriptor(name, self.formats)
+            d = desc["depth"]
+            if d is not None:  # the plan's spelling of the depth state
+                desc["depth"] = {
+                    "format": d["format"],
+                    "write": d["depth_write_enabled"],
+                    "compare": d["depth_compare"],
+                }
+            self.tables["pipelines"][name] = camel(desc)
 
     def _binding(self, i, r) -> dict:
         if isinstance(r, wgpu.GPUBuffer):
             return {"binding": i, "buffer": self.buffer(r)}
         if isinstance(r, wgpu.GPUSampler):
             return {"binding": i, "sampler": self.sampler(r)}
-        return {"binding": i, "view": self.view(r)}
+        v = self.view(r)
+        if isinstance(v, str):
+            return {"binding": i, "texture": v}
+        return {"binding": i, "texture": v.pop("texture"), "view": v}
 
     def frame(self, plan) -> tuple[list, dict]:
         """(commands in the JSON spelling, {buffer id: blob ref of its bytes now}) of a plan;
@@ -515,7 +527,15 @@ class LoadedPlan:
         self.layouts: dict = {}
         self._views: dict = {}
         for key, desc in doc["pipelines"].items():
-            self.objects[key], self.layouts[key] = gpu.create_pipeline(device, snake(desc), key)
+            desc = snake(desc)
+            d = desc["depth"]
+            if d is not None:
+                desc["depth"] = {
+                    "format": d["format"],
+                    "depth_write_enabled": d["write"],
+                    "depth_compare": d["compare"],
+                }
+            self.objects[key], self.layouts[key] = gpu.create_pipeline(device, desc, key)
         for b in doc["buffers"]:
             usage = _usage_flags(b["usage"], _BUFFER_USAGE) | wgpu.BufferUsage.COPY_DST
             self.objects[b["id"]] = device.create_buffer(size=b["size"], usage=usage)
@@ -524,7 +544,7 @@ class LoadedPlan:
         for t in doc["textures"]:
             usage = _usage_flags(t["usage"], _TEXTURE_USAGE)
             tex = device.create_texture(
-                size=t["size"], format=t["format"], usage=usage, mip_level_count=t["mipLevelCount"]
+                size=t["size"], format=t["format"], usage=usage, mip_level_count=t["mip_levels"]
             )
             self.objects[t["id"]] = tex
             for level, ref in enumerate(t["data"] or []):
@@ -540,13 +560,12 @@ class LoadedPlan:
         for g in doc["bind_groups"]:
             res = []
             for e in g["entries"]:
-                res.append(
-                    self.objects[e["buffer"]]
-                    if "buffer" in e
-                    else self.objects[e["sampler"]]
-                    if "sampler" in e
-                    else self.view(e["view"])
-                )
+                if "buffer" in e:
+                    res.append(self.objects[e["buffer"]])
+                elif "sampler" in e:
+                    res.append(self.objects[e["sampler"]])
+                else:
+                    res.append(self.view({"texture": e["texture"], **e.get("view", {})}))
             self.objects[g["id"]] = gpu.bind_group_of(device, self.layouts[g["pipeline"]], g["pipeline"], res)
         self.frame = self.live(doc["frame"])
         self.output = self.objects[doc["output"]]
@@ -558,6 +577,7 @@ class LoadedPlan:
         self.device.queue.write_buffer(self.objects[buffer_id], 0, self.bytes(ref))
 
     def view(self, v):
+        v = {"texture": v} if isinstance(v, str) else v
         key = repr(sorted(v.items()))
         if key not in self._views:
             desc = snake({k: x for k, x in v.items() if k != "texture"})
