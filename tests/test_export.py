@@ -19,6 +19,9 @@ from decalmaps.render import RenderContext, Renderer
 from decalmaps.render.plan import load
 
 W, H = 96, 80
+#: the page's script is a generic player of plans (web/decalmaps.js); before it is, the
+#: browser tests here have nothing to play the plan with
+PLAYER = "export class Player" in (Path(dm.__file__).parent / "web" / "decalmaps.js").read_text()
 
 
 def _globe(rng, n=3):
@@ -217,6 +220,48 @@ def test_the_plans_pick_passes_name_the_renderers_decals(ctx, fresh, seed):
         if checked == 20:
             break
     assert checked >= 10
+
+
+def open_page(browser, serve, path, query="present=offscreen", timeout=60_000):
+    if not PLAYER:
+        pytest.skip("web/decalmaps.js is not yet the plan player (docs/frame-plan.md)")
+    page = browser.new_page()
+    errors = []
+    page.on("pageerror", lambda e: errors.append(str(e)))
+    page.goto(f"{serve(Path(path).parent)}/{Path(path).name}?{query}")
+    page.wait_for_function("window.decalmaps", timeout=timeout)
+    # the test hook: a promise that resolves after the first frame
+    ready = page.evaluate("window.decalmaps.ready.then(() => window.decalmaps.frames, (e) => String(e))")
+    err = page.evaluate("window.decalmaps.error || null")
+    assert ready == 1, ready
+    assert err is None and not errors, (err, errors)
+    return page
+
+
+def pixels(page, w=W, h=H):
+    raw = base64.b64decode(page.evaluate("window.decalmaps.pixelsBase64()"))
+    return np.frombuffer(raw, np.uint8).reshape(h, w, 4)
+
+
+def assert_same_image(got, ref, tmp_path, name, *, tol=2, share=0.99):
+    """The issue's bar for the browser (swiftshader) against lavapipe: 99% of pixels within 2/255."""
+    diff = np.abs(got.astype(int) - ref.astype(int)).max(axis=-1)
+    ok = float((diff <= tol).mean())
+    if ok < share:
+        from PIL import Image
+
+        Image.fromarray(np.concatenate([ref, got], axis=1)).save(tmp_path / f"{name}-ref-page.png")
+    assert ok >= share, f"{name}: {ok:.4f} of pixels within {tol}/255 (need {share}); images in {tmp_path}"
+    assert (ref[..., :3].std(axis=(0, 1)) > 5).any()
+
+
+@pytest.mark.parametrize("make", CATALOGUE, ids=[f.__name__ for f in CATALOGUE])
+def test_the_page_draws_the_catalogue_as_the_renderer(browser, serve, ctx, seed, make, tmp_path):
+    scene = make(np.random.default_rng(seed))
+    path = export_html(scene, tmp_path / "p.html", width=W, height=H, image=False)
+    page = open_page(browser, serve, path)
+    assert_same_image(pixels(page), Renderer(width=W, height=H, context=ctx).render(scene), tmp_path, make.__name__)
+    page.close()
 
 
 def test_forms_fallback_and_the_notebook(tmp_path, capsys):
