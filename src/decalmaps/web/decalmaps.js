@@ -102,7 +102,7 @@ export class Player {
       const [w, h, layers] = t.size;
       const size = [w, h, layers || 1];
       const tex = d.createTexture({ label: t.id, size, format: t.format, dimension: t.dimension || "2d",
-        mipLevelCount: t.mipLevelCount || 1, usage });
+        mipLevelCount: t.mip_levels || 1, usage });
       (t.data || []).forEach((ref, level) => {
         const lw = Math.max(1, w >> level);
         const lh = Math.max(1, h >> level);
@@ -136,13 +136,13 @@ export class Player {
     let pipeline;
     if (desc.compute) pipeline = await d.createComputePipelineAsync({ label: key, layout, compute: { module, entryPoint: desc.compute } });
     else {
-      const depth = camel(desc.depth);
+      const depth = desc.depth;
       pipeline = await d.createRenderPipelineAsync({
         label: key,
         layout,
         vertex: { module, entryPoint: desc.vertex || "vs_main", buffers: [] },
         primitive: camel(desc.primitive || { topology: "triangle-list", cullMode: "none" }),
-        depthStencil: depth || undefined,
+        depthStencil: depth ? { format: depth.format, depthWriteEnabled: depth.write, depthCompare: depth.compare } : undefined,
         fragment: { module, entryPoint: desc.fragment || "fs_main",
           targets: desc.targets.map((t) => (t.blend ? { format: t.format, blend: camel(t.blend) } : { format: t.format })) },
       });
@@ -204,7 +204,7 @@ export class Player {
           colorAttachments: c.color.map((a) => ({ view: this.view(a.view), loadOp: a.load || "load",
             clearValue: a.clear || [0, 0, 0, 0], storeOp: a.store || "store" })),
           depthStencilAttachment: c.depth
-            ? c.depth.readOnly
+            ? c.depth.read_only
               ? { view: this.view(c.depth.view), depthReadOnly: true }
               : { view: this.view(c.depth.view), depthLoadOp: c.depth.load || "load", depthClearValue: c.depth.clear ?? 1,
                 depthStoreOp: c.depth.store || "store" }
@@ -218,7 +218,7 @@ export class Player {
           const s = dr.scissor === "pixel" ? [...pixel, 1, 1] : dr.scissor || [0, 0, tw, th];
           rp.setScissorRect(...s);
           if (dr.indirect) rp.drawIndirect(this.buffers[dr.indirect[0]], dr.indirect[1]);
-          else rp.draw(dr.vertices, dr.instances ?? 1, dr.firstVertex || 0, dr.firstInstance || 0);
+          else rp.draw(dr.vertices, dr.instances ?? 1, dr.first_vertex || 0, dr.first_instance || 0);
         }
         rp.end();
       } else if (c.op === "compute") {
