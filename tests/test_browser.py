@@ -4,6 +4,7 @@ of pixels within 2/255), its Camera record equals the renderer's (``render/plan.
 a pick names what ``Renderer.pick`` names, and its legend holds the PNG legend's entries."""
 
 import base64
+import functools
 import html
 import inspect
 import re
@@ -100,6 +101,7 @@ def _decals(**kw):
     return dm.DecalLayer(["arrow", "disc"], n_decals=60, radius=0.18, image_by="u", seed=4, **kw)
 
 
+@functools.cache  # placed once for the tests that only read it (placement is the slow part)
 def _surface_decals():
     return dm.Scene(globe(), layers=[dm.ColormapLayer("t", cmap="viridis"), _decals()], background="#203040")
 
