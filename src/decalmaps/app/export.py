@@ -184,13 +184,20 @@ def _clocks(r, ser, scene) -> list:
 def record_plan(scene, *, width=1280, height=1024, ssaa=1, edge_aa=True):
     """(page manifest with its ``plan``, blob bytes, the first step's image) of ``scene``:
     docs/frame-plan.md."""
+    from ..render import Renderer, gpu
+
+    with gpu.keeping():  # the renderer's buffers and textures keep their bytes for the blob
+        return _record(scene, Renderer(width=width, height=height, ssaa=ssaa, edge_aa=edge_aa))
+
+
+def _record(scene, r):
     import wgpu
 
-    from ..render import Renderer, gpu
+    from ..render import gpu
     from ..render.plan import Serialiser
     from ..render.resources import FORMATS
 
-    r = Renderer(width=width, height=height, ssaa=ssaa, edge_aa=edge_aa)
+    width, height, ssaa = r.width, r.height, r.ssaa
     try:
         r.portable = True
         ser = Serialiser(FORMATS)

@@ -15,6 +15,7 @@ entries, a pipeline's key. Objects made around these helpers cannot be exported.
 from __future__ import annotations
 
 import weakref
+from contextlib import contextmanager
 from dataclasses import dataclass
 
 import numpy as np
@@ -43,14 +44,30 @@ class Entry:
     desc: object = None
     data: object = None
     source: object = None
+    kept: bool = False  # made while bytes were kept (a buffer's or texture's data is whole)
 
 
 #: GPU object -> :class:`Entry`; weak, so a released resource leaves it
 REGISTRY: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
 
+_keeping = [0]  # > 0 inside keeping(): buffers and textures keep their bytes for a plan
+
+
+@contextmanager
+def keeping():
+    """Inside, buffers and textures made here keep a copy of their bytes (for serialising a
+    plan; export builds its renderer inside). Outside, only descriptors are kept, so an
+    interactive renderer holds no second copy of its meshes and records."""
+    _keeping[0] += 1
+    try:
+        yield
+    finally:
+        _keeping[0] -= 1
+
 
 def _register(obj, kind, desc=None, data=None, source=None):
-    REGISTRY[obj] = Entry(kind, desc, data, source)
+    keep = _keeping[0] > 0
+    REGISTRY[obj] = Entry(kind, desc, data if keep else None, source, keep)
     return obj
 
 
@@ -190,7 +207,7 @@ def write(device, buffer, array, offset: int = 0) -> None:
     data = as_bytes(array)
     device.queue.write_buffer(buffer, offset, data)
     entry = REGISTRY.get(buffer)
-    if entry is None:
+    if entry is None or not entry.kept:
         return
     if offset == 0 and data.nbytes == buffer.size:
         entry.data = _kept(data)

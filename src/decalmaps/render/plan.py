@@ -359,6 +359,8 @@ class Serialiser:
         entry = gpu.REGISTRY.get(obj)
         if entry is None:
             raise DecalmapsError(f"a {type(obj).__name__} in the frame was not made by render/gpu.py")
+        if entry.kind in ("buffer", "texture") and not entry.kept:
+            raise DecalmapsError(f"a {entry.kind} of the frame was made outside gpu.keeping(): its bytes are unknown")
         return entry
 
     def buffer(self, buf) -> str:
