@@ -168,9 +168,9 @@ def test_colormap_hands_the_gpu_scaled_positions(seed):
     lo, hi = np.nanmin(v), np.nanmax(v)
     assert desc.clim == pytest.approx((lo, hi)) and desc.norm.kind == "log"  # the legend's range stays data
     np.testing.assert_allclose(values[np.arange(len(v)) != 3], _log_t(np.delete(v, 3), lo, hi), atol=1e-6)
-    assert values[3] > 1e38 and list(u["range"][:2]) == [0.0, 1.0]
+    assert values[3] > 1e38 and (u["lo"], u["hi"]) == (0.0, 1.0)
     lin_u, lin_values, _ = colormap_arrays(dm.ColormapLayer("P").describe(s))
-    assert np.array_equal(lin_values[:3], v[:3].astype(np.float32)) and lin_u["range"][1] == np.float32(hi)
+    assert np.array_equal(lin_values[:3], v[:3].astype(np.float32)) and lin_u["hi"] == np.float32(hi)
 
 
 @pytest.mark.parametrize("norm, where", [("log", "point"), ("symlog:2", "point"), ("power:0.4", "cell")])

@@ -76,7 +76,7 @@ def test_tile_lists_hold_every_covering_decal_in_draw_order(ctx, seed):
     g = r.read_gbuffer()
     sres = r._last[1]
     p = sres.to_gpu(g["position"])
-    centers, radii = res.records["center_radius"][:, :3], res.records["center_radius"][:, 3]
+    centers, radii = res.records["center"], res.records["radius"]
     ys, xs = np.nonzero(g["face"] >= 0)
     d = np.linalg.norm(p[ys, xs][:, None, :] - centers[None], axis=-1)
     inside = d < radii * (1 - 1e-4)  # clear of float32 ties at the sphere's edge

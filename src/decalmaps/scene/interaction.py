@@ -33,7 +33,9 @@ class ZoomLaw:
     ``scale = clip((distance / fit_distance) ** exponent, min_scale, max_scale)`` multiplies the
     layer's radius, so the radius is the base radius at the fit view. ``exponent = 1`` keeps the
     decals' size on screen constant (larger on the surface in an overview, smaller close up);
-    ``0`` switches the law off; values between blend the two.
+    ``0`` switches the law off; values between blend the two. The renderer's shaders compute
+    the same factor from the law's fields each frame (``zoom_law`` in render/wgsl/frame.wgsl);
+    this method is their reference.
 
     Parameters
     ----------
