@@ -56,7 +56,7 @@ export class Player {
     this.plan = plan;
     this.blob = blob;
     this.hidden = new Set(); // layer indices whose commands, draws and dispatches are skipped
-    this.fieldValues = {};
+    this.views = new Map();
   }
 
   bytes(ref) {
@@ -150,11 +150,14 @@ export class Player {
     this.pipelines[key] = { pipeline, layout: bgl };
   }
 
-  // a view: a texture id, or {texture, ...view descriptor}
+  // a view: a texture id, or {texture, ...view descriptor}; made once per spelling
   view(v) {
-    const id = typeof v === "string" ? v : v.texture;
-    const { texture, ...desc } = typeof v === "string" ? {} : v;
-    return this.textures[id].createView(camel(desc));
+    const key = JSON.stringify(v);
+    if (!this.views.has(key)) {
+      const { texture, ...desc } = typeof v === "string" ? { texture: v } : v;
+      this.views.set(key, this.textures[texture].createView(camel(desc)));
+    }
+    return this.views.get(key);
   }
 
   resource(e) {
@@ -662,6 +665,7 @@ export async function boot(root = document) {
       if (steps.length > 1) timeLabel.textContent = `step ${player.step + 1}/${steps.length}: ${steps[player.step].label}`;
       else timeLabel.textContent = time === null ? "all events" : `time ${Number(time).toPrecision(4)}`;
     };
+    const pickInfo = { ...page.pick, world: view.world };
     Object.assign(api, {
       player,
       controller,
@@ -671,7 +675,7 @@ export async function boot(root = document) {
       pixelsBase64: async () => bytesToBase64(await player.readOutput()),
       camera: () => ({ position: camera.position, target: camera.target, up: camera.up, fov: camera.fov }),
       cameraRecord: () => Array.from(new Float32Array(player.pack("Camera", FORMULAS.camera(cameraValue())))),
-      pick: (x, y) => pick(player, { ...page.pick, world: view.world }, x, y),
+      pick: (x, y) => pick(player, pickInfo, x, y),
       formatPick: (info) => formatPick(info, attributes(player, page.pick)),
       formatNumber,
       setCamera: (c) => {
