@@ -1,6 +1,23 @@
-"""The exported page's HTML: the template ``web/page.html`` filled with the manifest, the data,
-the module ``web/decalmaps.js``, the fallback image, and the legend as HTML (the items of
+"""The exported page's HTML: the template ``web/page.html`` filled with the page manifest, the
+data, the module ``web/decalmaps.js``, the fallback image, and the legend as HTML (the items of
 :func:`decalmaps.app.legend.legend_items`, the model every picture's legend is drawn from).
+
+The page manifest is the frame plan (docs/frame-plan.md) plus what the UI needs beside it::
+
+    {"title": str, "credits": str | None,
+     "plan": {...},                       # the frame plan, version 1, with "structs" and "output"
+     "data": {"inline": true} | {"url": "scene.bin"},
+     "view": {"camera": {"position", "target", "up", "fov"},        # the home camera
+              "world": {"origin", "scale", "center", "radius"}},    # GPU frame, bounding sphere
+     "layers": [{"label": str, "visible": bool}],                   # draws carry "layer": i
+     "pick": {"face": texture id, "position": texture id, "faces": BLOB, "face_origin": BLOB,
+              "coords": {"matrix", "axes", "units"}, "attributes": [...] | "steps": [[...], ...],
+              "decals": [{"layer", "commands", "texture", "index", "image", "center", "data"}]},
+     "stats": {"decals": int, "faces": int}}
+
+``view`` is what the page's camera field is computed from (the orbit state starts at the home
+camera; the field's value is it in the GPU's world frame); ``pick`` the surface and decal data
+the tooltip reads (in the data's own units, as ``Renderer.pick`` gives them).
 """
 
 from __future__ import annotations
@@ -52,32 +69,32 @@ def _colour_bar(item) -> str:
     )
 
 
-def _item_html(item) -> str:
-    from .legend import CategoryKey, ColorBar, ImageKey
+def _category_key(item) -> str:
+    dot = " dm-dot" if item.dot else ""
+    rows = "".join(
+        f'<li><span class="dm-swatch{dot}" style="background:{_css_colour(c)}"></span>{html.escape(n)}</li>'
+        for n, c in zip(item.names, item.colors)
+    )
+    return f'<div class="dm-key"><div class="dm-key-title">{html.escape(item.title)}</div><ul>{rows}</ul></div>'
 
-    if isinstance(item, ColorBar):
-        return _colour_bar(item)
-    if isinstance(item, CategoryKey):
-        dot = " dm-dot" if item.dot else ""
-        rows = "".join(
-            f'<li><span class="dm-swatch{dot}" style="background:{_css_colour(c)}"></span>{html.escape(n)}</li>'
-            for n, c in zip(item.names, item.colors)
+
+def _image_key(item) -> str:
+    cells = []
+    for j, (img, label) in enumerate(zip(item.images, item.labels)):
+        style = f' style="width:{100.0 * item.size(j):.1f}%;opacity:{item.alpha(j):.3f}"'
+        alt = html.escape(f"{item.title}: {label}")
+        cells.append(
+            f'<figure><div class="dm-decal-cell"><img alt="{alt}"{style} src="{png_data_url(_rgba8(img))}"></div>'
+            f"<figcaption>{html.escape(label)}</figcaption></figure>"
         )
-        return f'<div class="dm-key"><div class="dm-key-title">{html.escape(item.title)}</div><ul>{rows}</ul></div>'
-    if isinstance(item, ImageKey):
-        cells = []
-        for j, (img, label) in enumerate(zip(item.images, item.labels)):
-            style = f' style="width:{100.0 * item.size(j):.1f}%;opacity:{item.alpha(j):.3f}"'
-            alt = html.escape(f"{item.title}: {label}")
-            cells.append(
-                f'<figure><div class="dm-decal-cell"><img alt="{alt}"{style} src="{png_data_url(_rgba8(img))}"></div>'
-                f"<figcaption>{html.escape(label)}</figcaption></figure>"
-            )
-        kind = " dm-decal-list" if item.listed else ""
-        return (
-            f'<div class="dm-key"><div class="dm-key-title">{html.escape(item.title)}</div>'
-            f'<div class="dm-decal-key{kind}">{"".join(cells)}</div></div>'
-        )
+    kind = " dm-decal-list" if item.listed else ""
+    return (
+        f'<div class="dm-key"><div class="dm-key-title">{html.escape(item.title)}</div>'
+        f'<div class="dm-decal-key{kind}">{"".join(cells)}</div></div>'
+    )
+
+
+def _note(item) -> str:
     return f'<p class="dm-note">{html.escape(item.text)}</p>'
 
 
@@ -86,9 +103,16 @@ def legend_html(scene) -> str:
     (:func:`decalmaps.app.legend.legend_items`, every layer, shown or not: the page toggles
     them): colour bars with the norm's ticks, category keys with names, decal-map keys, decal
     size and opacity keys, notes."""
-    from .legend import legend_items
+    from . import legend
 
-    return "".join(_item_html(item) for item in legend_items(scene, visible_only=False))
+    # one drawer per item type of the model (a new type without one is a KeyError, not a gap)
+    drawers = {
+        legend.ColorBar: _colour_bar,
+        legend.CategoryKey: _category_key,
+        legend.ImageKey: _image_key,
+        legend.Note: _note,
+    }
+    return "".join(drawers[type(item)](item) for item in legend.legend_items(scene, visible_only=False))
 
 
 # -------------------------------------------------------------------- the page
@@ -117,18 +141,22 @@ def script_json(obj) -> str:
 
 
 def page_html(manifest: dict, *, data: bytes | None, image: str | None, legend: str) -> str:
-    """The page: the manifest, the data (inlined when given), the fallback image and the
-    module, from the template ``web/page.html``."""
+    """The page: the page manifest (the plan and the UI's data, see the module's docstring),
+    the data (inlined when given), the fallback image and the module, from ``web/page.html``."""
     m = manifest
+    plan = m["plan"]
+    width, height = plan["size"]
     layers = "".join(
         f'<li><label><input type="checkbox" class="dm-layer" data-index="{i}"{" checked" if lay["visible"] else ""}> '
         f"{i + 1}. {html.escape(lay['label'])}</label></li>"
         for i, lay in enumerate(m["layers"])
     )
+    n_steps = len(plan.get("steps") or [])
+    clock = next((f for f in plan["fields"] if f.get("formula") == "clock" and f.get("range")), None)
     time = ""
-    if len(m["steps"]) > 1 or m["events"]:
-        top = len(m["steps"]) - 1 if len(m["steps"]) > 1 else 99
-        start = 0 if len(m["steps"]) > 1 else top
+    if n_steps > 1 or clock is not None:
+        top = n_steps - 1 if n_steps > 1 else 99
+        start = 0 if n_steps > 1 else top
         time = (
             f'<h3>Time</h3><input type="range" class="dm-time" min="0" max="{top}" step="1" value="{start}">'
             '<div class="dm-time-label"></div>'
@@ -137,8 +165,8 @@ def page_html(manifest: dict, *, data: bytes | None, image: str | None, legend: 
     fallback = f'<img class="dm-static" hidden alt="the scene rendered at export" src="{image}">' if image else ""
     return string.Template(_web_file("page.html")).substitute(
         title=html.escape(m["title"]),
-        width=m["width"],
-        height=m["height"],
+        width=width,
+        height=height,
         style=_web_file("page.css"),
         layers=layers,
         credits=credits,

@@ -34,8 +34,6 @@ class ExactResources:
     corners: object  # sb_exact
     n_corners: int
     bind_group: object
-    base: np.ndarray  # the records' opacity before any event fade
-    fade: np.ndarray | None = None  # the event fade last applied to ``records``
 
     def release(self):
         for b in (self.decals, self.corners):
@@ -67,9 +65,9 @@ def _record_order(desc):
 
 
 def prepare_exact(r, layer, desc, res, scene) -> ExactResources | None:
-    """The layer's exact resources (built on the first frame of a description), with the event
-    fade of this frame applied; None where no decal is drawn exactly (normal maps: the exact
-    pass draws colour only)."""
+    """The layer's exact resources (built on the first frame of a description; the event fade is
+    the shader's, from the records' times); None where no decal is drawn exactly (normal maps:
+    the exact pass draws colour only)."""
     if layer.normal_map:
         return None
     ex = getattr(res, "exact", None)
@@ -83,24 +81,16 @@ def prepare_exact(r, layer, desc, res, scene) -> ExactResources | None:
         log = (lambda s: print(s, file=sys.stderr)) if which.sum() > PROGRESS_ABOVE else None
         patches = exact.exact_patches(surface, ds, which=which, log=log)
         records = res.records.copy()
-        base = res.base_opacity.copy()  # before any event fade
         # the estimator passes see these decals transparent; this pass keeps their opacity
-        res.base_opacity[which] = 0.0
-        res.records["tangent_opacity"][which, 3] = 0.0
+        res.records["opacity"][which] = 0.0
         gpu.write(r.device, res.decals, res.records)
         corners = corner_records(patches)
         sres = r._resources_of(surface)
         dbuf, cbuf = gpu.storage(r.device, records), gpu.storage(r.device, corners)
         bindings = {**res.bindings, "sb_decals": dbuf, "sb_positions": sres.positions, "sb_exact": cbuf}
         group = r.bind_group("decal_exact", **bindings)
-        ex = res.exact = ExactResources(which, patches, records, dbuf, cbuf, len(corners), group, base, res.fade)
-    if ex is False:
-        return None
-    if res.fade is not None and (ex.fade is None or not np.array_equal(ex.fade, res.fade)):
-        ex.fade = res.fade
-        ex.records["tangent_opacity"][:, 3] = ex.base * res.fade
-        gpu.write(r.device, ex.decals, ex.records)
-    return ex
+        ex = res.exact = ExactResources(which, patches, records, dbuf, cbuf, len(corners), group)
+    return None if ex is False else ex
 
 
 def encode_exact(r, enc, ex) -> None:

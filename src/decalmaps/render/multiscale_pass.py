@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import gpu
+from . import gpu, plan
 from .draw import begin_pass, update_decal_params
 from .layout import record
 from .resources import DecalResources, _destroy
@@ -29,7 +29,7 @@ CHUNK = 256
 def multiscale_record(layer, desc, ssaa: int = 1) -> np.ndarray:
     """The MultiscaleParams uniform of a frame: target in frame pixels, levels, log2 step."""
     u = record("MultiscaleParams")
-    u["values"] = [layer.target * ssaa, len(desc.spacing), np.log2(desc.step), 0.0]
+    u["target"], u["levels"], u["log2_step"] = layer.target * ssaa, len(desc.spacing), np.log2(desc.step)
     return u
 
 
@@ -103,8 +103,8 @@ class MultiscaleResources(DecalResources):
         res.static_bytes += rec.nbytes
         step = desc.step
         # a record is drawn at most `step` times its radius (the cross-fade's size on screen)
-        res.chunks = _chunks(desc.level, res.records["center_radius"][:, :3].astype(np.float64),
-                             res.records["center_radius"][:, 3].astype(np.float64) * step)  # fmt: skip
+        res.chunks = _chunks(desc.level, res.records["center"].astype(np.float64),
+                             res.records["radius"].astype(np.float64) * step)  # fmt: skip
         res.spacing_gpu = desc.spacing / sres.scale
         res.bind_group = renderer.bind_group(
             "decal_multiscale", **res.bindings, u_multiscale=res.ms_uniform, sb_levels=res.levels
@@ -123,11 +123,12 @@ def encode_multiscale(r, enc, layer, desc, res, cam, scene) -> None:
         res.ms_params = u
         gpu.write(r.device, res.ms_uniform, u)
     res.form = "raster"
-    cam_u = r._camera_record(scene, cam, r._resources_of(scene.surface))  # what the shader reads
+    # the frame's camera record, what the shader reads (the renderer set it before the passes)
+    cam_u = plan.camera_record(r.camera_value)
     view = np.asarray(cam_u["view"], np.float64).T  # the record holds the transpose
     proj = np.asarray(cam_u["proj"], np.float64).T
-    w, h, near = (float(v) for v in cam_u["viewport"][:3])
-    runs = visible_runs(res.chunks, res.spacing_gpu, view, proj[1, 1], h, near, float(u["values"][0]),
+    (w, h), near = (float(v) for v in cam_u["viewport"]), float(cam_u["near"])
+    runs = visible_runs(res.chunks, res.spacing_gpu, view, proj[1, 1], h, near, float(u["target"]),
                         float(desc.step), len(desc.spacing), w / h)  # fmt: skip
     res.drawn = sum(n for _, n in runs)
     rp = begin_pass(r, enc, "albedo", depth=True)

@@ -61,11 +61,11 @@ class TileBins:
         self.tiles_x, self.tiles_y = -(-self.size[0] // TILE), -(-self.size[1] // TILE)
         self.n_tiles = self.tiles_x * self.tiles_y
         rw = wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_DST | wgpu.BufferUsage.COPY_SRC
-        self.counts = device.create_buffer(size=4, usage=rw)  # bound, unused since the chunked fill
+        self.counts = gpu.buffer(device, 4, rw)  # bound, unused since the chunked fill
         # per tile, CHUNKS counters of the decal runs, made write cursors by the scan
-        self.cursor = device.create_buffer(size=4 * CHUNKS * self.n_tiles, usage=rw)
+        self.cursor = gpu.buffer(device, 4 * CHUNKS * self.n_tiles, rw)
         # each tile's offset, the total, then the raster form's draw_indirect arguments
-        self.offsets = device.create_buffer(size=4 * (self.n_tiles + 5), usage=rw | wgpu.BufferUsage.INDIRECT)
+        self.offsets = gpu.buffer(device, 4 * (self.n_tiles + 5), rw | wgpu.BufferUsage.INDIRECT)
         self.uniform = gpu.uniform(device, record("Bins"))
         self.entries = None
         self.capacity = 0
@@ -82,10 +82,10 @@ class TileBins:
             self.entries.destroy()
         self.capacity = int(min(max(capacity, 1), self.max_entries))
         usage = wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_SRC
-        self.entries = renderer.device.create_buffer(size=4 * self.capacity, usage=usage)
+        self.entries = gpu.buffer(renderer.device, 4 * self.capacity, usage)
         u = record("Bins")
-        u["grid"] = [self.tiles_x, self.tiles_y, TILE, res.n]
-        u["size"] = [*self.size, self.capacity, self.n_tiles]
+        u["tiles_x"], u["tiles_y"], u["tile_size"], u["n_decals"] = self.tiles_x, self.tiles_y, TILE, res.n
+        u["width"], u["height"], u["capacity"], u["n_tiles"] = *self.size, self.capacity, self.n_tiles
         gpu.write(renderer.device, self.uniform, u)
         bins = {"u_bins": self.uniform}
         self.bin_group = renderer.bind_group(
@@ -160,10 +160,10 @@ def encode_tiled(renderer, enc, res, view) -> None:
 
 
 def _sample(res, sample: int):
-    rec = res.records["center_radius"]
+    rec = res.records
     if len(rec) > sample:
         rec = rec[np.linspace(0, len(rec) - 1, sample).astype(np.int64)]
-    return rec[:, :3], rec[:, 3] * res.radius_scale, res.n / max(len(rec), 1)
+    return rec["center"], rec["radius"] * res.radius_scale, res.n / max(len(rec), 1)
 
 
 def entry_estimate(res, eye, forward, focal_px: float, width: int, height: int, *, sample: int = 4096) -> float:

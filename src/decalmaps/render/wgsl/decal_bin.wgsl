@@ -43,11 +43,11 @@ fn tile_rect(id: u32) -> vec4<u32> {
     let none = vec4<u32>(1u, 0u, 0u, 0u);
     let decal = sb_decals[id];
     let R = decal_radius(decal);
-    let cv = (u_camera.view * vec4<f32>(decal.center_radius.xyz, 1.0)).xyz;
-    if (R <= 0.0 || -cv.z + R < u_camera.viewport.z) {
+    let cv = (u_camera.view * vec4<f32>(decal.center, 1.0)).xyz;
+    if (R <= 0.0 || -cv.z + R < u_camera.near) {
         return none;  // no visible surface point (in front of the near plane) can lie in it
     }
-    let last = vec2<u32>(u_bins.grid.x - 1u, u_bins.grid.y - 1u);
+    let last = vec2<u32>(u_bins.tiles_x - 1u, u_bins.tiles_y - 1u);
     let b = decal_bounds(decal);
     if (b.full) {
         return vec4<u32>(0u, 0u, last);
@@ -60,7 +60,7 @@ fn tile_rect(id: u32) -> vec4<u32> {
     if (any(hi < vec2<f32>(0.0)) || any(lo >= size)) {
         return none;
     }
-    let ts = f32(u_bins.grid.z);
+    let ts = f32(u_bins.tile_size);
     let t0 = vec2<u32>(clamp(floor(lo / ts), vec2<f32>(0.0), vec2<f32>(last)));
     let t1 = vec2<u32>(clamp(floor(hi / ts), vec2<f32>(0.0), vec2<f32>(last)));
     return vec4<u32>(t0, t1);
@@ -68,7 +68,7 @@ fn tile_rect(id: u32) -> vec4<u32> {
 
 // The counter slot of decal `id` in a tile: runs of the highest ids first.
 fn run_slot(id: u32) -> u32 {
-    let run_len = (u_bins.grid.w + CHUNKS - 1u) / CHUNKS;
+    let run_len = (u_bins.n_decals + CHUNKS - 1u) / CHUNKS;
     return CHUNKS - 1u - id / run_len;
 }
 
@@ -79,8 +79,8 @@ fn bin_decal(id: u32, fill: bool) {
     let slot = run_slot(id);
     for (var y = t.y; y <= t.w && t.x <= t.z; y = y + 1u) {
         for (var x = t.x; x <= t.z; x = x + 1u) {
-            let at = atomicAdd(&rw_cursor[(y * u_bins.grid.x + x) * CHUNKS + slot], 1u);
-            if (fill && at < u_bins.size.z) {
+            let at = atomicAdd(&rw_cursor[(y * u_bins.tiles_x + x) * CHUNKS + slot], 1u);
+            if (fill && at < u_bins.capacity) {
                 rw_entries[at] = id;
             }
         }
@@ -90,7 +90,7 @@ fn bin_decal(id: u32, fill: bool) {
 @compute @workgroup_size(64)
 fn count_main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
     let id = flat_id(gid, groups);
-    if (id < u_bins.grid.w) {
+    if (id < u_bins.n_decals) {
         bin_decal(id, false);
     }
 }
@@ -100,7 +100,7 @@ var<workgroup> wg_sums: array<u32, 256>;
 // An exclusive prefix sum over the CHUNKS counters of every tile, tile by tile, in place.
 @compute @workgroup_size(256)
 fn scan_main(@builtin(local_invocation_index) l: u32) {
-    let n_tiles = u_bins.size.w;
+    let n_tiles = u_bins.n_tiles;
     let n_slots = n_tiles * CHUNKS;
     let chunk = (n_slots + 255u) / 256u;
     let first = min(l * chunk, n_slots);
@@ -121,7 +121,7 @@ fn scan_main(@builtin(local_invocation_index) l: u32) {
         rw_offsets[n_tiles] = run;
         // the raster form's draw_indirect arguments: vertices, instances, first vertex, first instance
         rw_offsets[n_tiles + 1u] = 6u;
-        rw_offsets[n_tiles + 2u] = select(0u, u_bins.grid.w, run > u_bins.size.z);
+        rw_offsets[n_tiles + 2u] = select(0u, u_bins.n_decals, run > u_bins.capacity);
         rw_offsets[n_tiles + 3u] = 0u;
         rw_offsets[n_tiles + 4u] = 0u;
     }
@@ -141,7 +141,7 @@ fn scan_main(@builtin(local_invocation_index) l: u32) {
 @compute @workgroup_size(64)
 fn fill_main(@builtin(global_invocation_id) gid: vec3<u32>) {
     let c = gid.x;
-    let n = u_bins.grid.w;
+    let n = u_bins.n_decals;
     let run_len = (n + CHUNKS - 1u) / CHUNKS;
     let lo = c * run_len;
     if (c >= CHUNKS || lo >= n) {

@@ -32,10 +32,10 @@ fn vs_main(@builtin(vertex_index) vi: u32) -> ExactVertex {
 fn fs_main(in: ExactVertex) -> @location(0) vec4<f32> {
     let decal = sb_decals[in.id];
     // the zoom law scales R: the geodesic coordinates over the radius of this frame
-    let uv = 0.5 + 0.5 * in.xy / u_layer.values.z;
+    let uv = 0.5 + 0.5 * in.xy / zoom_factor(u_layer.zoom);
     // sampled before any branch: implicit derivatives need uniform control flow
-    let t = textureSample(t_decals, smp_decals, uv, i32(decal.normal_image.w));
+    let t = textureSample(t_decals, smp_decals, uv, i32(decal.image));
     let inside = all(uv >= vec2<f32>(0.0)) && all(uv <= vec2<f32>(1.0))
-        && length(in.world - decal.center_radius.xyz) <= decal_radius(decal);
+        && length(in.world - decal.center) <= decal_radius(decal);
     return select(vec4<f32>(0.0), decal_tinted(decal, t), inside);
 }

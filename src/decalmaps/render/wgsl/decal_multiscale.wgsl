@@ -14,8 +14,8 @@
 // region). A record of weight 0 gets a quad outside the clip volume and costs no fragment.
 // numpy twin: decalmaps.decals.multiscale.level_view.
 //
-// u_multiscale.values: x = target spacing (frame pixels), y = number of levels,
-//                      z = log2 of the spacing factor between neighbouring levels.
+// u_multiscale: target spacing (frame pixels), number of levels,
+//              log2 of the spacing factor between neighbouring levels.
 // sb_levels[i]: x = level of record i, y = its level's spacing, z = the next level's spacing
 //               (0 at the finest), both in world units.
 // #include decal_common.wgsl
@@ -30,12 +30,12 @@ struct MultiscaleVertex {
 // The weight of a level whose spacing projects to `spacing_px`, given whether it is the
 // coarsest or the finest.
 fn level_tent(spacing_px: f32, level: f32) -> f32 {
-    let x = log2(max(spacing_px, 1e-30) / u_multiscale.values.x) / u_multiscale.values.z;
+    let x = log2(max(spacing_px, 1e-30) / u_multiscale.target) / u_multiscale.log2_step;
     var w = clamp(1.0 - abs(x), 0.0, 1.0);
     if (level == 0.0 && x < 0.0) {
         w = 1.0;  // the coarsest level where even it is denser than the target
     }
-    if (level == u_multiscale.values.y - 1.0 && x > 0.0) {
+    if (level == u_multiscale.levels - 1.0 && x > 0.0) {
         w = 1.0;  // the finest level where even it is sparser
     }
     return w;
@@ -44,20 +44,20 @@ fn level_tent(spacing_px: f32, level: f32) -> f32 {
 // (alpha, radius factor) of record `ii` in this view.
 fn level_view(ii: u32) -> vec2<f32> {
     let rec = sb_levels[ii];
-    let c = sb_decals[ii].center_radius.xyz;  // world
+    let c = sb_decals[ii].center;  // world
     let depth = -(u_camera.view * vec4<f32>(c, 1.0)).z;  // view depth of the centre
     let focal = u_camera.proj[1][1] * 0.5 * u_camera.viewport.y;  // frame pixels per unit at depth 1
-    let px = rec.y * focal / max(depth, u_camera.viewport.z);
+    let px = rec.y * focal / max(depth, u_camera.near);
     let w = level_tent(px, rec.x);
     // a centre nearer than the near plane (or behind the eye) is not shown: its sphere's bounds
     // would be the whole screen, and the finest level's weight there is 1
-    var alpha = select(0.0, w, depth >= u_camera.viewport.z);
+    var alpha = select(0.0, w, depth >= u_camera.near);
     if (rec.z > 0.0) {
         let w_next = level_tent(rec.z * focal / depth, rec.x + 1.0);
-        alpha = select(0.0, clamp(w / max(1.0 - w_next, 1e-6), 0.0, 1.0), depth >= u_camera.viewport.z);
+        alpha = select(0.0, clamp(w / max(1.0 - w_next, 1e-6), 0.0, 1.0), depth >= u_camera.near);
     }
-    let step = exp2(u_multiscale.values.z);
-    return vec2<f32>(alpha, min(u_multiscale.values.x / max(px, 1e-30), step));
+    let step = exp2(u_multiscale.log2_step);
+    return vec2<f32>(alpha, min(u_multiscale.target / max(px, 1e-30), step));
 }
 
 @vertex
@@ -67,8 +67,8 @@ fn vs_main(@builtin(vertex_index) vi: u32, @builtin(instance_index) ii: u32) -> 
     let v = level_view(ii);
     out.alpha = v.x;
     var decal = sb_decals[ii];
-    decal.center_radius.w = decal.center_radius.w * v.y;
-    out.radius = decal.center_radius.w;
+    decal.radius = decal.radius * v.y;
+    out.radius = decal.radius;
     if (out.alpha <= 0.0) {
         out.clip = vec4<f32>(2.0, 2.0, 2.0, 1.0);  // clip: outside the volume, no fragment
         return out;
@@ -87,7 +87,7 @@ fn vs_main(@builtin(vertex_index) vi: u32, @builtin(instance_index) ii: u32) -> 
 @fragment
 fn fs_main(in: MultiscaleVertex) -> @location(0) vec4<f32> {
     var decal = sb_decals[in.id];
-    decal.center_radius.w = in.radius;
+    decal.radius = in.radius;
     let px = vec2<i32>(in.clip.xy);
     let pp = pixel_point(decal, px);
     if (!pp.inside) {

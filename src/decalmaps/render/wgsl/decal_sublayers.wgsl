@@ -13,7 +13,7 @@ fn fs_main(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
     if (textureLoad(t_face, px, 0).x == 0u) {
         return acc;
     }
-    for (var k = 0u; k < u_chunk.count.x; k = k + 1u) {
+    for (var k = 0u; k < u_chunk.count; k = k + 1u) {
         if (acc.a >= 0.99) {
             break;
         }

@@ -13,17 +13,17 @@ fn fs_main(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
     let px = vec2<i32>(frag.xy);
     let texel = textureLoad(t_face, px, 0);
     var acc = vec4<f32>(0.0);
-    if (texel.x == 0u || sb_offsets[u_bins.size.w] > u_bins.size.z) {
+    if (texel.x == 0u || sb_offsets[u_bins.n_tiles] > u_bins.capacity) {
         return acc;
     }
     let p = textureLoad(t_position, px, 0).xyz;
     let n_p = textureLoad(t_normal, px, 0).xyz;
-    let ts = u_bins.grid.z;
-    let tile = (u32(px.y) / ts) * u_bins.grid.x + u32(px.x) / ts;
+    let ts = u_bins.tile_size;
+    let tile = (u32(px.y) / ts) * u_bins.tiles_x + u32(px.x) / ts;
     let end = sb_offsets[tile + 1u];
     for (var e = sb_offsets[tile]; e < end; e = e + 1u) {
         let decal = sb_decals[sb_entries[e]];
-        if (length(p - decal.center_radius.xyz) > decal_radius(decal) || !normal_guard(decal, n_p)) {
+        if (length(p - decal.center) > decal_radius(decal) || !normal_guard(decal, n_p)) {
             continue;
         }
         acc = acc + (1.0 - acc.a) * decal_tinted(decal, decal_sample(decal, px, texel, p, n_p).texel);
