@@ -175,17 +175,19 @@ def test_a_replayed_clock_is_the_renderers_image_at_that_time(ctx, fresh, seed):
 def test_steps_are_writes_into_the_first_steps_buffers(ctx, fresh):
     s = dm.shapes.icosphere(subdivisions=3)
     tl = dm.Timeline(s, point_data={"t": np.stack([np.sin(3 * s.vertices[:, 0] + k) for k in range(3)])})
-    scene = dm.Scene(
-        s, timeline=tl, layers=[dm.ColormapLayer("t", clim=(-1, 1))], camera=dm.Camera.fit(s, aspect=W / H)
-    )
+    events = dm.DecalLayer("disc", n_decals=40, radius=0.2, seed=4, times=np.linspace(0, 10, 40), window=2.0)
+    layers = [dm.ColormapLayer("t", clim=(-1, 1)), events]
+    scene = dm.Scene(s, timeline=tl, layers=layers, camera=dm.Camera.fit(s, aspect=W / H))
     page, data, _ = record_plan(scene, width=W, height=H)
     doc = page["plan"]
     assert len(doc["steps"]) == 3 and all(st["frame"] is None for st in doc["steps"])
     assert all(st["writes"] for st in doc["steps"])
     player = load(fresh.device, json.loads(json.dumps(doc)), data)
     r = Renderer(width=W, height=H, context=ctx)
-    for k in (2, 0, 1):
-        assert_close(player.render(step=k), r.render(scene.at_step(k)), f"step {k}")
+    assert_close(player.render(), r.render(scene.at_step(0)), "the plan's own frame")
+    for k, t in ((2, None), (0, 3.0), (1, 7.5)):
+        scene.set_time(t)
+        assert_close(player.render(step=k, time=t), r.render(scene.at_step(k)), f"step {k} at {t}")
 
 
 def test_the_plans_pick_passes_name_the_renderers_decals(ctx, fresh, seed):

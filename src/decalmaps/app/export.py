@@ -43,25 +43,6 @@ _DEFAULT_LIMITS = {
 }
 
 
-def _pair(a, b, ids, pairs) -> bool:
-    """Whether JSON ``b`` is ``a`` with other resource ids (collected into ``pairs``, b -> a)."""
-    if isinstance(a, dict) and isinstance(b, dict):
-        return a.keys() == b.keys() and all(_pair(a[k], b[k], ids, pairs) for k in a if k != "id")
-    if isinstance(a, list) and isinstance(b, list):
-        return len(a) == len(b) and all(_pair(x, y, ids, pairs) for x, y in zip(a, b))
-    if isinstance(a, str) and isinstance(b, str) and a in ids and b in ids:
-        if pairs.setdefault(b, a) != a:
-            return False
-        if b == a or (b, a) in pairs.get("_seen", set()):
-            return True
-        pairs.setdefault("_seen", set()).add((b, a))
-        ra, rb = ids[a], ids[b]
-        if a[0] == "b":  # a buffer: same shape; its bytes may differ (a write)
-            return ra["size"] == rb["size"] and ra["usage"] == rb["usage"]
-        return _pair(ra, rb, ids, pairs)
-    return a == b
-
-
 def _limits(tables, ctx_formats) -> dict:
     from ..render.context import GBUFFER_BYTES
 
@@ -202,19 +183,17 @@ def _record(scene, r):
         r.portable = True
         ser = Serialiser(FORMATS)
         n_steps = scene.n_steps if scene.timeline is not None else 1
-        frames, image, attributes = [], None, []
-        for k in range(n_steps):
+        frames, attributes = {}, {}
+        # the first step last: the renderer then holds its resources, which the camera and
+        # clock fields and the picking passes name (the plan's own frame is the first step's)
+        for k in [*range(1, n_steps), 0]:
             view = scene.at_step(k) if scene.timeline is not None else scene
-            img = r.render(view)
-            image = img if image is None else image
-            frames.append(ser.frame(r.plan))
-            output = ser.texture(r.plan.output)
-            camera = dict(r.camera_value)
-            attributes.append(_attributes(view.surface, ser.blob))
-        first = scene.at_step(0) if scene.timeline is not None else scene
-        if n_steps > 1:
-            r.render(first)  # the layers' resources as the first step has them (picking, clocks)
-            ser.frame(r.plan)
+            image = r.render(view)
+            frames[k] = ser.frame(r.plan)
+            attributes[k] = _attributes(view.surface, ser.blob)
+        first, output, camera = view, ser.texture(r.plan.output), dict(r.camera_value)
+        frames = [frames[k] for k in range(n_steps)]
+        attributes = [attributes[k] for k in range(n_steps)]
         fields = [
             {
                 "name": "camera",
@@ -235,7 +214,7 @@ def _record(scene, r):
         world = (sres.origin, sres.scale)
     finally:
         r.release()
-    steps = _steps(ser, frames, scene)
+    steps = ser.steps(frames, scene.timeline.labels if scene.timeline is not None else [""])
     base = frames[0][0]
     kept = ser.reachable([base, [s["frame"] for s in steps], fields, output, decal_picks, targets])
     plan = {
@@ -251,31 +230,6 @@ def _record(scene, r):
         "steps": steps,
     }
     return _page(scene, plan, width, height, world, attributes, decal_picks, targets, ser.blob), ser.blob.bytes(), image
-
-
-def _steps(ser, frames, scene) -> list:
-    """The steps of a timeline: a step whose commands pair with the first step's, resource for
-    resource (the same shapes, other bytes), is writes into the first step's buffers; any
-    other carries its own frame. Every step writes every buffer any step writes, so the page
-    can go to any step from any other."""
-    tables = ser.tables
-    everything = {**tables["buffers"], **tables["textures"], **tables["samplers"], **tables["bind_groups"]}
-    base, base_bytes = frames[0]
-    steps, written = [], set()
-    for commands, snapshot in frames:
-        pairs: dict = {}
-        same = _pair(base, commands, everything, pairs)
-        pairs.pop("_seen", None)
-        into = {b: a for b, a in pairs.items() if b[0] == "b"} if same else {k: k for k in snapshot}
-        snap = {into[b]: ref for b, ref in snapshot.items() if b in into}
-        written |= {b for b, ref in snap.items() if base_bytes.get(b) != ref}
-        steps.append((None if same else commands, snap))
-    labels = scene.timeline.labels if scene.timeline is not None else [""]
-    out = []
-    for (frame, snap), label in zip(steps, labels):
-        writes = [{"buffer": b, "data": snap.get(b, base_bytes.get(b))} for b in sorted(written)]
-        out.append({"time": None, "label": label, "writes": [w for w in writes if w["data"]], "frame": frame})
-    return out
 
 
 def _page(scene, plan, width, height, world, attributes, decal_picks, targets, blob) -> dict:

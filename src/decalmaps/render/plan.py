@@ -490,6 +490,32 @@ class Serialiser:
             }
         return {**cmd, "buffer": self.buffer(cmd["buffer"])}
 
+    def steps(self, frames, labels) -> list:
+        """The ``steps`` of docs/frame-plan.md from the :meth:`frame` of each step, in order: a
+        step whose commands pair with the first step's, resource for resource (the same shapes,
+        other bytes), is writes into the first step's buffers; any other carries its own frame.
+        Every step writes every buffer any step writes, so a player can go to any step from any
+        other."""
+        tables = self.tables
+        everything = {**tables["buffers"], **tables["textures"], **tables["samplers"], **tables["bind_groups"]}
+        base, base_bytes = frames[0]
+        for b, ref in base_bytes.items():  # the tables hold the bytes the plan's own frame plays
+            if ref is not None:
+                tables["buffers"][b]["data"] = ref
+        steps, written = [], set()
+        for commands, snapshot in frames:
+            pairs: dict = {}
+            same = _pair(base, commands, everything, pairs, set())
+            into = {b: a for b, a in pairs.items() if b[0] == "b"} if same else {k: k for k in snapshot}
+            snap = {into[b]: ref for b, ref in snapshot.items() if b in into}
+            written |= {b for b, ref in snap.items() if base_bytes.get(b) != ref}
+            steps.append((None if same else commands, snap))
+        out = []
+        for (frame, snap), label in zip(steps, labels):
+            writes = [{"buffer": b, "data": snap.get(b, base_bytes.get(b))} for b in sorted(written)]
+            out.append({"time": None, "label": label, "writes": [w for w in writes if w["data"]], "frame": frame})
+        return out
+
     def reachable(self, frames) -> dict:
         """The resource tables, only what ``frames`` (JSON command lists) name."""
         used: set = set()
@@ -514,6 +540,27 @@ class Serialiser:
             else {k: v for k, v in table.items() if k in used}
             for name, table in self.tables.items()
         }
+
+
+def _pair(a, b, ids, pairs, seen) -> bool:
+    """Whether JSON ``b`` is ``a`` with other resource ids (``ids``: id -> its table entry),
+    collecting ``pairs`` (b's id -> a's); a buffer pairs with one of the same size and usage
+    whatever its bytes (a step's write), anything else only with one of the same content."""
+    if isinstance(a, dict) and isinstance(b, dict):
+        return a.keys() == b.keys() and all(_pair(a[k], b[k], ids, pairs, seen) for k in a if k != "id")
+    if isinstance(a, list) and isinstance(b, list):
+        return len(a) == len(b) and all(_pair(x, y, ids, pairs, seen) for x, y in zip(a, b))
+    if isinstance(a, str) and isinstance(b, str) and a in ids and b in ids:
+        if pairs.setdefault(b, a) != a:
+            return False
+        if b == a or (b, a) in seen:
+            return True
+        seen.add((b, a))
+        ra, rb = ids[a], ids[b]
+        if a[0] == "b":
+            return ra["size"] == rb["size"] and ra["usage"] == rb["usage"]
+        return _pair(ra, rb, ids, pairs, seen)
+    return a == b
 
 
 # ---------------------------------------------------------------------- loading

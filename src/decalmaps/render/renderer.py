@@ -97,6 +97,10 @@ class Renderer:
         pixels). Point sizes stay in output pixels; :meth:`read_gbuffer`, :meth:`read_albedo`
         and :meth:`decal_coordinates` return the supersampled frame.
 
+    Each frame is recorded as a plan and played (docs/frame-plan.md): ``plan`` is the last
+    frame's recording and ``camera_value`` its camera field; set ``portable`` to make frames
+    that take no CPU decision bound to their camera (what export serialises).
+
     Thread safety: every public method holds the renderer's lock, so threads sharing one
     renderer get correct, whole frames (one at a time).
 
