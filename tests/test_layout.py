@@ -214,3 +214,32 @@ def test_layer_params_name_the_fields_the_shaders_read():
     assert (float(e["time"]), float(e["window"]), int(e["on"])) == (4.0, 2.0, 1)
     L.time = None
     assert events_record(L, origin)["on"] == 0
+
+
+def test_the_clock_and_the_zoom_change_no_record(ctx, monkeypatch):
+    """Events fade and the zoom law scales on the GPU: frames at other clocks and distances
+    upload no decal or point record after the first, only the layers' params (their clock)."""
+    import decalmaps as dm
+    from decalmaps.core import shapes
+    from decalmaps.render import gpu
+
+    plane = shapes.plane(size=2.0, n=9)
+    centers = np.array([[0.0, 0.0, 0.0], [0.5, 0.5, 0.0]])
+    decals = dm.DecalLayer("disc", centers=centers, radius=0.3, times=[0.0, 1.0], window=2.0, zoom=dm.ZoomLaw())
+    points = dm.PointLayer(centers, times=[0.0, 1.0], window=2.0, zoom=dm.ZoomLaw(0.5))
+    scene = dm.Scene(plane, layers=[decals, points])
+    r = dm.Renderer(width=64, height=48, context=ctx)
+    written, write = [], gpu.write
+    monkeypatch.setattr(
+        gpu, "write", lambda device, buffer, array: (written.append(buffer), write(device, buffer, array))
+    )
+    for t, z in ((0.5, 3.0), (1.5, 5.0), (1.5, 4.0)):
+        scene.set_time(t)
+        written.clear()
+        r.render(scene, camera=dm.Camera(position=(0, 0, z), target=(0, 0, 0)))
+        res = [r.layer_resources(layer, plane)[1] for layer in (decals, points)]
+        assert not {id(res[0].decals), id(res[1].points)} & {id(b) for b in written}
+        assert (id(res[0].uniform) in map(id, written)) == (t != 1.5 or z == 5.0)  # the clock moved
+        assert float(res[0].params["events"]["time"]) == t and res[0].params["events"]["on"] == 1
+        want = dm.ZoomLaw().scale(z, dm.Camera.fit_distance(plane.radius, 30.0, 64 / 48))
+        assert r.radius_scale(decals) == pytest.approx(want)  # picking's factor, from numpy

@@ -67,6 +67,17 @@ class Struct:
     attrs: tuple[str, ...] = ()  # generated: each field's @align / @size attributes, "" if none
 
 
+def _pad(names, formats, offsets, end: int, offset: int) -> int:
+    """Name the gap between ``end`` and ``offset`` (``_pad<end>``, bytes): numpy treats unnamed
+    gaps as undefined and may fill them with stray bytes on assignment, which would make equal
+    records compare unequal and the uploaded bytes vary."""
+    if offset > end:
+        names.append(f"_pad{end}")
+        formats.append((np.dtype("u1"), (offset - end,)))
+        offsets.append(end)
+    return offset
+
+
 def _layout(name: str, fields, uniform: bool, known: dict) -> Struct:
     names, formats, offsets, aligns, attrs = [], [], [], [], []
     offset, align = 0, 1
@@ -84,7 +95,7 @@ def _layout(name: str, fields, uniform: bool, known: dict) -> Struct:
                 raise AssertionError(f"{name}.{field}: a uniform struct's padded record nests in uniforms only")
         else:
             raise AssertionError(f"{name}.{field}: no WGSL layout for type {wgsl!r}")
-        offset = _round_up(a, offset)
+        offset = _pad(names, formats, offsets, offset, _round_up(a, offset))
         names.append(field)
         formats.append(fmt)
         offsets.append(offset)
@@ -94,6 +105,7 @@ def _layout(name: str, fields, uniform: bool, known: dict) -> Struct:
         align = max(align, a)
     size = _round_up(align, offset)
     itemsize = _round_up(16, size) if uniform else size
+    _pad(names, formats, offsets, offset, itemsize)
     dtype = np.dtype({"names": names, "formats": formats, "offsets": offsets, "itemsize": itemsize})
     return Struct(name, tuple(fields), uniform, dtype, align, size, tuple(aligns), tuple(attrs))
 
@@ -229,6 +241,8 @@ def _check_layout() -> None:
             if offset % align or offset < end:
                 raise AssertionError(f"{s.name}.{field}: offset {offset} breaks WGSL's alignment {align}")
             end = offset + sub.itemsize
+        if sum(dt.fields[f][0].itemsize for f in dt.names) != dt.itemsize:
+            raise AssertionError(f"{s.name}: a byte of the record belongs to no field")
         if dt.itemsize % s.align or (s.uniform and dt.itemsize % 16):
             raise AssertionError(f"{s.name}: record size {dt.itemsize} is not a multiple of its alignment")
 
