@@ -7,8 +7,9 @@ pipeline and bind group the frame used, with their bytes in one gzip blob, the c
 order, and the ``camera`` field the page rewrites when it orbits. A timeline's steps are
 recorded the same way; a step whose commands pair with the first step's becomes writes into the
 first step's buffers (the blob stores identical bytes once), any other carries its own frame.
-``web/decalmaps.js`` is a generic player of plans plus its UI, which reads ``ui`` here (layer
-labels, tooltips' attributes and decal data, the camera in the data's coordinates).
+``web/decalmaps.js`` is a generic player of plans plus its UI, which reads the rest of the page
+manifest (docs/frame-plan.md: the home camera, layer labels, the tooltip's data and one recorded
+picking pass per decal layer).
 
 Small scenes become one HTML file (the data base64-inlined); above ``inline_limit`` bytes of
 data, a folder with ``index.html`` and ``scene.bin`` (served over http, since browsers do not
@@ -43,7 +44,8 @@ _DEFAULT_LIMITS = {
 }
 
 
-def _limits(tables, ctx_formats) -> dict:
+def _limits(tables) -> dict:
+    """The WebGPU limits a plan's tables need, where they exceed the defaults."""
     from ..render.context import GBUFFER_BYTES
 
     limits = dict(_DEFAULT_LIMITS)
@@ -59,6 +61,7 @@ def _limits(tables, ctx_formats) -> dict:
 
 
 def _attributes(surface, blob) -> list:
+    """The surface's attributes as the page's tooltip reads them."""
     out = []
     for name in surface.attributes:
         att = surface[name]
@@ -221,7 +224,7 @@ def _record(scene, r):
         "version": 1,
         "size": [int(width), int(height)],
         "ssaa": int(ssaa),
-        "limits": _limits(kept, FORMATS),
+        "limits": _limits(kept),
         "structs": _structs(["Camera", "Events"]),
         **kept,
         "frame": base,
