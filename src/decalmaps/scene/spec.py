@@ -44,14 +44,23 @@ import sys
 from pathlib import Path
 from typing import Annotated, Any, ClassVar, Literal, Optional, Union
 
-from pydantic import AfterValidator, BaseModel, ConfigDict, Field, StrictInt, ValidationError, field_validator
+from pydantic import (
+    AfterValidator,
+    BaseModel,
+    ConfigDict,
+    Field,
+    StrictInt,
+    ValidationError,
+    create_model,
+    field_validator,
+)
 
 from ..core import options
 from ..core.errors import DecalmapsError
 from ..core.scales import Norm
-from ..decals.param import ESTIMATORS
 from ..decals.placement import STRATEGIES
 from .camera import VIEWS
+from .layers.registry import KINDS
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -124,6 +133,7 @@ class GridSpec(_Strict):
     _OPTIONS: ClassVar[str] = "surface"
 
     properties: list[str] = Field(default_factory=list)
+    step_files: list[str] = Field(default_factory=list)  # one property file per report step (ROFF per date)
     step: Optional[int] = Field(None, ge=0)
     z_scale: Optional[float] = Field(None, gt=0)  # None: surface.z_scale, else automatic
     i_range: Optional[tuple[int, int]] = None
@@ -136,16 +146,18 @@ class GridSpec(_Strict):
     where: Optional[str] = None  # "PORO > 0.2 and ..."
     zones: Optional[list[Union[str, int]]] = None
     regions: Optional[list[Union[str, int]]] = None
-    wells: list[Union[str, "WellSpec"]] = Field(default_factory=list)  # "FILE[:LOG[:NORM]]"
+    wells: list[Union[str, "WellSpec"]] = Field(default_factory=list)  # "FILE[+LAS...][:LOG[:NORM]]"
     horizons: list[str] = Field(default_factory=list)
     faults: list[str] = Field(default_factory=list)
     outlines: list[str] = Field(default_factory=list)
 
 
 class WellSpec(_Strict):
-    """A well drawn with the grid: its file (RMS ASCII), the log its tube is coloured by."""
+    """A well drawn with the grid: its file (RMS ASCII, or LAS with X, Y, TVD curves), LAS files
+    whose logs join it, the log its tube is coloured by."""
 
     file: str
+    logs: list[str] = Field(default_factory=list)
     log: Optional[str] = None
     norm: Literal["linear", "log"] = "linear"
     cmap: Optional[str] = None
@@ -169,20 +181,6 @@ class SurfaceSpec(_Strict):
     z_scale: Optional[float] = Field(None, gt=0)
 
 
-class ColormapSpec(_Strict):
-    _OPTIONS: ClassVar[str] = "ColormapLayer"
-    type: Literal["colormap"]
-    scalars: str
-    cmap: Optional[str] = None
-    clim: Optional[Pair] = None
-    norm: NormText = "linear"
-    opacity: float = Field(1.0, ge=0, le=1)
-    nan_color: str = "gray"
-    n_colors: Optional[int] = Field(None, ge=1)
-    categorical: Optional[bool] = None
-    visible: bool = True
-
-
 class HaloSpec(_Strict):
     color: str = "black"
     opacity: float = Field(0.5, ge=0, le=1)
@@ -201,50 +199,64 @@ class LatLonSpec(_Strict):
     lon: ArraySource
 
 
-class DecalSpec(_Strict):
-    _OPTIONS: ClassVar[str] = "DecalLayer"
-    type: Literal["decals"]
-    decals: list[str] = Field(min_length=1)
-    grid: Optional[tuple[int, int]] = None
-    image_by: Optional[Union[str, tuple[str, str]]] = None
-    clim: Optional[Union[Pair, tuple[Pair, Pair]]] = None
-    image_norm: Union[NormText, tuple[NormText, NormText]] = "linear"
-    centers: Union[Literal[STRATEGIES], list[Vec3], LatLonSpec, str] = "auto"
-    n_decals: Optional[int] = Field(None, ge=1)
-    spacing: Optional[Union[float, Pair]] = None
-    importance: Optional[str] = None
-    max_distance: Optional[float] = Field(None, gt=0)
-    seed: int = Field(0, ge=0)
-    radius: Optional[float] = Field(None, gt=0)
-    scale: Optional[str] = None
-    scale_range: Optional[Pair] = None
-    scale_norm: NormText = "linear"
-    factor: Pair = (0.3, 1.0)
-    zoom: Optional[Union[float, ZoomSpec]] = None
-    opacity: Union[float, str] = 1.0
-    opacity_range: Optional[Pair] = None
-    opacity_norm: NormText = "linear"
-    opacity_factor: Pair = (0.2, 1.0)
-    tint: str = "white"
-    tint_cmap: Optional[str] = None
-    tint_clim: Optional[Pair] = None
-    tint_norm: NormText = "linear"
-    halo: Union[bool, HaloSpec] = False
-    orient: Optional[Union[str, Vec3]] = None
-    deform: bool = False
-    estimator: Literal[ESTIMATORS] = "euclidean"
-    b: float = Field(5.0, ge=0)
-    max_angle: Optional[float] = Field(None, gt=0, le=180)
-    method: Literal["direct", "tiled", "raster", "sublayers", "quads"] = "direct"
-    criterion: Literal["overlap", "paper"] = "overlap"
-    order: Optional[Literal["sublayers"]] = None
-    normal_map: bool = False
-    quad_offset: float = Field(0.01, ge=0)
-    debug: Optional[Literal["mask", "angle", "radius", "sublayer"]] = None
-    times: Optional[ArraySource] = None
-    window: float = Field(1.0, gt=0)
-    time: Optional[float] = None
-    visible: bool = True
+#: the spec type of each form of a layer option (core/options.py FORMS); ``None`` in a
+#: declaration's default makes the type optional
+_FORM_TYPES = {
+    "flag": bool,
+    "images": list[str],
+    "grid": tuple[int, int],
+    "attribute": str,
+    "attributes": Union[str, tuple[str, str]],
+    "norm": NormText,
+    "norms": Union[NormText, tuple[NormText, NormText]],
+    "range": Pair,
+    "ranges": Union[Pair, tuple[Pair, Pair]],
+    "colour": str,
+    "cmap": str,
+    "alpha": Union[float, str],
+    "spacing": Union[float, Pair],
+    "centers": Union[Literal[STRATEGIES], list[Vec3], LatLonSpec, str],
+    "orient": Union[str, Vec3],
+    "zoom": Union[float, ZoomSpec],
+    "halo": Union[bool, HaloSpec],
+    "source": ArraySource,
+}
+#: spec defaults that differ from the API's (a table has no None: ``halo = false``)
+_FORM_DEFAULTS = {"halo": False}
+
+
+def _field_of(opt: options.Option):
+    """(type, FieldInfo) of a layer option's spec field, from its declaration."""
+    if opt.form == "number":
+        kind = opt.type
+    elif opt.form == "choice":
+        kind = Literal[opt.choices]
+    else:
+        kind = _FORM_TYPES[opt.form]
+    default = _FORM_DEFAULTS.get(opt.form, opt.default)
+    if opt.required:  # the first argument: a decal layer without images is nothing
+        return kind, Field(..., **({"min_length": 1} if opt.form == "images" else {}), description=opt.help)
+    if default is None:
+        kind = Optional[kind]
+    return kind, Field(default, description=opt.help)
+
+
+def _layer_model(name: str, owner: str, tag: str, doc: str):
+    """A layer kind's spec model, its fields generated from ``LAYER_OPTIONS[owner]`` (those
+    reachable from the spec), after its discriminator ``type``."""
+    base = type(f"_{name}Base", (_Strict,), {"__annotations__": {"type": Literal[tag]}, "_OPTIONS": owner})
+    fields = {n: _field_of(o) for n, o in options.LAYER_OPTIONS[owner].items() if "spec" in o.faces}
+    model = create_model(name, __base__=base, __module__=__name__, **fields)
+    model.__doc__ = doc
+    return model
+
+
+ColormapSpec = _layer_model(
+    "ColormapSpec", "ColormapLayer", "colormap", "A colour-map layer's table (docs/layers.md, its option table)."
+)
+DecalSpec = _layer_model(
+    "DecalSpec", "DecalLayer", "decals", "A decal layer's table (docs/layers.md, its option table)."
+)
 
 
 class PointSpec(_Strict):
@@ -336,9 +348,12 @@ class RenderSpec(_Strict):
     legend: Union[bool, str] = False  # True, or where: "upper left", "outside right" (checked where drawn)
     ssaa: int = Field(1, ge=1, le=4)  # supersampling factor per direction
     edge_aa: bool = True  # anti-alias silhouettes and creases
+    furniture: Union[bool, Literal["auto", "on", "off"]] = "auto"  # north arrow and scale bar in saved images
 
 
-LayerSpec = Annotated[Union[ColormapSpec, DecalSpec, PointSpec, ImageSpec, LabelSpec], Field(discriminator="type")]
+#: the layer tables, one model per kind of the layer registry (its ``spec`` names the model)
+LAYER_SPECS = {k.name: globals()[k.spec] for k in KINDS}
+LayerSpec = Annotated[Union[tuple(LAYER_SPECS.values())], Field(discriminator="type")]
 
 
 class PartSpec(_Strict):
@@ -411,7 +426,7 @@ def _explain(exc: ValidationError, source: str) -> str:
     lines = []
     for err in exc.errors():
         raw = list(err["loc"])
-        tags = ("colormap", "decals", "points", "image", "labels")
+        tags = tuple(LAYER_SPECS)
         for i in range(len(raw) - 2):  # the discriminator's tag, not a field (a field may share its name: decals)
             if raw[i] == "layers" and isinstance(raw[i + 1], int) and raw[i + 2] in tags:
                 del raw[i + 2]
