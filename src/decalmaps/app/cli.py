@@ -1051,7 +1051,15 @@ def _cmd_export(args):
     t0 = time.perf_counter()
     scene, width, height, _, aa = _scene_from_args(args)
     path = export_html(
-        scene, args.output, width=width, height=height, form=args.form, title=args.title, image=not args.no_image, **aa
+        scene,
+        args.output,
+        width=width,
+        height=height,
+        form=args.form,
+        title=args.title,
+        image=not args.no_image,
+        ssaa=aa["ssaa"],
+        edge_aa=aa["edge_aa"],
     )
     print(f"wrote {path} ({width}x{height}, {time.perf_counter() - t0:.1f} s); open it over http (docs/export.md)")
 
