@@ -234,7 +234,7 @@ LAYOUTS: dict[str, Struct] = _declare(
     ("Downsample", (("factor", "u32"),)),  # supersampling: the frame's pixels per output pixel, each way
     # multiscale decals: the target spacing (frame pixels), the number of levels, log2 of the
     # spacing step between levels
-    ("MultiscaleParams", (("target", "f32"), ("levels", "f32"), ("log2_step", "f32"))),
+    ("MultiscaleParams", (("target_px", "f32"), ("levels", "f32"), ("log2_step", "f32"))),
 )
 
 #: WGSL struct name -> its numpy dtype (the record a uniform or storage buffer is filled from)

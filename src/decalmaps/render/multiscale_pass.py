@@ -29,7 +29,7 @@ CHUNK = 256
 def multiscale_record(layer, desc, ssaa: int = 1) -> np.ndarray:
     """The MultiscaleParams uniform of a frame: target in frame pixels, levels, log2 step."""
     u = record("MultiscaleParams")
-    u["target"], u["levels"], u["log2_step"] = layer.target * ssaa, len(desc.spacing), np.log2(desc.step)
+    u["target_px"], u["levels"], u["log2_step"] = layer.target * ssaa, len(desc.spacing), np.log2(desc.step)
     return u
 
 
@@ -128,7 +128,7 @@ def encode_multiscale(r, enc, layer, desc, res, cam, scene) -> None:
     view = np.asarray(cam_u["view"], np.float64).T  # the record holds the transpose
     proj = np.asarray(cam_u["proj"], np.float64).T
     (w, h), near = (float(v) for v in cam_u["viewport"]), float(cam_u["near"])
-    runs = visible_runs(res.chunks, res.spacing_gpu, view, proj[1, 1], h, near, float(u["target"]),
+    runs = visible_runs(res.chunks, res.spacing_gpu, view, proj[1, 1], h, near, float(u["target_px"]),
                         float(desc.step), len(desc.spacing), w / h)  # fmt: skip
     res.drawn = sum(n for _, n in runs)
     rp = begin_pass(r, enc, "albedo", depth=True)

@@ -30,7 +30,7 @@ struct MultiscaleVertex {
 // The weight of a level whose spacing projects to `spacing_px`, given whether it is the
 // coarsest or the finest.
 fn level_tent(spacing_px: f32, level: f32) -> f32 {
-    let x = log2(max(spacing_px, 1e-30) / u_multiscale.target) / u_multiscale.log2_step;
+    let x = log2(max(spacing_px, 1e-30) / u_multiscale.target_px) / u_multiscale.log2_step;
     var w = clamp(1.0 - abs(x), 0.0, 1.0);
     if (level == 0.0 && x < 0.0) {
         w = 1.0;  // the coarsest level where even it is denser than the target
@@ -57,7 +57,7 @@ fn level_view(ii: u32) -> vec2<f32> {
         alpha = select(0.0, clamp(w / max(1.0 - w_next, 1e-6), 0.0, 1.0), depth >= u_camera.near);
     }
     let step = exp2(u_multiscale.log2_step);
-    return vec2<f32>(alpha, min(u_multiscale.target / max(px, 1e-30), step));
+    return vec2<f32>(alpha, min(u_multiscale.target_px / max(px, 1e-30), step));
 }
 
 @vertex
