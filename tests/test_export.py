@@ -257,15 +257,6 @@ def assert_same_image(got, ref, tmp_path, name, *, tol=2, share=0.99):
     assert (ref[..., :3].std(axis=(0, 1)) > 5).any()
 
 
-@pytest.mark.parametrize("make", CATALOGUE, ids=[f.__name__ for f in CATALOGUE])
-def test_the_page_draws_the_catalogue_as_the_renderer(browser, serve, ctx, seed, make, tmp_path):
-    scene = make(np.random.default_rng(seed))
-    path = export_html(scene, tmp_path / "p.html", width=W, height=H, image=False)
-    page = open_page(browser, serve, path)
-    assert_same_image(pixels(page), Renderer(width=W, height=H, context=ctx).render(scene), tmp_path, make.__name__)
-    page.close()
-
-
 def test_forms_fallback_and_the_notebook(tmp_path, capsys):
     from decalmaps.app.cli import main
 

@@ -227,7 +227,8 @@ def test_stl_reader_equals_meshio(tmp_path, monkeypatch, seed):
     v, f = _random_mesh(rng)
     v[rng.integers(0, len(v), 3)] *= -0.0  # a signed zero: merged with +0 as meshio merges it
     p = tmp_path / "m.stl"
-    meshio.write(p, meshio.Mesh(v, [("triangle", f)]), binary=True)
+    with np.errstate(invalid="ignore", divide="ignore"):  # meshio's normals of degenerate triangles
+        meshio.write(p, meshio.Mesh(v, [("triangle", f)]), binary=True)
     fast, slow = _both(p, monkeypatch)
     np.testing.assert_array_equal(fast.vertices, slow.vertices)
     np.testing.assert_array_equal(fast.faces, slow.faces)

@@ -223,7 +223,9 @@ def test_exported_page_draws_scaled_and_categorical_maps_as_the_renderer(browser
     from test_export import H, W, assert_same_image, open_page, pixels
 
     rng = np.random.default_rng(seed)
-    s = _plane_with(rng, n=33)
+    # a vertex per 3 pixels or so: the two GPUs' sub-pixel rasterisation differs, and a random
+    # value per vertex over five decades turns a sub-pixel shift into a colour step
+    s = _plane_with(rng, n=17)
     codes = rng.choice([0, 2, 5, -9], s.n_faces)
     s = s.with_data(cell_data={"F": dm.Categorical(codes, {0: "a", 5: "b"}, undefined=-9)})
     cam = dm.Camera(position=(0.4, -2.2, 2.6), target=(0, 0, 0), up=(0, 0, 1))

@@ -137,7 +137,10 @@ class Option:
         if self.choices is not None:
             if value is None and self.optional:
                 return None
-            if not isinstance(value, str) or value not in self.choices:
+            # a word by equality, True / False by identity (1 is not True here)
+            if not any(
+                value is c or (isinstance(c, str) and isinstance(value, str) and value == c) for c in self.choices
+            ):
                 raise DecalmapsError(f"{what} must be one of {self.choices}, got {value!r:.60}")
             return value
         if value is None:

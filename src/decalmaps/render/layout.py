@@ -295,6 +295,15 @@ def _wgsl_const(name, kind, value) -> str:
 
 
 # ---------------------------------------------------------------------- bindings
+#: the address space of the params records (``u_`` bindings): read-only storage, not uniform.
+#: Mesa's lavapipe (the CPU Vulkan driver of CI and of machines without a GPU, 22.x) inlines
+#: scalar uniform-buffer values that a branch tests into the shader and compiles a new shader on
+#: every write of the buffer, never freeing the old: 0.4 MB per frame and pass. Storage buffers
+#: are not inlined; the records' layout is the same in both spaces (their declared alignment
+#: and sizes satisfy the uniform rules), and a params record is read once per invocation.
+UNIFORM_SPACE = "var<storage, read>"
+
+
 @dataclass(frozen=True)
 class Binding:
     """One binding: its WGSL name (prefix: ``u_`` uniform, ``sb_`` read-only storage, ``rw_``
@@ -327,7 +336,7 @@ class Binding:
 
     def declaration(self, index: int) -> str:
         space = {
-            "uniform": "var<uniform>",
+            "uniform": UNIFORM_SPACE,
             "storage": "var<storage, read>",
             "storage_rw": "var<storage, read_write>",
         }.get(self.kind, "var")

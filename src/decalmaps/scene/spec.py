@@ -49,6 +49,7 @@ from pydantic import (
     BaseModel,
     ConfigDict,
     Field,
+    StrictBool,
     StrictInt,
     ValidationError,
     create_model,
@@ -229,6 +230,10 @@ def _field_of(opt: options.Option):
     """(type, FieldInfo) of a layer option's spec field, from its declaration."""
     if opt.form == "number":
         kind = opt.type
+    elif opt.form == "choice" and any(isinstance(c, bool) for c in opt.choices):
+        # True / False strictly (a Literal would take 1.0 for True), the words as words
+        words = tuple(c for c in opt.choices if isinstance(c, str))
+        kind = Union[StrictBool, Literal[words]] if words else StrictBool
     elif opt.form == "choice":
         kind = Literal[opt.choices]
     else:
