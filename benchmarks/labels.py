@@ -14,17 +14,12 @@ import numpy as np
 
 import decalmaps as dm
 from decalmaps.core import shapes
+from decalmaps.research import bench
 from decalmaps.research.bench import write_results
 
 
 def median_ms(fn, frames):
-    fn()
-    times = []
-    for _ in range(frames):
-        t0 = time.perf_counter()
-        fn()
-        times.append((time.perf_counter() - t0) * 1e3)
-    return float(np.median(times))
+    return bench.median_ms(fn, frames)[0]
 
 
 def main(argv=None):

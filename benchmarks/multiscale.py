@@ -26,6 +26,7 @@ from scipy.spatial import cKDTree
 import decalmaps as dm
 from decalmaps.decals import placement
 from decalmaps.decals.decalset import DecalSet
+from decalmaps.research import bench
 from decalmaps.research.bench import write_results
 from decalmaps.research.datasets import available
 
@@ -44,13 +45,7 @@ def field(p: np.ndarray, octaves: int = 7, base: float = 30.0) -> np.ndarray:
 
 
 def median_ms(fn, frames):
-    fn()
-    times = []
-    for _ in range(frames):
-        t0 = time.perf_counter()
-        fn()
-        times.append((time.perf_counter() - t0) * 1e3)
-    return float(np.median(times))
+    return bench.median_ms(fn, frames)[0]
 
 
 def zoom_cameras(renderer, scene, steps, depth=100.0):

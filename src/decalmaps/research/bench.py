@@ -73,14 +73,20 @@ def interleaved_ms(render_fns: dict, *, frames: int, runs: int) -> dict:
     return {k: ([t for r in v for t in r], [float(np.median(r)) for r in v]) for k, v in times.items()}
 
 
-def _median_ms(renderer, scene, frames):
-    renderer.render(scene)  # warm-up: resources, pipelines, first submit
+def median_ms(fn, frames: int) -> tuple[float, list]:
+    """(median, all) milliseconds of ``frames`` calls of ``fn`` after one warm-up call (resources,
+    pipelines, the first submit)."""
+    fn()
     times = []
     for _ in range(frames):
         t0 = time.perf_counter()
-        renderer.render(scene)
+        fn()
         times.append((time.perf_counter() - t0) * 1e3)
     return float(np.median(times)), times
+
+
+def _median_ms(renderer, scene, frames):
+    return median_ms(lambda: renderer.render(scene), frames)
 
 
 @contextmanager

@@ -423,25 +423,13 @@ def _markdown(result) -> str:
         tri = f"{r.get('triangles', 69_451 * 4 ** r['level']):,}"
         cells = [tri, f"{r['decals']:,}", f"{r['size'][0]}x{r['size'][1]}"]
         if "frame_ms" in o:
-            f = o["frame_ms"]
-            cells += [
-                f"{o['load_s']:.2f}",
-                f"{o['placement_s']:.2f}",
-                f"{o['first_frame_s']:.2f}",
-                f"{f['median']:.0f} ({f['min']:.0f}-{f['max']:.0f})",
-                o["form"],
-                f"{o['peak_rss_mb']:.0f}",
-            ]
+            cells += _timing_cells(o)
+            cells.insert(-1, o["form"])
         else:
             cells += [o.get("status", "-")] + ["-"] * 5
         if "frame_ms" in p:
-            f = p["frame_ms"]
             cells += [
-                f"{p['load_s']:.2f}",
-                f"{p['placement_s']:.2f}",
-                f"{p['first_frame_s']:.2f}",
-                f"{f['median']:.0f} ({f['min']:.0f}-{f['max']:.0f})",
-                f"{p['peak_rss_mb']:.0f}",
+                *_timing_cells(p),
                 f"{r['peer_over_ours']:.2f}x" if "peer_over_ours" in r else "-",
             ]
         else:
@@ -461,3 +449,15 @@ def _markdown(result) -> str:
         cells = [("-" if e[k] is None else f"{e[k]:.2f}") for k in ("ours", "peer", "ours_load_place")]
         lines.append(f"| {factor} | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
+
+
+def _timing_cells(o) -> list:
+    """Load, placement, first frame, median frame (min-max) and peak RSS of one side of a row."""
+    f = o["frame_ms"]
+    return [
+        f"{o['load_s']:.2f}",
+        f"{o['placement_s']:.2f}",
+        f"{o['first_frame_s']:.2f}",
+        f"{f['median']:.0f} ({f['min']:.0f}-{f['max']:.0f})",
+        f"{o['peak_rss_mb']:.0f}",
+    ]
