@@ -278,3 +278,22 @@ def test_forms_fallback_and_the_notebook(tmp_path, capsys):
     cell = scene.show(backend="web", size=(64, 48), image=False)
     assert cell._repr_html_().startswith("<iframe srcdoc=") and "decalmaps-manifest" in cell._repr_html_()
     assert "decalmaps-manifest" in show_web(scene, size=(64, 48), image=False).document
+
+
+def test_a_multiscale_layer_replays_at_any_zoom(ctx, fresh, seed):
+    """The exported plan of a multiscale layer draws every level's records and lets the vertex
+    stage choose: replayed from a camera zoomed in 8x it is the Renderer's image of that camera
+    (whose CPU culling draws only what that view shows)."""
+    rng = np.random.default_rng(seed)
+    s = _globe(rng, n=4)
+    pts = s.vertices[rng.integers(0, s.n_vertices, 4000)]
+    layer = dm.MultiscaleDecalLayer("disc", points=pts, data={"v": rng.uniform(0, 1, 4000)}, tint="v", target=12.0)
+    scene = _scene(s, [dm.ColormapLayer("t"), layer])
+    page, data, _ = record_plan(scene, width=W, height=H)
+    player = load(fresh.device, page["plan"], data)
+    cam = scene.camera.for_aspect(W / H).copy().zoom(8.0)
+    r = Renderer(width=W, height=H, context=ctx)
+    want = r.render(scene, camera=cam)
+    assert_close(player.render(camera=r.camera_value), want, "multiscale zoomed in")
+    home = next(f for f in page["plan"]["fields"] if f["name"] == "camera")["value"]
+    assert_close(player.render(camera=home), Renderer(width=W, height=H, context=ctx).render(scene), "fitted")

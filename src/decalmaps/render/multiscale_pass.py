@@ -128,8 +128,11 @@ def encode_multiscale(r, enc, layer, desc, res, cam, scene) -> None:
     view = np.asarray(cam_u["view"], np.float64).T  # the record holds the transpose
     proj = np.asarray(cam_u["proj"], np.float64).T
     (w, h), near = (float(v) for v in cam_u["viewport"]), float(cam_u["near"])
-    runs = visible_runs(res.chunks, res.spacing_gpu, view, proj[1, 1], h, near, float(u["target_px"]),
-                        float(desc.step), len(desc.spacing), w / h)  # fmt: skip
+    # a portable plan (the exported page) is played from other cameras: every record is drawn
+    # and the vertex stage alone picks the levels, which it does for any camera
+    runs = [(0, res.n)] if r.portable else visible_runs(
+        res.chunks, res.spacing_gpu, view, proj[1, 1], h, near, float(u["target_px"]),
+        float(desc.step), len(desc.spacing), w / h)  # fmt: skip
     res.drawn = sum(n for _, n in runs)
     rp = begin_pass(r, enc, "albedo", depth=True)
     rp.set_pipeline(r.pipeline("decal_multiscale"))
