@@ -285,3 +285,16 @@ def test_eclipse_units_reach_the_skin_and_its_legend(need):
     assert (surf["PRESSURE"].unit, surf["PERMX"].unit, surf["I"].unit) == ("psia", "mD", "")
     scene = dm.Scene(surf, layers=[dm.ColormapLayer("PRESSURE")])
     assert [i.title for i in legend_items(scene) if isinstance(i, ColorBar)] == ["PRESSURE (psia)"]
+
+
+def test_units_survive_the_timeline_of_report_steps(need):
+    """A scene of a grid's steps (the CLI's --step) draws a step's surface: its per-step values
+    keep the restart's unit, in the legend too."""
+    pytest.importorskip("xtgeo")
+    from decalmaps.app import cli
+    from decalmaps.app.legend import ColorBar, legend_items
+
+    egrid = need("reservoir/brugge/BRUGGE_0000.EGRID")
+    scene, *_ = cli._scene_from_args(cli.parse_args(["render", str(egrid), "--scalars", "PRESSURE", "--step", "10"]))
+    assert scene.timeline is not None and scene.surface["PRESSURE"].unit == "psia"
+    assert [i.title for i in legend_items(scene) if isinstance(i, ColorBar)] == ["PRESSURE (psia)"]

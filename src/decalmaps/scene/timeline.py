@@ -75,8 +75,12 @@ class Timeline:
         if not 0 <= k < self.n_steps:
             raise DecalmapsError(f"step {step} outside 0..{self.n_steps - 1}")
         if k not in self._surfaces:
-            self._surfaces[k] = self.surface.with_data(
+            surf = self.surface.with_data(
                 point_data={n: a[k] for n, a in self._point.items()} or None,
                 cell_data={n: a[k] for n, a in self._cell.items()} or None,
             )
+            # a step's values keep the unit the surface gives the attribute (a restart's PRESSURE)
+            base = self.surface.attributes
+            units = {n: base[n].unit for n in (*self._point, *self._cell) if n in base and base[n].unit}
+            self._surfaces[k] = surf.with_units(units) if units else surf
         return self._surfaces[k]
