@@ -68,3 +68,21 @@ def test_a_spec_animates_dated_steps(need, tmp_path, seed):
     assert [str(p) for p in spec.surface.grid.step_files] == [str(f) for f in files]
     scene, *_ = cli._scene_from_args(args)
     assert scene.timeline is not None and list(scene.timeline.labels) == ["2018-01-01", "2019-01-01"]
+
+
+def test_code_names_of_a_discrete_property_given_by_date(need, tmp_path):
+    """A discrete property read only through dated files keeps its code names."""
+    xtgeo = pytest.importorskip("xtgeo")
+    from decalmaps.core.grid_io import read_grid
+
+    roff = need("reservoir/drogon/simgrid_with_region_zone_attr.roff")
+    box = xtgeo.create_box_grid(DIMS)
+    files = []
+    for d in ("20180101", "20190101"):
+        prop = xtgeo.GridProperty(box, name="Facies", discrete=True, values=np.ones(DIMS, np.int32))
+        prop.codes = {1: "Sand", 2: "Shale"}
+        f = tmp_path / f"fac--{d}.roff"
+        prop.to_file(str(f), fformat="roff")
+        files.append(f)
+    grid = read_grid(roff, steps=files)
+    assert grid.code_names["Facies"] == {1: "Sand", 2: "Shale"}

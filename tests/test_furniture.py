@@ -67,7 +67,7 @@ def test_scale_bar_spans_its_length_at_the_target(seed, x_scale):
     f = furniture_for(dm.Scene(surf, camera=cam), cam, w, h)
     value, unit = f.bar_label.split()
     assert unit == "ft"
-    length_world = float(value.replace("k", "e3")) / x_scale
+    length_world = float(value.replace(",", "")) / x_scale
     right = cam.view_matrix()[0, :3]
     a, b = _screen(cam, target - right * length_world / 2, w, h), _screen(cam, target + right * length_world / 2, w, h)
     assert f.bar_px == pytest.approx(np.linalg.norm(b - a), rel=1e-3), seed
@@ -141,3 +141,11 @@ def test_parts_layers_are_in_the_legend_once():
     bars = [i for i in legend_items(scene) if isinstance(i, ColorBar)]
     assert [b.title for b in bars] == ["PHIT"]
     assert (bars[0].lo, bars[0].hi) == (0.1, 0.3)
+
+
+def test_bar_labels_are_plain_numbers_before_their_unit():
+    surf = _field(units="metres")
+    for distance in (10_000.0, 100_000.0):
+        cam = dm.Camera(position=(0.0, -1e-3, distance), target=(0.0, 0.0, 0.0), up=(0.0, 0.0, 1.0))
+        value, unit = furniture_for(dm.Scene(surf), cam, 400, 300).bar_label.split()
+        assert unit == "m" and "k" not in value and float(value.replace(",", "")) >= 1000

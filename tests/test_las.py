@@ -189,3 +189,30 @@ def test_units_reach_the_legend_and_the_pick(tmp_path, seed):
     assert "GR = 42.5 GAPI" in format_pick(info, part.surface)
     with pytest.raises(DecalmapsError, match="units for 'nope': no such attribute"):
         part.surface.with_units({"nope": "m"})
+
+
+def test_las_files_as_written_by_other_tools(tmp_path):
+    """A byte-order mark, a free-text ~Other section and LAS 1.2's well name after the colon."""
+    text = write_las(tmp_path / "a.las", {"DEPT": [1.0, 2.0], "GR": [3.0, 4.0]}).read_text()
+    bom = tmp_path / "bom.las"
+    bom.write_bytes(b"\xef\xbb\xbf" + text.encode())
+    assert read_las(bom).curves["GR"].tolist() == [3.0, 4.0]
+    other = tmp_path / "other.las"
+    other.write_text(text.replace("~A", "~Other\nLogged by hand. No dots here\njust words\n~A"))
+    assert read_las(other).curves["GR"].tolist() == [3.0, 4.0]
+    v12 = tmp_path / "v12.las"
+    v12.write_text(text.replace("VERS. 2.0", "VERS. 1.2").replace("WELL. W-1 : name", "WELL.  WELL: ANY ET AL A-1"))
+    assert read_las(v12).well == "ANY ET AL A-1"
+
+
+def test_two_las_runs_of_one_curve_both_join(tmp_path, seed):
+    """Two logging runs with the same curve name over different depths: neither replaces the other."""
+    rng = np.random.default_rng(seed)
+    md, x, y, tvd = _trajectory(rng)
+    traj = write_las(tmp_path / "t.las", {"MD": md, "X": x, "Y": y, "TVD": tvd, "GR": md * 0 + 1.0})
+    run1 = write_las(tmp_path / "r1.las", {"DEPT": [100.0, 200.0], "GR": [5.0, 6.0]})
+    run2 = write_las(tmp_path / "r2.las", {"DEPT": [700.0, 800.0], "GR": [7.0, 8.0]})
+    w = read_well(traj, logs=[run1, run2])
+    assert set(w.logs) == {"GR", "GR.las", "GR.las2"}
+    assert log_at(w, "GR.las", [150.0])[0] == pytest.approx(5.5)
+    assert log_at(w, "GR.las2", [750.0])[0] == pytest.approx(7.5)

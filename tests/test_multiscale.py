@@ -250,3 +250,19 @@ def test_culling_keeps_every_record_the_view_shows(sphere, seed, monkeypatch):
         assert drawn[shown].all(), f"{int((shown & ~drawn).sum())} shown records culled"
         culled += int((~drawn).sum())
     assert culled > 0, "the culling drops something"
+
+
+def test_a_colour_tint_with_points_is_a_colour():
+    """With its own points, a multiscale layer takes "white" (the default) or "red" as the decal
+    layer does: a colour, not a missing attribute."""
+    import decalmaps as dm
+
+    surf = dm.shapes.icosphere()
+    rng = np.random.default_rng(3)
+    pts = surf.vertices[rng.integers(0, surf.n_vertices, 300)]
+    for tint in ("white", "red"):
+        layer = dm.MultiscaleDecalLayer("disc", points=pts, target=16.0, tint=tint)
+        img = dm.Scene(surf, layers=[layer]).render(width=32, height=32)
+        assert img[..., 3].any()
+    with pytest.raises(dm.DecalmapsError, match="'nope' is neither in data nor an attribute"):
+        dm.Scene(surf, layers=[dm.MultiscaleDecalLayer("disc", points=pts, tint="nope")]).render(width=32, height=32)

@@ -21,7 +21,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..core.errors import DecalmapsError
-from ..core.scales import format_value
 
 __all__ = ["Furniture", "furniture_for", "draw_furniture", "check_furniture", "FURNITURE_CORNER"]
 
@@ -70,6 +69,11 @@ def _nice_length(target: float) -> float:
     return float(10**k)
 
 
+def _plain(length: float) -> str:
+    """A round length as digits (a unit follows it, so no "k" suffix: "5000 m", "0.2 km")."""
+    return f"{length:,.0f}" if length >= 1 else f"{length:g}"
+
+
 def furniture_for(scene, camera, width: int, height: int) -> Furniture:
     """North and the scale bar of ``scene`` seen by ``camera`` in a ``width`` x ``height`` frame."""
     coords = scene.surface.data_coords
@@ -98,7 +102,7 @@ def furniture_for(scene, camera, width: int, height: int) -> Furniture:
     length = _nice_length(want_px / px_per_world * data_per_world)
     unit = _UNIT.get(coords.units.lower(), coords.units)
     # a file that names no length unit gets a bar that says so rather than a bare number
-    label = f"{format_value(length)} {unit}" if unit else f"{format_value(length)} (file units)"
+    label = f"{_plain(length)} {unit}" if unit else f"{_plain(length)} (file units)"
     return Furniture(north, length / data_per_world * px_per_world, label)
 
 

@@ -217,9 +217,10 @@ def read_grid(path, *, properties=(), restart: bool = True, steps=()) -> Reservo
     if dated:
         if labels is not None:
             raise DecalmapsError(f"{p}: has report steps of its own (a restart); steps= files would replace them")
-        steps, labels, codes, u = _dated_steps(dated, geometry)
+        steps, labels, codes, u, named = _dated_steps(dated, geometry)
         discrete |= codes
         units.update(u)
+        names.update(named)  # a discrete property's code names (Facies: Sand, Shale, ...)
     grid = ReservoirGrid(
         geometry["corners"],
         geometry["active"],
@@ -513,7 +514,8 @@ _DATE = re.compile(r"(?<!\d)(\d{4})-?(\d{2})-?(\d{2})(?!\d)")
 
 def _dated_steps(files, geometry) -> tuple:
     """Per-step properties from one property file per report step: (name -> per-step arrays,
-    labels, discrete names, units), in date order where every file name holds a date."""
+    labels, discrete names, units, code names), in date order where every file name holds a
+    date."""
     paths = [Path(os.fspath(f)) for f in files]
     dates = [_DATE.search(f.stem) for f in paths]
     if all(dates):
@@ -523,19 +525,20 @@ def _dated_steps(files, geometry) -> tuple:
             raise DecalmapsError(f"steps: two files have the same date ({', '.join(f.name for f in paths)})")
     else:
         labels, order = [f.stem for f in paths], list(range(len(paths)))
-    per_step, codes, units = [], set(), {}
+    per_step, codes, units, code_names = [], set(), {}, {}
     for k in order:
         kind = _kind(paths[k])
         if kind not in ("roff", "grdecl", "bgrdecl", "init"):
             raise DecalmapsError(f"{paths[k]}: a step must be a property file (ROFF, GRDECL, INIT), not {kind.upper()}")
-        props, c, u, _ = _static(paths[k], kind, geometry)
+        props, c, u, named = _static(paths[k], kind, geometry)
         per_step.append(props)
         codes |= c
         units.update(u)
+        code_names.update(named)
     names = list(dict.fromkeys(n for props in per_step for n in props))
     missing = np.full(int(geometry["active"].size), np.nan)  # a property some dates lack
     out = {n: [props.get(n, missing) for props in per_step] for n in names}
-    return out, [labels[k] for k in order], codes, units
+    return out, [labels[k] for k in order], codes, units, code_names
 
 
 def _restart(files, geometry) -> tuple:

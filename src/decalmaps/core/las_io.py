@@ -53,10 +53,14 @@ def is_las(path) -> bool:
     """Whether ``path`` starts like a LAS file (its first non-blank character is ``~``)."""
     try:
         with open(path, "rb") as fh:
-            head = fh.read(512).lstrip()
+            head = fh.read(512)
     except OSError:
         return False
-    return head.startswith(b"~")
+    return head.removeprefix(_BOM).lstrip().startswith(b"~")
+
+
+#: a UTF-8 byte-order mark, which editors on Windows put before the first ``~``
+_BOM = b"\xef\xbb\xbf"
 
 
 def _header_line(line: str):
@@ -91,7 +95,7 @@ def read_las(path) -> LasLogs:
     if not p.is_file():
         raise DecalmapsError(f"LAS file not found: {p}")
     try:
-        text = p.read_text(encoding="latin-1")
+        text = p.read_bytes().removeprefix(_BOM).decode("latin-1")
     except OSError as exc:
         raise DecalmapsError(f"{p}: cannot read ({exc.strerror or exc})") from None
     section, null, well, version = None, -999.25, "", None
@@ -106,6 +110,8 @@ def read_las(path) -> LasLogs:
         if section == "A":
             data_lines.append((lineno, line))
             continue
+        if section not in ("V", "W", "C", "P"):
+            continue  # ~Other is free text, and sections of other tools are not ours to read
         entry = _header_line(line)
         if entry is None:
             raise DecalmapsError(f"{p}, line {lineno}: not a 'MNEM.UNIT VALUE : DESCRIPTION' line: {line[:60]!r}")
@@ -121,7 +127,8 @@ def read_las(path) -> LasLogs:
             except (ValueError, IndexError):
                 raise DecalmapsError(f"{p}, line {lineno}: NULL value {value!r} is not a number") from None
         elif section == "W" and key == "WELL":
-            well = value
+            # LAS 1.2 puts a ~W entry's information after the colon ("WELL.  WELL: A-1 ...")
+            well = line.split(":", 1)[1].strip() if version and version.startswith("1") and ":" in line else value
         elif section == "C":
             if mnem in units:
                 raise DecalmapsError(f"{p}, line {lineno}: curve {mnem!r} is listed twice")

@@ -156,7 +156,8 @@ def merge_las(well: WellLog, las: LasLogs) -> WellLog:
     depths inside the trajectory (positions and the well's own logs are interpolated at the LAS
     depths, the LAS curves at the well's; outside a file's depths its logs are NaN).
 
-    A curve named like one of the well's logs keeps the well's and comes in as ``NAME.las``.
+    A curve named like one of the well's logs keeps the well's and comes in as ``NAME.las``
+    (``NAME.las2``, ... for later files of the same name).
 
     Parameters
     ----------
@@ -176,7 +177,9 @@ def merge_las(well: WellLog, las: LasLogs) -> WellLog:
     probe = WellLog(las.well, las.index, las.index, las.index, las.index, dict(las.curves), source=las.source)
     units = dict(well.units)
     for name in las.curves:
-        key = name if name not in logs else f"{name}.las"
+        key, n = name, 1
+        while key in logs:  # a name taken (by the well, or an earlier LAS run): the next free one
+            key, n = f"{name}.las" if n == 1 else f"{name}.las{n}", n + 1
         logs[key] = log_at(probe, name, md)
         if las.units.get(name):
             units[key] = las.units[name]

@@ -30,6 +30,7 @@ from dataclasses import dataclass, fields
 import numpy as np
 
 from ...core import options
+from ...core.colors import to_rgba
 from ...core.errors import DecalmapsError
 from ...core.surface import Attribute
 from ...decals import multiscale, placement
@@ -94,6 +95,15 @@ class _DataView:
 
     def __getattr__(self, name):
         return getattr(self._surface, name)
+
+
+def _is_colour(name: str) -> bool:
+    """Whether ``name`` is a colour (a tint of "white" or "#c62828"), not an attribute's name."""
+    try:
+        to_rgba(name)
+    except DecalmapsError:
+        return False
+    return True
 
 
 def _attribute(name, values) -> Attribute:
@@ -270,7 +280,7 @@ class MultiscaleDecalLayer(DecalLayer):
         names = self._mapped_names()
         if self.points is not None:
             atts = dict(self.data or {})
-            missing = [n for n in names if n not in atts and n not in surface]
+            missing = [n for n in names if n not in atts and n not in surface and not _is_colour(n)]
             if missing:
                 raise DecalmapsError(f"{missing[0]!r} is neither in data nor an attribute of the surface")
             for n in names:  # a colour name like "white" is no attribute: left to the decal layer
