@@ -45,7 +45,17 @@ def run(argv=None) -> int:
 
 
 def console() -> None:
-    sys.exit(run())
+    code = run()
+    if code in (130, 143):
+        # an interrupt can stop a JIT compilation (numba's llvmlite) half way: its objects'
+        # finalizers would then print "Exception ignored ... Traceback" at interpreter exit. The
+        # command has cleaned up its files and said its one line; end without running them.
+        import os
+
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(code)
+    sys.exit(code)
 
 
 if __name__ == "__main__":  # pragma: no cover

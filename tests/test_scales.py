@@ -223,8 +223,6 @@ def test_exported_page_draws_scaled_and_categorical_maps_as_the_renderer(browser
     from test_export import H, W, assert_same_image, open_page, pixels
 
     rng = np.random.default_rng(seed)
-    # a vertex per 3 pixels or so: the two GPUs' sub-pixel rasterisation differs, and a random
-    # value per vertex over five decades turns a sub-pixel shift into a colour step
     s = _plane_with(rng, n=17)
     codes = rng.choice([0, 2, 5, -9], s.n_faces)
     s = s.with_data(cell_data={"F": dm.Categorical(codes, {0: "a", 5: "b"}, undefined=-9)})
@@ -233,8 +231,20 @@ def test_exported_page_draws_scaled_and_categorical_maps_as_the_renderer(browser
         scene = dm.Scene(s, layers=[layer], camera=cam, background="#202830")
         path = export_html(scene, tmp_path / f"{name}.html", width=W, height=H, image=False)
         page = open_page(browser, serve, path)
-        ref = dm.Renderer(width=W, height=H, context=ctx).render(scene)
-        assert_same_image(pixels(page), ref, tmp_path, name)
+        r = dm.Renderer(width=W, height=H, context=ctx)
+        ref = r.render(scene)
+        # the colours are the question, not which of two triangles the two GPUs' rasterisers give
+        # a pixel on their shared edge (a per-face colour, or five decades per vertex, turn that
+        # into a step): pixels whose face and its four neighbours' agree
+        face = r.read_gbuffer()["face"]
+        inner = np.ones_like(face, bool)
+        inner[1:] &= face[1:] == face[:-1]
+        inner[:-1] &= face[:-1] == face[1:]
+        inner[:, 1:] &= face[:, 1:] == face[:, :-1]
+        inner[:, :-1] &= face[:, :-1] == face[:, 1:]
+        got = pixels(page)
+        assert inner.mean() > 0.3  # enough pixels inside faces to judge by
+        assert_same_image(got[inner][None], ref[inner][None], tmp_path, name)
         page.close()
 
 

@@ -1,7 +1,5 @@
 """``python -m decalmaps`` is the command line."""
 
-import sys
+from decalmaps_launch import console
 
-from decalmaps_launch import run
-
-sys.exit(run())
+console()
