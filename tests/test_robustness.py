@@ -377,3 +377,35 @@ def test_frame_moves_are_not_split_by_an_interrupt(tmp_path, monkeypatch):
         movie.write_movie((np.full((4, 4, 4), 200, np.uint8) for _ in range(3)), folder)
     values = {p.name: int(image_array(p)[0, 0, 0]) for p in sorted(folder.iterdir())}
     assert set(values.values()) == {200}, values  # all new (the interrupt came after the moves)
+
+
+def test_a_signal_while_wgpu_finds_an_adapter_is_acted_on_after_it():
+    """wgpu answers the adapter request through a C callback, where a handler's exception is
+    swallowed and the request fails as "no GPU": the signal is held and raised after it."""
+    import os
+
+    import wgpu
+
+    from decalmaps.core.errors import Terminated
+    from decalmaps.render.context import RenderContext
+
+    real = wgpu.gpu.request_adapter_sync
+    answered = []
+
+    def signalled(**kw):
+        os.kill(os.getpid(), signal.SIGTERM)  # as if it came during the callback
+        answered.append(real(**kw))  # held: the request still completes
+        return answered[-1]
+
+    def on_term(signum, frame):
+        raise Terminated()
+
+    previous = signal.signal(signal.SIGTERM, on_term)
+    wgpu.gpu.request_adapter_sync = signalled
+    try:
+        with pytest.raises(Terminated):
+            RenderContext()
+        assert answered and answered[0] is not None  # raised after the adapter came, not in it
+    finally:
+        wgpu.gpu.request_adapter_sync = real
+        signal.signal(signal.SIGTERM, previous)

@@ -7,6 +7,10 @@ share GPU memory and compiled pipelines.
 
 from __future__ import annotations
 
+import contextlib
+import signal
+import threading
+
 from ..core.errors import NoGPUError
 
 __all__ = ["RenderContext"]
@@ -51,6 +55,27 @@ def target_error(exc: Exception, width: int, height: int, info) -> Exception:
     return DecalmapsError(f"the GPU device ({info.get('device', '?')}) refused a {width}x{height} frame: {cause}")
 
 
+@contextlib.contextmanager
+def _signals_held():
+    """SIGINT and SIGTERM noted while wgpu asks for an adapter, and acted on after: wgpu answers
+    through a C callback, where the exception a signal handler raises is swallowed ("Exception
+    ignored from cffi callback") and the request then fails as if there were no GPU."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    pending, previous = [], {}
+    for s in (signal.SIGINT, signal.SIGTERM):
+        previous[s] = signal.signal(s, lambda signum, frame: pending.append(signum))
+    try:
+        yield
+    finally:
+        for s, handler in previous.items():
+            if handler is not None:  # None: a handler not set from Python, left as it is
+                signal.signal(s, handler)
+        if pending:  # now, outside the callback, the signal does what it would have done
+            signal.raise_signal(pending[0])
+
+
 class RenderContext:
     """A wgpu adapter and device.
 
@@ -63,7 +88,8 @@ class RenderContext:
         import wgpu
 
         try:
-            adapter = wgpu.gpu.request_adapter_sync(power_preference=power_preference)
+            with _signals_held():
+                adapter = wgpu.gpu.request_adapter_sync(power_preference=power_preference)
         except Exception as exc:  # wgpu raises RuntimeError with backend details
             raise NoGPUError(f"{_HINT} ({exc})") from exc
         if adapter is None:
