@@ -45,31 +45,11 @@ print(json.dumps({"import_s": t1 - t0, "load_s": t2 - t1, "cpu_s": c2 - c1,
 """
 
 
-def subdivide(v: np.ndarray, f: np.ndarray, k: int):
-    """Every triangle into k * k; points on shared edges computed in the same order on both
-    sides, so merging equal coordinates shares them."""
-    ij = [(i, j) for i in range(k + 1) for j in range(k + 1 - i)]
-    at = {p: t for t, p in enumerate(ij)}
-    w = np.array([(k - i - j, i, j) for i, j in ij], float)
-    local = []
-    for i in range(k):
-        for j in range(k - i):
-            local.append((at[(i, j)], at[(i + 1, j)], at[(i, j + 1)]))
-            if i + j < k - 1:
-                local.append((at[(i + 1, j)], at[(i + 1, j + 1)], at[(i, j + 1)]))
-    local = np.array(local)
-    a, b, c = v[f[:, 0]], v[f[:, 1]], v[f[:, 2]]
-    pts = ((w[None, :, 0, None] * a[:, None] + w[None, :, 1, None] * b[:, None]) + w[None, :, 2, None] * c[:, None]) / k
-    pts = pts.reshape(-1, 3).astype(np.float32)
-    tris = (np.arange(len(f))[:, None, None] * len(ij) + local[None]).reshape(-1, 3)
-    uniq, inverse = np.unique(pts, axis=0, return_inverse=True)
-    return uniq, inverse.ravel()[tris].astype(np.int32)
-
-
 def make_meshes(folder: Path, sizes, formats) -> dict:
     import meshio
 
     from decalmaps import read_mesh
+    from decalmaps.research.bench_scale import split
     from decalmaps.research.datasets import data_path
 
     folder.mkdir(parents=True, exist_ok=True)
@@ -81,7 +61,7 @@ def make_meshes(folder: Path, sizes, formats) -> dict:
         todo = [fmt for fmt in formats if not paths[(size, fmt)].exists()]
         if not todo:
             continue
-        v, f = subdivide(bunny.vertices, bunny.faces, SIZES[size])
+        v, f = split(bunny.vertices, bunny.faces, SIZES[size])
         mesh = meshio.Mesh(v, [("triangle", f)])
         for fmt in todo:
             print(f"writing {paths[(size, fmt)]}", flush=True)

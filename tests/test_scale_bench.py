@@ -1,16 +1,18 @@
-"""The scale benchmark's parts that carry numbers: the subdivided meshes are the same surface
-with 4x the triangles, and the fitted exponents recover a known power law. (No timing here.)"""
+"""The scale benchmark's parts that carry numbers: the split meshes are the same closed surface
+with k^2 the triangles, and the fitted exponents recover a known power law. (No timing here.)"""
 
 import numpy as np
+import pytest
 
 from decalmaps import shapes
-from decalmaps.research.bench_scale import FULL_GRID, QUICK_GRID, _markdown, _rows, exponents, subdivide
+from decalmaps.research.bench_scale import FULL_GRID, QUICK_GRID, _markdown, _rows, exponents, split
 
 
-def test_subdivision_keeps_the_surface_and_quadruples_the_triangles(seed):
+@pytest.mark.parametrize("k", [2, 3, 5])
+def test_split_keeps_the_surface_closed_with_k_squared_the_triangles(seed, k):
     surf, _ = shapes.bumpy_sphere(subdivisions=2, seed=seed % 1000)
-    v, f = subdivide(surf.vertices, surf.faces, 2)
-    assert len(f) == 16 * surf.n_faces
+    v, f = split(surf.vertices, surf.faces, k)
+    assert len(f) == k * k * surf.n_faces
     # a closed surface: V - E + F stays 2, and every edge has two triangles
     edges = np.sort(np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]]), axis=1)
     _, per_edge = np.unique(edges, axis=0, return_counts=True)
@@ -19,9 +21,10 @@ def test_subdivision_keeps_the_surface_and_quadruples_the_triangles(seed):
     def area(v, f):
         return 0.5 * np.linalg.norm(np.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]]), axis=1).sum()
 
-    assert np.isclose(area(v, f), area(surf.vertices, surf.faces), rtol=1e-12)
-    # each new vertex is the midpoint of an old edge: on the old triangles' planes, inside the hull
-    assert np.allclose(v[: len(surf.vertices)], surf.vertices)
+    assert np.isclose(area(v, f), area(surf.vertices, surf.faces), rtol=1e-5)  # float32 points
+    # every shared point merged once: the old corners, k - 1 per old edge, the rest inside faces
+    old_edges = 3 * surf.n_faces // 2
+    assert len(v) == surf.n_vertices + (k - 1) * old_edges + surf.n_faces * (k - 1) * (k - 2) // 2
 
 
 def test_exponents_recover_a_power_law_and_the_table_names_a_missing_peer(seed):
@@ -30,14 +33,14 @@ def test_exponents_recover_a_power_law_and_the_table_names_a_missing_peer(seed):
     rows = []
     for level, n, res in _rows(FULL_GRID):
         size = {"720p": (1280, 720), "1080p": (1920, 1080), "4K": (3840, 2160)}[res]
-        tri = 69_451 * 4**level
+        tri = 69_451 * level**2
         ms = 3.0 * tri**e_tri * n**e_dec * (size[0] * size[1]) ** e_pix
         ours = {"frame_ms": {"median": ms, "min": ms, "max": ms}, "load_s": 1e-6 * tri, "placement_s": 0.0}
         ours.update(first_frame_s=1.0, form="tiled", peak_rss_mb=1.0, triangles=tri)
         ours.update(gpu_bytes_per_decal=80.0, gpu_bytes_per_triangle=28.0)
         rows.append(
             {
-                "level": level,
+                "split": level,
                 "decals": n,
                 "resolution": res,
                 "size": list(size),
@@ -64,4 +67,4 @@ def test_exponents_recover_a_power_law_and_the_table_names_a_missing_peer(seed):
         }
     )
     assert md.count("peer not installed") == len(rows)
-    assert len(_rows(QUICK_GRID)) == 5 and len(_rows(FULL_GRID)) == 8
+    assert len(_rows(QUICK_GRID)) == 6 and len(_rows(FULL_GRID)) == 8

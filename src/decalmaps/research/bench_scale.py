@@ -1,7 +1,7 @@
 """The scale benchmark: triangles x decals x pixels, beside the tool a user would pick instead.
 
-Every row draws the Stanford bunny, subdivided to the row's triangle count (midpoint
-subdivision: 4 triangles per triangle, written once as a binary PLY under ``mesh_dir`` and read
+Every row draws the Stanford bunny, split to the row's triangle count (each triangle into
+k x k on its plane, written once as a binary PLY under ``mesh_dir`` and read
 back through :func:`decalmaps.read_mesh`, so *load* is what a user's file costs), with uniform
 decals (discs, one random colour each, radius for about 4 decals over a point) at the row's
 resolution, and reports load, placement, first frame (renderer, upload, pipelines, one frame),
@@ -29,41 +29,50 @@ import numpy as np
 
 from .bench import machine_info, spread, write_results
 
-__all__ = ["scale_bench", "subdivide", "require_gpu", "QUICK_GRID", "FULL_GRID"]
+__all__ = ["scale_bench", "split", "require_gpu", "QUICK_GRID", "FULL_GRID"]
 
 RESOLUTIONS = {"720p": (1280, 720), "1080p": (1920, 1080), "4K": (3840, 2160)}
-#: (subdivision levels of the bunny (69,451 triangles x 4^level), decals, resolution)
+#: (split of the bunny (69,451 triangles x k^2: k = 1, 4, 12 give 69 K, 1.1 M, 10.0 M), decals,
+#: resolution); the quick grid's corner is issue 28's case: 10 M triangles, 10^6 decals, 1080p
 QUICK_GRID = {
-    "centre": (0, 10_000, "720p"),
-    "triangles": (2,),
+    "centre": (1, 10_000, "720p"),
+    "triangles": (4, 12),
     "decals": (100_000,),
     "resolution": ("1080p",),
-    "corner": (2, 1_000_000, "1080p"),
+    "corner": (12, 1_000_000, "1080p"),
 }
 FULL_GRID = {
-    "centre": (2, 100_000, "1080p"),
-    "triangles": (0, 4),
+    "centre": (4, 100_000, "1080p"),
+    "triangles": (1, 12),
     "decals": (10_000, 1_000_000),
     "resolution": ("720p", "4K"),
-    "corner": (4, 1_000_000, "4K"),
+    "corner": (12, 1_000_000, "4K"),
 }
 COVERAGE = 4.0  # decals over an average surface point
 
 
-def subdivide(vertices: np.ndarray, faces: np.ndarray, levels: int) -> tuple[np.ndarray, np.ndarray]:
-    """Midpoint subdivision, ``levels`` times: each triangle into 4, each edge's midpoint shared
-    by its two triangles (the surface stays the same, flat triangles; the counts grow 4x)."""
+def split(vertices: np.ndarray, faces: np.ndarray, k: int) -> tuple[np.ndarray, np.ndarray]:
+    """Every triangle into ``k * k`` on its own plane (the surface stays the same; the triangle
+    count grows k^2, so the bunny's 69,451 give 1.1 M at k = 4 and 10.0 M at k = 12). A point on
+    a shared edge is computed from the same two corners with the same weights by both triangles
+    (the sums commute exactly), so merging equal coordinates shares it and the mesh stays closed."""
     v, f = np.asarray(vertices, np.float64), np.asarray(faces, np.int64)
-    for _ in range(levels):
-        edges = np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]])
-        lo, hi = edges.min(axis=1), edges.max(axis=1)
-        uniq, inverse = np.unique(lo * len(v) + hi, return_inverse=True)  # 1-D keys: far faster
-        mid = len(v) + inverse.reshape(3, -1).T  # (m, 3): midpoints of edges 01, 12, 20
-        v = np.concatenate([v, 0.5 * (v[uniq // len(v)] + v[uniq % len(v)])])
-        a, b, c = f.T
-        ab, bc, ca = mid.T
-        f = np.concatenate([np.stack(t, axis=1) for t in ((a, ab, ca), (ab, b, bc), (ca, bc, c), (ab, bc, ca))])
-    return v, f
+    ij = [(i, j) for i in range(k + 1) for j in range(k + 1 - i)]
+    at = {p: t for t, p in enumerate(ij)}
+    w = np.array([(k - i - j, i, j) for i, j in ij], np.float64)
+    local = []
+    for i in range(k):
+        for j in range(k - i):
+            local.append((at[(i, j)], at[(i + 1, j)], at[(i, j + 1)]))
+            if i + j < k - 1:
+                local.append((at[(i + 1, j)], at[(i + 1, j + 1)], at[(i, j + 1)]))
+    local = np.array(local)
+    a, b, c = (v[f[:, m]][:, None] for m in range(3))
+    pts = ((w[None, :, 0, None] * a + w[None, :, 1, None] * b) + w[None, :, 2, None] * c) / k
+    pts = pts.reshape(-1, 3).astype(np.float32)
+    tris = (np.arange(len(f))[:, None, None] * len(ij) + local[None]).reshape(-1, 3)
+    uniq, inverse = np.unique(pts, axis=0, return_inverse=True)
+    return uniq, inverse.ravel()[tris].astype(np.int32)
 
 
 def _write_ply(path: Path, v: np.ndarray, f: np.ndarray) -> None:
@@ -82,17 +91,17 @@ def _write_ply(path: Path, v: np.ndarray, f: np.ndarray) -> None:
     tmp.replace(path)
 
 
-def _mesh_file(mesh_dir: Path, level: int, log) -> Path:
-    """The bunny at subdivision ``level`` as a binary PLY (made once; large, never committed)."""
-    path = Path(mesh_dir) / f"bunny-sub{level}.ply"
+def _mesh_file(mesh_dir: Path, k: int, log) -> Path:
+    """The bunny split ``k x k`` as a binary PLY (made once; large, never committed)."""
+    path = Path(mesh_dir) / f"bunny-split{k}.ply"
     if not path.exists():
         from ..core.io import read_mesh
         from .datasets import data_path
 
         path.parent.mkdir(parents=True, exist_ok=True)
         base = read_mesh(data_path("meshes/stanford-bunny.obj"))
-        log(f"scale: writing {path} ({base.n_faces * 4**level:,} triangles) ...")
-        _write_ply(path, *subdivide(base.vertices, base.faces, level))
+        log(f"scale: writing {path} ({base.n_faces * k**2:,} triangles) ...")
+        _write_ply(path, *split(base.vertices, base.faces, k))
     return path
 
 
@@ -115,11 +124,11 @@ def require_gpu(what: str = "bench-gpu") -> str:
 
 
 def _rows(grid) -> list[tuple]:
-    level, n, res = grid["centre"]
+    split, n, res = grid["centre"]
     rows = [grid["centre"]]
     rows += [(lv, n, res) for lv in grid["triangles"]]
-    rows += [(level, k, res) for k in grid["decals"]]
-    rows += [(level, n, rz) for rz in grid["resolution"]]
+    rows += [(split, k, res) for k in grid["decals"]]
+    rows += [(split, n, rz) for rz in grid["resolution"]]
     rows.append(grid["corner"])
     return list(dict.fromkeys(rows))
 
@@ -304,13 +313,13 @@ def scale_bench(
     rows = []
     # the first process to load a mesh compiles the loading kernels (cached on disk after it)
     _child("warm", _mesh_file(mesh_dir, grid["centre"][0], log), 100, 64, 64, 1, seed, None, timeout, log)
-    for k, (level, n, res_name) in enumerate(_rows(grid)):
+    for row_no, (k, n, res_name) in enumerate(_rows(grid)):
         w, h = RESOLUTIONS[res_name]
-        path = _mesh_file(mesh_dir, level, log)
-        row = {"level": level, "decals": n, "resolution": res_name, "size": [w, h]}
+        path = _mesh_file(mesh_dir, k, log)
+        row = {"split": k, "decals": n, "resolution": res_name, "size": [w, h]}
         for tool in ("ours", "peer") if peer else ("ours",):
-            pic = str(Path(images_dir) / f"scale-{tool}.png") if images_dir and k == 0 else None
-            log(f"scale: {tool}: bunny x4^{level}, {n:,} decals, {res_name} ...")
+            pic = str(Path(images_dir) / f"scale-{tool}.png") if images_dir and row_no == 0 else None
+            log(f"scale: {tool}: bunny split {k}x{k}, {n:,} decals, {res_name} ...")
             row[tool] = _child(tool, path, n, w, h, frames, seed, pic, timeout, log)
             r = row[tool]
             if "frame_ms" in r:
@@ -373,14 +382,14 @@ def _fit(xs, ys):
 def exponents(rows, grid) -> dict:
     """The exponent of each factor, from the centre row and the rows that change only it:
     ours and the peer's median frame, and our first frame's load + placement."""
-    level, n, res = grid["centre"]
+    split, n, res = grid["centre"]
     pick = {
         "triangles": lambda r: r["resolution"] == res and r["decals"] == n,
-        "decals": lambda r: r["level"] == level and r["resolution"] == res,
-        "pixels": lambda r: r["level"] == level and r["decals"] == n,
+        "decals": lambda r: r["split"] == split and r["resolution"] == res,
+        "pixels": lambda r: r["split"] == split and r["decals"] == n,
     }
     x_of = {
-        "triangles": lambda r: r.get("triangles", 69_451 * 4 ** r["level"]),
+        "triangles": lambda r: r.get("triangles", 69_451 * r["split"] ** 2),
         "decals": lambda r: r["decals"],
         "pixels": lambda r: r["size"][0] * r["size"][1],
     }
@@ -406,7 +415,7 @@ def _markdown(result) -> str:
         f"Device: {result['device']}. Machine: {m['cpu']}; LP_NUM_THREADS {m['lp_num_threads']}; load average "
         f"{m['load_average']} before, {m.get('load_average_after')} after.",
         "",
-        "Each row: the Stanford bunny midpoint-subdivided to the row's triangles (binary PLY), uniform "
+        "Each row: the Stanford bunny, each triangle split k x k to the row's triangles (binary PLY), uniform "
         f"decals of one random colour each (discs, radius for {result['coverage']:g} decals over a point), "
         "each tool in its own process. Ours: `read_mesh`, `placement.uniform`, a `DecalLayer` of the "
         "direct method; the peer: `pyvista.read`, `glyph()` of 12-segment discs at the same centres, "
@@ -420,7 +429,7 @@ def _markdown(result) -> str:
     ]
     for r in result["rows"]:
         o, p = r["ours"], r.get("peer", {"status": "not run"})
-        tri = f"{r.get('triangles', 69_451 * 4 ** r['level']):,}"
+        tri = f"{r.get('triangles', 69_451 * r['split'] ** 2):,}"
         cells = [tri, f"{r['decals']:,}", f"{r['size'][0]}x{r['size'][1]}"]
         if "frame_ms" in o:
             cells += _timing_cells(o)
