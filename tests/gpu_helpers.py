@@ -60,3 +60,17 @@ def image_size(path):
 
     with Image.open(path) as im:
         return im.size
+
+
+def peak_python_mb(fn):
+    """The peak of the memory Python and numpy allocate while ``fn`` runs (MB): how a test says
+    that a size is refused before any work, without timing it."""
+    import tracemalloc
+
+    tracemalloc.start()
+    try:
+        fn()
+    finally:
+        peak = tracemalloc.get_traced_memory()[1]
+        tracemalloc.stop()
+    return peak / 1e6

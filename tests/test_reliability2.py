@@ -19,10 +19,10 @@ import decalmaps as dm
 from decalmaps.app.cli import main
 from decalmaps.core import limits, output, shapes
 from decalmaps.scene.spec import parse_spec
+from gpu_helpers import peak_python_mb
 
 
 def one_error(capsys, *args, match):
-    t0 = time.perf_counter()
     code = main([str(a) for a in args])
     err = capsys.readouterr().err
     assert code == 1, err
@@ -31,7 +31,6 @@ def one_error(capsys, *args, match):
     assert "Traceback" not in err and lines[0].startswith("decalmaps: error:"), err
     assert all(ln.startswith("  ") for ln in lines[1:]), err
     assert re.search(match, err), err
-    return time.perf_counter() - t0
 
 
 def _small_scene(layers=()):
@@ -47,10 +46,10 @@ def test_more_workers_than_the_machine_runs_is_refused_before_any_starts(capsys,
     started = []
     monkeypatch.setattr(dask.distributed, "LocalCluster", lambda *a, **k: started.append(1))
     most = int(limits.cpu_count() * limits.WORKERS_PER_CORE)
-    dt = one_error(
+    one_error(
         capsys, "animate", "demo", "-o", tmp_path / "a.gif", "--workers", most + 1, match=r"CPU core.*--scheduler"
     )
-    assert dt < 5 and not started and not (tmp_path / "a.gif").exists()
+    assert not started and not (tmp_path / "a.gif").exists()
     with pytest.raises(dm.DecalmapsError, match="100000"):
         limits.check_workers(100000)
     monkeypatch.setattr(limits, "available_memory", lambda: 2**30)  # half a GiB to spare: one worker
@@ -224,22 +223,26 @@ def test_tube_sides_and_memory_are_bounded_before_any_work():
         "surface": {"shape": "icosphere"},
         "parts": [{"tube": {"path": [[0, 0, 0], [0, 0, 1]], "radius": 0.1, "sides": 100000000}}],
     }
-    t0 = time.perf_counter()
-    with pytest.raises(dm.DecalmapsError, match="parts.0.tube.sides"):
-        parse_spec(data)
-    with pytest.raises(dm.DecalmapsError, match="tube: sides"):
-        shapes.tube([[0, 0, 0], [0, 0, 1]], radius=0.1, sides=10**8)
-    with pytest.raises(dm.DecalmapsError, match="GiB"):
-        shapes.tube(np.random.default_rng(0).random((10**6, 3)), radius=0.1, sides=1024)
-    assert time.perf_counter() - t0 < 5
+    path = np.random.default_rng(0).random((10**6, 3))  # 24 MB; the tube it asks for, 48 GB
+
+    def refuse_all():
+        with pytest.raises(dm.DecalmapsError, match="parts.0.tube.sides"):
+            parse_spec(data)
+        with pytest.raises(dm.DecalmapsError, match="tube: sides"):
+            shapes.tube([[0, 0, 0], [0, 0, 1]], radius=0.1, sides=10**8)
+        with pytest.raises(dm.DecalmapsError, match="GiB"):
+            shapes.tube(path, radius=0.1, sides=1024)
+
+    peak = peak_python_mb(refuse_all)
+    assert peak < 100, f"{peak:.0f} MB allocated before the refusal"
 
 
 def test_a_gif_too_big_for_memory_is_refused_naming_the_bytes(capsys, tmp_path):
-    dt = one_error(
+    peak = peak_python_mb(lambda: one_error(
         capsys, "animate", "demo", "-o", tmp_path / "a.gif", "--frames", 100000, "--width", 4096, "--height", 4096,
         match=r"GIF of 100,000 frames of 4096x4096 needs \d+\.\d GiB",
-    )  # fmt: skip
-    assert dt < 5 and not (tmp_path / "a.gif").exists()
+    ))  # fmt: skip
+    assert peak < 200 and not (tmp_path / "a.gif").exists(), peak  # refused before a frame is drawn
 
 
 def test_texture_sizes_are_checked_against_memory(monkeypatch):

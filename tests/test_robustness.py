@@ -15,7 +15,7 @@ import pytest
 import decalmaps as dm
 from decalmaps.app.cli import main
 from decalmaps.core import shapes
-from gpu_helpers import image_array
+from gpu_helpers import image_array, peak_python_mb
 
 
 def cli(capsys, *args):
@@ -25,12 +25,10 @@ def cli(capsys, *args):
 
 
 def one_error(capsys, *args, match):
-    t0 = time.perf_counter()
     code, err = cli(capsys, *args)
     assert code == 1, err
     assert "Traceback" not in err and err.startswith("decalmaps: error:"), err
     assert match in err, err
-    return time.perf_counter() - t0
 
 
 # ---------------------------------------------------------------------- output files
@@ -117,8 +115,9 @@ def test_interrupted_render_leaves_the_target_as_it_was(mesh, tmp_path, sig, cod
 # ---------------------------------------------------------------------- limits before allocating
 def test_sizes_refused_up_front(capsys, mesh, tmp_path):
     out = tmp_path / "a.png"
-    assert (
-        one_error(
+    # refused before anything is allocated for them (a billion decals would be tens of GB)
+    peak = peak_python_mb(
+        lambda: one_error(
             capsys,
             "render",
             mesh,
@@ -130,20 +129,22 @@ def test_sizes_refused_up_front(capsys, mesh, tmp_path):
             out,
             match="n_decals = 1,000,000,000 needs",
         )
-        < 2.0
     )
+    assert peak < 200, peak
     one_error(capsys, "render", mesh, "--decals", "disc", "--n-decals", 10**8, "-o", out, match="GiB")
     one_error(capsys, "render", mesh, "--width", 16384, "--height", 16384, "-o", out, match="16384x16384 frame")
 
 
-def test_decal_count_past_the_gpu_buffer_is_refused_before_placement(ctx):
+def test_decal_count_past_the_gpu_buffer_is_refused_before_placement(ctx, monkeypatch):
     surf = shapes.icosphere(subdivisions=2)
     r = dm.Renderer(width=32, height=32, context=ctx)
     limit = ctx.limits["max-storage-buffer-binding-size"] // 64
-    t0 = time.perf_counter()
+    placed = []
+    real = dm.placement.place
+    monkeypatch.setattr(dm.placement, "place", lambda *a, **k: placed.append(1) or real(*a, **k))
     with pytest.raises(dm.DecalmapsError, match="exceed this GPU's limit"):
         r.render(dm.Scene(surf, layers=[dm.DecalLayer("disc", n_decals=limit + 1)]))
-    assert time.perf_counter() - t0 < 1.0
+    assert not placed, "the count was placed before it was refused"
 
 
 def test_huge_decal_image_refused_from_its_header(tmp_path):
@@ -369,7 +370,9 @@ def test_frame_moves_are_not_split_by_an_interrupt(tmp_path, monkeypatch):
     def flaky(a, b):
         calls["n"] += Path(b).parent == folder  # count only the moves into the frame folder
         if calls["n"] == 2 and Path(b).parent == folder:
-            _os.kill(_os.getpid(), signal.SIGINT)  # arrives while the frames move: held until they all have
+            # to this thread, so it is delivered now (os.kill may reach another thread, and under
+            # load its handler may run only after the block); held until all the frames have moved
+            signal.raise_signal(signal.SIGINT)
         return real(a, b)
 
     monkeypatch.setattr(movie.os, "replace", flaky)
@@ -382,7 +385,6 @@ def test_frame_moves_are_not_split_by_an_interrupt(tmp_path, monkeypatch):
 def test_a_signal_while_wgpu_finds_an_adapter_is_acted_on_after_it():
     """wgpu answers the adapter request through a C callback, where a handler's exception is
     swallowed and the request fails as "no GPU": the signal is held and raised after it."""
-    import os
 
     import wgpu
 
@@ -393,7 +395,7 @@ def test_a_signal_while_wgpu_finds_an_adapter_is_acted_on_after_it():
     answered = []
 
     def signalled(**kw):
-        os.kill(os.getpid(), signal.SIGTERM)  # as if it came during the callback
+        signal.raise_signal(signal.SIGTERM)  # as if it came during the callback (to this thread: now)
         answered.append(real(**kw))  # held: the request still completes
         return answered[-1]
 

@@ -311,10 +311,9 @@ def test_an_error_while_drawing_closes_the_window_and_is_raised(ctx, xvfb):
     canvas = RenderCanvas(size=(160, 128), update_mode="ondemand")
     v = Viewer(scene, canvas=canvas, context=ctx, exit_after=5)
     scene.layers.append(dm.ColormapLayer("no_such_attribute"))  # fails on the next frame
-    t0 = time.perf_counter()
     with pytest.raises(dm.DecalmapsError, match="no_such_attribute"):
         v.run()
-    assert canvas.get_closed() and time.perf_counter() - t0 < 2.0
+    assert canvas.get_closed()
 
 
 def test_view_command_exits_with_the_message_not_a_hang(xvfb, tmp_path):
@@ -325,8 +324,7 @@ def test_view_command_exits_with_the_message_not_a_hang(xvfb, tmp_path):
         + "".join(f"f {a + 1} {b + 1} {c + 1}\n" for a, b, c in surf.faces)
     )
     for args in (["--scalars", "nope"], ["--screenshot", "/proc/x.png"]):
-        t0 = time.perf_counter()
-        res = subprocess.run(
+        res = subprocess.run(  # a hang would run into the timeout
             [sys.executable, "-m", "decalmaps", "view", str(mesh), *args, "--exit-after", "2"],
             capture_output=True,
             text=True,
@@ -334,7 +332,6 @@ def test_view_command_exits_with_the_message_not_a_hang(xvfb, tmp_path):
         )
         assert res.returncode == 1 and "Traceback" not in res.stderr, res.stderr
         assert res.stderr.strip().splitlines()[-1].startswith("decalmaps: error:")
-        assert time.perf_counter() - t0 < 30
     env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
     res = subprocess.run(
         [sys.executable, "-m", "decalmaps", "view", str(mesh), "--exit-after", "2"],
