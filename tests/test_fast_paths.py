@@ -248,7 +248,6 @@ def test_broken_files_get_meshio_s_message(tmp_path, monkeypatch, seed):
     cases = {
         "cut.ply": raw[: len(raw) - 7],
         "header.ply": raw.replace(b"element face", b"element edge"),
-        "nohead.ply": raw.replace(b"end_header", b"end_headr"),
         "short.stl": b"\0" * 80 + np.uint32(5).tobytes() + b"\0" * 60,
         "nan.stl": b"\0" * 80 + np.uint32(1).tobytes() + np.full(12, np.nan, "<f4").tobytes() + b"\0\0",
     }
@@ -264,6 +263,24 @@ def test_broken_files_get_meshio_s_message(tmp_path, monkeypatch, seed):
                 with pytest.raises(dm.DecalmapsError) as slow:
                     dm.read_mesh(p)
         assert str(fast.value) == str(slow.value), name
+
+
+@pytest.mark.parametrize("binary", [True, False])
+def test_a_ply_header_cut_before_end_header_is_one_error(tmp_path, seed, binary):
+    """meshio's PLY reader waits for end_header forever at the end of such a file (the fuzz
+    found it: 60 s a case, reported as a refusal); the header reader refuses it itself."""
+    import meshio
+
+    v, f = _random_mesh(np.random.default_rng(seed))
+    good = tmp_path / "good.ply"
+    meshio.write(good, meshio.Mesh(v, [("triangle", f)]), binary=binary)
+    raw = good.read_bytes()
+    end = raw.index(b"end_header")
+    for cut in sorted({4, end // 2, end - 1, end, len(raw)}):
+        p = tmp_path / f"cut{cut}.ply"
+        p.write_bytes(raw[:cut] if cut < len(raw) else raw.replace(b"end_header", b"end_headr"))
+        with pytest.raises(dm.DecalmapsError, match=r"cut\d+\.ply: the PLY header ends without 'end_header'"):
+            dm.read_mesh(p)
 
 
 # ---------------------------------------------------------------------- placement

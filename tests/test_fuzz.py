@@ -18,8 +18,9 @@ from decalmaps.core.options import LAYER_OPTIONS, OPTIONS
 SECONDS_PER_CASE = 60  # generous: the first poisson case also compiles its numba kernels
 
 
-class CaseTimeout(Exception):
-    pass
+class CaseTimeout(BaseException):
+    """Not an Exception: the readers turn any Exception from meshio into one DecalmapsError, which
+    would pass a hang off as a refusal (a PLY header cut before end_header did, for 60 s a case)."""
 
 
 @contextmanager
@@ -43,7 +44,8 @@ def survive(fn, what):
         with bounded():
             try:
                 return fn()
-            except dm.DecalmapsError:
+            except dm.DecalmapsError as exc:
+                assert "case took more than" not in str(exc), f"{what}: a hang reported as a refusal"
                 return None
             except Exception as exc:  # noqa: BLE001 - that is what is being looked for
                 raise AssertionError(f"{what}: {type(exc).__name__}: {exc}") from exc

@@ -106,7 +106,9 @@ def _read(p: Path, progress: bool) -> Surface:
         mesh = None
         try:
             mesh = _read_fast(p, suffix)
-        except _MALFORMED:  # a file the fast path misjudged: meshio names what is wrong with it
+        except _MALFORMED as exc:  # a file the fast path misjudged: meshio names what is wrong with it
+            if isinstance(exc, DecalmapsError):
+                raise
             mesh = None
         try:
             if mesh is None:
@@ -522,8 +524,17 @@ def _mesh(points, faces, point_data):
     return meshio.Mesh(points, [("triangle" if k == 3 else "quad", faces)], point_data=point_data)
 
 
+#: a PLY header longer than this is not one (comments included, they are a few lines)
+_PLY_HEADER_MAX = 1 << 20
+
+
 def _read_ply(p: Path):
     with open(p, "rb") as fh:
+        start = fh.read(_PLY_HEADER_MAX)
+        if start.startswith(b"ply") and b"end_header" not in start:
+            # meshio's reader would wait for end_header forever at the end of the file
+            raise DecalmapsError(f"{p}: the PLY header ends without 'end_header' (is the file cut short?)")
+        fh.seek(0)
         head = _ply_header(fh)
         if head is None:
             return None
