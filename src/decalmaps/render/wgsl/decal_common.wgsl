@@ -97,8 +97,17 @@ fn decal_sample(decal: Decal, px: vec2<i32>, texel: vec4<u32>, p: vec3<f32>, n_p
     hit.theta_v = uvt.z;
     let gx = uv_gradient(decal, px, vec2<i32>(1, 0), p);
     let gy = uv_gradient(decal, px, vec2<i32>(0, 1), p);
-    hit.texel = textureSampleGrad(t_decals, smp_decals, uv, i32(decal.image), gx, gy);
+    hit.texel = textureSampleLevel(t_decals, smp_decals, uv, i32(decal.image), decal_lod(gx, gy));
     return hit;
+}
+
+// The mip level of a footprint (gx, gy) in uv per pixel: log2 of its longer side in level-0
+// texels, the isotropic formula of the Vulkan and WebGPU specs, computed here rather than left
+// to textureSampleGrad, whose level the specs let drivers approximate; the page (SwiftShader)
+// and the Python renderer (lavapipe) then blend the same two levels with the same weight.
+fn decal_lod(gx: vec2<f32>, gy: vec2<f32>) -> f32 {
+    let texels = f32(textureDimensions(t_decals, 0).x);
+    return log2(max(max(length(gx), length(gy)) * texels, 1e-8));
 }
 
 // The optional normal guard: false where the surface turns away from the decal's normal by
