@@ -21,12 +21,32 @@ from decalmaps.scene.layers import registry
 ROOT = Path(__file__).resolve().parents[1]
 FACES = {"api", "spec", "cli"}
 #: the layer classes of each declared owner
-CLASSES = {"DecalLayer": dm.DecalLayer, "ColormapLayer": dm.ColormapLayer}
-#: the parser group of each owner's options, and the options that make its layer on the command line
-GROUPS = {
-    "DecalLayer": ("decal layer", ["--decals", "arrow"]),
-    "ColormapLayer": ("colour-map layer", ["--scalars", "h"]),
+CLASSES = {
+    "DecalLayer": dm.DecalLayer,
+    "ColormapLayer": dm.ColormapLayer,
+    "PointLayer": dm.PointLayer,
+    "LabelLayer": dm.LabelLayer,
+    "ImageLayer": dm.ImageLayer,
+    "MultiscaleDecalLayer": dm.MultiscaleDecalLayer,
 }
+#: the parser group of each owner's options, the options that make its layer on the command
+#: line, and the group's options that are not the layer's; None: the command line has no such layer
+GROUPS = {
+    "DecalLayer": ("decal layer", ["--decals", "arrow"], cli.BUILT_SCENE_OPTIONS),
+    "ColormapLayer": ("colour-map layer", ["--scalars", "h"], cli.BUILT_SCENE_OPTIONS),
+    "ImageLayer": ("image layer and lenses", ["--image", "e.png"], {"lens"}),
+    "PointLayer": None,
+    "LabelLayer": None,
+    "MultiscaleDecalLayer": None,
+}
+GROUP_NAMES = {
+    "placement", "size", "appearance", "image pick", "orientation", "parametrization", "method", "events",
+    "text", "data", "multiscale",
+}  # fmt: skip
+
+
+def test_every_layer_kind_is_declared():
+    assert set(CLASSES) == set(LAYER_OPTIONS) == {k.cls.__name__ for k in registry.KINDS}
 
 
 def _declared(owner, face):
@@ -34,11 +54,20 @@ def _declared(owner, face):
 
 
 def _cli_dests(command, owner="DecalLayer"):
-    """The destinations of a command's parser in ``owner``'s group (the built scene's --log apart)."""
+    """The destinations of a command's parser in ``owner``'s group (what is not the layer's apart):
+    none for a kind the command line does not draw."""
+    if GROUPS[owner] is None:
+        return set()
     parser = cli._build_parser()
     sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction)).choices[command]
     group = next(g for g in sub._action_groups if g.title == GROUPS[owner][0])
-    return {a.dest for a in group._group_actions} - cli.BUILT_SCENE_OPTIONS
+    return {a.dest for a in group._group_actions} - GROUPS[owner][2]
+
+
+def _all_cli_dests(command):
+    parser = cli._build_parser()
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction)).choices[command]
+    return {a.dest for a in sub._actions}
 
 
 @pytest.mark.parametrize("owner", sorted(LAYER_OPTIONS))
@@ -48,16 +77,7 @@ def test_every_declared_option_reaches_its_faces_and_no_other(owner):
         assert set(o.faces) <= FACES and o.faces, (name, o.faces)
         assert set(o.faces) == FACES or o.why, f"{name} is face-specific ({o.faces}) without saying why"
         assert o.form in options.FORMS, (name, o.form)
-        assert o.group in {
-            "placement",
-            "size",
-            "appearance",
-            "image pick",
-            "orientation",
-            "parametrization",
-            "method",
-            "events",
-        }
+        assert o.group in GROUP_NAMES, (name, o.group)
         assert o.help, name
     params = inspect.signature(CLASSES[owner].__init__).parameters
     assert set(params) - {"self"} == _declared(owner, "api")
@@ -65,6 +85,8 @@ def test_every_declared_option_reaches_its_faces_and_no_other(owner):
     assert fields == _declared(owner, "spec")
     for command in ("render", "view", "export"):
         assert _cli_dests(command, owner) == {declared[n].dest for n in _declared(owner, "cli")}, command
+    if GROUPS[owner] is None:  # a kind without a command-line form says why on every option
+        assert not _declared(owner, "cli") and all(o.why for o in declared.values())
 
 
 @pytest.mark.parametrize("owner", sorted(LAYER_OPTIONS))
@@ -75,7 +97,7 @@ def test_the_constructor_and_the_spec_default_to_the_declaration(owner):
         if "api" in o.faces and params[name].default is not inspect.Parameter.empty:
             assert params[name].default == o.default, name
         if "spec" in o.faces and not model.model_fields[name].is_required():
-            assert model.model_fields[name].default == spec._FORM_DEFAULTS.get(o.form, o.default), name
+            assert model.model_fields[name].default == spec.spec_default(o), name
 
 
 #: a command-line value of each form, and the spec value it stands for
@@ -97,6 +119,8 @@ _TYPED = {
     "centers": (["poisson"], "poisson"),
     "orient": (["1,0,0"], [1.0, 0.0, 0.0]),
     "zoom": (["0.5"], 0.5),
+    "image": (["f.png"], "f.png"),
+    "uv": (["u.npy"], "u.npy"),
 }
 
 

@@ -124,10 +124,9 @@ def _scene_args(p, demo=False):
     )
     # generated from the decal layer's declaration (core/options.py LAYER_OPTIONS, docs/layers.md)
     add_layer_options(p.add_argument_group("decal layer"), "DecalLayer")
+    # generated from the image layer's declaration (core/options.py LAYER_OPTIONS, docs/layers.md)
     g = p.add_argument_group("image layer and lenses")
-    g.add_argument("--image", default=None, metavar="FILE", help="drape an image under the other layers")
-    g.add_argument("--image-uv", default="latlon", metavar="latlon|FILE.npy", help="how: lat/lon, or per-vertex uv")
-    g.add_argument("--image-opacity", type=float, default=1.0, help="image layer opacity in [0, 1]")
+    add_layer_options(g, "ImageLayer")
     g.add_argument(
         "--lens",
         action="append",
@@ -232,7 +231,7 @@ def spec_from_args(args) -> dict:
         surface["grid"] = {k: v for k, v in grid.items() if v is not None}
     layers = []
     if getattr(args, "image", None):
-        layers.append({"type": "image", "image": args.image, "uv": args.image_uv, "opacity": args.image_opacity})
+        layers.append(layer_from_args(args, "ImageLayer", "image"))
     if args.scalars:
         layers.append(layer_from_args(args, "ColormapLayer", "colormap"))
     if args.decals:
@@ -316,9 +315,7 @@ SPEC_FIELDS = {
     "cut": "grid.cut",
     **{dest: f"colormap.{o.name}" for dest, o in cli_options("ColormapLayer").items()},
     **{dest: f"decals.{o.name}" for dest, o in cli_options("DecalLayer").items()},
-    "image": "image.image",
-    "image_uv": "image.uv",
-    "image_opacity": "image.opacity",
+    **{dest: f"image.{o.name}" for dest, o in cli_options("ImageLayer").items()},
     **{k: f"camera.{k}" for k in ("azimuth", "elevation", "fov", "zoom", "position", "target")},
     **{
         k: f"render.{k}"

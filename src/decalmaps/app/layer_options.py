@@ -36,6 +36,8 @@ _ARGUMENTS = {
     "centers": {"metavar": "|".join(STRATEGIES) + "|FILE"},
     "orient": {"metavar": "random|NAME|X,Y,Z"},
     "zoom": {"type": float, "metavar": "EXPONENT"},
+    "image": {"metavar": "FILE"},
+    "uv": {"metavar": "latlon|FILE.npy"},
 }
 
 

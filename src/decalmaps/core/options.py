@@ -84,6 +84,7 @@ class Option:
     why: str = ""
     flag: str = ""
     required: bool = False  # the first argument (the images, the scalars): no default
+    attr: str = ""  # the layer attribute it is kept in, when not its name (decals -> decal_map)
 
     @property
     def numeric(self) -> bool:
@@ -189,17 +190,6 @@ def _opts(*items: Option) -> dict:
     return {o.name: o for o in items}
 
 
-_EVENTS = (  # decal and point layers: each decal or point an event at a time
-    Option("window", float, 1.0, 0, "MAX_LENGTH", lo_open=True, group="events", help="how long an event stays shown"),
-    Option("time", float, None, optional=True, group="events", help="the time shown (None: every event)"),
-)
-_OPACITY = Option("opacity", float, 1.0, 0, 1, group="appearance", help="layer opacity")
-_MAX_DISTANCE = Option(
-    "max_distance", float, None, 0, "MAX_LENGTH", lo_open=True, optional=True, group="placement",
-    help="farthest a sample may be from the surface",
-)  # fmt: skip
-
-
 def _d(name, form, default, group, help, **kw) -> Option:
     """A layer option that is not a number (``form`` says what it is)."""
     return Option(name, kw.pop("type", object), default, form=form, group=group, help=help, **kw)
@@ -228,9 +218,26 @@ FORMS = (
     "zoom",  # a zoom law: an exponent or its table
     "halo",  # a halo: True or its table
     "source",  # an array: one number per item (a file on the spec's and command line's faces)
+    "points",  # (n, 3) points (the API also takes Samples or {"lat", "lon"}; the spec: a source)
+    "texts",  # strings: a list, or FILE.csv:COLUMN in a spec
+    "image",  # one image: a file (the API also takes an (h, w, 3|4) array)
+    "uv",  # "latlon", or (n_vertices, 2) texture coordinates (a file in a spec)
+    "point",  # one point (x, y, z)
+    "solid",  # one colour (a name, #rrggbb), never an attribute
+    "word",  # a plain word
+    "data",  # name -> one value per data point (files in a spec)
+    "aggregate",  # one of the aggregates, for all attributes or per attribute name
 )
 
 _EVENTS_ONLY = "events need one time per decal (times), which only the API and the spec give"
+_NO_POINTS = 'the command line draws no point layer: a spec\'s [[layers]] type = "points" does'
+_NO_LABELS = 'the command line draws no labels: a spec\'s [[layers]] type = "labels" does'
+_NO_MULTISCALE = (
+    "a multiscale layer summarises data points that a spec or the API gives (points, data): "
+    "the command line's decal layer places its own decals"
+)
+_LATLON = "the API takes points={'lat': ..., 'lon': ...}"
+_AT = "the API takes at= (points, Samples or {'lat': ..., 'lon': ...})"
 
 #: every option of a layer kind, in groups, declared once: the constructor checks them (numbers
 #: and choices here, the rest in the layer's ``_check_<name>``), and the spec model's fields, the
@@ -258,7 +265,7 @@ LAYER_OPTIONS: dict[str, dict[str, Option]] = {
         _d(
             "decals", "images", None, "image pick",
             "add a decal layer of these images, comma-separated: glyph names (arrow, disc, rings, checkerboard, brush, ...) or PNGs",
-            required=True,
+            required=True, attr="decal_map",
         ),
         _d(
             "grid", "grid", None, "image pick", "the images form a 2D decal map (rows, cols)",
@@ -374,7 +381,168 @@ LAYER_OPTIONS: dict[str, dict[str, Option]] = {
             faces=("api", "spec"), why=_EVENTS_ONLY,
         ),
     ),
+    "PointLayer": _opts(
+        _d(
+            "points", "points", None, "placement", "where: points snapped to the surface, or lat / lon",
+            required=True, faces=("api", "spec"), why=_NO_POINTS,
+        ),
+        _d(
+            "lat", "source", None, "placement", "latitudes in degrees (with lon)",
+            faces=("spec",), why=_LATLON,
+        ),
+        _d(
+            "lon", "source", None, "placement", "longitudes in degrees (with lat)",
+            faces=("spec",), why=_LATLON,
+        ),
+        Option(
+            "size", float, 4.0, 0, 1024, lo_open=True, per_item=True, group="size", unit="pixels",
+            help="dot diameter on screen", faces=("api", "spec"), why=_NO_POINTS,
+        ),
+        _d(
+            "color", "colour", "red", "appearance", "one colour, one per point, or an attribute through cmap",
+            faces=("api", "spec"), why=_NO_POINTS,
+        ),
+        _d("cmap", "cmap", None, "appearance", "colour map of an attribute colour", faces=("api", "spec"), why=_NO_POINTS),
+        _d(
+            "clim", "range", None, "appearance", "value range of an attribute colour", optional=True,
+            faces=("api", "spec"), why=_NO_POINTS,
+        ),
+        _d("norm", "norm", "linear", "appearance", "scale of an attribute colour", faces=("api", "spec"), why=_NO_POINTS),
+        Option("opacity", float, 1.0, 0, 1, group="appearance", help="layer opacity", faces=("api", "spec"), why=_NO_POINTS),
+        Option(
+            "max_distance", float, None, 0, "MAX_LENGTH", lo_open=True, optional=True, group="placement",
+            help="drop points farther than this from the surface", faces=("api", "spec"), why=_NO_POINTS,
+        ),
+        _d(
+            "zoom", "zoom", None, "size", "grow the dots as the view closes in: sizes / the zoom law's scale",
+            faces=("api", "spec"), why=_NO_POINTS,
+        ),
+        _d("times", "source", None, "events", "one time per point", faces=("api", "spec"), why=_NO_POINTS),
+        Option(
+            "window", float, 1.0, 0, "MAX_LENGTH", lo_open=True, group="events", help="how long an event stays shown",
+            faces=("api", "spec"), why=_NO_POINTS,
+        ),
+        Option(
+            "time", float, None, optional=True, group="events", help="the time shown (None: every event)",
+            faces=("api", "spec"), why=_NO_POINTS,
+        ),
+        _d("visible", "flag", True, "appearance", "draw the layer", faces=("api", "spec"), why=_NO_POINTS),
+    ),
+    "LabelLayer": _opts(
+        _d("texts", "texts", None, "text", "one string per label", required=True, faces=("api", "spec"), why=_NO_LABELS),
+        _d(
+            "at", "points", None, "placement", "where each label's middle goes: points, Samples or lat / lon",
+            required=True, faces=("api",), why="the spec gives it as points, or lat and lon",
+        ),
+        _d("points", "source", None, "placement", "(n, 3) points of the labels' middles", faces=("spec",), why=_AT),
+        _d("lat", "source", None, "placement", "latitudes in degrees (with lon)", faces=("spec",), why=_AT),
+        _d("lon", "source", None, "placement", "longitudes in degrees (with lat)", faces=("spec",), why=_AT),
+        Option(
+            "size", float, None, 0, "MAX_LENGTH", lo_open=True, optional=True, group="size",
+            help="glyph cell height at the fit view (default: a 50th of the bounding radius)",
+            faces=("api", "spec"), why=_NO_LABELS,
+        ),
+        _d("color", "solid", "black", "appearance", "text colour", faces=("api", "spec"), why=_NO_LABELS),
+        Option("opacity", float, 1.0, 0, 1, group="appearance", help="layer opacity", faces=("api", "spec"), why=_NO_LABELS),
+        _d(
+            "priority", "source", None, "text", "one number per label: the higher wins where labels overlap",
+            faces=("api", "spec"), why=_NO_LABELS,
+        ),
+        _d(
+            "declutter", "flag", True, "text", "hide labels overlapping one of higher priority",
+            faces=("api", "spec"), why=_NO_LABELS,
+        ),
+        _d("halo", "halo", True, "appearance", "an outline that keeps text readable", faces=("api", "spec"), why=_NO_LABELS),
+        _d(
+            "zoom", "zoom", {"exponent": 1.0, "min_scale": 0.02, "max_scale": 4.0}, "size",
+            "size against zoom (default: the text keeps its size on screen)", faces=("api", "spec"), why=_NO_LABELS,
+        ),
+        Option(
+            "max_distance", float, None, 0, "MAX_LENGTH", lo_open=True, optional=True, group="placement",
+            help="drop labels farther than this from the surface", faces=("api", "spec"), why=_NO_LABELS,
+        ),
+        Option(
+            "glyph_size", int, 64, 8, 512, group="appearance", unit="texels", help="texels of a glyph cell in the atlas",
+            faces=("api", "spec"), why=_NO_LABELS,
+        ),
+        _d("visible", "flag", True, "appearance", "draw the layer", faces=("api", "spec"), why=_NO_LABELS),
+    ),
+    "ImageLayer": _opts(
+        _d("image", "image", None, "appearance", "drape this image (PNG, JPEG) under the other layers", required=True),
+        _d(
+            "uv", "uv", "latlon", "placement", "how: lat / lon (an equirectangular image), or per-vertex uv from FILE.npy",
+            flag="image_uv", why="--uv alone would not say which layer's",
+        ),
+        _d(
+            "center", "point", (0.0, 0.0, 0.0), "placement", "the globe's centre for uv = latlon",
+            faces=("api", "spec"), why="the command line's globes are centred on the origin",
+        ),
+        Option(
+            "opacity", float, 1.0, 0, 1, group="appearance", help="image layer opacity",
+            flag="image_opacity", why="--opacity is the colour-map layer's",
+        ),
+        _d(
+            "visible", "flag", True, "appearance", "draw the layer",
+            faces=("api", "spec"), why="a layer given on the command line is shown",
+        ),
+    ),
 }  # fmt: skip
+
+#: the decal layer's options a multiscale layer does not take: the levels place and size its
+#: decals and order them (coarse first)
+MULTISCALE_FIXED = (
+    "centers", "n_decals", "spacing", "importance", "radius", "method", "criterion", "order", "zoom", "halo",
+    "normal_map", "debug", "times", "window", "time", "max_distance", "quad_offset",
+)  # fmt: skip
+
+_MULTISCALE_OWN = _opts(
+    _d(
+        "points", "source", None, "data", "(m, 3) data point positions (default: the surface's vertices or cells)",
+        faces=("api", "spec"), why=_NO_MULTISCALE,
+    ),
+    _d(
+        "data", "data", None, "data", "attribute name -> (m,) values at points (floats, or integer codes)",
+        faces=("api", "spec"), why=_NO_MULTISCALE,
+    ),
+    _d(
+        "aggregate", "aggregate", None, "data",
+        "what a decal shows of its members: mean, min, max, mode, count (default: mean, or mode of categories)",
+        faces=("api", "spec"), why=_NO_MULTISCALE,
+    ),
+    Option("target", float, 32.0, 2, 4096, group="multiscale", help="pixels between neighbouring decals", unit="px"),
+    Option("size", float, 0.5, 0, 4, lo_open=True, group="multiscale", help="decal radius per level spacing"),
+    Option("coarsest", int, 64, 1, "MAX_DECALS", group="multiscale", help="centres of the coarsest level (about)"),
+    Option(
+        "finest", int, None, 1, "MAX_DECALS", optional=True, group="multiscale",
+        help="centres of the finest level (about; default: one per data point, at most 10^6)",
+    ),
+    Option("ratio", float, 4.0, 1, 64, lo_open=True, group="multiscale", help="centres per level over the previous"),
+    Option("candidates", float, 4.0, 1, 64, group="multiscale", help="uniform candidates per finest centre"),
+    _d(
+        "members", "word", "points", "data", "what a data point is called in the legend (cells, events)",
+        faces=("api", "spec"), why=_NO_MULTISCALE,
+    ),
+)  # fmt: skip
+
+
+def _multiscale_options() -> dict:
+    """The multiscale layer's options: the decal layer's images first, its own, then the decal
+    layer's mappings (all but :data:`MULTISCALE_FIXED`); none on the command line."""
+    from dataclasses import replace
+
+    def spec_api(o):
+        faces = tuple(f for f in o.faces if f != "cli")
+        return replace(
+            o, faces=faces, flag="", why=o.why if "api" not in faces or "spec" not in faces else _NO_MULTISCALE
+        )
+
+    own = {n: spec_api(o) for n, o in _MULTISCALE_OWN.items()}
+    decal = {n: spec_api(o) for n, o in LAYER_OPTIONS["DecalLayer"].items() if n not in MULTISCALE_FIXED}
+    first = {"decals": decal.pop("decals")}
+    return {**first, **own, **decal}
+
+
+LAYER_OPTIONS["MultiscaleDecalLayer"] = _multiscale_options()
 
 
 #: the declarations, by owner: a layer class, ``Lens``, ``Part`` (a tube), ``camera``,
@@ -382,19 +550,6 @@ LAYER_OPTIONS: dict[str, dict[str, Option]] = {
 OPTIONS: dict[str, dict[str, Option]] = {
     # the layers declared in full: their numbers
     **{owner: {n: o for n, o in t.items() if o.numeric} for owner, t in LAYER_OPTIONS.items()},
-    "PointLayer": _opts(
-        Option("size", float, 4.0, 0, 1024, lo_open=True, per_item=True, group="size", unit="pixels"),
-        _OPACITY,
-        _MAX_DISTANCE,
-        *_EVENTS,
-    ),
-    "LabelLayer": _opts(
-        Option("size", float, None, 0, "MAX_LENGTH", lo_open=True, optional=True, group="size", help="cell height"),
-        Option("glyph_size", int, 64, 8, 512, group="appearance", unit="texels"),
-        _OPACITY,
-        _MAX_DISTANCE,
-    ),
-    "ImageLayer": _opts(_OPACITY),
     "Lens": _opts(
         Option("radius", float, None, 0, "MAX_PIXELS", lo_open=True, unit="pixels", label="Lens radius"),
         Option("border", float, 3.0, 0, "MAX_PIXELS", unit="pixels", label="Lens border"),
@@ -437,13 +592,14 @@ OPTIONS: dict[str, dict[str, Option]] = {
 
 
 def option(owner: str, name: str) -> Option:
-    """The declaration of ``owner``'s option ``name``."""
-    return OPTIONS[owner][name]
+    """The declaration of ``owner``'s option ``name`` (a layer's read from its full declaration
+    when it is checked, so a changed table holds at once)."""
+    return (LAYER_OPTIONS[owner] if owner in LAYER_OPTIONS else OPTIONS[owner])[name]
 
 
 def check(owner: str, name: str, value, label: str | None = None):
     """``value`` checked against the declaration of ``owner``'s option ``name``."""
-    return OPTIONS[owner][name].check(value, label)
+    return option(owner, name).check(value, label)
 
 
 #: the command line's options with a declaration: (command, argparse dest) -> (owner, option)
@@ -454,7 +610,6 @@ CLI = {
     **{(cmd, "z_scale"): ("surface", "z_scale") for cmd in ("render", "view", "export")},
     **{(cmd, n): ("render", n) for cmd in ("demo", "render", "view", "export") for n in ("width", "height", "ssaa")},
     **{("animate", n): ("animate", n) for n in OPTIONS["animate"]},
-    **{(cmd, "image_opacity"): ("ImageLayer", "opacity") for cmd in ("render", "view", "export")},
     # a declared layer's numbers the command line reaches, from their declaration
     **{
         (cmd, o.dest): (owner, o.name)
@@ -514,6 +669,15 @@ _FORM_WORDS = {
     "zoom": "exponent or zoom law",
     "halo": "true or a halo",
     "source": "array (a file in a spec)",
+    "points": "(n, 3) points, lat / lon",
+    "texts": "strings (FILE.csv:COLUMN in a spec)",
+    "image": "image file or array",
+    "uv": "`latlon` or (n_vertices, 2) array",
+    "point": "(x, y, z)",
+    "solid": "colour",
+    "word": "word",
+    "data": "name -> values (files in a spec)",
+    "aggregate": "aggregate, or name -> aggregate",
 }
 
 

@@ -19,7 +19,7 @@ from ..decals.decalmap import DecalMap
 from ..decals.placement import STRATEGIES
 from .camera import Camera, auto_z_scale
 from .interaction import ZoomLaw
-from .layers import ColormapLayer, DecalLayer, Halo, ImageLayer, LabelLayer, PointLayer
+from .layers import ColormapLayer, DecalLayer, Halo, ImageLayer, LabelLayer, MultiscaleDecalLayer, PointLayer
 from .lens import Lens
 from .scene import Lighting, Part, Scene, union_extent
 from .spec import (
@@ -29,6 +29,7 @@ from .spec import (
     ImageSpec,
     LabelSpec,
     LatLonSpec,
+    MultiscaleSpec,
     SceneSpec,
     ZoomSpec,
     load_spec,
@@ -219,6 +220,8 @@ def _zoom(z):
         return None
     if isinstance(z, ZoomSpec):
         return ZoomLaw(exponent=z.exponent, min_scale=z.min_scale, max_scale=z.max_scale)
+    if isinstance(z, dict):  # a declared default given as the law's fields
+        return ZoomLaw(**z)
     return ZoomLaw(exponent=float(z))
 
 
@@ -229,12 +232,16 @@ def _latlon(ll: LatLonSpec, root, field):
     }
 
 
-def _decal_layer(L: DecalSpec, root: Path, surf, field: str) -> DecalLayer:
+def _decal_map(L, root: Path) -> DecalMap:
     images = [
         d if not d.lower().endswith((".png", ".jpg", ".jpeg")) or Path(d).is_absolute() else str(root / d)
         for d in L.decals
     ]
-    decal_map = DecalMap(images, shape=L.grid)
+    return DecalMap(images, shape=L.grid)
+
+
+def _decal_layer(L: DecalSpec, root: Path, surf, field: str) -> DecalLayer:
+    decal_map = _decal_map(L, root)
     if isinstance(L.centers, LatLonSpec):
         centers = _latlon(L.centers, root, f"{field}.centers")
     elif isinstance(L.centers, str) and L.centers not in STRATEGIES:
@@ -252,6 +259,23 @@ def _decal_layer(L: DecalSpec, root: Path, surf, field: str) -> DecalLayer:
         halo=halo,
         times=times,
         zoom=_zoom(L.zoom),
+        orient=list(L.orient) if isinstance(L.orient, tuple) else L.orient,
+        **kw,
+    )
+
+
+def _multiscale_layer(L: MultiscaleSpec, root: Path, surf, field: str) -> MultiscaleDecalLayer:
+    points = None
+    if L.points is not None:
+        points = _in_world(read_array(L.points, root, surface=surf, field=f"{field}.points"), surf, f"{field}.points")
+    data = None
+    if L.data is not None:  # a .npy of integers keeps them: category codes
+        data = {k: read_array(v, root, field=f"{field}.data.{k}") for k, v in L.data.items()}
+    kw = L.model_dump(exclude={"type", "decals", "grid", "points", "data", "orient"})
+    return MultiscaleDecalLayer(
+        _decal_map(L, root),
+        points=points,
+        data=data,
         orient=list(L.orient) if isinstance(L.orient, tuple) else L.orient,
         **kw,
     )
@@ -279,7 +303,7 @@ def _point_layer(L, root: Path, surf, field: str) -> PointLayer:
 def _image_layer(L: ImageSpec, root: Path, surf, field: str) -> ImageLayer:
     image = L.image if Path(L.image).is_absolute() else str(root / L.image)
     uv = L.uv if L.uv == "latlon" else read_array(L.uv, root, field=f"{field}.uv")
-    return ImageLayer(image, uv=uv, center=L.center, opacity=L.opacity, visible=L.visible)
+    return ImageLayer(image, uv=uv, **L.model_dump(exclude={"type", "image", "uv"}))
 
 
 def _label_layer(L: LabelSpec, root: Path, surf, field: str) -> LabelLayer:
@@ -308,6 +332,7 @@ BUILDERS = {
     "points": _point_layer,
     "image": _image_layer,
     "labels": _label_layer,
+    "multiscale": _multiscale_layer,
 }
 
 

@@ -59,6 +59,7 @@ from pydantic import (
 from ..core import options
 from ..core.errors import DecalmapsError
 from ..core.scales import Norm
+from ..decals.multiscale import AGGREGATES
 from ..decals.placement import STRATEGIES
 from .camera import VIEWS
 from .layers.registry import KINDS
@@ -221,9 +222,24 @@ _FORM_TYPES = {
     "zoom": Union[float, ZoomSpec],
     "halo": Union[bool, HaloSpec],
     "source": ArraySource,
+    "points": ArraySource,
+    "texts": Union[list[str], str],  # inline, or "FILE.csv:COLUMN"
+    "image": str,
+    "uv": str,  # "latlon", or an (n_vertices, 2) array source (FILE.npy)
+    "point": Vec3,
+    "solid": str,
+    "word": str,
+    "data": dict[str, ArraySource],
+    "aggregate": Union[Literal[AGGREGATES], dict[str, Literal[AGGREGATES]]],
 }
-#: spec defaults that differ from the API's (a table has no None: ``halo = false``)
-_FORM_DEFAULTS = {"halo": False}
+#: forms whose first argument a spec may leave out: it gives ``lat`` and ``lon`` instead
+_OPTIONAL_IN_SPEC = {"points"}
+
+
+def spec_default(opt: options.Option):
+    """A layer option's default in the spec: the declaration's, but a table has no None (no
+    halo is ``halo = false``)."""
+    return False if opt.form == "halo" and opt.default is None else opt.default
 
 
 def _field_of(opt: options.Option):
@@ -238,8 +254,9 @@ def _field_of(opt: options.Option):
         kind = Literal[opt.choices]
     else:
         kind = _FORM_TYPES[opt.form]
-    default = _FORM_DEFAULTS.get(opt.form, opt.default)
-    if opt.required:  # the first argument: a decal layer without images is nothing
+    default = spec_default(opt)
+    # the first argument: a decal layer without images is nothing (points may be lat and lon)
+    if opt.required and opt.form not in _OPTIONAL_IN_SPEC:
         return kind, Field(..., **({"min_length": 1} if opt.form == "images" else {}), description=opt.help)
     if default is None:
         kind = Optional[kind]
@@ -264,53 +281,27 @@ DecalSpec = _layer_model(
 )
 
 
-class PointSpec(_Strict):
-    _OPTIONS: ClassVar[str] = "PointLayer"
-    type: Literal["points"]
-    points: Optional[ArraySource] = None
-    lat: Optional[ArraySource] = None
-    lon: Optional[ArraySource] = None
-    size: float = Field(4.0, gt=0)
-    color: str = "red"
-    cmap: Optional[str] = None
-    clim: Optional[Pair] = None
-    norm: NormText = "linear"
-    opacity: float = Field(1.0, ge=0, le=1)
-    max_distance: Optional[float] = Field(None, gt=0)
-    zoom: Optional[Union[float, ZoomSpec]] = None
-    times: Optional[ArraySource] = None
-    window: float = Field(1.0, gt=0)
-    time: Optional[float] = None
-    visible: bool = True
-
-
-class ImageSpec(_Strict):
-    _OPTIONS: ClassVar[str] = "ImageLayer"
-    type: Literal["image"]
-    image: str
-    uv: str = "latlon"  # "latlon", or an (n_vertices, 2) array source (FILE.npy)
-    center: Vec3 = (0.0, 0.0, 0.0)
-    opacity: float = Field(1.0, ge=0, le=1)
-    visible: bool = True
-
-
-class LabelSpec(_Strict):
-    _OPTIONS: ClassVar[str] = "LabelLayer"
-    type: Literal["labels"]
-    texts: Union[list[str], str]  # inline, or "FILE.csv:COLUMN"
-    points: Optional[ArraySource] = None
-    lat: Optional[ArraySource] = None
-    lon: Optional[ArraySource] = None
-    size: Optional[float] = Field(None, gt=0)
-    color: str = "black"
-    opacity: float = Field(1.0, ge=0, le=1)
-    priority: Optional[ArraySource] = None
-    declutter: bool = True
-    halo: Union[bool, HaloSpec] = True
-    zoom: Optional[Union[float, ZoomSpec]] = 1.0
-    max_distance: Optional[float] = Field(None, gt=0)
-    glyph_size: int = Field(64, ge=8, le=512)
-    visible: bool = True
+PointSpec = _layer_model(
+    "PointSpec",
+    "PointLayer",
+    "points",
+    "A point layer's table: points, or lat and lon (docs/layers.md, its option table).",
+)
+ImageSpec = _layer_model(
+    "ImageSpec", "ImageLayer", "image", "An image layer's table (docs/layers.md, its option table)."
+)
+LabelSpec = _layer_model(
+    "LabelSpec",
+    "LabelLayer",
+    "labels",
+    "A label layer's table: points, or lat and lon (docs/layers.md, its option table).",
+)
+MultiscaleSpec = _layer_model(
+    "MultiscaleSpec",
+    "MultiscaleDecalLayer",
+    "multiscale",
+    "A multiscale decal layer's table (docs/multiscale.md; docs/layers.md, its option table).",
+)
 
 
 class TubeSpec(_Strict):

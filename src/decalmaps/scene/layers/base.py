@@ -9,13 +9,15 @@ the attributes in ``_PER_FRAME`` are read by the renderer every frame and keep t
 
 from __future__ import annotations
 
+import inspect
+
 import numpy as np
 
 from ...core import options
 from ...core.errors import DecalmapsError
 from ..interaction import ZoomLaw
 
-__all__ = ["Layer", "number", "float_array", "attribute_name", "cmap_value", "clim_value"]
+__all__ = ["Layer", "declared", "number", "float_array", "attribute_name", "cmap_value", "clim_value"]
 
 
 def number(name: str, value, *, integer: bool = False) -> float:
@@ -95,7 +97,12 @@ class Layer:
         return bool(value)
 
     def _option(self, name: str, value):
-        """``value`` checked against the declaration of this kind's option ``name``."""
+        """``value`` checked against the declaration of this kind's option ``name`` (or of the
+        nearest parent kind that declares it: a multiscale layer's fixed decal options)."""
+        for cls in type(self).__mro__:
+            owner = cls.__dict__.get("_OPTIONS")
+            if owner and name in options.LAYER_OPTIONS.get(owner, options.OPTIONS.get(owner, {})):
+                return options.check(owner, name, value)
         return options.check(self._OPTIONS, name, value)
 
     # checks of attributes several kinds share (a kind without the attribute never calls them)
@@ -126,8 +133,14 @@ class Layer:
         return self._option("time", value)
 
     def _check_zoom(self, value):
+        # the spec's forms too: an exponent, or the law's fields as a table
+        if isinstance(value, dict):
+            bad = sorted(set(value) - {"exponent", "min_scale", "max_scale"})
+            if bad:
+                raise DecalmapsError(f"zoom: unknown field {bad[0]!r} (exponent, min_scale, max_scale)")
+            return ZoomLaw(**{k: number(f"zoom.{k}", v) for k, v in value.items()})
         if value is not None and not isinstance(value, ZoomLaw):
-            raise DecalmapsError(f"zoom must be a ZoomLaw or None, got {type(value).__name__}")
+            return ZoomLaw(exponent=number("zoom", value))
         return value
 
     def describe(self, surface):
@@ -142,3 +155,70 @@ class Layer:
 
     def _describe(self, surface):  # pragma: no cover - abstract
         raise NotImplementedError
+
+
+def _doc_line(o: options.Option) -> str:
+    from ...core.options import _value_text  # the docs table's words for the value
+
+    default = "required" if o.required else f"default {o.default!r}"
+    return f"{o.name} : {_value_text(o).replace(chr(92), '')} ({default})\n    {o.help}" + (
+        f", in {o.unit}" if o.unit else ""
+    )
+
+
+def declared(cls):
+    """Class decorator: ``cls.__init__`` made from the declaration of its kind's options
+    (``LAYER_OPTIONS[cls._OPTIONS]``, those the API reaches), so the keywords, their defaults
+    and their order are the declaration's and nothing else: the first required option
+    positional, every other keyword-only; each value set through its checker (``_check_<name>``
+    or the declaration); its docstring lists every keyword with its help line. Options of the
+    parent kind that ``cls._FIXED`` names are set to the parent's defaults (a multiscale layer
+    places its decals itself), and giving one is an error in the words of ``cls._FIXED_WHY``."""
+    table = options.LAYER_OPTIONS[cls._OPTIONS]
+    api = [o for o in table.values() if "api" in o.faces]
+    P = inspect.Parameter
+    params = [P("self", P.POSITIONAL_OR_KEYWORD)]
+    for i, o in enumerate(api):
+        positional = i == 0 and o.required
+        params.append(
+            P(
+                o.name,
+                P.POSITIONAL_OR_KEYWORD if positional else P.KEYWORD_ONLY,
+                default=P.empty if o.required else o.default,
+            )
+        )
+    signature = inspect.Signature(params)
+    parent = next((b for b in cls.__mro__[1:] if getattr(b, "_OPTIONS", "") and b._OPTIONS != cls._OPTIONS), None)
+    fixed = [
+        o
+        for o in options.LAYER_OPTIONS.get(getattr(parent, "_OPTIONS", ""), {}).values()
+        if o.name in getattr(cls, "_FIXED", ()) and "api" in o.faces
+    ]
+
+    def __init__(self, *args, **kwargs):
+        refused = sorted(set(kwargs) & {o.name for o in fixed})
+        if refused:
+            raise DecalmapsError(
+                f"{cls.__name__}: {', '.join(refused)} {'is' if len(refused) == 1 else 'are'} {cls._FIXED_WHY}"
+            )
+        try:
+            bound = signature.bind(self, *args, **kwargs)
+        except TypeError as exc:
+            raise TypeError(f"{cls.__name__}(): {exc}") from None
+        bound.apply_defaults()
+        for o in fixed:
+            setattr(self, o.attr or o.name, o.default)
+        for o in api:
+            setattr(self, o.attr or o.name, bound.arguments[o.name])
+        self._finish_init()
+
+    __init__.__signature__ = signature
+    __init__.__qualname__ = f"{cls.__name__}.__init__"
+    __init__.__module__ = cls.__module__
+    __init__.__doc__ = (
+        f"A {cls.__name__}: its options as declared in decalmaps.core.options.LAYER_OPTIONS"
+        f"[{cls._OPTIONS!r}] (the class docstring says more).\n\nParameters\n----------\n"
+        + "\n".join(_doc_line(o) for o in api)
+    )
+    cls.__init__ = __init__
+    return cls

@@ -23,7 +23,7 @@ from ...core.errors import DecalmapsError
 from ...core.limits import MAX_CATEGORIES
 from ...core.scales import Norm
 from ...core.surface import UNDEFINED
-from .base import Layer, number
+from .base import Layer, declared, number
 from .mapping import norm_value, value_range
 
 __all__ = ["ColormapLayer", "ColormapDescription"]
@@ -87,6 +87,7 @@ class ColormapDescription:
         return out
 
 
+@declared
 class ColormapLayer(Layer):
     """Colour the surface by an attribute.
 
@@ -121,24 +122,6 @@ class ColormapLayer(Layer):
     """
 
     _OPTIONS = "ColormapLayer"
-
-    def __init__(
-        self,
-        scalars: str,
-        *,
-        cmap=None,
-        clim=None,
-        norm="linear",
-        opacity: float = 1.0,
-        nan_color="gray",
-        n_colors: int | None = None,
-        categorical: bool | None = None,
-        visible: bool = True,
-    ):
-        self.scalars, self.cmap, self.clim, self.norm = scalars, cmap, clim, norm
-        self.opacity, self.nan_color, self.n_colors = opacity, nan_color, n_colors
-        self.categorical, self.visible = categorical, visible
-        self._finish_init()
 
     def _check_scalars(self, value):
         if not isinstance(value, str):

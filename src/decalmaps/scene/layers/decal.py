@@ -27,7 +27,7 @@ from ...decals import param, placement
 from ...decals.decalmap import DecalMap
 from ...decals.decalset import DecalSet, Samples
 from ...decals.sublayers import CRITERIA, split
-from .base import Layer, attribute_name, clim_value, cmap_value, float_array, number
+from .base import Layer, attribute_name, clim_value, cmap_value, declared, float_array, number
 from .halo import Halo
 from .mapping import magnitude, norm_value, per_decal, tints, value_range
 
@@ -108,6 +108,7 @@ def _warn_if_vanishing(V, what, where, consequence="the decals there are not ben
         warnings.warn(f"{what} is zero or nearly zero at {weak} of {length.size} {where}; {consequence}", stacklevel=4)
 
 
+@declared
 class DecalLayer(Layer):
     """A layer of decals.
 
@@ -196,71 +197,6 @@ class DecalLayer(Layer):
     _PER_FRAME = frozenset({"visible", "estimator", "b", "zoom", "quad_offset", "debug", "time", "window"})
 
     _OPTIONS = "DecalLayer"
-
-    def __init__(
-        self,
-        decals,
-        *,
-        centers="auto",
-        n_decals: int | None = None,
-        spacing=None,
-        importance: str | None = None,
-        radius: float | None = None,
-        scale: str | None = None,
-        scale_range=None,
-        scale_norm="linear",
-        factor=(0.3, 1.0),
-        opacity=1.0,
-        opacity_range=None,
-        opacity_norm="linear",
-        opacity_factor=(0.2, 1.0),
-        tint="white",
-        tint_cmap=None,
-        tint_clim=None,
-        tint_norm="linear",
-        image_by=None,
-        clim=None,
-        image_norm="linear",
-        orient=None,
-        deform: bool = False,
-        estimator: str = "euclidean",
-        b: float = 5.0,
-        max_angle: float | None = None,
-        max_distance: float | None = None,
-        seed: int = 0,
-        method: str = "direct",
-        criterion: str = "overlap",
-        order=None,
-        zoom=None,
-        halo=None,
-        normal_map: bool = False,
-        quad_offset: float = 0.01,
-        debug: str | None = None,
-        times=None,
-        window: float = 1.0,
-        time: float | None = None,
-        visible: bool = True,
-        exact=False,
-        exact_curvature: float = 0.1,
-    ):
-        self.decal_map = decals
-        self.centers, self.n_decals, self.spacing, self.importance = centers, n_decals, spacing, importance
-        self.max_distance, self.seed = max_distance, seed
-        self.radius, self.scale, self.scale_range, self.factor = radius, scale, scale_range, factor
-        self.opacity, self.opacity_range, self.opacity_factor = opacity, opacity_range, opacity_factor
-        self.tint, self.tint_cmap, self.tint_clim = tint, tint_cmap, tint_clim
-        self.image_by, self.clim = image_by, clim
-        self.scale_norm, self.opacity_norm, self.tint_norm = scale_norm, opacity_norm, tint_norm
-        self.image_norm = image_norm
-        self.orient, self.deform = orient, deform
-        self.estimator, self.b, self.max_angle = estimator, b, max_angle
-        self.method, self.criterion, self.order = method, criterion, order
-        self.zoom, self.halo, self.normal_map, self.quad_offset = zoom, halo, normal_map, quad_offset
-        self.debug = debug
-        self.times, self.window, self.time = times, window, time
-        self.visible = visible
-        self.exact, self.exact_curvature = exact, exact_curvature
-        self._finish_init()
 
     # ------------------------------------------------------------------ checks, one per attribute
     def _check_decal_map(self, value):

@@ -23,7 +23,7 @@ import numpy as np
 
 from ...core.errors import DecalmapsError
 from ...core.limits import MAX_IMAGE_PIXELS
-from .base import Layer, float_array
+from .base import Layer, declared, float_array
 
 __all__ = ["ImageLayer", "ImageDescription", "load_rgba8"]
 
@@ -108,6 +108,7 @@ class ImageDescription:
         return np.column_stack([uv[:, 0], 1.0 - uv[:, 1]])
 
 
+@declared
 class ImageLayer(Layer):
     """An image draped over the surface.
 
@@ -132,11 +133,6 @@ class ImageLayer(Layer):
     """
 
     _OPTIONS = "ImageLayer"
-
-    def __init__(self, image, *, uv="latlon", center=(0.0, 0.0, 0.0), opacity: float = 1.0, visible: bool = True):
-        self.image, self.uv, self.center = image, uv, center
-        self.opacity, self.visible = opacity, visible
-        self._finish_init()
 
     def _check_image(self, value):
         img = load_rgba8(value)

@@ -23,8 +23,7 @@ from ...core.limits import BYTES_PER_DECAL, check_memory
 from ...decals import placement, text
 from ...decals.decalset import DecalSet, Samples
 from ...decals.param import default_tangent
-from ..interaction import ZoomLaw
-from .base import Layer, float_array
+from .base import Layer, declared, float_array
 from .decal import DecalDescription, halo_of
 from .halo import Halo
 
@@ -90,6 +89,7 @@ class LabelDescription:
         return text.declutter(boxes + np.array([-1.0, -1.0, 1.0, 1.0]), self.priority, candidates)
 
 
+@declared
 class LabelLayer(Layer):
     """Text labels on the surface, as decals that follow it.
 
@@ -130,27 +130,6 @@ class LabelLayer(Layer):
     estimator, b, quad_offset, times = "euclidean", 5.0, 0.0, None
 
     _OPTIONS = "LabelLayer"
-
-    def __init__(
-        self,
-        texts,
-        *,
-        at,
-        size: float | None = None,
-        color="black",
-        opacity: float = 1.0,
-        priority=None,
-        declutter: bool = True,
-        halo=True,
-        zoom=ZoomLaw(exponent=1.0, min_scale=0.02, max_scale=4.0),
-        max_distance: float | None = None,
-        glyph_size: int = 64,
-        visible: bool = True,
-    ):
-        self.texts, self.at, self.size, self.color, self.opacity = texts, at, size, color, opacity
-        self.priority, self.declutter, self.halo, self.zoom = priority, declutter, halo, zoom
-        self.max_distance, self.glyph_size, self.visible = max_distance, glyph_size, visible
-        self._finish_init()
 
     def _check_texts(self, value):
         if isinstance(value, str) or not all(isinstance(t, str) for t in value) or len(value) == 0:

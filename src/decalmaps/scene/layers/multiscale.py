@@ -19,8 +19,9 @@ triangle centres (cell data). An attribute named in ``data`` shadows the surface
 same name for this layer; ``count`` (the members of each decal) and ``density`` (count over
 its level's mean, so a size by it reads the same at every level) are always available.
 
-This layer's own options are declared in :data:`OPTIONS` in the style of
-:mod:`decalmaps.core.options`; the decal layer's options keep their declarations there.
+Its options are declared with every layer kind's in :data:`decalmaps.core.options.LAYER_OPTIONS`
+(``MultiscaleDecalLayer``: the decal layer's images and mappings, and its own), from which its
+constructor, its spec table (``[[layers]] type = "multiscale"``) and its docs table come.
 """
 
 from __future__ import annotations
@@ -35,34 +36,18 @@ from ...core.errors import DecalmapsError
 from ...core.surface import Attribute
 from ...decals import multiscale, placement
 from ...decals.decalset import Samples
+from .base import declared
 from .decal import DecalDescription, DecalLayer
 
 __all__ = ["MultiscaleDecalLayer", "MultiscaleDescription", "OPTIONS"]
 
-_O = options.Option
-#: this layer's numeric options (the decal layer's stay in :data:`decalmaps.core.options.OPTIONS`)
+#: this layer's own options (declared with the decal layer's in :data:`decalmaps.core.options.LAYER_OPTIONS`)
 OPTIONS: dict[str, options.Option] = {
-    o.name: o
-    for o in (
-        _O("target", float, 32.0, 2, 4096, group="multiscale", help="pixels between neighbouring decals", unit="px"),
-        _O("size", float, 0.5, 0, 4, lo_open=True, group="multiscale", help="decal radius per level spacing"),
-        _O("coarsest", int, 64, 1, "MAX_DECALS", group="multiscale", help="centres of the coarsest level (about)"),
-        _O("finest", int, None, 1, "MAX_DECALS", optional=True, group="multiscale",
-           help="centres of the finest level (about; default: one per data point, at most 10^6)"),
-        _O("ratio", float, 4.0, 1, 64, lo_open=True, group="multiscale", help="centres per level over the previous"),
-        _O("candidates", float, 4.0, 1, 64, group="multiscale", help="uniform candidates per finest centre"),
-    )
-}  # fmt: skip
+    n: o for n, o in options.LAYER_OPTIONS["MultiscaleDecalLayer"].items() if n in options._MULTISCALE_OWN
+}
 
 #: the finest level's default centre count at most (one per data point below it)
 DEFAULT_FINEST_MAX = 1_000_000
-
-#: decal-layer keywords that make no sense here: placement, size and draw order come from the levels
-_NOT_HERE = (
-    "centers", "n_decals", "spacing", "importance", "radius", "method", "criterion", "order", "zoom", "halo",
-    "normal_map", "debug", "times", "window", "time", "max_distance", "quad_offset",
-)  # fmt: skip
-
 
 #: what every decal knows of its members besides the data's aggregates: how many, and how many
 #: over its level's mean (sizes by ``density`` read the same at every level)
@@ -118,6 +103,7 @@ def _attribute(name, values) -> Attribute:
     return Attribute(v.astype(np.float64), "point", "scalar")
 
 
+@declared
 class MultiscaleDecalLayer(DecalLayer):
     """A decal layer over a hierarchy of levels: about ``target`` pixels between decals at any
     zoom, each decal the aggregate of the data points it stands for.
@@ -162,39 +148,15 @@ class MultiscaleDecalLayer(DecalLayer):
 
     _PER_FRAME = DecalLayer._PER_FRAME | {"target"}
 
-    def __init__(
-        self,
-        decals,
-        *,
-        points=None,
-        data=None,
-        aggregate=None,
-        target: float = 32.0,
-        size: float = 0.5,
-        coarsest: int = 64,
-        finest: int | None = None,
-        ratio: float = 4.0,
-        candidates: float = 4.0,
-        members: str = "points",
-        **kwargs,
-    ):
-        bad = sorted(set(kwargs) & set(_NOT_HERE))
-        if bad:
-            raise DecalmapsError(
-                f"MultiscaleDecalLayer: {', '.join(bad)} {'is' if len(bad) == 1 else 'are'} set by the levels "
-                "(placement, radius per level spacing, draw order by level); use target, size, coarsest, finest"
-            )
-        self.points, self.data, self.aggregate = points, data, aggregate
-        self.target, self.size, self.coarsest, self.finest = target, size, coarsest, finest
-        self.ratio, self.candidates, self.members = ratio, candidates, members
-        super().__init__(decals, **kwargs)
+    _OPTIONS = "MultiscaleDecalLayer"
+    #: the decal layer's options the levels set (the constructor refuses them)
+    _FIXED = options.MULTISCALE_FIXED
+    _FIXED_WHY = (
+        "set by the levels (placement, radius per level spacing, draw order by level); "
+        "use target, size, coarsest, finest"
+    )
 
     # ------------------------------------------------------------------ checks
-    def _option(self, name, value):
-        if name in OPTIONS:
-            return OPTIONS[name].check(value)
-        return super()._option(name, value)
-
     def _check_target(self, value):
         return self._option("target", value)
 

@@ -10,7 +10,7 @@ from ...core.colors import to_rgba
 from ...core.errors import DecalmapsError
 from ...decals import placement
 from ...decals.decalset import DecalSet, Samples
-from .base import Layer, float_array
+from .base import Layer, declared, float_array
 from .mapping import norm_value, tints
 
 __all__ = ["PointLayer", "PointDescription"]
@@ -24,6 +24,7 @@ class PointDescription:
     times: np.ndarray | None = None  # (n,) event times (``times=``), in the points' order
 
 
+@declared
 class PointLayer(Layer):
     """Dots of a fixed size on screen at surface points (paper Sec. 5.1, the fire layer).
 
@@ -54,29 +55,6 @@ class PointLayer(Layer):
     _PER_FRAME = frozenset({"visible", "zoom", "time", "window"})
 
     _OPTIONS = "PointLayer"
-
-    def __init__(
-        self,
-        points,
-        *,
-        size=4.0,
-        color="red",
-        cmap=None,
-        clim=None,
-        norm="linear",
-        opacity: float = 1.0,
-        max_distance: float | None = None,
-        zoom=None,
-        times=None,
-        window: float = 1.0,
-        time: float | None = None,
-        visible: bool = True,
-    ):
-        self.points, self.size, self.color, self.cmap, self.clim = points, size, color, cmap, clim
-        self.opacity, self.max_distance, self.zoom, self.visible = opacity, max_distance, zoom, visible
-        self.norm = norm
-        self.times, self.window, self.time = times, window, time
-        self._finish_init()
 
     def _check_size(self, value):
         return np.asarray(self._option("size", value), np.float64)

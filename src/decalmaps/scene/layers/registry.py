@@ -22,6 +22,7 @@ from .colormap import ColormapLayer
 from .decal import DecalLayer
 from .image import ImageLayer
 from .labels import LabelLayer
+from .multiscale import MultiscaleDecalLayer
 from .points import PointLayer
 
 __all__ = ["LayerKind", "KINDS", "register", "kind_of", "kind_named", "layers_of", "legend_entries", "check_layers"]
@@ -135,6 +136,20 @@ register(
 )
 register(LayerKind("image", ImageLayer, "ImageSpec", "ImageResources", ("image",)))
 register(LayerKind("labels", LabelLayer, "LabelSpec", "LabelResources", ("labels", "halo")))
+# a decal layer of its own spec type: picked, legended and --log switched as decals are
+_decals = next(k for k in KINDS if k.name == "decals")
+register(
+    LayerKind(
+        "multiscale",
+        MultiscaleDecalLayer,
+        "MultiscaleSpec",
+        "MultiscaleResources",
+        ("multiscale",),
+        picking=_decals.picking,
+        legend=_decals.legend,
+        scales=_decals.scales,
+    )
+)
 
 
 def kind_of(layer) -> LayerKind | None:
