@@ -159,3 +159,17 @@ def test_a_multiscale_spec_names_the_field_at_fault(change, message):
     table = {"type": "multiscale", "decals": ["disc"], **change}
     with pytest.raises(dm.DecalmapsError, match=message):
         spec.parse_spec({"surface": {"shape": "icosphere"}, "layers": [table]})
+
+
+def test_the_multiscale_kind_is_a_decal_layer_to_the_viewer_legend_and_picking():
+    from decalmaps.scene.layers import registry
+
+    ms, plain = dm.MultiscaleDecalLayer("disc", tint="h"), dm.DecalLayer("disc", tint="h")
+    kind, decals = registry.kind_of(ms), registry.kind_named("decals")
+    assert kind.name == "multiscale" and registry.kind_of(plain) is decals
+    assert (kind.picking, kind.scales) == (decals.picking, decals.scales)
+    assert registry.layers_of([plain, dm.ColormapLayer("h"), ms], "decals") == [plain, ms]
+    assert registry.layers_of([plain, ms], "multiscale") == [ms]
+    surf = dm.shapes.icosphere(subdivisions=1)
+    surf = surf.with_data(point_data={"h": surf.vertices[:, 2].copy()})
+    assert registry.legend_entries(ms, surf) == registry.legend_entries(plain, surf) == [("tint", "h")]

@@ -171,8 +171,10 @@ def kind_named(name: str) -> LayerKind:
 
 
 def layers_of(layers, name: str) -> list:
-    """The layers of kind ``name`` (subclasses included), in order."""
-    return [layer for layer in layers if (k := kind_of(layer)) is not None and k.name == name]
+    """The layers of kind ``name`` (subclasses included, registered as kinds of their own or
+    not: a multiscale layer is one of the decal layers), in order."""
+    cls = kind_named(name).cls
+    return [layer for layer in layers if isinstance(layer, cls)]
 
 
 def legend_entries(layer, surface) -> list[tuple[str, str | None]]:
