@@ -204,7 +204,7 @@ def _value(rng, depth=0):
 _LAYER_FIELDS = {
     "colormap": [n for n, o in LAYER_OPTIONS["ColormapLayer"].items() if "spec" in o.faces],
     "decals": [n for n, o in LAYER_OPTIONS["DecalLayer"].items() if "spec" in o.faces] + ["bogus"],
-    "points": ["points", "lat", "lon", "size", "color", "cmap", "clim", "opacity", "max_distance", "zoom"],
+    "points": [n for n, o in LAYER_OPTIONS["PointLayer"].items() if "spec" in o.faces],
 }
 _GOOD = {
     "colormap": {"scalars": "h"},
@@ -391,8 +391,17 @@ def _fill(rng, table, owner, keys):
 
 def _spec_with_declared_options(rng, image):
     spec = {"surface": {"shape": "icosphere", "point_data": {"h": "z"}}, "layers": []}
-    r = int(rng.integers(0, 7))
-    if r == 6:  # a decal layer with any of its declared numbers and choices (events apart: they need times)
+    r = int(rng.integers(0, 8))
+    if r == 7:  # a multiscale layer with its declared numbers and choices (the level counts apart:
+        # a random finest up to MAX_DECALS is a long build, not a refusal)
+        keys = [
+            n
+            for n, o in _checked("MultiscaleDecalLayer").items()
+            if "spec" in o.faces and n not in ("coarsest", "finest")
+        ]
+        layer = {"type": "multiscale", "decals": ["disc"], "coarsest": 4, "finest": 40}
+        spec["layers"].append(_fill(rng, layer, "MultiscaleDecalLayer", keys))
+    elif r == 6:  # a decal layer with any of its declared numbers and choices (events apart: they need times)
         keys = [n for n, o in _checked("DecalLayer").items() if o.group != "events" and "spec" in o.faces]
         spec["layers"].append(_fill(rng, {"type": "decals", "decals": ["disc"], "n_decals": 20}, "DecalLayer", keys))
     elif r == 0:  # a lens on the scene's layer, or with a layer of its own
@@ -425,7 +434,7 @@ def _spec_with_declared_options(rng, image):
 def _declared_in_range(spec):
     """Every declared option the spec holds is inside its declared range: nothing is accepted
     that the table refuses (the table's check raises otherwise)."""
-    tables = [(layer, {"labels": "LabelLayer", "image": "ImageLayer", "decals": "DecalLayer", "points": "PointLayer", "colormap": "ColormapLayer"}[layer["type"]]) for layer in spec["layers"]]  # fmt: skip
+    tables = [(layer, {"labels": "LabelLayer", "image": "ImageLayer", "decals": "DecalLayer", "points": "PointLayer", "colormap": "ColormapLayer", "multiscale": "MultiscaleDecalLayer"}[layer["type"]]) for layer in spec["layers"]]  # fmt: skip
     tables += [(lens, "Lens") for lens in spec.get("lenses", [])]
     tables += [(p["tube"], "Part") for p in spec.get("parts", [])]
     tables += [(spec["camera"], "camera")] if "camera" in spec else []
