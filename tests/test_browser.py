@@ -175,13 +175,10 @@ def test_example_spec_equals_the_renderer(browser, serve, ctx, tmp_path, spec):
     size = (320, 256)
     page = open_page(browser, serve, export(scene, tmp_path, Path(spec).stem, size=size))
     got, ref = pixels(page, size), Renderer(width=size[0], height=size[1], context=ctx).render(scene)
-    # bumpy's checkerboards: 97.4 % within 2/255, the rest held to 8/255. Not the mip level (the
-    # shader computes it, decal_common.wgsl; forced to level 0 the share is the same): the two
-    # rasterisers interpolate the G-buffer's surface point a fraction of a pixel apart (their
-    # sub-pixel precision), which moves the sharp checker edges; the point recomputed from the
-    # pixel's ray and its triangle in gbuffer.wgsl gives 99.8 % (not yet done: that file is
-    # another change's)
-    check_same(got, ref, tmp_path, spec, tol=8 if spec == "bumpy.toml" else 2)
+    # bumpy's small checkerboards held to 2/255 like the rest: they need the G-buffer's surface
+    # point from the pixel's ray (gbuffer.wgsl), not interpolated (97.1 % within 2/255 before:
+    # the two rasterisers' sub-pixel precision moved the sharp checker edges)
+    check_same(got, ref, tmp_path, spec)
     page.close()
 
 

@@ -33,10 +33,32 @@ struct GBufferOut {
     @location(4) shading: vec4<f32>,   // the normal lighting uses; normal-map decals blend onto it
 };
 
+// The world point where the ray through pixel centre `frag` (pixel coordinates, y down) meets
+// triangle `face`'s plane. Interpolating the corners' positions would give the point of a
+// nearby sample, as far off as the rasteriser's sub-pixel precision (lavapipe and SwiftShader
+// differ), which moves sharp decal edges by a fraction of a pixel between the Python renderer
+// and the exported page; from the ray it depends only on the camera and the triangle.
+// `fallback` (the interpolated point) where the ray grazes the plane.
+fn surface_point(frag: vec2<f32>, face: u32, fallback: vec3<f32>) -> vec3<f32> {
+    let ndc = vec2<f32>(2.0 * frag.x / u_camera.viewport.x - 1.0, 1.0 - 2.0 * frag.y / u_camera.viewport.y);
+    let pr = u_camera.proj;
+    // view space: clip = proj * (x, y, -1, 1) has w = 1, so x = (ndc.x + proj[2][0]) / proj[0][0]
+    let dir_view = vec3<f32>((ndc.x + pr[2][0]) / pr[0][0], (ndc.y + pr[2][1]) / pr[1][1], -1.0);
+    let v = u_camera.view;
+    let dir = transpose(mat3x3<f32>(v[0].xyz, v[1].xyz, v[2].xyz)) * dir_view;  // world
+    let a = sb_positions[sb_faces[3u * face]].xyz;
+    let n = cross(sb_positions[sb_faces[3u * face + 1u]].xyz - a, sb_positions[sb_faces[3u * face + 2u]].xyz - a);
+    let den = dot(n, dir);
+    if (abs(den) <= 1e-6 * length(n) * length(dir)) {
+        return fallback;
+    }
+    return u_camera.eye + dir * (dot(n, a - u_camera.eye) / den);
+}
+
 @fragment
 fn fs_main(in: VertexOut) -> GBufferOut {
     var out: GBufferOut;
-    out.position = vec4<f32>(in.world, 1.0);
+    out.position = vec4<f32>(surface_point(in.clip.xy, in.face, in.world), 1.0);
     let len_n = length(in.normal);
     out.normal = vec4<f32>(select(vec3<f32>(0.0, 0.0, 1.0), in.normal / len_n, len_n > 1e-20), 0.0);
     out.face = vec4<u32>(in.face + 1u, bitcast<u32>(in.bary.x), bitcast<u32>(in.bary.y), 0u);
