@@ -685,17 +685,21 @@ def markdown_table(owner: str) -> str:
     """The docs table of ``owner``'s options (docs/layers.md holds it; a test regenerates it and
     compares): name, group, value, default, the command-line option, help; an option that a face
     does not reach says which and why."""
+    table = LAYER_OPTIONS[owner]
+    # a kind the command line does not draw at all: no column of "none"s (the page says why)
+    with_cli = any("cli" in o.faces for o in table.values())
+    faces = ("api", "spec", "cli") if with_cli else ("api", "spec")
     rows = [
-        "| option | group | value | default | command line | what it does |",
-        "|---|---|---|---|---|---|",
+        f"| option | group | value | default |{' command line |' if with_cli else ''} what it does |",
+        "|---|---|---|---|---|" + ("---|" if with_cli else ""),
     ]
-    for o in LAYER_OPTIONS[owner].values():
-        cli = f"`--{o.dest.replace('_', '-')}`" if "cli" in o.faces else "none"
-        missing = [f for f in ("api", "spec", "cli") if f not in o.faces]
+    for o in table.values():
+        cli = (f" `--{o.dest.replace('_', '-')}` |" if "cli" in o.faces else " none |") if with_cli else ""
+        missing = [f for f in faces if f not in o.faces]
         note = f" (not in {', '.join(missing)}: {o.why})" if missing else ""
         default = "" if o.default is None else f"`{o.default!r}`"
         help_ = (o.help + (f", in {o.unit}" if o.unit else "")).replace("|", "\\|")
-        rows.append(f"| `{o.name}` | {o.group} | {_value_text(o)} | {default} | {cli} | {help_}{note} |")
+        rows.append(f"| `{o.name}` | {o.group} | {_value_text(o)} | {default} |{cli} {help_}{note} |")
     return "\n".join(rows) + "\n"
 
 
