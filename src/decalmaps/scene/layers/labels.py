@@ -111,8 +111,9 @@ class LabelLayer(Layer):
         Drop labels that overlap a label of higher priority on screen (recomputed per view).
     halo : Halo, True or None
         An outline that keeps text readable on any background (white by default).
-    zoom : ZoomLaw or None
-        Size against zoom; by default the text keeps its size on screen (``ZoomLaw(1.0)``).
+    zoom : ZoomLaw, exponent, dict of its fields, or None
+        Size against zoom; by default the text keeps its size on screen
+        (``ZoomLaw(exponent=1.0, min_scale=0.02, max_scale=4.0)``).
     max_distance : float, optional
         Drop labels whose point lies farther than this from the surface.
     glyph_size : int
