@@ -175,10 +175,10 @@ def test_example_spec_equals_the_renderer(browser, serve, ctx, tmp_path, spec):
     size = (320, 256)
     page = open_page(browser, serve, export(scene, tmp_path, Path(spec).stem, size=size))
     got, ref = pixels(page, size), Renderer(width=size[0], height=size[1], context=ctx).render(scene)
-    # bumpy's checkerboards: SwiftShader (the page) and lavapipe pick mip levels apart from the
-    # same explicit gradients (decal_common.wgsl), a level on some decals: 97 % within 2/255,
-    # the old pass-list page alike; the rest of the frame is held to 8/255
-    check_same(got, ref, tmp_path, spec, tol=8 if spec == "bumpy.toml" else 2)
+    # bumpy's small checkerboards held to 2/255 like the rest: they need the G-buffer's surface
+    # point from the pixel's ray (gbuffer.wgsl), not interpolated (97.1 % within 2/255 before:
+    # the two rasterisers' sub-pixel precision moved the sharp checker edges)
+    check_same(got, ref, tmp_path, spec)
     page.close()
 
 
