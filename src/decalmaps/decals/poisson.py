@@ -22,6 +22,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from .spatial_hash import column_ranges as _column_ranges
 from .spatial_hash import grid as _grid
 from .spatial_hash import neighbour_cells as _neighbour_cells
 
@@ -36,8 +37,7 @@ def r_max_2d(area: float, n: int) -> float:
 @njit(cache=True)
 def _sift_down(hk, hid, k, size):
     """Restore the 4-ary max-heap (keys ``hk``, ids ``hid``) below position k. Four children
-    lie side by side (one cache line of keys), half the depth of a binary heap: the heap of
-    millions of candidates is the elimination's memory-bound part."""
+    lie side by side (one cache line of keys), half the depth of a binary heap."""
     key, ident = hk[k], hid[k]
     while True:
         first = 4 * k + 1
@@ -85,67 +85,176 @@ def _dart(points, radii, use_mean):
 
 
 @njit(cache=True)
-def _crowding_at(ti, i, sp, d_max, cell_of, nb, order, starts, alive, w, sign):
-    """Over the alive neighbours j of candidate i (at ``sp[ti]``) closer than d_max: with sign 0, the sum of
-    their terms (1 - d / d_max) ** 8; otherwise subtract each term from w[j]. ``sp`` holds the
-    candidates in cell order (``sp[t]`` is candidate ``order[t]``), so a cell is read from
-    contiguous memory."""
+def _crowding(sp, t, runs, d_max):
+    """Sum over the candidates u != t closer than d_max of the terms (1 - d / d_max) ** 8.
+    ``sp`` holds the candidates in cell order and ``runs`` the 9 runs of positions around the
+    cell of t (spatial_hash.column_ranges)."""
     total = 0.0
-    c = cell_of[i]
-    x, y, z = sp[ti, 0], sp[ti, 1], sp[ti, 2]
-    for m in range(27):
-        cc = nb[c, m]
-        if cc < 0:
-            break
-        for t in range(starts[cc], starts[cc + 1]):
-            j = order[t]
-            if j == i or not alive[j]:
+    x, y, z = sp[t, 0], sp[t, 1], sp[t, 2]
+    inv, lim = 1.0 / d_max, d_max * d_max
+    for m in range(9):
+        for u in range(runs[m, 0], runs[m, 1]):
+            if u == t:
                 continue
-            d = np.sqrt((x - sp[t, 0]) ** 2 + (y - sp[t, 1]) ** 2 + (z - sp[t, 2]) ** 2)
-            if d <= d_max:
-                term = (1.0 - d / d_max) ** 8
-                if sign == 0:
-                    total += term
-                else:
-                    w[j] -= term
+            d2 = (x - sp[u, 0]) ** 2 + (y - sp[u, 1]) ** 2 + (z - sp[u, 2]) ** 2
+            if d2 <= lim:
+                total += (1.0 - np.sqrt(d2) * inv) ** 8
     return total
 
 
 @njit(cache=True)
-def _eliminate_grid(points, n_keep, d_max):
-    """Sample elimination with the neighbours found in the spatial hash on the fly: memory
-    O(n), where neighbour lists of millions of candidates (15 each) took gigabytes."""
+def _remove(sp, t, runs, d_max, w):
+    """Remove candidate t (weight -inf) and subtract the term it gave each alive neighbour."""
+    w[t] = -np.inf
+    x, y, z = sp[t, 0], sp[t, 1], sp[t, 2]
+    inv, lim = 1.0 / d_max, d_max * d_max
+    for m in range(9):
+        for u in range(runs[m, 0], runs[m, 1]):
+            if w[u] == -np.inf:
+                continue
+            d2 = (x - sp[u, 0]) ** 2 + (y - sp[u, 1]) ** 2 + (z - sp[u, 2]) ** 2
+            if d2 <= lim:
+                w[u] -= (1.0 - np.sqrt(d2) * inv) ** 8
+
+
+@njit(cache=True)
+def _heavier(w, u, t):
+    """Whether u weighs more than t (on a tie: sits earlier); dead candidates weigh -inf."""
+    return w[u] > w[t] or (w[u] == w[t] and u < t)
+
+
+@njit(cache=True)
+def _blocker(sp, t, runs, d_max, w):
+    """An alive neighbour of t closer than d_max that is heavier than t, or -1 if t is a peak."""
+    x, y, z = sp[t, 0], sp[t, 1], sp[t, 2]
+    lim = d_max * d_max
+    for m in range(9):
+        for u in range(runs[m, 0], runs[m, 1]):
+            if not _heavier(w, u, t):  # the weight first: most neighbours stop here
+                continue
+            if (x - sp[u, 0]) ** 2 + (y - sp[u, 1]) ** 2 + (z - sp[u, 2]) ** 2 <= lim:
+                return u
+    return -1
+
+
+@njit(cache=True)
+def _peel(sp, cell_at, runs, d_max, w, n_remove, levels):
+    """Remove, in cell order, candidates that the greedy elimination is certain to remove;
+    returns how many. See :func:`_eliminate_grid` for why the result is the same."""
+    n = w.shape[0]
+    live = np.arange(n)
+    blocker = np.full(n, -1, np.int64)  # a neighbour seen heavier: while it stays so, no rescan
+    removed = 0
+    for _ in range(levels):
+        need = n_remove - removed
+        if need < 2 or need < n_remove // 200:
+            break
+        wl = w[live]
+        theta = np.partition(wl, wl.shape[0] - need)[wl.shape[0] - need]  # the need-th largest
+        elig = live[wl > theta]
+        got_level = 0
+        while elig.shape[0]:
+            k = got = 0
+            for e in elig:
+                if not w[e] > theta:  # fell below the threshold (or was removed)
+                    continue
+                b = blocker[e]
+                if b < 0 or not _heavier(w, b, e):
+                    b = _blocker(sp, e, runs[cell_at[e]], d_max, w)
+                    blocker[e] = b
+                if b < 0:
+                    _remove(sp, e, runs[cell_at[e]], d_max, w)
+                    got += 1
+                else:
+                    elig[k] = e
+                    k += 1
+            elig = elig[:k]
+            got_level += got
+            if got <= k // 256:  # a tail of long chains: left to the heap
+                break
+        removed += got_level
+        live = live[w[live] != -np.inf]
+        if got_level < need // 8:
+            break
+    return removed
+
+
+@njit(cache=True)
+def _tile_max(w, b, tile):
+    """(largest weight, its position) among positions [b * tile, (b + 1) * tile), first on ties."""
+    lo = b * tile
+    hi = min(lo + tile, w.shape[0])
+    best, at = w[lo], lo
+    for u in range(lo + 1, hi):
+        if w[u] > best:
+            best, at = w[u], u
+    return best, at
+
+
+#: candidates (consecutive in cell order) under one key of the elimination's heap: a tile's
+#: weights are 8 cache lines, and the heap over the tiles is small enough to stay in cache
+TILE = 64
+#: most thresholds of the peeling phase (0: the heap alone, as the tests compare)
+LEVELS = 12
+
+
+@njit(cache=True)
+def _eliminate_grid(points, n_keep, d_max, tile, levels):
+    """Sample elimination over a spatial hash of cell size d_max, in cell order throughout.
+
+    The candidates are renumbered in cell order once, so a neighbourhood is 9 contiguous runs of
+    positions and weights (dead candidates have weight -inf).
+
+    Most removals are found without the heap, in cell order, where neighbourhoods stay in cache
+    (removing the global maximum visits them in random order: memory bound). Weights only
+    decrease, and a removal changes only its neighbours' weights, so a candidate whose weight is
+    the largest among its neighbours (a peak) keeps that weight until the greedy order reaches
+    it: the greedy process removes it at that weight. It removes it at all when that weight is
+    above the weight theta of its last removal; theta is at most the ``need``-th largest weight
+    now (need = removals left), since each removed candidate weighs at least its removal weight.
+    So peaks above that threshold are removed, in any order, repeatedly; then a lower threshold.
+
+    The rest goes through a max-heap of tiles of ``tile`` consecutive candidates, keyed by an
+    upper bound of their largest weight: a top whose key is stale is re-keyed from a scan of its
+    tile and sifted down; a top whose key is current holds the true maximum, which is removed.
+    A heap of one key per candidate (millions) missed the cache on every level of every sift."""
     n = points.shape[0]
     ix, span, order, ukeys, starts = _grid(points, d_max)
-    cell_of, nb = _neighbour_cells(ix, span, order, ukeys, starts)
+    runs = _column_ranges(span, ukeys, starts)
     sp = np.empty((n, 3))
-    rank = np.empty(n, np.int64)
-    for t in range(n):
-        sp[t] = points[order[t]]
-        rank[order[t]] = t
-    alive = np.ones(n, np.bool_)
+    cell_at = np.empty(n, np.int32)
+    for c in range(ukeys.shape[0]):
+        for t in range(starts[c], starts[c + 1]):
+            sp[t] = points[order[t]]
+            cell_at[t] = c
     w = np.zeros(n)
-    for t in range(n):  # in cell order: neighbouring work stays in cache
-        i = order[t]
-        w[i] = _crowding_at(t, i, sp, d_max, cell_of, nb, order, starts, alive, w, 0)
-    # Lazy max-heap: each candidate's key is an upper bound of its weight (weights only
-    # decrease). A top whose key is stale is re-keyed and sifted down instead of removed; a
-    # top whose key is current is the true maximum. Decrements cost O(1) instead of O(log n).
-    hid = np.argsort(-w)  # sorted descending: already a heap
-    hk = w[hid]
-    size = n
-    while size > n_keep:
-        top = hid[0]
-        if hk[0] != w[top]:
-            hk[0] = w[top]
-            _sift_down(hk, hid, 0, size)
-            continue
-        alive[top] = False
-        size -= 1
-        hk[0], hid[0] = hk[size], hid[size]
-        _sift_down(hk, hid, 0, size)
-        _crowding_at(rank[top], top, sp, d_max, cell_of, nb, order, starts, alive, w, 1)
-    return np.flatnonzero(alive)
+    for t in range(n):
+        w[t] = _crowding(sp, t, runs[cell_at[t]], d_max)
+    n_remove = n - n_keep
+    n_remove -= _peel(sp, cell_at, runs, d_max, w, n_remove, levels)
+    n_tiles = (n + tile - 1) // tile
+    tk = np.empty(n_tiles)
+    for b in range(n_tiles):
+        tk[b] = _tile_max(w, b, tile)[0]
+    hid = np.argsort(-tk)  # sorted descending: already a heap
+    hk = tk[hid]
+    for _ in range(n_remove):
+        while True:
+            best, at = _tile_max(w, hid[0], tile)
+            if best == hk[0]:
+                break
+            hk[0] = best
+            _sift_down(hk, hid, 0, n_tiles)
+        _remove(sp, at, runs[cell_at[at]], d_max, w)
+        hk[0] = _tile_max(w, hid[0], tile)[0]
+        _sift_down(hk, hid, 0, n_tiles)
+    kept = np.empty(n_keep, np.int64)
+    k = 0
+    for t in range(n):
+        if w[t] != -np.inf:
+            kept[k] = order[t]
+            k += 1
+    return np.sort(kept)
 
 
 def eliminate(points, n_keep: int, r_max: float) -> np.ndarray:
@@ -153,7 +262,7 @@ def eliminate(points, n_keep: int, r_max: float) -> np.ndarray:
     pts = np.ascontiguousarray(points, dtype=np.float64)
     if n_keep >= len(pts):
         return np.arange(len(pts))
-    return _eliminate_grid(pts, int(n_keep), 2.0 * float(r_max))
+    return _eliminate_grid(pts, int(n_keep), 2.0 * float(r_max), TILE, LEVELS)
 
 
 def dart_throw(points, radii, *, conflict: str = "min") -> np.ndarray:
