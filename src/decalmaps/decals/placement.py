@@ -13,6 +13,7 @@ to the surface, and geographic latitude / longitude on a globe.
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
 from ..core.errors import DecalmapsError
 from ..core.surface import Surface
@@ -58,11 +59,19 @@ def uniform(surface: Surface, n: int, *, seed: int = 0) -> Samples:
 
 
 def _draw_faces(cdf: np.ndarray, u: np.ndarray) -> np.ndarray:
-    """The face of each uniform ``u`` in [0, 1) under the cumulative weights ``cdf``.
+    """The face of each uniform ``u`` in [0, 1) under the cumulative weights ``cdf``:
+    ``searchsorted(cdf, u * cdf[-1], side="right")``, capped at the last face.
 
-    The keys are searched in sorted order and put back: the same answer as searching them as
-    they come, ten times faster on a big mesh, whose cdf does not fit in cache."""
+    Millions of keys miss the cache on every probe of a plain search. Over a cdf that fits in
+    cache (up to 2^20 faces), a guide table of the first index above each of ``len(cdf)``
+    equal steps narrows each search to one step (4 M keys on the bunny: 0.2 s instead of 0.75);
+    over a bigger cdf the keys are searched in sorted order and put back (on 10 M triangles ten
+    times faster than as they come). Every path gives searchsorted's answer."""
     keys = u * cdf[-1]
+    if len(keys) > 10_000 and len(cdf) <= 1 << 20:
+        step = cdf[-1] / len(cdf)
+        guide = np.searchsorted(cdf, np.arange(len(cdf) + 1) * step, side="right")
+        return _guided_search(cdf, keys, guide, step)
     faces = np.empty(len(keys), np.int64)
     if len(keys) > 10_000:
         order = np.argsort(keys)
@@ -70,6 +79,30 @@ def _draw_faces(cdf: np.ndarray, u: np.ndarray) -> np.ndarray:
     else:
         faces[:] = np.searchsorted(cdf, keys, side="right")
     return np.minimum(faces, len(cdf) - 1)
+
+
+@njit(cache=True)
+def _guided_search(cdf, keys, guide, step):
+    n_steps, last = guide.shape[0] - 1, cdf.shape[0] - 1
+    out = np.empty(keys.shape[0], np.int64)
+    for i in range(keys.shape[0]):
+        k = keys[i]
+        b = min(max(int(k / step), 0), n_steps - 1)
+        lo, hi = guide[b], guide[b + 1]
+        # the answer (first index whose cdf exceeds k) lies in [lo, hi] unless k / step rounded
+        # across a step boundary: widen until it does
+        while lo > 0 and cdf[lo - 1] > k:
+            lo -= 1
+        while hi <= last and cdf[hi] <= k:
+            hi += 1
+        while lo < hi:
+            mid = (lo + hi) // 2
+            if cdf[mid] > k:
+                hi = mid
+            else:
+                lo = mid + 1
+        out[i] = min(lo, last)
+    return out
 
 
 def _closest_on_triangles(p, a, b, c):
@@ -240,7 +273,7 @@ def poisson(
             raise DecalmapsError(f"poisson: count must be a positive integer, got {count!r}")
         cand = uniform(surface, int(np.ceil(candidates * count)), seed=seed)
         prog(f"{len(cand)} candidates")
-        keep = eliminate(cand.points, int(count), r_max_2d(surface.area, int(count)))
+        keep = eliminate(cand.points, int(count), r_max_2d(surface.area, int(count)), progress=prog)
     else:
         if not (np.isfinite(radius) and radius > 0):
             raise DecalmapsError(f"poisson: radius must be > 0, got {radius}")

@@ -24,7 +24,6 @@ from numba import njit
 
 from .spatial_hash import column_ranges as _column_ranges
 from .spatial_hash import grid as _grid
-from .spatial_hash import neighbour_cells as _neighbour_cells
 
 __all__ = ["eliminate", "dart_throw", "r_max_2d"]
 
@@ -57,64 +56,60 @@ def _sift_down(hk, hid, k, size):
 @njit(cache=True)
 def _dart(points, radii, use_mean):
     n = points.shape[0]
-    cell = radii.max()  # every conflict distance is at most a cell: the 27 cells hold them all
+    cell = radii.max()  # every conflict distance is at most a cell: the 9 runs hold them all
     ix, span, order, ukeys, starts = _grid(points, cell)
-    cell_of, nb = _neighbour_cells(ix, span, order, ukeys, starts)
+    runs = _column_ranges(span, ukeys, starts)
+    # positions, radii and flags in cell order, so that a neighbourhood is contiguous memory
+    sp = np.empty((n, 3))
+    sr = np.empty(n)
+    cell_at = np.empty(n, np.int32)
+    rank = np.empty(n, np.int64)
+    for c in range(ukeys.shape[0]):
+        for t in range(starts[c], starts[c + 1]):
+            i = order[t]
+            sp[t], sr[t], cell_at[t], rank[i] = points[i], radii[i], c, t
     kept = np.zeros(n, np.bool_)
     for i in range(n):  # candidates arrive in random order already
+        t = rank[i]
+        x, y, z, r = sp[t, 0], sp[t, 1], sp[t, 2], sr[t]
         ok = True
-        c = cell_of[i]
-        for m in range(27):
-            cc = nb[c, m]
-            if cc < 0 or not ok:
-                break
-            for t in range(starts[cc], starts[cc + 1]):
-                j = order[t]
-                if not kept[j]:
+        for m in range(9):
+            lo, hi = runs[cell_at[t], m, 0], runs[cell_at[t], m, 1]
+            for u in range(lo, hi):
+                if not kept[u]:
                     continue
-                lim = 0.5 * (radii[i] + radii[j]) if use_mean else min(radii[i], radii[j])
-                d2 = 0.0
-                for k in range(3):
-                    e = points[j, k] - points[i, k]
-                    d2 += e * e
-                if d2 < lim * lim:
+                lim = 0.5 * (r + sr[u]) if use_mean else min(r, sr[u])
+                if (x - sp[u, 0]) ** 2 + (y - sp[u, 1]) ** 2 + (z - sp[u, 2]) ** 2 < lim * lim:
                     ok = False
                     break
-        kept[i] = ok
-    return np.flatnonzero(kept)
+            if not ok:
+                break
+        kept[t] = ok
+    out = np.empty(kept.sum(), np.int64)
+    k = 0
+    for t in range(n):
+        if kept[t]:
+            out[k] = order[t]
+            k += 1
+    return np.sort(out)
 
 
 @njit(cache=True)
-def _crowding(sp, t, runs, d_max):
-    """Sum over the candidates u != t closer than d_max of the terms (1 - d / d_max) ** 8.
-    ``sp`` holds the candidates in cell order and ``runs`` the 9 runs of positions around the
-    cell of t (spatial_hash.column_ranges)."""
-    total = 0.0
-    x, y, z = sp[t, 0], sp[t, 1], sp[t, 2]
-    inv, lim = 1.0 / d_max, d_max * d_max
-    for m in range(9):
-        for u in range(runs[m, 0], runs[m, 1]):
-            if u == t:
-                continue
-            d2 = (x - sp[u, 0]) ** 2 + (y - sp[u, 1]) ** 2 + (z - sp[u, 2]) ** 2
-            if d2 <= lim:
-                total += (1.0 - np.sqrt(d2) * inv) ** 8
-    return total
+def _term(dx, dy, dz, d_max):
+    """(1 - d / d_max) ** 8: the crowding one neighbour at (dx, dy, dz) adds, in the
+    reference's arithmetic, so that weights are the same to the bit."""
+    return (1.0 - np.sqrt(dx**2 + dy**2 + dz**2) / d_max) ** 8
 
 
 @njit(cache=True)
-def _remove(sp, t, runs, d_max, w):
+def _remove(sp, t, nbr, nstart, d_max, w):
     """Remove candidate t (weight -inf) and subtract the term it gave each alive neighbour."""
     w[t] = -np.inf
     x, y, z = sp[t, 0], sp[t, 1], sp[t, 2]
-    inv, lim = 1.0 / d_max, d_max * d_max
-    for m in range(9):
-        for u in range(runs[m, 0], runs[m, 1]):
-            if w[u] == -np.inf:
-                continue
-            d2 = (x - sp[u, 0]) ** 2 + (y - sp[u, 1]) ** 2 + (z - sp[u, 2]) ** 2
-            if d2 <= lim:
-                w[u] -= (1.0 - np.sqrt(d2) * inv) ** 8
+    for k in range(nstart[t], nstart[t + 1]):
+        u = nbr[k]
+        if w[u] != -np.inf:
+            w[u] -= _term(x - sp[u, 0], y - sp[u, 1], z - sp[u, 2], d_max)
 
 
 @njit(cache=True)
@@ -124,23 +119,18 @@ def _heavier(w, u, t):
 
 
 @njit(cache=True)
-def _blocker(sp, t, runs, d_max, w):
-    """An alive neighbour of t closer than d_max that is heavier than t, or -1 if t is a peak."""
-    x, y, z = sp[t, 0], sp[t, 1], sp[t, 2]
-    lim = d_max * d_max
-    for m in range(9):
-        for u in range(runs[m, 0], runs[m, 1]):
-            if not _heavier(w, u, t):  # the weight first: most neighbours stop here
-                continue
-            if (x - sp[u, 0]) ** 2 + (y - sp[u, 1]) ** 2 + (z - sp[u, 2]) ** 2 <= lim:
-                return u
+def _blocker(t, nbr, nstart, w):
+    """An alive neighbour of t heavier than t, or -1 if t is a peak."""
+    for k in range(nstart[t], nstart[t + 1]):
+        if _heavier(w, nbr[k], t):
+            return nbr[k]
     return -1
 
 
 @njit(cache=True)
-def _peel(sp, cell_at, runs, d_max, w, n_remove, levels):
+def _peel(sp, nbr, nstart, d_max, w, n_remove, levels):
     """Remove, in cell order, candidates that the greedy elimination is certain to remove;
-    returns how many. See :func:`_eliminate_grid` for why the result is the same."""
+    returns how many. See :func:`eliminate` for why the result is the same."""
     n = w.shape[0]
     live = np.arange(n)
     blocker = np.full(n, -1, np.int64)  # a neighbour seen heavier: while it stays so, no rescan
@@ -160,10 +150,10 @@ def _peel(sp, cell_at, runs, d_max, w, n_remove, levels):
                     continue
                 b = blocker[e]
                 if b < 0 or not _heavier(w, b, e):
-                    b = _blocker(sp, e, runs[cell_at[e]], d_max, w)
+                    b = _blocker(e, nbr, nstart, w)
                     blocker[e] = b
                 if b < 0:
-                    _remove(sp, e, runs[cell_at[e]], d_max, w)
+                    _remove(sp, e, nbr, nstart, d_max, w)
                     got += 1
                 else:
                     elig[k] = e
@@ -199,39 +189,51 @@ LEVELS = 12
 
 
 @njit(cache=True)
-def _eliminate_grid(points, n_keep, d_max, tile, levels):
-    """Sample elimination over a spatial hash of cell size d_max, in cell order throughout.
-
-    The candidates are renumbered in cell order once, so a neighbourhood is 9 contiguous runs of
-    positions and weights (dead candidates have weight -inf).
-
-    Most removals are found without the heap, in cell order, where neighbourhoods stay in cache
-    (removing the global maximum visits them in random order: memory bound). Weights only
-    decrease, and a removal changes only its neighbours' weights, so a candidate whose weight is
-    the largest among its neighbours (a peak) keeps that weight until the greedy order reaches
-    it: the greedy process removes it at that weight. It removes it at all when that weight is
-    above the weight theta of its last removal; theta is at most the ``need``-th largest weight
-    now (need = removals left), since each removed candidate weighs at least its removal weight.
-    So peaks above that threshold are removed, in any order, repeatedly; then a lower threshold.
-
-    The rest goes through a max-heap of tiles of ``tile`` consecutive candidates, keyed by an
-    upper bound of their largest weight: a top whose key is stale is re-keyed from a scan of its
-    tile and sifted down; a top whose key is current holds the true maximum, which is removed.
-    A heap of one key per candidate (millions) missed the cache on every level of every sift."""
+def _weights(points, d_max):
+    """The candidates in cell order of a grid of cell size d_max (positions, original index),
+    their neighbours closer than d_max (CSR, int32 positions: some 15 a candidate, scanned
+    once here from the 9 runs around its cell instead of on every visit) and their initial
+    crowding weights ``sum (1 - d / d_max) ** 8`` over those neighbours."""
     n = points.shape[0]
     ix, span, order, ukeys, starts = _grid(points, d_max)
     runs = _column_ranges(span, ukeys, starts)
     sp = np.empty((n, 3))
-    cell_at = np.empty(n, np.int32)
+    for t in range(n):
+        sp[t] = points[order[t]]
+    w = np.zeros(n)
+    nstart = np.empty(n + 1, np.int64)
+    nbr = np.empty(16 * n + 64, np.int32)
+    k = 0
     for c in range(ukeys.shape[0]):
         for t in range(starts[c], starts[c + 1]):
-            sp[t] = points[order[t]]
-            cell_at[t] = c
-    w = np.zeros(n)
-    for t in range(n):
-        w[t] = _crowding(sp, t, runs[cell_at[t]], d_max)
-    n_remove = n - n_keep
-    n_remove -= _peel(sp, cell_at, runs, d_max, w, n_remove, levels)
+            nstart[t] = k
+            x, y, z = sp[t, 0], sp[t, 1], sp[t, 2]
+            total = 0.0
+            for m in range(9):
+                for u in range(runs[c, m, 0], runs[c, m, 1]):
+                    if u == t:
+                        continue
+                    dx, dy, dz = x - sp[u, 0], y - sp[u, 1], z - sp[u, 2]
+                    d2 = dx**2 + dy**2 + dz**2
+                    if d2 > d_max * d_max * (1.0 + 1e-9):  # most are far: no square root
+                        continue
+                    d = np.sqrt(d2)
+                    if d > d_max:  # the reference's test
+                        continue
+                    total += (1.0 - d / d_max) ** 8  # as _term computes it: _remove takes it back
+                    if k == nbr.shape[0]:  # denser than a surface: grow
+                        nbr = np.concatenate((nbr, np.empty(nbr.shape[0], np.int32)))
+                    nbr[k] = u
+                    k += 1
+            w[t] = total
+    nstart[n] = k
+    return sp, order, nbr[:k], nstart, w
+
+
+@njit(cache=True)
+def _heap_phase(sp, nbr, nstart, d_max, w, n_remove, tile):
+    """Remove the ``n_remove`` heaviest candidates in the greedy order (global maximum first)."""
+    n = w.shape[0]
     n_tiles = (n + tile - 1) // tile
     tk = np.empty(n_tiles)
     for b in range(n_tiles):
@@ -245,24 +247,48 @@ def _eliminate_grid(points, n_keep, d_max, tile, levels):
                 break
             hk[0] = best
             _sift_down(hk, hid, 0, n_tiles)
-        _remove(sp, at, runs[cell_at[at]], d_max, w)
+        _remove(sp, at, nbr, nstart, d_max, w)
         hk[0] = _tile_max(w, hid[0], tile)[0]
         _sift_down(hk, hid, 0, n_tiles)
-    kept = np.empty(n_keep, np.int64)
-    k = 0
-    for t in range(n):
-        if w[t] != -np.inf:
-            kept[k] = order[t]
-            k += 1
-    return np.sort(kept)
 
 
-def eliminate(points, n_keep: int, r_max: float) -> np.ndarray:
-    """Indices of the ``n_keep`` candidates that sample elimination keeps."""
+def eliminate(points, n_keep: int, r_max: float, *, levels: int = LEVELS, progress=None) -> np.ndarray:
+    """Indices (ascending) of the ``n_keep`` candidates that sample elimination keeps.
+
+    Sample elimination over a spatial hash of cell size ``d_max = 2 r_max``, in cell order
+    throughout: the candidates are renumbered in cell order once, so a neighbourhood is 9
+    contiguous runs of positions and weights (dead candidates weigh -inf).
+
+    Most removals are found without a heap, in cell order, where neighbourhoods stay in cache
+    (removing the global maximum visits them in random order: memory bound). Weights only
+    decrease, and a removal changes only its neighbours' weights, so a candidate that weighs
+    more than each of its neighbours (a peak) keeps its weight until the greedy order reaches
+    it, and the greedy order removes it at that weight - if that is not below theta, the weight
+    of the last removal. theta is at most the ``need``-th largest weight now (``need`` removals
+    left; each of them weighs at least its removal weight). So the peaks above that weight are
+    removed, in any order, until none is left; then the threshold of what remains
+    (``levels`` of them at most). The result is the greedy order's, up to exact ties.
+
+    The rest goes through a max-heap of tiles of :data:`TILE` consecutive candidates keyed by an
+    upper bound of their largest weight: a top whose key is stale is re-keyed from a scan of its
+    tile and sifted down; a top whose key is current holds the true maximum, which is removed.
+    (A heap of one key per candidate, millions, missed the cache on every level of every sift.)
+    ``levels=0`` is the heap alone. ``progress(message)`` is called between the stages.
+    """
     pts = np.ascontiguousarray(points, dtype=np.float64)
     if n_keep >= len(pts):
         return np.arange(len(pts))
-    return _eliminate_grid(pts, int(n_keep), 2.0 * float(r_max), TILE, LEVELS)
+    say = progress or (lambda msg: None)
+    d_max = 2.0 * float(r_max)
+    if len(pts) >= 2**31:
+        raise ValueError("sample elimination: more than 2^31 candidates")
+    sp, order, nbr, nstart, w = _weights(pts, d_max)
+    say(f"weights of {len(pts)} candidates")
+    n_remove = len(pts) - int(n_keep)
+    peeled = _peel(sp, nbr, nstart, d_max, w, n_remove, int(levels))
+    say(f"{peeled} of {n_remove} removals in cell order")
+    _heap_phase(sp, nbr, nstart, d_max, w, n_remove - peeled, TILE)
+    return np.sort(order[w != -np.inf])
 
 
 def dart_throw(points, radii, *, conflict: str = "min") -> np.ndarray:

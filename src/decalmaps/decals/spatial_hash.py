@@ -3,13 +3,11 @@
 Points are binned into cubic cells; the cells are the distinct keys of a sort, so memory is
 O(n) whatever the extent, and a cell is found by binary search. Neighbours closer than the cell
 size lie in the 27 cells around a point's cell; the grid starts one cell below the minimum so
-those cells never have negative coordinates. :func:`neighbour_cells` looks those 27 up once per
-cell instead of once per query: kernels that visit every point's neighbourhood (sample
-elimination, dart throwing over millions of candidates) then do no binary search at all.
-:func:`column_ranges` goes further for kernels that renumber the points in cell order: cells
-(x + dx, y + dy, z - 1 .. z + 1) have consecutive keys, so the occupied ones among them are
-consecutive cells and their points one contiguous run; a neighbourhood is 9 runs of memory
-instead of 27 scattered cells.
+those cells never have negative coordinates. Kernels that visit every point's neighbourhood
+(sample elimination, dart throwing over millions of candidates) renumber the points in cell
+order and take :func:`column_ranges`: cells (x + dx, y + dy, z - 1 .. z + 1) have consecutive
+keys, so the occupied ones among them are consecutive cells and their points one contiguous
+run; a neighbourhood is 9 runs of memory, found once per cell, with no binary search.
 """
 
 from __future__ import annotations
@@ -17,7 +15,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-__all__ = ["grid", "neighbour_cells", "column_ranges"]
+__all__ = ["grid", "column_ranges"]
 
 
 @njit(cache=True)
@@ -83,29 +81,6 @@ def grid(points, cell):
             starts[c] = i
     starts[ncell] = n
     return ix, span, order, ukeys, starts
-
-
-@njit(cache=True)
-def neighbour_cells(ix, span, order, ukeys, starts):
-    """(cell of each point (n,), the occupied cells among each cell's 27 (n_cells, 27), -1 padded
-    at the end) for the grid of :func:`grid`."""
-    n, ncell = ix.shape[0], ukeys.shape[0]
-    cell_of = np.empty(n, np.int64)
-    nb = np.full((ncell, 27), -1, np.int32)  # cells are fewer than points, and those fit in memory
-    for c in range(ncell):
-        for t in range(starts[c], starts[c + 1]):
-            cell_of[order[t]] = c
-        i = order[starts[c]]  # any point of the cell gives the cell's coordinates
-        m = 0
-        for dx in range(-1, 2):
-            for dy in range(-1, 2):
-                for dz in range(-1, 2):
-                    key = ((ix[i, 0] + dx) * span + (ix[i, 1] + dy)) * span + (ix[i, 2] + dz)
-                    p = np.searchsorted(ukeys, key)
-                    if p < ncell and ukeys[p] == key:
-                        nb[c, m] = p
-                        m += 1
-    return cell_of, nb
 
 
 @njit(cache=True)
