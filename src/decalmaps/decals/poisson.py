@@ -14,7 +14,13 @@ Three kernels, all over Euclidean distance in 3D between points on the surface:
   (default: a small-radius sample may sit close to a large-radius one, so dense regions are
   not thinned by their sparse neighbours) or ``(r_i + r_j) / 2``.
 
-The kernels are compiled with numba because both are sequential greedy loops.
+The kernels are compiled with numba because both are sequential greedy loops. Both renumber
+the candidates in the cell order of a spatial hash, so that a neighbourhood is a few contiguous
+runs of memory. The elimination's greedy order (global maximum first) visits the surface in
+random order, which at millions of candidates misses the cache on every step; most of its
+removals are found instead in cell order, as candidates heavier than all their neighbours
+above a threshold the greedy order is proven to pass (see :func:`eliminate`): the same sets,
+10^6 samples from 4 M candidates in about 5 CPU seconds instead of 35-44.
 """
 
 from __future__ import annotations
@@ -55,40 +61,54 @@ def _sift_down(hk, hid, k, size):
 
 @njit(cache=True)
 def _dart(points, radii, use_mean):
+    """Dart throwing in the candidates' order, decided in cell order.
+
+    Candidate i is kept iff no kept candidate before it (in the given order) conflicts with it:
+    its fate depends only on its earlier neighbours. Taking the candidates in their order visits
+    the surface at random (a cache miss each); instead, sweeps in cell order decide every
+    candidate whose earlier neighbours are all decided - rejected at once when one of them is
+    kept - until none is left (a few sweeps: chains of ever earlier neighbours are short). The
+    same set as the sequential loop, by construction."""
     n = points.shape[0]
     cell = radii.max()  # every conflict distance is at most a cell: the 9 runs hold them all
     ix, span, order, ukeys, starts = _grid(points, cell)
     runs = _column_ranges(span, ukeys, starts)
-    # positions, radii and flags in cell order, so that a neighbourhood is contiguous memory
+    # positions, radii and cells in cell order, so that a neighbourhood is contiguous memory
     sp = np.empty((n, 3))
     sr = np.empty(n)
     cell_at = np.empty(n, np.int32)
-    rank = np.empty(n, np.int64)
     for c in range(ukeys.shape[0]):
         for t in range(starts[c], starts[c + 1]):
-            i = order[t]
-            sp[t], sr[t], cell_at[t], rank[i] = points[i], radii[i], c, t
-    kept = np.zeros(n, np.bool_)
-    for i in range(n):  # candidates arrive in random order already
-        t = rank[i]
-        x, y, z, r = sp[t, 0], sp[t, 1], sp[t, 2], sr[t]
-        ok = True
-        for m in range(9):
-            lo, hi = runs[cell_at[t], m, 0], runs[cell_at[t], m, 1]
-            for u in range(lo, hi):
-                if not kept[u]:
-                    continue
-                lim = 0.5 * (r + sr[u]) if use_mean else min(r, sr[u])
-                if (x - sp[u, 0]) ** 2 + (y - sp[u, 1]) ** 2 + (z - sp[u, 2]) ** 2 < lim * lim:
-                    ok = False
+            sp[t], sr[t], cell_at[t] = points[order[t]], radii[order[t]], c
+    state = np.zeros(n, np.int8)  # 0 undecided, 1 kept, 2 rejected
+    todo = np.arange(n)
+    while todo.shape[0]:
+        k = 0
+        for t in todo:
+            x, y, z, r = sp[t, 0], sp[t, 1], sp[t, 2], sr[t]
+            fate = 1
+            for m in range(9):
+                for u in range(runs[cell_at[t], m, 0], runs[cell_at[t], m, 1]):
+                    if state[u] == 2 or order[u] >= order[t]:
+                        continue
+                    lim = 0.5 * (r + sr[u]) if use_mean else min(r, sr[u])
+                    if (x - sp[u, 0]) ** 2 + (y - sp[u, 1]) ** 2 + (z - sp[u, 2]) ** 2 < lim * lim:
+                        if state[u] == 1:
+                            fate = 2
+                            break
+                        fate = 0  # an undecided earlier neighbour: wait for it
+                if fate == 2:
                     break
-            if not ok:
-                break
-        kept[t] = ok
-    out = np.empty(kept.sum(), np.int64)
+            if fate:
+                state[t] = fate
+            else:
+                todo[k] = t
+                k += 1
+        todo = todo[:k]
+    out = np.empty((state == 1).sum(), np.int64)
     k = 0
     for t in range(n):
-        if kept[t]:
+        if state[t] == 1:
             out[k] = order[t]
             k += 1
     return np.sort(out)
