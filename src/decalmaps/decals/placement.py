@@ -447,7 +447,8 @@ _by_importance = importance  # place() takes a keyword of the same name
 #: the strategies :func:`place` knows by name
 STRATEGIES = ("auto", "uniform", "poisson", "importance", "faces")
 #: ``auto`` places blue noise (Poisson by count) up to this many decals, uniform above it, where
-#: sample elimination would take tens of seconds (2-core CI: 10^5 in about 1.5 s)
+#: sample elimination takes seconds (2-core machine: 10^5 in 0.5 s, 10^6 in 5 s, uniform 10^6 in
+#: 0.2 s) and floor-sized decals overlap enough to hide uniform sampling's clumps
 POISSON_AUTO_MAX = 100_000
 
 
