@@ -84,17 +84,26 @@ def test_tile_lists_hold_every_covering_decal_in_draw_order(ctx, seed):
     d = np.linalg.norm(p[ys, xs][:, None, :] - centers[None], axis=-1)
     inside = d < radii * (1 - 1e-4)  # clear of float32 ties at the sphere's edge
     tiles = (ys // TILE) * bins.tiles_x + xs // TILE
+    pts = p[ys, xs]
     for t in np.unique(tiles):
         seg = entries[offsets[t] : offsets[t + 1]]
         assert np.all(np.diff(seg.astype(np.int64)) < 0), f"tile {t} is not in descending draw order"
         needed = np.nonzero(inside[tiles == t].any(0))[0]
         missing = np.setdiff1d(needed, seg)
         assert missing.size == 0, f"tile {t} lacks decals {missing[:5]}"
+        # and no more than the box test keeps: each listed sphere meets the box of the tile's points
+        lo, hi = pts[tiles == t].min(0), pts[tiles == t].max(0)
+        gap = np.linalg.norm(np.maximum(np.maximum(lo - centers[seg], centers[seg] - hi), 0), axis=1)
+        assert np.all(gap <= radii[seg] * 1.002 + 1e-5), f"tile {t} lists decals whose sphere misses its points"
     assert len(np.unique(tiles)) > 20
+    # tiles without surface points list nothing
+    empty = np.setdiff1d(np.arange(bins.n_tiles), tiles)
+    assert empty.size > 0 and np.all(offsets[empty] == offsets[empty + 1])
 
 
 def test_lists_too_long_for_one_buffer_fall_back_to_raster(ctx, seed, monkeypatch):
-    r = Renderer(width=120, height=96, context=ctx, edge_aa=False)
+    # large enough a frame that the entries (after the box test) outnumber 16 per decal
+    r = Renderer(width=240, height=192, context=ctx, edge_aa=False)
     want = r.render(_scene(seed, "euclidean", True, "raster", radius=0.9)).astype(int)
     # room for the 300 decal records, not for their (decal, tile) entries
     monkeypatch.setitem(r.ctx.limits, "max-storage-buffer-binding-size", 300 * 64)
@@ -129,7 +138,8 @@ def test_at_the_overflow_edge_the_frame_is_exact(ctx, seed, short, monkeypatch):
 
 
 def test_entry_estimate_bounds_the_entries(ctx, seed):
-    """The capacity's estimate, on random scenes near and far: within the margin of the count."""
+    """The capacity's estimate, on random scenes near and far: the entries within its margin,
+    and the estimate within a bounded factor of them."""
     from decalmaps.render.passes import _view
     from decalmaps.render.tiled_pass import CAPACITY_MARGIN, entry_estimate
 
@@ -141,7 +151,9 @@ def test_entry_estimate_bounds_the_entries(ctx, seed):
         cam = scene.camera.for_aspect(r.width / r.height)
         est = entry_estimate(res, *_view(r, cam, scene), r.width, r.height)
         total = res.tiles.read_total(r)
-        assert total <= CAPACITY_MARGIN * est and est <= 3 * total, (radius, distance, total, est)
+        # an upper bound: it counts the screen rectangles' tiles, of which the box test keeps a
+        # third to a seventh here (the far side's decals, the rectangles' corners)
+        assert total <= CAPACITY_MARGIN * est and est <= 12 * total, (radius, distance, total, est)
 
 
 def test_direct_picks_its_form_by_overdraw(ctx, seed):

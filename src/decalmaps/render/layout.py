@@ -379,7 +379,8 @@ _BINS = (
     B("u_layer", "DecalParams"),
     B("sb_decals", "array<Decal>"),
     B("u_bins", "Bins"),
-    B("rw_counts", "array<atomic<u32>>"),
+    B("t_position", "texture_2d<f32>"),  # the G-buffer: each tile's box of visible points
+    B("rw_boxes", "array<atomic<u32>>"),
     B("rw_cursor", "array<atomic<u32>>"),
     B("rw_offsets", "array<u32>"),
     B("rw_entries", "array<u32>"),
@@ -426,7 +427,7 @@ PIPELINES: dict[str, Pipeline] = {
     "decal_floor": Pipeline(_DECAL, ("albedo",), blend=True, depth="test"),  # benchmarks: the raster floor
     **{
         f"bin_{step}": Pipeline(_BINS, shader="decal_bin.wgsl", compute=f"{step}_main")
-        for step in ("count", "scan", "fill")
+        for step in ("box", "count", "scan", "fill")
     },
     "decal_tiled": Pipeline(
         _DECAL + (B("u_bins", "Bins"), B("sb_offsets", "array<u32>"), B("sb_entries", "array<u32>")),

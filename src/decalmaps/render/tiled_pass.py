@@ -4,10 +4,12 @@ The raster form draws every decal's bounding quad and evaluates every decal at e
 covers, hidden or not (about 99 per visible pixel for 200K decals on the bunny, Table 1). The
 tiled form does what game engines' clustered decals do:
 
-1. ``bin_count`` / ``bin_scan`` (compute): per tile of ``TILE`` x ``TILE`` pixels and per run of
-   consecutive decals (:data:`CHUNKS` runs), how many decals' screen bounds touch it, and each
-   (tile, run)'s offset in one entry list of fixed capacity (:func:`entry_estimate`, from the
-   decal set and the screen);
+0. ``bin_box`` (compute): per tile of ``TILE`` x ``TILE`` pixels, the box of its visible
+   surface points from the G-buffer;
+1. ``bin_count`` / ``bin_scan`` (compute): per tile and per run of consecutive decals
+   (:data:`CHUNKS` runs), how many decals' screen bounds touch it with a sphere that meets its
+   box, and each (tile, run)'s offset in one entry list of fixed capacity
+   (:func:`entry_estimate`, from the decal set and the screen);
 2. ``bin_fill`` (compute): one invocation per run writes its decals' ids, highest first, so each
    tile's list is front-most first in draw order (descending id; the CPU has sorted the records
    by ``order``) without a sort;
@@ -42,6 +44,7 @@ TILE = 16
 _WG = 64  # workgroup size of the per-decal and per-run passes (decal_bin.wgsl)
 #: runs of consecutive decals filled in parallel, each tile's list ordered by them (decal_bin.wgsl)
 CHUNKS = 128
+BOX_WORDS = 6  # per tile: its box's min and max corner (decal_bin.wgsl)
 _MAX_GROUPS = 65535  # WebGPU's guaranteed workgroups per dispatch dimension
 
 
@@ -61,7 +64,8 @@ class TileBins:
         self.tiles_x, self.tiles_y = -(-self.size[0] // TILE), -(-self.size[1] // TILE)
         self.n_tiles = self.tiles_x * self.tiles_y
         rw = wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_DST | wgpu.BufferUsage.COPY_SRC
-        self.counts = gpu.buffer(device, 4, rw)  # bound, unused since the chunked fill
+        # per tile, the box of its visible surface points (6 words: decal_bin.wgsl, box_main)
+        self.boxes = gpu.buffer(device, 4 * BOX_WORDS * self.n_tiles, rw)
         # per tile, CHUNKS counters of the decal runs, made write cursors by the scan
         self.cursor = gpu.buffer(device, 4 * CHUNKS * self.n_tiles, rw)
         # each tile's offset, the total, then the raster form's draw_indirect arguments
@@ -74,7 +78,7 @@ class TileBins:
 
     @property
     def nbytes(self) -> int:
-        return 4 * ((CHUNKS + 1) * self.n_tiles + 6) + 4 * self.capacity
+        return 4 * ((CHUNKS + 1 + BOX_WORDS) * self.n_tiles + 5) + 4 * self.capacity
 
     def resize(self, renderer, res, capacity: int) -> None:
         """A new entry list of ``capacity`` entries (at most one storage buffer's)."""
@@ -90,9 +94,9 @@ class TileBins:
         bins = {"u_bins": self.uniform}
         self.bin_group = renderer.bind_group(
             "bin_count",
-            **{k: res.bindings[k] for k in ("u_camera", "u_layer", "sb_decals")},
+            **{k: res.bindings[k] for k in ("u_camera", "u_layer", "sb_decals", "t_position")},
             **bins,
-            rw_counts=self.counts,
+            rw_boxes=self.boxes,
             rw_cursor=self.cursor,
             rw_offsets=self.offsets,
             rw_entries=self.entries,
@@ -112,6 +116,7 @@ class TileBins:
         cp = enc.begin_compute_pass()
         cp.set_bind_group(0, self.bin_group)
         for name, groups in (
+            ("bin_box", _groups(self.n_tiles)),
             ("bin_count", _groups(-(-res.n // _WG))),
             ("bin_scan", (1, 1, 1)),
             ("bin_fill", (CHUNKS // _WG, 1, 1)),
@@ -132,7 +137,7 @@ class TileBins:
         rp.end()
 
     def release(self) -> None:
-        for b in (self.counts, self.cursor, self.offsets, self.uniform, self.entries):
+        for b in (self.boxes, self.cursor, self.offsets, self.uniform, self.entries):
             if b is not None:
                 b.destroy()
 
@@ -167,10 +172,13 @@ def _sample(res, sample: int):
 
 
 def entry_estimate(res, eye, forward, focal_px: float, width: int, height: int, *, sample: int = 4096) -> float:
-    """The (decal, tile) entries the binning makes, from at most ``sample`` decals: each decal's
-    sphere on screen (its tangent cone's half-angle, widened by the binning's pixel and by the
-    perspective stretch of off-centre spheres), rounded out to whole tiles; decals around the eye
-    fill the grid. An estimate: the overflow rule covers where it falls short."""
+    """The (decal, tile) entries the binning's screen rectangles make, from at most ``sample``
+    decals: each decal's sphere on screen (its tangent cone's half-angle, widened by the
+    binning's pixel and by the perspective stretch of off-centre spheres), rounded out to whole
+    tiles; decals around the eye fill the grid. An estimate, and of more than the binning keeps:
+    the box test drops hidden decals and rectangle corners, which only the G-buffer knows (a
+    third to a seventh of the rectangles' entries are kept in the tests' scenes and Table 1), so
+    the capacity is generous; the overflow rule covers where it falls short."""
     centers, radius, scale = _sample(res, sample)
     tiles_x, tiles_y = -(-width // TILE), -(-height // TILE)
     rel = centers - eye
