@@ -21,9 +21,17 @@ fn fs_main(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
     let ts = u_bins.tile_size;
     let tile = (u32(px.y) / ts) * u_bins.tiles_x + u32(px.x) / ts;
     let end = sb_offsets[tile + 1u];
+    // decal_radius()'s zoom factor, once per pixel instead of once per entry tested
+    let zoom = zoom_factor(u_layer.zoom);
     for (var e = sb_offsets[tile]; e < end; e = e + 1u) {
-        let decal = sb_decals[sb_entries[e]];
-        if (length(p - decal.center) > decal_radius(decal) || !normal_guard(decal, n_p)) {
+        let id = sb_entries[e];
+        // the mask from the two fields it needs: most entries fail it, and a whole record per
+        // entry is what a lane loads otherwise
+        if (length(p - sb_decals[id].center) > sb_decals[id].radius * zoom) {
+            continue;
+        }
+        let decal = sb_decals[id];
+        if (!normal_guard(decal, n_p)) {
             continue;
         }
         acc = acc + (1.0 - acc.a) * decal_tinted(decal, decal_sample(decal, px, texel, p, n_p).texel);
