@@ -813,6 +813,9 @@ def _build_parser() -> argparse.ArgumentParser:
     p.add_argument("--quick", action="store_true", help="the smallest case at 320x256 (for CI)")
     p.add_argument("--frames", type=int, default=5, help="frames timed per case (median reported)")
     p.add_argument("--runs", type=int, default=3, help="table1: runs of --frames frames (min-max reported)")
+    p.add_argument(
+        "--methods", default=None, help="table1: methods to time, comma-separated (floor and tiled always; default all)"
+    )
     p.add_argument("--gpu", action="store_true", help="scale: the full grid, after checking the adapter is a GPU")
     p.add_argument("--out", default="benchmarks/results", help="output folder (default benchmarks/results)")
 
@@ -1212,7 +1215,8 @@ def _cmd_bench(args):
 
     check_output(args.out, folder=True, what="--out")
     if args.name == "table1":
-        bench.table1(out_dir=args.out, quick=args.quick, frames=args.frames, runs=args.runs)
+        methods = bench.METHODS if args.methods is None else args.methods.split(",")
+        bench.table1(out_dir=args.out, quick=args.quick, frames=args.frames, runs=args.runs, methods=methods)
     elif args.name == "animate":
         from ..research.bench_animate import animate_bench
 

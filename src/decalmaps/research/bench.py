@@ -9,7 +9,7 @@ a fragment shader that returns at once), the ratios, and the GPU memory each met
 frame is the G-buffer pass, the decal layer, the shade pass and a synchronous read-back of the
 RGBA8 image (so the GPU has finished).
 
-Stability: the four methods' frames alternate (one frame of each in turn, ``runs`` x ``frames``
+Stability: the methods' frames alternate (one frame of each in turn, ``runs`` x ``frames``
 rounds after one warm-up frame each), so that a load that comes and goes on a shared machine
 falls on all of them alike; each row reports the median over all frames, the min and max of the
 per-run medians, and the ratio direct / floor per run (median, min, max), with the machine's
@@ -27,9 +27,13 @@ from pathlib import Path
 
 import numpy as np
 
+from ..core.errors import DecalmapsError
 from ..core.output import write_text
 
 __all__ = ["table1", "placement_bench", "PAPER_TABLE1"]
+
+#: the methods Table 1 times: the paper's pipeline, both forms of ours, the raster form's floor
+METHODS = ("sublayers", "raster", "floor", "tiled")
 
 #: The paper's Table 1 (GeForce GTX 960M, 1280x1024, R = 0.003): decals -> (sub-layers, FPS)
 PAPER_TABLE1 = {50_000: (26, 19.0), 100_000: (41, 11.0), 150_000: (58, 7.5), 200_000: (72, 5.9)}
@@ -117,11 +121,15 @@ def table1(
     log=print,
     stem: str = "table1",
     extra=(),
+    methods=METHODS,
 ) -> dict:
     """Run the Table 1 benchmark; writes ``STEM.json`` and ``STEM.md`` in ``out_dir``.
 
     ``extra``: more (decals, radius, width, height) cases timed the same way, in the same run
-    (the GPU benchmark's million decals)."""
+    (the GPU benchmark's million decals). ``methods``: those of :data:`METHODS` to time
+    (``floor`` and ``tiled`` always; the others' cells are left empty where not timed: on a
+    loaded lavapipe a round of all four takes minutes at 200K, the direct / floor ratio
+    seconds)."""
     from ..core.io import read_mesh
     from ..decals import placement
     from ..decals.decalmap import DecalMap
@@ -132,6 +140,10 @@ def table1(
     from ..scene.scene import Scene
     from .datasets import data_path
 
+    unknown = set(methods) - set(METHODS)
+    if unknown:
+        raise DecalmapsError(f"table1: unknown method(s) {sorted(unknown)}; choose from {list(METHODS)}")
+    methods = tuple(m for m in METHODS if m in set(methods) | {"floor", "tiled"})
     counts = counts or ([50_000] if quick else sorted(PAPER_TABLE1))
     width = width or (320 if quick else 1280)
     height = height or (256 if quick else 1024)
@@ -155,7 +167,6 @@ def table1(
         split_s = time.perf_counter() - t0
         paper = int(split(samples.points, radius, criterion="paper").max()) + 1
         log(f"table1: N = {n}: {overlap} sub-layers (overlap), {paper} (paper) in {split_s:.2f} s; rendering ...")
-        methods = ("sublayers", "raster", "floor", "tiled")
         scenes = {}
         for method in methods:
             layer = DecalLayer(
@@ -201,18 +212,18 @@ def table1(
                 "sublayers_paper": paper,
                 "placement_s": round(place_s, 4),
                 "split_s": round(split_s, 4),
-                "ms_sublayers": round(ms["sublayers"], 2),
+                "ms_sublayers": _rounded(ms.get("sublayers")),
                 "ms_direct": round(ms["tiled"], 2),  # the default form
-                "ms_raster": round(ms["raster"], 2),
+                "ms_raster": _rounded(ms.get("raster")),
                 "floor_ms": round(ms["floor"], 2),
-                "speedup": round(ms["sublayers"] / ms["tiled"], 2),
-                "speedup_raster": round(ms["sublayers"] / ms["raster"], 2),
+                "speedup": _rounded(ms.get("sublayers", np.nan) / ms["tiled"]),
+                "speedup_raster": _rounded(ms.get("sublayers", np.nan) / ms.get("raster", np.nan)),
                 "direct_over_floor": round(ms["tiled"] / ms["floor"], 2),
                 "direct_over_floor_runs": spread(over_floor),
                 "runs_ms": {m: spread(v) for m, v in runs_ms.items()},
-                "mem_sublayers_mb": round(mem["sublayers"], 2),
+                "mem_sublayers_mb": _rounded(mem.get("sublayers")),
                 "mem_direct_mb": round(mem["tiled"], 2),
-                "mem_raster_mb": round(mem["raster"], 2),
+                "mem_raster_mb": _rounded(mem.get("raster")),
             }
         )
     machine["load_average_after"] = [round(x, 2) for x in os.getloadavg()]
@@ -223,6 +234,7 @@ def table1(
         "frame": "G-buffer + decal layer + shade + synchronous RGBA8 read-back; the methods' frames "
         f"alternate; median of {runs} runs x {frames} frames after 1 warm-up each",
         "runs": runs,
+        "methods": list(methods),
         "radius": radius,
         "rows": rows,
     }
@@ -230,6 +242,11 @@ def table1(
     write_results(out, stem, result, _table1_markdown(result))
     log(f"table1: wrote {out / (stem + '.json')} and {out / (stem + '.md')}")
     return result
+
+
+def _rounded(x, digits: int = 2):
+    """``x`` rounded, or None where it was not measured (None or NaN)."""
+    return None if x is None or not np.isfinite(x) else round(float(x), digits)
 
 
 def _table1_markdown(result) -> str:
@@ -252,8 +269,13 @@ def _table1_markdown(result) -> str:
     ]
 
     def cell(r, key, method):
+        if r[key] is None:
+            return "-"
         runs = r.get("runs_ms", {}).get(method)
         return f"{r[key]:.1f}" + (f" ({runs['min']:.0f}-{runs['max']:.0f})" if runs else "")
+
+    def num(x, fmt, unit=""):
+        return "-" if x is None else format(x, fmt) + unit
 
     for r in result["rows"]:
         paper_sub, paper_fps = PAPER_TABLE1.get(r["decals"], ("-", "-"))
@@ -263,8 +285,8 @@ def _table1_markdown(result) -> str:
             f"| {r['decals']:,} | {r['radius']} | {r['resolution'][0]}x{r['resolution'][1]} | {r['sublayers_overlap']} | {r['sublayers_paper']} | {paper_sub} | {r['split_s']:.2f} | "
             f"{cell(r, 'ms_sublayers', 'sublayers')} | {cell(r, 'ms_raster', 'raster')} | "
             f"{cell(r, 'floor_ms', 'floor')} | {cell(r, 'ms_direct', 'tiled')} | "
-            f"{ratio_cell} | {r['speedup']:.1f}x | {r['speedup_raster']:.1f}x | "
-            f"{r['mem_sublayers_mb']:.1f} | {r['mem_direct_mb']:.1f} | {paper_fps} |"
+            f"{ratio_cell} | {num(r['speedup'], '.1f', 'x')} | {num(r['speedup_raster'], '.1f', 'x')} | "
+            f"{num(r['mem_sublayers_mb'], '.1f')} | {r['mem_direct_mb']:.1f} | {paper_fps} |"
         )
     return "\n".join(lines) + "\n"
 
