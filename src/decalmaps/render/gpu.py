@@ -93,8 +93,8 @@ def layout_entry(i, kind, visibility=_VIS_RENDER):
     """The bind group layout entry of binding ``i`` of ``kind`` (app/export.py writes the same
     entries into the web page)."""
     e = {"binding": i, "visibility": visibility}
-    if kind in ("uniform", "storage"):  # a params record is bound as storage: see layout.UNIFORM_SPACE
-        e["buffer"] = {"type": "read-only-storage"}
+    if kind == "uniform":
+        e["buffer"] = {"type": "uniform"}
     elif kind == "storage":
         e["buffer"] = {"type": "read-only-storage"}
     elif kind == "storage_rw":
@@ -198,8 +198,8 @@ def storage(device, array) -> "wgpu.GPUBuffer":
 
 
 def uniform(device, array) -> "wgpu.GPUBuffer":
-    """A params record's buffer (bound read-only storage, see layout.UNIFORM_SPACE)."""
-    usage = wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_DST
+    """A params record's buffer, bound as a uniform (see layout.UNIFORM_SPACE)."""
+    usage = wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST
     return _filled(device, as_bytes(array), usage)
 
 

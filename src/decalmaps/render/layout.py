@@ -295,13 +295,18 @@ def _wgsl_const(name, kind, value) -> str:
 
 
 # ---------------------------------------------------------------------- bindings
-#: the address space of the params records (``u_`` bindings): read-only storage, not uniform.
-#: Mesa's lavapipe (the CPU Vulkan driver of CI and of machines without a GPU, 22.x) inlines
-#: scalar uniform-buffer values that a branch tests into the shader and compiles a new shader on
-#: every write of the buffer, never freeing the old: 0.4 MB per frame and pass. Storage buffers
-#: are not inlined; the records' layout is the same in both spaces (their declared alignment
-#: and sizes satisfy the uniform rules), and a params record is read once per invocation.
-UNIFORM_SPACE = "var<storage, read>"
+#: the address space of the params records (``u_`` bindings). Uniform loads at constant offsets
+#: cost lavapipe (Mesa's CPU Vulkan driver, of CI and of machines without a GPU) one scalar
+#: load for all the lanes of a fragment batch, where a storage load is a bounds-checked load per
+#: lane: bound as read-only storage the params cost a quarter of a lavapipe frame
+#: (benchmarks/results/frame_time.md). But Mesa 22's lavapipe inlines a uniform value that an
+#: ``if`` or a loop's exit tests when the test reads nothing but uniforms and constants: it
+#: compiles a new variant of the shader on every draw and never frees the old one (0.4 MB a
+#: pass and frame). So no shader branches on params alone: a test of a params field either
+#: becomes ``select()`` or also reads a per-invocation value the compiler cannot fold (a texel
+#: no earlier test decided, the fragment's position); tests/test_params_not_inlined.py draws
+#: every pass frame after frame and holds the memory to it.
+UNIFORM_SPACE = "var<uniform>"
 
 
 @dataclass(frozen=True)

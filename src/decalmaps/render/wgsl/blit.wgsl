@@ -11,15 +11,10 @@ fn srgb_to_linear(c: vec3<f32>) -> vec3<f32> {
 fn fs_main(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
     let px = vec2<i32>(frag.xy);
     var color = textureLoad(t_frame, px, 0);
-    if (u_blit.overlay == 1u) {
-        let size = vec2<i32>(textureDimensions(t_overlay));
-        if (all(px < size)) {
-            let o = textureLoad(t_overlay, px, 0);
-            color = vec4<f32>(mix(color.rgb, o.rgb, o.a), 1.0);
-        }
+    // no test of params alone (layout.UNIFORM_SPACE): `overlay` with the pixel, `srgb` by select
+    if (u_blit.overlay == 1u && all(px < vec2<i32>(textureDimensions(t_overlay)))) {
+        let o = textureLoad(t_overlay, px, 0);
+        color = vec4<f32>(mix(color.rgb, o.rgb, o.a), 1.0);
     }
-    if (u_blit.srgb == 1u) {
-        color = vec4<f32>(srgb_to_linear(color.rgb), color.a);
-    }
-    return color;
+    return select(color, vec4<f32>(srgb_to_linear(color.rgb), color.a), u_blit.srgb == 1u);
 }

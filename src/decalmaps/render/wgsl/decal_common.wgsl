@@ -6,13 +6,13 @@
 // #include param.wgsl
 // #include decal_bounds.wgsl
 
+// select(), not if: a branch on params alone makes lavapipe recompile the shader on every
+// draw (layout.UNIFORM_SPACE); a per-face field is read at vertex ids too (clamped), unused.
 fn field_at(face: u32, bary: vec3<f32>) -> vec3<f32> {
-    if (u_layer.deform_per_face == 1u) {
-        return sb_field[face].xyz;
-    }
-    return bary.x * sb_field[sb_faces[3u * face]].xyz
+    let per_vertex = bary.x * sb_field[sb_faces[3u * face]].xyz
          + bary.y * sb_field[sb_faces[3u * face + 1u]].xyz
          + bary.z * sb_field[sb_faces[3u * face + 2u]].xyz;
+    return select(per_vertex, sb_field[face].xyz, u_layer.deform_per_face == 1u);
 }
 
 // uv of `decal` at surface point p with normal n_p, G-buffer face texel `texel`, and the
@@ -21,7 +21,9 @@ fn decal_uvt_at(decal: Decal, p: vec3<f32>, n_p: vec3<f32>, texel: vec4<u32>) ->
     let n_c = decal.normal;
     let u_c = decal.tangent;
     var theta_v = 0.0;
-    if (u_layer.deform == 1u) {
+    // the test reads the texel too (a surface wherever the uv is used): a test of params alone
+    // makes lavapipe recompile the shader on every draw (layout.UNIFORM_SPACE)
+    if (u_layer.deform == 1u && texel.x != 0u) {
         theta_v = deformation_angle(field_at(gbuffer_face(texel), gbuffer_bary(texel)), n_c, u_c);
     }
     let uv = decal_uv(p, n_p, decal.center, n_c, u_c, decal_radius(decal),

@@ -13,10 +13,9 @@ fn fs_main(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
     if (textureLoad(t_face, px, 0).x == 0u) {
         return acc;
     }
-    for (var k = 0u; k < u_chunk.count; k = k + 1u) {
-        if (acc.a >= 0.99) {
-            break;
-        }
+    // the exit tests the accumulated opacity with the count: a loop bound by params alone makes
+    // lavapipe recompile the shader on every draw (layout.UNIFORM_SPACE)
+    for (var k = 0u; k < u_chunk.count && acc.a < 0.99; k = k + 1u) {
         let id = textureLoad(t_sm, px, i32(k), 0).x;
         if (id == 0u) {
             continue;

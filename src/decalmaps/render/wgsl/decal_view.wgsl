@@ -32,21 +32,19 @@ fn fs_main(in: DecalVertex) -> @location(0) vec4<f32> {
     let n_c = decal.normal;
     let u_c = decal.tangent;
     let mode = u_view.mode;
-    var color: vec4<f32>;
-    if (mode == 0u || mode == 3u) {
-        let k = select(in.id, u32(sb_labels[in.id]), mode == 3u);
-        color = sb_lut[k % u_view.lut_size];
-    } else if (mode == 1u) {
-        var theta_v = 0.0;
-        if (u_layer.deform == 1u) {
-            theta_v = deformation_angle(field_at(gbuffer_face(texel), gbuffer_bary(texel)), n_c, u_c);
-        }
-        var theta = decal_angle(p - decal.center, n_c, u_c) - theta_v;
-        theta = theta - 6.283185307179586 * floor((theta + 3.141592653589793) / 6.283185307179586);
-        color = lut_at((theta + 3.141592653589793) / 6.283185307179586);
-    } else {
-        let r = radial_coordinate(p, n_p, decal.center, n_c, u_layer.estimator, u_layer.isophotic_b);
-        color = lut_at(r / R);
+    // every mode's colour, one picked by select(): a branch on params alone makes lavapipe
+    // recompile the shader on every draw (layout.UNIFORM_SPACE)
+    let k = select(in.id, u32(sb_labels[in.id]), mode == 3u);
+    let index = sb_lut[k % u_view.lut_size];
+    var theta_v = 0.0;
+    if (u_layer.deform == 1u && texel.x != 0u) {  // the texel too: not params alone
+        theta_v = deformation_angle(field_at(gbuffer_face(texel), gbuffer_bary(texel)), n_c, u_c);
     }
+    var theta = decal_angle(p - decal.center, n_c, u_c) - theta_v;
+    theta = theta - 6.283185307179586 * floor((theta + 3.141592653589793) / 6.283185307179586);
+    let angle = lut_at((theta + 3.141592653589793) / 6.283185307179586);
+    let r = radial_coordinate(p, n_p, decal.center, n_c, u_layer.estimator, u_layer.isophotic_b);
+    let radius = lut_at(r / R);
+    let color = select(select(radius, angle, mode == 1u), index, mode == 0u || mode == 3u);
     return vec4<f32>(color.rgb, 1.0);
 }

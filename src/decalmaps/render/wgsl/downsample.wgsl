@@ -8,8 +8,11 @@ fn fs_main(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
     let s = i32(u_down.factor);
     let base = vec2<i32>(frag.xy) * s;
     var sum = vec4<f32>(0.0);
-    for (var y = 0; y < s; y = y + 1) {
-        for (var x = 0; x < s; x = x + 1) {
+    // the loops also stop at the source's edge: an exit on the params alone would make lavapipe
+    // recompile the shader on every draw (layout.UNIFORM_SPACE)
+    let size = vec2<i32>(textureDimensions(t_src));
+    for (var y = 0; y < s && base.y + y < size.y; y = y + 1) {
+        for (var x = 0; x < s && base.x + x < size.x; x = x + 1) {
             let c = textureLoad(t_src, base + vec2<i32>(x, y), 0);
             sum = sum + vec4<f32>(c.rgb * c.a, c.a);
         }

@@ -1,7 +1,7 @@
 // Image layer: a full-screen pass that drapes one image over the surface. Each pixel's image
 // coordinate comes from its G-buffer texel: the mesh's texture coordinates interpolated with
 // the barycentrics (u_image.by_uv == 1), or latitude / longitude of its world point about the
-// globe's centre (flags.x == 0, computed per pixel, so nothing is interpolated across the date
+// globe's centre (by_uv == 0, computed per pixel, so nothing is interpolated across the date
 // line). The mip level comes from explicit gradients: the coordinate at the neighbour pixel on
 // the same side of a silhouette (as decal_common's uv_gradient does), with longitude steps
 // wrapped into [-1/2, 1/2], so neither silhouettes nor the date line blow up the footprint.
@@ -10,26 +10,23 @@
 
 const PI: f32 = 3.14159265358979;
 
+// Both coordinates, one picked by select(): a branch on params alone makes lavapipe recompile the
+// shader on every draw (layout.UNIFORM_SPACE). The texel cannot join the test: every caller has
+// tested it already, so the compiler folds it away (measured: 1.4 MB a frame).
 fn image_coord(px: vec2<i32>, texel: vec4<u32>) -> vec2<f32> {
-    if (u_image.by_uv == 1u) {
-        let face = gbuffer_face(texel);
-        let b = gbuffer_bary(texel);
-        let uv = b.x * sb_uv[sb_faces[3u * face]] + b.y * sb_uv[sb_faces[3u * face + 1u]]
-               + b.z * sb_uv[sb_faces[3u * face + 2u]];
-        return vec2<f32>(uv.x, 1.0 - uv.y);
-    }
+    let face = gbuffer_face(texel);
+    let b = gbuffer_bary(texel);
+    let uv = b.x * sb_uv[sb_faces[3u * face]] + b.y * sb_uv[sb_faces[3u * face + 1u]]
+           + b.z * sb_uv[sb_faces[3u * face + 2u]];
     let d = textureLoad(t_position, px, 0).xyz - u_image.center;  // world
     let lat = asin(clamp(d.z / max(length(d), 1e-30), -1.0, 1.0));
     let lon = atan2(d.y, d.x);
-    return vec2<f32>((lon + PI) / (2.0 * PI), 0.5 - lat / PI);
+    return select(vec2<f32>((lon + PI) / (2.0 * PI), 0.5 - lat / PI), vec2<f32>(uv.x, 1.0 - uv.y), u_image.by_uv == 1u);
 }
 
 fn coord_step(a: vec2<f32>, b: vec2<f32>) -> vec2<f32> {
-    var s = a - b;
-    if (u_image.by_uv == 0u) {
-        s.x = s.x - round(s.x);  // longitude wraps
-    }
-    return s;
+    let s = a - b;
+    return select(vec2<f32>(s.x - round(s.x), s.y), s, u_image.by_uv == 1u);  // longitude wraps
 }
 
 fn coord_gradient(px: vec2<i32>, step: vec2<i32>, st: vec2<f32>) -> vec2<f32> {
