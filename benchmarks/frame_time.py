@@ -10,6 +10,7 @@ results file keeps every label's numbers side by side):
 
 import argparse
 import json
+import os
 import platform
 import time
 from pathlib import Path
@@ -44,14 +45,19 @@ def frame_times(scene, width, height, frames):
     r = dm.Renderer(width=width, height=height)
     cam = scene.camera.for_aspect(width / height).copy()
     r.render(scene, camera=cam)  # warm-up: resources, pipelines
-    times = []
+    times, cpu = [], []
     for _ in range(frames):
         cam.orbit(2.0, 0.0)
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         r.render(scene, camera=cam)
         times.append((time.perf_counter() - t0) * 1e3)
+        cpu.append((time.process_time() - c0) * 1e3)
     r.release()
-    return {"median": round(float(np.median(times)), 1), "min": round(min(times), 1), "max": round(max(times), 1)}
+    out = {"median": round(float(np.median(times)), 1), "min": round(min(times), 1), "max": round(max(times), 1)}
+    # the process's CPU time (lavapipe's threads draw in it): what a frame costs, whatever else
+    # runs on the machine, where the wall time also counts the waits for a core
+    out.update(cpu_median=round(float(np.median(cpu)), 1), cpu_min=round(min(cpu), 1), cpu_max=round(max(cpu), 1))
+    return out
 
 
 def main(argv=None):
@@ -63,6 +69,7 @@ def main(argv=None):
     if a.frames < 5:
         p.error("--frames: at least 5")
     scenes = {"demo": demo_scene(), "busy": busy_scene()}
+    load = [round(x, 2) for x in os.getloadavg()]
     run = {}
     for name, scene in scenes.items():
         for w, h in SIZES:
@@ -73,18 +80,27 @@ def main(argv=None):
     result["cpu"] = platform.processor() or platform.machine()
     result["frames"] = a.frames
     result["runs"][a.label] = run
+    # the machine may be shared: its 1-minute load average before and after this label's run
+    result.setdefault("load", {})[a.label] = [load[0], round(os.getloadavg()[0], 2)]
+    result["cores"] = os.cpu_count()
     labels = list(result["runs"])
     md = (
         f"# Frame time\n\nThe Renderer orbiting 2 degrees a frame (recorded, played, read back), "
-        f"{result['device']}; ms per frame over {a.frames} frames after a warm-up, median (min-max).\n\n"
-        f"| scene | {' | '.join(labels)} |\n|---|{'---|' * len(labels)}\n"
+        f"{result['device']}; ms per frame over {a.frames} frames after a warm-up, median (min-max).\n"
     )
-    for key in run:
-        cells = []
-        for label in labels:
-            t = result["runs"][label].get(key)
-            cells.append("" if t is None else f"{t['median']:.1f} ({t['min']:.1f}-{t['max']:.1f})")
-        md += f"| {key} | {' | '.join(cells)} |\n"
+    for title, k in (("Wall time", ""), ("CPU time of the process (lavapipe draws in its threads)", "cpu_")):
+        md += f"\n{title}:\n\n| scene | {' | '.join(labels)} |\n|---|{'---|' * len(labels)}\n"
+        for key in run:
+            cells = []
+            for label in labels:
+                t = result["runs"][label].get(key)
+                have = t is not None and f"{k}median" in t
+                cells.append(f"{t[k + 'median']:.1f} ({t[k + 'min']:.1f}-{t[k + 'max']:.1f})" if have else "")
+            md += f"| {key} | {' | '.join(cells)} |\n"
+    loads = ", ".join(f"{label} {v[0]}-{v[1]}" for label, v in result["load"].items())
+    md += (
+        f"\nMachine: {result['cores']} cores ({result['cpu']}); 1-minute load average before-after each run: {loads}.\n"
+    )
     write_results(a.out, "frame_time", result, md)
     print(md)
 
