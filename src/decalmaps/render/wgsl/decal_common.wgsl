@@ -15,9 +15,12 @@ fn field_at(face: u32, bary: vec3<f32>) -> vec3<f32> {
     return select(per_vertex, sb_field[face].xyz, u_layer.deform_per_face == 1u);
 }
 
-// uv of `decal` at surface point p with normal n_p, G-buffer face texel `texel`, and the
-// deformation angle thetaV used (0 without deformation): vec3(u, v, thetaV).
-fn decal_uvt_at(decal: Decal, p: vec3<f32>, n_p: vec3<f32>, texel: vec4<u32>) -> vec3<f32> {
+// uv of `decal` (radius R this frame) at surface point p with normal n_p, G-buffer face texel
+// `texel`, and the deformation angle thetaV used (0 without deformation): vec3(u, v, thetaV).
+// The helpers named *_r take this frame's radius: the raster pass computes it (and the event
+// fade) once per decal in the vertex stage, since lavapipe would evaluate the zoom law's pow for
+// every fragment; the others call them with decal_radius().
+fn decal_uvt_r(decal: Decal, R: f32, p: vec3<f32>, n_p: vec3<f32>, texel: vec4<u32>) -> vec3<f32> {
     let n_c = decal.normal;
     let u_c = decal.tangent;
     var theta_v = 0.0;
@@ -26,13 +29,12 @@ fn decal_uvt_at(decal: Decal, p: vec3<f32>, n_p: vec3<f32>, texel: vec4<u32>) ->
     if (u_layer.deform == 1u && texel.x != 0u) {
         theta_v = deformation_angle(field_at(gbuffer_face(texel), gbuffer_bary(texel)), n_c, u_c);
     }
-    let uv = decal_uv(p, n_p, decal.center, n_c, u_c, decal_radius(decal),
-                      u_layer.estimator, u_layer.isophotic_b, theta_v);
+    let uv = decal_uv(p, n_p, decal.center, n_c, u_c, R, u_layer.estimator, u_layer.isophotic_b, theta_v);
     return vec3<f32>(uv, theta_v);
 }
 
 fn decal_uv_at(decal: Decal, p: vec3<f32>, n_p: vec3<f32>, texel: vec4<u32>) -> vec2<f32> {
-    return decal_uvt_at(decal, p, n_p, texel).xy;
+    return decal_uvt_r(decal, decal_radius(decal), p, n_p, texel).xy;
 }
 
 // Screen-space footprint of the decal map along `step`, for mip selection: the world step to
@@ -41,7 +43,7 @@ fn decal_uv_at(decal: Decal, p: vec3<f32>, n_p: vec3<f32>, texel: vec4<u32>) -> 
 // exact derivative of the Euclidean map on a plane and a close one elsewhere, costs two
 // texture loads instead of two more parametrizations, and, being explicit, works in
 // non-uniform control flow (the sub-layer mapping pass), unlike dpdx.
-fn uv_gradient(decal: Decal, px: vec2<i32>, step: vec2<i32>, p: vec3<f32>) -> vec2<f32> {
+fn uv_gradient(decal: Decal, R: f32, px: vec2<i32>, step: vec2<i32>, p: vec3<f32>) -> vec2<f32> {
     let size = vec2<i32>(textureDimensions(t_face));
     let a = clamp(px + step, vec2<i32>(0), size - 1);
     let b = clamp(px - step, vec2<i32>(0), size - 1);
@@ -56,7 +58,7 @@ fn uv_gradient(decal: Decal, px: vec2<i32>, step: vec2<i32>, p: vec3<f32>) -> ve
         dp = db;
     }
     let u_c = decal.tangent;
-    return 0.5 / decal_radius(decal) * vec2<f32>(dot(dp, u_c), dot(dp, cross(decal.normal, u_c)));
+    return 0.5 / R * vec2<f32>(dot(dp, u_c), dot(dp, cross(decal.normal, u_c)));
 }
 
 // The G-buffer at pixel `px` and whether it lies in decal `decal`'s sphere (and passes the
@@ -84,23 +86,28 @@ struct DecalHit {
     n_p: vec3<f32>,      // surface normal at the pixel
 };
 
-// Decal `decal` at pixel `px`, whose G-buffer texel, point and normal are given and lie in
-// its mask: the parametrization and the filtered texel (zero outside the decal's square).
-fn decal_sample(decal: Decal, px: vec2<i32>, texel: vec4<u32>, p: vec3<f32>, n_p: vec3<f32>) -> DecalHit {
+// Decal `decal` (radius R this frame) at pixel `px`, whose G-buffer texel, point and normal are
+// given and lie in its mask: the parametrization and the filtered texel (zero outside the
+// decal's square).
+fn decal_sample_r(decal: Decal, R: f32, px: vec2<i32>, texel: vec4<u32>, p: vec3<f32>, n_p: vec3<f32>) -> DecalHit {
     var hit: DecalHit;
     hit.texel = vec4<f32>(0.0);
     hit.theta_v = 0.0;
     hit.n_p = n_p;
-    let uvt = decal_uvt_at(decal, p, n_p, texel);
+    let uvt = decal_uvt_r(decal, R, p, n_p, texel);
     let uv = uvt.xy;
     if (any(uv < vec2<f32>(0.0)) || any(uv > vec2<f32>(1.0))) {
         return hit;
     }
     hit.theta_v = uvt.z;
-    let gx = uv_gradient(decal, px, vec2<i32>(1, 0), p);
-    let gy = uv_gradient(decal, px, vec2<i32>(0, 1), p);
+    let gx = uv_gradient(decal, R, px, vec2<i32>(1, 0), p);
+    let gy = uv_gradient(decal, R, px, vec2<i32>(0, 1), p);
     hit.texel = textureSampleGrad(t_decals, smp_decals, uv, i32(decal.image), gx, gy);
     return hit;
+}
+
+fn decal_sample(decal: Decal, px: vec2<i32>, texel: vec4<u32>, p: vec3<f32>, n_p: vec3<f32>) -> DecalHit {
+    return decal_sample_r(decal, decal_radius(decal), px, texel, p, n_p);
 }
 
 // The optional normal guard: false where the surface turns away from the decal's normal by
@@ -109,8 +116,9 @@ fn normal_guard(decal: Decal, n_p: vec3<f32>) -> bool {
     return !(u_layer.normal_guard == 1u && dot(n_p, decal.normal) < u_layer.cos_max_angle);
 }
 
-// Decal `id` at pixel `px`: the sphere mask, the parametrization and the filtered texel.
-fn decal_hit(id: u32, px: vec2<i32>) -> DecalHit {
+// Decal `id` (radius R this frame) at pixel `px`: the sphere mask, the parametrization and
+// the filtered texel.
+fn decal_hit_r(id: u32, R: f32, px: vec2<i32>) -> DecalHit {
     let decal = sb_decals[id];
     var hit: DecalHit;
     hit.texel = vec4<f32>(0.0);
@@ -118,7 +126,7 @@ fn decal_hit(id: u32, px: vec2<i32>) -> DecalHit {
     let texel = textureLoad(t_face, px, 0);
     let p = textureLoad(t_position, px, 0).xyz;
     // the sphere mask first: most fragments of a bounding quad fail it, and it is cheap
-    if (texel.x == 0u || length(p - decal.center) > decal_radius(decal)) {
+    if (texel.x == 0u || length(p - decal.center) > R) {
         return hit;
     }
     let n_p = textureLoad(t_normal, px, 0).xyz;
@@ -126,7 +134,11 @@ fn decal_hit(id: u32, px: vec2<i32>) -> DecalHit {
     if (!normal_guard(decal, n_p)) {
         return hit;
     }
-    return decal_sample(decal, px, texel, p, n_p);
+    return decal_sample_r(decal, R, px, texel, p, n_p);
+}
+
+fn decal_hit(id: u32, px: vec2<i32>) -> DecalHit {
+    return decal_hit_r(id, decal_radius(sb_decals[id]), px);
 }
 
 // A decal's opacity this frame: its tint's alpha, its opacity and its event's fade.
@@ -134,10 +146,13 @@ fn decal_opacity(decal: Decal) -> f32 {
     return decal.tint.a * decal.opacity * event_fade(u_layer.events, decal.time);
 }
 
-// A decal's texel as the colour it adds: tinted and weighted by its opacity, premultiplied.
-fn decal_tinted(decal: Decal, t: vec4<f32>) -> vec4<f32> {
-    let k = decal_opacity(decal);
+// A decal's texel as the colour it adds: tinted and weighted by opacity k, premultiplied.
+fn decal_tinted_by(decal: Decal, t: vec4<f32>, k: f32) -> vec4<f32> {
     return vec4<f32>(t.rgb * decal.tint.rgb * k, t.a * k);
+}
+
+fn decal_tinted(decal: Decal, t: vec4<f32>) -> vec4<f32> {
+    return decal_tinted_by(decal, t, decal_opacity(decal));
 }
 
 // Premultiplied colour of decal `id` at pixel `px`; zero outside its mask.
@@ -181,15 +196,20 @@ fn quad_corner(vi: u32) -> vec2<f32> {
 struct DecalVertex {
     @builtin(position) clip: vec4<f32>,
     @location(0) @interpolate(flat) id: u32,
+    @location(1) @interpolate(flat) radius: f32,   // this frame's (the zoom law applied), world
+    @location(2) @interpolate(flat) opacity: f32,  // decal_opacity(): tint alpha, opacity, fade
 };
 
 // The bounding quad of decal `ii`, corner `vi` (two triangles): the exact screen rectangle of
 // its sphere on the view plane through the sphere's nearest depth.
 fn decal_quad(vi: u32, ii: u32) -> DecalVertex {
     let k = quad_corner(vi);
-    let b = decal_bounds(sb_decals[ii]);
+    let decal = sb_decals[ii];
+    let b = decal_bounds(decal);
     var out: DecalVertex;
     out.id = ii;
+    out.radius = decal_radius(decal);
+    out.opacity = decal_opacity(decal);
     if (b.full) {
         // the exact mask in the fragment shader still decides
         out.clip = vec4<f32>(k * 2.0 - 1.0, 0.0, 1.0);

@@ -17,5 +17,6 @@ fn vs_main(@builtin(vertex_index) vi: u32, @builtin(instance_index) ii: u32) -> 
 fn fs_main(in: DecalVertex) -> @location(0) vec4<f32> {
     // no discard: a zero premultiplied colour blends as a no-op, and a shader without discard
     // keeps the early depth test on every implementation
-    return decal_color(in.id, vec2<i32>(in.clip.xy));
+    let hit = decal_hit_r(in.id, in.radius, vec2<i32>(in.clip.xy));
+    return decal_tinted_by(sb_decals[in.id], hit.texel, in.opacity);
 }
