@@ -48,6 +48,7 @@ SAMPLES = {
     "fov": ["45"],
     "out": ["elsewhere"],
     "only": ["1"],
+    "methods": ["floor,tiled"],
     "norm": ["log"],
     "scale_norm": ["symlog:0.5"],
     "opacity_norm": ["power:0.5"],

@@ -52,13 +52,18 @@ def test_jpeg_output_over_an_existing_file(capsys, mesh, tmp_path):
         ("LINK.png", "is a symbolic link"),
     ],
 )
-def test_bad_output_paths_fail_before_rendering(capsys, mesh, tmp_path, target, match):
+def test_bad_output_paths_fail_before_rendering(capsys, monkeypatch, mesh, tmp_path, target, match):
     (tmp_path / "DIR").mkdir()
     (tmp_path / "FILE").write_text("x")
     (tmp_path / "real.png").write_bytes(b"keep")
     (tmp_path / "LINK.png").symlink_to(tmp_path / "real.png")
     path = target if target.startswith("/") else tmp_path / target
-    assert one_error(capsys, "render", mesh, "-o", path, match=match) < 1.0  # before any rendering
+
+    def no_render(*a, **k):
+        raise AssertionError("rendered before the output path was checked")
+
+    monkeypatch.setattr(dm.Renderer, "render", no_render)
+    one_error(capsys, "render", mesh, "-o", path, match=match)
     assert (tmp_path / "real.png").read_bytes() == b"keep"
 
 
@@ -102,8 +107,9 @@ def test_interrupted_render_leaves_the_target_as_it_was(mesh, tmp_path, sig, cod
         _, err = proc.communicate(timeout=60)
         codes.append(proc.returncode)
         # a signal before the interpreter has imported site (a loaded machine at 0.1 s) ends
-        # CPython itself, before any code of ours runs: nothing written, which is checked below
-        early = "Fatal Python error: init_import_site" in err
+        # CPython itself (SIGTERM by its default action, silently), before any code of ours
+        # runs: nothing written, which is checked below
+        early = "Fatal Python error: init_import_site" in err or (proc.returncode == -sig and not err.strip())
         assert proc.returncode in (0, code) or early, err
         if proc.returncode == code:
             assert "Traceback" not in err and err.strip().splitlines()[-1].endswith("no output was changed"), err
