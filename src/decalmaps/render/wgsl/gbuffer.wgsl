@@ -9,6 +9,10 @@ struct VertexOut {
     @location(1) normal: vec3<f32>,
     @location(2) bary: vec2<f32>,  // weights of corners 1 and 2
     @location(3) @interpolate(flat) face: u32,
+    // the triangle's plane (a corner and the unnormalised normal) for surface_point(): found once
+    // per vertex, since a fragment reading the corners cost lavapipe a fifth of a frame
+    @location(4) @interpolate(flat) corner_a: vec3<f32>,
+    @location(5) @interpolate(flat) plane_n: vec3<f32>,
 };
 
 @vertex
@@ -22,6 +26,10 @@ fn vs_main(@builtin(vertex_index) vi: u32) -> VertexOut {
     out.normal = sb_normals[index].xyz;
     out.bary = vec2<f32>(select(0.0, 1.0, corner == 1u), select(0.0, 1.0, corner == 2u));
     out.face = vi / 3u;
+    let first = vi - corner;
+    let a = sb_positions[sb_faces[first]].xyz;
+    out.corner_a = a;
+    out.plane_n = cross(sb_positions[sb_faces[first + 1u]].xyz - a, sb_positions[sb_faces[first + 2u]].xyz - a);
     return out;
 }
 
@@ -34,20 +42,19 @@ struct GBufferOut {
 };
 
 // The world point where the ray through pixel centre `frag` (pixel coordinates, y down) meets
-// triangle `face`'s plane. Interpolating the corners' positions would give the point of a
-// nearby sample, as far off as the rasteriser's sub-pixel precision (lavapipe and SwiftShader
-// differ), which moves sharp decal edges by a fraction of a pixel between the Python renderer
-// and the exported page; from the ray it depends only on the camera and the triangle.
+// the plane through corner `a` with normal `n` (the fragment's triangle). Interpolating the
+// corners' positions would give the point of a nearby sample, as far off as the rasteriser's
+// sub-pixel precision (lavapipe and SwiftShader differ), which moves sharp decal edges by a
+// fraction of a pixel between the Python renderer and the exported page; from the ray it
+// depends only on the camera and the triangle.
 // `fallback` (the interpolated point) where the ray grazes the plane.
-fn surface_point(frag: vec2<f32>, face: u32, fallback: vec3<f32>) -> vec3<f32> {
+fn surface_point(frag: vec2<f32>, a: vec3<f32>, n: vec3<f32>, fallback: vec3<f32>) -> vec3<f32> {
     let ndc = vec2<f32>(2.0 * frag.x / u_camera.viewport.x - 1.0, 1.0 - 2.0 * frag.y / u_camera.viewport.y);
     let pr = u_camera.proj;
     // view space: clip = proj * (x, y, -1, 1) has w = 1, so x = (ndc.x + proj[2][0]) / proj[0][0]
     let dir_view = vec3<f32>((ndc.x + pr[2][0]) / pr[0][0], (ndc.y + pr[2][1]) / pr[1][1], -1.0);
     let v = u_camera.view;
     let dir = transpose(mat3x3<f32>(v[0].xyz, v[1].xyz, v[2].xyz)) * dir_view;  // world
-    let a = sb_positions[sb_faces[3u * face]].xyz;
-    let n = cross(sb_positions[sb_faces[3u * face + 1u]].xyz - a, sb_positions[sb_faces[3u * face + 2u]].xyz - a);
     let den = dot(n, dir);
     if (abs(den) <= 1e-6 * length(n) * length(dir)) {
         return fallback;
@@ -58,7 +65,7 @@ fn surface_point(frag: vec2<f32>, face: u32, fallback: vec3<f32>) -> vec3<f32> {
 @fragment
 fn fs_main(in: VertexOut) -> GBufferOut {
     var out: GBufferOut;
-    out.position = vec4<f32>(surface_point(in.clip.xy, in.face, in.world), 1.0);
+    out.position = vec4<f32>(surface_point(in.clip.xy, in.corner_a, in.plane_n, in.world), 1.0);
     let len_n = length(in.normal);
     out.normal = vec4<f32>(select(vec3<f32>(0.0, 0.0, 1.0), in.normal / len_n, len_n > 1e-20), 0.0);
     out.face = vec4<u32>(in.face + 1u, bitcast<u32>(in.bary.x), bitcast<u32>(in.bary.y), 0u);
