@@ -239,12 +239,42 @@ _NO_MULTISCALE = (
 _LATLON = "the API takes points={'lat': ..., 'lon': ...}"
 _AT = "the API takes at= (points, Samples or {'lat': ..., 'lon': ...})"
 
+
 #: every option of a layer kind, in groups, declared once: the constructor checks them (numbers
 #: and choices here, the rest in the layer's ``_check_<name>``), and the spec model's fields, the
 #: command-line options, the range checks, the docs table (docs/layers.md) and the fuzz cases are
 #: generated from them. Adding an option: one entry here and the constructor's keyword (a test
 #: fails until the API, the spec and the command line all have it, or ``faces`` and ``why`` say
 #: which do not and why).
+def _event_window(*, why: str) -> tuple:
+    """The two options of a layer whose items are events: how long one stays shown, and the time
+    shown (both API and spec only; ``why`` says why the command line has neither)."""
+    return (
+        Option(
+            "window",
+            float,
+            1.0,
+            0,
+            "MAX_LENGTH",
+            lo_open=True,
+            group="events",
+            help="how long an event stays shown",
+            faces=("api", "spec"),
+            why=why,
+        ),
+        Option(
+            "time",
+            float,
+            None,
+            optional=True,
+            group="events",
+            help="the time shown (None: every event)",
+            faces=("api", "spec"),
+            why=why,
+        ),
+    )
+
+
 LAYER_OPTIONS: dict[str, dict[str, Option]] = {
     "ColormapLayer": _opts(
         _d("scalars", "attribute", None, "appearance", "attribute to colour by; 'x', 'y' or 'z' colour by a coordinate", required=True),
@@ -372,14 +402,7 @@ LAYER_OPTIONS: dict[str, dict[str, Option]] = {
             "times", "source", None, "events", "one time per decal",
             faces=("api", "spec"), why="one time per decal centre: the command line places its decals itself",
         ),
-        Option(
-            "window", float, 1.0, 0, "MAX_LENGTH", lo_open=True, group="events", help="how long an event stays shown",
-            faces=("api", "spec"), why=_EVENTS_ONLY,
-        ),
-        Option(
-            "time", float, None, optional=True, group="events", help="the time shown (None: every event)",
-            faces=("api", "spec"), why=_EVENTS_ONLY,
-        ),
+        *_event_window(why=_EVENTS_ONLY),
     ),
     "PointLayer": _opts(
         _d(
@@ -418,14 +441,7 @@ LAYER_OPTIONS: dict[str, dict[str, Option]] = {
             faces=("api", "spec"), why=_NO_POINTS,
         ),
         _d("times", "source", None, "events", "one time per point", faces=("api", "spec"), why=_NO_POINTS),
-        Option(
-            "window", float, 1.0, 0, "MAX_LENGTH", lo_open=True, group="events", help="how long an event stays shown",
-            faces=("api", "spec"), why=_NO_POINTS,
-        ),
-        Option(
-            "time", float, None, optional=True, group="events", help="the time shown (None: every event)",
-            faces=("api", "spec"), why=_NO_POINTS,
-        ),
+        *_event_window(why=_NO_POINTS),
         _d("visible", "flag", True, "appearance", "draw the layer", faces=("api", "spec"), why=_NO_POINTS),
     ),
     "LabelLayer": _opts(
