@@ -6,6 +6,7 @@ fine); the test that fails without the ray is the browser's bumpy example (97 % 
 99.8 % within 2/255)."""
 
 import numpy as np
+import pytest
 
 import decalmaps as dm
 from decalmaps.core import shapes
@@ -43,3 +44,19 @@ def test_the_surface_point_is_on_the_pixel_ray(ctx, seed):
     # and inside its triangle (the rasteriser's face), up to a pixel's rounding at its edges
     bary = np.einsum("nij,nj->ni", np.linalg.pinv(np.transpose(tri, (0, 2, 1))), want)
     assert (bary > -1e-2).all()
+
+
+@pytest.mark.parametrize("size", [(48, 40), (96, 80)])
+def test_the_dense_g_buffer_draws_the_same_frame(ctx, monkeypatch, seed, size):
+    """A dense mesh's G-buffer finds each triangle's plane per fragment, a sparse one's per
+    vertex: the same arithmetic, so the same frame, bit for bit, with decals on it."""
+    from decalmaps.render import passes
+
+    surf, _ = shapes.bumpy_sphere(subdivisions=3, seed=seed % 1000)
+    scene = dm.Scene(surf, layers=[dm.DecalLayer("disc", n_decals=60, seed=seed % 1000)])
+    frames = {}
+    for dense in (False, True):
+        monkeypatch.setattr(passes, "is_dense", lambda r, sres, d=dense: d)
+        frames[dense] = dm.Renderer(width=size[0], height=size[1], context=ctx).render(scene)
+    assert (frames[True][..., 3] > 0).mean() > 0.3  # the surface fills the frame's middle
+    assert np.array_equal(frames[False], frames[True])

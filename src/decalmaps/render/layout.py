@@ -416,6 +416,31 @@ PIPELINES: dict[str, Pipeline] = {
         depth="test",
         shader="gbuffer.wgsl",
     ),
+    "gbuffer_dense": Pipeline(
+        (
+            _CAMERA,
+            B("u_surface", "SurfaceParams"),
+            B("sb_positions", "array<vec4<f32>>"),
+            B("sb_normals", "array<vec4<f32>>"),
+            B("sb_faces", "array<u32>"),
+        ),
+        ("position", "normal", "face", "albedo", "shading"),
+        depth="write",
+        shader="gbuffer_dense.wgsl",
+    ),
+    # a part of a scene of several, drawn where its depth equals the depth of all parts
+    "gbuffer_dense_front": Pipeline(
+        (
+            _CAMERA,
+            B("u_surface", "SurfaceParams"),
+            B("sb_positions", "array<vec4<f32>>"),
+            B("sb_normals", "array<vec4<f32>>"),
+            B("sb_faces", "array<u32>"),
+        ),
+        ("position", "normal", "face", "albedo", "shading"),
+        depth="test",
+        shader="gbuffer_dense.wgsl",
+    ),
     "colormap": Pipeline(
         (
             B("u_cmap", "ColormapParams"),

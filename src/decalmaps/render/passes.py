@@ -34,7 +34,15 @@ def encode_gbuffer(r, enc, sres, *, load_depth: bool = False, front: bool = Fals
         color_attachments=[gpu.attachment(v[k]) for k in ("position", "normal", "face", "albedo", "shading")],
         depth_stencil_attachment=depth,
     )
-    draw(rp, r.pipeline("gbuffer_front" if front else "gbuffer"), sres.bind_group, 3 * sres.n_faces)
+    dense = "_dense" if is_dense(r, sres) else ""
+    draw(rp, r.pipeline(f"gbuffer{dense}_front" if front else f"gbuffer{dense}"), sres.bind_group, 3 * sres.n_faces)
+
+
+def is_dense(r, sres) -> bool:
+    """Whether the surface's vertex invocations (3 per triangle) outnumber the frame's pixels:
+    its G-buffer then finds each triangle's plane per fragment, not per vertex (the same
+    arithmetic either way; docs/performance.md, "Where a 10 M-triangle frame goes")."""
+    return 3 * sres.n_faces > r.targets.width * r.targets.height
 
 
 def encode_shade(r, enc, *, over: bool = False, view=None) -> None:
