@@ -391,56 +391,28 @@ _BINS = (
     B("rw_entries", "array<u32>"),
 )
 
+_GBUFFER = (
+    _CAMERA,
+    B("u_surface", "SurfaceParams"),
+    B("sb_positions", "array<vec4<f32>>"),
+    B("sb_normals", "array<vec4<f32>>"),
+    B("sb_faces", "array<u32>"),
+)
+
 PIPELINES: dict[str, Pipeline] = {
-    "gbuffer": Pipeline(
-        (
-            _CAMERA,
-            B("u_surface", "SurfaceParams"),
-            B("sb_positions", "array<vec4<f32>>"),
-            B("sb_normals", "array<vec4<f32>>"),
-            B("sb_faces", "array<u32>"),
-        ),
-        ("position", "normal", "face", "albedo", "shading"),
-        depth="write",
-    ),
-    # a part of a scene of several, drawn where its depth equals the depth of all parts
-    "gbuffer_front": Pipeline(
-        (
-            _CAMERA,
-            B("u_surface", "SurfaceParams"),
-            B("sb_positions", "array<vec4<f32>>"),
-            B("sb_normals", "array<vec4<f32>>"),
-            B("sb_faces", "array<u32>"),
-        ),
-        ("position", "normal", "face", "albedo", "shading"),
-        depth="test",
-        shader="gbuffer.wgsl",
-    ),
-    "gbuffer_dense": Pipeline(
-        (
-            _CAMERA,
-            B("u_surface", "SurfaceParams"),
-            B("sb_positions", "array<vec4<f32>>"),
-            B("sb_normals", "array<vec4<f32>>"),
-            B("sb_faces", "array<u32>"),
-        ),
-        ("position", "normal", "face", "albedo", "shading"),
-        depth="write",
-        shader="gbuffer_dense.wgsl",
-    ),
-    # a part of a scene of several, drawn where its depth equals the depth of all parts
-    "gbuffer_dense_front": Pipeline(
-        (
-            _CAMERA,
-            B("u_surface", "SurfaceParams"),
-            B("sb_positions", "array<vec4<f32>>"),
-            B("sb_normals", "array<vec4<f32>>"),
-            B("sb_faces", "array<u32>"),
-        ),
-        ("position", "normal", "face", "albedo", "shading"),
-        depth="test",
-        shader="gbuffer_dense.wgsl",
-    ),
+    # the surface into the G-buffer; "_front": a part of a scene of several, drawn where its depth
+    # equals the depth of all parts; "_dense": the form for meshes with more vertex invocations
+    # than pixels (passes.is_dense)
+    **{
+        f"gbuffer{dense}{front}": Pipeline(
+            _GBUFFER,
+            ("position", "normal", "face", "albedo", "shading"),
+            depth="test" if front else "write",
+            shader=f"gbuffer{dense}.wgsl",
+        )
+        for dense in ("", "_dense")
+        for front in ("", "_front")
+    },
     "colormap": Pipeline(
         (
             B("u_cmap", "ColormapParams"),
