@@ -58,17 +58,15 @@ fn geometric_edge(px: vec2<i32>) -> bool {
 fn fs_main(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
     let px = vec2<i32>(frag.xy);
     let c = lit_at(px);
-    if (u_aa.on == 0u) {
-        return c;
-    }
     let l = luma(c);
     let ln = luma(lit_at(px + vec2<i32>(0, -1)));
     let ls = luma(lit_at(px + vec2<i32>(0, 1)));
     let le = luma(lit_at(px + vec2<i32>(1, 0)));
     let lw = luma(lit_at(px + vec2<i32>(-1, 0)));
     let range = max(max(max(ln, ls), max(le, lw)), l) - min(min(min(ln, ls), min(le, lw)), l);
-    // the cheap test first: most pixels show no visible contrast to smooth
-    if (range < 1.0 / 32.0 || !geometric_edge(px)) {
+    // the cheap test first: most pixels show no visible contrast to smooth; the off switch is
+    // tested with it, since lavapipe inlines a uniform tested alone and recompiles per draw
+    if (u_aa.on == 0u || range < 1.0 / 32.0 || !geometric_edge(px)) {
         return c;
     }
     // luma changing vertically: the edge runs horizontally, and the pixel blends up or down
