@@ -1,12 +1,13 @@
 """The edge AA pass alone, timed apart from the frame: where its cost lies.
 
-Run: python benchmarks/edge_aa_pass.py [VARIANT.wgsl ...] [--frames N] [--size W H]
+Run: python benchmarks/edge_aa_pass.py [[SHADER=]VARIANT.wgsl[,SHADER=FILE...] ...] [--frames N] [--size W H]
 
 The demo scene is drawn once per renderer; then, round after round, each renderer's edge AA
 pass (over the whole frame, with its copy back into the output) is submitted alone and waited
 for, and the demo's frame without edge AA is timed in the same round, so that a load that comes
 and goes on a shared machine falls on all of them alike. Each VARIANT is another
-``edge_aa.wgsl`` (e.g. one cut short by an early ``return``) drawn by a renderer of its own
+``edge_aa.wgsl`` (or, as ``edge_mark.wgsl=FILE``, another of the pass's shaders, several
+joined by commas; e.g. one cut short by an early ``return``) drawn by a renderer of its own
 context; the script prints how far its image is from the current shader's and the medians.
 A frame timer cannot see a difference of a few per cent on a loaded lavapipe; the pass alone
 can (benchmarks/results/antialias.md).
@@ -24,7 +25,11 @@ from decalmaps.render import RenderContext, Renderer, passes, shaders
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("variants", nargs="*", help="other edge_aa.wgsl files to time beside the current one")
+    ap.add_argument(
+        "variants",
+        nargs="*",
+        help="other edge_aa.wgsl files (or SHADER=FILE[,SHADER=FILE]) to time beside the current ones",
+    )
     ap.add_argument("--frames", type=int, default=8, help="rounds (median reported)")
     ap.add_argument("--size", type=int, nargs=2, default=(1920, 1080), metavar=("W", "H"))
     args = ap.parse_args()
@@ -33,11 +38,15 @@ def main() -> None:
     read = shaders._read.__wrapped__  # the uncached reader: each context compiles its own source
     renderers, images = {}, {}
     try:
-        for path in [None, *args.variants]:
-            source = None if path is None else open(path).read()
-            shaders._read = read if source is None else (lambda n, s=source: s if n == "edge_aa.wgsl" else read(n))
+        for variant in [None, *args.variants]:
+            replaced = {}  # shader file -> its variant's source
+            for item in (variant or "").split(","):
+                shader, _, path = ("edge_aa.wgsl=" + item if item and "=" not in item else item).rpartition("=")
+                if path:
+                    replaced[shader] = open(path).read()
+            shaders._read = lambda n, replaced=replaced: replaced[n] if n in replaced else read(n)
             r = Renderer(width=w, height=h, context=RenderContext())
-            key = "current" if path is None else os.path.basename(path)
+            key = "current" if variant is None else variant
             images[key] = r.render(scene).astype(int)
             renderers[key] = r
     finally:

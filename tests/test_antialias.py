@@ -110,3 +110,80 @@ def test_ssaa_from_api_spec_and_cli(ctx, tmp_path):
     from gpu_helpers import image_array
 
     assert np.abs(image_array(out).astype(int) - want.astype(int)).max() <= 1
+
+
+def _edge_mask_reference(lit, face, position, normal, eye):
+    """The pixels the edge AA smooths, in numpy (wgsl/edge_common.wgsl): contrast of at least
+    1/32 in luma to one of the 4 neighbours, and a geometric edge to one of them (surface
+    against background, or two triangles with a depth jump over 2% or normals over 45 degrees
+    apart); and the pixels whose decision lies too close to a threshold to hold in float32."""
+    luma = lit[..., :3].astype(np.float64) / 255 @ np.array([0.299, 0.587, 0.114])
+    h, w = luma.shape
+
+    def shifted(a, dy, dx):  # the neighbour at (dy, dx), clamped at the border as the shader does
+        ys = np.clip(np.arange(h) + dy, 0, h - 1)
+        xs = np.clip(np.arange(w) + dx, 0, w - 1)
+        return a[ys][:, xs]
+
+    offsets = ((0, 1), (0, -1), (1, 0), (-1, 0))
+    cross = np.stack([luma] + [shifted(luma, dy, dx) for dy, dx in offsets])
+    spread = cross.max(0) - cross.min(0)
+    dist = np.linalg.norm(position - eye, axis=-1)
+    edge = np.zeros((h, w), bool)
+    close = np.abs(spread - 1 / 32) < 1e-4
+    for dy, dx in offsets:
+        fq, dq, nq = shifted(face, dy, dx), shifted(dist, dy, dx), shifted(normal, dy, dx)
+        both = (face != 0) & (fq != 0) & (fq != face)
+        jump = np.abs(dq - dist) / np.maximum(dist, 1e-30)
+        turn = (normal * nq).sum(-1)
+        edge |= ((face == 0) != (fq == 0)) | (both & ((jump > 0.02) | (turn < 0.7)))
+        close |= both & ((np.abs(jump - 0.02) < 1e-5) | (np.abs(turn - 0.7) < 1e-5))
+    return (spread >= 1 / 32) & edge, close
+
+
+def _folded(seed):
+    """Flat panels folded like a fan at random angles (15 to 60 degrees: on both sides of the
+    crease threshold), each with its own vertices so that its normal is flat, seen from above."""
+    rng = np.random.default_rng(seed)
+    folds = np.radians(rng.uniform(15, 60, 8)) * (-1) ** np.arange(8)  # panel k+1 turns by folds[k]
+    angles = np.concatenate([[0.0], np.cumsum(folds)]) - folds.mean()
+    pts = np.concatenate([[[0.0, 0.0]], np.cumsum(np.c_[np.cos(angles), np.sin(angles)], axis=0)])
+    verts, faces = [], []
+    for k in range(9):
+        (x0, z0), (x1, z1) = pts[k], pts[k + 1]
+        b = len(verts)
+        verts += [[x0, -2, z0], [x1, -2, z1], [x1, 2, z1], [x0, 2, z0]]
+        faces += [[b, b + 1, b + 2], [b, b + 2, b + 3]]
+    surf = dm.Surface(np.array(verts), np.array(faces))
+    cam = dm.Camera.fit(surf, azimuth=rng.uniform(-30, 30), elevation=rng.uniform(40, 70), aspect=1.2)
+    return dm.Scene(surf, layers=[dm.DecalLayer("disc", n_decals=20, seed=seed)], camera=cam, background="white")
+
+
+@pytest.mark.parametrize("kind", ["bumpy sphere", "folded panels"])
+def test_the_edge_mask_is_the_reference_at_every_pixel(ctx, seed, kind):
+    """The two mask passes leave the depth mask (aa_mask) at 0.5 exactly where the numpy
+    reference puts an edge pixel, 0 where only the contrast holds and 1 elsewhere; the last pass
+    changes no pixel outside the mask."""
+    from decalmaps.render import gpu
+
+    w, h = 192, 160
+    r = Renderer(width=w, height=h, context=ctx)
+    scene = _scene(seed, points=True) if kind == "bumpy sphere" else _folded(seed)
+    on = r.render(scene)
+    t = r.targets.textures
+    face = r._read(t["face"], 16, np.uint32, 4)[..., 0]
+    position = r._read(t["position"], 16, np.float32, 4)[..., :3].astype(np.float64)
+    normal = r._read(t["normal"], 16, np.float32, 4)[..., :3].astype(np.float64)
+    raw = gpu.read_texture(r.device, t["aa_mask"], w, h, 2)
+    depth = np.frombuffer(raw, np.uint16).reshape(h, w) / 65535.0
+    mask = np.round(depth * 2) / 2  # depth16unorm holds 0.5 as 32768 / 65535
+    assert np.abs(depth - mask).max() < 1e-4
+    r.edge_aa = False
+    off = r.render(scene)  # the output before the blend
+    expected, close = _edge_mask_reference(off, face, position, normal, np.array(r.camera_value["eye"]))
+    assert expected.sum() > 50 and (~expected & (mask == 0)).sum() > 50  # both stages tested
+    wrong = ((mask == 0.5) != expected) & ~close
+    assert wrong.sum() == 0, f"{wrong.sum()} pixels, e.g. {np.argwhere(wrong)[:5].tolist()}"
+    assert close.sum() < 0.01 * expected.size
+    changed = (on != off).any(-1)
+    assert changed.sum() > 0 and not (changed & (mask != 0.5)).any()

@@ -118,6 +118,16 @@ def layout_entry(i, kind, visibility=_VIS_RENDER):
     return e
 
 
+#: a pipeline's depth mode (layout.Pipeline.depth): (depth written, comparison)
+DEPTH_STATES = {
+    "write": (True, "less"),
+    "test": (False, "less-equal"),
+    "mark": (True, "always"),
+    "narrow": (True, "greater"),
+    "marked": (False, "equal"),
+}
+
+
 def pipeline_descriptor(name, formats) -> dict:
     """Pipeline ``name`` of :data:`~decalmaps.render.layout.PIPELINES` as plain data (wgpu-py
     spelling): composed WGSL, bind group layout entries, colour targets with blending, depth
@@ -128,16 +138,16 @@ def pipeline_descriptor(name, formats) -> dict:
     for t in spec.targets:
         targets.append({"format": formats[t], "blend": PREMULTIPLIED_OVER if spec.blend else None})
     depth = None
-    if spec.depth == "write":
-        depth = {"format": formats["depth"], "depth_write_enabled": True, "depth_compare": "less"}
-    elif spec.depth == "test":
-        depth = {"format": formats["depth"], "depth_write_enabled": False, "depth_compare": "less-equal"}
+    if spec.depth is not None:
+        write, compare = DEPTH_STATES[spec.depth]
+        depth = {"format": formats[spec.depth_target], "depth_write_enabled": write, "depth_compare": compare}
     return {
         "compute": spec.compute or None,
         "code": compose(name),
         "layout": [layout_entry(i, b.kind, int(vis)) for i, b in enumerate(spec.bindings)],
         "targets": targets,
         "depth": depth,
+        "vertex": spec.vertex,
     }
 
 
@@ -153,7 +163,7 @@ def create_pipeline(device, desc, label=None):
     pipeline = device.create_render_pipeline(
         label=label or "",
         layout=layout,
-        vertex={"module": module, "entry_point": "vs_main", "buffers": []},
+        vertex={"module": module, "entry_point": desc.get("vertex") or "vs_main", "buffers": []},
         primitive={"topology": "triangle-list", "cull_mode": "none"},
         depth_stencil=desc["depth"],
         multisample={"count": 1},

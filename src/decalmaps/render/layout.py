@@ -356,7 +356,13 @@ class Pipeline:
     bindings: tuple[Binding, ...]
     targets: tuple[str, ...] = ()
     blend: bool = False
-    depth: str | None = None  # None, "write" (less) or "test" (less-equal, read-only)
+    #: None, "write" (less), "test" (less-equal, read-only), or a mask's: "mark" (always,
+    #: written where the fragment is not discarded), "narrow" (greater, written: drawn behind
+    #: the mark, it keeps the marked fragments it does not discard) and "marked" (equal,
+    #: read-only: drawn at the narrowed depth, it runs only there)
+    depth: str | None = None
+    depth_target: str = "depth"  # the depth texture (its format) the pipeline draws with
+    vertex: str = "vs_main"  # the vertex entry point (fullscreen.wgsl: vs_behind, at depth 0.5)
     shader: str | None = None  # default: <name>.wgsl
     compute: str | None = None  # the entry point of a compute pipeline
 
@@ -377,6 +383,16 @@ _DECAL = (
     B("sb_field", "array<vec4<f32>>"),
     B("t_decals", "texture_2d_array<f32>"),
     B("smp_decals", "sampler"),
+)
+
+#: the edge AA's passes (they share one bind group)
+_EDGE = (
+    _CAMERA,
+    B("u_aa", "EdgeParams"),
+    B("t_lit", "texture_2d<f32>"),
+    B("t_position", "texture_2d<f32>"),
+    B("t_normal", "texture_2d<f32>"),
+    B("t_face", "texture_2d<u32>"),
 )
 
 _BINS = (
@@ -506,17 +522,11 @@ PIPELINES: dict[str, Pipeline] = {
         ),
         ("output",),
     ),
-    "edge_aa": Pipeline(
-        (
-            _CAMERA,
-            B("u_aa", "EdgeParams"),
-            B("t_lit", "texture_2d<f32>"),
-            B("t_position", "texture_2d<f32>"),
-            B("t_normal", "texture_2d<f32>"),
-            B("t_face", "texture_2d<u32>"),
-        ),
-        ("output",),
-    ),
+    # edge AA (passes.encode_edge_aa): the pixels with contrast, those of them on a geometric
+    # edge, then those smoothed
+    "edge_mark": Pipeline(_EDGE, (), depth="mark", depth_target="aa_mask"),
+    "edge_geometry": Pipeline(_EDGE, (), depth="narrow", depth_target="aa_mask", vertex="vs_behind"),
+    "edge_aa": Pipeline(_EDGE, ("output",), depth="marked", depth_target="aa_mask", vertex="vs_behind"),
 }
 
 

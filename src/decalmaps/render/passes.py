@@ -75,18 +75,36 @@ def screen_rect(r, sres, camera_record) -> tuple[int, int, int, int] | None:
 
 def encode_edge_aa(r, enc, rect) -> None:
     """Anti-alias the frame's geometric edges (``Renderer.edge_aa``) inside ``rect`` (the main
-    surface's screen rectangle, where its G-buffer can have edges): the output, as every part
-    left it, filtered into ``lit`` there, and copied back."""
+    surface's screen rectangle, where its G-buffer can have edges).
+
+    The output, as every part left it, is copied into ``lit`` there. Two passes then narrow a
+    depth mask (``aa_mask``) to the edge pixels: those with contrast to a neighbour
+    (edge_mark.wgsl: 5 texels of every pixel), then those of them on a geometric edge of the
+    G-buffer (edge_geometry.wgsl); the last pass reads the copy and writes the smoothed pixels
+    into the output where the mask holds (edge_aa.wgsl). Lavapipe predicates branches, so one shader
+    would pay for all its tests in every pixel; the depth test before a shader skips whole blocks
+    of pixels instead (benchmarks/edge_aa_pass.py, docs/performance.md)."""
     if not r.edge_aa or rect is None:
         return
-    rp = enc.begin_render_pass(color_attachments=[gpu.attachment(r.targets.views["lit"])])
+    x, y, w, h = rect
+    t, v = r.targets.textures, r.targets.views
+    enc.copy_texture_to_texture(
+        {"texture": t["output"], "origin": (x, y, 0)}, {"texture": t["lit"], "origin": (x, y, 0)}, (w, h, 1)
+    )
+    mask = {"view": v["aa_mask"], "depth_clear_value": 1.0, "depth_load_op": "clear", "depth_store_op": "store"}
+    rp = enc.begin_render_pass(color_attachments=[], depth_stencil_attachment=mask)
+    rp.set_scissor_rect(*rect)
+    for name in ("edge_mark", "edge_geometry"):
+        rp.set_pipeline(r.pipeline(name))
+        rp.set_bind_group(0, r.edge_bind_group)
+        rp.draw(3)
+    rp.end()
+    rp = enc.begin_render_pass(
+        color_attachments=[gpu.attachment(v["output"], load=True)],
+        depth_stencil_attachment={"view": v["aa_mask"], "depth_read_only": True},
+    )
     rp.set_scissor_rect(*rect)
     draw(rp, r.pipeline("edge_aa"), r.edge_bind_group, 3)
-    x, y, w, h = rect
-    t = r.targets.textures
-    enc.copy_texture_to_texture(
-        {"texture": t["lit"], "origin": (x, y, 0)}, {"texture": t["output"], "origin": (x, y, 0)}, (w, h, 1)
-    )
 
 
 def _encode_colormap(r, enc, layer, desc, res, cam, scene) -> None:

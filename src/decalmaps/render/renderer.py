@@ -194,7 +194,7 @@ class Renderer:
             "edge_aa",
             u_camera=self.camera_buffer,
             u_aa=self.edge_buffer,
-            t_lit=v["output"],
+            t_lit=v["lit"],
             t_position=v["position"],
             t_normal=v["normal"],
             t_face=v["face"],

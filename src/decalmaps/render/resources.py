@@ -40,7 +40,8 @@ FORMATS = {
     "shading": "rgba16float",
     "depth": "depth32float",
     "output": "rgba8unorm",
-    "lit": "rgba8unorm",  # the edge AA's result, copied back into the output
+    "lit": "rgba8unorm",  # the frame as the edge AA reads it (a copy of the output)
+    "aa_mask": "depth16unorm",  # the edge AA's candidate pixels (edge_mark.wgsl)
     "sm": "r32uint",
     "acc": "rgba16float",
     "debug": "rgba32float",
@@ -49,8 +50,18 @@ FORMATS = {
 }
 
 
-#: bytes per pixel of the frame's targets (G-buffer 64, lit and output 8)
-BYTES_PER_PIXEL = 16 + 16 + 16 + 8 + 8 + 4 + 4 + 4
+#: the frame's targets (Targets.build): the G-buffer, the output, and the edge AA's copy and mask
+TARGETS = ("position", "normal", "face", "albedo", "shading", "depth", "lit", "output", "aa_mask")
+_TEXEL_BYTES = {
+    "rgba32float": 16,
+    "rgba32uint": 16,
+    "rgba16float": 8,
+    "depth32float": 4,
+    "rgba8unorm": 4,
+    "depth16unorm": 2,
+}
+#: bytes per pixel of the frame's targets (G-buffer 64, lit and output 8, the AA mask 2)
+BYTES_PER_PIXEL = sum(_TEXEL_BYTES[FORMATS[name]] for name in TARGETS)
 #: bytes of one decal record on the GPU
 DECAL_RECORD_BYTES = 64
 
@@ -180,10 +191,10 @@ class Targets:
                 size=(width, height, 1),
                 format=FORMATS[name],
                 usage=gpu.TEX_TARGET
-                | (0 if name in ("shading", "depth") else copy)
-                | (wgpu.TextureUsage.COPY_DST if name == "output" else 0),  # the edge AA copies back
+                | (0 if name in ("shading", "depth") else copy)  # the AA mask: read back by its test
+                | (wgpu.TextureUsage.COPY_DST if name == "lit" else 0),  # the edge AA's copy of the frame
             )
-            for name in ("position", "normal", "face", "albedo", "shading", "depth", "lit", "output")
+            for name in TARGETS
         }
         return cls(width, height, textures, {k: gpu.view(t) for k, t in textures.items()})
 

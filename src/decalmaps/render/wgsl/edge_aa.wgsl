@@ -5,70 +5,23 @@
 // a short search along the edge finds its ends, and the pixel's colour is blended with its
 // neighbour across the edge by how far the pixel lies from the nearer end (the coverage a
 // staircase step implies), as post-process anti-aliasing does (FXAA / MLAA family).
-// #include fullscreen.wgsl
+// It runs only at the edge pixels that the mask passes left (edge_mark.wgsl, edge_geometry.wgsl).
+// #include edge_common.wgsl
 
-// the pixels searched along the edge each way: close ones one by one, far ones sparser (the
-// search runs for every lane of a SIMD group that holds an edge pixel; its cost is the pass's)
+// the pixels searched along the edge each way: close ones one by one, far ones sparser
 const STEPS: array<i32, 6> = array<i32, 6>(1, 2, 3, 5, 8, 12);
-
-fn lit_at(px: vec2<i32>) -> vec4<f32> {
-    let size = vec2<i32>(textureDimensions(t_lit));
-    return textureLoad(t_lit, clamp(px, vec2<i32>(0), size - 1), 0);
-}
-
-fn luma(c: vec4<f32>) -> f32 {
-    return dot(c.rgb, vec3<f32>(0.299, 0.587, 0.114));
-}
-
-fn face_at(px: vec2<i32>) -> u32 {
-    let size = vec2<i32>(textureDimensions(t_face));
-    return textureLoad(t_face, clamp(px, vec2<i32>(0), size - 1), 0).x;
-}
-
-// Whether the pixel (triangle `f`, point at distance `d`, normal `n`) and its neighbour at `o`
-// lie across a geometric edge: surface against background, or two triangles with a depth jump
-// or a crease between them (pixels of one triangle never are).
-fn across_edge(px: vec2<i32>, o: vec2<i32>, f: u32, n: vec3<f32>, d: f32) -> bool {
-    let q = clamp(px + o, vec2<i32>(0), vec2<i32>(textureDimensions(t_face)) - 1);
-    let fq = textureLoad(t_face, q, 0).x;
-    if ((f == 0u) != (fq == 0u)) {
-        return true;
-    }
-    if (f == 0u || fq == f) {
-        return false;
-    }
-    let dq = distance(textureLoad(t_position, q, 0).xyz, u_camera.eye);
-    let nq = textureLoad(t_normal, q, 0).xyz;
-    return abs(dq - d) > 0.02 * d || dot(n, nq) < 0.7;
-}
-
-fn geometric_edge(px: vec2<i32>) -> bool {
-    let f = face_at(px);
-    var n = vec3<f32>(0.0);
-    var d = 0.0;
-    if (f != 0u) {
-        n = textureLoad(t_normal, px, 0).xyz;
-        d = distance(textureLoad(t_position, px, 0).xyz, u_camera.eye);
-    }
-    return across_edge(px, vec2<i32>(1, 0), f, n, d) || across_edge(px, vec2<i32>(-1, 0), f, n, d)
-        || across_edge(px, vec2<i32>(0, 1), f, n, d) || across_edge(px, vec2<i32>(0, -1), f, n, d);
-}
 
 @fragment
 fn fs_main(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
     let px = vec2<i32>(frag.xy);
     let c = lit_at(px);
-    let l = luma(c);
-    let ln = luma(lit_at(px + vec2<i32>(0, -1)));
-    let ls = luma(lit_at(px + vec2<i32>(0, 1)));
-    let le = luma(lit_at(px + vec2<i32>(1, 0)));
-    let lw = luma(lit_at(px + vec2<i32>(-1, 0)));
-    let range = max(max(max(ln, ls), max(le, lw)), l) - min(min(min(ln, ls), min(le, lw)), l);
-    // the cheap test first: most pixels show no visible contrast to smooth; the off switch is
-    // tested with it, since lavapipe inlines a uniform tested alone and recompiles per draw
-    if (u_aa.on == 0u || range < 1.0 / 32.0 || !geometric_edge(px)) {
-        return c;
-    }
+    let x = luma_cross(px);
+    let l = x.l;
+    let ln = x.n;
+    let ls = x.s;
+    let le = x.e;
+    let lw = x.w;
+    let range = x.range;
     // luma changing vertically: the edge runs horizontally, and the pixel blends up or down
     let horizontal = abs(ln - l) + abs(ls - l) >= abs(le - l) + abs(lw - l);
     let along = select(vec2<i32>(0, 1), vec2<i32>(1, 0), horizontal);
