@@ -161,13 +161,13 @@ def test_a_multiscale_spec_names_the_field_at_fault(change, message):
         spec.parse_spec({"surface": {"shape": "icosphere"}, "layers": [table]})
 
 
-def test_the_multiscale_kind_is_a_decal_layer_to_the_viewer_legend_and_picking():
+def test_the_multiscale_kind_is_a_decal_layer_to_the_viewer_and_legend():
     from decalmaps.scene.layers import registry
 
     ms, plain = dm.MultiscaleDecalLayer("disc", tint="h"), dm.DecalLayer("disc", tint="h")
     kind, decals = registry.kind_of(ms), registry.kind_named("decals")
     assert kind.name == "multiscale" and registry.kind_of(plain) is decals
-    assert (kind.picking, kind.scales) == (decals.picking, decals.scales)
+    assert kind.scales == decals.scales and kind.picking == "top_multiscale"
     assert registry.layers_of([plain, dm.ColormapLayer("h"), ms], "decals") == [plain, ms]
     assert registry.layers_of([plain, ms], "multiscale") == [ms]
     surf = dm.shapes.icosphere(subdivisions=1)

@@ -190,10 +190,19 @@ def test_steps_are_writes_into_the_first_steps_buffers(ctx, fresh):
         assert_close(player.render(step=k, time=t), r.render(scene.at_step(k)), f"step {k} at {t}")
 
 
-def test_the_plans_pick_passes_name_the_renderers_decals(ctx, fresh, seed):
-    """The page's picking: each decal layer's recorded decal_pick pass, played in the fresh
-    player, names at a pixel the decal Renderer.pick names (away from decal edges)."""
-    scene = demo_scene()
+def _multiscale_scene(rng):
+    s = _globe(rng, n=4)
+    pts = s.vertices[rng.integers(0, s.n_vertices, 4000)]
+    layer = dm.MultiscaleDecalLayer("disc", points=pts, data={"v": rng.uniform(0, 1, 4000)}, tint="v", target=12.0)
+    return _scene(s, [dm.ColormapLayer("t"), layer])
+
+
+@pytest.mark.parametrize("kind", ["demo", "multiscale"])
+def test_the_plans_pick_passes_name_the_renderers_decals(ctx, fresh, seed, kind):
+    """The page's picking: each decal layer's recorded pick pass (decal_pick; a multiscale
+    layer's decal_multiscale_pick, each record at its level's alpha), played in the fresh player,
+    names at a pixel the decal Renderer.pick names (away from decal edges)."""
+    scene = demo_scene() if kind == "demo" else _multiscale_scene(np.random.default_rng(seed))
     page, data, _ = record_plan(scene, width=W, height=H)
     player = load(fresh.device, json.loads(json.dumps(page["plan"])), data)
     player.render()
@@ -284,11 +293,7 @@ def test_a_multiscale_layer_replays_at_any_zoom(ctx, fresh, seed):
     """The exported plan of a multiscale layer draws every level's records and lets the vertex
     stage choose: replayed from a camera zoomed in 8x it is the Renderer's image of that camera
     (whose CPU culling draws only what that view shows)."""
-    rng = np.random.default_rng(seed)
-    s = _globe(rng, n=4)
-    pts = s.vertices[rng.integers(0, s.n_vertices, 4000)]
-    layer = dm.MultiscaleDecalLayer("disc", points=pts, data={"v": rng.uniform(0, 1, 4000)}, tint="v", target=12.0)
-    scene = _scene(s, [dm.ColormapLayer("t"), layer])
+    scene = _multiscale_scene(np.random.default_rng(seed))
     page, data, _ = record_plan(scene, width=W, height=H)
     player = load(fresh.device, page["plan"], data)
     cam = scene.camera.for_aspect(W / H).copy().zoom(8.0)

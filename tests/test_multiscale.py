@@ -266,3 +266,54 @@ def test_a_colour_tint_with_points_is_a_colour():
         assert img[..., 3].any()
     with pytest.raises(dm.DecalmapsError, match="'nope' is neither in data nor an attribute"):
         dm.Scene(surf, layers=[dm.MultiscaleDecalLayer("disc", points=pts, tint="nope")]).render(width=32, height=32)
+
+
+def test_picking_reports_the_records_the_frame_shows(ctx, seed):
+    """A pick names a record the frame drew (alpha > 0 at the frame's camera) that covers the
+    point at its drawn radius; where the frame shows a decal clearly, one is picked, and none is
+    only where no drawn record covers the point well inside its disc. Unweighted, the coarse levels' records (hidden in a close view)
+    would be picked under most pixels."""
+    from decalmaps.render import picking
+
+    rng = np.random.default_rng(seed)
+    surf = shapes.icosphere(subdivisions=4)
+    pts = _sphere_points(rng, 3000)
+    layer = dm.MultiscaleDecalLayer("disc", points=pts, tint="black", target=24, coarsest=8, finest=600,
+                                    seed=seed % 1000)  # fmt: skip
+    cam = dm.Camera(position=(0.0, -2.2, 0.8), target=(0.0, 0.0, 0.1), up=(0, 0, 1))
+    scene = dm.Scene(surf, layers=[layer], camera=cam, background="white")
+    r = dm.Renderer(width=160, height=128, context=ctx, edge_aa=False)
+    bare = r.render(dm.Scene(surf, camera=cam, background="white")).astype(int)
+    img = r.render(scene).astype(int)
+    alpha, radius, _ = layer.frame(scene, r.last_camera, height=128)
+    assert np.sum(alpha == 0) > 0.2 * len(alpha), "the view hides some records"
+    desc = layer.describe(surf)
+    centres = desc.decals.center
+    darker = (bare - img)[..., :3].max(-1)
+    hits = misses = hidden = 0
+    for y, x in rng.integers((0, 0), (128, 160), size=(150, 2)):
+        got = r.pick(scene, x, y)
+        if got is None:
+            continue
+        picked = [d for d in got["decals"] if d["layer"] == 0]
+        dist = np.linalg.norm(centres - got["point"], axis=1)
+        if picked:
+            k = picked[0]["decal"]
+            assert alpha[k] > 0, f"record {k} of alpha 0 picked at ({x}, {y})"
+            assert np.linalg.norm(got["point"] - centres[k]) <= radius[k] * (1 + 1e-9)
+            hits += 1
+        else:  # no drawn record covers the point well inside its disc (its rim may blur out)
+            inside = (dist < 0.8 * radius) & (alpha * desc.decals.opacity > 0.05)  # (no member: hidden)
+            if desc.max_angle is not None:  # the sphere mask's normal test (param.sphere_mask)
+                n_p = got["point"] / np.linalg.norm(got["point"])
+                inside &= desc.decals.normal @ n_p > np.cos(np.radians(desc.max_angle)) + 0.02
+            assert not inside.any(), f"nothing picked at ({x}, {y}), inside record {np.flatnonzero(inside)}"
+            misses += 1
+        rim = ((dist > 0.8 * radius) & (dist < 1.15 * radius) & (alpha > 0)).any()  # filtered in the frame
+        if darker[y, x] > 60 and not rim:
+            assert picked, f"the frame shows a decal at ({x}, {y}), none picked"
+        # the test's power: unweighted, a hidden record would be named here
+        tri, bary = got["triangle"], got["bary"]
+        blind = picking._covering(layer, desc, desc.decals.radius, None, surf, got["point"], tri, bary)
+        hidden += blind is not None and alpha[blind[0]] == 0
+    assert hits > 10 and misses > 10 and hidden > 10, (hits, misses, hidden)

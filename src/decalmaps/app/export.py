@@ -96,8 +96,9 @@ def _pick(r, ser, scene, pick_view) -> list:
         rec = Recorder()
         depth = {"view": r.targets.views["depth"], "depth_read_only": True}
         rp = rec.begin_render_pass(color_attachments=[gpu.attachment(pick_view)], depth_stencil_attachment=depth)
-        rp.set_pipeline(r.pipeline("decal_pick"))
-        rp.set_bind_group(0, r.bind_group("decal_pick", **res.bindings))
+        pipeline, group = res.pick_pass(r)
+        rp.set_pipeline(pipeline)
+        rp.set_bind_group(0, group)
         rp.draw(6, res.n)
         commands, _ = ser.frame(rec.finish())
         for d in commands[0]["draws"]:

@@ -385,6 +385,9 @@ _DECAL = (
     B("smp_decals", "sampler"),
 )
 
+#: a multiscale layer's passes: a decal layer's bindings, its uniform and each record's levels
+_MULTISCALE = _DECAL + (B("u_multiscale", "MultiscaleParams"), B("sb_levels", "array<vec4<f32>>"))
+
 #: the edge AA's passes (they share one bind group)
 _EDGE = (
     _CAMERA,
@@ -461,12 +464,8 @@ PIPELINES: dict[str, Pipeline] = {
         depth="test",
     ),
     # multiscale decals: the direct quads, each record weighted by its level (sb_levels: level, spacing)
-    "decal_multiscale": Pipeline(
-        _DECAL + (B("u_multiscale", "MultiscaleParams"), B("sb_levels", "array<vec4<f32>>")),
-        ("albedo",),
-        blend=True,
-        depth="test",
-    ),
+    "decal_multiscale": Pipeline(_MULTISCALE, ("albedo",), blend=True, depth="test"),
+    "decal_multiscale_pick": Pipeline(_MULTISCALE, ("pick",), depth="test"),  # the web page's picking
     "decal_debug": Pipeline(_DECAL, ("debug",), depth="test"),
     "decal_pick": Pipeline(_DECAL, ("pick",), depth="test"),  # the web page's picking
     "decal_view": Pipeline(

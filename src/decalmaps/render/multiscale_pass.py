@@ -106,10 +106,17 @@ class MultiscaleResources(DecalResources):
         res.chunks = _chunks(desc.level, res.records["center"].astype(np.float64),
                              res.records["radius"].astype(np.float64) * step)  # fmt: skip
         res.spacing_gpu = desc.spacing / sres.scale
-        res.bind_group = renderer.bind_group(
-            "decal_multiscale", **res.bindings, u_multiscale=res.ms_uniform, sb_levels=res.levels
-        )
+        res.bind_group = renderer.bind_group("decal_multiscale", **res.multiscale_bindings())
         return res
+
+    def multiscale_bindings(self) -> dict:
+        return {**self.bindings, "u_multiscale": self.ms_uniform, "sb_levels": self.levels}
+
+    def pick_pass(self, renderer) -> tuple:
+        """The page's picking pass over the records as the frame draws them: each at its level's
+        alpha (the weight of the picking rule) and radius (decal_multiscale_pick)."""
+        group = renderer.bind_group("decal_multiscale_pick", **self.multiscale_bindings())
+        return renderer.pipeline("decal_multiscale_pick"), group
 
     def release(self):
         super().release()

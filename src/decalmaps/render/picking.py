@@ -14,11 +14,13 @@ from . import gpu
 __all__ = ["pick"]
 
 
-def _top_decal(layer, desc, scale, surf, point, tri, bary):
-    """The topmost decal of a layer that covers ``point`` visibly, or None."""
+def _covering(layer, desc, R, weight, surf, point, tri, bary):
+    """The topmost decal of a layer that covers ``point`` visibly, or None: of radius ``R`` (one
+    per decal) and drawn at ``weight`` times its opacity (None: 1)."""
     ds = desc.decals
-    R = ds.radius * scale
     near = np.flatnonzero(np.linalg.norm(ds.center - point, axis=1) <= R)
+    if weight is not None:
+        near = near[weight[near] > 0]
     n_p = surf.normals[surf.faces[tri]].T @ bary
     n_p /= np.linalg.norm(n_p)
     V_p = None
@@ -43,13 +45,26 @@ def _top_decal(layer, desc, scale, surf, point, tri, bary):
         img = desc.decal_map.images[ds.decal_index[k]]
         s = img.shape[0]
         alpha = img[min(int((1 - uv[1]) * s), s - 1), min(int(uv[0] * s), s - 1), 3]
-        if alpha * ds.opacity[k] * ds.tint[k, 3] > 0.01:
+        if alpha * ds.opacity[k] * ds.tint[k, 3] * (1.0 if weight is None else weight[k]) > 0.01:
             return int(k), uv
     return None
 
 
+def _top_decal(layer, desc, frame, surf, point, tri, bary):
+    """A decal layer's topmost decal at ``point``: radii scaled by the frame's zoom law."""
+    return _covering(layer, desc, desc.decals.radius * frame["radius_scale"], None, surf, point, tri, bary)
+
+
+def _top_multiscale(layer, desc, frame, surf, point, tri, bary):
+    """A multiscale layer's topmost record at ``point`` as the frame drew it: each record at its
+    level's alpha and radius from the frame's camera (the numpy twin of the vertex stage), so a
+    record of a level the view does not show is never picked."""
+    alpha, radius, _ = layer.frame(frame["scene"], frame["camera"], height=frame["height"])
+    return _covering(layer, desc, radius * frame["radius_scale"], alpha, surf, point, tri, bary)
+
+
 #: the pickers the layer registry names (``LayerKind.picking``); a kind naming none is not picked
-PICKERS = {"top_decal": _top_decal}
+PICKERS = {"top_decal": _top_decal, "top_multiscale": _top_multiscale}
 
 
 def pick(renderer, scene, x: float, y: float) -> dict | None:
@@ -84,7 +99,13 @@ def pick(renderer, scene, x: float, y: float) -> dict | None:
         if picker is None or not layer.visible or id(layer) not in decal_res:
             continue
         desc = layer.describe(surf)
-        hit = picker(layer, desc, decal_res[id(layer)].radius_scale, surf, point, tri, bary)
+        frame = {
+            "radius_scale": decal_res[id(layer)].radius_scale,
+            "scene": scene,
+            "camera": renderer.last_camera,
+            "height": renderer.height,
+        }
+        hit = picker(layer, desc, frame, surf, point, tri, bary)
         if hit is not None:
             k, uv = hit
             ds = desc.decals

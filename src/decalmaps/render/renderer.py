@@ -151,6 +151,7 @@ class Renderer:
         self._layers: dict = {}  # (id(layer), part) -> _LayerEntry
         self._dead: list = []  # keys of layers that died; their resources are freed next frame
         self._last = None  # (surface, SurfaceResources, {layer id: DecalResources}) of the last frame
+        self.last_camera = None  # the camera the last frame was drawn from (picking)
         self._debug_texture = None
         self.resize(width, height)
 
@@ -436,6 +437,7 @@ class Renderer:
             passes.draw(rp, self.pipeline("downsample"), self.down_bind_group, 3)
         self.plan = enc.finish(output=self._final or self.targets.textures["output"])
         plan.play(self.device, self.plan)
+        self.last_camera = cam
         self._last = (
             scene.surface,
             sres,

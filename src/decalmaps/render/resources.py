@@ -379,6 +379,10 @@ class DecalResources:
             res.bind_group = renderer.bind_group("decal_direct", **bindings)
         return res
 
+    def pick_pass(self, renderer) -> tuple:
+        """(pipeline, bind group) of the page's picking pass over these decals (decal_pick)."""
+        return renderer.pipeline("decal_pick"), renderer.bind_group("decal_pick", **self.bindings)
+
     @property
     def nbytes(self) -> int:
         """GPU memory held now (the tile lists grow with the view)."""

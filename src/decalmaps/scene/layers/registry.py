@@ -136,7 +136,8 @@ register(
 )
 register(LayerKind("image", ImageLayer, "ImageSpec", "ImageResources", ("image",)))
 register(LayerKind("labels", LabelLayer, "LabelSpec", "LabelResources", ("labels", "halo")))
-# a decal layer of its own spec type: picked, legended and --log switched as decals are
+# a decal layer of its own spec type: legended and --log switched as decals are, picked as the
+# frame drew its records (each at its level's alpha and radius)
 _decals = next(k for k in KINDS if k.name == "decals")
 register(
     LayerKind(
@@ -145,7 +146,7 @@ register(
         "MultiscaleSpec",
         "MultiscaleResources",
         ("multiscale",),
-        picking=_decals.picking,
+        picking="top_multiscale",
         legend=_decals.legend,
         scales=_decals.scales,
     )
