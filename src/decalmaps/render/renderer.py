@@ -177,8 +177,9 @@ class Renderer:
         if width * s > max_dim or height * s > max_dim:
             what = f"{width}x{height}" + (f" with ssaa={s}" if s > 1 else "")
             raise DecalmapsError(f"{what} exceeds the device's texture limit {max_dim}")
-        # the G-buffer and output (68 bytes a pixel) plus a read-back copy; lavapipe and integrated
-        # GPUs take it from the host's memory, and no discrete GPU has more to spare
+        # the G-buffer, output and edge AA targets (resources.BYTES_PER_PIXEL) plus a read-back
+        # copy; lavapipe and integrated GPUs take it from the host's memory, and no discrete GPU
+        # has more to spare
         check_memory(width * height * s * s * (resources.BYTES_PER_PIXEL + 4), f"a {width}x{height} frame")
         if self.targets is not None:
             self.targets.release()
