@@ -113,10 +113,11 @@ def test_ssaa_from_api_spec_and_cli(ctx, tmp_path):
 
 
 def _edge_mask_reference(lit, face, position, normal, eye):
-    """The pixels the edge AA smooths, in numpy (wgsl/edge_common.wgsl): contrast of at least
-    1/32 in luma to one of the 4 neighbours, and a geometric edge to one of them (surface
-    against background, or two triangles with a depth jump over 2% or normals over 45 degrees
-    apart); and the pixels whose decision lies too close to a threshold to hold in float32."""
+    """The pixels the edge AA's first pass marks (contrast of at least 1/32 in luma to one of the
+    4 neighbours) and those it smooths (wgsl/edge_common.wgsl: with that, a geometric edge to one
+    of them: surface against background, or two triangles with a depth jump over 2% or normals
+    over 45 degrees apart); and the pixels whose decision lies too close to a threshold to hold
+    in float32."""
     luma = lit[..., :3].astype(np.float64) / 255 @ np.array([0.299, 0.587, 0.114])
     h, w = luma.shape
 
@@ -138,7 +139,7 @@ def _edge_mask_reference(lit, face, position, normal, eye):
         turn = (normal * nq).sum(-1)
         edge |= ((face == 0) != (fq == 0)) | (both & ((jump > 0.02) | (turn < 0.7)))
         close |= both & ((np.abs(jump - 0.02) < 1e-5) | (np.abs(turn - 0.7) < 1e-5))
-    return (spread >= 1 / 32) & edge, close
+    return spread >= 1 / 32, (spread >= 1 / 32) & edge, close
 
 
 def _folded(seed):
@@ -180,10 +181,34 @@ def test_the_edge_mask_is_the_reference_at_every_pixel(ctx, seed, kind):
     assert np.abs(depth - mask).max() < 1e-4
     r.edge_aa = False
     off = r.render(scene)  # the output before the blend
-    expected, close = _edge_mask_reference(off, face, position, normal, np.array(r.camera_value["eye"]))
+    contrast, expected, close = _edge_mask_reference(off, face, position, normal, np.array(r.camera_value["eye"]))
     assert expected.sum() > 50 and (~expected & (mask == 0)).sum() > 50  # both stages tested
     wrong = ((mask == 0.5) != expected) & ~close
+    wrong |= ((mask < 1) != contrast) & ~close  # the first pass: contrast alone
     assert wrong.sum() == 0, f"{wrong.sum()} pixels, e.g. {np.argwhere(wrong)[:5].tolist()}"
     assert close.sum() < 0.01 * expected.size
     changed = (on != off).any(-1)
     assert changed.sum() > 0 and not (changed & (mask != 0.5)).any()
+
+
+def test_edge_aa_reads_this_frame_only(ctx):
+    """The blend reads up to 13 pixels beyond the surface's screen rectangle (its search along an
+    edge): a square turned slightly off the pixel grid and seen face-on, whose box hugs its
+    silhouette, is smoothed the same after a different frame as on a fresh renderer and as over
+    the whole frame (the page's rectangle)."""
+    a = np.radians(1.5)
+    v = np.array([[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0]], float)
+    v = v @ np.array([[np.cos(a), -np.sin(a), 0], [np.sin(a), np.cos(a), 0], [0, 0, 1]]).T + [0.013, 0.021, 0]
+    surf = dm.Surface(v, np.array([[0, 1, 2], [0, 2, 3]]))
+    far = dm.Camera(position=(0.0, 0.0, 6.0), target=(0.0, 0.0, 0.0), up=(0.0, 1.0, 0.0))
+    near = dm.Camera(position=(0.2, 0.1, 1.2), target=(0.2, 0.1, 0.0), up=(0.0, 1.0, 0.0))
+    scene = dm.Scene(surf, camera=far, background="white", surface_color="black", lighting=False)
+    fresh = Renderer(width=160, height=128, context=ctx).render(scene)
+    used = Renderer(width=160, height=128, context=ctx)
+    used.render(dm.Scene(surf, camera=near, background="white", surface_color="red", lighting=False))
+    whole = Renderer(width=160, height=128, context=ctx)
+    whole.portable = True  # the exported page's plan: edge AA over the whole frame
+    assert np.array_equal(used.render(scene), fresh)
+    assert np.array_equal(whole.render(scene), fresh)
+    off = Renderer(width=160, height=128, context=ctx, edge_aa=False).render(scene)
+    assert (fresh != off).any(-1).sum() > 50  # the silhouette is smoothed

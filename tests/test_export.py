@@ -215,22 +215,23 @@ def test_the_plans_pick_passes_name_the_renderers_decals(ctx, fresh, seed, kind)
         ids[pick["layer"]] = np.frombuffer(raw, np.uint32).reshape(H, W, 4)[..., 0]
     r = Renderer(width=W, height=H, context=ctx)
     r.render(scene, read=False)
-    rng, checked = np.random.default_rng(seed), 0
+    rng, checked, empty = np.random.default_rng(seed), 0, 0
     for _ in range(3000):
         x, y = int(rng.integers(2, W - 2)), int(rng.integers(2, H - 2))
         info = r.pick(scene, x + 0.5, y + 0.5)
-        if info is None or not info["decals"]:
+        if info is None:
             continue
         key = [(d["layer"], d["decal"]) for d in info["decals"]]
         around = [r.pick(scene, x + dx + 0.5, y + dy + 0.5) for dx in (-1, 0, 1) for dy in (-1, 0, 1)]
         if not all(a is not None and [(d["layer"], d["decal"]) for d in a["decals"]] == key for a in around):
             continue
         got = {li: int(a[y, x]) - 1 for li, a in ids.items() if a[y, x] > 0}
-        assert got == dict(key), (x, y)
-        checked += 1
-        if checked == 20:
+        assert got == dict(key), (x, y)  # the same decals, and none where the renderer names none
+        checked += 1 if key else 0
+        empty += 0 if key else 1
+        if checked >= 20 and empty >= 10:
             break
-    assert checked >= 10
+    assert checked >= 10 and empty >= 5, (checked, empty)
 
 
 def open_page(browser, serve, path, query="present=offscreen", timeout=60_000):

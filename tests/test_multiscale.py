@@ -317,3 +317,17 @@ def test_picking_reports_the_records_the_frame_shows(ctx, seed):
         blind = picking._covering(layer, desc, desc.decals.radius, None, surf, got["point"], tri, bary)
         hidden += blind is not None and alpha[blind[0]] == 0
     assert hits > 10 and misses > 10 and hidden > 10, (hits, misses, hidden)
+
+
+def test_picking_uses_the_camera_the_frame_was_drawn_from(ctx):
+    """The picker's camera is the frame's: a default camera as refitted to the frame's aspect,
+    and unchanged when the scene's camera moves after the frame (a wheel's zoom before a click)."""
+    surf = shapes.icosphere(subdivisions=2)
+    scene = dm.Scene(surf, layers=[dm.MultiscaleDecalLayer("disc", coarsest=4, finest=40, seed=1)])
+    r = dm.Renderer(width=96, height=48, context=ctx, edge_aa=False)
+    r.render(scene)
+    fitted = scene.camera.for_aspect(2.0)
+    assert np.allclose(r.last_camera.position, fitted.position) and r.last_camera.fov == fitted.fov
+    drawn = r.last_camera.position.copy()
+    scene.camera.zoom(4.0)
+    assert np.allclose(r.last_camera.position, drawn)

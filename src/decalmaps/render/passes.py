@@ -73,11 +73,16 @@ def screen_rect(r, sres, camera_record) -> tuple[int, int, int, int] | None:
     return (x0, y0, x1 - x0, y1 - y0) if x1 > x0 and y1 > y0 else None
 
 
+#: how far from a pixel the edge AA reads (wgsl/edge_aa.wgsl: 12 along the edge, 1 across)
+EDGE_REACH = 13
+
+
 def encode_edge_aa(r, enc, rect) -> None:
     """Anti-alias the frame's geometric edges (``Renderer.edge_aa``) inside ``rect`` (the main
     surface's screen rectangle, where its G-buffer can have edges).
 
-    The output, as every part left it, is copied into ``lit`` there. Two passes then narrow a
+    The output, as every part left it, is copied into ``lit`` there (and as far around as the
+    blend reads, :data:`EDGE_REACH`). Two passes then narrow a
     depth mask (``aa_mask``) to the edge pixels: those with contrast to a neighbour
     (edge_mark.wgsl: 5 texels of every pixel), then those of them on a geometric edge of the
     G-buffer (edge_geometry.wgsl); the last pass reads the copy and writes the smoothed pixels
@@ -86,10 +91,15 @@ def encode_edge_aa(r, enc, rect) -> None:
     of pixels instead (benchmarks/edge_aa_pass.py, docs/performance.md)."""
     if not r.edge_aa or rect is None:
         return
-    x, y, w, h = rect
     t, v = r.targets.textures, r.targets.views
+    # the blend reads up to EDGE_REACH pixels beyond the pixel it smooths: the copy covers them
+    x0, y0 = max(rect[0] - EDGE_REACH, 0), max(rect[1] - EDGE_REACH, 0)
+    x1 = min(rect[0] + rect[2] + EDGE_REACH, r.targets.width)
+    y1 = min(rect[1] + rect[3] + EDGE_REACH, r.targets.height)
     enc.copy_texture_to_texture(
-        {"texture": t["output"], "origin": (x, y, 0)}, {"texture": t["lit"], "origin": (x, y, 0)}, (w, h, 1)
+        {"texture": t["output"], "origin": (x0, y0, 0)},
+        {"texture": t["lit"], "origin": (x0, y0, 0)},
+        (x1 - x0, y1 - y0, 1),
     )
     mask = {"view": v["aa_mask"], "depth_clear_value": 1.0, "depth_load_op": "clear", "depth_store_op": "store"}
     rp = enc.begin_render_pass(color_attachments=[], depth_stencil_attachment=mask)

@@ -438,7 +438,7 @@ class Renderer:
             passes.draw(rp, self.pipeline("downsample"), self.down_bind_group, 3)
         self.plan = enc.finish(output=self._final or self.targets.textures["output"])
         plan.play(self.device, self.plan)
-        self.last_camera = cam
+        self.last_camera = cam.copy()  # the scene's camera may move before a pick (a wheel's zoom)
         self._last = (
             scene.surface,
             sres,

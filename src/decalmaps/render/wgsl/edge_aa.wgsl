@@ -8,7 +8,8 @@
 // It runs only at the edge pixels that the mask passes left (edge_mark.wgsl, edge_geometry.wgsl).
 // #include edge_common.wgsl
 
-// the pixels searched along the edge each way: close ones one by one, far ones sparser
+// the pixels searched along the edge each way: close ones one by one, far ones sparser (the
+// largest, plus one across, is how far the copy of the frame reaches: passes.EDGE_REACH)
 const STEPS: array<i32, 6> = array<i32, 6>(1, 2, 3, 5, 8, 12);
 
 @fragment
