@@ -115,7 +115,7 @@ def test_importance_density_follows_the_field(seed):
     expected = (r_right / r_left) ** 2
     assert abs(left / right / expected - 1) < 0.2, (left, right, expected)
     q = placement.importance(s.with_data(point_data={"x": x}), "x", radius_range=(r_lo, r_hi), count=800, seed=seed)
-    assert abs(len(q) - 800) <= 24  # within 3%: the count is reached in at most three passes
+    assert abs(len(q) - 800) <= 24  # within 3%: the closest of at most five passes (1% stops them)
     with pytest.raises(dm.DecalmapsError, match="NaN"):
         placement.importance(s, np.where(x > 0, np.nan, x), radius_range=(r_lo, r_hi))
     with pytest.raises(dm.DecalmapsError, match="radius_range"):

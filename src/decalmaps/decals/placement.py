@@ -289,6 +289,10 @@ def poisson(
     return _samples_at(surface, cand, keep)
 
 
+#: dart throws at most to bring importance placement within 1% of its count (the closest is kept)
+IMPORTANCE_PASSES = 5
+
+
 def importance(
     surface: Surface,
     values,
@@ -373,13 +377,15 @@ def importance(
         if not isinstance(count, (int, np.integer)) or count < 1:
             raise DecalmapsError(f"importance: count must be a positive integer, got {count!r}")
         scale = float(np.sqrt(expected * 0.5 / count))  # measured: ~0.5 of the hexagonal estimate; then correct
-        for _ in range(3):
+        result = None
+        for _ in range(IMPORTANCE_PASSES):  # each pass a fresh dart throw: the count is noisy
             got = draw(scale)
             prog(f"scale {scale:.4g}: {len(got)} samples")
+            if result is None or abs(len(got) - count) < abs(len(result) - count):
+                result = got  # the closest pass wins, not the last
             if abs(len(got) - count) <= 0.01 * count:
                 break
             scale *= np.sqrt(len(got) / count)
-        result = got
     else:
         result = draw(scale)
     if len(result) == 0:
