@@ -58,6 +58,7 @@ SAMPLES = {
     "legend_loc": ["lower left"],
     "furniture": ["off"],
     "exact": ["auto"],
+    "members": ["cells"],
     "where": ["PORO > 0.1"],
     "zones": ["Valysar,Therys"],
     "regions": ["WestLowland"],
@@ -79,6 +80,8 @@ COMPANIONS = {
     "cut": ["--k-range", "1", "2"],
     "grid": ["--image-by", "across,height"],
     "image_clim": ["--image-by", "across"],
+    "multiscale": ["--decals", "disc"],
+    **{d: ["--decals", "disc", "--multiscale"] for d in cli._MULTISCALE_OWN_CLI},
 }
 
 SPEC = """

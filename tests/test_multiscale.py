@@ -331,3 +331,48 @@ def test_picking_uses_the_camera_the_frame_was_drawn_from(ctx):
     drawn = r.last_camera.position.copy()
     scene.camera.zoom(4.0)
     assert np.allclose(r.last_camera.position, drawn)
+
+
+def test_the_command_line_draws_a_multiscale_layer(ctx, tmp_path, capsys):
+    """``--decals IMAGES --multiscale`` makes the decal layer a multiscale one over the surface's
+    own attributes, with the decal layer's mappings and its own options; the decal layer's
+    placement and size options, its own options without ``--multiscale`` and ``--multiscale``
+    with a spec file are refused, each naming the option."""
+    import meshio
+
+    from decalmaps.app import cli
+    from decalmaps.scene.builder import build_scene
+
+    s = shapes.icosphere(subdivisions=3)
+    mesh = tmp_path / "ball.obj"
+    meshio.write(str(mesh), meshio.Mesh(s.vertices, [("triangle", s.faces)]))
+    argv = ["render", str(mesh), "--point-data", "h=z", "--decals", "disc", "--tint", "h", "--multiscale",
+            "--level-target", "20", "--coarsest", "8", "--finest", "200", "--members", "cells"]  # fmt: skip
+    args = cli.parse_args([*argv, "-o", str(tmp_path / "ms.png")])
+    spec, root, _ = cli.resolve_spec(args)
+    scene = build_scene(spec, root)
+    (layer,) = scene.layers
+    assert isinstance(layer, dm.MultiscaleDecalLayer) and layer.tint == "h"
+    assert (layer.target, layer.coarsest, layer.finest, layer.members) == (20.0, 8, 200, "cells")
+    out = tmp_path / "ms.png"
+    assert cli.main([*argv, "--width", "160", "--height", "128", "-o", str(out)]) == 0
+    bare = tmp_path / "bare.png"
+    assert cli.main(["render", str(mesh), "--width", "160", "--height", "128", "-o", str(bare)]) == 0
+    from gpu_helpers import image_array
+
+    assert (np.abs(image_array(out).astype(int) - image_array(bare)).max(-1) > 40).sum() > 100  # decals drawn
+    capsys.readouterr()
+    spec_file = tmp_path / "s.toml"
+    spec_file.write_text(f'[surface]\nfile = "{mesh.name}"\n', encoding="utf-8")
+    for extra, message in (
+        (["--n-decals", "50"], "--n-decals does not apply with --multiscale"),
+        (["--radius", "0.1"], "--radius does not apply with --multiscale"),
+    ):
+        assert cli.main([*argv, *extra, "-o", str(out)]) == 1
+        assert message in capsys.readouterr().err
+    assert cli.main(["render", str(mesh), "--decals", "disc", "--coarsest", "8", "-o", str(out)]) == 1
+    assert "--coarsest needs --multiscale" in capsys.readouterr().err
+    assert cli.main(["render", str(mesh), "--multiscale", "-o", str(out)]) == 1
+    assert "--multiscale needs --decals" in capsys.readouterr().err
+    assert cli.main(["render", str(spec_file), "--decals", "disc", "--multiscale", "-o", str(out)]) == 1
+    assert "--multiscale cannot be combined with a spec file" in capsys.readouterr().err

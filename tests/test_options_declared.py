@@ -37,7 +37,12 @@ GROUPS = {
     "ImageLayer": ("image layer and lenses", ["--image", "e.png"], {"lens"}),
     "PointLayer": None,
     "LabelLayer": None,
-    "MultiscaleDecalLayer": None,
+    # its own options in a group of their own, its mappings in the decal layer's group
+    "MultiscaleDecalLayer": (
+        ("multiscale decal layer", "decal layer"),
+        ["--decals", "arrow", "--multiscale"],
+        {"multiscale"} | cli.BUILT_SCENE_OPTIONS | cli._MULTISCALE_REFUSED,
+    ),
 }
 GROUP_NAMES = {
     "placement", "size", "appearance", "image pick", "orientation", "parametrization", "method", "events",
@@ -60,8 +65,10 @@ def _cli_dests(command, owner="DecalLayer"):
         return set()
     parser = cli._build_parser()
     sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction)).choices[command]
-    group = next(g for g in sub._action_groups if g.title == GROUPS[owner][0])
-    return {a.dest for a in group._group_actions} - GROUPS[owner][2]
+    titles = GROUPS[owner][0]
+    titles = (titles,) if isinstance(titles, str) else titles
+    dests = {a.dest for g in sub._action_groups if g.title in titles for a in g._group_actions}
+    return dests - GROUPS[owner][2]
 
 
 def _all_cli_dests(command):
@@ -121,6 +128,7 @@ _TYPED = {
     "zoom": (["0.5"], 0.5),
     "image": (["f.png"], "f.png"),
     "uv": (["u.npy"], "u.npy"),
+    "word": (["cells"], "cells"),
 }
 
 
@@ -138,7 +146,11 @@ def test_each_command_line_option_lands_in_its_spec_field(owner):
         args = cli.parse_args(["render", "m.obj", *GROUPS[owner][1], flag, *argv, "-o", "a.png"])
         table = next(L for L in cli.spec_from_args(args)["layers"] if L["type"] == tag)
         assert table[o.name] == want, (flag, table)
-        assert cli.SPEC_FIELDS[dest] == f"{tag}.{o.name}"
+        if tag == "multiscale":  # its mappings are the decal layer's options; its own not over a spec
+            shared = dest in layer_options.cli_options("DecalLayer")
+            assert cli.SPEC_FIELDS.get(dest) == (f"decals.{o.name}" if shared else None), dest
+        else:
+            assert cli.SPEC_FIELDS[dest] == f"{tag}.{o.name}"
 
 
 def test_a_new_declaration_reaches_the_spec_the_command_line_and_the_checks(monkeypatch):

@@ -124,6 +124,15 @@ def _scene_args(p, demo=False):
     )
     # generated from the decal layer's declaration (core/options.py LAYER_OPTIONS, docs/layers.md)
     add_layer_options(p.add_argument_group("decal layer"), "DecalLayer")
+    # the multiscale layer: the decal layer's options, plus its own (docs/multiscale.md)
+    g = p.add_argument_group("multiscale decal layer")
+    g.add_argument(
+        "--multiscale",
+        action="store_true",
+        help="draw the decal layer as levels of decals, each the aggregate of the surface's data points "
+        "(vertices or cells) it stands for, the level chosen by the zoom (docs/multiscale.md)",
+    )
+    add_layer_options(g, "MultiscaleDecalLayer", skip=set(cli_options("DecalLayer")))
     # generated from the image layer's declaration (core/options.py LAYER_OPTIONS, docs/layers.md)
     g = p.add_argument_group("image layer and lenses")
     add_layer_options(g, "ImageLayer")
@@ -235,8 +244,10 @@ def spec_from_args(args) -> dict:
     if args.scalars:
         layers.append(layer_from_args(args, "ColormapLayer", "colormap"))
     if args.decals:
-        d = layer_from_args(args, "DecalLayer", "decals")
-        layers.append(d)
+        if getattr(args, "multiscale", False):
+            layers.append(layer_from_args(args, "MultiscaleDecalLayer", "multiscale"))
+        else:
+            layers.append(layer_from_args(args, "DecalLayer", "decals"))
     lenses = [_lens(text, layers) for text in getattr(args, "lens", [])]
     camera = {"azimuth": args.azimuth, "elevation": args.elevation, "fov": args.fov, "zoom": args.zoom}
     for key in ("view", "margin"):
@@ -298,6 +309,14 @@ def _parsers(parser):
                 out += _parsers(sub)
     return out
 
+
+#: the multiscale layer's own command-line options (its mappings are the decal layer's); with
+#: ``--multiscale`` they are refused over a spec file, so no spec field lists them
+_MULTISCALE_OWN_CLI = {
+    d: o for d, o in cli_options("MultiscaleDecalLayer").items() if d not in cli_options("DecalLayer")
+}
+#: the decal layer's command-line options that a multiscale layer does not take
+_MULTISCALE_REFUSED = {d for d in cli_options("DecalLayer") if d not in cli_options("MultiscaleDecalLayer")}
 
 #: the spec field each scene option sets: "section.field", a layer's as "TYPE.field"
 SPEC_FIELDS = {
@@ -471,8 +490,21 @@ def check_dependencies(args, data: dict, *, spec: str | None = None) -> None:
     given = getattr(args, "given", set())
     types = {L.get("type") for L in data.get("layers", [])}
     where = f", neither given nor in {spec}" if spec else ""
+    own = sorted(given & set(_MULTISCALE_OWN_CLI))
+    if own and "multiscale" not in given:
+        raise DecalmapsError(f"{_flag(own[0])} needs --multiscale (it sets the multiscale layer)")
+    if "multiscale" in given:
+        if "decals" not in given:
+            raise DecalmapsError("--multiscale needs --decals (the images of its decals)")
+        refused = sorted(given & _MULTISCALE_REFUSED)
+        if refused:
+            raise DecalmapsError(
+                f"{_flag(refused[0])} does not apply with --multiscale: its levels place, size and order the decals"
+            )
+        types.add("decals")  # the decal layer's options set the multiscale layer
     sections, full = {}, None
-    for dest in sorted(given - COMMAND_OPTIONS - BUILT_SCENE_OPTIONS):
+    # the multiscale layer's own options are checked above (they are not combined with a spec)
+    for dest in sorted(given - COMMAND_OPTIONS - BUILT_SCENE_OPTIONS - {"multiscale", *_MULTISCALE_OWN_CLI}):
         if dest in SPEC_FIELDS:
             sections[dest] = SPEC_FIELDS[dest].partition(".")[0]
             continue
@@ -484,7 +516,7 @@ def check_dependencies(args, data: dict, *, spec: str | None = None) -> None:
     for dest, section in sections.items():
         if section in _LAYER_OPTION and section not in types:
             raise DecalmapsError(f"{_flag(dest)} needs {_LAYER_OPTION[section]}{where} (it sets the {section} layer)")
-    decal = next((L for L in data.get("layers", []) if L.get("type") == "decals"), None)
+    decal = next((L for L in data.get("layers", []) if L.get("type") in ("decals", "multiscale")), None)
     for dest, ok, needed in _NEEDS:
         if dest in given and decal is not None and not ok(decal):
             raise DecalmapsError(f"{_flag(dest)} needs {needed}{where}")
@@ -544,8 +576,14 @@ def merge_args(args, data: dict, *, spec: str) -> dict:
     it and why."""
     import copy
 
-    data = copy.deepcopy(data)
     given = getattr(args, "given", set())
+    multiscale = sorted(given & {"multiscale", *_MULTISCALE_OWN_CLI})
+    if multiscale:
+        raise DecalmapsError(
+            f"{_flag(multiscale[0])} cannot be combined with a spec file: give the spec a "
+            '[[layers]] table with type = "multiscale" (docs/multiscale.md)'
+        )
+    data = copy.deepcopy(data)
     values = _cli_values(args)
     cli_layers = {L["type"]: L for L in spec_from_args(argparse.Namespace(**{**vars(args), "lens": []}))["layers"]}
     by_dest = {dest: value for dest, _, value in values}

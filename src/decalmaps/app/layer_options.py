@@ -38,6 +38,7 @@ _ARGUMENTS = {
     "zoom": {"type": float, "metavar": "EXPONENT"},
     "image": {"metavar": "FILE"},
     "uv": {"metavar": "latlon|FILE.npy"},
+    "word": {"metavar": "WORD"},
 }
 
 
@@ -95,9 +96,13 @@ def _default_text(opt: Option) -> str:
     return f" (default {d:g})" if isinstance(d, float) else f" (default {d})"
 
 
-def add_layer_options(group, owner: str) -> None:
-    """Add ``owner``'s command-line options to an argparse group, in their declaration's order."""
+def add_layer_options(group, owner: str, *, skip=()) -> None:
+    """Add ``owner``'s command-line options to an argparse group, in their declaration's order
+    (but those in ``skip``: another kind's group holds them, as the decal layer's does for the
+    multiscale layer's mappings)."""
     for dest, opt in cli_options(owner).items():
+        if dest in skip:
+            continue
         flag = "--" + dest.replace("_", "-")
         help_ = opt.help + (f" ({opt.unit})" if opt.unit else "") + _default_text(opt)
         if opt.form in ("flag", "halo"):

@@ -233,8 +233,8 @@ _EVENTS_ONLY = "events need one time per decal (times), which only the API and t
 _NO_POINTS = 'the command line draws no point layer: a spec\'s [[layers]] type = "points" does'
 _NO_LABELS = 'the command line draws no labels: a spec\'s [[layers]] type = "labels" does'
 _NO_MULTISCALE = (
-    "a multiscale layer summarises data points that a spec or the API gives (points, data): "
-    "the command line's decal layer places its own decals"
+    "the command line's multiscale layer (--multiscale) summarises the surface's own attributes at "
+    "its vertices or cells; data points of their own come from a spec or the API"
 )
 _LATLON = "the API takes points={'lat': ..., 'lon': ...}"
 _AT = "the API takes at= (points, Samples or {'lat': ..., 'lon': ...})"
@@ -523,37 +523,40 @@ _MULTISCALE_OWN = _opts(
     _d(
         "aggregate", "aggregate", None, "data",
         "what a decal shows of its members: mean, min, max, mode, count (default: mean, or mode of categories)",
-        faces=("api", "spec"), why=_NO_MULTISCALE,
+        faces=("api", "spec"), why="the command line's layer takes the default (mean, or mode of categories)",
     ),
-    Option("target", float, 32.0, 2, 4096, group="multiscale", help="pixels between neighbouring decals", unit="px"),
-    Option("size", float, 0.5, 0, 4, lo_open=True, group="multiscale", help="decal radius per level spacing"),
+    # on the command line with --multiscale; prefixed there where the bare name is another option's
+    Option(
+        "target", float, 32.0, 2, 4096, group="multiscale", help="pixels between neighbouring decals", unit="px",
+        flag="level_target",
+    ),
+    Option(
+        "size", float, 0.5, 0, 4, lo_open=True, group="multiscale", help="decal radius per level spacing",
+        flag="level_size",
+    ),
     Option("coarsest", int, 64, 1, "MAX_DECALS", group="multiscale", help="centres of the coarsest level (about)"),
     Option(
         "finest", int, None, 1, "MAX_DECALS", optional=True, group="multiscale",
         help="centres of the finest level (about; default: one per data point, at most 10^6)",
     ),
-    Option("ratio", float, 4.0, 1, 64, lo_open=True, group="multiscale", help="centres per level over the previous"),
-    Option("candidates", float, 4.0, 1, 64, group="multiscale", help="uniform candidates per finest centre"),
-    _d(
-        "members", "word", "points", "data", "what a data point is called in the legend (cells, events)",
-        faces=("api", "spec"), why=_NO_MULTISCALE,
+    Option(
+        "ratio", float, 4.0, 1, 64, lo_open=True, group="multiscale", help="centres per level over the previous",
+        flag="level_ratio",
     ),
+    Option(
+        "candidates", float, 4.0, 1, 64, group="multiscale", help="uniform candidates per finest centre",
+        flag="level_candidates",
+    ),
+    _d("members", "word", "points", "data", "what a data point is called in the legend (cells, events)"),
 )  # fmt: skip
 
 
 def _multiscale_options() -> dict:
     """The multiscale layer's options: the decal layer's images first, its own, then the decal
-    layer's mappings (all but :data:`MULTISCALE_FIXED`); none on the command line."""
-    from dataclasses import replace
-
-    def spec_api(o):
-        faces = tuple(f for f in o.faces if f != "cli")
-        return replace(
-            o, faces=faces, flag="", why=o.why if "api" not in faces or "spec" not in faces else _NO_MULTISCALE
-        )
-
-    own = {n: spec_api(o) for n, o in _MULTISCALE_OWN.items()}
-    decal = {n: spec_api(o) for n, o in LAYER_OPTIONS["DecalLayer"].items() if n not in MULTISCALE_FIXED}
+    layer's mappings (all but :data:`MULTISCALE_FIXED`), reachable where the decal layer's are
+    (on the command line the same options, with ``--multiscale``)."""
+    own = dict(_MULTISCALE_OWN)
+    decal = {n: o for n, o in LAYER_OPTIONS["DecalLayer"].items() if n not in MULTISCALE_FIXED}
     first = {"decals": decal.pop("decals")}
     return {**first, **own, **decal}
 
