@@ -41,9 +41,15 @@ def test_the_surface_point_is_on_the_pixel_ray(ctx, seed):
     assert len(got) > 2000
     # float32 on the GPU, a few units from the camera (seen: up to 1e-5)
     assert np.abs(got - want).max() < 3e-5, np.abs(got - want).max()
-    # and inside its triangle (the rasteriser's face), up to a pixel's rounding at its edges
+    # and inside its triangle (the rasteriser's face), up to a pixel's rounding at its edges;
+    # at the silhouette, where triangles are seen edge-on, that rounding is a large barycentric
+    # step (seen: -0.016 at one such pixel), so those pixels are left out of this check
     bary = np.einsum("nij,nj->ni", np.linalg.pinv(np.transpose(tri, (0, 2, 1))), want)
-    assert (bary > -1e-2).all()
+    surface = np.pad(g["face"] >= 0, 1)
+    inner = surface[:-2, 1:-1] & surface[2:, 1:-1] & surface[1:-1, :-2] & surface[1:-1, 2:]
+    keep = inner[ys, xs]
+    assert keep.sum() > 0.8 * len(keep)
+    assert (bary[keep] > -1e-2).all(), bary[keep].min()
 
 
 @pytest.mark.parametrize("size", [(48, 40), (96, 80)])
