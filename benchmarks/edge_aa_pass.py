@@ -1,8 +1,9 @@
 """The edge AA pass alone, timed apart from the frame: where its cost lies.
 
 Run: python benchmarks/edge_aa_pass.py [[SHADER=]VARIANT.wgsl[,SHADER=FILE...] ...] [--frames N] [--size W H]
+    [--scene demo|bunny]
 
-The demo scene is drawn once per renderer; then, round after round, each renderer's edge AA
+The demo scene (or the antialias benchmark's bunny) is drawn once per renderer; then, round after round, each renderer's edge AA
 pass (over the whole frame, with its copy back into the output) is submitted alone and waited
 for, and the demo's frame without edge AA is timed in the same round, so that a load that comes
 and goes on a shared machine falls on all of them alike. Each VARIANT is another
@@ -21,6 +22,7 @@ import numpy as np
 
 from decalmaps.app.demo import demo_scene
 from decalmaps.render import RenderContext, Renderer, passes, shaders
+from decalmaps.research.bench_render import bunny_checkerboards
 
 
 def main() -> None:
@@ -32,9 +34,12 @@ def main() -> None:
     )
     ap.add_argument("--frames", type=int, default=8, help="rounds (median reported)")
     ap.add_argument("--size", type=int, nargs=2, default=(1920, 1080), metavar=("W", "H"))
+    ap.add_argument(
+        "--scene", choices=("demo", "bunny"), default="demo", help="bunny: 200,000 checkerboards (a data file)"
+    )
     args = ap.parse_args()
     w, h = args.size
-    scene = demo_scene()
+    scene = demo_scene() if args.scene == "demo" else bunny_checkerboards(200_000, w / h)
     read = shaders._read.__wrapped__  # the uncached reader: each context compiles its own source
     renderers, images = {}, {}
     try:

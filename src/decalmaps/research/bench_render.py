@@ -38,6 +38,21 @@ def _edge_error(img, ref, mask) -> float:
     return float(np.abs(img[mask].astype(np.float64) - ref[mask].astype(np.float64))[:, :3].mean())
 
 
+def bunny_checkerboards(n: int, aspect: float):
+    """The antialias benchmark's heavy scene: ``n`` small checkerboard decals on the Stanford
+    bunny (its data file), seen from the side: contrast at nearly every pixel of the surface."""
+    from ..core.io import read_mesh
+    from ..scene.camera import Camera
+    from ..scene.layers import DecalLayer
+    from ..scene.scene import Scene
+    from .datasets import data_path
+
+    surf = read_mesh(data_path("meshes/stanford-bunny.obj"))
+    cam = Camera.fit(surf, azimuth=90, elevation=10, up=(0, 1, 0), aspect=aspect, sphere=1.02)
+    layer = DecalLayer("checkerboard", centers="uniform", n_decals=n, radius=0.003, orient="random", seed=0)
+    return Scene(surf, layers=[layer], camera=cam)
+
+
 def antialias_bench(*, out_dir="benchmarks/results", quick: bool = False, frames: int = 5, crops=None, log=print):
     """Time and score edge AA and SSAA; writes ``antialias.{json,md}`` (and crops when
     ``crops`` names a folder)."""
@@ -48,17 +63,8 @@ def antialias_bench(*, out_dir="benchmarks/results", quick: bool = False, frames
     w, h = (320, 256) if quick else (1280, 1024)
     scenes = {"demo": demo_scene()}
     try:
-        from ..core.io import read_mesh
-        from ..scene.camera import Camera
-        from ..scene.layers import DecalLayer
-        from ..scene.scene import Scene
-        from .datasets import data_path
-
-        surf = read_mesh(data_path("meshes/stanford-bunny.obj"))
-        cam = Camera.fit(surf, azimuth=90, elevation=10, up=(0, 1, 0), aspect=w / h, sphere=1.02)
         n = 20_000 if quick else 200_000
-        layer = DecalLayer("checkerboard", centers="uniform", n_decals=n, radius=0.003, orient="random", seed=0)
-        scenes[f"bunny, {n:,} decals"] = Scene(surf, layers=[layer], camera=cam)
+        scenes[f"bunny, {n:,} decals"] = bunny_checkerboards(n, w / h)
     except Exception as exc:  # the bunny is optional: the demo needs no data
         log(f"antialias: bunny skipped ({exc})")
     ctx = RenderContext()  # one device for every renderer of the run (and the same pipelines)
