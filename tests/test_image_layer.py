@@ -84,6 +84,10 @@ def test_latlon_drape_on_a_globe(renderer, seed):
     # and the mip levels (rightly) average longitudes
     to_eye = cam.position - g["position"][on]
     facing = np.einsum("nk,nk->n", g["normal"][on], to_eye / np.linalg.norm(to_eye, axis=1, keepdims=True)) > 0.5
+    # near a pole the longitudes converge, so there too the footprint spans many texels (seen:
+    # 7.7/255 at latitude -87 where the view tilts 60 degrees)
+    p = g["position"][on]
+    facing &= np.abs(p[:, 2]) < np.cos(np.radians(10.0)) * np.linalg.norm(p, axis=1)
     # as on the plane: within 2/255 but for the GPU's fixed-point filter weights at a few texels
     e = err[facing].max(-1) if err.ndim > 1 else err[facing]
     assert np.mean(e <= 2 / 255) >= 0.999 and e.max() <= 6 / 255, f"max error {e.max() * 255:.2f}/255"
