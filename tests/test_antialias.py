@@ -43,21 +43,24 @@ def test_edge_aa_and_ssaa_bring_silhouettes_closer_to_the_supersampled_frame(ctx
 
 
 def test_edge_aa_leaves_pixels_away_from_geometric_edges_alone(ctx, seed):
+    """No pixel changes unless it lies on a geometric edge with contrast (the numpy reference's:
+    the silhouette, and inside it the depth jumps and creases where the bumpy sphere hides
+    itself; the old form of this test took every pixel two away from the background for
+    interior, and failed on views where the sphere hides part of itself)."""
     r = Renderer(width=160, height=128, context=ctx)
     scene = _scene(seed)
     on = r.render(scene)
     r.edge_aa = False
     off = r.render(scene)
-    face = r.read_gbuffer()["face"] >= 0
-    # the edge test looks at the 4 neighbours: pixels two away from any background are interior
-    interior = face.copy()
-    for axis in (0, 1):
-        for shift in (-2, -1, 1, 2):
-            interior &= np.roll(face, shift, axis=axis)
+    t = r.targets.textures
+    face = r._read(t["face"], 16, np.uint32, 4)[..., 0]
+    position = r._read(t["position"], 16, np.float32, 4)[..., :3].astype(np.float64)
+    normal = r._read(t["normal"], 16, np.float32, 4)[..., :3].astype(np.float64)
+    _, edge, close = _edge_mask_reference(off, face, position, normal, np.array(r.camera_value["eye"]))
     changed = (on != off).any(-1)
-    assert changed.sum() > 0
-    assert not (changed & interior & (np.abs(r.read_gbuffer()["normal"]).sum(-1) > 0)).sum() > 0.01 * interior.sum()
-    assert np.array_equal(on[~face & ~changed], off[~face & ~changed])
+    assert changed.sum() > 20
+    stray = changed & ~edge & ~close
+    assert not stray.any(), f"{stray.sum()} pixels off every geometric edge changed"
 
 
 def test_ssaa_keeps_point_sizes_and_picking_in_output_pixels(ctx, seed):
