@@ -82,13 +82,13 @@ def encode_edge_aa(r, enc, rect) -> None:
     surface's screen rectangle, where its G-buffer can have edges).
 
     The output, as every part left it, is copied into ``lit`` there (and as far around as the
-    blend reads, :data:`EDGE_REACH`). Two passes then narrow a
-    depth mask (``aa_mask``) to the edge pixels: those with contrast to a neighbour
-    (edge_mark.wgsl: 5 texels of every pixel), then those of them on a geometric edge of the
-    G-buffer (edge_geometry.wgsl); the last pass reads the copy and writes the smoothed pixels
-    into the output where the mask holds (edge_aa.wgsl). Lavapipe predicates branches, so one shader
-    would pay for all its tests in every pixel; the depth test before a shader skips whole blocks
-    of pixels instead (benchmarks/edge_aa_pass.py, docs/performance.md)."""
+    blend reads, :data:`EDGE_REACH`). Two passes then narrow a depth mask (``aa_mask``) to the
+    edge pixels: those with contrast to a neighbour (edge_mark.wgsl: 5 texels of every pixel),
+    then those of them on a geometric edge of the G-buffer (edge_geometry.wgsl); the last pass
+    reads the copy and writes the smoothed pixels into the output where the mask holds
+    (edge_aa.wgsl). Lavapipe predicates branches, so one shader would pay for all its tests in
+    every pixel; the depth test before a shader skips whole blocks of pixels instead
+    (benchmarks/edge_aa_pass.py, docs/performance.md)."""
     if not r.edge_aa or rect is None:
         return
     t, v = r.targets.textures, r.targets.views
