@@ -12,7 +12,6 @@ struct Pick {
 
 fn pick_at(decal: Decal, id: u32, px: vec2<i32>, weight: f32) -> Pick {
     var out: Pick;
-    out.hit = false;
     let q = pixel_point(decal, px);
     let uv = decal_uv_at(decal, q.p, q.n_p, q.texel);
     // the image's texel as picking.py reads it (the texture rows are v-flipped, so row = v s)
